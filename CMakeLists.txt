@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.20)
+project(texbake VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+option(TEXBAKE_BUILD_TESTS "Build the test suite" ON)
+
+find_package(Threads REQUIRED)
+find_package(Imath CONFIG REQUIRED)
+find_package(OpenImageIO CONFIG REQUIRED)
+# Debian 12's OpenImageIO config lists /usr/include/opencv4 among its include
+# folders although the -dev package does not depend on OpenCV; drop folders
+# that do not exist instead of pulling in OpenCV.
+foreach(tgt OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+  get_target_property(dirs ${tgt} INTERFACE_INCLUDE_DIRECTORIES)
+  if(dirs)
+    set(kept "")
+    foreach(d ${dirs})
+      if(EXISTS "${d}")
+        list(APPEND kept "${d}")
+      endif()
+    endforeach()
+    set_target_properties(${tgt} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${kept}")
+  endif()
+endforeach()
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+
+add_library(texbake_warnings INTERFACE)
+# Registry tables use brace initialisation that leaves trailing members at
+# their defaults on purpose; -Wmissing-field-initializers would flag each.
+target_compile_options(texbake_warnings INTERFACE -Wall -Wextra -Wno-missing-field-initializers)
+
+add_library(texbake STATIC
+  src/core/error.cpp
+  src/core/program.cpp
+  src/core/vecmath.cpp
+  src/graph/registry.cpp
+  src/graph/params.cpp
+  src/graph/compiler.cpp
+  src/graph/graph.cpp
+  src/geometry/scene.cpp
+  src/mappings/mappings.cpp
+  src/noise/perlin.cpp
+  src/textures/basic.cpp
+  src/textures/pattern.cpp
+  src/textures/checkerboard.cpp
+  src/textures/builtin.cpp
+  src/bake/bake.cpp
+  src/bake/output.cpp
+)
+add_library(texbake::texbake ALIAS texbake)
+target_include_directories(texbake PUBLIC include PRIVATE src)
+target_link_libraries(texbake
+  PUBLIC nlohmann_json::nlohmann_json Threads::Threads
+  PRIVATE OpenImageIO::OpenImageIO Imath::Imath texbake_warnings)
+
+add_library(texbake_cli STATIC
+  src/cli/common.cpp
+  src/cli/render.cpp
+  src/cli/probe.cpp
+  src/cli/validate.cpp
+  src/cli/nodes.cpp
+)
+target_include_directories(texbake_cli PUBLIC src)
+target_link_libraries(texbake_cli PUBLIC texbake CLI11::CLI11 PRIVATE OpenImageIO::OpenImageIO texbake_warnings)
+
+add_executable(texbake_app apps/texbake.cpp)
+set_target_properties(texbake_app PROPERTIES OUTPUT_NAME texbake)
+target_link_libraries(texbake_app PRIVATE texbake_cli texbake_warnings)
+
+if(TEXBAKE_BUILD_TESTS)
+  enable_testing()
+  find_package(doctest CONFIG REQUIRED)
+  include(doctest)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,34 @@
+// The texbake executable: wires the subcommands to the library and turns
+// errors into one line on stderr and a non-zero exit.
+
+#include <cstdio>
+#include <iostream>
+
+#include "cli/cli.h"
+#include "texbake/error.h"
+#include "texbake/version.h"
+
+int main(int argc, char** argv) {
+    CLI::App app{"texbake: bake JSON texture graphs to images"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", std::string("texbake ") + texbake::version());
+    int status = 0;
+    texbake::cli::addRender(app, status);
+    texbake::cli::addProbe(app, status);
+    texbake::cli::addValidate(app, status);
+    texbake::cli::addNodes(app, status);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e);
+        std::fprintf(stderr, "texbake: error: %s (see texbake --help)\n", e.what());
+        return 2;
+    } catch (const texbake::Error& e) {
+        std::fprintf(stderr, "texbake: error: %s\n", e.what());
+        return 1;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "texbake: error: %s\n", e.what());
+        return 1;
+    }
+    return status;
+}

@@ -1,0 +1,60 @@
+#pragma once
+// Baking: tiles over threads, each tile evaluated in batches, converted to
+// the output dtype as it finishes. Every pixel's value depends only on the
+// pixel, never on the tile or the thread: output is bit-identical for any
+// thread count and any region.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "texbake/graph.h"
+
+namespace texbake {
+
+struct BakeOptions {
+    int threads = 0;          ///< 0: all cores
+    bool reference = false;   ///< mean of `spp` stratified point samples per pixel
+    int spp = 64;
+    int tileSize = 64;
+    /// Window [x0, x1) × [y0, y1) of the full image; all zero = the whole image.
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+
+/// One output, baked, in its file's dtype (row-major, channels interleaved).
+struct BakedImage {
+    int width = 0, height = 0, channels = 1;
+    DType dtype = DType::UInt8;
+    std::vector<uint8_t> bytes;
+    size_t bytesPerValue() const;
+    float valueAsFloat(size_t index) const;  ///< decoded back to float (no sRGB decode)
+};
+
+struct BakeStats {
+    double evalSeconds = 0;    ///< wall time of the tile loop
+    double encodeSeconds = 0;  ///< summed over threads: float → dtype conversion
+    uint64_t samples = 0;      ///< texture evaluations (pixels × spp)
+    int threads = 1;
+};
+
+/// Bakes every output of `graph`. `graph` must have been compiled with
+/// CompileOptions::reference equal to options.reference.
+std::vector<BakedImage> bake(const CompiledGraph& graph, const BakeOptions& options, BakeStats* stats = nullptr);
+
+/// The sRGB transfer curve (IEC 61966-2-1), linear → encoded.
+float srgbEncode(float linear);
+float srgbDecode(float encoded);
+
+/// Writes `image` to `path` through a temporary in the same folder and a
+/// rename, so a failure never leaves a partial file or clobbers a good one.
+/// `metadata` are string attributes added to the file's header.
+void writeImageAtomic(const std::filesystem::path& path, const BakedImage& image,
+                      const std::vector<std::pair<std::string, std::string>>& metadata);
+
+/// Writes all images, or (on any failure) none: every temporary is written
+/// first, then all are renamed.
+void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const std::vector<BakedImage>& images,
+                       const std::vector<std::pair<std::string, std::string>>& metadata);
+
+}  // namespace texbake

@@ -1,0 +1,84 @@
+#pragma once
+// Loading, overriding, validating and compiling texture graphs
+// (graph-format.md). Errors are texbake::Error located by JSON Pointer.
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "texbake/program.h"
+#include "texbake/scene.h"
+
+namespace texbake {
+
+class Mapping;
+
+/// A parsed graph file: the JSON document and where it came from.
+class Graph {
+  public:
+    /// Reads and parses `file`; syntax errors name file:line:column.
+    static Graph load(const std::filesystem::path& file);
+    /// Parses `text`; `name` labels error messages, `dir` resolves relative paths.
+    static Graph parse(const std::string& text, const std::string& name,
+                       const std::filesystem::path& dir);
+
+    /// Applies `NODE.PARAM=JSON` (PARAM may be a dotted path into inline nodes,
+    /// e.g. `checks.tex1.value=[1,0,0]`).
+    void set(const std::string& assignment);
+
+    const nlohmann::json& doc() const { return doc_; }
+    nlohmann::json& doc() { return doc_; }
+    const std::string& name() const { return name_; }
+    const std::filesystem::path& dir() const { return dir_; }
+
+  private:
+    nlohmann::json doc_;
+    std::string name_;
+    std::filesystem::path dir_;
+};
+
+enum class DType { UInt8, UInt16, Half, Float };
+
+struct OutputSpec {
+    std::string node;      ///< name of the node, as in /nodes
+    std::string file;      ///< as written in the graph (relative to its folder)
+    std::string pointer;   ///< e.g. "/outputs/0"
+    DType dtype = DType::UInt8;
+    bool srgb = true;      ///< encode with the sRGB curve (integer files by default)
+    int channels = 1;      ///< 1 for a float node, 3 for RGB
+};
+
+struct CompileOptions {
+    /// Every antialiasing switched off, for `render --reference`.
+    bool reference = false;
+    /// Render only this node (`--node`); empty = the graph's outputs.
+    std::string onlyNode;
+    /// With onlyNode: the file to write (`-o`); may be empty.
+    std::string onlyFile;
+};
+
+/// A 2D mapping reachable from the outputs, kept for `probe`.
+struct NamedMapping {
+    std::string pointer;
+    std::shared_ptr<const Mapping> mapping;
+};
+
+struct CompiledGraph {
+    Scene scene;
+    float background[3] = {0, 0, 0};
+    Program program;  ///< one root per output, in order
+    std::vector<OutputSpec> outputs;
+    std::vector<NamedMapping> mappings;
+};
+
+/// Validates the whole document and compiles what the outputs reach.
+/// Throws Error naming the JSON Pointer of the first problem.
+std::unique_ptr<CompiledGraph> compile(const Graph& graph, const CompileOptions& options = {});
+
+/// Parses "WxH" (e.g. "512x256"); throws on anything else.
+void parseResolution(const std::string& text, int& width, int& height);
+
+}  // namespace texbake

@@ -1,0 +1,21 @@
+#pragma once
+// Texture-coordinate generation: surface samples in, texture coordinates and
+// their screen-space derivatives out, analytically (no finite differences).
+
+#include <string>
+
+#include "texbake/sample_batch.h"
+
+namespace texbake {
+
+class Mapping {
+  public:
+    virtual ~Mapping() = default;
+    virtual bool is3D() const = 0;
+    /// 2D mappings: fills s, t and ds/dx, ds/dy, dt/dx, dt/dy for every sample.
+    virtual void map2D(const SampleBatch&, TexCoord2D&) const {}
+    /// 3D mappings: fills the texture-space point and its differentials.
+    virtual void map3D(const SampleBatch&, TexCoord3D&) const {}
+};
+
+}  // namespace texbake

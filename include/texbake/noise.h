@@ -1,0 +1,33 @@
+#pragma once
+// Perlin's improved noise (Perlin 2002, "Improving Noise"), with pbrt's
+// variant of the gradient set and seeded permutations.
+
+#include <cstddef>
+#include <cstdint>
+
+namespace texbake {
+
+enum class NoiseVariant {
+    Perlin,  ///< Perlin's 2002 reference: 12 edge gradients padded to 16
+    Pbrt,    ///< pbrt-v3/v4's Noise: hashes 13 and 14 pick other gradients
+};
+
+/// A permutation of 0..255, repeated to 512 entries, and the gradient rule.
+struct NoiseLattice {
+    uint8_t perm[512];
+    NoiseVariant variant = NoiseVariant::Perlin;
+};
+
+/// Seed 0 is Perlin's published table; other seeds are Fisher–Yates shuffles
+/// driven by a fixed hash of the seed. Tables are built once and kept.
+const NoiseLattice& noiseLattice(int64_t seed, NoiseVariant variant);
+
+/// Noise at one point. Any finite double is handled exactly: the lattice
+/// cell is taken modulo 256 in double, the fraction kept in double until it
+/// is in [0, 1). A non-finite coordinate gives 0 (the value at lattice points).
+float noise(const NoiseLattice& lattice, double x, double y, double z);
+
+/// Noise at n points.
+void noise(const NoiseLattice& lattice, const double* x, const double* y, const double* z, float* out, size_t n);
+
+}  // namespace texbake

@@ -1,0 +1,143 @@
+#pragma once
+// A compiled texture graph: the nodes the outputs reach, in dependency order,
+// each writing its channels for a whole batch of samples into its own slot.
+// A node that is used by several parents owns one slot and runs once.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "texbake/sample_batch.h"
+
+namespace texbake {
+
+class Program;
+struct ProgramScratch;
+
+/// Read-only view of a node's output for one batch: 1 or 3 channels.
+struct ConstChannels {
+    const float* c[3] = {nullptr, nullptr, nullptr};
+    int count = 0;
+};
+/// Writable view of a node's output slot.
+struct Channels {
+    float* c[3] = {nullptr, nullptr, nullptr};
+    int count = 0;
+};
+
+/// Handle to another node's output inside the same Program.
+struct Input {
+    int slot = -1;
+    int channels = 0;
+};
+
+/// Pools of per-thread temporaries, reused from batch to batch so the hot
+/// loop never allocates. Lease objects return their item on destruction.
+template <typename T>
+class Pool {
+  public:
+    class Lease {
+      public:
+        Lease(Pool& p) : pool_(p), item_(p.take()) {}
+        ~Lease() { pool_.used_--; }
+        Lease(const Lease&) = delete;
+        Lease& operator=(const Lease&) = delete;
+        T& operator*() { return *item_; }
+        T* operator->() { return item_; }
+
+      private:
+        Pool& pool_;
+        T* item_;
+    };
+
+  private:
+    T* take() {
+        if (used_ == items_.size()) items_.push_back(std::make_unique<T>());
+        return items_[used_++].get();
+    }
+    std::vector<std::unique_ptr<T>> items_;
+    size_t used_ = 0;
+};
+
+/// What a node's eval() sees besides its batch: its inputs, temporaries, and
+/// the means to evaluate a sub-program (supersampling) on a derived batch.
+class EvalContext {
+  public:
+    explicit EvalContext(ProgramScratch& s) : scratch_(s) {}
+
+    /// The input's channels as stored (1 or 3).
+    ConstChannels in(Input i) const;
+    /// The input as RGB: a float input is broadcast (all three point to it).
+    ConstChannels rgb(Input i) const;
+    /// The input's single channel (inputs typed float at compile time).
+    const float* scalar(Input i) const { return in(i).c[0]; }
+
+    /// Evaluates `sub` on `batch`; returns its root's output, valid until the
+    /// next run() of the same sub-program on this thread.
+    ConstChannels run(const Program& sub, const SampleBatch& batch);
+
+    Pool<std::vector<float>>& floats();
+    Pool<TexCoord2D>& coords2D();
+    Pool<TexCoord3D>& coords3D();
+    Pool<SampleBatch>& batches();
+
+  private:
+    ProgramScratch& scratch_;
+};
+
+/// One texture node, compiled. eval() fills `out` (channels() arrays of
+/// batch.n floats) for every sample of the batch.
+class TextureNode {
+  public:
+    virtual ~TextureNode() = default;
+    virtual void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const = 0;
+    int channels() const { return channels_; }
+    void setChannels(int c) { channels_ = c; }
+    /// True for nodes whose output never varies (constants): evaluated once per
+    /// scratch, not once per batch.
+    virtual bool isConstant() const { return false; }
+
+  private:
+    int channels_ = 1;
+};
+
+/// Everything a thread needs to evaluate a Program: slot buffers, pools, and
+/// the scratch of nested sub-programs. Not shared between threads.
+struct ProgramScratch {
+    std::vector<std::vector<float>> slots;  ///< slot-major: channels * capacity
+    std::vector<size_t> constFilled;        ///< for constant slots, samples filled
+    size_t capacity = 0;
+    Pool<std::vector<float>> floats;
+    Pool<TexCoord2D> coords2D;
+    Pool<TexCoord3D> coords3D;
+    Pool<SampleBatch> batches;
+    std::vector<std::pair<const Program*, std::unique_ptr<ProgramScratch>>> subs;
+};
+
+class Program {
+  public:
+    struct Step {
+        std::unique_ptr<TextureNode> node;
+        std::string pointer;  ///< JSON Pointer of the node, for messages
+    };
+
+    /// Evaluates every step on `batch`. Afterwards output(i) holds root i.
+    void eval(const SampleBatch& batch, ProgramScratch& scratch) const;
+    ConstChannels output(const ProgramScratch& scratch, size_t root) const;
+
+    size_t rootCount() const { return roots_.size(); }
+    int rootChannels(size_t root) const { return roots_[root].channels; }
+    size_t stepCount() const { return steps_.size(); }
+    const Step& step(size_t i) const { return steps_[i]; }
+
+    // Construction (used by the compiler).
+    Input addStep(std::unique_ptr<TextureNode> node, std::string pointer);
+    void addRoot(Input i) { roots_.push_back(i); }
+
+  private:
+    void ensureCapacity(ProgramScratch& s, size_t n) const;
+    std::vector<Step> steps_;  ///< slot i is written by step i
+    std::vector<Input> roots_;
+};
+
+}  // namespace texbake

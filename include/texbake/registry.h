@@ -1,0 +1,86 @@
+#pragma once
+// The one table of node types. Parsing, validation, `texbake nodes` and the
+// docs all read it, so they cannot drift apart. Each type declares its
+// parameters once, as data.
+
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace texbake {
+
+class NodeBuilder;
+class TextureNode;
+class Mapping;
+
+enum class ParamKind {
+    Float,         ///< a number literal
+    Int,           ///< an integer literal
+    Bool,          ///< true / false
+    Enum,          ///< one of `choices`
+    String,        ///< free text (file names)
+    Vec3,          ///< [x, y, z]
+    Transform,     ///< an array of transform steps
+    Value,         ///< a float or RGB literal
+    Texture,       ///< float or RGB texture: literal, node name, or inline node
+    FloatTexture,  ///< like Texture, but must be float-valued
+    Mapping,       ///< a mapping node: name or inline object
+};
+
+const char* paramKindName(ParamKind kind);
+
+struct ParamSpec {
+    std::string name;
+    ParamKind kind;
+    nlohmann::json def;  ///< default; null means required (or "none", see doc)
+    std::string doc;
+    std::vector<std::string> choices;  ///< for Enum
+    double lo = -std::numeric_limits<double>::infinity();
+    double hi = std::numeric_limits<double>::infinity();
+    bool required = false;
+};
+
+using TextureFactory = std::function<std::unique_ptr<TextureNode>(NodeBuilder&)>;
+using MappingFactory = std::function<std::shared_ptr<const Mapping>(NodeBuilder&)>;
+
+struct NodeType {
+    /// The "type" string; for mappings the "kind" string (type is "mapping").
+    std::string name;
+    bool isMapping = false;
+    std::string doc;
+    std::string output;  ///< what it yields: "float", "rgb", "float or rgb (...)"
+    std::vector<ParamSpec> params;
+    TextureFactory buildTexture;
+    MappingFactory buildMapping;
+    /// Pure nodes depend on nothing but their texture inputs: when all of those
+    /// are constant the node folds to a constant at compile time.
+    bool pure = false;
+
+    const ParamSpec* param(const std::string& key) const;
+};
+
+class Registry {
+  public:
+    void add(NodeType type);
+    const NodeType* texture(const std::string& name) const;
+    const NodeType* mapping(const std::string& kind) const;
+    const std::vector<NodeType>& textures() const { return textures_; }
+    const std::vector<NodeType>& mappings() const { return mappings_; }
+    std::vector<std::string> textureNames() const;
+    std::vector<std::string> mappingNames() const;
+
+  private:
+    std::vector<NodeType> textures_, mappings_;
+};
+
+/// Fills `r` with every node type texbake knows.
+void registerBuiltinNodes(Registry& r);
+
+/// The registry of built-in nodes, built on first use.
+const Registry& builtinRegistry();
+
+}  // namespace texbake

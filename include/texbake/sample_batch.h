@@ -1,0 +1,54 @@
+#pragma once
+// Structure-of-arrays batches of surface samples and texture coordinates.
+// Every node evaluates a whole batch per call, so dispatch costs vanish and
+// loops over the arrays vectorise.
+
+#include <cstdint>
+#include <vector>
+
+namespace texbake {
+
+/// Three parallel arrays: the SoA form of an array of 3-vectors.
+template <typename T>
+struct Vec3Array {
+    std::vector<T> x, y, z;
+    void resize(size_t n) { x.resize(n); y.resize(n); z.resize(n); }
+};
+
+/// The differential geometry of N surface samples, as pbrt's SurfaceInteraction
+/// holds it for one. Positions and (u, v) are double so that textures far from
+/// the origin keep their precision; partial derivatives are float.
+struct SampleBatch {
+    size_t n = 0;
+    Vec3Array<double> p;      ///< surface point
+    Vec3Array<float> nrm;     ///< unit surface normal
+    Vec3Array<float> dpdu, dpdv;
+    Vec3Array<float> dpdx, dpdy;  ///< change of p one pixel over in x and y
+    std::vector<double> u, v;
+    std::vector<float> dudx, dudy, dvdx, dvdy;
+    /// Global pixel index (y * width + x of the full image) the sample belongs
+    /// to: the seed of every per-pixel random choice, so that results never
+    /// depend on tiles or threads.
+    std::vector<uint32_t> pixel;
+    /// 0 where a camera ray missed the surface (the pixel gets `background`).
+    std::vector<uint8_t> hit;
+
+    void resize(size_t count);
+};
+
+/// Output of a 2D mapping: (s, t) and the four screen-space derivatives.
+struct TexCoord2D {
+    std::vector<float> s, t, dsdx, dsdy, dtdx, dtdy;
+    void resize(size_t n) {
+        s.resize(n); t.resize(n); dsdx.resize(n); dsdy.resize(n); dtdx.resize(n); dtdy.resize(n);
+    }
+};
+
+/// Output of a 3D mapping: a texture-space point (double) and its differentials.
+struct TexCoord3D {
+    Vec3Array<double> p;
+    Vec3Array<float> dpdx, dpdy;
+    void resize(size_t n) { p.resize(n); dpdx.resize(n); dpdy.resize(n); }
+};
+
+}  // namespace texbake

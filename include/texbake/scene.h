@@ -1,0 +1,55 @@
+#pragma once
+// The synthetic world texbake renders: one analytic surface, seen either
+// through the bake grid (pixel (i, j) ↦ (u, v)) or through a perspective
+// camera with ray differentials.
+
+#include <optional>
+
+#include "texbake/sample_batch.h"
+#include "texbake/vecmath.h"
+
+namespace texbake {
+
+enum class Shape { Plane, Sphere, Cylinder };
+
+/// A point of the surface with its partial derivatives.
+struct SurfacePoint {
+    Vec3 p, n, dpdu, dpdv;
+};
+
+struct Surface {
+    Shape shape = Shape::Plane;
+    double radius = 1, zmin = -1, zmax = 1;
+
+    /// p(u, v), n, dpdu, dpdv in closed form (graph-format.md's table).
+    SurfacePoint at(double u, double v) const;
+    /// Nearest hit of the ray o + t·d, t > 0: fills (u, v). False on a miss.
+    bool intersect(const Vec3& o, const Vec3& d, double& u, double& v) const;
+};
+
+struct Camera {
+    Vec3 eye{0, 0, 1}, lookAt{0, 0, 0}, up{0, 1, 0};
+    double fovDegrees = 45;
+};
+
+struct Scene {
+    int width = 512, height = 512;
+    Surface surface;
+    std::optional<Camera> camera;
+
+    /// Fills `batch` with the samples at raster positions (rx[i], ry[i])
+    /// (x right, y down, pixel centres at +0.5). Differentials describe a
+    /// step of `footprint` pixels (1 for rendering; smaller for sub-samples).
+    void generate(const double* rx, const double* ry, const uint32_t* pixel, size_t n,
+                  double footprint, SampleBatch& batch) const;
+
+    /// Baking only: the sample at surface point (u, v) with the bake grid's
+    /// differentials for this resolution.
+    void generateAtUV(double u, double v, SampleBatch& batch) const;
+};
+
+/// Solves [dpdu dpdv]·(du, dv) = dp in the least-squares sense (pbrt-v4's
+/// approach): results clamped to ±1e8, non-finite results become 0.
+void leastSquaresUV(const Vec3& dpdu, const Vec3& dpdv, const Vec3& dp, double& du, double& dv);
+
+}  // namespace texbake

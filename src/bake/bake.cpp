@@ -1,0 +1,266 @@
+#include "texbake/bake.h"
+
+#include <Imath/half.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <thread>
+
+#include "texbake/error.h"
+#include "texbake/random.h"
+
+namespace texbake {
+
+namespace {
+
+constexpr size_t kBatch = 256;
+
+using Clock = std::chrono::steady_clock;
+double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+/// Converts one float to the output dtype and stores it.
+inline void encodeValue(const BakedImage& img, bool srgb, float v, uint8_t* dst) {
+    switch (img.dtype) {
+        case DType::UInt8: {
+            if (!(v == v)) v = 0;  // NaN
+            if (srgb) v = srgbEncode(v);
+            float q = std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f;
+            *dst = uint8_t(q);
+            break;
+        }
+        case DType::UInt16: {
+            if (!(v == v)) v = 0;
+            if (srgb) v = srgbEncode(v);
+            uint16_t q = uint16_t(std::clamp(v, 0.0f, 1.0f) * 65535.0f + 0.5f);
+            std::memcpy(dst, &q, 2);
+            break;
+        }
+        case DType::Half: {
+            if (srgb) v = srgbEncode(v);
+            Imath::half h(v);
+            uint16_t bits = h.bits();
+            std::memcpy(dst, &bits, 2);
+            break;
+        }
+        case DType::Float:
+            if (srgb) v = srgbEncode(v);
+            std::memcpy(dst, &v, 4);
+            break;
+    }
+}
+
+struct Tile {
+    int x0, y0, x1, y1;
+};
+
+/// Per-thread state: reused across tiles, never shared.
+struct Worker {
+    ProgramScratch scratch;
+    SampleBatch batch;
+    std::vector<double> rx, ry;
+    std::vector<uint32_t> pixel;
+    std::vector<double> sums;  ///< reference: per-pixel channel sums of a tile
+    double encodeSeconds = 0;
+};
+
+void stratumCounts(int spp, int& nx, int& ny) {
+    // nx·ny = spp exactly, as square as possible (a prime spp gives strips).
+    nx = int(std::sqrt(double(spp)));
+    while (spp % nx) --nx;
+    ny = spp / nx;
+}
+
+}  // namespace
+
+float srgbEncode(float x) {
+    if (!(x > 0.0031308f)) return x <= 0 ? (x == x ? 0.0f : x) : 12.92f * x;
+    return 1.055f * std::pow(x, 1 / 2.4f) - 0.055f;
+}
+
+float srgbDecode(float x) {
+    if (x <= 0.04045f) return x / 12.92f;
+    return std::pow((x + 0.055f) / 1.055f, 2.4f);
+}
+
+size_t BakedImage::bytesPerValue() const {
+    switch (dtype) {
+        case DType::UInt8: return 1;
+        case DType::UInt16:
+        case DType::Half: return 2;
+        case DType::Float: return 4;
+    }
+    return 1;
+}
+
+float BakedImage::valueAsFloat(size_t i) const {
+    const uint8_t* p = bytes.data() + i * bytesPerValue();
+    switch (dtype) {
+        case DType::UInt8: return *p / 255.0f;
+        case DType::UInt16: {
+            uint16_t q;
+            std::memcpy(&q, p, 2);
+            return q / 65535.0f;
+        }
+        case DType::Half: {
+            uint16_t bits;
+            std::memcpy(&bits, p, 2);
+            Imath::half h;
+            h.setBits(bits);
+            return float(h);
+        }
+        case DType::Float: {
+            float f;
+            std::memcpy(&f, p, 4);
+            return f;
+        }
+    }
+    return 0;
+}
+
+std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, BakeStats* stats) {
+    const Scene& scene = g.scene;
+    int x0 = opt.x0, y0 = opt.y0, x1 = opt.x1, y1 = opt.y1;
+    if (x0 == 0 && y0 == 0 && x1 == 0 && y1 == 0) {
+        x1 = scene.width;
+        y1 = scene.height;
+    }
+    if (x0 < 0 || y0 < 0 || x1 > scene.width || y1 > scene.height || x0 >= x1 || y0 >= y1)
+        throw Error("--region", "the region must lie inside the " + std::to_string(scene.width) + "x" +
+                                    std::to_string(scene.height) + " image and be non-empty");
+    const int W = x1 - x0, H = y1 - y0;
+    const int spp = opt.reference ? std::max(1, opt.spp) : 1;
+
+    std::vector<BakedImage> images(g.outputs.size());
+    for (size_t o = 0; o < images.size(); ++o) {
+        images[o].width = W;
+        images[o].height = H;
+        images[o].channels = g.outputs[o].channels;
+        images[o].dtype = g.outputs[o].dtype;
+        images[o].bytes.resize(size_t(W) * H * images[o].channels * images[o].bytesPerValue());
+    }
+
+    std::vector<Tile> tiles;
+    const int ts = std::max(8, opt.tileSize);
+    for (int ty = y0; ty < y1; ty += ts)
+        for (int tx = x0; tx < x1; tx += ts) tiles.push_back({tx, ty, std::min(tx + ts, x1), std::min(ty + ts, y1)});
+
+    int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    threads = std::max(1, std::min<int>(threads, int(tiles.size())));
+
+    int nx = 1, ny = 1;
+    stratumCounts(spp, nx, ny);
+
+    // Writes pixel (x, y) of output o from channel values v (background on a miss).
+    auto store = [&](size_t o, int x, int y, const float* v, bool hit) {
+        BakedImage& img = images[o];
+        size_t bpv = img.bytesPerValue();
+        uint8_t* dst = img.bytes.data() + ((size_t(y - y0) * W + (x - x0)) * img.channels) * bpv;
+        for (int c = 0; c < img.channels; ++c)
+            encodeValue(img, g.outputs[o].srgb, hit ? v[c] : g.background[c], dst + c * bpv);
+    };
+
+    auto runTile = [&](Worker& w, const Tile& t) {
+        const size_t tilePixels = size_t(t.x1 - t.x0) * (t.y1 - t.y0);
+        const int tw = t.x1 - t.x0;
+        const size_t total = tilePixels * spp;
+        size_t maxChannels = 0;
+        for (auto& o : g.outputs) maxChannels += o.channels;
+        if (opt.reference) w.sums.assign(tilePixels * maxChannels, 0.0);
+        std::vector<float> hitCount;
+        for (size_t start = 0; start < total; start += kBatch) {
+            size_t n = std::min(kBatch, total - start);
+            w.rx.resize(n);
+            w.ry.resize(n);
+            w.pixel.resize(n);
+            for (size_t i = 0; i < n; ++i) {
+                size_t g_ = start + i, local = g_ / spp;
+                int k = int(g_ % spp);
+                int x = t.x0 + int(local % tw), y = t.y0 + int(local / tw);
+                uint32_t pix = uint32_t(size_t(y) * scene.width + x);
+                w.pixel[i] = pix;
+                if (!opt.reference) {
+                    w.rx[i] = x + 0.5;
+                    w.ry[i] = y + 0.5;
+                } else {
+                    uint32_t h = hash32(pix, uint32_t(k), 0x2efe2e9cU);
+                    w.rx[i] = x + (k % nx + double(unitFloat(h))) / nx;
+                    w.ry[i] = y + (k / nx + double(unitFloat(hash32(h)))) / ny;
+                }
+            }
+            scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, opt.reference ? 1.0 / std::sqrt(double(spp)) : 1.0,
+                           w.batch);
+            g.program.eval(w.batch, w.scratch);
+            auto e0 = Clock::now();
+            for (size_t o = 0; o < g.outputs.size(); ++o) {
+                ConstChannels out = g.program.output(w.scratch, o);
+                if (!opt.reference) {
+                    for (size_t i = 0; i < n; ++i) {
+                        float v[3];
+                        for (int c = 0; c < out.count; ++c) v[c] = out.c[c][i];
+                        int x = t.x0 + int((start + i) % tw), y = t.y0 + int((start + i) / tw);
+                        store(o, x, y, v, w.batch.hit[i]);
+                    }
+                } else {
+                    size_t base = 0;
+                    for (size_t q = 0; q < o; ++q) base += g.outputs[q].channels;
+                    for (size_t i = 0; i < n; ++i) {
+                        size_t local = (start + i) / spp;
+                        double* s = &w.sums[local * maxChannels + base];
+                        for (int c = 0; c < out.count; ++c)
+                            s[c] += w.batch.hit[i] ? out.c[c][i] : g.background[c];
+                    }
+                }
+            }
+            w.encodeSeconds += seconds(e0, Clock::now());
+        }
+        if (opt.reference) {
+            auto e0 = Clock::now();
+            for (size_t local = 0; local < tilePixels; ++local) {
+                int x = t.x0 + int(local % tw), y = t.y0 + int(local / tw);
+                size_t base = 0;
+                for (size_t o = 0; o < g.outputs.size(); ++o) {
+                    float v[3];
+                    for (int c = 0; c < g.outputs[o].channels; ++c)
+                        v[c] = float(w.sums[local * maxChannels + base + c] / spp);
+                    store(o, x, y, v, true);
+                    base += g.outputs[o].channels;
+                }
+            }
+            w.encodeSeconds += seconds(e0, Clock::now());
+        }
+    };
+
+    std::atomic<size_t> next{0};
+    std::vector<Worker> workers(threads);
+    std::mutex errorMutex;
+    std::exception_ptr error;
+    auto loop = [&](int id) {
+        try {
+            for (size_t i; (i = next.fetch_add(1)) < tiles.size();) runTile(workers[id], tiles[i]);
+        } catch (...) {
+            std::lock_guard<std::mutex> lock(errorMutex);
+            if (!error) error = std::current_exception();
+            next = tiles.size();
+        }
+    };
+    auto t0 = Clock::now();
+    std::vector<std::thread> pool;
+    for (int i = 1; i < threads; ++i) pool.emplace_back(loop, i);
+    loop(0);
+    for (auto& th : pool) th.join();
+    if (error) std::rethrow_exception(error);
+    if (stats) {
+        stats->evalSeconds = seconds(t0, Clock::now());
+        stats->encodeSeconds = 0;
+        for (auto& w : workers) stats->encodeSeconds += w.encodeSeconds;
+        stats->samples = uint64_t(W) * H * spp;
+        stats->threads = threads;
+    }
+    return images;
+}
+
+}  // namespace texbake

@@ -1,0 +1,89 @@
+// Writing images through OpenImageIO, atomically: temporary, then rename.
+
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "texbake/bake.h"
+#include "texbake/error.h"
+
+namespace texbake {
+
+namespace {
+
+OIIO::TypeDesc oiioType(DType d) {
+    switch (d) {
+        case DType::UInt8: return OIIO::TypeDesc::UINT8;
+        case DType::UInt16: return OIIO::TypeDesc::UINT16;
+        case DType::Half: return OIIO::TypeDesc::HALF;
+        case DType::Float: return OIIO::TypeDesc::FLOAT;
+    }
+    return OIIO::TypeDesc::UINT8;
+}
+
+/// A sibling of `path` that keeps its extension (OpenImageIO picks the
+/// format by extension): dir/.name.texbake-PID-N.ext
+std::filesystem::path temporaryFor(const std::filesystem::path& path, int n) {
+    std::string name = "." + path.stem().string() + ".texbake-" + std::to_string(::getpid()) + "-" +
+                       std::to_string(n) + path.extension().string();
+    return path.parent_path() / name;
+}
+
+void writeOne(const std::filesystem::path& file, const BakedImage& img,
+              const std::vector<std::pair<std::string, std::string>>& metadata, const std::string& label) {
+    auto out = OIIO::ImageOutput::create(file.string());
+    if (!out) throw Error(label, "cannot write this format: " + OIIO::geterror());
+    OIIO::ImageSpec spec(img.width, img.height, img.channels, oiioType(img.dtype));
+    if (img.channels == 3) spec.channelnames = {"R", "G", "B"};
+    else spec.channelnames = {"Y"};
+    for (auto& [k, v] : metadata) spec.attribute(k, v);
+    std::string ext = file.extension().string();
+    if (ext == ".png") spec.attribute("png:compressionLevel", 6);
+    if (ext == ".exr") spec.attribute("compression", "zip");
+    if (!out->open(file.string(), spec)) throw Error(label, "cannot open for writing: " + out->geterror());
+    if (!out->write_image(oiioType(img.dtype), img.bytes.data())) {
+        std::string e = out->geterror();
+        out->close();
+        throw Error(label, "write failed: " + e);
+    }
+    if (!out->close()) throw Error(label, "write failed: " + out->geterror());
+}
+
+}  // namespace
+
+void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const std::vector<BakedImage>& images,
+                       const std::vector<std::pair<std::string, std::string>>& metadata) {
+    std::vector<std::filesystem::path> temps;
+    auto cleanup = [&] {
+        std::error_code ec;
+        for (auto& t : temps) std::filesystem::remove(t, ec);
+    };
+    try {
+        for (size_t i = 0; i < paths.size(); ++i) {
+            std::error_code ec;
+            auto dir = paths[i].parent_path();
+            if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
+                throw Error(paths[i].string(), "the folder " + dir.string() + " does not exist");
+            if (std::filesystem::is_directory(paths[i], ec))
+                throw Error(paths[i].string(), "is a directory");
+            temps.push_back(temporaryFor(paths[i], int(i)));
+            writeOne(temps.back(), images[i], metadata, paths[i].string());
+        }
+        for (size_t i = 0; i < paths.size(); ++i) {
+            std::error_code ec;
+            std::filesystem::rename(temps[i], paths[i], ec);
+            if (ec) throw Error(paths[i].string(), "cannot rename the finished file into place: " + ec.message());
+        }
+    } catch (...) {
+        cleanup();
+        throw;
+    }
+}
+
+void writeImageAtomic(const std::filesystem::path& path, const BakedImage& image,
+                      const std::vector<std::pair<std::string, std::string>>& metadata) {
+    writeImagesAtomic({path}, {image}, metadata);
+}
+
+}  // namespace texbake

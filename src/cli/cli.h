@@ -1,0 +1,27 @@
+#pragma once
+// One file per subcommand; each registers itself on the root app and sets
+// `status` when it runs. Library errors propagate as texbake::Error.
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "texbake/graph.h"
+
+namespace texbake::cli {
+
+void addRender(CLI::App& app, int& status);
+void addProbe(CLI::App& app, int& status);
+void addValidate(CLI::App& app, int& status);
+void addNodes(CLI::App& app, int& status);
+
+/// Loads GRAPH and applies every --set, in order.
+Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets);
+
+/// Where an output is written: -o paths as given (relative to the current
+/// folder), graph outputs under --outdir or else the graph's folder.
+std::filesystem::path outputPath(const Graph& g, const std::string& file, const std::string& outdir, bool fromCommandLine);
+
+}  // namespace texbake::cli

@@ -1,0 +1,89 @@
+// texbake nodes: the node types and their parameters, read from the same
+// registry that parses graphs.
+
+#include <iostream>
+
+#include "cli/cli.h"
+#include "texbake/error.h"
+#include "texbake/registry.h"
+
+namespace texbake::cli {
+
+namespace {
+
+std::string defaultText(const ParamSpec& p) {
+    if (p.required) return "(required)";
+    if (p.def.is_null()) return p.kind == ParamKind::Mapping ? "(uv / solid)" : "(none)";
+    if (p.def.is_string()) return p.def.get<std::string>();
+    return p.def.dump();
+}
+
+nlohmann::json typeJson(const NodeType& t) {
+    nlohmann::json j = {{"name", t.name}, {"doc", t.doc}, {"output", t.output}};
+    if (t.isMapping) j["type"] = "mapping";
+    nlohmann::json ps = nlohmann::json::array();
+    for (auto& p : t.params) {
+        nlohmann::json q = {{"name", p.name}, {"kind", paramKindName(p.kind)}, {"default", p.def}, {"doc", p.doc}};
+        if (!p.choices.empty()) q["choices"] = p.choices;
+        if (std::isfinite(p.lo)) q["min"] = p.lo;
+        if (std::isfinite(p.hi)) q["max"] = p.hi;
+        if (p.required) q["required"] = true;
+        ps.push_back(q);
+    }
+    j["params"] = ps;
+    return j;
+}
+
+void printType(const NodeType& t) {
+    if (t.isMapping) std::cout << "mapping kind=" << t.name << "  (" << t.output << ")\n  " << t.doc << "\n";
+    else std::cout << t.name << "  -> " << t.output << "\n  " << t.doc << "\n";
+    for (auto& p : t.params) {
+        std::string kind = paramKindName(p.kind);
+        if (!p.choices.empty()) {
+            kind = "";
+            for (auto& c : p.choices) kind += (kind.empty() ? "" : "|") + c;
+        }
+        std::printf("    %-10s %-22s %-14s %s\n", p.name.c_str(), kind.c_str(), defaultText(p).c_str(), p.doc.c_str());
+    }
+}
+
+}  // namespace
+
+void addNodes(CLI::App& app, int& status) {
+    auto type = std::make_shared<std::string>();
+    auto json = std::make_shared<bool>(false);
+    CLI::App* c = app.add_subcommand("nodes", "list node types with every parameter, its type and default");
+    c->add_option("type", *type, "show only this type (or a mapping kind)");
+    c->add_flag("--json", *json, "print as JSON");
+    c->callback([type, json, &status] {
+        const Registry& r = builtinRegistry();
+        std::vector<const NodeType*> list;
+        if (type->empty()) {
+            for (auto& t : r.mappings()) list.push_back(&t);
+            for (auto& t : r.textures()) list.push_back(&t);
+        } else {
+            if (const NodeType* t = r.texture(*type)) list.push_back(t);
+            else if (const NodeType* m = r.mapping(*type)) list.push_back(m);
+            else if (*type == "mapping")
+                for (auto& t : r.mappings()) list.push_back(&t);
+            else {
+                auto names = r.textureNames();
+                for (auto& n : r.mappingNames()) names.push_back(n);
+                throw Error("nodes " + *type, "unknown node type" + didYouMean(closestMatch(*type, names)));
+            }
+        }
+        if (*json) {
+            nlohmann::json all = nlohmann::json::array();
+            for (auto* t : list) all.push_back(typeJson(*t));
+            std::cout << all.dump(2) << "\n";
+        } else {
+            for (auto* t : list) {
+                printType(*t);
+                std::cout << "\n";
+            }
+        }
+        status = 0;
+    });
+}
+
+}  // namespace texbake::cli

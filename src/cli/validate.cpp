@@ -1,0 +1,25 @@
+// texbake validate: checks a graph without evaluating it.
+
+#include <iostream>
+
+#include "cli/cli.h"
+
+namespace texbake::cli {
+
+void addValidate(CLI::App& app, int& status) {
+    auto graph = std::make_shared<std::string>();
+    auto sets = std::make_shared<std::vector<std::string>>();
+    CLI::App* c = app.add_subcommand("validate", "check a graph without evaluating it");
+    c->add_option("graph", *graph, "graph file (JSON)")->required();
+    c->add_option("--set", *sets, "override a parameter: NODE.PARAM=JSON (repeatable)");
+    c->callback([graph, sets, &status] {
+        Graph g = loadWithOverrides(*graph, *sets);
+        auto cg = compile(g);
+        std::cout << *graph << ": ok (" << cg->outputs.size() << " output" << (cg->outputs.size() == 1 ? "" : "s")
+                  << ", " << cg->program.stepCount() << " nodes to evaluate, " << cg->scene.width << "x"
+                  << cg->scene.height << ")\n";
+        status = 0;
+    });
+}
+
+}  // namespace texbake::cli

@@ -1,0 +1,256 @@
+// The synthetic surfaces, the bake grid and the perspective camera with ray
+// differentials. Conventions are graph-format.md's: raster y runs down, the
+// bake grid's v = 0 is the bottom row.
+
+#include "texbake/scene.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace texbake {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+void store(Vec3Array<float>& a, size_t i, const Vec3& v) {
+    a.x[i] = float(v.x);
+    a.y[i] = float(v.y);
+    a.z[i] = float(v.z);
+}
+
+double wrapPhi(double x, double y) {
+    double phi = std::atan2(y, x);
+    return phi < 0 ? phi + 2 * kPi : phi;
+}
+
+}  // namespace
+
+void SampleBatch::resize(size_t count) {
+    n = count;
+    p.resize(count);
+    nrm.resize(count);
+    dpdu.resize(count);
+    dpdv.resize(count);
+    dpdx.resize(count);
+    dpdy.resize(count);
+    u.resize(count);
+    v.resize(count);
+    dudx.resize(count);
+    dudy.resize(count);
+    dvdx.resize(count);
+    dvdy.resize(count);
+    pixel.resize(count);
+    hit.resize(count);
+}
+
+SurfacePoint Surface::at(double u, double v) const {
+    SurfacePoint s;
+    switch (shape) {
+        case Shape::Plane:
+            s.p = {u, v, 0};
+            s.n = {0, 0, 1};
+            s.dpdu = {1, 0, 0};
+            s.dpdv = {0, 1, 0};
+            break;
+        case Shape::Sphere: {
+            double phi = 2 * kPi * u, theta = kPi * (1 - v);
+            double st = std::sin(theta), ct = std::cos(theta), sp = std::sin(phi), cp = std::cos(phi);
+            s.n = {st * cp, st * sp, ct};
+            s.p = s.n * radius;
+            s.dpdu = Vec3{-st * sp, st * cp, 0} * (2 * kPi * radius);
+            // dp/dv = dp/dθ · dθ/dv with dθ/dv = −π.
+            s.dpdv = Vec3{ct * cp, ct * sp, -st} * (-kPi * radius);
+            break;
+        }
+        case Shape::Cylinder: {
+            double phi = 2 * kPi * u, sp = std::sin(phi), cp = std::cos(phi);
+            s.p = {radius * cp, radius * sp, zmin + v * (zmax - zmin)};
+            s.n = {cp, sp, 0};
+            s.dpdu = Vec3{-radius * sp, radius * cp, 0} * (2 * kPi);
+            s.dpdv = {0, 0, zmax - zmin};
+            break;
+        }
+    }
+    return s;
+}
+
+bool Surface::intersect(const Vec3& o, const Vec3& d, double& u, double& v) const {
+    switch (shape) {
+        case Shape::Plane: {
+            if (d.z == 0) return false;
+            double t = -o.z / d.z;
+            if (!(t > 0) || !std::isfinite(t)) return false;
+            Vec3 p = o + d * t;
+            if (!isFinite(p)) return false;
+            u = p.x;
+            v = p.y;
+            return true;
+        }
+        case Shape::Sphere: {
+            // |o + t d|² = r²; the numerically stable form of the quadratic roots.
+            double a = dot(d, d), b = 2 * dot(o, d), c = dot(o, o) - radius * radius;
+            double disc = b * b - 4 * a * c;
+            if (!(disc >= 0) || a == 0) return false;
+            double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+            double t0 = q / a, t1 = c / q;
+            if (t0 > t1) std::swap(t0, t1);
+            double t = t0 > 0 ? t0 : t1;
+            if (!(t > 0) || !std::isfinite(t)) return false;
+            Vec3 p = o + d * t;
+            u = wrapPhi(p.x, p.y) / (2 * kPi);
+            double theta = std::acos(std::clamp(p.z / radius, -1.0, 1.0));
+            v = 1 - theta / kPi;
+            return true;
+        }
+        case Shape::Cylinder: {
+            double a = d.x * d.x + d.y * d.y, b = 2 * (o.x * d.x + o.y * d.y),
+                   c = o.x * o.x + o.y * o.y - radius * radius;
+            double disc = b * b - 4 * a * c;
+            if (!(disc >= 0) || a == 0) return false;
+            double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
+            double ts[2] = {q / a, q != 0 ? c / q : q / a};
+            if (ts[0] > ts[1]) std::swap(ts[0], ts[1]);
+            for (double t : ts) {
+                if (!(t > 0) || !std::isfinite(t)) continue;
+                Vec3 p = o + d * t;
+                if (p.z < std::min(zmin, zmax) || p.z > std::max(zmin, zmax)) continue;
+                u = wrapPhi(p.x, p.y) / (2 * kPi);
+                v = zmax != zmin ? (p.z - zmin) / (zmax - zmin) : 0;
+                return true;
+            }
+            return false;
+        }
+    }
+    return false;
+}
+
+void leastSquaresUV(const Vec3& dpdu, const Vec3& dpdv, const Vec3& dp, double& du, double& dv) {
+    double a = dot(dpdu, dpdu), b = dot(dpdu, dpdv), c = dot(dpdv, dpdv);
+    double ru = dot(dpdu, dp), rv = dot(dpdv, dp);
+    double det = a * c - b * b;
+    if (std::isfinite(det) && det > 1e-12 * a * c && det > 0) {
+        du = (c * ru - b * rv) / det;
+        dv = (a * rv - b * ru) / det;
+    } else if (a >= c && a > 0) {
+        // Degenerate (a pole, or parallel partials): solve along the longer one.
+        du = ru / a;
+        dv = 0;
+    } else if (c > 0) {
+        du = 0;
+        dv = rv / c;
+    } else {
+        du = dv = 0;
+    }
+    auto clean = [](double x) { return std::isfinite(x) ? std::clamp(x, -1e8, 1e8) : 0.0; };
+    du = clean(du);
+    dv = clean(dv);
+}
+
+void Scene::generate(const double* rx, const double* ry, const uint32_t* pixel, size_t n, double footprint,
+                     SampleBatch& b) const {
+    b.resize(n);
+    const double W = width, H = height;
+    Vec3 forward, right, upc;
+    double kx = 0, ky = 0;
+    if (camera) {
+        forward = normalize(camera->lookAt - camera->eye);
+        right = normalize(cross(forward, camera->up));
+        upc = cross(right, forward);
+        double tanHalf = std::tan(camera->fovDegrees * kPi / 360.0);
+        kx = tanHalf * std::max(W / H, 1.0);
+        ky = tanHalf * std::max(H / W, 1.0);
+    }
+    for (size_t i = 0; i < n; ++i) {
+        b.pixel[i] = pixel[i];
+        double u, v, dudx, dudy, dvdx, dvdy;
+        Vec3 dpdx, dpdy;
+        SurfacePoint sp;
+        bool hit = true;
+        if (!camera) {
+            u = rx[i] / W;
+            v = 1 - ry[i] / H;
+            dudx = footprint / W;
+            dvdy = -footprint / H;
+            dudy = dvdx = 0;
+            sp = surface.at(u, v);
+            dpdx = sp.dpdu * dudx;
+            dpdy = sp.dpdv * dvdy;
+        } else {
+            auto dirAt = [&](double x, double y) {
+                double sx = (2 * x / W - 1) * kx, sy = (1 - 2 * y / H) * ky;
+                return forward + right * sx + upc * sy;
+            };
+            Vec3 d = dirAt(rx[i], ry[i]);
+            hit = surface.intersect(camera->eye, d, u, v);
+            if (hit) {
+                sp = surface.at(u, v);
+                // Offset rays one footprint over, against the tangent plane at p.
+                auto offset = [&](const Vec3& dir) {
+                    double denom = dot(sp.n, dir);
+                    double t = dot(sp.n, sp.p - camera->eye) / denom;
+                    Vec3 q = camera->eye + dir * t;
+                    Vec3 dp = q - sp.p;
+                    return std::isfinite(t) && isFinite(dp) ? dp : Vec3{};
+                };
+                dpdx = offset(dirAt(rx[i] + footprint, ry[i]));
+                dpdy = offset(dirAt(rx[i], ry[i] + footprint));
+                leastSquaresUV(sp.dpdu, sp.dpdv, dpdx, dudx, dvdx);
+                leastSquaresUV(sp.dpdu, sp.dpdv, dpdy, dudy, dvdy);
+                // Keep dp consistent with the clamp applied to du/dv.
+                auto clampVec = [](Vec3 x) {
+                    for (double* c : {&x.x, &x.y, &x.z}) *c = std::clamp(*c, -1e8, 1e8);
+                    return x;
+                };
+                dpdx = clampVec(dpdx);
+                dpdy = clampVec(dpdy);
+            } else {
+                u = v = 0;
+                sp = SurfacePoint{{0, 0, 0}, {0, 0, 1}, {0, 0, 0}, {0, 0, 0}};
+                dudx = dudy = dvdx = dvdy = 0;
+                dpdx = dpdy = {};
+            }
+        }
+        b.hit[i] = hit;
+        b.p.x[i] = sp.p.x;
+        b.p.y[i] = sp.p.y;
+        b.p.z[i] = sp.p.z;
+        store(b.nrm, i, sp.n);
+        store(b.dpdu, i, sp.dpdu);
+        store(b.dpdv, i, sp.dpdv);
+        store(b.dpdx, i, dpdx);
+        store(b.dpdy, i, dpdy);
+        b.u[i] = u;
+        b.v[i] = v;
+        b.dudx[i] = float(dudx);
+        b.dudy[i] = float(dudy);
+        b.dvdx[i] = float(dvdx);
+        b.dvdy[i] = float(dvdy);
+    }
+}
+
+void Scene::generateAtUV(double u, double v, SampleBatch& b) const {
+    b.resize(1);
+    double px = std::clamp(std::floor(u * width), 0.0, width - 1.0);
+    double py = std::clamp(std::floor((1 - v) * height), 0.0, height - 1.0);
+    b.pixel[0] = uint32_t(py * width + px);
+    b.hit[0] = 1;
+    SurfacePoint sp = surface.at(u, v);
+    double dudx = 1.0 / width, dvdy = -1.0 / height;
+    b.p.x[0] = sp.p.x;
+    b.p.y[0] = sp.p.y;
+    b.p.z[0] = sp.p.z;
+    store(b.nrm, 0, sp.n);
+    store(b.dpdu, 0, sp.dpdu);
+    store(b.dpdv, 0, sp.dpdv);
+    store(b.dpdx, 0, sp.dpdu * dudx);
+    store(b.dpdy, 0, sp.dpdv * dvdy);
+    b.u[0] = u;
+    b.v[0] = v;
+    b.dudx[0] = float(dudx);
+    b.dudy[0] = 0;
+    b.dvdx[0] = 0;
+    b.dvdy[0] = float(dvdy);
+}
+
+}  // namespace texbake

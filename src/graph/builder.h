@@ -1,0 +1,85 @@
+#pragma once
+// What a node type's factory sees while the graph compiles: its parameters,
+// already validated against the registry, and the means to compile the nodes
+// and mappings they refer to.
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "texbake/graph.h"
+#include "texbake/mapping.h"
+#include "texbake/program.h"
+#include "texbake/registry.h"
+#include "texbake/vecmath.h"
+
+namespace texbake {
+
+class Compiler;
+
+class NodeBuilder {
+  public:
+    NodeBuilder(Compiler& c, const NodeType& type, const nlohmann::json& node, std::string pointer)
+        : compiler_(c), type_(type), node_(node), pointer_(std::move(pointer)) {}
+
+    /// True when the graph gives the parameter (false: the default applies).
+    bool has(const std::string& key) const;
+
+    double number(const std::string& key) const;
+    int integer(const std::string& key) const;
+    bool boolean(const std::string& key) const;
+    std::string choice(const std::string& key) const;
+    std::string string(const std::string& key) const;
+    Vec3 vec3(const std::string& key) const;
+    Transform transform(const std::string& key) const;
+    /// A float (1 entry) or RGB (3 entries) literal.
+    std::vector<float> value(const std::string& key) const;
+
+    /// Compiles the texture parameter into the current program.
+    Input texture(const std::string& key);
+    /// Like texture(), but the node must be float-valued.
+    Input floatTexture(const std::string& key);
+    /// Compiles the texture parameter as a separate program, to be evaluated
+    /// at points of the node's own choosing (supersampling).
+    std::shared_ptr<const Program> subprogram(const std::string& key);
+
+    std::shared_ptr<const Mapping> mapping2D(const std::string& key = "mapping");
+    std::shared_ptr<const Mapping> mapping3D(const std::string& key = "mapping");
+
+    /// `render --reference`: every antialiasing off.
+    bool reference() const;
+    const std::filesystem::path& graphDir() const;
+    /// The JSON Pointer of the node, or of one of its parameters.
+    std::string pointer(const std::string& key = "") const;
+    [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+
+    /// For constant folding: every texture input seen so far was constant,
+    /// and no mapping or sub-program was requested.
+    bool dependsOnlyOnConstants() const { return onlyConstants_; }
+    const std::vector<Input>& inputs() const { return inputs_; }
+
+  private:
+    const nlohmann::json* get(const std::string& key) const;
+    const ParamSpec& spec(const std::string& key) const;
+
+    Compiler& compiler_;
+    const NodeType& type_;
+    const nlohmann::json& node_;
+    std::string pointer_;
+    bool onlyConstants_ = true;
+    std::vector<Input> inputs_;
+};
+
+/// Checks a literal parameter value against its spec; throws at `pointer`.
+void checkLiteral(const ParamSpec& spec, const nlohmann::json& value, const std::string& pointer);
+
+/// Escapes a key for use in a JSON Pointer (RFC 6901: ~ → ~0, / → ~1).
+std::string pointerEscape(const std::string& key);
+
+/// Short human description of a JSON value's type ("a string", "an array of 2").
+std::string describeJson(const nlohmann::json& v);
+
+}  // namespace texbake

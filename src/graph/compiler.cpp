@@ -1,0 +1,307 @@
+// Compiling graph nodes: name resolution, inline nodes, float/RGB typing,
+// cycle detection, sharing and constant folding.
+
+#include "graph/compiler.h"
+
+#include "texbake/error.h"
+
+namespace texbake {
+
+using nlohmann::json;
+
+namespace {
+
+// Deep enough for any hand-written or generated graph, shallow enough that
+// recursion can never exhaust the stack.
+constexpr size_t kMaxDepth = 1000;
+
+std::string nodeLabel(const std::string& pointer) {
+    // "/nodes/a" -> "a"; inline nodes keep their full pointer.
+    const std::string prefix = "/nodes/";
+    if (pointer.rfind(prefix, 0) == 0 && pointer.find('/', prefix.size()) == std::string::npos)
+        return pointer.substr(prefix.size());
+    return pointer;
+}
+
+const json& nodesOf(const Graph& g) {
+    static const json empty = json::object();
+    auto it = g.doc().find("nodes");
+    return it != g.doc().end() ? *it : empty;
+}
+
+std::vector<std::string> nodeNames(const Graph& g) {
+    std::vector<std::string> names;
+    for (auto it = nodesOf(g).begin(); it != nodesOf(g).end(); ++it) names.push_back(it.key());
+    return names;
+}
+
+[[noreturn]] void unknownNode(const Graph& g, const std::string& name, const std::string& pointer) {
+    throw Error(pointer, "no node named \"" + name + "\"" + didYouMean(closestMatch(name, nodeNames(g))));
+}
+
+const NodeType& lookupType(const Registry& r, const json& node, const std::string& pointer) {
+    auto t = node.find("type");
+    if (t == node.end()) throw Error(pointer, "node has no \"type\"");
+    if (!t->is_string()) throw Error(pointer + "/type", "expected a string, got " + describeJson(*t));
+    std::string type = t->get<std::string>();
+    if (type == "mapping") {
+        auto k = node.find("kind");
+        if (k == node.end()) throw Error(pointer, "mapping has no \"kind\"");
+        if (!k->is_string()) throw Error(pointer + "/kind", "expected a string, got " + describeJson(*k));
+        const NodeType* m = r.mapping(k->get<std::string>());
+        if (!m) {
+            std::string list;
+            for (auto& n : r.mappingNames()) list += (list.empty() ? "" : ", ") + n;
+            throw Error(pointer + "/kind", "unknown mapping kind \"" + k->get<std::string>() + "\"" +
+                                               didYouMean(closestMatch(k->get<std::string>(), r.mappingNames())) +
+                                               " (choices: " + list + ")");
+        }
+        return *m;
+    }
+    const NodeType* nt = r.texture(type);
+    if (!nt) {
+        auto names = r.textureNames();
+        names.push_back("mapping");
+        throw Error(pointer + "/type", "unknown node type \"" + type + "\"" + didYouMean(closestMatch(type, names)) +
+                                           " (see `texbake nodes`)");
+    }
+    return *nt;
+}
+
+void checkNode(const Graph& g, const Registry& r, const json& node, const std::string& pointer, size_t depth);
+
+void checkReference(const Graph& g, const Registry& r, const ParamSpec& spec, const json& v,
+                    const std::string& pointer, size_t depth) {
+    bool isMapping = spec.kind == ParamKind::Mapping;
+    if (v.is_string()) {
+        const std::string name = v.get<std::string>();
+        auto it = nodesOf(g).find(name);
+        if (it == nodesOf(g).end()) unknownNode(g, name, pointer);
+        return;
+    }
+    if (v.is_object()) {
+        checkNode(g, r, v, pointer, depth + 1);
+        return;
+    }
+    if (!isMapping && v.is_number()) {
+        checkLiteral(ParamSpec{spec.name, ParamKind::Value, 0, ""}, v, pointer);
+        return;
+    }
+    if (!isMapping && v.is_array() && v.size() == 3) {
+        checkLiteral(ParamSpec{spec.name, ParamKind::Value, 0, ""}, v, pointer);
+        return;
+    }
+    if (isMapping)
+        throw Error(pointer, "expected a mapping: a node name or an inline {\"type\": \"mapping\", ...}, got " +
+                                 describeJson(v));
+    throw Error(pointer, "expected a texture: a number, [r, g, b], a node name or an inline node, got " +
+                             describeJson(v));
+}
+
+void checkNode(const Graph& g, const Registry& r, const json& node, const std::string& pointer, size_t depth) {
+    if (depth > kMaxDepth)
+        throw Error(pointer, "inline nodes nest deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (!node.is_object()) throw Error(pointer, "expected a node object, got " + describeJson(node));
+    const NodeType& type = lookupType(r, node, pointer);
+    for (auto it = node.begin(); it != node.end(); ++it) {
+        const std::string& key = it.key();
+        if (key == "type" || (type.isMapping && key == "kind")) continue;
+        std::string kp = pointer + "/" + pointerEscape(key);
+        const ParamSpec* spec = type.param(key);
+        if (!spec) {
+            std::vector<std::string> names;
+            for (auto& p : type.params) names.push_back(p.name);
+            std::string what = type.isMapping ? "mapping kind " + type.name : type.name;
+            throw Error(kp, "unknown parameter \"" + key + "\" for " + what + didYouMean(closestMatch(key, names)));
+        }
+        switch (spec->kind) {
+            case ParamKind::Texture:
+            case ParamKind::FloatTexture:
+            case ParamKind::Mapping: checkReference(g, r, *spec, it.value(), kp, depth); break;
+            default: checkLiteral(*spec, it.value(), kp);
+        }
+    }
+    for (auto& p : type.params)
+        if (p.required && !node.contains(p.name))
+            throw Error(pointer, type.name + " needs \"" + p.name + "\" (" + p.doc + ")");
+}
+
+class ConstantNode final : public TextureNode {
+  public:
+    explicit ConstantNode(std::vector<float> v) : value_(std::move(v)) { setChannels(int(value_.size())); }
+    void eval(EvalContext&, const SampleBatch& b, Channels out) const override {
+        for (int c = 0; c < out.count; ++c)
+            for (size_t i = 0; i < b.n; ++i) out.c[c][i] = value_[c];
+    }
+    bool isConstant() const override { return true; }
+
+  private:
+    std::vector<float> value_;
+};
+
+}  // namespace
+
+std::unique_ptr<TextureNode> makeConstantNode(std::vector<float> value) {
+    return std::make_unique<ConstantNode>(std::move(value));
+}
+
+void checkAllNodes(const Graph& g, const Registry& r) {
+    auto it = g.doc().find("nodes");
+    if (it == g.doc().end()) return;
+    if (!it->is_object()) throw Error("/nodes", "expected an object of named nodes, got " + describeJson(*it));
+    for (auto n = it->begin(); n != it->end(); ++n) checkNode(g, r, n.value(), "/nodes/" + pointerEscape(n.key()), 0);
+}
+
+Input Compiler::constant(std::vector<float> value, const std::string& pointer) {
+    auto m = memo_.find(pointer);
+    if (m != memo_.end()) return m->second;
+    Input in = program_.addStep(makeConstantNode(std::move(value)), pointer);
+    memo_[pointer] = in;
+    return in;
+}
+
+Input Compiler::texture(const json& v, const std::string& pointer) {
+    if (v.is_number()) return constant({v.get<float>()}, pointer);
+    if (v.is_array()) return constant({v[0].get<float>(), v[1].get<float>(), v[2].get<float>()}, pointer);
+    if (v.is_string()) {
+        const std::string name = v.get<std::string>();
+        auto it = nodesOf(*shared_.graph).find(name);
+        if (it == nodesOf(*shared_.graph).end()) unknownNode(*shared_.graph, name, pointer);
+        return node(*it, "/nodes/" + pointerEscape(name));
+    }
+    return node(v, pointer);
+}
+
+Input Compiler::node(const json& n, const std::string& pointer) {
+    auto m = memo_.find(pointer);
+    if (m != memo_.end()) return m->second;
+    auto& stack = shared_.stack;
+    for (size_t i = 0; i < stack.size(); ++i) {
+        if (stack[i] != pointer) continue;
+        std::string cycle;
+        for (size_t j = i; j < stack.size(); ++j) cycle += nodeLabel(stack[j]) + " -> ";
+        throw Error(pointer, "cycle: " + cycle + nodeLabel(pointer));
+    }
+    if (stack.size() > kMaxDepth)
+        throw Error(pointer, "the graph nests deeper than " + std::to_string(kMaxDepth) + " nodes");
+    const NodeType& type = lookupType(*shared_.registry, n, pointer);
+    if (type.isMapping)
+        throw Error(pointer, "\"" + nodeLabel(pointer) + "\" is a mapping, not a texture");
+    stack.push_back(pointer);
+    NodeBuilder b(*this, type, n, pointer);
+    std::unique_ptr<TextureNode> built = type.buildTexture(b);
+    stack.pop_back();
+
+    if (type.pure && b.dependsOnlyOnConstants()) {
+        // Fold: evaluate once on a one-sample batch, keep the value.
+        ProgramScratch scratch;
+        scratch.slots.resize(program_.stepCount());
+        scratch.capacity = 1;
+        SampleBatch one;
+        one.resize(1);
+        EvalContext ctx(scratch);
+        for (Input in : b.inputs()) {
+            scratch.slots[in.slot].resize(in.channels);
+            Channels ch{{nullptr, nullptr, nullptr}, in.channels};
+            for (int c = 0; c < in.channels; ++c) ch.c[c] = &scratch.slots[in.slot][c];
+            // Constants ignore the batch; ch's stride is 1 since n == 1.
+            program_.step(in.slot).node->eval(ctx, one, ch);
+        }
+        std::vector<float> value(built->channels());
+        Channels out{{nullptr, nullptr, nullptr}, built->channels()};
+        for (int c = 0; c < built->channels(); ++c) out.c[c] = &value[c];
+        built->eval(ctx, one, out);
+        built = makeConstantNode(std::move(value));
+    }
+    Input in = program_.addStep(std::move(built), pointer);
+    memo_[pointer] = in;
+    return in;
+}
+
+std::shared_ptr<const Mapping> Compiler::mapping(const json* v, const std::string& pointer, bool want3D) {
+    const Registry& r = *shared_.registry;
+    std::string key = pointer;
+    const json* node = v;
+    if (v && v->is_string()) {
+        const std::string name = v->get<std::string>();
+        auto it = nodesOf(*shared_.graph).find(name);
+        if (it == nodesOf(*shared_.graph).end()) unknownNode(*shared_.graph, name, pointer);
+        key = "/nodes/" + pointerEscape(name);
+        node = &*it;
+    }
+    auto memo = shared_.mappings.find(key);
+    std::shared_ptr<const Mapping> m;
+    if (memo != shared_.mappings.end()) {
+        m = memo->second;
+    } else if (!node) {
+        // Absent: uv for 2D textures, solid identity for 3D ones.
+        static const json uv = {{"type", "mapping"}, {"kind", "uv"}};
+        static const json solid = {{"type", "mapping"}, {"kind", "solid"}};
+        const json& d = want3D ? solid : uv;
+        NodeBuilder b(*this, *r.mapping(want3D ? "solid" : "uv"), d, pointer);
+        m = r.mapping(want3D ? "solid" : "uv")->buildMapping(b);
+        shared_.mappings[key] = m;
+    } else {
+        const NodeType& type = lookupType(r, *node, key);
+        if (!type.isMapping)
+            throw Error(pointer, "\"" + nodeLabel(key) + "\" is a " + type.name + " texture, not a mapping");
+        NodeBuilder b(*this, type, *node, key);
+        m = type.buildMapping(b);
+        shared_.mappings[key] = m;
+        if (!m->is3D() && shared_.mappingList) shared_.mappingList->push_back({key, m});
+    }
+    if (m->is3D() != want3D)
+        throw Error(pointer, std::string("this texture needs a ") + (want3D ? "3D mapping (kind solid)" :
+                                                                              "2D mapping (uv, spherical, cylindrical or planar)") +
+                                 ", but \"" + nodeLabel(key) + "\" is " + (m->is3D() ? "3D" : "2D"));
+    return m;
+}
+
+std::shared_ptr<const Program> Compiler::subprogram(const json& v, const std::string& pointer) {
+    auto prog = std::make_shared<Program>();
+    Compiler sub(shared_, *prog);
+    prog->addRoot(sub.texture(v, pointer));
+    return prog;
+}
+
+// NodeBuilder's graph-valued accessors live here, next to the compiler.
+
+static const json& defaultOrValue(const json* v, const ParamSpec& s) { return v ? *v : s.def; }
+
+Input NodeBuilder::texture(const std::string& key) {
+    const json& v = defaultOrValue(get(key), spec(key));
+    Input in = compiler_.texture(v, pointer(key));
+    if (!compiler_.isConstant(in)) onlyConstants_ = false;
+    inputs_.push_back(in);
+    return in;
+}
+
+Input NodeBuilder::floatTexture(const std::string& key) {
+    Input in = texture(key);
+    if (in.channels != 1) {
+        const json* v = get(key);
+        std::string what = v && v->is_string() ? "\"" + v->get<std::string>() + "\" is" : "the value is";
+        fail(key, "expects a float texture, but " + what + " RGB");
+    }
+    return in;
+}
+
+std::shared_ptr<const Program> NodeBuilder::subprogram(const std::string& key) {
+    onlyConstants_ = false;
+    return compiler_.subprogram(defaultOrValue(get(key), spec(key)), pointer(key));
+}
+
+std::shared_ptr<const Mapping> NodeBuilder::mapping2D(const std::string& key) {
+    onlyConstants_ = false;
+    return compiler_.mapping(get(key), pointer(key), false);
+}
+
+std::shared_ptr<const Mapping> NodeBuilder::mapping3D(const std::string& key) {
+    onlyConstants_ = false;
+    return compiler_.mapping(get(key), pointer(key), true);
+}
+
+bool NodeBuilder::reference() const { return compiler_.shared().options.reference; }
+const std::filesystem::path& NodeBuilder::graphDir() const { return compiler_.shared().graph->dir(); }
+
+}  // namespace texbake

@@ -1,0 +1,51 @@
+#pragma once
+// Internal: turns the validated graph document into a Program.
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "graph/builder.h"
+
+namespace texbake {
+
+/// State shared by a compiler and the compilers of its sub-programs.
+struct CompileShared {
+    const Graph* graph = nullptr;
+    const Registry* registry = nullptr;
+    CompileOptions options;
+    std::map<std::string, std::shared_ptr<const Mapping>> mappings;  ///< by pointer
+    std::vector<NamedMapping>* mappingList = nullptr;
+    std::vector<std::string> stack;  ///< pointers being compiled, for cycle detection
+};
+
+class Compiler {
+  public:
+    Compiler(CompileShared& shared, Program& program) : shared_(shared), program_(program) {}
+
+    /// Compiles the texture given by `value` (found at `pointer`).
+    Input texture(const nlohmann::json& value, const std::string& pointer);
+    std::shared_ptr<const Mapping> mapping(const nlohmann::json* value, const std::string& pointer, bool want3D);
+    std::shared_ptr<const Program> subprogram(const nlohmann::json& value, const std::string& pointer);
+
+    bool isConstant(Input i) const { return program_.step(i.slot).node->isConstant(); }
+    const CompileShared& shared() const { return shared_; }
+
+  private:
+    Input node(const nlohmann::json& node, const std::string& pointer);
+    Input constant(std::vector<float> value, const std::string& pointer);
+
+    CompileShared& shared_;
+    Program& program_;
+    std::map<std::string, Input> memo_;  ///< by pointer: shared nodes run once
+};
+
+/// The texture node holding a literal value.
+std::unique_ptr<TextureNode> makeConstantNode(std::vector<float> value);
+
+/// Validates every node of /nodes (reachable or not): types, keys, literal
+/// kinds, that named references exist.
+void checkAllNodes(const Graph& graph, const Registry& registry);
+
+}  // namespace texbake

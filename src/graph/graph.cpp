@@ -1,0 +1,353 @@
+// Reading graph files, `--set` overrides, and the top level of the format:
+// resolution, surface, camera, background, outputs.
+
+#include "texbake/graph.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "graph/compiler.h"
+#include "texbake/error.h"
+
+namespace texbake {
+
+using nlohmann::json;
+
+namespace {
+
+void lineColumn(const std::string& text, size_t byte, size_t& line, size_t& col) {
+    line = 1;
+    col = 1;
+    for (size_t i = 0; i < byte && i < text.size(); ++i) {
+        if (text[i] == '\n') {
+            ++line;
+            col = 1;
+        } else {
+            ++col;
+        }
+    }
+}
+
+void checkKeys(const json& obj, const std::string& pointer, const std::vector<std::string>& allowed,
+               const std::string& what) {
+    for (auto it = obj.begin(); it != obj.end(); ++it) {
+        bool ok = false;
+        for (auto& a : allowed) ok = ok || a == it.key();
+        if (!ok)
+            throw Error(pointer + "/" + pointerEscape(it.key()),
+                        "unknown key \"" + it.key() + "\" in " + what + didYouMean(closestMatch(it.key(), allowed)));
+    }
+}
+
+double finiteNumber(const json& v, const std::string& pointer) {
+    if (!v.is_number()) throw Error(pointer, "expected a number, got " + describeJson(v));
+    double x = v.get<double>();
+    if (!std::isfinite(x)) throw Error(pointer, "expected a finite number, got " + v.dump());
+    return x;
+}
+
+Vec3 vec3(const json& v, const std::string& pointer) {
+    if (!v.is_array() || v.size() != 3) throw Error(pointer, "expected [x, y, z], got " + describeJson(v));
+    return {finiteNumber(v[0], pointer + "/0"), finiteNumber(v[1], pointer + "/1"),
+            finiteNumber(v[2], pointer + "/2")};
+}
+
+Surface parseSurface(const json& s) {
+    Surface surf;
+    if (s.is_null()) return surf;
+    if (!s.is_object()) throw Error("/surface", "expected {\"shape\": ...}, got " + describeJson(s));
+    std::string shape = "plane";
+    if (s.contains("shape")) {
+        if (!s["shape"].is_string()) throw Error("/surface/shape", "expected a string, got " + describeJson(s["shape"]));
+        shape = s["shape"].get<std::string>();
+    }
+    static const std::vector<std::string> shapes = {"plane", "sphere", "cylinder"};
+    if (shape == "plane") {
+        surf.shape = Shape::Plane;
+        checkKeys(s, "/surface", {"shape"}, "a plane surface");
+    } else if (shape == "sphere") {
+        surf.shape = Shape::Sphere;
+        checkKeys(s, "/surface", {"shape", "radius"}, "a sphere surface");
+    } else if (shape == "cylinder") {
+        surf.shape = Shape::Cylinder;
+        checkKeys(s, "/surface", {"shape", "radius", "zmin", "zmax"}, "a cylinder surface");
+    } else {
+        throw Error("/surface/shape", "unknown shape \"" + shape + "\"" + didYouMean(closestMatch(shape, shapes)) +
+                                          " (choices: plane, sphere, cylinder)");
+    }
+    if (s.contains("radius")) {
+        surf.radius = finiteNumber(s["radius"], "/surface/radius");
+        if (!(surf.radius > 0)) throw Error("/surface/radius", "the radius must be positive");
+    }
+    if (s.contains("zmin")) surf.zmin = finiteNumber(s["zmin"], "/surface/zmin");
+    if (s.contains("zmax")) surf.zmax = finiteNumber(s["zmax"], "/surface/zmax");
+    if (surf.shape == Shape::Cylinder && surf.zmin == surf.zmax)
+        throw Error("/surface", "the cylinder needs zmin != zmax");
+    return surf;
+}
+
+std::optional<Camera> parseCamera(const json& c) {
+    if (c.is_null()) return std::nullopt;
+    if (!c.is_object()) throw Error("/camera", "expected null or a camera object, got " + describeJson(c));
+    checkKeys(c, "/camera", {"type", "eye", "look_at", "up", "fov"}, "the camera");
+    if (!c.contains("type") || c["type"] != "perspective")
+        throw Error("/camera/type", "the only camera type is \"perspective\"");
+    Camera cam;
+    if (c.contains("eye")) cam.eye = vec3(c["eye"], "/camera/eye");
+    if (c.contains("look_at")) cam.lookAt = vec3(c["look_at"], "/camera/look_at");
+    if (c.contains("up")) cam.up = vec3(c["up"], "/camera/up");
+    if (c.contains("fov")) cam.fovDegrees = finiteNumber(c["fov"], "/camera/fov");
+    if (!(cam.fovDegrees > 0 && cam.fovDegrees < 180)) throw Error("/camera/fov", "fov must be in (0, 180) degrees");
+    Vec3 forward = cam.lookAt - cam.eye;
+    if (length(forward) == 0) throw Error("/camera/look_at", "look_at must differ from eye");
+    if (length(cross(normalize(forward), normalize(cam.up))) < 1e-9)
+        throw Error("/camera/up", "up must not be parallel to the viewing direction");
+    return cam;
+}
+
+struct FormatInfo {
+    const char* ext;
+    DType defaultType;
+    std::vector<DType> allowed;
+};
+
+const FormatInfo* formatOf(const std::string& file) {
+    static const std::vector<FormatInfo> formats = {
+        {".png", DType::UInt8, {DType::UInt8, DType::UInt16}},
+        {".jpg", DType::UInt8, {DType::UInt8}},
+        {".jpeg", DType::UInt8, {DType::UInt8}},
+        {".tif", DType::UInt8, {DType::UInt8, DType::UInt16, DType::Half, DType::Float}},
+        {".tiff", DType::UInt8, {DType::UInt8, DType::UInt16, DType::Half, DType::Float}},
+        {".exr", DType::Half, {DType::Half, DType::Float}},
+        {".hdr", DType::Float, {DType::Float}},
+    };
+    std::string ext = std::filesystem::path(file).extension().string();
+    for (char& ch : ext) ch = char(std::tolower(ch));
+    for (auto& f : formats)
+        if (ext == f.ext) return &f;
+    return nullptr;
+}
+
+const char* dtypeName(DType d) {
+    switch (d) {
+        case DType::UInt8: return "uint8";
+        case DType::UInt16: return "uint16";
+        case DType::Half: return "half";
+        case DType::Float: return "float";
+    }
+    return "?";
+}
+
+OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequired) {
+    if (!o.is_object()) throw Error(pointer, "expected {\"node\": ..., \"file\": ...}, got " + describeJson(o));
+    checkKeys(o, pointer, {"node", "file", "encoding", "dtype"}, "an output");
+    OutputSpec out;
+    out.pointer = pointer;
+    if (!o.contains("node") || !o["node"].is_string()) throw Error(pointer + "/node", "an output needs \"node\": a node name");
+    out.node = o["node"].get<std::string>();
+    if (o.contains("file")) {
+        if (!o["file"].is_string() || o["file"].get<std::string>().empty())
+            throw Error(pointer + "/file", "expected a file name");
+        out.file = o["file"].get<std::string>();
+    } else if (fileRequired) {
+        throw Error(pointer, "an output needs \"file\"");
+    }
+    if (out.file.empty()) return out;
+    const FormatInfo* f = formatOf(out.file);
+    if (!f)
+        throw Error(pointer + "/file", "unknown image format for \"" + out.file +
+                                           "\" (use .png, .exr, .tif, .jpg or .hdr)");
+    out.dtype = f->defaultType;
+    if (o.contains("dtype")) {
+        static const std::vector<std::string> names = {"uint8", "uint16", "half", "float"};
+        if (!o["dtype"].is_string()) throw Error(pointer + "/dtype", "expected a string, got " + describeJson(o["dtype"]));
+        std::string d = o["dtype"].get<std::string>();
+        bool found = false;
+        for (int i = 0; i < 4; ++i)
+            if (names[i] == d) {
+                out.dtype = DType(i);
+                found = true;
+            }
+        if (!found)
+            throw Error(pointer + "/dtype", "unknown dtype \"" + d + "\"" + didYouMean(closestMatch(d, names)) +
+                                                " (choices: uint8, uint16, half, float)");
+        bool ok = false;
+        for (DType a : f->allowed) ok = ok || a == out.dtype;
+        if (!ok) {
+            std::string list;
+            for (DType a : f->allowed) list += (list.empty() ? "" : ", ") + std::string(dtypeName(a));
+            throw Error(pointer + "/dtype", std::string(f->ext) + " files cannot hold " + d + " (choices: " + list + ")");
+        }
+    }
+    out.srgb = out.dtype == DType::UInt8 || out.dtype == DType::UInt16;
+    if (o.contains("encoding")) {
+        if (o["encoding"] == "sRGB") out.srgb = true;
+        else if (o["encoding"] == "linear") out.srgb = false;
+        else throw Error(pointer + "/encoding", "expected \"sRGB\" or \"linear\", got " + describeJson(o["encoding"]));
+    }
+    return out;
+}
+
+}  // namespace
+
+Graph Graph::parse(const std::string& text, const std::string& name, const std::filesystem::path& dir) {
+    Graph g;
+    g.name_ = name;
+    g.dir_ = dir;
+    try {
+        g.doc_ = json::parse(text);
+    } catch (const json::parse_error& e) {
+        size_t line, col;
+        lineColumn(text, e.byte == 0 ? 0 : e.byte - 1, line, col);
+        std::string msg = e.what();
+        // nlohmann's text is "[json.exception.parse_error.101] parse error at line L, column C: what"
+        auto colon = msg.find(": ", msg.find("parse error"));
+        if (colon != std::string::npos) msg = msg.substr(colon + 2);
+        throw Error(name + ":" + std::to_string(line) + ":" + std::to_string(col), "JSON syntax error: " + msg);
+    }
+    if (!g.doc_.is_object()) throw Error(name, "a graph is a JSON object, got " + describeJson(g.doc_));
+    return g;
+}
+
+Graph Graph::load(const std::filesystem::path& file) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(file, ec)) throw Error(file.string(), "is a directory, not a graph file");
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw Error(file.string(), "cannot open: " + std::string(std::strerror(errno)));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::filesystem::path dir = file.parent_path();
+    if (dir.empty()) dir = ".";
+    return parse(ss.str(), file.string(), dir);
+}
+
+void Graph::set(const std::string& assignment) {
+    const std::string where = "--set " + assignment;
+    auto eq = assignment.find('=');
+    if (eq == std::string::npos || eq == 0) throw Error(where, "expected NODE.PARAM=JSON");
+    std::string path = assignment.substr(0, eq), valueText = assignment.substr(eq + 1);
+    json value;
+    try {
+        value = json::parse(valueText);
+    } catch (const json::parse_error&) {
+        // A bare word is taken as a string: --set checks.aamode=none
+        value = valueText;
+    }
+    std::vector<std::string> parts;
+    size_t start = 0;
+    for (size_t dot; (dot = path.find('.', start)) != std::string::npos; start = dot + 1)
+        parts.push_back(path.substr(start, dot - start));
+    parts.push_back(path.substr(start));
+    if (parts.size() < 2) throw Error(where, "expected NODE.PARAM=JSON (a node name, a dot, a parameter)");
+    json& nodes = doc_["nodes"];
+    if (!nodes.is_object() || !nodes.contains(parts[0])) {
+        std::vector<std::string> names;
+        if (nodes.is_object())
+            for (auto it = nodes.begin(); it != nodes.end(); ++it) names.push_back(it.key());
+        throw Error(where, "no node named \"" + parts[0] + "\"" + didYouMean(closestMatch(parts[0], names)));
+    }
+    json* target = &nodes[parts[0]];
+    for (size_t i = 1; i + 1 < parts.size(); ++i) {
+        if (!target->is_object() || !target->contains(parts[i]) || !(*target)[parts[i]].is_object())
+            throw Error(where, "\"" + parts[i] + "\" is not an inline node of " + parts[i - 1]);
+        target = &(*target)[parts[i]];
+    }
+    if (!target->is_object()) throw Error(where, parts[0] + " is not a node object");
+    (*target)[parts.back()] = value;
+}
+
+void parseResolution(const std::string& text, int& width, int& height) {
+    int w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0)
+        throw Error("--res " + text, "expected WxH with positive integers, e.g. 512x512");
+    width = w;
+    height = h;
+}
+
+std::unique_ptr<CompiledGraph> compile(const Graph& graph, const CompileOptions& options) {
+    const json& doc = graph.doc();
+    checkKeys(doc, "", {"version", "resolution", "surface", "camera", "background", "nodes", "outputs", "description"},
+              "the graph");
+    if (!doc.contains("version")) throw Error("/version", "the graph needs \"version\": 1");
+    if (doc["version"] != 1) throw Error("/version", "unsupported version " + doc["version"].dump() + " (this texbake reads version 1)");
+
+    auto cg = std::make_unique<CompiledGraph>();
+    if (doc.contains("resolution")) {
+        const json& r = doc["resolution"];
+        if (!r.is_array() || r.size() != 2 || !r[0].is_number_integer() || !r[1].is_number_integer() ||
+            r[0].get<int64_t>() <= 0 || r[1].get<int64_t>() <= 0)
+            throw Error("/resolution", "expected [width, height], two positive integers, got " + r.dump());
+        if (r[0].get<int64_t>() > 1 << 20 || r[1].get<int64_t>() > 1 << 20)
+            throw Error("/resolution", "each side must be at most 1048576 pixels");
+        cg->scene.width = int(r[0].get<int64_t>());
+        cg->scene.height = int(r[1].get<int64_t>());
+    }
+    cg->scene.surface = parseSurface(doc.contains("surface") ? doc["surface"] : json());
+    cg->scene.camera = parseCamera(doc.contains("camera") ? doc["camera"] : json());
+    if (doc.contains("background")) {
+        const json& b = doc["background"];
+        if (b.is_number()) {
+            float v = float(finiteNumber(b, "/background"));
+            cg->background[0] = cg->background[1] = cg->background[2] = v;
+        } else {
+            Vec3 v = vec3(b, "/background");
+            cg->background[0] = float(v.x);
+            cg->background[1] = float(v.y);
+            cg->background[2] = float(v.z);
+        }
+    }
+    if (doc.contains("nodes") && !doc["nodes"].is_object())
+        throw Error("/nodes", "expected an object of named nodes, got " + describeJson(doc["nodes"]));
+    const Registry& registry = builtinRegistry();
+    checkAllNodes(graph, registry);
+
+    std::vector<OutputSpec> outputs;
+    if (!options.onlyNode.empty()) {
+        json o = {{"node", options.onlyNode}};
+        if (!options.onlyFile.empty()) o["file"] = options.onlyFile;
+        outputs.push_back(parseOutput(o, "--node", false));
+    } else {
+        if (!doc.contains("outputs")) throw Error("/outputs", "the graph has no outputs (or use --node NAME)");
+        const json& outs = doc["outputs"];
+        if (!outs.is_array()) throw Error("/outputs", "expected an array of outputs, got " + describeJson(outs));
+        if (outs.empty()) throw Error("/outputs", "the graph has no outputs (or use --node NAME)");
+        for (size_t i = 0; i < outs.size(); ++i) {
+            OutputSpec o = parseOutput(outs[i], "/outputs/" + std::to_string(i), true);
+            if (!options.onlyFile.empty() && outs.size() == 1) {
+                // -o replaces the file; its dtype follows the new format.
+                json replaced = outs[i];
+                replaced["file"] = options.onlyFile;
+                replaced.erase("dtype");
+                o = parseOutput(replaced, "-o", true);
+                o.pointer = "/outputs/0";
+            }
+            outputs.push_back(o);
+        }
+        if (!options.onlyFile.empty() && outs.size() > 1)
+            throw Error("-o", "the graph has " + std::to_string(outs.size()) + " outputs; use --node NAME with -o, or --outdir");
+    }
+
+    CompileShared shared;
+    shared.graph = &graph;
+    shared.registry = &registry;
+    shared.options = options;
+    shared.mappingList = &cg->mappings;
+    Compiler compiler(shared, cg->program);
+    for (OutputSpec& o : outputs) {
+        const json& nodes = doc.contains("nodes") ? doc["nodes"] : json::object();
+        if (!nodes.contains(o.node)) {
+            std::vector<std::string> names;
+            for (auto it = nodes.begin(); it != nodes.end(); ++it) names.push_back(it.key());
+            throw Error(o.pointer + (o.pointer == "--node" ? "" : "/node"),
+                        "no node named \"" + o.node + "\"" + didYouMean(closestMatch(o.node, names)));
+        }
+        Input in = compiler.texture(json(o.node), o.pointer + "/node");
+        o.channels = in.channels;
+        cg->program.addRoot(in);
+    }
+    cg->outputs = std::move(outputs);
+    return cg;
+}
+
+}  // namespace texbake

@@ -1,0 +1,222 @@
+// The five mappings of graph-format.md. Every derivative is the analytic
+// Jacobian of the mapping applied to the surface differentials; none is a
+// finite difference. Non-finite inputs map to (0, 0) with zero derivatives.
+
+#include <algorithm>
+#include <cmath>
+
+#include "graph/builder.h"
+#include "texbake/mapping.h"
+
+namespace texbake {
+
+Transform parseTransform(const nlohmann::json& steps);
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kInvPi = 1 / kPi, kInv2Pi = 1 / (2 * kPi);
+
+float finiteOr0(double x) { return std::isfinite(x) ? float(x) : 0.0f; }
+
+class UVMapping final : public Mapping {
+  public:
+    UVMapping(double su, double sv, double du, double dv) : su_(su), sv_(sv), du_(du), dv_(dv) {}
+    bool is3D() const override { return false; }
+    void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
+        tc.resize(b.n);
+        for (size_t i = 0; i < b.n; ++i) {
+            tc.s[i] = finiteOr0(su_ * b.u[i] + du_);
+            tc.t[i] = finiteOr0(sv_ * b.v[i] + dv_);
+            tc.dsdx[i] = finiteOr0(su_ * b.dudx[i]);
+            tc.dsdy[i] = finiteOr0(su_ * b.dudy[i]);
+            tc.dtdx[i] = finiteOr0(sv_ * b.dvdx[i]);
+            tc.dtdy[i] = finiteOr0(sv_ * b.dvdy[i]);
+        }
+    }
+
+  private:
+    double su_, sv_, du_, dv_;
+};
+
+/// Texture-space point and differentials of sample i under `m`.
+struct Mapped {
+    Vec3 q, dx, dy;
+};
+inline Mapped applyTransform(const Transform& m, const SampleBatch& b, size_t i) {
+    Vec3 p{b.p.x[i], b.p.y[i], b.p.z[i]};
+    Vec3 dx{b.dpdx.x[i], b.dpdx.y[i], b.dpdx.z[i]};
+    Vec3 dy{b.dpdy.x[i], b.dpdy.y[i], b.dpdy.z[i]};
+    return {m.applyPoint(p), m.applyVector(dx), m.applyVector(dy)};
+}
+
+// A footprint wider than a whole period of the angle covers all of it: the
+// angle derivatives are clamped to one period. That is also the finite value
+// at the poles and on the axis, where the angle is undefined.
+float clampPeriod(double d) { return std::isfinite(d) ? float(std::clamp(d, -1.0, 1.0)) : 1.0f; }
+
+/// d(atan2(y, x)) / (2π) for the step (dx, dy): the angle's analytic derivative,
+/// continuous across the ±π seam.
+double dAngle(double x, double y, double rho2, const Vec3& d) {
+    return rho2 > 0 ? (x * d.y - y * d.x) / rho2 * kInv2Pi : HUGE_VAL;
+}
+
+class SphericalMapping final : public Mapping {
+  public:
+    explicit SphericalMapping(Transform t) : textureFromSurface_(t) {}
+    bool is3D() const override { return false; }
+    void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
+        tc.resize(b.n);
+        for (size_t i = 0; i < b.n; ++i) {
+            Mapped m = applyTransform(textureFromSurface_, b, i);
+            const Vec3& q = m.q;
+            double rho2 = q.x * q.x + q.y * q.y, r2 = rho2 + q.z * q.z, rho = std::sqrt(rho2);
+            if (!(r2 > 0) || !std::isfinite(r2) || !isFinite(m.dx) || !isFinite(m.dy)) {
+                tc.s[i] = tc.t[i] = tc.dsdx[i] = tc.dsdy[i] = tc.dtdx[i] = tc.dtdy[i] = 0;
+                continue;
+            }
+            double theta = std::atan2(rho, q.z), phi = std::atan2(q.y, q.x);
+            if (phi < 0) phi += 2 * kPi;
+            tc.s[i] = float(theta * kInvPi);
+            tc.t[i] = float(phi * kInv2Pi);
+            // θ = atan2(ρ, z): dθ = (z dρ − ρ dz) / r², dρ = (x dx + y dy) / ρ.
+            // On the axis (ρ = 0) dρ is the length of the xy step.
+            auto dTheta = [&](const Vec3& d) {
+                double drho = rho > 0 ? (q.x * d.x + q.y * d.y) / rho : std::hypot(d.x, d.y);
+                return (q.z * drho - rho * d.z) / r2 * kInvPi;
+            };
+            tc.dsdx[i] = finiteOr0(dTheta(m.dx));
+            tc.dsdy[i] = finiteOr0(dTheta(m.dy));
+            tc.dtdx[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dx));
+            tc.dtdy[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dy));
+        }
+    }
+
+  private:
+    Transform textureFromSurface_;
+};
+
+class CylindricalMapping final : public Mapping {
+  public:
+    explicit CylindricalMapping(Transform t) : textureFromSurface_(t) {}
+    bool is3D() const override { return false; }
+    void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
+        tc.resize(b.n);
+        for (size_t i = 0; i < b.n; ++i) {
+            Mapped m = applyTransform(textureFromSurface_, b, i);
+            const Vec3& q = m.q;
+            double rho2 = q.x * q.x + q.y * q.y;
+            if (!isFinite(q) || !isFinite(m.dx) || !isFinite(m.dy)) {
+                tc.s[i] = tc.t[i] = tc.dsdx[i] = tc.dsdy[i] = tc.dtdx[i] = tc.dtdy[i] = 0;
+                continue;
+            }
+            tc.s[i] = float((kPi + std::atan2(q.y, q.x)) * kInv2Pi);
+            tc.t[i] = float(q.z);
+            tc.dsdx[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dx));
+            tc.dsdy[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dy));
+            tc.dtdx[i] = float(m.dx.z);
+            tc.dtdy[i] = float(m.dy.z);
+        }
+    }
+
+  private:
+    Transform textureFromSurface_;
+};
+
+class PlanarMapping final : public Mapping {
+  public:
+    PlanarMapping(Vec3 v1, Vec3 v2, double du, double dv) : v1_(v1), v2_(v2), du_(du), dv_(dv) {}
+    bool is3D() const override { return false; }
+    void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
+        tc.resize(b.n);
+        for (size_t i = 0; i < b.n; ++i) {
+            Vec3 p{b.p.x[i], b.p.y[i], b.p.z[i]};
+            Vec3 dx{b.dpdx.x[i], b.dpdx.y[i], b.dpdx.z[i]};
+            Vec3 dy{b.dpdy.x[i], b.dpdy.y[i], b.dpdy.z[i]};
+            tc.s[i] = finiteOr0(du_ + dot(p, v1_));
+            tc.t[i] = finiteOr0(dv_ + dot(p, v2_));
+            tc.dsdx[i] = finiteOr0(dot(dx, v1_));
+            tc.dsdy[i] = finiteOr0(dot(dy, v1_));
+            tc.dtdx[i] = finiteOr0(dot(dx, v2_));
+            tc.dtdy[i] = finiteOr0(dot(dy, v2_));
+        }
+    }
+
+  private:
+    Vec3 v1_, v2_;
+    double du_, dv_;
+};
+
+class SolidMapping final : public Mapping {
+  public:
+    explicit SolidMapping(Transform t) : textureFromSurface_(t) {}
+    bool is3D() const override { return true; }
+    void map3D(const SampleBatch& b, TexCoord3D& tc) const override {
+        tc.resize(b.n);
+        for (size_t i = 0; i < b.n; ++i) {
+            Mapped m = applyTransform(textureFromSurface_, b, i);
+            // Points stay double: far from the origin the lattice split needs it.
+            tc.p.x[i] = m.q.x;
+            tc.p.y[i] = m.q.y;
+            tc.p.z[i] = m.q.z;
+            tc.dpdx.x[i] = finiteOr0(m.dx.x);
+            tc.dpdx.y[i] = finiteOr0(m.dx.y);
+            tc.dpdx.z[i] = finiteOr0(m.dx.z);
+            tc.dpdy.x[i] = finiteOr0(m.dy.x);
+            tc.dpdy.y[i] = finiteOr0(m.dy.y);
+            tc.dpdy.z[i] = finiteOr0(m.dy.z);
+        }
+    }
+
+  private:
+    Transform textureFromSurface_;
+};
+
+ParamSpec transformParam() {
+    return {"transform", ParamKind::Transform, nlohmann::json::array(),
+            "steps applied in order to the surface point: translate, scale, rotate, matrix"};
+}
+
+}  // namespace
+
+void registerMappings(Registry& r) {
+    using K = ParamKind;
+    r.add({"uv", true, "s = uscale·u + udelta, t = vscale·v + vdelta", "2D",
+           {{"uscale", K::Float, 1, "scale of u"},
+            {"vscale", K::Float, 1, "scale of v"},
+            {"udelta", K::Float, 0, "offset added to s"},
+            {"vdelta", K::Float, 0, "offset added to t"}},
+           nullptr,
+           [](NodeBuilder& b) -> std::shared_ptr<const Mapping> {
+               return std::make_shared<UVMapping>(b.number("uscale"), b.number("vscale"), b.number("udelta"),
+                                                  b.number("vdelta"));
+           }});
+    r.add({"spherical", true,
+           "(θ/π, φ/2π) of the transformed point; derivatives analytic, finite at the poles "
+           "(angle derivatives clamped to one period)",
+           "2D", {transformParam()}, nullptr,
+           [](NodeBuilder& b) -> std::shared_ptr<const Mapping> {
+               return std::make_shared<SphericalMapping>(b.transform("transform"));
+           }});
+    r.add({"cylindrical", true, "((π + atan2(y, x))/2π, z) of the transformed point", "2D", {transformParam()},
+           nullptr,
+           [](NodeBuilder& b) -> std::shared_ptr<const Mapping> {
+               return std::make_shared<CylindricalMapping>(b.transform("transform"));
+           }});
+    r.add({"planar", true, "s = udelta + p·v1, t = vdelta + p·v2", "2D",
+           {{"v1", K::Vec3, {1, 0, 0}, "direction of s"},
+            {"v2", K::Vec3, {0, 1, 0}, "direction of t"},
+            {"udelta", K::Float, 0, "offset added to s"},
+            {"vdelta", K::Float, 0, "offset added to t"}},
+           nullptr,
+           [](NodeBuilder& b) -> std::shared_ptr<const Mapping> {
+               return std::make_shared<PlanarMapping>(b.vec3("v1"), b.vec3("v2"), b.number("udelta"),
+                                                      b.number("vdelta"));
+           }});
+    r.add({"solid", true, "3D: the transformed point with its differentials", "3D", {transformParam()}, nullptr,
+           [](NodeBuilder& b) -> std::shared_ptr<const Mapping> {
+               return std::make_shared<SolidMapping>(b.transform("transform"));
+           }});
+}
+
+}  // namespace texbake

@@ -1,0 +1,144 @@
+// constant, scale, mix, bilerp, uv: the textures that need no antialiasing
+// of their own (pbrt leaves the product and the blend to their inputs).
+
+#include "graph/builder.h"
+#include "graph/compiler.h"
+
+namespace texbake {
+
+namespace {
+
+int maxChannels(std::initializer_list<Input> ins) {
+    int c = 1;
+    for (Input i : ins) c = std::max(c, i.channels);
+    return c;
+}
+
+/// The input's channel c, broadcasting a float input.
+inline const float* chan(const ConstChannels& v, int c) { return v.c[v.count == 1 ? 0 : c]; }
+
+class ScaleNode final : public TextureNode {
+  public:
+    ScaleNode(Input a, Input b) : a_(a), b_(b) { setChannels(maxChannels({a, b})); }
+    void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
+        ConstChannels a = ctx.in(a_), b = ctx.in(b_);
+        for (int c = 0; c < out.count; ++c) {
+            const float *pa = chan(a, c), *pb = chan(b, c);
+            float* o = out.c[c];
+            for (size_t i = 0; i < batch.n; ++i) o[i] = pa[i] * pb[i];
+        }
+    }
+
+  private:
+    Input a_, b_;
+};
+
+class MixNode final : public TextureNode {
+  public:
+    MixNode(Input a, Input b, Input amount) : a_(a), b_(b), amount_(amount) { setChannels(maxChannels({a, b})); }
+    void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
+        ConstChannels a = ctx.in(a_), b = ctx.in(b_);
+        const float* t = ctx.scalar(amount_);
+        for (int c = 0; c < out.count; ++c) {
+            const float *pa = chan(a, c), *pb = chan(b, c);
+            float* o = out.c[c];
+            // (1 − t)·a + t·b as pbrt writes it; amounts outside [0, 1]
+            // extrapolate, as there.
+            for (size_t i = 0; i < batch.n; ++i) o[i] = (1 - t[i]) * pa[i] + t[i] * pb[i];
+        }
+    }
+
+  private:
+    Input a_, b_, amount_;
+};
+
+class BilerpNode final : public TextureNode {
+  public:
+    BilerpNode(std::shared_ptr<const Mapping> m, Input v00, Input v01, Input v10, Input v11)
+        : mapping_(std::move(m)), v_{v00, v01, v10, v11} {
+        setChannels(maxChannels({v00, v01, v10, v11}));
+    }
+    void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
+        Pool<TexCoord2D>::Lease tc(ctx.coords2D());
+        mapping_->map2D(batch, *tc);
+        ConstChannels v[4] = {ctx.in(v_[0]), ctx.in(v_[1]), ctx.in(v_[2]), ctx.in(v_[3])};
+        for (int c = 0; c < out.count; ++c) {
+            const float *p00 = chan(v[0], c), *p01 = chan(v[1], c), *p10 = chan(v[2], c), *p11 = chan(v[3], c);
+            float* o = out.c[c];
+            for (size_t i = 0; i < batch.n; ++i) {
+                // pbrt's bilerp: v00 at (0,0), v10 at (1,0), v01 at (0,1), v11 at (1,1).
+                float s = tc->s[i], t = tc->t[i];
+                o[i] = (1 - s) * (1 - t) * p00[i] + (1 - s) * t * p01[i] + s * (1 - t) * p10[i] + s * t * p11[i];
+            }
+        }
+    }
+
+  private:
+    std::shared_ptr<const Mapping> mapping_;
+    Input v_[4];
+};
+
+class UVNode final : public TextureNode {
+  public:
+    explicit UVNode(std::shared_ptr<const Mapping> m) : mapping_(std::move(m)) { setChannels(3); }
+    void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
+        Pool<TexCoord2D>::Lease tc(ctx.coords2D());
+        mapping_->map2D(batch, *tc);
+        for (size_t i = 0; i < batch.n; ++i) {
+            out.c[0][i] = tc->s[i] - std::floor(tc->s[i]);
+            out.c[1][i] = tc->t[i] - std::floor(tc->t[i]);
+            out.c[2][i] = 0;
+        }
+    }
+
+  private:
+    std::shared_ptr<const Mapping> mapping_;
+};
+
+}  // namespace
+
+void registerBasicTextures(Registry& r) {
+    using K = ParamKind;
+    ParamSpec mapping2D{"mapping", K::Mapping, nullptr, "2D mapping (default: uv)"};
+    NodeType constant{"constant", false, "a constant value", "float or rgb (as the value)",
+                      {{"value", K::Value, nullptr, "the value: a number or [r, g, b]"}},
+                      [](NodeBuilder& b) { return makeConstantNode(b.value("value")); }};
+    constant.params[0].required = true;
+    r.add(constant);
+    NodeType scale{"scale", false, "tex1 · tex2, per channel", "rgb if either input is rgb, else float",
+                   {{"tex1", K::Texture, 1, "first factor"}, {"tex2", K::Texture, 1, "second factor"}},
+                   [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+                       Input a = b.texture("tex1"), c = b.texture("tex2");
+                       return std::make_unique<ScaleNode>(a, c);
+                   }};
+    scale.pure = true;
+    r.add(scale);
+    NodeType mix{"mix", false, "(1 − amount)·tex1 + amount·tex2 (amounts outside [0, 1] extrapolate)",
+                 "rgb if either input is rgb, else float",
+                 {{"tex1", K::Texture, 0, "value at amount 0"},
+                  {"tex2", K::Texture, 1, "value at amount 1"},
+                  {"amount", K::FloatTexture, 0.5, "blend weight of tex2"}},
+                 [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+                     Input a = b.texture("tex1"), c = b.texture("tex2"), t = b.floatTexture("amount");
+                     return std::make_unique<MixNode>(a, c, t);
+                 }};
+    mix.pure = true;
+    r.add(mix);
+    r.add({"bilerp", false, "bilinear interpolation of four values over (s, t) (not wrapped, as pbrt)",
+           "rgb if any corner is rgb, else float",
+           {mapping2D,
+            {"v00", K::Texture, 0, "value at (s, t) = (0, 0)"},
+            {"v01", K::Texture, 1, "value at (0, 1)"},
+            {"v10", K::Texture, 0, "value at (1, 0)"},
+            {"v11", K::Texture, 1, "value at (1, 1)"}},
+           [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+               auto m = b.mapping2D();
+               Input a = b.texture("v00"), c = b.texture("v01"), d = b.texture("v10"), e = b.texture("v11");
+               return std::make_unique<BilerpNode>(m, a, c, d, e);
+           }});
+    r.add({"uv", false, "(s − ⌊s⌋, t − ⌊t⌋, 0): the texture coordinates as a colour", "rgb",
+           {mapping2D},
+           [](NodeBuilder& b) -> std::unique_ptr<TextureNode> { return std::make_unique<UVNode>(b.mapping2D()); }});
+}
+
+}  // namespace texbake

@@ -1,0 +1,15 @@
+#include "texbake/registry.h"
+
+namespace texbake {
+
+void registerMappings(Registry& r);
+void registerBasicTextures(Registry& r);
+void registerPatternTextures(Registry& r);
+
+void registerBuiltinNodes(Registry& r) {
+    registerMappings(r);
+    registerBasicTextures(r);
+    registerPatternTextures(r);
+}
+
+}  // namespace texbake

@@ -1,0 +1,133 @@
+#include "textures/pattern.h"
+
+#include <cmath>
+
+#include "texbake/random.h"
+
+namespace texbake {
+
+PatternNode::PatternNode(Setup s) : setup_(std::move(s)) {
+    int c1 = setup_.aa == AAMode::Supersample ? setup_.sub1->rootChannels(0) : setup_.tex1.channels;
+    int c2 = setup_.aa == AAMode::Supersample ? setup_.sub2->rootChannels(0) : setup_.tex2.channels;
+    setChannels(std::max(c1, c2));
+}
+
+static inline float blend(float a, float b, float w) {
+    // Exact selection at 0 and 1, so an infinite value in the unselected
+    // texture never turns into 0·∞ = NaN.
+    return w <= 0 ? a : w >= 1 ? b : (1 - w) * a + w * b;
+}
+
+void PatternNode::eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const {
+    if (setup_.aa == AAMode::Supersample) return evalSupersampled(ctx, batch, out);
+    Pool<std::vector<float>>::Lease w(ctx.floats());
+    w->resize(batch.n);
+    if (setup_.aa == AAMode::ClosedForm) filteredWeights(ctx, batch, w->data());
+    else pointWeights(ctx, batch, w->data());
+    ConstChannels a = ctx.rgb(setup_.tex1), b = ctx.rgb(setup_.tex2);
+    for (int c = 0; c < out.count; ++c)
+        for (size_t i = 0; i < batch.n; ++i) out.c[c][i] = blend(a.c[c][i], b.c[c][i], (*w)[i]);
+}
+
+void PatternNode::evalSupersampled(EvalContext& ctx, const SampleBatch& batch, Channels out) const {
+    const size_t k = size_t(setup_.strata) * setup_.strata;
+    Pool<SampleBatch>::Lease sub(ctx.batches());
+    Pool<std::vector<float>>::Lease gauss(ctx.floats()), w(ctx.floats());
+    subsampleBatch(batch, setup_.strata, setup_.salt, *sub, *gauss);
+    w->resize(sub->n);
+    pointWeights(ctx, *sub, w->data());
+    ConstChannels a = ctx.run(*setup_.sub1, *sub);
+    ConstChannels b = ctx.run(*setup_.sub2, *sub);
+    if (a.count == 1) a.c[1] = a.c[2] = a.c[0];
+    if (b.count == 1) b.c[1] = b.c[2] = b.c[0];
+    for (int c = 0; c < out.count; ++c)
+        for (size_t i = 0; i < batch.n; ++i) {
+            double sum = 0, wsum = 0;
+            for (size_t j = i * k; j < (i + 1) * k; ++j) {
+                sum += (*gauss)[j] * blend(a.c[c][j], b.c[c][j], (*w)[j]);
+                wsum += (*gauss)[j];
+            }
+            out.c[c][i] = float(sum / wsum);
+        }
+}
+
+PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* key2) {
+    PatternNode::Setup s;
+    std::string mode = b.choice("aamode");
+    s.aa = mode == "closedform" ? AAMode::ClosedForm : mode == "supersample" ? AAMode::Supersample : AAMode::None;
+    if (b.reference()) s.aa = AAMode::None;
+    s.strata = b.integer("strata");
+    uint32_t h = 0x811c9dc5u;  // FNV-1a of the node's pointer
+    for (char c : b.pointer()) h = (h ^ uint8_t(c)) * 16777619u;
+    s.salt = h;
+    if (s.aa == AAMode::Supersample) {
+        s.sub1 = b.subprogram(key1);
+        s.sub2 = b.subprogram(key2);
+    } else {
+        s.tex1 = b.texture(key1);
+        s.tex2 = b.texture(key2);
+    }
+    return s;
+}
+
+void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatch& out, std::vector<float>& weight) {
+    const size_t k = size_t(strata) * strata;
+    out.resize(in.n * k);
+    weight.resize(in.n * k);
+    const float inv = 1.0f / float(strata);
+    for (size_t i = 0; i < in.n; ++i) {
+        for (size_t j = 0; j < k; ++j) {
+            size_t o = i * k + j;
+            uint32_t h = hash32(in.pixel[i], uint32_t(j), salt);
+            float jx = unitFloat(h), jy = unitFloat(hash32(h));
+            double dx = (double(j % strata) + jx) * inv - 0.5;
+            double dy = (double(j / strata) + jy) * inv - 0.5;
+            weight[o] = std::exp(-2.0f * float(dx * dx + dy * dy));
+            out.p.x[o] = in.p.x[i] + dx * in.dpdx.x[i] + dy * in.dpdy.x[i];
+            out.p.y[o] = in.p.y[i] + dx * in.dpdx.y[i] + dy * in.dpdy.y[i];
+            out.p.z[o] = in.p.z[i] + dx * in.dpdx.z[i] + dy * in.dpdy.z[i];
+            out.u[o] = in.u[i] + dx * in.dudx[i] + dy * in.dudy[i];
+            out.v[o] = in.v[i] + dx * in.dvdx[i] + dy * in.dvdy[i];
+            out.nrm.x[o] = in.nrm.x[i];
+            out.nrm.y[o] = in.nrm.y[i];
+            out.nrm.z[o] = in.nrm.z[i];
+            out.dpdu.x[o] = in.dpdu.x[i];
+            out.dpdu.y[o] = in.dpdu.y[i];
+            out.dpdu.z[o] = in.dpdu.z[i];
+            out.dpdv.x[o] = in.dpdv.x[i];
+            out.dpdv.y[o] = in.dpdv.y[i];
+            out.dpdv.z[o] = in.dpdv.z[i];
+            // Each sub-sample stands for one stratum: its footprint is 1/strata.
+            out.dpdx.x[o] = in.dpdx.x[i] * inv;
+            out.dpdx.y[o] = in.dpdx.y[i] * inv;
+            out.dpdx.z[o] = in.dpdx.z[i] * inv;
+            out.dpdy.x[o] = in.dpdy.x[i] * inv;
+            out.dpdy.y[o] = in.dpdy.y[i] * inv;
+            out.dpdy.z[o] = in.dpdy.z[i] * inv;
+            out.dudx[o] = in.dudx[i] * inv;
+            out.dudy[o] = in.dudy[i] * inv;
+            out.dvdx[o] = in.dvdx[i] * inv;
+            out.dvdy[o] = in.dvdy[i] * inv;
+            out.pixel[o] = in.pixel[i];
+            out.hit[o] = in.hit[i];
+        }
+    }
+}
+
+double filteredOddFraction(double x, double w) {
+    // The integral of the odd-cell indicator from 0 to x (pbrt-v3's bumpInt).
+    auto bumpInt = [](double y) {
+        double h = std::floor(y / 2);
+        return h + 2 * std::max(y / 2 - h - 0.5, 0.0);
+    };
+    if (!std::isfinite(x)) return 0.5;
+    if (!(w > 1e-12)) return oddAt(x);  // zero (or NaN) width: the point value, not 0/0
+    if (!std::isfinite(w) || w > 1e15) return 0.5;
+    // Shift by an even integer so both ends are small and the difference exact.
+    double x0 = x - w;
+    double a = x0 - 2 * std::floor(x0 / 2), b = a + 2 * w;
+    double f = (bumpInt(b) - bumpInt(a)) / (2 * w);
+    return std::clamp(f, 0.0, 1.0);
+}
+
+}  // namespace texbake

@@ -1,0 +1,67 @@
+#pragma once
+// Pattern textures (checkerboard, dots, stripes, ...) choose between two
+// textures by a pattern over texture space. They share one antialiasing
+// machinery: none (point sample), closedform (the pattern box-filtered over
+// the sample's footprint, then a blend), supersample (the whole subgraph
+// evaluated at stratified sub-samples and Gaussian-weighted, as pbrt does).
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "graph/builder.h"
+#include "texbake/program.h"
+
+namespace texbake {
+
+enum class AAMode { None, ClosedForm, Supersample };
+
+class PatternNode : public TextureNode {
+  public:
+    struct Setup {
+        AAMode aa = AAMode::None;
+        Input tex1, tex2;                          ///< for none and closedform
+        std::shared_ptr<const Program> sub1, sub2; ///< for supersample
+        int strata = 4;                            ///< sub-samples per axis
+        uint32_t salt = 0;                         ///< decorrelates jitter between nodes
+    };
+    explicit PatternNode(Setup s);
+    void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const final;
+
+  protected:
+    /// Weight of tex2 at each sample point: 0 or 1 across hard edges.
+    virtual void pointWeights(EvalContext& ctx, const SampleBatch& batch, float* w) const = 0;
+    /// Weight of tex2 box-filtered over each sample's footprint; patterns
+    /// without a closed form leave the default (the point weight).
+    virtual void filteredWeights(EvalContext& ctx, const SampleBatch& batch, float* w) const {
+        pointWeights(ctx, batch, w);
+    }
+
+  private:
+    void evalSupersampled(EvalContext& ctx, const SampleBatch& batch, Channels out) const;
+    Setup setup_;
+};
+
+/// Reads aamode/strata and compiles tex1 and tex2 (named `key1`, `key2`)
+/// the way the chosen mode needs. `reference` forces aamode none.
+PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* key2);
+
+/// Splits every sample of `in` into strata² stratified, jittered sub-samples
+/// over its pixel footprint (offsets in [−½, ½]² pixels along dp/dx, dp/dy),
+/// with differentials shrunk by 1/strata. `weight` gets pbrt's Gaussian
+/// exp(−2(dx² + dy²)) for each sub-sample.
+void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatch& out, std::vector<float>& weight);
+
+/// Mean over [x − w, x + w] of the square wave that is 1 where ⌊x⌋ is odd —
+/// the exact box-filtered 1D checker (pbrt-v3's bumpInt integral), finite for
+/// every w ≥ 0 (w = 0 is the point value).
+double filteredOddFraction(double x, double w);
+
+/// Weight of tex2 (where ⌊x⌋ is odd) at a point.
+inline float oddAt(double x) {
+    double f = std::floor(x);
+    return float(f - 2 * std::floor(f / 2));
+}
+
+}  // namespace texbake

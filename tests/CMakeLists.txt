@@ -1,0 +1,11 @@
+add_executable(texbake_tests
+  main.cpp
+  test_graph.cpp
+)
+target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(texbake_tests PRIVATE texbake doctest::doctest OpenImageIO::OpenImageIO texbake_warnings)
+target_compile_definitions(texbake_tests PRIVATE
+  TEXBAKE_EXE="$<TARGET_FILE:texbake_app>"
+  TEXBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(texbake_tests texbake_app)
+doctest_discover_tests(texbake_tests)
