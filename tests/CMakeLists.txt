@@ -1,6 +1,9 @@
 add_executable(texbake_tests
   main.cpp
   test_graph.cpp
+  test_mappings.cpp
+  test_checkerboard.cpp
+  test_cli.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(texbake_tests PRIVATE texbake doctest::doctest OpenImageIO::OpenImageIO texbake_warnings)

@@ -1,5 +1,117 @@
+// Graph compilation: sharing, reachability, constant folding, typing, and the
+// library-level error messages.
+
 #include <doctest/doctest.h>
 
-#include "texbake/graph.h"
+#include "helpers.h"
+#include "texbake/error.h"
+#include "texbake/noise.h"
 
-TEST_CASE("placeholder compile check") { CHECK(true); }
+using namespace texbake;
+
+TEST_CASE("a node used by several parents is compiled (and so evaluated) once") {
+    auto cg = compile(testing::graphFromText(R"({"version": 1, "nodes": {
+        "c": {"type": "checkerboard", "aamode": "none"},
+        "a": {"type": "scale", "tex1": "c", "tex2": "c"},
+        "b": {"type": "mix", "tex1": "c", "tex2": "a", "amount": "c"}},
+        "outputs": [{"node": "b", "file": "b.exr"}, {"node": "a", "file": "a.exr"}]})"));
+    size_t checkerboards = 0;
+    for (size_t i = 0; i < cg->program.stepCount(); ++i)
+        checkerboards += cg->program.step(i).pointer == "/nodes/c";
+    CHECK(checkerboards == 1);
+    // c with its two default literals (tex1 = 1, tex2 = 0), a and b: five steps.
+    CHECK(cg->program.stepCount() == 5);
+}
+
+TEST_CASE("only nodes reachable from the outputs are built") {
+    auto cg = compile(testing::graphFromText(R"({"version": 1, "nodes": {
+        "used": {"type": "uv"},
+        "unused": {"type": "checkerboard", "tex1": {"type": "dots"}}},
+        "outputs": [{"node": "used", "file": "u.exr"}]})"));
+    CHECK(cg->program.stepCount() == 1);
+    CHECK(cg->program.step(0).pointer == "/nodes/used");
+}
+
+TEST_CASE("constant subgraphs fold to one constant") {
+    auto cg = compile(testing::graphFromText(R"({"version": 1, "nodes": {
+        "k": {"type": "mix", "tex1": [1, 0, 0], "tex2": {"type": "scale", "tex1": 0.5, "tex2": [0, 1, 1]}, "amount": 0.25}},
+        "outputs": [{"node": "k", "file": "k.exr"}]})"));
+    const Program& p = cg->program;
+    // The root is a constant holding (1−¼)·(1,0,0) + ¼·(0, ½, ½).
+    CHECK(p.step(p.stepCount() - 1).node->isConstant());
+    SampleBatch b;
+    b.resize(1);
+    ProgramScratch s;
+    p.eval(b, s);
+    ConstChannels out = p.output(s, 0);
+    CHECK(out.c[0][0] == doctest::Approx(0.75));
+    CHECK(out.c[1][0] == doctest::Approx(0.125));
+    CHECK(out.c[2][0] == doctest::Approx(0.125));
+}
+
+TEST_CASE("float textures broadcast to RGB and typing follows the inputs") {
+    auto cg = compile(testing::graphFromText(R"({"version": 1, "nodes": {
+        "f": {"type": "checkerboard"},
+        "rgb": {"type": "scale", "tex1": "f", "tex2": [1, 0.5, 0.25]}},
+        "outputs": [{"node": "f", "file": "f.exr"}, {"node": "rgb", "file": "rgb.exr"}]})"));
+    CHECK(cg->outputs[0].channels == 1);
+    CHECK(cg->outputs[1].channels == 3);
+}
+
+TEST_CASE("errors name the JSON pointer and suggest the closest name") {
+    auto bad = [](const std::string& text) { return compile(testing::graphFromText(text)); };
+    CHECK_THROWS_WITH_AS(bad(R"({"version": 1, "nodes": {"m": {"type": "mix", "tex1": {"type": "constant", "valeu": 1}}}, "outputs": [{"node": "m", "file": "m.png"}]})"),
+                         "test.json: /nodes/m/tex1/valeu: unknown parameter \"valeu\" for constant; did you mean \"value\"?", Error);
+    CHECK_THROWS_WITH_AS(bad(R"({"version": 1, "nodes": {"m": {"type": "constant"}}, "outputs": [{"node": "m", "file": "m.png"}]})"),
+                         "test.json: /nodes/m: constant needs \"value\" (the value: a number or [r, g, b])", Error);
+    CHECK_THROWS_WITH_AS(bad(R"({"version": 1, "nodes": {"m": {"type": "uv", "mapping": 3}}, "outputs": [{"node": "m", "file": "m.png"}]})"),
+                         "test.json: /nodes/m/mapping: expected a mapping: a node name or an inline {\"type\": \"mapping\", ...}, got the number 3", Error);
+    CHECK_THROWS_WITH_AS(bad(R"({"version": 1, "nodes": {"m": {"type": "constant", "value": [1, 2]}}, "outputs": [{"node": "m", "file": "m.png"}]})"),
+                         "test.json: /nodes/m/value: expected a number or [r, g, b], got an array of 2", Error);
+}
+
+TEST_CASE("--set overrides parameters, including inside inline nodes") {
+    Graph g = testing::graphFromText(R"({"version": 1, "nodes": {"m": {"type": "mix", "tex1": {"type": "constant", "value": 1}}}, "outputs": [{"node": "m", "file": "m.png"}]})");
+    g.set("m.tex1.value=[0.5,0.25,1]");
+    g.set("m.amount=0");
+    auto cg = compile(g);
+    SampleBatch b;
+    b.resize(1);
+    ProgramScratch s;
+    cg->program.eval(b, s);
+    CHECK(cg->program.output(s, 0).c[1][0] == doctest::Approx(0.25));
+    CHECK_THROWS_WITH_AS(g.set("q.amount=1"), "--set q.amount=1: no node named \"q\"", Error);
+    CHECK_THROWS_WITH_AS(g.set("mamount=1"), "--set mamount=1: expected NODE.PARAM=JSON (a node name, a dot, a parameter)", Error);
+}
+
+// Values from Perlin's reference implementation (Perlin 2002, ImprovedNoise.java),
+// as given in pbrt-notes.md: noise(3.14, 42, 7) = 0.13691995878400012 and
+// noise(.5, .5, .5) = −0.25; pbrt's variant gives −0.125 at (.5, .5, .5).
+TEST_CASE("noise matches Perlin's reference values and pbrt's variant") {
+    const NoiseLattice& perlin = noiseLattice(0, NoiseVariant::Perlin);
+    const NoiseLattice& pbrt = noiseLattice(0, NoiseVariant::Pbrt);
+    CHECK(noise(perlin, 3.14, 42, 7) == doctest::Approx(0.13691995878400012).epsilon(1e-6));
+    CHECK(noise(perlin, 0.5, 0.5, 0.5) == doctest::Approx(-0.25).epsilon(1e-6));
+    CHECK(noise(pbrt, 0.5, 0.5, 0.5) == doctest::Approx(-0.125).epsilon(1e-6));
+    CHECK(noise(pbrt, 3.14, 42, 7) == doctest::Approx(0.13691995878400012).epsilon(1e-6));
+    // Zero at lattice points; the permutation really is one.
+    CHECK(noise(perlin, 3, -7, 12) == 0);
+    bool seen[256] = {};
+    for (int i = 0; i < 256; ++i) seen[perlin.perm[i]] = true;
+    for (bool s : seen) CHECK(s);
+    // Non-finite input gives the documented fallback 0.
+    CHECK(noise(perlin, NAN, 1, 2) == 0);
+    CHECK(noise(perlin, HUGE_VAL, 1, 2) == 0);
+}
+
+TEST_CASE("bake output is bit-identical for any thread count and tile size") {
+    std::string g = testing::slurp(testing::sourcePath("data/examples/sphere_swatch.json"));
+    auto a = testing::bakeFloat(g, false, 1, 1, nullptr, 64);
+    auto b = testing::bakeFloat(g, false, 1, 2, nullptr, 17);
+    auto c = testing::bakeFloat(g, false, 1, 3, nullptr, 128);
+    CHECK(a == b);
+    CHECK(a == c);
+    auto ra = testing::bakeFloat(testing::recedingPlane("none", 64, 48), true, 16, 1, nullptr, 64);
+    auto rb = testing::bakeFloat(testing::recedingPlane("none", 64, 48), true, 16, 2, nullptr, 9);
+    CHECK(ra == rb);
+}

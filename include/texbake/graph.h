@@ -60,7 +60,7 @@ struct CompileOptions {
     std::string onlyFile;
 };
 
-/// A 2D mapping reachable from the outputs, kept for `probe`.
+/// A named or inline mapping reachable from the outputs, kept for `probe`.
 struct NamedMapping {
     std::string pointer;
     std::shared_ptr<const Mapping> mapping;

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <ctime>
 
 #include "texbake/bake.h"
 #include "texbake/error.h"
@@ -30,6 +32,23 @@ std::filesystem::path temporaryFor(const std::filesystem::path& path, int n) {
     return path.parent_path() / name;
 }
 
+/// Files carry no wall-clock time, so the same graph gives the same file
+/// bytes; SOURCE_DATE_EPOCH (the reproducible-builds convention) sets one.
+/// OpenImageIO omits an empty DateTime instead of stamping the current time.
+std::string reproducibleDateTime() {
+    const char* epoch = std::getenv("SOURCE_DATE_EPOCH");
+    if (!epoch || !*epoch) return "";
+    char* end = nullptr;
+    long long t = std::strtoll(epoch, &end, 10);
+    if (*end) return "";
+    std::time_t tt = std::time_t(t);
+    std::tm tm{};
+    gmtime_r(&tt, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &tm);
+    return buf;
+}
+
 void writeOne(const std::filesystem::path& file, const BakedImage& img,
               const std::vector<std::pair<std::string, std::string>>& metadata, const std::string& label) {
     auto out = OIIO::ImageOutput::create(file.string());
@@ -38,6 +57,7 @@ void writeOne(const std::filesystem::path& file, const BakedImage& img,
     if (img.channels == 3) spec.channelnames = {"R", "G", "B"};
     else spec.channelnames = {"Y"};
     for (auto& [k, v] : metadata) spec.attribute(k, v);
+    spec.attribute("DateTime", reproducibleDateTime());
     std::string ext = file.extension().string();
     if (ext == ".png") spec.attribute("png:compressionLevel", 6);
     if (ext == ".exr") spec.attribute("compression", "zip");

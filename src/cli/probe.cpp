@@ -77,6 +77,12 @@ int run(const ProbeArgs& a) {
     out["dvdy"] = num(batch.dvdy[0]);
     nlohmann::ordered_json maps = nlohmann::ordered_json::object();
     for (auto& m : cg->mappings) {
+        if (m.mapping->is3D()) {
+            TexCoord3D tc;
+            m.mapping->map3D(batch, tc);
+            maps[m.pointer] = {{"p", vec(tc.p, 0)}, {"dpdx", vec(tc.dpdx, 0)}, {"dpdy", vec(tc.dpdy, 0)}};
+            continue;
+        }
         TexCoord2D tc;
         m.mapping->map2D(batch, tc);
         maps[m.pointer] = {{"s", num(tc.s[0])},       {"t", num(tc.t[0])},       {"dsdx", num(tc.dsdx[0])},

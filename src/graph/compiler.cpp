@@ -248,7 +248,7 @@ std::shared_ptr<const Mapping> Compiler::mapping(const json* v, const std::strin
         NodeBuilder b(*this, type, *node, key);
         m = type.buildMapping(b);
         shared_.mappings[key] = m;
-        if (!m->is3D() && shared_.mappingList) shared_.mappingList->push_back({key, m});
+        if (shared_.mappingList) shared_.mappingList->push_back({key, m});
     }
     if (m->is3D() != want3D)
         throw Error(pointer, std::string("this texture needs a ") + (want3D ? "3D mapping (kind solid)" :

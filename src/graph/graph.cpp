@@ -204,6 +204,12 @@ Graph Graph::parse(const std::string& text, const std::string& name, const std::
         auto colon = msg.find(": ", msg.find("parse error"));
         if (colon != std::string::npos) msg = msg.substr(colon + 2);
         throw Error(name + ":" + std::to_string(line) + ":" + std::to_string(col), "JSON syntax error: " + msg);
+    } catch (const json::exception& e) {
+        // nlohmann reports number overflow (1e999) without a position.
+        std::string msg = e.what();
+        auto bracket = msg.find("] ");
+        if (bracket != std::string::npos) msg = msg.substr(bracket + 2);
+        throw Error(name, "JSON error: " + msg + " (numbers must be finite)");
     }
     if (!g.doc_.is_object()) throw Error(name, "a graph is a JSON object, got " + describeJson(g.doc_));
     return g;
@@ -265,7 +271,19 @@ void parseResolution(const std::string& text, int& width, int& height) {
     height = h;
 }
 
+static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const CompileOptions& options);
+
 std::unique_ptr<CompiledGraph> compile(const Graph& graph, const CompileOptions& options) {
+    try {
+        return compileDocument(graph, options);
+    } catch (const Error& e) {
+        // Name the file in front of the JSON Pointer: "graph.json: /nodes/a: ...".
+        if (e.where().rfind(graph.name(), 0) == 0) throw;
+        throw Error(e.where().empty() ? graph.name() : graph.name() + ": " + e.where(), e.message());
+    }
+}
+
+static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const CompileOptions& options) {
     const json& doc = graph.doc();
     checkKeys(doc, "", {"version", "resolution", "surface", "camera", "background", "nodes", "outputs", "description"},
               "the graph");

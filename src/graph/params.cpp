@@ -31,15 +31,20 @@ std::string describeJson(const json& v) {
     }
 }
 
+static std::string shortNumber(double x) {
+    if (std::floor(x) == x && std::abs(x) < 1e15) return std::to_string(int64_t(x));
+    return json(x).dump();
+}
+
 static void checkNumber(const ParamSpec& spec, const json& v, const std::string& ptr) {
     if (!v.is_number())
         throw Error(ptr, "expected a number, got " + describeJson(v));
     double x = v.get<double>();
     if (!std::isfinite(x)) throw Error(ptr, "expected a finite number, got " + v.dump());
     if (x < spec.lo || x > spec.hi) {
-        std::string range = "[" + json(spec.lo).dump() + ", " + json(spec.hi).dump() + "]";
-        if (!std::isfinite(spec.hi)) range = ">= " + json(spec.lo).dump();
-        else if (!std::isfinite(spec.lo)) range = "<= " + json(spec.hi).dump();
+        std::string range = "[" + shortNumber(spec.lo) + ", " + shortNumber(spec.hi) + "]";
+        if (!std::isfinite(spec.hi)) range = ">= " + shortNumber(spec.lo);
+        else if (!std::isfinite(spec.lo)) range = "<= " + shortNumber(spec.hi);
         throw Error(ptr, v.dump() + " is out of range (must be " + range + ")");
     }
 }

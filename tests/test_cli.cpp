@@ -1,0 +1,191 @@
+// The real executable: bad inputs give their documented one-line error, a
+// non-zero exit and no file; good inputs write images; probe prints JSON.
+
+#include <doctest/doctest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "helpers.h"
+
+namespace fs = std::filesystem;
+using testing::runTexbake;
+
+namespace {
+
+struct BadCase {
+    const char* name;
+    const char* graph;
+    const char* message;  ///< stderr after "texbake: error: <file>: " (or "<file>" for ":line:col")
+};
+
+// One case per class of bad input in the core issue; the expected messages
+// are the product's documented wording (docs/errors.md).
+const BadCase kBadCases[] = {
+    {"syntax", "{\"version\": 1,\n \"nodes\": {\"a\": {\"type\": \"checkerboard\",, }}}",
+     ":2:41: JSON syntax error: syntax error while parsing object key - unexpected ','; expected string literal"},
+    {"unknown type", R"({"version":1,"nodes":{"c":{"type":"checkerbord"}},"outputs":[{"node":"c","file":"c.png"}]})",
+     "/nodes/c/type: unknown node type \"checkerbord\"; did you mean \"checkerboard\"? (see `texbake nodes`)"},
+    {"unknown key", R"({"version":1,"nodes":{"c":{"type":"checkerboard","tex3":1}},"outputs":[{"node":"c","file":"c.png"}]})",
+     "/nodes/c/tex3: unknown parameter \"tex3\" for checkerboard; did you mean \"tex1\"?"},
+    {"unknown enum", R"({"version":1,"nodes":{"c":{"type":"checkerboard","aamode":"closedfrom"}},"outputs":[{"node":"c","file":"c.png"}]})",
+     "/nodes/c/aamode: unknown value \"closedfrom\"; did you mean \"closedform\"? (choices: none, closedform, supersample)"},
+    {"wrong value type", R"({"version":1,"nodes":{"c":{"type":"checkerboard","dimension":"two"}},"outputs":[{"node":"c","file":"c.png"}]})",
+     "/nodes/c/dimension: expected an integer, got the string \"two\""},
+    {"wrong texture type", R"({"version":1,"nodes":{"c":{"type":"scale","tex1":true}},"outputs":[{"node":"c","file":"c.png"}]})",
+     "/nodes/c/tex1: expected a texture: a number, [r, g, b], a node name or an inline node, got true"},
+    {"dangling reference", R"({"version":1,"nodes":{"c":{"type":"checkerboard","tex1":"drak"},"dark":{"type":"constant","value":1}},"outputs":[{"node":"c","file":"c.png"}]})",
+     "/nodes/c/tex1: no node named \"drak\"; did you mean \"dark\"?"},
+    {"cycle", R"({"version":1,"nodes":{"a":{"type":"scale","tex1":"b"},"b":{"type":"mix","tex2":"a"}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/nodes/a: cycle: a -> b -> a"},
+    {"cycle through inline nodes", R"({"version":1,"nodes":{"a":{"type":"scale","tex1":{"type":"mix","tex1":"a"}}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/nodes/a: cycle: a -> /nodes/a/tex1 -> a"},
+    {"rgb where float is needed", R"({"version":1,"nodes":{"a":{"type":"mix","amount":"u"},"u":{"type":"uv"}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/nodes/a/amount: expects a float texture, but \"u\" is RGB"},
+    {"texture used as mapping", R"({"version":1,"nodes":{"a":{"type":"checkerboard","mapping":"a"}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/nodes/a/mapping: \"a\" is a checkerboard texture, not a mapping"},
+    {"2D mapping for a 3D texture", R"({"version":1,"nodes":{"m":{"type":"mapping","kind":"uv"},"a":{"type":"checkerboard","dimension":3,"mapping":"m"}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/nodes/a/mapping: this texture needs a 3D mapping (kind solid), but \"m\" is 2D"},
+    {"unknown mapping kind", R"({"version":1,"nodes":{"m":{"type":"mapping","kind":"spherica"},"a":{"type":"uv","mapping":"m"}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/nodes/m/kind: unknown mapping kind \"spherica\"; did you mean \"spherical\"? (choices: uv, spherical, cylindrical, planar, solid)"},
+    {"no outputs", R"({"version":1,"nodes":{},"outputs":[]})", "/outputs: the graph has no outputs (or use --node NAME)"},
+    {"output of unknown node", R"({"version":1,"nodes":{"dots":{"type":"dots"}},"outputs":[{"node":"dot","file":"c.png"}]})",
+     "/outputs/0/node: no node named \"dot\"; did you mean \"dots\"?"},
+    {"unknown output format", R"({"version":1,"nodes":{"a":{"type":"constant","value":1}},"outputs":[{"node":"a","file":"c.bmpx"}]})",
+     "/outputs/0/file: unknown image format for \"c.bmpx\" (use .png, .exr, .tif, .jpg or .hdr)"},
+    {"dtype the format cannot hold", R"({"version":1,"nodes":{"a":{"type":"constant","value":1}},"outputs":[{"node":"a","file":"c.png","dtype":"half"}]})",
+     "/outputs/0/dtype: .png files cannot hold half (choices: uint8, uint16)"},
+    {"non-finite literal", R"({"version":1,"nodes":{"a":{"type":"constant","value":1e999}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "JSON error: number overflow parsing '1e999' (numbers must be finite)"},
+    {"unknown top-level key", R"({"version":1,"resolutoin":[4,4],"nodes":{},"outputs":[]})",
+     "/resolutoin: unknown key \"resolutoin\" in the graph; did you mean \"resolution\"?"},
+    {"bad resolution", R"({"version":1,"resolution":[0,4],"nodes":{"a":{"type":"uv"}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/resolution: expected [width, height], two positive integers, got [0,4]"},
+    {"unknown shape", R"({"version":1,"surface":{"shape":"sphre"},"nodes":{"a":{"type":"uv"}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/surface/shape: unknown shape \"sphre\"; did you mean \"sphere\"? (choices: plane, sphere, cylinder)"},
+    {"camera looking nowhere", R"({"version":1,"camera":{"type":"perspective","eye":[0,0,1],"look_at":[0,0,1]},"nodes":{"a":{"type":"uv"}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/camera/look_at: look_at must differ from eye"},
+    {"missing version", R"({"nodes":{"a":{"type":"uv"}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/version: the graph needs \"version\": 1"},
+    {"out of range", R"({"version":1,"nodes":{"a":{"type":"checkerboard","aamode":"supersample","strata":0}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/nodes/a/strata: 0 is out of range (must be [1, 64])"},
+    {"bad transform step", R"({"version":1,"nodes":{"m":{"type":"mapping","kind":"solid","transform":[{"rotat":{"angle":3,"axis":[0,0,1]}}]},"a":{"type":"checkerboard","dimension":3,"mapping":"m"}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/nodes/m/transform/0/rotat: unknown transform step \"rotat\"; did you mean \"rotate\"? (choices: translate, scale, rotate, matrix)"},
+    {"error in an unreachable node", R"({"version":1,"nodes":{"a":{"type":"uv"},"b":{"type":"mix","amout":1}},"outputs":[{"node":"a","file":"c.png"}]})",
+     "/nodes/b/amout: unknown parameter \"amout\" for mix; did you mean \"amount\"?"},
+};
+
+}  // namespace
+
+TEST_CASE("every bad-input class gives its documented error, a non-zero exit and writes nothing") {
+    fs::path dir = testing::scratchDir("bad");
+    for (const BadCase& c : kBadCases) {
+        fs::path g = dir / "graph.json";
+        testing::writeFile(g, c.graph);
+        for (const char* cmd : {"render", "validate"}) {
+            auto r = runTexbake(std::string(cmd) + " " + g.string());
+            INFO("case: " << c.name << " (" << cmd << ")");
+            CHECK(r.status == 1);
+            CHECK(r.err == "texbake: error: " + g.string() + (c.message[0] == ':' ? "" : ": ") + c.message + "\n");
+        }
+        size_t files = 0;
+        for (auto& e : fs::directory_iterator(dir)) files += e.path().filename() != "graph.json";
+        CHECK_MESSAGE(files == 0, "case " << c.name << " wrote a file");
+    }
+}
+
+TEST_CASE("a missing graph file, a folder as the graph, and bad command lines are errors") {
+    fs::path dir = testing::scratchDir("badcli");
+    auto r = runTexbake("render " + (dir / "nope.json").string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + (dir / "nope.json").string() + ": cannot open: No such file or directory\n");
+    r = runTexbake("render " + dir.string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + dir.string() + ": is a directory, not a graph file\n");
+    r = runTexbake("render");
+    CHECK(r.status == 2);
+    CHECK(r.err.rfind("texbake: error: graph is required", 0) == 0);
+    r = runTexbake("render " + testing::sourcePath("data/examples/bilerp.json") + " --res 12by4 --outdir " + dir.string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: --res 12by4: expected WxH with positive integers, e.g. 512x512\n");
+    CHECK(fs::is_empty(dir));
+}
+
+TEST_CASE("an unwritable output folder fails the run and leaves an earlier file untouched") {
+    fs::path dir = testing::scratchDir("unwritable");
+    fs::path g = dir / "g.json";
+    testing::writeFile(g, R"({"version":1,"resolution":[8,8],"nodes":{"a":{"type":"uv"}},
+        "outputs":[{"node":"a","file":"good.png"},{"node":"a","file":"missing/dir/bad.png"}]})");
+    testing::writeFile(dir / "good.png", "earlier content");
+    auto r = runTexbake("render " + g.string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + (dir / "missing/dir/bad.png").string() + ": the folder " +
+                       (dir / "missing/dir").string() + " does not exist\n");
+    CHECK(testing::slurp(dir / "good.png") == "earlier content");
+    size_t files = 0;
+    for (auto it = fs::directory_iterator(dir); it != fs::directory_iterator(); ++it) ++files;
+    CHECK(files == 2);  // g.json and the untouched good.png: no temporaries left
+}
+
+TEST_CASE("render writes every example graph, and -o, --node, --set, --res work") {
+    fs::path dir = testing::scratchDir("render");
+    for (auto& e : fs::directory_iterator(testing::sourcePath("data/examples"))) {
+        if (e.path().extension() != ".json") continue;
+        auto r = runTexbake("render " + e.path().string() + " --res 64x48 --outdir " + dir.string());
+        INFO(e.path().string() << ": " << r.err);
+        CHECK(r.status == 0);
+    }
+    CHECK(fs::exists(dir / "checker_plane_none.png"));
+    CHECK(fs::exists(dir / "bilerp.exr"));
+    auto r = runTexbake("render " + testing::sourcePath("data/examples/bilerp.json") + " --node ramp -o " +
+                        (dir / "one.tif").string() + " --set ramp.v00=[0,0,0] --res 16x16");
+    CHECK(r.status == 0);
+    CHECK(fs::exists(dir / "one.tif"));
+    r = runTexbake("render " + testing::sourcePath("data/examples/bilerp.json") + " --set ramp.v0=1 --outdir " + dir.string());
+    CHECK(r.status == 1);
+    CHECK(r.err.find("/nodes/ramp/v0: unknown parameter \"v0\" for bilerp; did you mean \"v00\"?") != std::string::npos);
+}
+
+TEST_CASE("render output is bit-identical with 1 and 2 threads") {
+    fs::path dir = testing::scratchDir("threads");
+    std::string g = testing::sourcePath("data/examples/sphere_swatch.json");
+    CHECK(runTexbake("render " + g + " --threads 1 -o " + (dir / "a.exr").string()).status == 0);
+    CHECK(runTexbake("render " + g + " --threads 2 -o " + (dir / "b.exr").string()).status == 0);
+    CHECK(testing::slurp(dir / "a.exr") == testing::slurp(dir / "b.exr"));
+    CHECK(testing::slurp(dir / "a.exr").size() > 1000);
+}
+
+TEST_CASE("probe prints the value and the whole differential geometry as JSON") {
+    auto r = runTexbake("probe " + testing::sourcePath("data/examples/checker_plane_closedform.json") +
+                        " --node checks --pixel 100,300");
+    REQUIRE(r.status == 0);
+    auto j = nlohmann::json::parse(r.out);
+    for (const char* k : {"value", "hit", "p", "n", "u", "v", "dpdu", "dpdv", "dpdx", "dpdy", "dudx", "dudy", "dvdx",
+                          "dvdy", "mappings"})
+        CHECK_MESSAGE(j.contains(k), k);
+    CHECK(j["hit"] == true);
+    CHECK(j["value"].size() == 3);
+    // The plane is z = 0 with n = +z.
+    CHECK(j["p"][2].get<double>() == 0.0);
+    CHECK(j["n"][2].get<double>() == 1.0);
+    // Baking: at (u, v) the bake grid's differentials are 1/W and −1/H.
+    r = runTexbake("probe " + testing::sourcePath("data/examples/dots_bake.json") + " --node dots --uv 0.25,0.5");
+    REQUIRE(r.status == 0);
+    j = nlohmann::json::parse(r.out);
+    CHECK(j["dudx"].get<double>() == doctest::Approx(1.0 / 512));
+    CHECK(j["dvdy"].get<double>() == doctest::Approx(-1.0 / 512));
+    CHECK(j["mappings"]["/nodes/dots/mapping"]["dsdx"].get<double>() == doctest::Approx(10.0 / 512));
+}
+
+TEST_CASE("nodes lists every registered type with its parameters") {
+    auto r = runTexbake("nodes --json");
+    REQUIRE(r.status == 0);
+    auto j = nlohmann::json::parse(r.out);
+    std::vector<std::string> names;
+    for (auto& t : j) names.push_back(t["name"]);
+    for (const char* n : {"uv", "spherical", "cylindrical", "planar", "solid", "constant", "scale", "mix", "bilerp",
+                          "checkerboard", "dots"})
+        CHECK_MESSAGE(std::find(names.begin(), names.end(), n) != names.end(), n);
+    r = runTexbake("nodes checkerbord");
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: nodes checkerbord: unknown node type; did you mean \"checkerboard\"?\n");
+}
