@@ -47,9 +47,12 @@ add_library(texbake STATIC
   src/geometry/scene.cpp
   src/mappings/mappings.cpp
   src/noise/perlin.cpp
+  src/noise/fbm.cpp
   src/textures/basic.cpp
   src/textures/pattern.cpp
   src/textures/checkerboard.cpp
+  src/textures/noise_textures.cpp
+  src/textures/procedural.cpp
   src/textures/builtin.cpp
   src/bake/bake.cpp
   src/bake/output.cpp

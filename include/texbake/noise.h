@@ -22,12 +22,24 @@ struct NoiseLattice {
 /// driven by a fixed hash of the seed. Tables are built once and kept.
 const NoiseLattice& noiseLattice(int64_t seed, NoiseVariant variant);
 
+/// Lattice periods per axis, in cells; 0 means the table's own period, 256.
+struct NoisePeriod {
+    int64_t x = 0, y = 0, z = 0;
+    bool any() const { return x || y || z; }
+};
+
 /// Noise at one point. Any finite double is handled exactly: the lattice
 /// cell is taken modulo 256 in double, the fraction kept in double until it
 /// is in [0, 1). A non-finite coordinate gives 0 (the value at lattice points).
-float noise(const NoiseLattice& lattice, double x, double y, double z);
+float noise(const NoiseLattice& lattice, double x, double y, double z, const NoisePeriod& period = {});
 
 /// Noise at n points.
-void noise(const NoiseLattice& lattice, const double* x, const double* y, const double* z, float* out, size_t n);
+void noise(const NoiseLattice& lattice, const double* x, const double* y, const double* z, float* out, size_t n,
+           const NoisePeriod& period = {});
+
+/// The mean of |noise| over space for Perlin's gradients (estimated once by
+/// texbake's tests to 3 digits: 0.2185); the value turbulence substitutes
+/// for octaves finer than the filter. pbrt uses 0.2.
+constexpr float kAbsNoiseMean = 0.2185f;
 
 }  // namespace texbake

@@ -50,32 +50,39 @@ inline float gradPbrt(int h, float x, float y, float z) {
     return ((h & 1) ? -u : u) + ((h & 2) ? -v : v);
 }
 
-/// Splits x into a lattice cell modulo 256 and a fraction in [0, 1). Exact for
-/// every finite double: floor and fmod are exact, x − floor(x) is exact.
-inline bool split(double x, int& cell, float& frac) {
+/// Splits x into a lattice cell and a fraction in [0, 1), exactly for every
+/// finite double: floor and fmod are exact, x − floor(x) is exact. The cell
+/// and its neighbour are reduced modulo `period` (0: the table's 256).
+inline bool split(double x, int64_t period, int& cell, int& next, float& frac) {
     if (!std::isfinite(x)) return false;
     double fl = std::floor(x);
-    double m = std::fmod(fl, 256.0);
-    if (m < 0) m += 256.0;
-    cell = int(m);
+    double p = period > 0 ? double(period) : 256.0;
+    double m = std::fmod(fl, p);
+    if (m < 0) m += p;
+    int64_t c = int64_t(m);
+    int64_t c1 = c + 1 == int64_t(p) ? 0 : c + 1;
+    cell = int(c & 255);
+    next = int(c1 & 255);
     frac = float(x - fl);
     if (frac >= 1.0f) frac = 0x1.fffffep-1f;  // x − ⌊x⌋ just below 1 can round up
     return true;
 }
 
 template <float (*Grad)(int, float, float, float)>
-inline float noiseAt(const uint8_t* P, double px, double py, double pz) {
-    int X, Y, Z;
+inline float noiseAt(const uint8_t* P, double px, double py, double pz, const NoisePeriod& per) {
+    int X, Y, Z, X1, Y1, Z1;
     float x, y, z;
-    if (!split(px, X, x) || !split(py, Y, y) || !split(pz, Z, z)) return 0.0f;
+    if (!split(px, per.x, X, X1, x) || !split(py, per.y, Y, Y1, y) || !split(pz, per.z, Z, Z1, z)) return 0.0f;
     float u = fade(x), v = fade(y), w = fade(z);
-    int A = P[X] + Y, AA = P[A] + Z, AB = P[A + 1] + Z;
-    int B = P[X + 1] + Y, BA = P[B] + Z, BB = P[B + 1] + Z;
+    // Perlin's hash chain P[P[P[X] + Y] + Z], with the +1 neighbours wrapped.
+    int A = P[X] + Y, AA = P[A] + Z, AB = P[P[X] + Y1] + Z;
+    int B = P[X1] + Y, BA = P[B] + Z, BB = P[P[X1] + Y1] + Z;
+    int dz = Z1 - Z;  // 1, or 1 − period at the wrap
     return lerp(w,
                 lerp(v, lerp(u, Grad(P[AA], x, y, z), Grad(P[BA], x - 1, y, z)),
                      lerp(u, Grad(P[AB], x, y - 1, z), Grad(P[BB], x - 1, y - 1, z))),
-                lerp(v, lerp(u, Grad(P[AA + 1], x, y, z - 1), Grad(P[BA + 1], x - 1, y, z - 1)),
-                     lerp(u, Grad(P[AB + 1], x, y - 1, z - 1), Grad(P[BB + 1], x - 1, y - 1, z - 1))));
+                lerp(v, lerp(u, Grad(P[AA + dz], x, y, z - 1), Grad(P[BA + dz], x - 1, y, z - 1)),
+                     lerp(u, Grad(P[AB + dz], x, y - 1, z - 1), Grad(P[BB + dz], x - 1, y - 1, z - 1))));
 }
 
 }  // namespace
@@ -104,16 +111,17 @@ const NoiseLattice& noiseLattice(int64_t seed, NoiseVariant variant) {
     return *slot;
 }
 
-float noise(const NoiseLattice& l, double x, double y, double z) {
-    return l.variant == NoiseVariant::Perlin ? noiseAt<gradPerlin>(l.perm, x, y, z)
-                                             : noiseAt<gradPbrt>(l.perm, x, y, z);
+float noise(const NoiseLattice& l, double x, double y, double z, const NoisePeriod& per) {
+    return l.variant == NoiseVariant::Perlin ? noiseAt<gradPerlin>(l.perm, x, y, z, per)
+                                             : noiseAt<gradPbrt>(l.perm, x, y, z, per);
 }
 
-void noise(const NoiseLattice& l, const double* x, const double* y, const double* z, float* out, size_t n) {
+void noise(const NoiseLattice& l, const double* x, const double* y, const double* z, float* out, size_t n,
+           const NoisePeriod& per) {
     if (l.variant == NoiseVariant::Perlin)
-        for (size_t i = 0; i < n; ++i) out[i] = noiseAt<gradPerlin>(l.perm, x[i], y[i], z[i]);
+        for (size_t i = 0; i < n; ++i) out[i] = noiseAt<gradPerlin>(l.perm, x[i], y[i], z[i], per);
     else
-        for (size_t i = 0; i < n; ++i) out[i] = noiseAt<gradPbrt>(l.perm, x[i], y[i], z[i]);
+        for (size_t i = 0; i < n; ++i) out[i] = noiseAt<gradPbrt>(l.perm, x[i], y[i], z[i], per);
 }
 
 }  // namespace texbake

@@ -5,11 +5,15 @@ namespace texbake {
 void registerMappings(Registry& r);
 void registerBasicTextures(Registry& r);
 void registerPatternTextures(Registry& r);
+void registerNoiseTextures(Registry& r);
+void registerProceduralTextures(Registry& r);
 
 void registerBuiltinNodes(Registry& r) {
     registerMappings(r);
     registerBasicTextures(r);
     registerPatternTextures(r);
+    registerNoiseTextures(r);
+    registerProceduralTextures(r);
 }
 
 }  // namespace texbake

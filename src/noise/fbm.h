@@ -1,0 +1,40 @@
+#pragma once
+// Fractional Brownian motion and turbulence over batches, with pbrt's
+// antialiasing: the octave count is clamped by the filter width, the last
+// octave faded by its fractional part.
+
+#include <cstddef>
+#include <vector>
+
+#include "texbake/noise.h"
+#include "texbake/sample_batch.h"
+
+namespace texbake {
+
+struct OctaveSettings {
+    const NoiseLattice* lattice = nullptr;
+    NoisePeriod period;       ///< with a period, octaves use lacunarity 2 so each tiles
+    float omega = 0.5f;       ///< amplitude ratio between octaves (roughness)
+    int maxOctaves = 8;
+    bool clamp = true;        ///< false: every octave at full weight (aamode none, --reference)
+    bool turbulence = false;  ///< sum of |noise| (wrinkled) instead of noise (fbm)
+    float absMean = kAbsNoiseMean;  ///< turbulence: stand-in for octaves finer than the filter
+    double lacunarity() const { return period.any() ? 2.0 : 1.99; }
+};
+
+/// Scratch arrays for octaveSum, reused between calls.
+struct OctaveScratch {
+    std::vector<double> x, y, z;
+    std::vector<float> n, value;
+};
+
+/// out[i] = FBm or turbulence at scale·p[i], with the filter footprint of
+/// scale·dpdx[i], scale·dpdy[i] (pbrt's FBm/Turbulence, with turbulence's
+/// double-counted octave fixed).
+void octaveSum(const OctaveSettings& s, const TexCoord3D& tc, double scale, float* out, size_t n, OctaveScratch& w);
+
+/// The number of octaves a footprint allows: clamp(−1 − ½·log2(max(|dpdx|², |dpdy|²)), 0, maxOctaves).
+/// Zero differentials give maxOctaves; huge or NaN ones give 0.
+float octaveCount(float dx2, float dy2, int maxOctaves);
+
+}  // namespace texbake

@@ -1,0 +1,189 @@
+// The noise-driven textures: noise, fbm, wrinkled (turbulence), windy, marble.
+
+#include <cmath>
+
+#include "graph/builder.h"
+#include "noise/fbm.h"
+#include "texbake/mapping.h"
+
+namespace texbake {
+
+NoiseVariant noiseVariant(NodeBuilder& b);
+
+namespace {
+
+/// Reads the parameters every noise-driven node shares.
+OctaveSettings octaveSettings(NodeBuilder& b) {
+    OctaveSettings s;
+    s.lattice = &noiseLattice(b.integer("seed"), noiseVariant(b));
+    s.clamp = b.choice("aamode") == "clamp" && !b.reference();
+    // pbrt's turbulence substitutes 0.2 for the clamped octaves; match it
+    // for the pbrt variant, use the measured mean for Perlin's.
+    s.absMean = s.lattice->variant == NoiseVariant::Pbrt ? 0.2f : kAbsNoiseMean;
+    Vec3 per = b.vec3("period");
+    int64_t* dst[3] = {&s.period.x, &s.period.y, &s.period.z};
+    for (int k = 0; k < 3; ++k) {
+        double v = per[k];
+        if (v < 0 || v != std::floor(v) || v > 1e12)
+            b.fail("period", "each period is a whole number of lattice cells >= 0 (0: no period), got " +
+                                 nlohmann::json(v).dump());
+        *dst[k] = int64_t(v);
+    }
+    return s;
+}
+
+class OctaveNode : public TextureNode {
+  public:
+    OctaveNode(std::shared_ptr<const Mapping> m, OctaveSettings s) : mapping_(std::move(m)), s_(s) {}
+
+  protected:
+    std::shared_ptr<const Mapping> mapping_;
+    OctaveSettings s_;
+};
+
+/// noise, fbm and wrinkled: one octave sum of the mapped point.
+class FBmNode final : public OctaveNode {
+  public:
+    using OctaveNode::OctaveNode;
+    void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
+        Pool<TexCoord3D>::Lease tc(ctx.coords3D());
+        mapping_->map3D(b, *tc);
+        thread_local OctaveScratch w;
+        octaveSum(s_, *tc, 1.0, out.c[0], b.n, w);
+    }
+};
+
+/// pbrt's windy waves: |FBm(0.1 p, 3 octaves)| (wind strength) × FBm(p, 6 octaves) (wave height).
+class WindyNode final : public OctaveNode {
+  public:
+    WindyNode(std::shared_ptr<const Mapping> m, OctaveSettings s) : OctaveNode(std::move(m), s) {
+        s_.omega = 0.5f;
+        wind_ = s_;
+        wind_.maxOctaves = 3;
+        s_.maxOctaves = 6;
+    }
+    void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
+        Pool<TexCoord3D>::Lease tc(ctx.coords3D());
+        mapping_->map3D(b, *tc);
+        Pool<std::vector<float>>::Lease strength(ctx.floats());
+        strength->resize(b.n);
+        thread_local OctaveScratch w;
+        octaveSum(wind_, *tc, 0.1, strength->data(), b.n, w);
+        octaveSum(s_, *tc, 1.0, out.c[0], b.n, w);
+        for (size_t i = 0; i < b.n; ++i) out.c[0][i] *= std::abs((*strength)[i]);
+    }
+
+  private:
+    OctaveSettings wind_;
+};
+
+/// pbrt's marble: the sine of p.y perturbed by FBm, through a cubic Bézier
+/// over nine colours. pbrt-v3 clamps the segment index wrongly (#252) and can
+/// read past the control points at t = 1; here the index is clamped to the
+/// last segment.
+class MarbleNode final : public OctaveNode {
+  public:
+    MarbleNode(std::shared_ptr<const Mapping> m, OctaveSettings s, double scale, double variation)
+        : OctaveNode(std::move(m), s), scale_(scale), variation_(variation) {
+        setChannels(3);
+    }
+    void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
+        static const float c[9][3] = {{.58f, .58f, .6f}, {.58f, .58f, .6f}, {.58f, .58f, .6f},
+                                      {.5f, .5f, .5f},   {.6f, .59f, .58f}, {.58f, .58f, .6f},
+                                      {.58f, .58f, .6f}, {.2f, .2f, .33f},  {.58f, .58f, .6f}};
+        const int nSeg = 9 - 3;
+        Pool<TexCoord3D>::Lease tc(ctx.coords3D());
+        mapping_->map3D(b, *tc);
+        Pool<std::vector<float>>::Lease f(ctx.floats());
+        f->resize(b.n);
+        thread_local OctaveScratch w;
+        octaveSum(s_, *tc, scale_, f->data(), b.n, w);
+        for (size_t i = 0; i < b.n; ++i) {
+            double m = scale_ * tc->p.y[i] + variation_ * (*f)[i];
+            float t = float(0.5 + 0.5 * std::sin(m));
+            if (!(t == t)) t = 0.5f;
+            int first = std::clamp(int(std::floor(t * nSeg)), 0, nSeg - 1);
+            float u = t * nSeg - first;
+            for (int k = 0; k < 3; ++k) {
+                // de Casteljau on the four control points of the segment.
+                float c0 = c[first][k], c1 = c[first + 1][k], c2 = c[first + 2][k], c3 = c[first + 3][k];
+                float s0 = (1 - u) * c0 + u * c1, s1 = (1 - u) * c1 + u * c2, s2 = (1 - u) * c2 + u * c3;
+                s0 = (1 - u) * s0 + u * s1;
+                s1 = (1 - u) * s1 + u * s2;
+                out.c[k][i] = 1.5f * ((1 - u) * s0 + u * s1);
+            }
+        }
+    }
+
+  private:
+    double scale_, variation_;
+};
+
+}  // namespace
+
+std::vector<ParamSpec> noiseParams() {
+    using K = ParamKind;
+    return {{"mapping", K::Mapping, nullptr, "3D mapping (default: solid, identity)"},
+            {"variant", K::Enum, "perlin", "perlin: Perlin's 2002 reference; pbrt: pbrt-v3/v4's gradients",
+             {"perlin", "pbrt"}},
+            {"seed", K::Int, 0, "permutation table (0: Perlin's; others: shuffles)"},
+            {"period", K::Vec3, {0, 0, 0}, "lattice period per axis in cells (0: none); octaves then use lacunarity 2"},
+            {"aamode", K::Enum, "clamp", "clamp: octaves limited by the filter width (pbrt); none: all octaves",
+             {"clamp", "none"}}};
+}
+
+void registerNoiseTextures(Registry& r) {
+    using K = ParamKind;
+    auto with = [](std::vector<ParamSpec> extra) {
+        auto p = noiseParams();
+        p.insert(p.end(), extra.begin(), extra.end());
+        return p;
+    };
+    ParamSpec octaves{"octaves", K::Int, 8, "most octaves summed"};
+    octaves.lo = 0;
+    octaves.hi = 64;
+    ParamSpec roughness{"roughness", K::Float, 0.5, "amplitude ratio between octaves (omega)"};
+    roughness.lo = -4;
+    roughness.hi = 4;
+    r.add({"noise", false, "Perlin's improved noise, a float in about ±1.036; faded to its mean 0 under minification",
+           "float", with({}),
+           [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+               OctaveSettings s = octaveSettings(b);
+               s.maxOctaves = 1;
+               return std::make_unique<FBmNode>(b.mapping3D(), s);
+           }});
+    r.add({"fbm", false, "fractional Brownian motion: Σ ωⁱ noise(1.99ⁱ p), octaves clamped by the filter width",
+           "float", with({octaves, roughness}),
+           [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+               OctaveSettings s = octaveSettings(b);
+               s.maxOctaves = b.integer("octaves");
+               s.omega = float(b.number("roughness"));
+               return std::make_unique<FBmNode>(b.mapping3D(), s);
+           }});
+    r.add({"wrinkled", false, "turbulence: Σ ωⁱ |noise(1.99ⁱ p)|, clamped octaves replaced by their mean", "float",
+           with({octaves, roughness}),
+           [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+               OctaveSettings s = octaveSettings(b);
+               s.maxOctaves = b.integer("octaves");
+               s.omega = float(b.number("roughness"));
+               s.turbulence = true;
+               return std::make_unique<FBmNode>(b.mapping3D(), s);
+           }});
+    r.add({"windy", false, "pbrt's windy waves: |FBm(0.1 p, 3 octaves)| · FBm(p, 6 octaves), ω = 0.5", "float",
+           with({}),
+           [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+               return std::make_unique<WindyNode>(b.mapping3D(), octaveSettings(b));
+           }});
+    ParamSpec scale{"scale", K::Float, 1, "scale of the texture space"};
+    ParamSpec variation{"variation", K::Float, 0.2, "amplitude of the FBm perturbation"};
+    r.add({"marble", false, "pbrt's marble: sin(scale·p.y + variation·FBm) through pbrt's marble colour spline",
+           "rgb", with({octaves, roughness, scale, variation}),
+           [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+               OctaveSettings s = octaveSettings(b);
+               s.maxOctaves = b.integer("octaves");
+               s.omega = float(b.number("roughness"));
+               return std::make_unique<MarbleNode>(b.mapping3D(), s, b.number("scale"), b.number("variation"));
+           }});
+}
+
+}  // namespace texbake

@@ -1,0 +1,180 @@
+// The seed's other procedural textures: stripes, rings, wood. Each is a
+// two-tone pattern, antialiased like the checkerboard: a stripe is a 1D
+// checkerboard, so its closed form is the same exact box integral.
+
+#include <cmath>
+
+#include "texbake/mapping.h"
+#include "texbake/noise.h"
+#include "textures/pattern.h"
+
+namespace texbake {
+
+NoiseVariant noiseVariant(NodeBuilder& b);
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// tex1 where ⌊c⌋ is even, tex2 where odd, for one coordinate c: s or t of a
+/// 2D mapping, or x, y or z of a solid one.
+class Stripes final : public PatternNode {
+  public:
+    Stripes(Setup s, std::shared_ptr<const Mapping> m, int axis)
+        : PatternNode(std::move(s)), mapping_(std::move(m)), axis_(axis) {}
+
+  protected:
+    void pointWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
+        Coordinate(ctx, *this, b, [&](size_t i, double c, double) { w[i] = oddAt(c); });
+    }
+    void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
+        Coordinate(ctx, *this, b, [&](size_t i, double c, double half) { w[i] = float(filteredOddFraction(c, half)); });
+    }
+
+  private:
+    /// Calls f(i, coordinate, box half-width) for every sample.
+    template <typename F>
+    static void Coordinate(EvalContext& ctx, const Stripes& self, const SampleBatch& b, F f) {
+        if (!self.mapping_->is3D()) {
+            Pool<TexCoord2D>::Lease tc(ctx.coords2D());
+            self.mapping_->map2D(b, *tc);
+            const auto& c = self.axis_ == 0 ? tc->s : tc->t;
+            const auto& dx = self.axis_ == 0 ? tc->dsdx : tc->dtdx;
+            const auto& dy = self.axis_ == 0 ? tc->dsdy : tc->dtdy;
+            for (size_t i = 0; i < b.n; ++i) f(i, c[i], 0.5 * (std::abs(dx[i]) + std::abs(dy[i])));
+        } else {
+            Pool<TexCoord3D>::Lease tc(ctx.coords3D());
+            self.mapping_->map3D(b, *tc);
+            int a = self.axis_ - 2;
+            const auto& c = a == 0 ? tc->p.x : a == 1 ? tc->p.y : tc->p.z;
+            const auto& dx = a == 0 ? tc->dpdx.x : a == 1 ? tc->dpdx.y : tc->dpdx.z;
+            const auto& dy = a == 0 ? tc->dpdy.x : a == 1 ? tc->dpdy.y : tc->dpdy.z;
+            for (size_t i = 0; i < b.n; ++i) f(i, c[i], 0.5 * (std::abs(dx[i]) + std::abs(dy[i])));
+        }
+    }
+    std::shared_ptr<const Mapping> mapping_;
+    int axis_;  ///< 0 s, 1 t, 2 x, 3 y, 4 z
+};
+
+/// Concentric rings around the solid mapping's z axis: tex1 where ⌊r⌋ is
+/// even, tex2 where odd, r = √(x² + y²) (the seed's "rings on teapot").
+/// Wood is rings whose radius wobbles with the angle and carries noise grain.
+class Rings final : public PatternNode {
+  public:
+    struct Wood {
+        double wobble = 0, waves = 0, grain = 0, grainScale = 1;
+        const NoiseLattice* lattice = nullptr;
+    };
+    Rings(Setup s, std::shared_ptr<const Mapping> m, Wood wood)
+        : PatternNode(std::move(s)), mapping_(std::move(m)), wood_(wood) {}
+
+  protected:
+    void pointWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
+        Pool<TexCoord3D>::Lease tc(ctx.coords3D());
+        mapping_->map3D(b, *tc);
+        for (size_t i = 0; i < b.n; ++i) w[i] = oddAt(ringCoordinate(tc->p.x[i], tc->p.y[i], tc->p.z[i]));
+    }
+    void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
+        Pool<TexCoord3D>::Lease tc(ctx.coords3D());
+        mapping_->map3D(b, *tc);
+        for (size_t i = 0; i < b.n; ++i) {
+            double x = tc->p.x[i], y = tc->p.y[i], z = tc->p.z[i];
+            double c = ringCoordinate(x, y, z), half;
+            if (!wood_.lattice) {
+                // The ring coordinate's own gradient (x, y, 0)/r, analytically;
+                // on the axis, the length of the step.
+                double r = std::hypot(x, y);
+                auto along = [&](float dx, float dy) {
+                    return r > 0 ? std::abs((x * dx + y * dy) / r) : std::hypot(dx, dy);
+                };
+                half = 0.5 * (along(tc->dpdx.x[i], tc->dpdx.y[i]) + along(tc->dpdy.x[i], tc->dpdy.y[i]));
+            } else {
+                // Wood's coordinate has noise in it: measure its change across the
+                // footprint (a width estimate, not a derivative of the mapping).
+                auto change = [&](float dx, float dy, float dz) {
+                    return std::abs(ringCoordinate(x + 0.5 * dx, y + 0.5 * dy, z + 0.5 * dz) -
+                                    ringCoordinate(x - 0.5 * dx, y - 0.5 * dy, z - 0.5 * dz));
+                };
+                half = 0.5 * (change(tc->dpdx.x[i], tc->dpdx.y[i], tc->dpdx.z[i]) +
+                              change(tc->dpdy.x[i], tc->dpdy.y[i], tc->dpdy.z[i]));
+            }
+            w[i] = float(filteredOddFraction(c, half));
+        }
+    }
+
+  private:
+    double ringCoordinate(double x, double y, double z) const {
+        double r = std::hypot(x, y);
+        if (!wood_.lattice) return r;
+        // The angle term is continuous across atan2's seam: waves is whole.
+        double theta = std::atan2(y, x);
+        double g = wood_.grainScale;
+        // The grain is stretched along z, the direction of the tree's fibres.
+        return r + wood_.wobble * std::sin(wood_.waves * theta + z) +
+               wood_.grain * noise(*wood_.lattice, g * x, g * y, 0.25 * g * z);
+    }
+    std::shared_ptr<const Mapping> mapping_;
+    Wood wood_;
+};
+
+}  // namespace
+
+void registerProceduralTextures(Registry& r) {
+    using K = ParamKind;
+    ParamSpec strata{"strata", K::Int, 4, "supersample: sub-samples per axis (strata² per pixel)"};
+    strata.lo = 1;
+    strata.hi = 64;
+    ParamSpec aamode{"aamode", K::Enum, "closedform", "antialiasing", {"none", "closedform", "supersample"}};
+    r.add({"stripes", false,
+           "tex1 where ⌊c⌋ is even, tex2 where odd, for c = s or t (2D mapping) or x, y or z (solid mapping)",
+           "rgb if either input is rgb, else float",
+           {{"mapping", K::Mapping, nullptr, "2D mapping for axis s or t (default uv); solid for x, y, z"},
+            {"axis", K::Enum, "s", "the coordinate the stripes cut", {"s", "t", "x", "y", "z"}},
+            {"tex1", K::Texture, 1, "even stripes"},
+            {"tex2", K::Texture, 0, "odd stripes"},
+            aamode,
+            strata},
+           [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+               static const std::vector<std::string> axes = {"s", "t", "x", "y", "z"};
+               int axis = int(std::find(axes.begin(), axes.end(), b.choice("axis")) - axes.begin());
+               auto m = axis < 2 ? b.mapping2D() : b.mapping3D();
+               return std::make_unique<Stripes>(patternSetup(b, "tex1", "tex2"), m, axis);
+           }});
+    r.add({"rings", false, "concentric rings about the solid mapping's z axis: tex1 where ⌊√(x² + y²)⌋ is even",
+           "rgb if either input is rgb, else float",
+           {{"mapping", K::Mapping, nullptr, "3D mapping (default solid)"},
+            {"tex1", K::Texture, 1, "even rings"},
+            {"tex2", K::Texture, 0, "odd rings"},
+            aamode,
+            strata},
+           [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+               auto m = b.mapping3D();
+               return std::make_unique<Rings>(patternSetup(b, "tex1", "tex2"), m, Rings::Wood{});
+           }});
+    ParamSpec waves{"waves", K::Int, 6, "wobbles per turn"};
+    waves.lo = 0;
+    waves.hi = 1000;
+    r.add({"wood", false,
+           "rings whose radius wobbles, r + wobble·sin(waves·θ + z), with noise grain: "
+           "tex1 light wood, tex2 the dark rings",
+           "rgb if either input is rgb, else float",
+           {{"mapping", K::Mapping, nullptr, "3D mapping (default solid); the tree's axis is z"},
+            {"tex1", K::Texture, {0.72, 0.5, 0.27}, "early wood"},
+            {"tex2", K::Texture, {0.42, 0.25, 0.1}, "late wood (the rings)"},
+            {"wobble", K::Float, 0.15, "amplitude of the ring's wobble"},
+            waves,
+            {"grain", K::Float, 0.4, "amplitude of the noise grain"},
+            {"grainscale", K::Float, 4, "frequency of the grain"},
+            {"variant", K::Enum, "perlin", "noise of the grain", {"perlin", "pbrt"}},
+            {"seed", K::Int, 0, "noise permutation (0: Perlin's table)"},
+            aamode,
+            strata},
+           [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+               auto m = b.mapping3D();
+               Rings::Wood w{b.number("wobble"), double(b.integer("waves")), b.number("grain"),
+                             b.number("grainscale"), &noiseLattice(b.integer("seed"), noiseVariant(b))};
+               return std::make_unique<Rings>(patternSetup(b, "tex1", "tex2"), m, w);
+           }});
+}
+
+}  // namespace texbake
