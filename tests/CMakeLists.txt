@@ -4,6 +4,7 @@ add_executable(texbake_tests
   test_mappings.cpp
   test_checkerboard.cpp
   test_cli.cpp
+  test_noise.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(texbake_tests PRIVATE texbake doctest::doctest OpenImageIO::OpenImageIO texbake_warnings)

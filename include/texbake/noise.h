@@ -37,9 +37,10 @@ float noise(const NoiseLattice& lattice, double x, double y, double z, const Noi
 void noise(const NoiseLattice& lattice, const double* x, const double* y, const double* z, float* out, size_t n,
            const NoisePeriod& period = {});
 
-/// The mean of |noise| over space for Perlin's gradients (estimated once by
-/// texbake's tests to 3 digits: 0.2185); the value turbulence substitutes
-/// for octaves finer than the filter. pbrt uses 0.2.
-constexpr float kAbsNoiseMean = 0.2185f;
+/// The mean of |noise| over space for Perlin's gradients: 0.2203, measured
+/// over 2·10⁶ random points by the test "noise stays inside its true range"
+/// (standard error 2·10⁻⁴; pbrt-notes.md gives ≈ 0.22). Turbulence adds it
+/// for each octave finer than the filter; pbrt uses 0.2.
+constexpr float kAbsNoiseMean = 0.2203f;
 
 }  // namespace texbake

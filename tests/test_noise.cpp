@@ -1,0 +1,253 @@
+// The noise family: reference values, precision far from the origin, range,
+// the octave clamp, continuity, hard cases, tiling, and antialiasing quality.
+
+#include <doctest/doctest.h>
+
+#include <random>
+
+#include "helpers.h"
+#include "noise/fbm.h"
+#include "texbake/noise.h"
+
+using namespace texbake;
+
+namespace {
+
+// {x, y, z, Perlin's reference, pbrt's variant}: printed by
+// tests/reference/perlin_reference.py, a line-for-line port of Perlin's
+// published ImprovedNoise.java (2002) in double precision. The first and third
+// rows are the values published in pbrt-notes.md.
+const double kReference[][5] = {
+    {3.14, 42, 7, 0.13691995878400012, 0.13691995878400012},
+    {0.5, 0.5, 0.5, -0.25, -0.125},
+    {19.3552566975, 95.5185077876, 5.5, 1.0363538112118025, 1.0363538112118025},
+    {-1.25, 3.75, 0.125, -0.3398210265149828, -0.33323135337559506},
+    {100.1, -200.2, 300.3, -0.52308448906691229, -0.52308448906691229},
+    {0.1, 0.2, 0.3, 0.35122924878110723, 0.35872104023613444},
+    {-7.7, -8.8, -9.9, -0.46332368452751282, -0.46332368452751282},
+    {10000.37, 2.5, -0.61, -0.071404115950221309, -0.071404115950221309},
+    {255.5, 0.5, 256.5, -0.25, -0.25},
+    {12.3, 45.6, 78.9, 0.054269896637336223, 0.054269896637336223},
+    {0.99, 0.01, 0.5, -0.50998502728206829, -0.50998502720977767},
+    {-0.5, -0.5, 13.5, -0.75, -0.5},
+};
+
+std::string noiseGraph(const std::string& node, const std::string& transform, int w = 96, int h = 96) {
+    return R"({"version": 1, "resolution": [)" + std::to_string(w) + "," + std::to_string(h) + R"(],
+      "nodes": {"n": )" + node + R"(, "m": {"type": "mapping", "kind": "solid", "transform": )" + transform + R"(}},
+      "outputs": [{"node": "n", "file": "n.exr", "dtype": "float"}]})";
+}
+
+double maxAbsDiff(const std::vector<float>& a, const std::vector<float>& b) {
+    double m = 0;
+    for (size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(double(a[i]) - b[i]));
+    return m;
+}
+
+/// The FBm/turbulence of one point at a footprint of `width` (|dp/dx| = |dp/dy|).
+float octaveAt(bool turbulence, float width, Vec3 p = {0.37, 1.91, 2.53}) {
+    OctaveSettings s;
+    s.lattice = &noiseLattice(0, NoiseVariant::Perlin);
+    s.turbulence = turbulence;
+    TexCoord3D tc;
+    tc.resize(1);
+    tc.p.x[0] = p.x;
+    tc.p.y[0] = p.y;
+    tc.p.z[0] = p.z;
+    tc.dpdx.x[0] = width;
+    tc.dpdx.y[0] = tc.dpdx.z[0] = 0;
+    tc.dpdy.x[0] = tc.dpdy.z[0] = 0;
+    tc.dpdy.y[0] = width;
+    OctaveScratch w;
+    float out;
+    octaveSum(s, tc, 1.0, &out, 1, w);
+    return out;
+}
+
+}  // namespace
+
+TEST_CASE("noise equals Perlin's reference implementation, and pbrt's variant equals pbrt's Noise") {
+    const NoiseLattice& perlin = noiseLattice(0, NoiseVariant::Perlin);
+    const NoiseLattice& pbrt = noiseLattice(0, NoiseVariant::Pbrt);
+    for (auto& r : kReference) {
+        INFO("noise(" << r[0] << ", " << r[1] << ", " << r[2] << ")");
+        // Float precision: the fraction is rounded to float before the fade.
+        CHECK(noise(perlin, r[0], r[1], r[2]) == doctest::Approx(r[3]).epsilon(0).scale(1).epsilon(2e-6));
+        CHECK(std::abs(noise(perlin, r[0], r[1], r[2]) - r[3]) < 2e-6);
+        CHECK(std::abs(noise(pbrt, r[0], r[1], r[2]) - r[4]) < 2e-6);
+    }
+}
+
+TEST_CASE("noise stays inside its true range, with the moments Perlin noise has") {
+    const NoiseLattice& l = noiseLattice(0, NoiseVariant::Perlin);
+    std::mt19937_64 rng(1);
+    std::uniform_real_distribution<double> d(-300, 300);
+    double maxAbs = 0, sum = 0, sumAbs = 0, sum2 = 0;
+    const int n = 2000000;
+    for (int i = 0; i < n; ++i) {
+        float v = noise(l, d(rng), d(rng), d(rng));
+        maxAbs = std::max(maxAbs, double(std::abs(v)));
+        sum += v;
+        sumAbs += std::abs(v);
+        sum2 += double(v) * v;
+    }
+    MESSAGE("2e6 random points: max |noise| " << maxAbs << ", mean " << sum / n << ", E|noise| " << sumAbs / n
+                                              << ", sigma " << std::sqrt(sum2 / n));
+    // The published maximum is 1.0363538 (pbrt-notes.md); never clamp to [−1, 1].
+    CHECK(maxAbs <= 1.0363539);
+    CHECK(maxAbs > 0.95);
+    CHECK(std::abs(noise(l, 19.3552566975, 95.5185077876, 5.5) - 1.0363538) < 1e-6);
+    CHECK(std::abs(sum / n) < 0.002);
+    CHECK(std::sqrt(sum2 / n) == doctest::Approx(0.27).epsilon(0.05));
+    // kAbsNoiseMean, the turbulence stand-in, is this measured mean (±5 standard errors).
+    CHECK(std::abs(sumAbs / n - kAbsNoiseMean) < 0.001);
+}
+
+TEST_CASE("noise through a solid mapping translated by multiples of 256 gives the same image up to 1e7") {
+    auto base = testing::bakeFloat(noiseGraph(R"({"type": "noise", "mapping": "m"})", R"([{"scale": 7.3}])"));
+    for (double k : {1.0, 3.0, 1000.0, 39063.0, 390625.0, 3906250.0}) {
+        double off = 256 * k;  // up to 1.0e9 in texture space
+        std::string t = R"([{"scale": 7.3}, {"translate": [)" + std::to_string(off) + "," + std::to_string(off) +
+                        "," + std::to_string(-off) + "]}]";
+        auto moved = testing::bakeFloat(noiseGraph(R"({"type": "noise", "mapping": "m"})", t));
+        INFO("offset " << off);
+        CHECK(maxAbsDiff(base, moved) <= 1e-4);
+    }
+    // Plain float arithmetic would already quantise: at 1e7 a float's step is 1.
+    CHECK(float(1e7 + 0.3) == float(1e7));
+}
+
+TEST_CASE("the octave count follows the filter width: all at zero, pbrt's count at normal, none at huge or NaN") {
+    CHECK(octaveCount(0, 0, 8) == 8);
+    CHECK(octaveCount(0.0f, 0.0f, 3) == 3);
+    // |dp| = 2^-5: n = −1 − ½·log2(2^-10) = 4 (pbrt's formula).
+    float w = std::ldexp(1.0f, -5);
+    CHECK(octaveCount(w * w, 0, 8) == doctest::Approx(4.0));
+    CHECK(octaveCount(1e30f, 1e30f, 8) == 0);
+    CHECK(octaveCount(HUGE_VALF, 0, 8) == 0);
+    CHECK(octaveCount(NAN, 0, 8) == 0);
+    // Fully minified: FBm is its mean 0, turbulence the clamped octaves' mean.
+    CHECK(octaveAt(false, 1e20f) == 0);
+    double mean = 0;
+    for (int i = 0; i < 8; ++i) mean += std::pow(0.5, i) * kAbsNoiseMean;
+    CHECK(octaveAt(true, 1e20f) == doctest::Approx(mean).epsilon(1e-5));
+    // Zero footprint: all 8 octaves, equal to the unclamped sum.
+    float all = octaveAt(false, 0);
+    double direct = 0;
+    for (int i = 0; i < 8; ++i) direct += std::pow(0.5, i) * noise(noiseLattice(0, NoiseVariant::Perlin), 0.37 * std::pow(1.99, i), 1.91 * std::pow(1.99, i), 2.53 * std::pow(1.99, i));
+    CHECK(all == doctest::Approx(direct).epsilon(1e-5));
+}
+
+TEST_CASE("turbulence is continuous as the filter width crosses a whole octave count") {
+    // pbrt counts octave ⌊n⌋ twice and jumps by 0.2·ω^(k−1)·(ω−1) there; here
+    // both sides of every whole n must agree.
+    for (int k = 1; k <= 7; ++k) {
+        float width = std::ldexp(1.0f, -(k + 1));  // n = k exactly
+        float below = octaveAt(true, width * 1.0005f), above = octaveAt(true, width * 0.9995f);
+        INFO("n crossing " << k << ": " << below << " vs " << above);
+        CHECK(std::abs(below - above) < 2e-3);
+        float fb = octaveAt(false, width * 1.0005f), fa = octaveAt(false, width * 0.9995f);
+        CHECK(std::abs(fb - fa) < 2e-3);
+    }
+}
+
+TEST_CASE("every noise-driven node is finite on hard cases: huge coordinates, zero, huge and NaN differentials") {
+    const char* nodes[] = {
+        R"({"type": "noise", "mapping": "m"})",
+        R"({"type": "fbm", "mapping": "m", "octaves": 64})",
+        R"({"type": "wrinkled", "mapping": "m", "roughness": -0.7})",
+        R"({"type": "windy", "mapping": "m"})",
+        R"({"type": "marble", "mapping": "m", "variation": 1e6})",
+        R"({"type": "wood", "mapping": "m"})",
+        R"({"type": "rings", "mapping": "m"})",
+        R"({"type": "stripes", "axis": "z", "mapping": "m"})",
+        R"({"type": "fbm", "mapping": "m", "octaves": 0})",
+        R"({"type": "fbm", "mapping": "m", "period": [3, 5, 0]})",
+    };
+    const char* transforms[] = {R"([])", R"([{"scale": 1e300}])", R"([{"translate": [1e308, -1e308, 1e30]}])",
+                                R"([{"scale": 0}])", R"([{"scale": [1e-300, 1, 1e200]}])"};
+    for (const char* n : nodes)
+        for (const char* t : transforms) {
+            auto cg = compile(testing::graphFromText(noiseGraph(n, t)));
+            SampleBatch b;
+            b.resize(5);
+            double ps[5][3] = {{0.3, 0.2, 0}, {1e9, -1e9, 7}, {NAN, 0, 0}, {0, HUGE_VAL, 0}, {1e-300, 0, 0}};
+            float ds[5] = {0, 1e-30f, 1e30f, NAN, HUGE_VALF};
+            for (int i = 0; i < 5; ++i) {
+                b.p.x[i] = ps[i][0];
+                b.p.y[i] = ps[i][1];
+                b.p.z[i] = ps[i][2];
+                b.dpdx.x[i] = b.dpdy.y[i] = ds[i];
+                b.dpdx.y[i] = b.dpdx.z[i] = b.dpdy.x[i] = b.dpdy.z[i] = 0;
+                b.pixel[i] = i;
+                b.hit[i] = 1;
+            }
+            ProgramScratch s;
+            cg->program.eval(b, s);
+            ConstChannels out = cg->program.output(s, 0);
+            for (int c = 0; c < out.count; ++c)
+                for (int i = 0; i < 5; ++i) {
+                    INFO(n << " with " << t << ", sample " << i);
+                    CHECK(std::isfinite(out.c[c][i]));
+                }
+        }
+}
+
+TEST_CASE("a periodic fbm bake tiles: opposite edges continue each other like neighbouring pixels") {
+    for (const char* type : {"fbm", "wrinkled", "noise"}) {
+        std::string g = noiseGraph(std::string(R"({"type": ")") + type + R"(", "mapping": "m", "period": [4, 4, 0]})",
+                                   R"([{"scale": 4}])", 128, 128);
+        auto v = testing::bakeFloat(g);
+        const int W = 128, H = 128;
+        auto at = [&](int x, int y) { return double(v[size_t(y) * W + x]); };
+        double seam = 0, interior = 0;
+        for (int y = 0; y < H; ++y) {
+            seam += std::abs(at(W - 1, y) - at(0, y));
+            interior += std::abs(at(W / 2, y) - at(W / 2 - 1, y));
+        }
+        for (int x = 0; x < W; ++x) {
+            seam += std::abs(at(x, H - 1) - at(x, 0));
+            interior += std::abs(at(x, H / 2) - at(x, H / 2 - 1));
+        }
+        MESSAGE(std::string(type) << ": mean step across the wrap " << seam / (W + H) << ", between interior neighbours "
+                     << interior / (W + H));
+        CHECK(seam < 1.5 * interior);
+        // Without the period the same edges do not meet.
+        auto u = testing::bakeFloat(noiseGraph(std::string(R"({"type": ")") + type + R"(", "mapping": "m"})",
+                                               R"([{"scale": 4}])", 128, 128));
+        double open = 0;
+        for (int y = 0; y < H; ++y) open += std::abs(double(u[size_t(y) * W + W - 1]) - u[size_t(y) * W]);
+        CHECK(open / H > 3 * (interior / (W + H)));
+    }
+}
+
+TEST_CASE("seeds give different fbm with the same statistics") {
+    auto stats = [](const std::vector<float>& v) {
+        double s = 0, s2 = 0;
+        for (float x : v) {
+            s += x;
+            s2 += double(x) * x;
+        }
+        return std::sqrt(s2 / v.size() - (s / v.size()) * (s / v.size()));
+    };
+    auto a = testing::bakeFloat(noiseGraph(R"({"type": "fbm", "mapping": "m", "seed": 0})", R"([{"scale": 16}])", 128, 128));
+    auto b = testing::bakeFloat(noiseGraph(R"({"type": "fbm", "mapping": "m", "seed": 12345})", R"([{"scale": 16}])", 128, 128));
+    CHECK(a != b);
+    MESSAGE("fbm sigma: seed 0 " << stats(a) << ", seed 12345 " << stats(b));
+    CHECK(stats(b) == doctest::Approx(stats(a)).epsilon(0.15));
+}
+
+TEST_CASE("on the windy waves at the horizon, the octave clamp has lower RMSE against the reference than none") {
+    auto scene = [](const char* aamode) {
+        return std::string(R"({"version": 1, "resolution": [160, 120],
+          "camera": {"type": "perspective", "eye": [0, 0, 1], "look_at": [0, 8, 0.3], "up": [0, 0, 1], "fov": 50},
+          "nodes": {"w": {"type": "windy", "aamode": ")") + aamode + R"(",
+                          "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": 4}]}}},
+          "outputs": [{"node": "w", "file": "w.exr", "dtype": "float"}]})";
+    };
+    auto ref = testing::bakeFloat(scene("clamp"), true, 256);
+    double clamp = testing::rmse(testing::bakeFloat(scene("clamp")), ref);
+    double none = testing::rmse(testing::bakeFloat(scene("none")), ref);
+    MESSAGE("windy waves 160x120, RMSE vs --reference --spp 256: octave clamp " << clamp << ", no clamp " << none);
+    CHECK(clamp < none);
+}
