@@ -48,6 +48,10 @@ add_library(texbake STATIC
   src/mappings/mappings.cpp
   src/noise/perlin.cpp
   src/noise/fbm.cpp
+  src/noise/dispatch.cpp
+  src/noise/kernels_sse2.cpp
+  src/noise/kernels_avx2.cpp
+  src/noise/kernels_avx512.cpp
   src/textures/basic.cpp
   src/textures/pattern.cpp
   src/textures/checkerboard.cpp
@@ -58,6 +62,13 @@ add_library(texbake STATIC
   src/bake/output.cpp
 )
 add_library(texbake::texbake ALIAS texbake)
+# The hot loops are built once per instruction set and chosen at run time, so
+# one binary runs on any x86-64 and uses AVX2/AVX-512 where present. No FMA
+# contraction anywhere: every variant then computes the same bits.
+set_source_files_properties(src/noise/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mbmi2")
+set_source_files_properties(src/noise/kernels_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
+target_compile_options(texbake PRIVATE -ffp-contract=off)
 target_include_directories(texbake PUBLIC include PRIVATE src)
 target_link_libraries(texbake
   PUBLIC nlohmann_json::nlohmann_json Threads::Threads
@@ -82,4 +93,9 @@ if(TEXBAKE_BUILD_TESTS)
   find_package(doctest CONFIG REQUIRED)
   include(doctest)
   add_subdirectory(tests)
+endif()
+
+option(TEXBAKE_BUILD_BENCH "Build the benchmark programs" ON)
+if(TEXBAKE_BUILD_BENCH)
+  add_subdirectory(bench)
 endif()

@@ -11,7 +11,10 @@
 int main(int argc, char** argv) {
     CLI::App app{"texbake: bake JSON texture graphs to images"};
     app.require_subcommand(1);
-    app.set_version_flag("--version", std::string("texbake ") + texbake::version());
+    app.set_version_flag("--version", [] {
+        return std::string("texbake ") + texbake::version() + " (" + texbake::isaName() +
+               "; TEXBAKE_ISA=sse2|avx2|avx512 forces one)";
+    });
     int status = 0;
     texbake::cli::addRender(app, status);
     texbake::cli::addProbe(app, status);

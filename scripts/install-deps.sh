@@ -2,7 +2,7 @@
 # Installs the Debian 12 packages texbake builds with, if any are missing.
 # Run as root (or with sudo). Installs nothing that is already there.
 set -euo pipefail
-packages=(cmake ninja-build g++ pkg-config
+packages=(cmake ninja-build g++ clang pkg-config
           libopenimageio-dev libcli11-dev nlohmann-json3-dev doctest-dev)
 missing=()
 for p in "${packages[@]}"; do

@@ -15,6 +15,7 @@ enum class NoiseVariant {
 /// A permutation of 0..255, repeated to 512 entries, and the gradient rule.
 struct NoiseLattice {
     uint8_t perm[512];
+    int32_t perm32[512];  ///< the same, widened for vector gathers
     NoiseVariant variant = NoiseVariant::Perlin;
 };
 

@@ -63,6 +63,7 @@ int run(const RenderArgs& a) {
     auto t3 = Clock::now();
     if (a.stats) {
         auto s = [](Clock::time_point x, Clock::time_point y) { return std::chrono::duration<double>(y - x).count(); };
+        std::printf("isa       %s\n", isaName());
         std::printf("load      %9.3f s\n", s(t0, t1));
         std::printf("evaluate  %9.3f s  (%d threads, %llu samples, %.3g samples/s, %.2f ns/sample/thread)\n",
                     stats.evalSeconds, stats.threads, (unsigned long long)stats.samples,

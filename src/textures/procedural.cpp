@@ -14,7 +14,6 @@ NoiseVariant noiseVariant(NodeBuilder& b);
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 /// tex1 where ⌊c⌋ is even, tex2 where odd, for one coordinate c: s or t of a
 /// 2D mapping, or x, y or z of a solid one.

@@ -1,0 +1,10 @@
+# Benchmark programs: they print numbers; they are not tests.
+find_path(LIBNOISE_INCLUDE_DIR libnoise/noise.h)
+find_library(LIBNOISE_LIBRARY noise)
+if(LIBNOISE_INCLUDE_DIR AND LIBNOISE_LIBRARY)
+  add_executable(texbake_bench_noise bench_noise.cpp)
+  target_include_directories(texbake_bench_noise PRIVATE ${LIBNOISE_INCLUDE_DIR})
+  target_link_libraries(texbake_bench_noise PRIVATE texbake ${LIBNOISE_LIBRARY} texbake_warnings)
+else()
+  message(STATUS "libnoise-dev not found: texbake_bench_noise is not built (apt-get install libnoise-dev)")
+endif()

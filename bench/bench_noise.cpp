@@ -1,0 +1,118 @@
+// 8-octave fbm over a 2048² grid: texbake's batch path, texbake's scalar
+// per-sample baseline (the straightforward pbrt-style loop, kept only as a
+// baseline), and libnoise's Perlin module (Debian's libnoise-dev), on the
+// same grid, the same octave count and lacunarity, in one run, one thread.
+// Prints the median of several runs and the ratios.
+//
+//   ./build/bench/texbake_bench_noise [--size N] [--runs R]
+
+#include <libnoise/noise.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "texbake/bake.h"
+#include "texbake/graph.h"
+#include "texbake/noise.h"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+/// Median seconds of `runs` calls of f.
+double timeIt(int runs, const std::function<void()>& f) {
+    std::vector<double> t;
+    for (int r = 0; r < runs; ++r) {
+        auto a = Clock::now();
+        f();
+        t.push_back(std::chrono::duration<double>(Clock::now() - a).count());
+    }
+    return median(t);
+}
+
+volatile float sink;
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int size = 2048, runs = 5;
+    for (int i = 1; i + 1 < argc; ++i) {
+        if (!std::strcmp(argv[i], "--size")) size = std::atoi(argv[++i]);
+        if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[++i]);
+    }
+    const double samples = double(size) * size;
+    // Texture space: (4u, 4v, 0.37) over the unit square — a 4×4-cell window.
+    const double scale = 4, z = 0.37;
+
+    // texbake, the real bake path: graph → program → batches → float image.
+    std::string graph = R"({"version": 1, "resolution": [)" + std::to_string(size) + "," + std::to_string(size) +
+                        R"(], "nodes": {"f": {"type": "fbm", "octaves": 8, "roughness": 0.5, "aamode": "none",
+          "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": 4}, {"translate": [0, 0, 0.37]}]}}},
+          "outputs": [{"node": "f", "file": "f.exr", "dtype": "float"}]})";
+    auto cg = texbake::compile(texbake::Graph::parse(graph, "bench", "."));
+    texbake::BakeOptions bo;
+    bo.threads = 1;
+    std::vector<double> bakeTimes;
+    for (int r = 0; r < runs; ++r) {
+        texbake::BakeStats st;
+        auto img = texbake::bake(*cg, bo, &st);
+        bakeTimes.push_back(st.evalSeconds);
+        sink = img[0].valueAsFloat(17);
+    }
+    double tBatch = median(bakeTimes);
+
+    // texbake's scalar baseline: one sample at a time, octave by octave.
+    const texbake::NoiseLattice& lattice = texbake::noiseLattice(0, texbake::NoiseVariant::Perlin);
+    double tScalar = timeIt(runs, [&] {
+        float acc = 0;
+        for (int j = 0; j < size; ++j)
+            for (int i = 0; i < size; ++i) {
+                double x = scale * (i + 0.5) / size, y = scale * (1 - (j + 0.5) / size);
+                double lambda = 1;
+                float o = 1, sum = 0;
+                for (int k = 0; k < 8; ++k) {
+                    sum += o * texbake::noise(lattice, lambda * x, lambda * y, lambda * z);
+                    lambda *= 1.99;
+                    o *= 0.5f;
+                }
+                acc += sum;
+            }
+        sink = acc;
+    });
+
+    // libnoise's Perlin module with the same octaves, lacunarity and persistence.
+    noise::module::Perlin perlin;
+    perlin.SetOctaveCount(8);
+    perlin.SetFrequency(1.0);
+    perlin.SetLacunarity(1.99);
+    perlin.SetPersistence(0.5);
+    double tLibnoise = timeIt(runs, [&] {
+        double acc = 0;
+        for (int j = 0; j < size; ++j)
+            for (int i = 0; i < size; ++i)
+                acc += perlin.GetValue(scale * (i + 0.5) / size, scale * (1 - (j + 0.5) / size), z);
+        sink = float(acc);
+    });
+
+    auto ns = [&](double t) { return t * 1e9 / samples; };
+    std::printf("8-octave fbm, %dx%d grid, 1 thread, median of %d runs\n\n", size, size, runs);
+    std::printf("%-44s %10s %14s %10s\n", "implementation", "ns/sample", "samples/s", "vs libnoise");
+    std::printf("%-44s %10.1f %14.3g %9.2fx\n", "libnoise Perlin module (8 octaves)", ns(tLibnoise), samples / tLibnoise, 1.0);
+    std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake scalar per-sample baseline", ns(tScalar), samples / tScalar,
+                tLibnoise / tScalar);
+    std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake render path (batches, fbm node)", ns(tBatch), samples / tBatch,
+                tLibnoise / tBatch);
+    std::printf("\ntexbake batch vs its scalar baseline: %.2fx\n", tScalar / tBatch);
+    return 0;
+}
