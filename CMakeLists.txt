@@ -57,6 +57,9 @@ add_library(texbake STATIC
   src/textures/checkerboard.cpp
   src/textures/noise_textures.cpp
   src/textures/procedural.cpp
+  src/textures/image_texture.cpp
+  src/image/mipmap.cpp
+  src/image/image_cache.cpp
   src/textures/builtin.cpp
   src/bake/bake.cpp
   src/bake/output.cpp

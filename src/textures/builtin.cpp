@@ -7,6 +7,7 @@ void registerBasicTextures(Registry& r);
 void registerPatternTextures(Registry& r);
 void registerNoiseTextures(Registry& r);
 void registerProceduralTextures(Registry& r);
+void registerImageTextures(Registry& r);
 
 void registerBuiltinNodes(Registry& r) {
     registerMappings(r);
@@ -14,6 +15,7 @@ void registerBuiltinNodes(Registry& r) {
     registerPatternTextures(r);
     registerNoiseTextures(r);
     registerProceduralTextures(r);
+    registerImageTextures(r);
 }
 
 }  // namespace texbake

@@ -1,0 +1,104 @@
+#include "image/image_cache.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <map>
+
+#include "texbake/bake.h"
+#include "texbake/error.h"
+
+namespace texbake {
+
+Decoding parseDecoding(const std::string& e, bool eightBit, const std::string& where) {
+    Decoding d;
+    if (e.empty()) d.kind = eightBit ? Decoding::SRGB : Decoding::Linear;
+    else if (e == "sRGB") d.kind = Decoding::SRGB;
+    else if (e == "linear") d.kind = Decoding::Linear;
+    else if (e.rfind("gamma ", 0) == 0) {
+        char* end = nullptr;
+        d.gamma = std::strtof(e.c_str() + 6, &end);
+        if (end == e.c_str() + 6 || *end || !(d.gamma > 0) || !std::isfinite(d.gamma) || d.gamma > 100)
+            throw Error(where, "expected \"gamma <g>\" with 0 < g <= 100, got \"" + e + "\"");
+        d.kind = Decoding::Gamma;
+    } else {
+        throw Error(where, "unknown encoding \"" + e + "\"" +
+                               didYouMean(closestMatch(e, std::vector<std::string>{"sRGB", "linear"})) +
+                               " (choices: sRGB, linear, gamma <g>)");
+    }
+    return d;
+}
+
+const MipMap& CachedImage::mipmap() const {
+    std::call_once(once_, [this] {
+        try {
+            auto in = OIIO::ImageInput::open(info_.path);
+            if (!in) throw Error(where_, "cannot read image " + info_.path + ": " + OIIO::geterror());
+            const int nc = info_.fileChannels, w = info_.width, h = info_.height;
+            std::vector<float> raw(size_t(w) * h * nc);
+            if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, raw.data()))
+                throw Error(where_, "cannot read image " + info_.path + ": " + in->geterror());
+            // 1 channel: float; 2: grey + alpha, the grey; 3: RGB; 4+: the first three.
+            const int out = info_.channels;
+            std::vector<float> texels(size_t(w) * h * out);
+            for (size_t i = 0; i < size_t(w) * h; ++i)
+                for (int c = 0; c < out; ++c) {
+                    float v = raw[i * nc + c];
+                    if (!std::isfinite(v)) v = 0;  // documented: non-finite texels read as 0
+                    switch (decoding_.kind) {
+                        case Decoding::SRGB: v = srgbDecode(v); break;
+                        case Decoding::Gamma: v = v > 0 ? std::pow(v, decoding_.gamma) : v; break;
+                        case Decoding::Linear: break;
+                    }
+                    texels[i * out + c] = v;
+                }
+            mipmap_ = std::make_unique<MipMap>(w, h, out, std::move(texels));
+        } catch (const Error& e) {
+            error_ = e.what();
+        } catch (const std::exception& e) {
+            error_ = where_ + ": " + e.what();
+        }
+    });
+    if (!mipmap_) throw Error("", error_);
+    return *mipmap_;
+}
+
+std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,
+                                       const std::string& where) {
+    std::error_code ec;
+    const std::string p = path.string();
+    if (std::filesystem::is_directory(path, ec)) throw Error(where, p + " is a directory, not an image");
+    if (!std::filesystem::exists(path, ec)) throw Error(where, "no image file " + p);
+    auto in = OIIO::ImageInput::open(p);
+    if (!in) {
+        std::string e = OIIO::geterror();
+        throw Error(where, "cannot read image " + p + (e.empty() ? "" : ": " + e));
+    }
+    const OIIO::ImageSpec& spec = in->spec();
+    ImageInfo info;
+    info.path = p;
+    info.width = spec.width;
+    info.height = spec.height;
+    info.fileChannels = spec.nchannels;
+    info.eightBit = spec.format == OIIO::TypeDesc::UINT8;
+    if (info.width <= 0 || info.height <= 0 || info.fileChannels <= 0)
+        throw Error(where, "image " + p + " is empty (" + std::to_string(info.width) + "x" +
+                               std::to_string(info.height) + ", " + std::to_string(info.fileChannels) + " channels)");
+    if (double(info.width) * info.height > double(kMaxImageTexels))
+        throw Error(where, "image " + p + " is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+                               ", larger than the limit of " + std::to_string(kMaxImageTexels) + " texels");
+    info.channels = info.fileChannels >= 3 ? 3 : 1;
+    in->close();
+    Decoding d = parseDecoding(encoding, info.eightBit, where + "/encoding");
+
+    static std::mutex mutex;
+    static std::map<std::string, std::weak_ptr<CachedImage>> cache;
+    std::string key = std::filesystem::weakly_canonical(path, ec).string() + "|" + encoding;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (auto hit = cache[key].lock()) return hit;
+    auto img = std::make_shared<CachedImage>(info, d, where);
+    cache[key] = img;
+    return img;
+}
+
+}  // namespace texbake

@@ -1,0 +1,60 @@
+#pragma once
+// One copy of every image: read through OpenImageIO, decoded to linear float,
+// its pyramid built once — on first use, under a once-flag, so nothing is
+// read for `validate` and unreached images are never touched. Lookups into a
+// built pyramid take no lock.
+
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "image/mipmap.h"
+
+namespace texbake {
+
+struct ImageInfo {
+    std::string path;       ///< as resolved (the graph's folder + filename)
+    int width = 0, height = 0;
+    int fileChannels = 0;   ///< in the file
+    int channels = 1;       ///< as a texture: 1 (float) or 3 (RGB)
+    bool eightBit = false;  ///< 8-bit integer data (sRGB by default)
+};
+
+/// How file values become linear values.
+struct Decoding {
+    enum Kind { SRGB, Linear, Gamma } kind = Linear;
+    float gamma = 1;
+};
+
+class CachedImage {
+  public:
+    CachedImage(ImageInfo info, Decoding decoding, std::string where)
+        : info_(std::move(info)), decoding_(decoding), where_(std::move(where)) {}
+    const ImageInfo& info() const { return info_; }
+    /// The pyramid, read and built on the first call (any thread).
+    const MipMap& mipmap() const;
+
+  private:
+    ImageInfo info_;
+    Decoding decoding_;
+    std::string where_;
+    mutable std::once_flag once_;
+    mutable std::unique_ptr<MipMap> mipmap_;
+    mutable std::string error_;
+};
+
+/// Largest image accepted, in texels (width × height); larger files are
+/// refused before anything is decoded.
+constexpr long long kMaxImageTexels = 1LL << 28;
+
+/// Reads the header of `path` and returns the shared cache entry for it and
+/// `encoding` ("" for the file's default, "sRGB", "linear", "gamma <g>").
+/// Throws Error at `where` if the file is missing, unreadable, empty or too large.
+std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,
+                                       const std::string& where);
+
+/// Parses an encoding parameter; throws Error at `where` on anything else.
+Decoding parseDecoding(const std::string& encoding, bool eightBit, const std::string& where);
+
+}  // namespace texbake

@@ -1,0 +1,54 @@
+#pragma once
+// An image pyramid in linear float and its filters: point, bilinear,
+// trilinear, and EWA (pbrt's elliptically weighted average, with the
+// ellipse's true axes). Image (0, 0) is the upper-left texel; texture
+// (s, t) = (0, 0) the lower-left corner, (1, 1) the upper right.
+
+#include <cstddef>
+#include <vector>
+
+namespace texbake {
+
+enum class Wrap { Repeat, Black, Clamp };
+
+struct ImageLevel {
+    int width = 0, height = 0;
+    std::vector<float> texels;  ///< row-major from the top row, channels interleaved
+};
+
+class MipMap {
+  public:
+    /// Builds the pyramid from level 0 (`channels` interleaved floats). Each
+    /// level halves the size (rounding down, at least 1) and averages the
+    /// previous level over each texel's exact footprint: a box filter with
+    /// fractional weights for odd sizes, so every size works, nothing rings
+    /// and no texel leaves the input's range.
+    MipMap(int width, int height, int channels, std::vector<float> level0);
+
+    int channels() const { return channels_; }
+    int levels() const { return int(levels_.size()); }
+    const ImageLevel& level(int i) const { return levels_[i]; }
+
+    /// Texel (x, y) of a level, with the wrap mode applied; `out` gets channels() floats.
+    void texel(int level, int x, int y, Wrap wrap, float* out) const;
+    /// The texel containing (s, t) at level 0.
+    void point(float s, float t, Wrap wrap, float* out) const;
+    /// Bilinear interpolation of the four texels around (s, t) at a level.
+    void bilinear(int level, float s, float t, Wrap wrap, float* out) const;
+    /// pbrt's trilinear: the level whose texels are as wide as the largest
+    /// derivative component, blended with the next.
+    void trilinear(float s, float t, float width, Wrap wrap, float* out) const;
+    /// EWA over the footprint spanned by (dsdx, dtdx) and (dsdy, dtdy).
+    void ewa(float s, float t, float dsdx, float dtdx, float dsdy, float dtdy, float maxAnisotropy, Wrap wrap,
+             float* out) const;
+
+    /// EWA's per-level lookup with the footprint axes already in that level's
+    /// texel units; exposed for tests. Returns the number of texels weighed.
+    int ewaLevel(int level, float s, float t, const float axis0[2], const float axis1[2], Wrap wrap, float* out) const;
+
+  private:
+    int channels_;
+    std::vector<ImageLevel> levels_;
+};
+
+}  // namespace texbake

@@ -1,0 +1,106 @@
+// pbrt's image texture: an image pyramid looked up through a 2D mapping with
+// one of four filters.
+
+#include <algorithm>
+
+#include "graph/builder.h"
+#include "image/image_cache.h"
+#include "texbake/mapping.h"
+
+namespace texbake {
+
+namespace {
+
+enum class Filter { Point, Bilinear, Trilinear, EWA };
+
+class ImageNode final : public TextureNode {
+  public:
+    ImageNode(std::shared_ptr<const Mapping> m, std::shared_ptr<CachedImage> img, Filter f, float maxAniso, Wrap wrap,
+              float scale, bool invert)
+        : mapping_(std::move(m)), image_(std::move(img)), filter_(f), maxAniso_(maxAniso), wrap_(wrap),
+          scale_(scale), invert_(invert) {
+        setChannels(image_->info().channels);
+    }
+
+    void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
+        const MipMap& mip = image_->mipmap();
+        Pool<TexCoord2D>::Lease tc(ctx.coords2D());
+        mapping_->map2D(b, *tc);
+        const int nc = out.count;
+        float v[4];
+        for (size_t i = 0; i < b.n; ++i) {
+            float s = tc->s[i], t = tc->t[i];
+            switch (filter_) {
+                case Filter::Point: mip.point(s, t, wrap_, v); break;
+                case Filter::Bilinear: mip.bilinear(0, s, t, wrap_, v); break;
+                case Filter::Trilinear: {
+                    float w = std::max(std::max(std::abs(tc->dsdx[i]), std::abs(tc->dtdx[i])),
+                                       std::max(std::abs(tc->dsdy[i]), std::abs(tc->dtdy[i])));
+                    mip.trilinear(s, t, w, wrap_, v);
+                    break;
+                }
+                case Filter::EWA:
+                    mip.ewa(s, t, tc->dsdx[i], tc->dtdx[i], tc->dsdy[i], tc->dtdy[i], maxAniso_, wrap_, v);
+                    break;
+            }
+            for (int c = 0; c < nc; ++c) {
+                // pbrt-v4: scale, then invert, then clamp at zero.
+                float x = scale_ * v[c];
+                if (invert_) x = 1 - x;
+                out.c[c][i] = std::max(0.0f, x);
+            }
+        }
+    }
+
+  private:
+    std::shared_ptr<const Mapping> mapping_;
+    std::shared_ptr<CachedImage> image_;
+    Filter filter_;
+    float maxAniso_;
+    Wrap wrap_;
+    float scale_;
+    bool invert_;
+};
+
+}  // namespace
+
+void registerImageTextures(Registry& r) {
+    using K = ParamKind;
+    ParamSpec filename{"filename", K::String, nullptr, "image file, relative to the graph's folder"};
+    filename.required = true;
+    ParamSpec aniso{"maxanisotropy", K::Float, 8, "EWA: longest ratio of the ellipse's axes"};
+    aniso.lo = 1;
+    aniso.hi = 64;
+    r.add({"image", false,
+           "an image through a MIP map: point, bilinear (finest level), trilinear or EWA filtering",
+           "float for 1- and 2-channel images, rgb for 3 and more (alpha is dropped)",
+           {{"mapping", K::Mapping, nullptr, "2D mapping (default uv); (0, 0) is the image's lower left"},
+            filename,
+            {"filter", K::Enum, "ewa", "reconstruction and prefilter", {"point", "bilinear", "trilinear", "ewa"}},
+            aniso,
+            {"wrap", K::Enum, "repeat", "outside [0, 1]²", {"repeat", "black", "clamp"}},
+            {"scale", K::Float, 1, "multiplies the texel values"},
+            {"invert", K::Bool, false, "1 − value (after scale), as pbrt"},
+            {"encoding", K::String, nullptr,
+             "sRGB (default for 8-bit files), linear (default otherwise), or \"gamma <g>\""}},
+           [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+               auto m = b.mapping2D();
+               std::string file = b.string("filename");
+               if (file.empty()) b.fail("filename", "the file name is empty");
+               std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file)
+                                                                                      : b.graphDir() / file;
+               auto img = openImage(path, b.has("encoding") ? b.string("encoding") : "", b.pointer("filename"));
+               std::string f = b.choice("filter"), w = b.choice("wrap");
+               Filter filter = f == "point"       ? Filter::Point
+                               : f == "bilinear"  ? Filter::Bilinear
+                               : f == "trilinear" ? Filter::Trilinear
+                                                  : Filter::EWA;
+               // The reference reads the finest level with bilinear reconstruction.
+               if (b.reference()) filter = Filter::Bilinear;
+               Wrap wrap = w == "black" ? Wrap::Black : w == "clamp" ? Wrap::Clamp : Wrap::Repeat;
+               return std::make_unique<ImageNode>(m, img, filter, float(b.number("maxanisotropy")), wrap,
+                                                  float(b.number("scale")), b.boolean("invert"));
+           }});
+}
+
+}  // namespace texbake
