@@ -8,3 +8,7 @@ if(LIBNOISE_INCLUDE_DIR AND LIBNOISE_LIBRARY)
 else()
   message(STATUS "libnoise-dev not found: texbake_bench_noise is not built (apt-get install libnoise-dev)")
 endif()
+
+add_executable(texbake_bench_image bench_image.cpp)
+target_include_directories(texbake_bench_image PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(texbake_bench_image PRIVATE texbake OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util texbake_warnings)

@@ -70,6 +70,18 @@ const BadCase kBadCases[] = {
      "/nodes/a/strata: 0 is out of range (must be [1, 64])"},
     {"bad transform step", R"({"version":1,"nodes":{"m":{"type":"mapping","kind":"solid","transform":[{"rotat":{"angle":3,"axis":[0,0,1]}}]},"a":{"type":"checkerboard","dimension":3,"mapping":"m"}},"outputs":[{"node":"a","file":"c.png"}]})",
      "/nodes/m/transform/0/rotat: unknown transform step \"rotat\"; did you mean \"rotate\"? (choices: translate, scale, rotate, matrix)"},
+    {"missing image", R"({"version":1,"nodes":{"i":{"type":"image","filename":"missing.png"}},"outputs":[{"node":"i","file":"o.png"}]})",
+     "/nodes/i/filename: no image file @DIR@/missing.png"},
+    {"a directory as an image", R"({"version":1,"nodes":{"i":{"type":"image","filename":"."}},"outputs":[{"node":"i","file":"o.png"}]})",
+     "/nodes/i/filename: @DIR@/. is a directory, not an image"},
+    {"corrupt image", R"({"version":1,"nodes":{"i":{"type":"image","filename":"corrupt.png"}},"outputs":[{"node":"i","file":"o.png"}]})",
+     "/nodes/i/filename: cannot read image @DIR@/corrupt.png: Not a PNG file"},
+    {"image without a file name", R"({"version":1,"nodes":{"i":{"type":"image"}},"outputs":[{"node":"i","file":"o.png"}]})",
+     "/nodes/i: image needs \"filename\" (image file, relative to the graph's folder)"},
+    {"unknown image encoding", R"({"version":1,"nodes":{"i":{"type":"image","filename":"@SRC@/data/images/checker.png","encoding":"srgb"}},"outputs":[{"node":"i","file":"o.png"}]})",
+     "/nodes/i/encoding: unknown encoding \"srgb\"; did you mean \"sRGB\"? (choices: sRGB, linear, gamma <g>)"},
+    {"unknown wrap mode", R"({"version":1,"nodes":{"i":{"type":"image","filename":"x.png","wrap":"mirror"}},"outputs":[{"node":"i","file":"o.png"}]})",
+     "/nodes/i/wrap: unknown value \"mirror\" (choices: repeat, black, clamp)"},
     {"error in an unreachable node", R"({"version":1,"nodes":{"a":{"type":"uv"},"b":{"type":"mix","amout":1}},"outputs":[{"node":"a","file":"c.png"}]})",
      "/nodes/b/amout: unknown parameter \"amout\" for mix; did you mean \"amount\"?"},
 };
@@ -78,18 +90,27 @@ const BadCase kBadCases[] = {
 
 TEST_CASE("every bad-input class gives its documented error, a non-zero exit and writes nothing") {
     fs::path dir = testing::scratchDir("bad");
+    testing::writeFile(dir / "corrupt.png", "not a png");  // a fixture: a PNG name, garbage inside
     for (const BadCase& c : kBadCases) {
         fs::path g = dir / "graph.json";
-        testing::writeFile(g, c.graph);
+        auto fill = [&](std::string text) {
+            for (auto [key, value] : {std::pair<std::string, std::string>{"@DIR@", dir.string()},
+                                      {"@SRC@", TEXBAKE_SOURCE_DIR}})
+                for (size_t at; (at = text.find(key)) != std::string::npos;) text.replace(at, key.size(), value);
+            return text;
+        };
+        testing::writeFile(g, fill(c.graph));
+        const std::string message = fill(c.message);
         for (const char* cmd : {"render", "validate"}) {
             auto r = runTexbake(std::string(cmd) + " " + g.string());
-            INFO("case: " << c.name << " (" << cmd << ")");
+            INFO("case: " << std::string(c.name) << " (" << std::string(cmd) << ")");
             CHECK(r.status == 1);
-            CHECK(r.err == "texbake: error: " + g.string() + (c.message[0] == ':' ? "" : ": ") + c.message + "\n");
+            CHECK(r.err == "texbake: error: " + g.string() + (message[0] == ':' ? "" : ": ") + message + "\n");
         }
         size_t files = 0;
-        for (auto& e : fs::directory_iterator(dir)) files += e.path().filename() != "graph.json";
-        CHECK_MESSAGE(files == 0, "case " << c.name << " wrote a file");
+        for (auto& e : fs::directory_iterator(dir))
+            files += e.path().filename() != "graph.json" && e.path().filename() != "corrupt.png";
+        CHECK_MESSAGE(files == 0, "case " << std::string(c.name) << " wrote a file");
     }
 }
 

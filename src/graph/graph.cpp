@@ -222,9 +222,8 @@ Graph Graph::load(const std::filesystem::path& file) {
     if (!in) throw Error(file.string(), "cannot open: " + std::string(std::strerror(errno)));
     std::stringstream ss;
     ss << in.rdbuf();
-    std::filesystem::path dir = file.parent_path();
-    if (dir.empty()) dir = ".";
-    return parse(ss.str(), file.string(), dir);
+    // An empty folder means the current one: paths then read "x.png", not "./x.png".
+    return parse(ss.str(), file.string(), file.parent_path());
 }
 
 void Graph::set(const std::string& assignment) {

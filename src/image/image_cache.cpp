@@ -64,11 +64,13 @@ const MipMap& CachedImage::mipmap() const {
 }
 
 std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,
-                                       const std::string& where) {
+                                       const std::string& where, const std::string& encodingWhere) {
     std::error_code ec;
     const std::string p = path.string();
     if (std::filesystem::is_directory(path, ec)) throw Error(where, p + " is a directory, not an image");
     if (!std::filesystem::exists(path, ec)) throw Error(where, "no image file " + p);
+    if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) == 0)
+        throw Error(where, "image " + p + " is an empty file");
     auto in = OIIO::ImageInput::open(p);
     if (!in) {
         std::string e = OIIO::geterror();
@@ -89,7 +91,7 @@ std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const 
                                ", larger than the limit of " + std::to_string(kMaxImageTexels) + " texels");
     info.channels = info.fileChannels >= 3 ? 3 : 1;
     in->close();
-    Decoding d = parseDecoding(encoding, info.eightBit, where + "/encoding");
+    Decoding d = parseDecoding(encoding, info.eightBit, encodingWhere);
 
     static std::mutex mutex;
     static std::map<std::string, std::weak_ptr<CachedImage>> cache;

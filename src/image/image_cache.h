@@ -52,7 +52,7 @@ constexpr long long kMaxImageTexels = 1LL << 28;
 /// `encoding` ("" for the file's default, "sRGB", "linear", "gamma <g>").
 /// Throws Error at `where` if the file is missing, unreadable, empty or too large.
 std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,
-                                       const std::string& where);
+                                       const std::string& where, const std::string& encodingWhere);
 
 /// Parses an encoding parameter; throws Error at `where` on anything else.
 Decoding parseDecoding(const std::string& encoding, bool eightBit, const std::string& where);

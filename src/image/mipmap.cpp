@@ -175,26 +175,43 @@ int MipMap::ewaLevel(int level, float s, float t, const float axis0[2], const fl
     double tHalf = std::sqrt(4 * A / det);
     int t0 = int(std::ceil(y - tHalf)), t1 = int(std::floor(y + tHalf));
     const float* table = weightTable();
-    float ref[4], v[4];
+    float ref[4];
     int refX = floorToInt(x + 0.5, l.width), refY = floorToInt(y + 0.5, l.height);
     texel(level, refX, refY, wrap, ref);
-    double sum[4] = {0, 0, 0, 0}, wsum = 0;
+    const int nc = channels_, w = l.width, h = l.height;
+    float sum[4] = {0, 0, 0, 0}, wsum = 0;
     int visited = 0;
+    auto wrapIndex = [wrap](int i, int size) {
+        if (wrap == Wrap::Repeat) {
+            i %= size;
+            return i < 0 ? i + size : i;
+        }
+        return std::clamp(i, 0, size - 1);  // clamp; black is handled by the caller
+    };
     for (int it = t0; it <= t1; ++it) {
+        if (wrap == Wrap::Black && (it < 0 || it >= h)) continue;
         double tt = it - y;
         double bq = B * tt, cq = C * tt * tt - 1;
         double disc = bq * bq - 4 * A * cq;
         if (disc < 0) continue;
         double root = std::sqrt(disc);
         int s0 = int(std::ceil(x + (-bq - root) / (2 * A))), s1 = int(std::floor(x + (-bq + root) / (2 * A)));
-        for (int is = s0; is <= s1; ++is) {
+        if (wrap == Wrap::Black) {
+            s0 = std::max(s0, 0);
+            s1 = std::min(s1, w - 1);
+        }
+        const float* row = &l.texels[size_t(wrapIndex(it, h)) * w * nc];
+        int xi = wrapIndex(s0, w);
+        for (int is = s0; is <= s1; ++is, ++xi) {
+            if (xi == w) xi = wrap == Wrap::Repeat ? 0 : w - 1;
+            int xc = wrap == Wrap::Clamp ? std::clamp(is, 0, w - 1) : xi;
             double ss = is - x;
-            double r2 = A * ss * ss + B * ss * tt + C * tt * tt;
+            float r2 = float(A * ss * ss + B * ss * tt + C * tt * tt);
             if (r2 >= 1) continue;
-            float w = table[std::min(int(r2 * kWeightTableSize), kWeightTableSize - 1)];
-            texel(level, is, it, wrap, v);
-            for (int k = 0; k < channels_; ++k) sum[k] += w * (double(v[k]) - ref[k]);
-            wsum += w;
+            float wt = table[std::min(int(r2 * kWeightTableSize), kWeightTableSize - 1)];
+            const float* v = row + size_t(xc) * nc;
+            for (int k = 0; k < nc; ++k) sum[k] += wt * (v[k] - ref[k]);
+            wsum += wt;
             ++visited;
         }
     }
@@ -202,7 +219,7 @@ int MipMap::ewaLevel(int level, float s, float t, const float axis0[2], const fl
         bilinear(level, s, t, wrap, out);
         return visited;
     }
-    for (int k = 0; k < channels_; ++k) out[k] = float(ref[k] + sum[k] / wsum);
+    for (int k = 0; k < channels_; ++k) out[k] = ref[k] + sum[k] / wsum;
     return visited;
 }
 

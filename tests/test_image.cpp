@@ -1,0 +1,284 @@
+// Image textures and MIP maps: exactness, texel centres, wraps, every size,
+// degenerate footprints, encodings, and the filters' accuracy ordering.
+
+#include <doctest/doctest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <random>
+
+#include "helpers.h"
+#include "image/mipmap.h"
+
+using namespace texbake;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<float> randomTexels(int w, int h, int c, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> d(0, 1);
+    std::vector<float> v(size_t(w) * h * c);
+    for (float& x : v) x = d(rng);
+    return v;
+}
+
+void writeImage(const fs::path& p, int w, int h, int c, const std::vector<float>& data, OIIO::TypeDesc type) {
+    auto out = OIIO::ImageOutput::create(p.string());
+    REQUIRE(out);
+    OIIO::ImageSpec spec(w, h, c, type);
+    REQUIRE(out->open(p.string(), spec));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, data.data()));
+    out->close();
+}
+
+const Wrap kWraps[] = {Wrap::Repeat, Wrap::Black, Wrap::Clamp};
+const char* wrapName(Wrap w) { return w == Wrap::Repeat ? "repeat" : w == Wrap::Black ? "black" : "clamp"; }
+
+}  // namespace
+
+TEST_CASE("a constant image returns its constant exactly under every filter and wrap mode") {
+    const float value[3] = {0.3f, 0.6f, 0.9f};
+    for (auto size : {std::pair{37, 21}, {1, 1}, {1, 9}, {64, 64}, {3, 1000}}) {
+        const int w = size.first, h = size.second;
+        std::vector<float> texels(size_t(w) * h * 3);
+        for (size_t i = 0; i < texels.size(); ++i) texels[i] = value[i % 3];
+        MipMap mip(w, h, 3, texels);
+        std::mt19937 rng(5);
+        std::uniform_real_distribution<float> st(-3, 4), d(-0.5f, 0.5f), sc(-8, 0);
+        for (Wrap wrap : kWraps)
+            for (int k = 0; k < 300; ++k) {
+                // With black, a bilinear tap of a 1- or 3-texel-wide image always
+                // reaches outside: there the constant is rightly blended with 0.
+                if (wrap == Wrap::Black && (w < 8 || h < 8)) break;
+                float s = st(rng), t = st(rng), scale = std::pow(2.0f, sc(rng));
+                float ds[4] = {d(rng) * scale, d(rng) * scale, d(rng) * scale, d(rng) * scale};
+                if (wrap == Wrap::Black) {
+                    // Black is the constant only where the footprint stays inside.
+                    s = 0.4f + 0.2f * (s / 7);
+                    t = 0.4f + 0.2f * (t / 7);
+                    for (float& x : ds) x *= 1e-3f;
+                }
+                float out[4][3];
+                mip.point(s, t, wrap, out[0]);
+                mip.bilinear(0, s, t, wrap, out[1]);
+                mip.trilinear(s, t, std::max(std::abs(ds[0]), std::abs(ds[3])), wrap, out[2]);
+                mip.ewa(s, t, ds[0], ds[1], ds[2], ds[3], 8, wrap, out[3]);
+                for (int f = 0; f < 4; ++f)
+                    for (int c = 0; c < 3; ++c) {
+                        INFO(w << "x" << h << " " << wrapName(wrap) << " filter " << f << " at (" << s << ", " << t << ")");
+                        CHECK(out[f][c] == value[c]);
+                    }
+            }
+        for (int l = 0; l < mip.levels(); ++l)
+            for (float v : mip.level(l).texels) CHECK((v == value[0] || v == value[1] || v == value[2]));
+    }
+}
+
+TEST_CASE("lookups at texel centres return the texels") {
+    const int w = 13, h = 7;
+    auto texels = randomTexels(w, h, 3, 1);
+    MipMap mip(w, h, 3, texels);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            // Texel (x, y) counts rows from the top; t counts from the bottom.
+            float s = (x + 0.5f) / w, t = 1 - (y + 0.5f) / h;
+            float p[3], b[3];
+            mip.point(s, t, Wrap::Repeat, p);
+            mip.bilinear(0, s, t, Wrap::Clamp, b);
+            for (int c = 0; c < 3; ++c) {
+                const float expected = texels[(size_t(y) * w + x) * 3 + c];
+                CHECK(p[c] == expected);
+                CHECK(b[c] == doctest::Approx(expected).epsilon(1e-6));
+            }
+        }
+}
+
+TEST_CASE("each wrap mode at and beyond the borders") {
+    const int w = 5, h = 4;
+    auto texels = randomTexels(w, h, 1, 2);
+    MipMap mip(w, h, 1, texels);
+    auto at = [&](int x, int y) { return texels[size_t(y) * w + x]; };
+    float v;
+    for (int y = 0; y < h; ++y) {
+        // One texel left of the image and far beyond it.
+        mip.texel(0, -1, y, Wrap::Repeat, &v);
+        CHECK(v == at(w - 1, y));
+        mip.texel(0, -1 - 3 * w, y, Wrap::Repeat, &v);
+        CHECK(v == at(w - 1, y));
+        mip.texel(0, w + 2, y, Wrap::Repeat, &v);
+        CHECK(v == at(2, y));
+        mip.texel(0, -1, y, Wrap::Clamp, &v);
+        CHECK(v == at(0, y));
+        mip.texel(0, w + 100, y, Wrap::Clamp, &v);
+        CHECK(v == at(w - 1, y));
+        mip.texel(0, -1, y, Wrap::Black, &v);
+        CHECK(v == 0);
+        mip.texel(0, w, y, Wrap::Black, &v);
+        CHECK(v == 0);
+        mip.texel(0, w - 1, y, Wrap::Black, &v);
+        CHECK(v == at(w - 1, y));
+    }
+    // Through the filters: s just outside [0, 1] at a texel-centre row.
+    float t = 1 - 0.5f / h;
+    mip.point(-0.1f / w, t, Wrap::Repeat, &v);
+    CHECK(v == at(w - 1, 0));
+    mip.point(1 + 0.1f / w, t, Wrap::Clamp, &v);
+    CHECK(v == at(w - 1, 0));
+    mip.point(1 + 0.1f / w, t, Wrap::Black, &v);
+    CHECK(v == 0);
+    // Bilinear across the repeat seam blends the last and first columns.
+    mip.bilinear(0, 0.0f, t, Wrap::Repeat, &v);
+    CHECK(v == doctest::Approx(0.5f * (at(w - 1, 0) + at(0, 0))));
+    mip.bilinear(0, 0.0f, t, Wrap::Black, &v);
+    CHECK(v == doctest::Approx(0.5f * at(0, 0)));
+}
+
+TEST_CASE("the pyramid of a non-power-of-two and of a 1x1 image") {
+    const int w = 5, h = 3;
+    auto texels = randomTexels(w, h, 1, 3);
+    MipMap mip(w, h, 1, texels);
+    REQUIRE(mip.levels() == 3);
+    CHECK(mip.level(1).width == 2);
+    CHECK(mip.level(1).height == 1);
+    CHECK(mip.level(2).width == 1);
+    CHECK(mip.level(2).height == 1);
+    double mean0 = 0;
+    for (float v : texels) mean0 += v;
+    mean0 /= texels.size();
+    float lo = *std::min_element(texels.begin(), texels.end()), hi = *std::max_element(texels.begin(), texels.end());
+    for (int l = 0; l < mip.levels(); ++l) {
+        double mean = 0;
+        for (float v : mip.level(l).texels) {
+            mean += v;
+            CHECK(v >= lo);  // a box filter never rings outside the input's range
+            CHECK(v <= hi);
+        }
+        mean /= mip.level(l).texels.size();
+        // Exact-area box filtering keeps the image's mean at every level.
+        CHECK(mean == doctest::Approx(mean0).epsilon(1e-6));
+    }
+    // Level 1's first texel covers source columns [0, 2.5) of row 0..2 (3 rows → 1):
+    // the area average, by hand.
+    double expect = 0;
+    for (int y = 0; y < 3; ++y)
+        expect += (texels[y * w + 0] + texels[y * w + 1] + 0.5 * texels[y * w + 2]) / 2.5 / 3;
+    CHECK(mip.level(1).texels[0] == doctest::Approx(expect).epsilon(1e-6));
+
+    MipMap one(1, 1, 3, {0.25f, 0.5f, 0.75f});
+    CHECK(one.levels() == 1);
+    float out[3];
+    for (Wrap wrap : {Wrap::Repeat, Wrap::Clamp}) {
+        one.ewa(0.3f, 0.7f, 10, 0, 0, 10, 8, wrap, out);
+        CHECK(out[1] == 0.5f);
+        one.trilinear(-7.3f, 2.2f, 0.5f, wrap, out);
+        CHECK(out[2] == 0.75f);
+    }
+    MipMap tall(1, 9, 1, randomTexels(1, 9, 1, 4));
+    CHECK(tall.levels() == 4);  // 1x9, 1x4, 1x2, 1x1
+    CHECK(tall.level(3).height == 1);
+}
+
+TEST_CASE("EWA is finite and bounded on degenerate ellipses: zero, parallel, huge and non-finite") {
+    MipMap mip(64, 48, 3, randomTexels(64, 48, 3, 6));
+    const float cases[][4] = {
+        {0, 0, 0, 0},                   // a point
+        {0.01f, 0.02f, 0.02f, 0.04f},   // parallel differentials
+        {0.01f, 0, -0.01f, 0},          // anti-parallel
+        {1e-30f, 0, 0, 1e-30f},         // tiny
+        {1e30f, 0, 0, 1e30f},           // huge
+        {0.5f, 0.001f, 0, 0},           // one axis only, very eccentric
+        {NAN, 0, 0, 0.1f},
+        {HUGE_VALF, 0, 0, 0.1f},
+        {-HUGE_VALF, NAN, 1, 1},
+        {3e-3f, 1e6f, 0, 0},
+    };
+    for (auto& d : cases)
+        for (Wrap wrap : kWraps)
+            for (float aniso : {1.0f, 8.0f, 64.0f}) {
+                float out[3];
+                mip.ewa(0.3f, 0.6f, d[0], d[1], d[2], d[3], aniso, wrap, out);
+                INFO("(" << d[0] << ", " << d[1] << ", " << d[2] << ", " << d[3] << ") " << wrapName(wrap) << " aniso " << aniso);
+                for (float v : out) {
+                    CHECK(std::isfinite(v));
+                    CHECK(v >= -1e-6f);
+                    CHECK(v <= 1 + 1e-6f);
+                }
+            }
+    // The texels one level weighs are bounded by the clamped ellipse's area:
+    // major ≤ 64·minor with minor ≈ 1–2 texels at the chosen level.
+    const float a0[2] = {128, 0}, a1[2] = {0, 2};
+    float out[3];
+    int visited = mip.ewaLevel(0, 0.5f, 0.5f, a0, a1, Wrap::Repeat, out);
+    CHECK(visited > 0);
+    CHECK(visited <= 4 * 129 * 3);
+}
+
+TEST_CASE("sRGB decoding round-trips every 8-bit value through a real PNG, the image node and an sRGB output") {
+    fs::path dir = testing::scratchDir("srgb");
+    std::vector<float> ramp(256);
+    for (int i = 0; i < 256; ++i) ramp[i] = i / 255.0f;
+    writeImage(dir / "ramp.png", 256, 1, 1, ramp, OIIO::TypeDesc::UINT8);
+    testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [256, 1],
+        "nodes": {"i": {"type": "image", "filename": "ramp.png", "filter": "point"}},
+        "outputs": [{"node": "i", "file": "out.png"}, {"node": "i", "file": "linear.exr", "dtype": "float"}]})");
+    auto r = testing::runTexbake("render " + (dir / "g.json").string());
+    REQUIRE(r.status == 0);
+    auto in = OIIO::ImageInput::open((dir / "out.png").string());
+    REQUIRE(in);
+    std::vector<uint8_t> got(256);
+    in->read_image(0, 0, 0, 1, OIIO::TypeDesc::UINT8, got.data());
+    for (int i = 0; i < 256; ++i) CHECK(int(got[i]) == i);
+    // The linear values are the sRGB decode of the 8-bit codes (IEC 61966-2-1).
+    auto lin = OIIO::ImageInput::open((dir / "linear.exr").string());
+    std::vector<float> v(256);
+    lin->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, v.data());
+    for (int i = 0; i < 256; ++i) {
+        double c = i / 255.0, expected = c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+        CHECK(v[i] == doctest::Approx(expected).epsilon(1e-5));
+    }
+}
+
+TEST_CASE("image loading: channels, bit depths and encodings") {
+    fs::path dir = testing::scratchDir("channels");
+    std::vector<float> grey(4 * 4 * 2, 0.5f), rgba(4 * 4 * 4, 0.25f);
+    writeImage(dir / "ga.png", 4, 4, 2, grey, OIIO::TypeDesc::UINT8);
+    writeImage(dir / "rgba.exr", 4, 4, 4, rgba, OIIO::TypeDesc::HALF);
+    writeImage(dir / "g16.tif", 4, 4, 1, std::vector<float>(16, 0.5f), OIIO::TypeDesc::UINT16);
+    testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [4, 4], "nodes": {
+        "ga": {"type": "image", "filename": "ga.png", "filter": "bilinear"},
+        "rgba": {"type": "image", "filename": "rgba.exr"},
+        "g16": {"type": "image", "filename": "g16.tif", "encoding": "gamma 2", "scale": 2, "invert": true}},
+        "outputs": [{"node": "ga", "file": "ga.exr"}, {"node": "rgba", "file": "rgba.exr"}, {"node": "g16", "file": "g16.exr"}]})");
+    texbake::Graph g = texbake::Graph::load(dir / "g.json");
+    auto cg = texbake::compile(g);
+    CHECK(cg->outputs[0].channels == 1);  // grey + alpha → float (alpha dropped)
+    CHECK(cg->outputs[1].channels == 3);  // RGBA → RGB
+    CHECK(cg->outputs[2].channels == 1);
+    for (auto& o : cg->outputs) o.dtype = texbake::DType::Float, o.srgb = false;
+    auto images = texbake::bake(*cg, {});
+    // 8-bit grey 0.5 (code 128) decodes through sRGB; 16-bit is linear unless told.
+    CHECK(images[0].valueAsFloat(0) == doctest::Approx(texbake::srgbDecode(128 / 255.0f)).epsilon(1e-6));
+    CHECK(images[1].valueAsFloat(0) == 0.25f);
+    // gamma 2: 0.5² = 0.25; scale 2 → 0.5; invert → 0.5 (pbrt-v4's order).
+    CHECK(images[2].valueAsFloat(0) == doctest::Approx(1 - 2 * std::pow(32768 / 65535.0, 2.0)).epsilon(1e-4));
+}
+
+TEST_CASE("on the receding plane with a checker image, RMSE falls in the order point > bilinear > trilinear > ewa") {
+    auto scene = [](const char* filter) {
+        return std::string(R"({"version": 1, "resolution": [160, 120],
+          "camera": {"type": "perspective", "eye": [0, 0, 1], "look_at": [0, 8, 0.3], "up": [0, 0, 1], "fov": 50},
+          "nodes": {"i": {"type": "image", "filename": ")") + testing::sourcePath("data/images/checker.png") +
+               R"(", "filter": ")" + filter + R"(", "mapping": {"type": "mapping", "kind": "uv", "uscale": 0.25, "vscale": 0.25}}},
+          "outputs": [{"node": "i", "file": "i.exr", "dtype": "float"}]})";
+    };
+    auto ref = testing::bakeFloat(scene("point"), true, 256);
+    double e[4];
+    const char* names[4] = {"point", "bilinear", "trilinear", "ewa"};
+    for (int k = 0; k < 4; ++k) e[k] = testing::rmse(testing::bakeFloat(scene(names[k])), ref);
+    MESSAGE("checker image on the receding plane 160x120, RMSE vs --reference --spp 256: point " << e[0] << ", bilinear "
+                                                                                                 << e[1] << ", trilinear " << e[2] << ", ewa " << e[3]);
+    CHECK(e[0] > e[1]);
+    CHECK(e[1] > e[2]);
+    CHECK(e[2] > e[3]);
+}
