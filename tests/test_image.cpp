@@ -245,11 +245,16 @@ TEST_CASE("image loading: channels, bit depths and encodings") {
     writeImage(dir / "ga.png", 4, 4, 2, grey, OIIO::TypeDesc::UINT8);
     writeImage(dir / "rgba.exr", 4, 4, 4, rgba, OIIO::TypeDesc::HALF);
     writeImage(dir / "g16.tif", 4, 4, 1, std::vector<float>(16, 0.5f), OIIO::TypeDesc::UINT16);
+    writeImage(dir / "rgb.jpg", 4, 4, 3, std::vector<float>(48, 0.5f), OIIO::TypeDesc::UINT8);
+    writeImage(dir / "rgb.hdr", 4, 4, 3, std::vector<float>(48, 2.5f), OIIO::TypeDesc::FLOAT);
     testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [4, 4], "nodes": {
         "ga": {"type": "image", "filename": "ga.png", "filter": "bilinear"},
         "rgba": {"type": "image", "filename": "rgba.exr"},
-        "g16": {"type": "image", "filename": "g16.tif", "encoding": "gamma 2", "scale": 2, "invert": true}},
-        "outputs": [{"node": "ga", "file": "ga.exr"}, {"node": "rgba", "file": "rgba.exr"}, {"node": "g16", "file": "g16.exr"}]})");
+        "g16": {"type": "image", "filename": "g16.tif", "encoding": "gamma 2", "scale": 2, "invert": true},
+        "jpg": {"type": "image", "filename": "rgb.jpg", "filter": "point"},
+        "hdr": {"type": "image", "filename": "rgb.hdr", "filter": "trilinear"}},
+        "outputs": [{"node": "ga", "file": "ga.exr"}, {"node": "rgba", "file": "rgba.exr"}, {"node": "g16", "file": "g16.exr"},
+                    {"node": "jpg", "file": "jpg.exr"}, {"node": "hdr", "file": "hdr.exr"}]})");
     texbake::Graph g = texbake::Graph::load(dir / "g.json");
     auto cg = texbake::compile(g);
     CHECK(cg->outputs[0].channels == 1);  // grey + alpha → float (alpha dropped)
@@ -262,6 +267,10 @@ TEST_CASE("image loading: channels, bit depths and encodings") {
     CHECK(images[1].valueAsFloat(0) == 0.25f);
     // gamma 2: 0.5² = 0.25; scale 2 → 0.5; invert → 0.5 (pbrt-v4's order).
     CHECK(images[2].valueAsFloat(0) == doctest::Approx(1 - 2 * std::pow(32768 / 65535.0, 2.0)).epsilon(1e-4));
+    // JPEG is 8-bit (sRGB; lossy, so only near code 128); Radiance HDR is float,
+    // linear, and above 1.
+    CHECK(images[3].valueAsFloat(0) == doctest::Approx(texbake::srgbDecode(128 / 255.0f)).epsilon(0.03));
+    CHECK(images[4].valueAsFloat(0) == doctest::Approx(2.5f).epsilon(0.01));
 }
 
 TEST_CASE("on the receding plane with a checker image, RMSE falls in the order point > bilinear > trilinear > ewa") {
