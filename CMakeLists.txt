@@ -63,6 +63,7 @@ add_library(texbake STATIC
   src/textures/builtin.cpp
   src/bake/bake.cpp
   src/bake/output.cpp
+  src/bake/compare.cpp
 )
 add_library(texbake::texbake ALIAS texbake)
 # The hot loops are built once per instruction set and chosen at run time, so
@@ -83,6 +84,9 @@ add_library(texbake_cli STATIC
   src/cli/probe.cpp
   src/cli/validate.cpp
   src/cli/nodes.cpp
+  src/cli/diff.cpp
+  src/cli/info.cpp
+  src/cli/stitch.cpp
 )
 target_include_directories(texbake_cli PUBLIC src)
 target_link_libraries(texbake_cli PUBLIC texbake CLI11::CLI11 PRIVATE OpenImageIO::OpenImageIO texbake_warnings)

@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
     texbake::cli::addProbe(app, status);
     texbake::cli::addValidate(app, status);
     texbake::cli::addNodes(app, status);
+    texbake::cli::addDiff(app, status);
+    texbake::cli::addInfo(app, status);
+    texbake::cli::addStitch(app, status);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

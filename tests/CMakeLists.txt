@@ -7,6 +7,7 @@ add_executable(texbake_tests
   test_noise.cpp
   test_isa.cpp
   test_image.cpp
+  test_workflows.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(texbake_tests PRIVATE texbake doctest::doctest OpenImageIO::OpenImageIO texbake_warnings)

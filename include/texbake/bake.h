@@ -52,9 +52,12 @@ float srgbDecode(float encoded);
 void writeImageAtomic(const std::filesystem::path& path, const BakedImage& image,
                       const std::vector<std::pair<std::string, std::string>>& metadata);
 
+using Metadata = std::vector<std::pair<std::string, std::string>>;
+
 /// Writes all images, or (on any failure) none: every temporary is written
-/// first, then all are renamed.
+/// first, then all are renamed. `perImage`, if given, adds attributes to
+/// each image in turn.
 void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const std::vector<BakedImage>& images,
-                       const std::vector<std::pair<std::string, std::string>>& metadata);
+                       const Metadata& metadata, const std::vector<Metadata>& perImage = {});
 
 }  // namespace texbake

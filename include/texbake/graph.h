@@ -33,8 +33,14 @@ class Graph {
     nlohmann::json& doc() { return doc_; }
     const std::string& name() const { return name_; }
     const std::filesystem::path& dir() const { return dir_; }
+    /// The file's text as read (for provenance hashes).
+    const std::string& text() const { return text_; }
+    /// The --set assignments applied, in order.
+    const std::vector<std::string>& overrides() const { return overrides_; }
 
   private:
+    std::string text_;
+    std::vector<std::string> overrides_;
     nlohmann::json doc_;
     std::string name_;
     std::filesystem::path dir_;

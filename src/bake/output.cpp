@@ -73,7 +73,7 @@ void writeOne(const std::filesystem::path& file, const BakedImage& img,
 }  // namespace
 
 void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const std::vector<BakedImage>& images,
-                       const std::vector<std::pair<std::string, std::string>>& metadata) {
+                       const Metadata& metadata, const std::vector<Metadata>& perImage) {
     std::vector<std::filesystem::path> temps;
     auto cleanup = [&] {
         std::error_code ec;
@@ -88,7 +88,9 @@ void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const st
             if (std::filesystem::is_directory(paths[i], ec))
                 throw Error(paths[i].string(), "is a directory");
             temps.push_back(temporaryFor(paths[i], int(i)));
-            writeOne(temps.back(), images[i], metadata, paths[i].string());
+            Metadata md = metadata;
+            if (i < perImage.size()) md.insert(md.end(), perImage[i].begin(), perImage[i].end());
+            writeOne(temps.back(), images[i], md, paths[i].string());
         }
         for (size_t i = 0; i < paths.size(); ++i) {
             std::error_code ec;

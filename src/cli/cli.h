@@ -16,6 +16,9 @@ void addRender(CLI::App& app, int& status);
 void addProbe(CLI::App& app, int& status);
 void addValidate(CLI::App& app, int& status);
 void addNodes(CLI::App& app, int& status);
+void addDiff(CLI::App& app, int& status);
+void addInfo(CLI::App& app, int& status);
+void addStitch(CLI::App& app, int& status);
 
 /// Loads GRAPH and applies every --set, in order.
 Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets);

@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cstdio>
 
+#include <OpenImageIO/hash.h>
+
 #include "cli/cli.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
@@ -13,7 +15,7 @@ namespace texbake::cli {
 namespace {
 
 struct RenderArgs {
-    std::string graph, output, node, res, outdir, region;
+    std::string graph, output, node, res, outdir, region, tile;
     std::vector<std::string> sets;
     int threads = 0, spp = 64;
     bool reference = false, stats = false;
@@ -25,6 +27,30 @@ void parseRegion(const std::string& text, BakeOptions& o) {
         throw Error("--region " + text, "expected X0,Y0,X1,Y1 (pixels, X1 and Y1 exclusive)");
 }
 
+/// What every written file carries, so a CI failure can be traced to its
+/// inputs: texbake's version, the graph and its content hash, the overrides,
+/// and for region renders the window and the full size (`texbake stitch`).
+Metadata provenance(const Graph& g, const CompiledGraph& cg, const BakeOptions& bo) {
+    Metadata md = {{"Software", std::string("texbake ") + version()},
+                   {"texbake:version", version()},
+                   {"texbake:graph", g.name()},
+                   {"texbake:graph_sha1", OIIO::SHA1::digest(g.text().data(), g.text().size())},
+                   {"texbake:overrides", nlohmann::json(g.overrides()).dump()},
+                   {"texbake:full_size", std::to_string(cg.scene.width) + "x" + std::to_string(cg.scene.height)}};
+    if (bo.reference) md.push_back({"texbake:reference_spp", std::to_string(bo.spp)});
+    if (bo.x1 > 0) {
+        md.push_back({"texbake:region", std::to_string(bo.x0) + "," + std::to_string(bo.y0) + "," +
+                                            std::to_string(bo.x1) + "," + std::to_string(bo.y1)});
+    }
+    return md;
+}
+
+std::vector<Metadata> perOutput(const CompiledGraph& cg) {
+    std::vector<Metadata> v;
+    for (auto& o : cg.outputs) v.push_back({{"texbake:node", o.node}});
+    return v;
+}
+
 /// --node without -o: the graph's own file for that node, else NODE.png.
 std::string defaultFileFor(const Graph& g, const std::string& node) {
     auto outs = g.doc().find("outputs");
@@ -33,6 +59,18 @@ std::string defaultFileFor(const Graph& g, const std::string& node) {
             if (o.is_object() && o.value("node", "") == node && o.contains("file") && o["file"].is_string())
                 return o["file"].get<std::string>();
     return node + ".png";
+}
+
+/// --tile K/N: band K (0-based) of N horizontal bands of the full image.
+void parseTile(const std::string& text, int height, int width, BakeOptions& o) {
+    int k = -1, n = 0;
+    char extra;
+    if (std::sscanf(text.c_str(), "%d/%d%c", &k, &n, &extra) != 2 || n < 1 || k < 0 || k >= n || n > height)
+        throw Error("--tile " + text, "expected K/N with 0 <= K < N <= the image height");
+    o.x0 = 0;
+    o.x1 = width;
+    o.y0 = int(int64_t(height) * k / n);
+    o.y1 = int(int64_t(height) * (k + 1) / n);
 }
 
 int run(const RenderArgs& a) {
@@ -52,6 +90,10 @@ int run(const RenderArgs& a) {
     bo.reference = a.reference;
     bo.spp = a.spp;
     if (!a.region.empty()) parseRegion(a.region, bo);
+    if (!a.tile.empty()) {
+        if (!a.region.empty()) throw Error("--tile", "give --region or --tile, not both");
+        parseTile(a.tile, cg->scene.height, cg->scene.width, bo);
+    }
 
     std::vector<std::filesystem::path> paths;
     for (auto& o : cg->outputs) paths.push_back(outputPath(g, o.file, a.outdir, fileFromCommandLine));
@@ -59,7 +101,7 @@ int run(const RenderArgs& a) {
     BakeStats stats;
     std::vector<BakedImage> images = bake(*cg, bo, &stats);
     auto t2 = Clock::now();
-    writeImagesAtomic(paths, images, {{"Software", std::string("texbake ") + version()}});
+    writeImagesAtomic(paths, images, provenance(g, *cg, bo), perOutput(*cg));
     auto t3 = Clock::now();
     if (a.stats) {
         auto s = [](Clock::time_point x, Clock::time_point y) { return std::chrono::duration<double>(y - x).count(); };
@@ -91,7 +133,8 @@ void addRender(CLI::App& app, int& status) {
     c->add_option("--threads", a->threads, "threads (default: all cores)")->check(CLI::Range(0, 1024));
     c->add_flag("--reference", a->reference, "bake the ground truth: mean of --spp point samples, no antialiasing");
     c->add_option("--spp", a->spp, "samples per pixel for --reference (default 64)")->check(CLI::Range(1, 65536));
-    c->add_option("--region", a->region, "bake only the window X0,Y0,X1,Y1 of the full image");
+    c->add_option("--region", a->region, "bake only the window X0,Y0,X1,Y1 of the full image (X1, Y1 exclusive)");
+    c->add_option("--tile", a->tile, "bake only band K of N horizontal bands (K/N, K from 0), for render farms");
     c->add_flag("--stats", a->stats, "print where the time went");
     c->callback([a, &status] { status = run(*a); });
 }

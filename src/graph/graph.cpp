@@ -192,6 +192,7 @@ OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequi
 
 Graph Graph::parse(const std::string& text, const std::string& name, const std::filesystem::path& dir) {
     Graph g;
+    g.text_ = text;
     g.name_ = name;
     g.dir_ = dir;
     try {
@@ -259,6 +260,7 @@ void Graph::set(const std::string& assignment) {
     }
     if (!target->is_object()) throw Error(where, parts[0] + " is not a node object");
     (*target)[parts.back()] = value;
+    overrides_.push_back(assignment);
 }
 
 void parseResolution(const std::string& text, int& width, int& height) {

@@ -1,0 +1,138 @@
+// texbake diff: idiff's comparison, metrics and exit codes (0 match,
+// 1 warning, 2 failure, 3 size mismatch, 4 cannot read).
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <cstdio>
+#include <iostream>
+
+#include "cli/cli.h"
+#include "texbake/bake.h"
+#include "texbake/compare.h"
+#include "texbake/error.h"
+
+namespace texbake::cli {
+
+namespace {
+
+struct DiffArgs {
+    std::string a, b, output;
+    CompareThresholds t;
+    double scale = 1;
+    bool abs = false, json = false, quiet = false;
+};
+
+std::string channelName(const FloatImage& img, int c) {
+    return c < int(img.channelNames.size()) && !img.channelNames[c].empty() ? img.channelNames[c] : std::to_string(c);
+}
+
+/// Writes a float image: as float where the format holds it, else as 8-bit
+/// linear values clamped to [0, 1].
+void writeDiffImage(const std::string& path, const BakedImage& d) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    for (char& ch : ext) ch = char(std::tolower(ch));
+    if (ext == ".exr" || ext == ".tif" || ext == ".tiff" || ext == ".hdr" || ext == ".pfm") {
+        writeImageAtomic(path, d, {{"Software", "texbake diff"}});
+        return;
+    }
+    BakedImage q = d;
+    q.dtype = DType::UInt8;
+    q.bytes.resize(d.bytes.size() / 4);
+    for (size_t i = 0; i < q.bytes.size(); ++i) {
+        float v = d.valueAsFloat(i);
+        q.bytes[i] = uint8_t(std::clamp(v == v ? v : 0.0f, 0.0f, 1.0f) * 255.0f + 0.5f);
+    }
+    writeImageAtomic(path, q, {{"Software", "texbake diff"}});
+}
+
+int run(const DiffArgs& a) {
+    FloatImage ia, ib;
+    try {
+        ia = readFloatImage(a.a);
+        ib = readFloatImage(a.b);
+    } catch (const Error& e) {
+        std::fprintf(stderr, "texbake: error: %s\n", e.what());
+        return 4;
+    }
+    if (ia.width != ib.width || ia.height != ib.height || ia.channels != ib.channels) {
+        std::fprintf(stderr, "texbake: error: images differ in size: %s is %dx%d with %d channels, %s is %dx%d with %d\n",
+                     a.a.c_str(), ia.width, ia.height, ia.channels, a.b.c_str(), ib.width, ib.height, ib.channels);
+        if (a.json)
+            std::cout << nlohmann::json{{"a", a.a}, {"b", a.b}, {"result", "size mismatch"}, {"exit", 3}}.dump(2) << "\n";
+        return 3;
+    }
+    CompareResult r = compareImages(ia, ib, a.t);
+    const char* verdict = r.verdict == CompareResult::Pass ? "PASS" : r.verdict == CompareResult::Warn ? "WARNING" : "FAILURE";
+    size_t at = (size_t(r.maxY) * ia.width + r.maxX) * ia.channels;
+    if (a.json) {
+        std::vector<float> va(ia.values.begin() + at, ia.values.begin() + at + ia.channels);
+        std::vector<float> vb(ib.values.begin() + at, ib.values.begin() + at + ib.channels);
+        nlohmann::ordered_json j = {
+            {"a", a.a}, {"b", a.b}, {"width", ia.width}, {"height", ia.height}, {"channels", ia.channels},
+            {"mean_error", r.meanError}, {"rms_error", r.rmsError},
+            {"psnr", std::isfinite(r.psnr) ? nlohmann::ordered_json(r.psnr) : nlohmann::ordered_json("inf")},
+            {"max_error", r.maxError},
+            {"max_error_at", {{"x", r.maxX}, {"y", r.maxY}, {"channel", channelName(ia, r.maxChannel)}}},
+            {"max_error_values", {{"a", va}, {"b", vb}}},
+            {"pixels", r.pixels}, {"warn_pixels", r.warnPixels}, {"fail_pixels", r.failPixels},
+            {"warn_threshold", a.t.warn}, {"fail_threshold", a.t.fail}, {"result", verdict}, {"exit", int(r.verdict)}};
+        std::cout << j.dump(2) << "\n";
+    } else if (!a.quiet) {
+        std::printf("Comparing \"%s\" and \"%s\"\n", a.a.c_str(), a.b.c_str());
+        std::printf("  Mean error = %.6g\n", r.meanError);
+        std::printf("  RMS error = %.6g\n", r.rmsError);
+        if (std::isfinite(r.psnr)) std::printf("  Peak SNR = %.6g\n", r.psnr);
+        else std::printf("  Peak SNR = inf\n");
+        std::printf("  Max error  = %.6g @ (%d, %d, %s)  values are", r.maxError, r.maxX, r.maxY,
+                    channelName(ia, r.maxChannel).c_str());
+        for (int c = 0; c < ia.channels; ++c) std::printf("%s %.6g", c ? "," : "", ia.values[at + c]);
+        std::printf(" vs");
+        for (int c = 0; c < ib.channels; ++c) std::printf("%s %.6g", c ? "," : "", ib.values[at + c]);
+        std::printf("\n");
+        auto pct = [&](long long k) { return r.pixels ? 100.0 * double(k) / double(r.pixels) : 0.0; };
+        std::printf("  %lld pixels (%.3g%%) over %g (warn)\n", r.warnPixels, pct(r.warnPixels), a.t.warn);
+        std::printf("  %lld pixels (%.3g%%) over %g (fail)\n", r.failPixels, pct(r.failPixels), a.t.fail);
+        std::printf("%s\n", verdict);
+    }
+    if (!a.output.empty()) {
+        BakedImage d;
+        d.width = ia.width;
+        d.height = ia.height;
+        d.channels = ia.channels;
+        d.dtype = DType::Float;
+        d.bytes.resize(ia.values.size() * 4);
+        for (size_t i = 0; i < ia.values.size(); ++i) {
+            float v = float((double(ia.values[i]) - ib.values[i]) * a.scale);
+            if (a.abs) v = std::abs(v);
+            std::memcpy(&d.bytes[i * 4], &v, 4);
+        }
+        // Integer files hold [0, 1]: write the values as they are (linear).
+        writeDiffImage(a.output, d);
+    }
+    return int(r.verdict);
+}
+
+}  // namespace
+
+void addDiff(CLI::App& app, int& status) {
+    auto a = std::make_shared<DiffArgs>();
+    CLI::App* c = app.add_subcommand("diff", "compare two images the way idiff does (exit 0 match, 1 warn, 2 fail, "
+                                            "3 size mismatch, 4 cannot read)");
+    c->add_option("a", a->a, "first image")->required();
+    c->add_option("b", a->b, "second image")->required();
+    c->add_option("--fail", a->t.fail, "a pixel fails when a channel differs by more than this (default 1e-6)");
+    c->add_option("--failpercent", a->t.failPercent, "fail only when more than this % of pixels fail (default 0)");
+    c->add_option("--hardfail", a->t.hardFail, "fail when any channel differs by more than this");
+    c->add_option("--warn", a->t.warn, "a pixel warns when a channel differs by more than this (default 1e-6)");
+    c->add_option("--warnpercent", a->t.warnPercent, "warn only when more than this % of pixels warn (default 0)");
+    c->add_option("--hardwarn", a->t.hardWarn, "warn when any channel differs by more than this");
+    c->add_option("-o", a->output, "write the difference image (A − B) to this file");
+    c->add_option("--scale", a->scale, "multiply the difference image by this");
+    c->add_flag("--abs", a->abs, "write the absolute difference");
+    c->add_flag("--json", a->json, "print the metrics as JSON");
+    c->add_flag("-q,--quiet", a->quiet, "print nothing; the exit status tells");
+    c->callback([a, &status] { status = run(*a); });
+}
+
+}  // namespace texbake::cli

@@ -1,0 +1,47 @@
+// texbake info: an image's size, type and the provenance texbake wrote.
+
+#include <OpenImageIO/imageio.h>
+
+#include <iostream>
+
+#include "cli/cli.h"
+#include "texbake/error.h"
+
+namespace texbake::cli {
+
+void addInfo(CLI::App& app, int& status) {
+    auto files = std::make_shared<std::vector<std::string>>();
+    auto json = std::make_shared<bool>(false);
+    CLI::App* c = app.add_subcommand("info", "print an image's size, type and texbake provenance (version, graph "
+                                            "hash, overrides, region)");
+    c->add_option("files", *files, "image files")->required();
+    c->add_flag("--json", *json, "print as JSON");
+    c->callback([files, json, &status] {
+        nlohmann::ordered_json all = nlohmann::ordered_json::array();
+        for (const std::string& f : *files) {
+            auto in = OIIO::ImageInput::open(f);
+            if (!in) throw Error(f, "cannot read image: " + OIIO::geterror());
+            const OIIO::ImageSpec& spec = in->spec();
+            nlohmann::ordered_json j = {{"file", f}, {"width", spec.width}, {"height", spec.height},
+                                        {"channels", spec.nchannels}, {"dtype", spec.format.c_str()}};
+            nlohmann::ordered_json prov = nlohmann::ordered_json::object();
+            for (const auto& p : spec.extra_attribs) {
+                std::string name = p.name().string();
+                if (name.rfind("texbake:", 0) == 0) prov[name.substr(8)] = p.get_string();
+            }
+            j["texbake"] = prov;
+            all.push_back(j);
+            if (!*json) {
+                std::cout << f << ": " << spec.width << "x" << spec.height << ", " << spec.nchannels << " channel"
+                          << (spec.nchannels == 1 ? "" : "s") << ", " << spec.format.c_str() << "\n";
+                if (prov.empty()) std::cout << "  (no texbake provenance)\n";
+                for (auto it = prov.begin(); it != prov.end(); ++it)
+                    std::cout << "  " << it.key() << ": " << it.value().get<std::string>() << "\n";
+            }
+        }
+        if (*json) std::cout << (all.size() == 1 ? all[0] : all).dump(2) << "\n";
+        status = 0;
+    });
+}
+
+}  // namespace texbake::cli

@@ -1,0 +1,87 @@
+// texbake stitch: reassembles region renders (--region, --tile) into the full
+// image, from the window each part records in its metadata.
+
+#include <OpenImageIO/imageio.h>
+
+#include <cstdio>
+#include <cstring>
+
+#include "cli/cli.h"
+#include "texbake/bake.h"
+#include "texbake/error.h"
+
+namespace texbake::cli {
+
+namespace {
+
+DType dtypeOf(OIIO::TypeDesc t) {
+    if (t == OIIO::TypeDesc::UINT8) return DType::UInt8;
+    if (t == OIIO::TypeDesc::UINT16) return DType::UInt16;
+    if (t == OIIO::TypeDesc::HALF) return DType::Half;
+    return DType::Float;
+}
+
+int run(const std::string& output, const std::vector<std::string>& parts) {
+    BakedImage full;
+    std::vector<bool> covered;
+    std::string fullSize;
+    for (const std::string& f : parts) {
+        auto in = OIIO::ImageInput::open(f);
+        if (!in) throw Error(f, "cannot read image: " + OIIO::geterror());
+        const OIIO::ImageSpec& spec = in->spec();
+        std::string region = spec.get_string_attribute("texbake:region");
+        std::string size = spec.get_string_attribute("texbake:full_size");
+        int x0, y0, x1, y1, W, H;
+        if (region.empty() || std::sscanf(region.c_str(), "%d,%d,%d,%d", &x0, &y0, &x1, &y1) != 4 ||
+            std::sscanf(size.c_str(), "%dx%d", &W, &H) != 2)
+            throw Error(f, "has no texbake:region metadata (was it baked with --region or --tile?)");
+        if (x1 - x0 != spec.width || y1 - y0 != spec.height || x0 < 0 || y0 < 0 || x1 > W || y1 > H)
+            throw Error(f, "its region " + region + " does not match its size or the full image " + size);
+        if (full.bytes.empty()) {
+            fullSize = size;
+            full.width = W;
+            full.height = H;
+            full.channels = spec.nchannels;
+            full.dtype = dtypeOf(spec.format);
+            full.bytes.assign(size_t(W) * H * full.channels * full.bytesPerValue(), 0);
+            covered.assign(size_t(W) * H, false);
+        } else if (size != fullSize || spec.nchannels != full.channels || dtypeOf(spec.format) != full.dtype) {
+            throw Error(f, "belongs to another image (" + size + ", " + std::to_string(spec.nchannels) +
+                               " channels) than the first part (" + fullSize + ")");
+        }
+        std::vector<uint8_t> data(size_t(spec.width) * spec.height * full.channels * full.bytesPerValue());
+        OIIO::TypeDesc t = spec.format == OIIO::TypeDesc::UINT8    ? OIIO::TypeDesc::UINT8
+                           : spec.format == OIIO::TypeDesc::UINT16 ? OIIO::TypeDesc::UINT16
+                           : spec.format == OIIO::TypeDesc::HALF   ? OIIO::TypeDesc::HALF
+                                                                   : OIIO::TypeDesc::FLOAT;
+        if (!in->read_image(0, 0, 0, full.channels, t, data.data()))
+            throw Error(f, "cannot read image: " + in->geterror());
+        const size_t row = size_t(spec.width) * full.channels * full.bytesPerValue();
+        for (int y = y0; y < y1; ++y) {
+            std::memcpy(&full.bytes[(size_t(y) * W + x0) * full.channels * full.bytesPerValue()],
+                        &data[size_t(y - y0) * row], row);
+            for (int x = x0; x < x1; ++x) {
+                if (covered[size_t(y) * W + x]) throw Error(f, "overlaps another part at pixel " + std::to_string(x) + "," + std::to_string(y));
+                covered[size_t(y) * W + x] = true;
+            }
+        }
+    }
+    size_t missing = 0;
+    for (bool c : covered) missing += !c;
+    if (missing) throw Error(output, std::to_string(missing) + " pixels of the " + fullSize + " image are in no part");
+    writeImageAtomic(output, full, {{"Software", "texbake stitch"}, {"texbake:full_size", fullSize}});
+    return 0;
+}
+
+}  // namespace
+
+void addStitch(CLI::App& app, int& status) {
+    auto output = std::make_shared<std::string>();
+    auto parts = std::make_shared<std::vector<std::string>>();
+    CLI::App* c = app.add_subcommand("stitch", "reassemble region renders (--region/--tile) into the full image");
+    c->add_option("-o,--output", *output, "the full image")->required();
+    c->add_option("parts", *parts, "region renders, in any order")->required();
+    c->callback([output, parts, &status] { status = run(*output, *parts); });
+}
+
+}  // namespace texbake::cli

@@ -1,0 +1,161 @@
+// Scripts and CI workflows through the real executable: diff's verdicts and
+// metrics, region renders that stitch back bit for bit, probe agreeing with
+// render, provenance in written files.
+
+#include <doctest/doctest.h>
+
+#include <OpenImageIO/hash.h>
+#include <OpenImageIO/imageio.h>
+
+#include <nlohmann/json.hpp>
+
+#include "helpers.h"
+#include "texbake/compare.h"
+
+namespace fs = std::filesystem;
+using testing::runTexbake;
+
+namespace {
+
+void writeFloat(const fs::path& p, int w, int h, int c, const std::vector<float>& v) {
+    auto out = OIIO::ImageOutput::create(p.string());
+    OIIO::ImageSpec spec(w, h, c, OIIO::TypeDesc::FLOAT);
+    REQUIRE(out->open(p.string(), spec));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, v.data()));
+    out->close();
+}
+
+}  // namespace
+
+TEST_CASE("diff: exit codes and metrics on image pairs whose differences are known") {
+    fs::path dir = testing::scratchDir("diff");
+    const int w = 10, h = 10;
+    std::vector<float> a(w * h * 3), b;
+    for (size_t i = 0; i < a.size(); ++i) a[i] = float(i % 17) / 17;
+    b = a;
+    b[(4 * w + 3) * 3 + 1] += 0.5f;                          // one pixel, G, +0.5
+    for (int k = 0; k < 9; ++k) b[(k * w + 8) * 3] += 0.01f;  // nine pixels, R, +0.01
+    writeFloat(dir / "a.exr", w, h, 3, a);
+    writeFloat(dir / "b.exr", w, h, 3, b);
+    writeFloat(dir / "small.exr", 4, 4, 3, std::vector<float>(48, 0));
+    std::string ab = (dir / "a.exr").string() + " " + (dir / "b.exr").string();
+
+    auto r = runTexbake("diff " + ab);
+    CHECK(r.status == 2);  // ten pixels over the default 1e-6
+    CHECK(r.out.find("FAILURE") != std::string::npos);
+    CHECK(r.out.find("Max error  = 0.5 @ (3, 4, G)") != std::string::npos);
+    CHECK(r.out.find("10 pixels (10%) over 1e-06 (fail)") != std::string::npos);
+    CHECK(runTexbake("diff " + ab + " --fail 0.6 --warn 0.005").status == 1);  // ten warn, none fail
+    CHECK(runTexbake("diff " + ab + " --fail 0.6 --warn 0.6").status == 0);
+    CHECK(runTexbake("diff " + ab + " --fail 0.001 --failpercent 20").status == 1);  // 10% ≤ 20%; warnings remain
+    CHECK(runTexbake("diff " + ab + " --fail 0.001 --failpercent 20 --warnpercent 20").status == 0);
+    CHECK(runTexbake("diff " + ab + " --fail 1 --warn 1 --hardfail 0.4").status == 2);
+    CHECK(runTexbake("diff " + ab + " --fail 1 --warn 1 --hardwarn 0.4").status == 1);
+    CHECK(runTexbake("diff " + (dir / "a.exr").string() + " " + (dir / "small.exr").string()).status == 3);
+    CHECK(runTexbake("diff " + (dir / "a.exr").string() + " " + (dir / "nope.exr").string()).status == 4);
+    CHECK(runTexbake("diff " + (dir / "a.exr").string() + " " + (dir / "a.exr").string()).status == 0);
+
+    r = runTexbake("diff " + ab + " --json -o " + (dir / "d.exr").string() + " --abs --scale 2");
+    auto j = nlohmann::json::parse(r.out);
+    // Mean over 300 channel values; RMS likewise (by hand from the construction).
+    CHECK(j["mean_error"].get<double>() == doctest::Approx((0.5 + 9 * 0.01) / 300).epsilon(1e-4));
+    CHECK(j["rms_error"].get<double>() == doctest::Approx(std::sqrt((0.25 + 9 * 1e-4) / 300)).epsilon(1e-4));
+    CHECK(j["psnr"].get<double>() == doctest::Approx(20 * std::log10(1 / std::sqrt((0.25 + 9 * 1e-4) / 300))).epsilon(1e-4));
+    CHECK(j["max_error_at"]["x"] == 3);
+    CHECK(j["max_error_at"]["y"] == 4);
+    CHECK(j["max_error_at"]["channel"] == "G");
+    CHECK(j["fail_pixels"] == 10);
+    CHECK(j["exit"] == 2);
+    auto d = texbake::readFloatImage((dir / "d.exr").string());
+    CHECK(d.values[(4 * w + 3) * 3 + 1] == doctest::Approx(1.0));  // |−0.5|·2
+    CHECK(d.values[0] == 0);
+}
+
+TEST_CASE("region and tile renders stitch back into the whole bake, bit for bit") {
+    fs::path dir = testing::scratchDir("region");
+    std::string g = testing::sourcePath("data/examples/marble_sphere.json");
+    REQUIRE(runTexbake("render " + g + " --res 96x80 -o " + (dir / "whole.exr").string()).status == 0);
+    std::string parts;
+    for (int k = 0; k < 3; ++k) {
+        std::string p = (dir / ("tile" + std::to_string(k) + ".exr")).string();
+        REQUIRE(runTexbake("render " + g + " --res 96x80 --tile " + std::to_string(k) + "/3 -o " + p).status == 0);
+        parts += " " + p;
+    }
+    // An odd window too, stitched from two regions that split it unevenly.
+    REQUIRE(runTexbake("stitch -o " + (dir / "stitched.exr").string() + parts).status == 0);
+    auto whole = texbake::readFloatImage((dir / "whole.exr").string());
+    auto stitched = texbake::readFloatImage((dir / "stitched.exr").string());
+    CHECK(whole.values == stitched.values);
+    REQUIRE(runTexbake("render " + g + " --res 96x80 --region 13,7,61,45 -o " + (dir / "r.exr").string()).status == 0);
+    auto r = texbake::readFloatImage((dir / "r.exr").string());
+    REQUIRE(r.width == 48);
+    REQUIRE(r.height == 38);
+    bool same = true;
+    for (int y = 0; y < 38; ++y)
+        for (int x = 0; x < 48; ++x)
+            for (int c = 0; c < 3; ++c)
+                same &= r.values[(size_t(y) * 48 + x) * 3 + c] == whole.values[(size_t(y + 7) * 96 + x + 13) * 3 + c];
+    CHECK(same);
+    auto bad = runTexbake("render " + g + " --region 0,0,9999,10 -o " + (dir / "x.exr").string());
+    CHECK(bad.status == 1);
+    CHECK(bad.err == "texbake: error: --region: the region must lie inside the 384x384 image and be non-empty\n");
+    auto missing = runTexbake("stitch -o " + (dir / "s2.exr").string() + " " + (dir / "tile0.exr").string());
+    CHECK(missing.status == 1);
+    CHECK(missing.err.find("pixels of the 96x80 image are in no part") != std::string::npos);
+}
+
+TEST_CASE("probe --pixel returns exactly the value a float render writes at that pixel") {
+    fs::path dir = testing::scratchDir("probe");
+    for (const char* example : {"marble_sphere", "image_plane_ewa", "checker_plane_supersample", "wood_cylinder"}) {
+        std::string g = testing::sourcePath(std::string("data/examples/") + example + ".json");
+        fs::path out = dir / (std::string(example) + ".exr");
+        nlohmann::json graph = nlohmann::json::parse(testing::slurp(g));
+        std::string node = graph["outputs"][0]["node"];
+        testing::writeFile(dir / "g.json", [&] {
+            graph["outputs"] = {{{"node", node}, {"file", out.string()}, {"dtype", "float"}}};
+            std::string text = graph.dump();
+            // Keep image paths valid from the scratch folder.
+            for (size_t at; (at = text.find("../images/")) != std::string::npos;)
+                text.replace(at, 10, testing::sourcePath("data/images/"));
+            return text;
+        }());
+        REQUIRE(runTexbake("render " + (dir / "g.json").string() + " --res 64x48").status == 0);
+        auto img = texbake::readFloatImage(out.string());
+        for (auto xy : {std::pair{0, 0}, {31, 20}, {63, 47}, {17, 40}}) {
+            const int x = xy.first, y = xy.second;
+            auto r = runTexbake("probe " + (dir / "g.json").string() + " --res 64x48 --node " + node + " --pixel " +
+                                std::to_string(x) + "," + std::to_string(y));
+            REQUIRE(r.status == 0);
+            auto j = nlohmann::json::parse(r.out);
+            INFO(std::string(example) << " pixel " << x << "," << y);
+            for (int c = 0; c < img.channels; ++c) {
+                float probed = j["value"].is_array() ? j["value"][c].get<float>() : j["value"].get<float>();
+                CHECK(probed == img.values[(size_t(y) * 64 + x) * img.channels + c]);
+            }
+        }
+    }
+}
+
+TEST_CASE("written EXR and PNG files carry texbake's provenance, and info prints it") {
+    fs::path dir = testing::scratchDir("provenance");
+    std::string g = testing::sourcePath("data/examples/bilerp.json");
+    REQUIRE(runTexbake("render " + g + " --outdir " + dir.string() + " --set ramp.v00=[0,0,0] --set ramp.v11=0.5").status == 0);
+    std::string text = testing::slurp(g);
+    std::string sha = OIIO::SHA1::digest(text.data(), text.size());
+    for (const char* f : {"bilerp.png", "bilerp.exr"}) {
+        auto r = runTexbake("info --json " + (dir / f).string());
+        REQUIRE(r.status == 0);
+        auto j = nlohmann::json::parse(r.out);
+        INFO(f);
+        CHECK(j["texbake"]["graph_sha1"] == sha);
+        CHECK(nlohmann::json::parse(j["texbake"]["overrides"].get<std::string>()) ==
+              nlohmann::json::array({"ramp.v00=[0,0,0]", "ramp.v11=0.5"}));
+        CHECK(j["texbake"]["node"] == "ramp");
+        CHECK(j["texbake"]["version"] == "0.1.0");
+        CHECK(j["width"] == 256);
+    }
+    // The same graph gives the same file bytes: no time stamp unless SOURCE_DATE_EPOCH.
+    fs::path again = testing::scratchDir("provenance2");
+    REQUIRE(runTexbake("render " + g + " --outdir " + again.string() + " --set ramp.v00=[0,0,0] --set ramp.v11=0.5").status == 0);
+    CHECK(testing::slurp(dir / "bilerp.png") == testing::slurp(again / "bilerp.png"));
+}
