@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
     texbake::cli::addDiff(app, status);
     texbake::cli::addInfo(app, status);
     texbake::cli::addStitch(app, status);
+    texbake::cli::addSchema(app, status);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -16,3 +16,12 @@ target_compile_definitions(texbake_tests PRIVATE
   TEXBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(texbake_tests texbake_app)
 doctest_discover_tests(texbake_tests)
+
+# Golden-image regression: one CTest entry per example graph.
+file(GLOB TEXBAKE_EXAMPLES ${PROJECT_SOURCE_DIR}/data/examples/*.json)
+foreach(graph ${TEXBAKE_EXAMPLES})
+  get_filename_component(name ${graph} NAME_WE)
+  add_test(NAME "golden image: ${name}"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/check.sh $<TARGET_FILE:texbake_app> ${graph}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/golden ${CMAKE_CURRENT_BINARY_DIR}/golden_out)
+endforeach()

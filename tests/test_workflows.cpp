@@ -159,3 +159,34 @@ TEST_CASE("written EXR and PNG files carry texbake's provenance, and info prints
     REQUIRE(runTexbake("render " + g + " --outdir " + again.string() + " --set ramp.v00=[0,0,0] --set ramp.v11=0.5").status == 0);
     CHECK(testing::slurp(dir / "bilerp.png") == testing::slurp(again / "bilerp.png"));
 }
+
+#include "schema_validator.h"
+
+TEST_CASE("texbake schema accepts every graph in data/ and rejects broken ones") {
+    auto r = runTexbake("schema");
+    REQUIRE(r.status == 0);
+    testing::SchemaValidator v(nlohmann::json::parse(r.out));
+    int graphs = 0;
+    for (auto& e : fs::recursive_directory_iterator(testing::sourcePath("data"))) {
+        if (e.path().extension() != ".json") continue;
+        INFO(e.path().string());
+        CHECK(v.validate(nlohmann::json::parse(testing::slurp(e.path()))) == "");
+        ++graphs;
+    }
+    CHECK(graphs >= 20);
+    const char* broken[] = {
+        R"({"version": 1, "nodes": {"c": {"type": "checkerboard", "aamode": "closedfrom"}}, "outputs": []})",
+        R"({"version": 1, "nodes": {"c": {"type": "checkerboard", "tex3": 1}}, "outputs": []})",
+        R"({"version": 1, "nodes": {"c": {"type": "checkerbord"}}, "outputs": []})",
+        R"({"version": 1, "nodes": {"c": {"type": "mix", "tex1": true}}, "outputs": []})",
+        R"({"version": 1, "nodes": {"m": {"type": "mapping", "kind": "uv", "uscale": "8"}}, "outputs": []})",
+        R"({"version": 2, "nodes": {}, "outputs": []})",
+        R"({"version": 1, "resolutoin": [4, 4]})",
+        R"({"version": 1, "outputs": [{"node": "a"}]})",
+        R"({"version": 1, "nodes": {"i": {"type": "image"}}})",
+    };
+    for (const char* b : broken) {
+        INFO(b);
+        CHECK(v.validate(nlohmann::json::parse(b)) != "");
+    }
+}

@@ -19,6 +19,7 @@ void addNodes(CLI::App& app, int& status);
 void addDiff(CLI::App& app, int& status);
 void addInfo(CLI::App& app, int& status);
 void addStitch(CLI::App& app, int& status);
+void addSchema(CLI::App& app, int& status);
 
 /// Loads GRAPH and applies every --set, in order.
 Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets);
