@@ -88,6 +88,7 @@ add_library(texbake_cli STATIC
   src/cli/info.cpp
   src/cli/stitch.cpp
   src/cli/schema.cpp
+  src/cli/sheet.cpp
 )
 target_include_directories(texbake_cli PUBLIC src)
 target_link_libraries(texbake_cli PUBLIC texbake CLI11::CLI11 PRIVATE OpenImageIO::OpenImageIO texbake_warnings)

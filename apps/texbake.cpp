@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
     texbake::cli::addInfo(app, status);
     texbake::cli::addStitch(app, status);
     texbake::cli::addSchema(app, status);
+    texbake::cli::addSheet(app, status);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -3,7 +3,8 @@
 # Run as root (or with sudo). Installs nothing that is already there.
 set -euo pipefail
 packages=(cmake ninja-build g++ clang pkg-config
-          libopenimageio-dev libcli11-dev nlohmann-json3-dev doctest-dev)
+          libopenimageio-dev libcli11-dev nlohmann-json3-dev doctest-dev
+          fonts-dejavu-core)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

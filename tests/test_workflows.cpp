@@ -190,3 +190,47 @@ TEST_CASE("texbake schema accepts every graph in data/ and rejects broken ones")
         CHECK(v.validate(nlohmann::json::parse(b)) != "");
     }
 }
+
+TEST_CASE("a 20-variant batch with one bad line bakes the other 19, reports the line, and exits 1") {
+    fs::path dir = testing::scratchDir("variants");
+    std::string lines;
+    for (int i = 0; i < 20; ++i) {
+        if (i == 13) lines += R"({"checks.aamode": "closedfrom"})" "\n";
+        else lines += R"({"checks.tex1": [)" + std::to_string(i / 19.0) + R"(, 0.5, 0.5], "name": "v)" + std::to_string(i) + "\"}\n";
+    }
+    testing::writeFile(dir / "v.jsonl", lines);
+    auto r = runTexbake("render " + testing::sourcePath("data/examples/checker_plane_closedform.json") +
+                        " --res 32x24 --variants " + (dir / "v.jsonl").string() + " --outdir " + dir.string());
+    CHECK(r.status == 1);
+    CHECK(r.err.find((dir / "v.jsonl").string() + ":14: ") != std::string::npos);
+    CHECK(r.err.find("/nodes/checks/aamode: unknown value \"closedfrom\"") != std::string::npos);
+    CHECK(r.err.find("19 variants baked, 1 failed") != std::string::npos);
+    int pngs = 0;
+    for (auto& e : fs::directory_iterator(dir)) pngs += e.path().extension() == ".png";
+    CHECK(pngs == 19);
+    CHECK(fs::exists(dir / "v0.png"));
+    CHECK(fs::exists(dir / "v19.png"));
+    CHECK(!fs::exists(dir / "v13.png"));
+    // The variants differ where they should: v0 and v19 have other tex1 colours.
+    CHECK(testing::slurp(dir / "v0.png") != testing::slurp(dir / "v19.png"));
+    // A name template with the graph and the index.
+    testing::writeFile(dir / "two.jsonl", "{\"checks.aamode\": \"none\"}\n{\"checks.aamode\": \"supersample\"}\n");
+    r = runTexbake("render " + testing::sourcePath("data/examples/checker_plane_closedform.json") + " --res 32x24 --variants " +
+                   (dir / "two.jsonl").string() + " --outdir " + dir.string() + " --name \"{graph}_{index}.exr\"");
+    CHECK(r.status == 0);
+    CHECK(fs::exists(dir / "checker_plane_closedform_0.exr"));
+    CHECK(fs::exists(dir / "checker_plane_closedform_1.exr"));
+}
+
+TEST_CASE("sheet lays variants baked on the fly and files into one captioned image") {
+    fs::path dir = testing::scratchDir("sheet");
+    testing::writeFile(dir / "v.jsonl", "{\"dots.seed\": 1, \"name\": \"one\"}\n{\"dots.seed\": 2}\n{\"dots.seed\": 3}\n");
+    auto r = runTexbake("sheet -o " + (dir / "s.png").string() + " --graph " + testing::sourcePath("data/examples/dots_bake.json") +
+                        " --variants " + (dir / "v.jsonl").string() + " --cell 64x64 --columns 2 " +
+                        testing::sourcePath("tests/golden/bilerp.png"));
+    REQUIRE(r.status == 0);
+    auto s = texbake::readFloatImage((dir / "s.png").string());
+    // 2 columns × 2 rows of 64² cells, 8 px padding, 18 px captions.
+    CHECK(s.width == 2 * (64 + 8) + 8);
+    CHECK(s.height == 2 * (64 + 18 + 8) + 8);
+}

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,8 @@ struct BakeOptions {
     int tileSize = 64;
     /// Window [x0, x1) × [y0, y1) of the full image; all zero = the whole image.
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    /// Called after each tile with (tiles done, tiles in all), from any thread.
+    std::function<void(size_t, size_t)> onTile;
 };
 
 /// One output, baked, in its file's dtype (row-major, channels interleaved).

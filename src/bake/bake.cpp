@@ -234,13 +234,17 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
         }
     };
 
-    std::atomic<size_t> next{0};
+    std::atomic<size_t> next{0}, finished{0};
     std::vector<Worker> workers(threads);
     std::mutex errorMutex;
     std::exception_ptr error;
     auto loop = [&](int id) {
         try {
-            for (size_t i; (i = next.fetch_add(1)) < tiles.size();) runTile(workers[id], tiles[i]);
+            for (size_t i; (i = next.fetch_add(1)) < tiles.size();) {
+                runTile(workers[id], tiles[i]);
+                size_t done = finished.fetch_add(1) + 1;
+                if (opt.onTile) opt.onTile(done, tiles.size());
+            }
         } catch (...) {
             std::lock_guard<std::mutex> lock(errorMutex);
             if (!error) error = std::current_exception();

@@ -21,6 +21,18 @@ void addInfo(CLI::App& app, int& status);
 void addStitch(CLI::App& app, int& status);
 void addSchema(CLI::App& app, int& status);
 
+struct BakedVariant {
+    std::filesystem::path file;
+    std::string caption;  ///< the variant's name, or its overrides
+};
+
+/// `render GRAPH --variants FILE --outdir DIR [--res WxH]`, collecting what it
+/// wrote. Returns the exit status (1 if any variant failed).
+int bakeVariants(const std::string& graph, const std::string& variants, const std::string& outdir,
+                 const std::string& res, std::vector<BakedVariant>& produced);
+
+void addSheet(CLI::App& app, int& status);
+
 /// Loads GRAPH and applies every --set, in order.
 Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets);
 

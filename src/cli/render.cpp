@@ -1,7 +1,13 @@
 // texbake render: bakes a graph's outputs (or one node) to image files.
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <mutex>
 
 #include <OpenImageIO/hash.h>
 
@@ -15,10 +21,10 @@ namespace texbake::cli {
 namespace {
 
 struct RenderArgs {
-    std::string graph, output, node, res, outdir, region, tile;
+    std::string graph, output, node, res, outdir, region, tile, variants, name;
     std::vector<std::string> sets;
     int threads = 0, spp = 64;
-    bool reference = false, stats = false;
+    bool reference = false, stats = false, json = false, quiet = false, progress = false;
 };
 
 void parseRegion(const std::string& text, BakeOptions& o) {
@@ -73,8 +79,200 @@ void parseTile(const std::string& text, int height, int width, BakeOptions& o) {
     o.y1 = int(int64_t(height) * (k + 1) / n);
 }
 
+using Clock = std::chrono::steady_clock;
+double secondsBetween(Clock::time_point x, Clock::time_point y) { return std::chrono::duration<double>(y - x).count(); }
+
+double peakMemoryMB() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return u.ru_maxrss / 1024.0;  // Linux reports kilobytes
+}
+
+/// Draws "[=====     ]  45%  2.3 s left" on stderr, at most every 0.1 s, once
+/// the bake has run for a second; any thread may call it.
+class ProgressBar {
+  public:
+    explicit ProgressBar(bool enabled) : enabled_(enabled), start_(Clock::now()) {}
+    ~ProgressBar() {
+        if (drawn_) std::fprintf(stderr, "\r%60s\r", "");
+    }
+    void update(size_t done, size_t total) {
+        if (!enabled_ || !mutex_.try_lock()) return;
+        auto now = Clock::now();
+        double elapsed = secondsBetween(start_, now);
+        if (elapsed > 1.0 && secondsBetween(last_, now) > 0.1 && total > 0) {
+            double f = double(done) / double(total);
+            int bars = int(f * 30);
+            double left = f > 0 ? elapsed * (1 - f) / f : 0;
+            std::fprintf(stderr, "\r[%.*s%*s] %3d%%  %.1f s left ", bars, "==============================", 30 - bars,
+                         "", int(f * 100), left);
+            std::fflush(stderr);
+            last_ = now;
+            drawn_ = true;
+        }
+        mutex_.unlock();
+    }
+
+  private:
+    bool enabled_, drawn_ = false;
+    Clock::time_point start_, last_;
+    std::mutex mutex_;
+};
+
+/// Bakes one compiled graph and writes its outputs to `paths`.
+void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, const BakeOptions& base,
+                  const std::vector<std::filesystem::path>& paths, Clock::time_point t0, size_t variant) {
+    auto t1 = Clock::now();
+    BakeStats stats;
+    bool show = !a.quiet && (a.progress || ::isatty(2));
+    ProgressBar bar(show);
+    BakeOptions bo = base;
+    bo.onTile = [&bar](size_t done, size_t total) { bar.update(done, total); };
+    std::vector<BakedImage> images = bake(cg, bo, &stats);
+    auto t2 = Clock::now();
+    writeImagesAtomic(paths, images, provenance(g, cg, bo), perOutput(cg));
+    auto t3 = Clock::now();
+    if (!a.stats) return;
+    if (a.json) {
+        nlohmann::ordered_json j = {{"isa", isaName()},
+                                    {"load_s", secondsBetween(t0, t1)},
+                                    {"evaluate_s", stats.evalSeconds},
+                                    {"encode_thread_s", stats.encodeSeconds},
+                                    {"write_s", secondsBetween(t2, t3)},
+                                    {"threads", stats.threads},
+                                    {"samples", stats.samples},
+                                    {"samples_per_s", stats.samples / std::max(stats.evalSeconds, 1e-9)},
+                                    {"peak_memory_mb", peakMemoryMB()}};
+        if (!a.variants.empty()) j["variant"] = variant;
+        std::vector<std::string> files;
+        for (auto& p : paths) files.push_back(p.string());
+        j["outputs"] = files;
+        std::printf("%s\n", j.dump().c_str());
+        return;
+    }
+    std::printf("isa       %s\n", isaName());
+    std::printf("load      %9.3f s\n", secondsBetween(t0, t1));
+    std::printf("evaluate  %9.3f s  (%d threads, %llu samples, %.3g samples/s, %.2f ns/sample/thread)\n",
+                stats.evalSeconds, stats.threads, (unsigned long long)stats.samples,
+                stats.samples / std::max(stats.evalSeconds, 1e-9),
+                stats.evalSeconds * stats.threads * 1e9 / std::max<double>(1, stats.samples));
+    std::printf("  encode  %9.3f s  (thread-seconds converting to the output dtype, inside evaluate)\n",
+                stats.encodeSeconds);
+    std::printf("write     %9.3f s\n", secondsBetween(t2, t3));
+    std::printf("memory    %9.1f MB peak\n", peakMemoryMB());
+    for (auto& p : paths) std::printf("wrote     %s\n", p.string().c_str());
+}
+
+BakeOptions bakeOptions(const RenderArgs& a, const CompiledGraph& cg) {
+    BakeOptions bo;
+    bo.threads = a.threads;
+    bo.reference = a.reference;
+    bo.spp = a.spp;
+    if (!a.region.empty()) parseRegion(a.region, bo);
+    if (!a.tile.empty()) {
+        if (!a.region.empty()) throw Error("--tile", "give --region or --tile, not both");
+        parseTile(a.tile, cg.scene.height, cg.scene.width, bo);
+    }
+    return bo;
+}
+
+/// "{graph}_{index}.png" with {graph} the graph's file stem, {index} the
+/// variant's index (from 0), {line} its line, {output} the output's file stem,
+/// {ext} its extension, {name} and any other key the variant has.
+std::string expandName(const std::string& tmpl, const Graph& g, const OutputSpec& o, size_t index, size_t line,
+                       const nlohmann::json& variant, const std::string& where) {
+    std::string out;
+    for (size_t i = 0; i < tmpl.size(); ++i) {
+        if (tmpl[i] != '{') {
+            out += tmpl[i];
+            continue;
+        }
+        size_t close = tmpl.find('}', i);
+        if (close == std::string::npos) throw Error(where, "unclosed { in --name " + tmpl);
+        std::string key = tmpl.substr(i + 1, close - i - 1);
+        std::filesystem::path file(o.file);
+        if (key == "graph") out += std::filesystem::path(g.name()).stem().string();
+        else if (key == "index") out += std::to_string(index);
+        else if (key == "line") out += std::to_string(line);
+        else if (key == "output") out += file.stem().string();
+        else if (key == "node") out += o.node;
+        else if (key == "ext") out += file.extension().string().substr(file.extension().string().empty() ? 0 : 1);
+        else if (variant.contains(key)) out += variant[key].is_string() ? variant[key].get<std::string>() : variant[key].dump();
+        else throw Error(where, "--name uses {" + key + "}, which this variant does not have");
+        i = close;
+    }
+    return out;
+}
+
+int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co, std::vector<BakedVariant>* produced) {
+    std::ifstream in(a.variants);
+    if (!in) throw Error(a.variants, "cannot open: " + std::string(std::strerror(errno)));
+    std::string text;
+    size_t line = 0, index = 0, failed = 0, done = 0;
+    while (std::getline(in, text)) {
+        ++line;
+        if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+        const std::string where = a.variants + ":" + std::to_string(line);
+        const size_t myIndex = index++;
+        try {
+            auto t0 = Clock::now();
+            nlohmann::json v;
+            try {
+                v = nlohmann::json::parse(text);
+            } catch (const nlohmann::json::exception& e) {
+                std::string m = e.what();
+                auto colon = m.find("] ");
+                throw Error("", "JSON error: " + (colon == std::string::npos ? m : m.substr(colon + 2)));
+            }
+            if (!v.is_object()) throw Error("", "a variant is an object of NODE.PARAM overrides, got " + v.dump());
+            Graph g = base;
+            for (auto it = v.begin(); it != v.end(); ++it) {
+                if (it.key().find('.') == std::string::npos) continue;  // name and other fields
+                g.set(it.key() + "=" + it.value().dump());
+            }
+            auto cg = compile(g, co);
+            if (!a.res.empty()) parseResolution(a.res, cg->scene.width, cg->scene.height);
+            const bool one = cg->outputs.size() == 1;
+            std::string tmpl = !a.name.empty() ? a.name
+                               : v.contains("name") ? (one ? "{name}.{ext}" : "{name}_{output}.{ext}")
+                                                    : (one ? "{graph}_{index}.{ext}" : "{graph}_{index}_{output}.{ext}");
+            std::vector<std::filesystem::path> paths;
+            for (auto& o : cg->outputs) {
+                std::string file = expandName(tmpl, g, o, myIndex, line, v, where);
+                std::filesystem::path p = outputPath(g, file, a.outdir, false);
+                // The name's extension picks the format, as for any output.
+                if (std::filesystem::path(file).extension() != std::filesystem::path(o.file).extension()) {
+                    CompileOptions one = co;
+                    one.onlyNode = o.node;
+                    one.onlyFile = file;
+                    auto re = compile(g, one);
+                    o.dtype = re->outputs[0].dtype;
+                    o.srgb = re->outputs[0].srgb;
+                }
+                paths.push_back(p);
+            }
+            bakeAndWrite(a, g, *cg, bakeOptions(a, *cg), paths, t0, myIndex);
+            if (produced)
+                for (auto& p : paths) {
+                    std::string caption = v.contains("name") && v["name"].is_string() ? v["name"].get<std::string>() : "";
+                    if (caption.empty()) {
+                        nlohmann::json sets = v;
+                        sets.erase("name");
+                        caption = sets.dump();
+                    }
+                    produced->push_back({p, caption});
+                }
+            ++done;
+        } catch (const Error& e) {
+            std::fprintf(stderr, "texbake: error: %s: %s\n", where.c_str(), e.what());
+            ++failed;
+        }
+    }
+    if (!a.quiet) std::fprintf(stderr, "%zu variants baked, %zu failed\n", done, failed);
+    return failed ? 1 : 0;
+}
+
 int run(const RenderArgs& a) {
-    using Clock = std::chrono::steady_clock;
     auto t0 = Clock::now();
     Graph g = loadWithOverrides(a.graph, a.sets);
     CompileOptions co;
@@ -83,43 +281,32 @@ int run(const RenderArgs& a) {
     co.onlyFile = a.output;
     const bool fileFromCommandLine = !a.output.empty();
     if (!a.node.empty() && a.output.empty()) co.onlyFile = defaultFileFor(g, a.node);
+    if (!a.variants.empty()) {
+        if (!a.output.empty()) throw Error("--variants", "name the variants' files with --name, not -o");
+        return runVariants(a, g, co, nullptr);
+    }
     auto cg = compile(g, co);
     if (!a.res.empty()) parseResolution(a.res, cg->scene.width, cg->scene.height);
-    BakeOptions bo;
-    bo.threads = a.threads;
-    bo.reference = a.reference;
-    bo.spp = a.spp;
-    if (!a.region.empty()) parseRegion(a.region, bo);
-    if (!a.tile.empty()) {
-        if (!a.region.empty()) throw Error("--tile", "give --region or --tile, not both");
-        parseTile(a.tile, cg->scene.height, cg->scene.width, bo);
-    }
-
+    BakeOptions bo = bakeOptions(a, *cg);
     std::vector<std::filesystem::path> paths;
     for (auto& o : cg->outputs) paths.push_back(outputPath(g, o.file, a.outdir, fileFromCommandLine));
-    auto t1 = Clock::now();
-    BakeStats stats;
-    std::vector<BakedImage> images = bake(*cg, bo, &stats);
-    auto t2 = Clock::now();
-    writeImagesAtomic(paths, images, provenance(g, *cg, bo), perOutput(*cg));
-    auto t3 = Clock::now();
-    if (a.stats) {
-        auto s = [](Clock::time_point x, Clock::time_point y) { return std::chrono::duration<double>(y - x).count(); };
-        std::printf("isa       %s\n", isaName());
-        std::printf("load      %9.3f s\n", s(t0, t1));
-        std::printf("evaluate  %9.3f s  (%d threads, %llu samples, %.3g samples/s, %.2f ns/sample/thread)\n",
-                    stats.evalSeconds, stats.threads, (unsigned long long)stats.samples,
-                    stats.samples / std::max(stats.evalSeconds, 1e-9),
-                    stats.evalSeconds * stats.threads * 1e9 / std::max<double>(1, stats.samples));
-        std::printf("  encode  %9.3f s  (thread-seconds converting to the output dtype, inside evaluate)\n",
-                    stats.encodeSeconds);
-        std::printf("write     %9.3f s\n", s(t2, t3));
-        for (auto& p : paths) std::printf("wrote     %s\n", p.string().c_str());
-    }
+    bakeAndWrite(a, g, *cg, bo, paths, t0, 0);
     return 0;
 }
 
 }  // namespace
+
+int bakeVariants(const std::string& graph, const std::string& variants, const std::string& outdir,
+                 const std::string& res, std::vector<BakedVariant>& produced) {
+    RenderArgs a;
+    a.graph = graph;
+    a.variants = variants;
+    a.outdir = outdir;
+    a.res = res;
+    a.quiet = true;
+    Graph g = loadWithOverrides(graph, {});
+    return runVariants(a, g, CompileOptions{}, &produced);
+}
 
 void addRender(CLI::App& app, int& status) {
     auto a = std::make_shared<RenderArgs>();
@@ -135,7 +322,12 @@ void addRender(CLI::App& app, int& status) {
     c->add_option("--spp", a->spp, "samples per pixel for --reference (default 64)")->check(CLI::Range(1, 65536));
     c->add_option("--region", a->region, "bake only the window X0,Y0,X1,Y1 of the full image (X1, Y1 exclusive)");
     c->add_option("--tile", a->tile, "bake only band K of N horizontal bands (K/N, K from 0), for render farms");
-    c->add_flag("--stats", a->stats, "print where the time went");
+    c->add_flag("--stats", a->stats, "print where the time went and the peak memory");
+    c->add_flag("--json", a->json, "with --stats: one JSON object per bake on stdout");
+    c->add_option("--variants", a->variants, "JSON Lines: one object of NODE.PARAM overrides per line (and an optional \"name\")");
+    c->add_option("--name", a->name, "variant file names, e.g. \"{graph}_{index}.png\" ({graph} {index} {line} {output} {node} {ext} {name} or any variant key)");
+    auto q = c->add_flag("-q,--quiet", a->quiet, "no progress bar");
+    c->add_flag("--progress", a->progress, "a progress bar even when stderr is not a terminal")->excludes(q);
     c->callback([a, &status] { status = run(*a); });
 }
 

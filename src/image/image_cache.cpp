@@ -94,10 +94,11 @@ std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const 
     Decoding d = parseDecoding(encoding, info.eightBit, encodingWhere);
 
     static std::mutex mutex;
-    static std::map<std::string, std::weak_ptr<CachedImage>> cache;
+    // Entries live as long as the process: a batch of variants reads each image once.
+    static std::map<std::string, std::shared_ptr<CachedImage>> cache;
     std::string key = std::filesystem::weakly_canonical(path, ec).string() + "|" + encoding;
     std::lock_guard<std::mutex> lock(mutex);
-    if (auto hit = cache[key].lock()) return hit;
+    if (auto hit = cache[key]) return hit;
     auto img = std::make_shared<CachedImage>(info, d, where);
     cache[key] = img;
     return img;
