@@ -64,6 +64,7 @@ add_library(texbake STATIC
   src/bake/bake.cpp
   src/bake/output.cpp
   src/bake/compare.cpp
+  src/bench/speed_error.cpp
 )
 add_library(texbake::texbake ALIAS texbake)
 # The hot loops are built once per instruction set and chosen at run time, so
@@ -89,9 +90,12 @@ add_library(texbake_cli STATIC
   src/cli/stitch.cpp
   src/cli/schema.cpp
   src/cli/sheet.cpp
+  src/cli/bench.cpp
 )
 target_include_directories(texbake_cli PUBLIC src)
 target_link_libraries(texbake_cli PUBLIC texbake CLI11::CLI11 PRIVATE OpenImageIO::OpenImageIO texbake_warnings)
+# The built-in bench suite; TEXBAKE_BENCH_DIR overrides it at run time.
+target_compile_definitions(texbake_cli PRIVATE TEXBAKE_BENCH_DIR="${PROJECT_SOURCE_DIR}/data/bench")
 
 add_executable(texbake_app apps/texbake.cpp)
 set_target_properties(texbake_app PROPERTIES OUTPUT_NAME texbake)

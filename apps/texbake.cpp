@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
     texbake::cli::addStitch(app, status);
     texbake::cli::addSchema(app, status);
     texbake::cli::addSheet(app, status);
+    texbake::cli::addBench(app, status);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

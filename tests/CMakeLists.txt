@@ -8,6 +8,8 @@ add_executable(texbake_tests
   test_isa.cpp
   test_image.cpp
   test_workflows.cpp
+  test_bench.cpp
+  test_stability.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(texbake_tests PRIVATE texbake doctest::doctest OpenImageIO::OpenImageIO texbake_warnings)

@@ -32,6 +32,7 @@ int bakeVariants(const std::string& graph, const std::string& variants, const st
                  const std::string& res, std::vector<BakedVariant>& produced);
 
 void addSheet(CLI::App& app, int& status);
+void addBench(CLI::App& app, int& status);
 
 /// Loads GRAPH and applies every --set, in order.
 Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets);

@@ -1,0 +1,71 @@
+// The speed-against-error machinery of `texbake bench`, at small sizes: the
+// orderings the bench reports must hold, and the reference's self-check must
+// be below every error reported.
+
+#include <doctest/doctest.h>
+
+#include "bench/speed_error.h"
+#include "helpers.h"
+
+using namespace texbake;
+
+namespace {
+
+BenchScene benchAt(const std::string& scene, int w, int h) {
+    Graph g = Graph::load(testing::sourcePath("data/bench/" + scene + ".json"));
+    BenchOptions o;
+    o.runs = 1;
+    o.width = w;
+    o.height = h;
+    o.maxRefSpp = 1024;
+    return benchScene(g, o);
+}
+
+double errorOf(const BenchScene& s, const std::string& method) {
+    for (auto& r : s.rows)
+        if (r.method == method) return r.rmse;
+    FAIL("no method " << method);
+    return 0;
+}
+
+void report(const BenchScene& s) {
+    std::string line = s.name + ": reference " + std::to_string(s.refSpp) + " spp, self " + std::to_string(s.refSelfRmse);
+    for (auto& r : s.rows) line += "; " + r.method + " " + std::to_string(r.rmse);
+    MESSAGE(line);
+    for (auto& r : s.rows) CHECK(s.refSelfRmse < r.rmse);
+}
+
+}  // namespace
+
+TEST_CASE("bench: on the checkerboard scene closedform and supersample both beat none") {
+    BenchScene s = benchAt("checker_horizon", 96, 72);
+    report(s);
+    CHECK(errorOf(s, "closedform") < errorOf(s, "aamode none"));
+    CHECK(errorOf(s, "supersample 4x4") < errorOf(s, "aamode none"));
+}
+
+TEST_CASE("bench: on the image scene EWA has the lowest RMSE") {
+    BenchScene s = benchAt("image_minified", 96, 72);
+    report(s);
+    double ewa = errorOf(s, "ewa, maxanisotropy 8");
+    for (const char* f : {"point", "bilinear", "trilinear"}) CHECK(ewa < errorOf(s, f));
+}
+
+TEST_CASE("bench: on the windy scene the octave clamp beats no clamp") {
+    BenchScene s = benchAt("windy_plane", 128, 96);
+    report(s);
+    CHECK(errorOf(s, "octave clamp") < errorOf(s, "no clamp"));
+}
+
+TEST_CASE("bench: methods follow the nodes a scene has") {
+    auto names = [](const char* scene) {
+        std::vector<std::string> v;
+        for (auto& m : benchMethods(Graph::load(testing::sourcePath(std::string("data/bench/") + scene + ".json"))))
+            v.push_back(m.label);
+        return v;
+    };
+    CHECK(names("checker_horizon") ==
+          std::vector<std::string>{"aamode none", "closedform", "supersample 2x2", "supersample 4x4", "supersample 8x8"});
+    CHECK(names("windy_plane") == std::vector<std::string>{"octave clamp", "no clamp"});
+    CHECK(names("image_minified").size() == 6);
+}
