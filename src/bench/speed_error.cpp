@@ -122,6 +122,8 @@ BenchScene benchScene(const Graph& graph, const BenchOptions& o) {
         BenchRow row;
         row.method = m.label;
         std::vector<double> times;
+        // One untimed run first: images load and build their pyramids on first use.
+        bakeLinear(g, false, 1, o.threads, scene.width, scene.height, nullptr, nullptr);
         for (int r = 0; r < std::max(1, o.runs); ++r) {
             double t = 0;
             row.image = bakeLinear(g, false, 1, o.threads, scene.width, scene.height, &t, &scene.channels);

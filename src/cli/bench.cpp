@@ -93,9 +93,18 @@ std::string svgPlot(const std::vector<BenchScene>& scenes) {
                 front += fmt("%.1f,", X(r->nsPerSample)) + fmt("%.1f ", Y(r->rmse));
             }
         s << "<polyline points='" << front << "' fill='none' stroke='#36c' stroke-width='1.5'/>\n";
-        for (auto& r : sc.rows)
-            s << "<circle cx='" << X(r.nsPerSample) << "' cy='" << Y(r.rmse) << "' r='3.5' fill='#36c'/><text x='"
-              << X(r.nsPerSample) + 5 << "' y='" << Y(r.rmse) - 4 << "'>" << r.method << "</text>\n";
+        // Labels: to the left of points in the right third; neighbours that
+        // would collide alternate above and below.
+        std::vector<std::pair<double, double>> placed;
+        for (auto& r : sc.rows) {
+            double px = X(r.nsPerSample), py = Y(r.rmse), ly = py - 5;
+            for (auto& [qx, qy] : placed)
+                if (std::abs(qx - px) < 90 && std::abs(qy - ly) < 11) ly += 13;
+            placed.push_back({px, ly});
+            bool left = px > x0 + 0.62 * (x1 - x0);
+            s << "<circle cx='" << px << "' cy='" << py << "' r='3.5' fill='#36c'/><text x='" << (left ? px - 5 : px + 5)
+              << "' y='" << ly << "'" << (left ? " text-anchor='end'" : "") << ">" << r.method << "</text>\n";
+        }
     }
     s << "</svg>\n";
     return s.str();
