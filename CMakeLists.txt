@@ -9,6 +9,16 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
 option(TEXBAKE_BUILD_TESTS "Build the test suite" ON)
+option(TEXBAKE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TEXBAKE_FUZZ "Build the libFuzzer target (clang only; implies the sanitizers)" OFF)
+if(TEXBAKE_SANITIZE OR TEXBAKE_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(TEXBAKE_FUZZ)
+  # Coverage instrumentation for the whole library, so the fuzzer sees into it.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Threads REQUIRED)
 find_package(Imath CONFIG REQUIRED)
@@ -106,6 +116,10 @@ if(TEXBAKE_BUILD_TESTS)
   find_package(doctest CONFIG REQUIRED)
   include(doctest)
   add_subdirectory(tests)
+endif()
+
+if(TEXBAKE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 option(TEXBAKE_BUILD_BENCH "Build the benchmark programs" ON)

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "cli/cli.h"
+#include "texbake/bake.h"
 #include "texbake/error.h"
 #include "texbake/version.h"
 
@@ -15,6 +16,7 @@ int main(int argc, char** argv) {
         return std::string("texbake ") + texbake::version() + " (" + texbake::isaName() +
                "; TEXBAKE_ISA=sse2|avx2|avx512 forces one)";
     });
+    texbake::installInterruptCleanup();
     int status = 0;
     texbake::cli::addRender(app, status);
     texbake::cli::addProbe(app, status);

@@ -82,6 +82,12 @@ const BadCase kBadCases[] = {
      "/nodes/i/encoding: unknown encoding \"srgb\"; did you mean \"sRGB\"? (choices: sRGB, linear, gamma <g>)"},
     {"unknown wrap mode", R"({"version":1,"nodes":{"i":{"type":"image","filename":"x.png","wrap":"mirror"}},"outputs":[{"node":"i","file":"o.png"}]})",
      "/nodes/i/wrap: unknown value \"mirror\" (choices: repeat, black, clamp)"},
+    {"output escaping the graph's folder", R"({"version":1,"nodes":{"a":{"type":"uv"}},"outputs":[{"node":"a","file":"../escape.png"}]})",
+     "/outputs/0/file: \"../escape.png\" is outside the graph's folder (use --allow-any-path to allow it)"},
+    {"absolute output path", R"({"version":1,"nodes":{"a":{"type":"uv"}},"outputs":[{"node":"a","file":"/tmp/texbake_abs.png"}]})",
+     "/outputs/0/file: \"/tmp/texbake_abs.png\" is outside the graph's folder (use --allow-any-path to allow it)"},
+    {"nested supersampling over the limit", R"({"version":1,"nodes":{"a":{"type":"checkerboard","aamode":"supersample","strata":64,"tex1":{"type":"checkerboard","aamode":"supersample","strata":2}}},"outputs":[{"node":"a","file":"o.png"}]})",
+     "/nodes/a/tex1/tex1: nested supersampling would take 16384 samples per pixel, over the limit of 4096"},
     {"error in an unreachable node", R"({"version":1,"nodes":{"a":{"type":"uv"},"b":{"type":"mix","amout":1}},"outputs":[{"node":"a","file":"c.png"}]})",
      "/nodes/b/amout: unknown parameter \"amout\" for mix; did you mean \"amount\"?"},
 };
@@ -101,7 +107,9 @@ TEST_CASE("every bad-input class gives its documented error, a non-zero exit and
         };
         testing::writeFile(g, fill(c.graph));
         const std::string message = fill(c.message);
+        const bool renderOnly = std::string(c.name).find("output") != std::string::npos;
         for (const char* cmd : {"render", "validate"}) {
+            if (renderOnly && std::string(cmd) == "validate") continue;  // output paths are checked when rendering
             auto r = runTexbake(std::string(cmd) + " " + g.string());
             INFO("case: " << std::string(c.name) << " (" << std::string(cmd) << ")");
             CHECK(r.status == 1);
@@ -209,4 +217,41 @@ TEST_CASE("nodes lists every registered type with its parameters") {
     r = runTexbake("nodes checkerbord");
     CHECK(r.status == 1);
     CHECK(r.err == "texbake: error: nodes checkerbord: unknown node type; did you mean \"checkerboard\"?\n");
+}
+
+TEST_CASE("an output may never overwrite one of the graph's input images, and huge bakes are refused up front") {
+    fs::path dir = testing::scratchDir("overwrite");
+    fs::copy_file(testing::sourcePath("data/images/checker.png"), dir / "in.png");
+    testing::writeFile(dir / "g.json", R"({"version":1,"resolution":[8,8],"nodes":{"a":{"type":"image","filename":"in.png"}},"outputs":[{"node":"a","file":"in.png"}]})");
+    std::string before = testing::slurp(dir / "in.png");
+    auto r = runTexbake("render " + (dir / "g.json").string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + (dir / "g.json").string() + ": /outputs/0/file: would overwrite " +
+                       (dir / "in.png").string() + ", an image the graph reads\n");
+    r = runTexbake("render " + (dir / "g.json").string() + " -o " + (dir / "in.png").string());
+    CHECK(r.status == 1);
+    CHECK(r.err.find("would overwrite") != std::string::npos);
+    CHECK(testing::slurp(dir / "in.png") == before);
+    r = runTexbake("render " + (dir / "g.json").string() + " --res 100000x100000 -o " + (dir / "big.png").string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: resolution 100000x100000: 10000000000 pixels is over the limit of 268435456 "
+                   "(--max-pixels; the outputs would take 28610 MiB)\n");
+    CHECK(!fs::exists(dir / "big.png"));
+}
+
+TEST_CASE("fuzzer regressions give their documented error") {
+    // Each file under tests/fuzz/regressions/ once crashed or tripped a
+    // sanitizer; now it must be an ordinary, located error.
+    const std::pair<const char*, const char*> cases[] = {
+        {"int_overflow_seed.json",
+         "/nodes/seed1/seed: 8.888888888888889e+32 is out of range (integers must be within ±2147483647)"},
+    };
+    for (auto& c : cases) {
+        const std::string file = c.first, message = c.second;
+        std::string path = testing::sourcePath("tests/fuzz/regressions/" + file);
+        auto r = runTexbake("validate " + path);
+        INFO(file);
+        CHECK(r.status == 1);
+        CHECK(r.err == "texbake: error: " + path + ": " + message + "\n");
+    }
 }

@@ -57,6 +57,10 @@ void writeImageAtomic(const std::filesystem::path& path, const BakedImage& image
 
 using Metadata = std::vector<std::pair<std::string, std::string>>;
 
+/// SIGINT and SIGTERM remove the temporaries being written, then end the
+/// process as the signal would; finished files are never touched.
+void installInterruptCleanup();
+
 /// Writes all images, or (on any failure) none: every temporary is written
 /// first, then all are renamed. `perImage`, if given, adds attributes to
 /// each image in turn.

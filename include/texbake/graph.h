@@ -78,6 +78,7 @@ struct CompiledGraph {
     Program program;  ///< one root per output, in order
     std::vector<OutputSpec> outputs;
     std::vector<NamedMapping> mappings;
+    std::vector<std::string> inputFiles;  ///< image files the outputs read
 };
 
 /// Validates the whole document and compiles what the outputs reach.

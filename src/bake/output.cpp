@@ -3,7 +3,10 @@
 #include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <ctime>
 
@@ -70,14 +73,50 @@ void writeOne(const std::filesystem::path& file, const BakedImage& img,
     if (!out->close()) throw Error(label, "write failed: " + out->geterror());
 }
 
+// Temporaries being written, for the SIGINT/SIGTERM handler: a fixed table
+// of C strings, so the handler needs no lock and no allocation.
+constexpr int kMaxTemps = 64;
+char gTemps[kMaxTemps][4096];
+std::atomic<int> gTempUsed[kMaxTemps];
+
+int registerTemp(const std::string& path) {
+    for (int i = 0; i < kMaxTemps; ++i) {
+        int expected = 0;
+        if (path.size() < sizeof gTemps[i] && gTempUsed[i].compare_exchange_strong(expected, 2)) {
+            std::memcpy(gTemps[i], path.c_str(), path.size() + 1);
+            gTempUsed[i] = 1;
+            return i;
+        }
+    }
+    return -1;
+}
+
+void unregisterTemp(int slot) {
+    if (slot >= 0) gTempUsed[slot] = 0;
+}
+
+extern "C" void removeTempsAndDie(int sig) {
+    for (int i = 0; i < kMaxTemps; ++i)
+        if (gTempUsed[i] == 1) ::unlink(gTemps[i]);
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+}
+
 }  // namespace
+
+void installInterruptCleanup() {
+    std::signal(SIGINT, removeTempsAndDie);
+    std::signal(SIGTERM, removeTempsAndDie);
+}
 
 void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const std::vector<BakedImage>& images,
                        const Metadata& metadata, const std::vector<Metadata>& perImage) {
     std::vector<std::filesystem::path> temps;
+    std::vector<int> slots;
     auto cleanup = [&] {
         std::error_code ec;
         for (auto& t : temps) std::filesystem::remove(t, ec);
+        for (int s : slots) unregisterTemp(s);
     };
     try {
         for (size_t i = 0; i < paths.size(); ++i) {
@@ -88,6 +127,7 @@ void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const st
             if (std::filesystem::is_directory(paths[i], ec))
                 throw Error(paths[i].string(), "is a directory");
             temps.push_back(temporaryFor(paths[i], int(i)));
+            slots.push_back(registerTemp(temps.back().string()));
             Metadata md = metadata;
             if (i < perImage.size()) md.insert(md.end(), perImage[i].begin(), perImage[i].end());
             writeOne(temps.back(), images[i], md, paths[i].string());
@@ -97,6 +137,7 @@ void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const st
             std::filesystem::rename(temps[i], paths[i], ec);
             if (ec) throw Error(paths[i].string(), "cannot rename the finished file into place: " + ec.message());
         }
+        for (int s : slots) unregisterTemp(s);
     } catch (...) {
         cleanup();
         throw;

@@ -24,7 +24,8 @@ struct RenderArgs {
     std::string graph, output, node, res, outdir, region, tile, variants, name;
     std::vector<std::string> sets;
     int threads = 0, spp = 64;
-    bool reference = false, stats = false, json = false, quiet = false, progress = false;
+    bool reference = false, stats = false, json = false, quiet = false, progress = false, allowAnyPath = false;
+    long long maxPixels = 1LL << 28;
 };
 
 void parseRegion(const std::string& text, BakeOptions& o) {
@@ -163,6 +164,43 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
     for (auto& p : paths) std::printf("wrote     %s\n", p.string().c_str());
 }
 
+/// A graph's outputs stay under its folder (or --outdir): graphs from pull
+/// requests must not write elsewhere. No output may replace an input image.
+void checkOutputs(const RenderArgs& a, const Graph& g, const CompiledGraph& cg,
+                  const std::vector<std::filesystem::path>& paths, bool fromCommandLine) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    for (size_t i = 0; i < paths.size(); ++i) {
+        const std::string where = fromCommandLine ? "-o" : g.name() + ": " + cg.outputs[i].pointer + "/file";
+        if (!fromCommandLine && !a.allowAnyPath) {
+            fs::path file(cg.outputs[i].file);
+            fs::path base = (a.outdir.empty() ? g.dir() : fs::path(a.outdir)).lexically_normal();
+            fs::path full = (base / file).lexically_normal();
+            auto rel = full.lexically_relative(base);
+            bool escapes = file.is_absolute() || rel.empty() || *rel.begin() == "..";
+            if (escapes)
+                throw Error(where, "\"" + cg.outputs[i].file + "\" is outside " +
+                                       (a.outdir.empty() ? "the graph's folder" : "--outdir") +
+                                       " (use --allow-any-path to allow it)");
+        }
+        for (const std::string& input : cg.inputFiles)
+            if (fs::weakly_canonical(paths[i], ec) == fs::weakly_canonical(input, ec))
+                throw Error(where, "would overwrite " + input + ", an image the graph reads");
+    }
+}
+
+/// Refuses bakes whose images would not fit before anything is allocated.
+void checkSize(const RenderArgs& a, const CompiledGraph& cg) {
+    const double pixels = double(cg.scene.width) * cg.scene.height;
+    double bytes = 0;
+    for (auto& o : cg.outputs)
+        bytes += pixels * o.channels * (o.dtype == DType::UInt8 ? 1 : o.dtype == DType::Float ? 4 : 2);
+    if (pixels > double(a.maxPixels) || pixels >= 4294967296.0)
+        throw Error("resolution " + std::to_string(cg.scene.width) + "x" + std::to_string(cg.scene.height),
+                    std::to_string((long long)pixels) + " pixels is over the limit of " + std::to_string(a.maxPixels) +
+                        " (--max-pixels; the outputs would take " + std::to_string(int(bytes / (1 << 20))) + " MiB)");
+}
+
 BakeOptions bakeOptions(const RenderArgs& a, const CompiledGraph& cg) {
     BakeOptions bo;
     bo.threads = a.threads;
@@ -251,6 +289,8 @@ int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co
                 }
                 paths.push_back(p);
             }
+            checkOutputs(a, g, *cg, paths, false);
+            checkSize(a, *cg);
             bakeAndWrite(a, g, *cg, bakeOptions(a, *cg), paths, t0, myIndex);
             if (produced)
                 for (auto& p : paths) {
@@ -290,6 +330,8 @@ int run(const RenderArgs& a) {
     BakeOptions bo = bakeOptions(a, *cg);
     std::vector<std::filesystem::path> paths;
     for (auto& o : cg->outputs) paths.push_back(outputPath(g, o.file, a.outdir, fileFromCommandLine));
+    checkOutputs(a, g, *cg, paths, fileFromCommandLine);
+    checkSize(a, *cg);
     bakeAndWrite(a, g, *cg, bo, paths, t0, 0);
     return 0;
 }
@@ -326,6 +368,9 @@ void addRender(CLI::App& app, int& status) {
     c->add_flag("--json", a->json, "with --stats: one JSON object per bake on stdout");
     c->add_option("--variants", a->variants, "JSON Lines: one object of NODE.PARAM overrides per line (and an optional \"name\")");
     c->add_option("--name", a->name, "variant file names, e.g. \"{graph}_{index}.png\" ({graph} {index} {line} {output} {node} {ext} {name} or any variant key)");
+    c->add_flag("--allow-any-path", a->allowAnyPath, "let the graph's outputs leave its folder (absolute paths, ..)");
+    c->add_option("--max-pixels", a->maxPixels, "refuse larger images (default 268435456 = 16384²; at most 2³²−1)")
+        ->check(CLI::Range(1LL, 4294967295LL));
     auto q = c->add_flag("-q,--quiet", a->quiet, "no progress bar");
     c->add_flag("--progress", a->progress, "a progress bar even when stderr is not a terminal")->excludes(q);
     c->callback([a, &status] { status = run(*a); });

@@ -44,7 +44,11 @@ class NodeBuilder {
     Input floatTexture(const std::string& key);
     /// Compiles the texture parameter as a separate program, to be evaluated
     /// at points of the node's own choosing (supersampling).
-    std::shared_ptr<const Program> subprogram(const std::string& key);
+    /// `factor`: how many times per sample the node will run it (for the
+    /// samples-per-pixel limit of nested supersampling).
+    std::shared_ptr<const Program> subprogram(const std::string& key, int factor);
+    /// Records a file the graph reads (outputs may never overwrite one).
+    void addInputFile(const std::string& path);
 
     std::shared_ptr<const Mapping> mapping2D(const std::string& key = "mapping");
     std::shared_ptr<const Mapping> mapping3D(const std::string& key = "mapping");

@@ -149,6 +149,10 @@ void checkAllNodes(const Graph& g, const Registry& r) {
     auto it = g.doc().find("nodes");
     if (it == g.doc().end()) return;
     if (!it->is_object()) throw Error("/nodes", "expected an object of named nodes, got " + describeJson(*it));
+    constexpr size_t kMaxNodes = 100000;
+    if (it->size() > kMaxNodes)
+        throw Error("/nodes", "the graph has " + std::to_string(it->size()) + " nodes, over the limit of " +
+                                  std::to_string(kMaxNodes));
     for (auto n = it->begin(); n != it->end(); ++n) checkNode(g, r, n.value(), "/nodes/" + pointerEscape(n.key()), 0);
 }
 
@@ -257,10 +261,16 @@ std::shared_ptr<const Mapping> Compiler::mapping(const json* v, const std::strin
     return m;
 }
 
-std::shared_ptr<const Program> Compiler::subprogram(const json& v, const std::string& pointer) {
+std::shared_ptr<const Program> Compiler::subprogram(const json& v, const std::string& pointer, int factor) {
+    const long long before = shared_.samplesPerPixel;
+    shared_.samplesPerPixel = before * factor;
+    if (shared_.samplesPerPixel > kMaxSamplesPerPixel)
+        throw Error(pointer, "nested supersampling would take " + std::to_string(shared_.samplesPerPixel) +
+                                 " samples per pixel, over the limit of " + std::to_string(kMaxSamplesPerPixel));
     auto prog = std::make_shared<Program>();
     Compiler sub(shared_, *prog);
     prog->addRoot(sub.texture(v, pointer));
+    shared_.samplesPerPixel = before;
     return prog;
 }
 
@@ -286,9 +296,13 @@ Input NodeBuilder::floatTexture(const std::string& key) {
     return in;
 }
 
-std::shared_ptr<const Program> NodeBuilder::subprogram(const std::string& key) {
+std::shared_ptr<const Program> NodeBuilder::subprogram(const std::string& key, int factor) {
     onlyConstants_ = false;
-    return compiler_.subprogram(defaultOrValue(get(key), spec(key)), pointer(key));
+    return compiler_.subprogram(defaultOrValue(get(key), spec(key)), pointer(key), factor);
+}
+
+void NodeBuilder::addInputFile(const std::string& path) {
+    if (compiler_.sharedState().inputFiles) compiler_.sharedState().inputFiles->push_back(path);
 }
 
 std::shared_ptr<const Mapping> NodeBuilder::mapping2D(const std::string& key) {

@@ -18,7 +18,14 @@ struct CompileShared {
     std::map<std::string, std::shared_ptr<const Mapping>> mappings;  ///< by pointer
     std::vector<NamedMapping>* mappingList = nullptr;
     std::vector<std::string> stack;  ///< pointers being compiled, for cycle detection
+    /// Samples per pixel the node being compiled is evaluated at (nested
+    /// supersampling multiplies), checked against kMaxSamplesPerPixel.
+    long long samplesPerPixel = 1;
+    std::vector<std::string>* inputFiles = nullptr;  ///< images the graph reads
 };
+
+/// Nested supersampling may take at most this many samples per pixel.
+constexpr long long kMaxSamplesPerPixel = 4096;
 
 class Compiler {
   public:
@@ -27,7 +34,9 @@ class Compiler {
     /// Compiles the texture given by `value` (found at `pointer`).
     Input texture(const nlohmann::json& value, const std::string& pointer);
     std::shared_ptr<const Mapping> mapping(const nlohmann::json* value, const std::string& pointer, bool want3D);
-    std::shared_ptr<const Program> subprogram(const nlohmann::json& value, const std::string& pointer);
+    /// Compiles `value` as its own program, evaluated `factor` times per sample.
+    std::shared_ptr<const Program> subprogram(const nlohmann::json& value, const std::string& pointer, int factor);
+    CompileShared& sharedState() { return shared_; }
 
     bool isConstant(Input i) const { return program_.step(i.slot).node->isConstant(); }
     const CompileShared& shared() const { return shared_; }

@@ -221,6 +221,9 @@ Graph Graph::load(const std::filesystem::path& file) {
     if (std::filesystem::is_directory(file, ec)) throw Error(file.string(), "is a directory, not a graph file");
     std::ifstream in(file, std::ios::binary);
     if (!in) throw Error(file.string(), "cannot open: " + std::string(std::strerror(errno)));
+    constexpr std::uintmax_t kMaxGraphBytes = 64u << 20;
+    if (std::filesystem::file_size(file, ec) > kMaxGraphBytes)
+        throw Error(file.string(), "is larger than " + std::to_string(kMaxGraphBytes >> 20) + " MiB; not a graph file?");
     std::stringstream ss;
     ss << in.rdbuf();
     // An empty folder means the current one: paths then read "x.png", not "./x.png".
@@ -352,6 +355,7 @@ static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const 
     shared.registry = &registry;
     shared.options = options;
     shared.mappingList = &cg->mappings;
+    shared.inputFiles = &cg->inputFiles;
     Compiler compiler(shared, cg->program);
     for (OutputSpec& o : outputs) {
         const json& nodes = doc.contains("nodes") ? doc["nodes"] : json::object();

@@ -112,6 +112,10 @@ void checkLiteral(const ParamSpec& spec, const json& v, const std::string& ptr) 
             if (!v.is_number_integer() && !(v.is_number_float() && std::floor(v.get<double>()) == v.get<double>()))
                 throw Error(ptr, "expected an integer, got " + describeJson(v));
             checkNumber(spec, v, ptr);
+            // Integers are 32-bit: found by the fuzzer (a seed of 8.9e32 was
+            // converted to int, undefined behaviour).
+            if (std::abs(v.get<double>()) > 2147483647.0)
+                throw Error(ptr, v.dump() + " is out of range (integers must be within ±2147483647)");
             break;
         case ParamKind::Bool:
             if (!v.is_boolean()) throw Error(ptr, "expected true or false, got " + describeJson(v));

@@ -89,6 +89,7 @@ void registerImageTextures(Registry& r) {
                if (file.empty()) b.fail("filename", "the file name is empty");
                std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file)
                                                                                       : b.graphDir() / file;
+               b.addInputFile(path.string());
                auto img = openImage(path, b.has("encoding") ? b.string("encoding") : "", b.pointer("filename"), b.pointer("encoding"));
                std::string f = b.choice("filter"), w = b.choice("wrap");
                Filter filter = f == "point"       ? Filter::Point

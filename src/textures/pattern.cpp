@@ -30,7 +30,21 @@ void PatternNode::eval(EvalContext& ctx, const SampleBatch& batch, Channels out)
 }
 
 void PatternNode::evalSupersampled(EvalContext& ctx, const SampleBatch& batch, Channels out) const {
+    // Sub-batches hold at most ~64K sub-samples, so memory stays bounded
+    // however many strata (and nested levels) there are.
     const size_t k = size_t(setup_.strata) * setup_.strata;
+    const size_t chunk = std::max<size_t>(1, 65536 / k);
+    if (batch.n > chunk) {
+        Pool<SampleBatch>::Lease part(ctx.batches());
+        for (size_t start = 0; start < batch.n; start += chunk) {
+            size_t m = std::min(chunk, batch.n - start);
+            sliceBatch(batch, start, m, *part);
+            Channels o = out;
+            for (int c = 0; c < o.count; ++c) o.c[c] += start;
+            evalSupersampled(ctx, *part, o);
+        }
+        return;
+    }
     Pool<SampleBatch>::Lease sub(ctx.batches());
     Pool<std::vector<float>>::Lease gauss(ctx.floats()), w(ctx.floats());
     subsampleBatch(batch, setup_.strata, setup_.salt, *sub, *gauss);
@@ -51,6 +65,30 @@ void PatternNode::evalSupersampled(EvalContext& ctx, const SampleBatch& batch, C
         }
 }
 
+void sliceBatch(const SampleBatch& in, size_t start, size_t n, SampleBatch& out) {
+    out.resize(n);
+    auto copy = [&](const auto& src, auto& dst) { std::copy(src.begin() + start, src.begin() + start + n, dst.begin()); };
+    auto copy3 = [&](const auto& src, auto& dst) {
+        copy(src.x, dst.x);
+        copy(src.y, dst.y);
+        copy(src.z, dst.z);
+    };
+    copy3(in.p, out.p);
+    copy3(in.nrm, out.nrm);
+    copy3(in.dpdu, out.dpdu);
+    copy3(in.dpdv, out.dpdv);
+    copy3(in.dpdx, out.dpdx);
+    copy3(in.dpdy, out.dpdy);
+    copy(in.u, out.u);
+    copy(in.v, out.v);
+    copy(in.dudx, out.dudx);
+    copy(in.dudy, out.dudy);
+    copy(in.dvdx, out.dvdx);
+    copy(in.dvdy, out.dvdy);
+    copy(in.pixel, out.pixel);
+    copy(in.hit, out.hit);
+}
+
 PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* key2) {
     PatternNode::Setup s;
     std::string mode = b.choice("aamode");
@@ -61,8 +99,8 @@ PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* ke
     for (char c : b.pointer()) h = (h ^ uint8_t(c)) * 16777619u;
     s.salt = h;
     if (s.aa == AAMode::Supersample) {
-        s.sub1 = b.subprogram(key1);
-        s.sub2 = b.subprogram(key2);
+        s.sub1 = b.subprogram(key1, s.strata * s.strata);
+        s.sub2 = b.subprogram(key2, s.strata * s.strata);
     } else {
         s.tex1 = b.texture(key1);
         s.tex2 = b.texture(key2);

@@ -53,6 +53,9 @@ PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* ke
 /// exp(−2(dx² + dy²)) for each sub-sample.
 void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatch& out, std::vector<float>& weight);
 
+/// Copies samples [start, start + n) of `in` into `out`.
+void sliceBatch(const SampleBatch& in, size_t start, size_t n, SampleBatch& out);
+
 /// Mean over [x − w, x + w] of the square wave that is 1 where ⌊x⌋ is odd —
 /// the exact box-filtered 1D checker (pbrt-v3's bumpInt integral), finite for
 /// every w ≥ 0 (w = 0 is the point value).

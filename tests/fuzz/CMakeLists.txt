@@ -1,0 +1,5 @@
+add_executable(texbake_fuzz_graph fuzz_graph.cpp)
+target_compile_options(texbake_fuzz_graph PRIVATE -fsanitize=fuzzer)
+target_link_options(texbake_fuzz_graph PRIVATE -fsanitize=fuzzer)
+target_compile_definitions(texbake_fuzz_graph PRIVATE TEXBAKE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/data/examples")
+target_link_libraries(texbake_fuzz_graph PRIVATE texbake)

@@ -1,0 +1,33 @@
+// libFuzzer target: arbitrary bytes through parsing, validation and a tiny
+// render. Any crash, hang, leak or sanitizer report is a bug; a graph error
+// (texbake::Error) is the expected outcome for most inputs.
+//
+//   cmake -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DTEXBAKE_FUZZ=ON && ninja -C build-fuzz texbake_fuzz_graph
+//   ./build-fuzz/tests/fuzz/texbake_fuzz_graph -max_total_time=60 corpus/ tests/fuzz/seeds data/examples
+
+#include <cstdint>
+#include <string>
+
+#include "texbake/bake.h"
+#include "texbake/error.h"
+#include "texbake/graph.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+    if (size > 1 << 16) return 0;
+    try {
+        // Image file names resolve against the examples, so seeds that use
+        // images exercise the image path too.
+        texbake::Graph g = texbake::Graph::parse(std::string(reinterpret_cast<const char*>(data), size), "fuzz",
+                                                 TEXBAKE_EXAMPLES_DIR);
+        auto cg = texbake::compile(g);
+        // A tiny render: whatever the graph asks for, 8x6 pixels.
+        cg->scene.width = 8;
+        cg->scene.height = 6;
+        texbake::BakeOptions bo;
+        bo.threads = 1;
+        auto images = texbake::bake(*cg, bo);
+        (void)images;
+    } catch (const texbake::Error&) {
+    }
+    return 0;
+}
