@@ -50,6 +50,7 @@ add_library(texbake STATIC
   src/core/error.cpp
   src/core/program.cpp
   src/core/vecmath.cpp
+  src/core/limits.cpp
   src/graph/registry.cpp
   src/graph/params.cpp
   src/graph/compiler.cpp

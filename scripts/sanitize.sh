@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
 # Builds everything with AddressSanitizer + UndefinedBehaviorSanitizer into
-# build-asan/ and runs the whole test suite there.
+# build-asan/ and runs the whole test suite there. With clang the same build
+# also carries the fuzzer's coverage instrumentation and its target, so
+# scripts/fuzz.sh needs no second sanitizer build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ ! -f build-asan/build.ninja ]; then
   compiler=${CXX:-$(command -v clang++ || command -v g++)}
-  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTEXBAKE_SANITIZE=ON \
+  fuzz=OFF
+  case "$compiler" in *clang*) fuzz=ON;; esac
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTEXBAKE_SANITIZE=ON -DTEXBAKE_FUZZ=$fuzz \
         -DTEXBAKE_BUILD_BENCH=OFF -DCMAKE_CXX_COMPILER="$compiler" >/dev/null
 fi
 cmake --build build-asan --parallel

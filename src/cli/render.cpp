@@ -14,6 +14,7 @@
 #include "cli/cli.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
+#include "texbake/limits.h"
 #include "texbake/version.h"
 
 namespace texbake::cli {
@@ -22,7 +23,7 @@ namespace {
 
 struct RenderArgs {
     std::string graph, output, node, res, outdir, region, tile, variants, name;
-    std::vector<std::string> sets;
+    std::vector<std::string> sets, limits;
     int threads = 0, spp = 64;
     bool reference = false, stats = false, json = false, quiet = false, progress = false, allowAnyPath = false;
     long long maxPixels = 1LL << 28;
@@ -313,6 +314,7 @@ int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co
 }
 
 int run(const RenderArgs& a) {
+    for (auto& l : a.limits) setLimit(l);
     auto t0 = Clock::now();
     Graph g = loadWithOverrides(a.graph, a.sets);
     CompileOptions co;
@@ -368,6 +370,7 @@ void addRender(CLI::App& app, int& status) {
     c->add_flag("--json", a->json, "with --stats: one JSON object per bake on stdout");
     c->add_option("--variants", a->variants, "JSON Lines: one object of NODE.PARAM overrides per line (and an optional \"name\")");
     c->add_option("--name", a->name, "variant file names, e.g. \"{graph}_{index}.png\" ({graph} {index} {line} {output} {node} {ext} {name} or any variant key)");
+    c->add_option("--limit", a->limits, "raise or lower a limit: NAME=N (image-texels, samples-per-pixel, nodes, depth, graph-bytes)");
     c->add_flag("--allow-any-path", a->allowAnyPath, "let the graph's outputs leave its folder (absolute paths, ..)");
     c->add_option("--max-pixels", a->maxPixels, "refuse larger images (default 268435456 = 16384²; at most 2³²−1)")
         ->check(CLI::Range(1LL, 4294967295LL));

@@ -4,6 +4,7 @@
 #include "graph/compiler.h"
 
 #include "texbake/error.h"
+#include "texbake/limits.h"
 
 namespace texbake {
 
@@ -11,9 +12,6 @@ using nlohmann::json;
 
 namespace {
 
-// Deep enough for any hand-written or generated graph, shallow enough that
-// recursion can never exhaust the stack.
-constexpr size_t kMaxDepth = 1000;
 
 std::string nodeLabel(const std::string& pointer) {
     // "/nodes/a" -> "a"; inline nodes keep their full pointer.
@@ -99,8 +97,8 @@ void checkReference(const Graph& g, const Registry& r, const ParamSpec& spec, co
 }
 
 void checkNode(const Graph& g, const Registry& r, const json& node, const std::string& pointer, size_t depth) {
-    if (depth > kMaxDepth)
-        throw Error(pointer, "inline nodes nest deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (depth > size_t(limits().depth))
+        throw Error(pointer, "inline nodes nest deeper than " + std::to_string(size_t(limits().depth)) + " levels");
     if (!node.is_object()) throw Error(pointer, "expected a node object, got " + describeJson(node));
     const NodeType& type = lookupType(r, node, pointer);
     for (auto it = node.begin(); it != node.end(); ++it) {
@@ -149,10 +147,9 @@ void checkAllNodes(const Graph& g, const Registry& r) {
     auto it = g.doc().find("nodes");
     if (it == g.doc().end()) return;
     if (!it->is_object()) throw Error("/nodes", "expected an object of named nodes, got " + describeJson(*it));
-    constexpr size_t kMaxNodes = 100000;
-    if (it->size() > kMaxNodes)
+    if ((long long)it->size() > limits().nodes)
         throw Error("/nodes", "the graph has " + std::to_string(it->size()) + " nodes, over the limit of " +
-                                  std::to_string(kMaxNodes));
+                                  std::to_string(limits().nodes) + " (--limit nodes=N)");
     for (auto n = it->begin(); n != it->end(); ++n) checkNode(g, r, n.value(), "/nodes/" + pointerEscape(n.key()), 0);
 }
 
@@ -186,8 +183,8 @@ Input Compiler::node(const json& n, const std::string& pointer) {
         for (size_t j = i; j < stack.size(); ++j) cycle += nodeLabel(stack[j]) + " -> ";
         throw Error(pointer, "cycle: " + cycle + nodeLabel(pointer));
     }
-    if (stack.size() > kMaxDepth)
-        throw Error(pointer, "the graph nests deeper than " + std::to_string(kMaxDepth) + " nodes");
+    if (stack.size() > size_t(limits().depth))
+        throw Error(pointer, "the graph nests deeper than " + std::to_string(size_t(limits().depth)) + " nodes");
     const NodeType& type = lookupType(*shared_.registry, n, pointer);
     if (type.isMapping)
         throw Error(pointer, "\"" + nodeLabel(pointer) + "\" is a mapping, not a texture");
@@ -264,9 +261,9 @@ std::shared_ptr<const Mapping> Compiler::mapping(const json* v, const std::strin
 std::shared_ptr<const Program> Compiler::subprogram(const json& v, const std::string& pointer, int factor) {
     const long long before = shared_.samplesPerPixel;
     shared_.samplesPerPixel = before * factor;
-    if (shared_.samplesPerPixel > kMaxSamplesPerPixel)
+    if (shared_.samplesPerPixel > limits().samplesPerPixel)
         throw Error(pointer, "nested supersampling would take " + std::to_string(shared_.samplesPerPixel) +
-                                 " samples per pixel, over the limit of " + std::to_string(kMaxSamplesPerPixel));
+                                 " samples per pixel, over the limit of " + std::to_string(limits().samplesPerPixel));
     auto prog = std::make_shared<Program>();
     Compiler sub(shared_, *prog);
     prog->addRoot(sub.texture(v, pointer));

@@ -19,13 +19,12 @@ struct CompileShared {
     std::vector<NamedMapping>* mappingList = nullptr;
     std::vector<std::string> stack;  ///< pointers being compiled, for cycle detection
     /// Samples per pixel the node being compiled is evaluated at (nested
-    /// supersampling multiplies), checked against kMaxSamplesPerPixel.
+    /// supersampling multiplies), checked against limits().samplesPerPixel.
     long long samplesPerPixel = 1;
     std::vector<std::string>* inputFiles = nullptr;  ///< images the graph reads
 };
 
-/// Nested supersampling may take at most this many samples per pixel.
-constexpr long long kMaxSamplesPerPixel = 4096;
+
 
 class Compiler {
   public:

@@ -8,6 +8,7 @@
 
 #include "graph/compiler.h"
 #include "texbake/error.h"
+#include "texbake/limits.h"
 
 namespace texbake {
 
@@ -221,9 +222,9 @@ Graph Graph::load(const std::filesystem::path& file) {
     if (std::filesystem::is_directory(file, ec)) throw Error(file.string(), "is a directory, not a graph file");
     std::ifstream in(file, std::ios::binary);
     if (!in) throw Error(file.string(), "cannot open: " + std::string(std::strerror(errno)));
-    constexpr std::uintmax_t kMaxGraphBytes = 64u << 20;
-    if (std::filesystem::file_size(file, ec) > kMaxGraphBytes)
-        throw Error(file.string(), "is larger than " + std::to_string(kMaxGraphBytes >> 20) + " MiB; not a graph file?");
+    if (double(std::filesystem::file_size(file, ec)) > double(limits().graphBytes))
+        throw Error(file.string(), "is larger than " + std::to_string(limits().graphBytes) +
+                                       " bytes (--limit graph-bytes=N); not a graph file?");
     std::stringstream ss;
     ss << in.rdbuf();
     // An empty folder means the current one: paths then read "x.png", not "./x.png".

@@ -7,6 +7,7 @@
 
 #include "texbake/bake.h"
 #include "texbake/error.h"
+#include "texbake/limits.h"
 
 namespace texbake {
 
@@ -86,9 +87,11 @@ std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const 
     if (info.width <= 0 || info.height <= 0 || info.fileChannels <= 0)
         throw Error(where, "image " + p + " is empty (" + std::to_string(info.width) + "x" +
                                std::to_string(info.height) + ", " + std::to_string(info.fileChannels) + " channels)");
-    if (double(info.width) * info.height > double(kMaxImageTexels))
+    // Refused before anything is decoded.
+    if (double(info.width) * info.height > double(limits().imageTexels))
         throw Error(where, "image " + p + " is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
-                               ", larger than the limit of " + std::to_string(kMaxImageTexels) + " texels");
+                               ", larger than the limit of " + std::to_string(limits().imageTexels) +
+                               " texels (--limit image-texels=N)");
     info.channels = info.fileChannels >= 3 ? 3 : 1;
     in->close();
     Decoding d = parseDecoding(encoding, info.eightBit, encodingWhere);

@@ -44,9 +44,6 @@ class CachedImage {
     mutable std::string error_;
 };
 
-/// Largest image accepted, in texels (width × height); larger files are
-/// refused before anything is decoded.
-constexpr long long kMaxImageTexels = 1LL << 28;
 
 /// Reads the header of `path` and returns the shared cache entry for it and
 /// `encoding` ("" for the file's default, "sRGB", "linear", "gamma <g>").

@@ -1,0 +1,35 @@
+#include "texbake/limits.h"
+
+#include <cstdlib>
+#include <vector>
+
+#include "texbake/error.h"
+
+namespace texbake {
+
+Limits& limits() {
+    static Limits l;
+    return l;
+}
+
+void setLimit(const std::string& a) {
+    const std::string where = "--limit " + a;
+    auto eq = a.find('=');
+    if (eq == std::string::npos) throw Error(where, "expected NAME=N");
+    std::string name = a.substr(0, eq), value = a.substr(eq + 1);
+    char* end = nullptr;
+    long long v = std::strtoll(value.c_str(), &end, 10);
+    if (value.empty() || *end || v < 1) throw Error(where, "expected a positive integer after =");
+    Limits& l = limits();
+    const std::vector<std::string> names = {"image-texels", "samples-per-pixel", "nodes", "depth", "graph-bytes"};
+    if (name == "image-texels") l.imageTexels = v;
+    else if (name == "samples-per-pixel") l.samplesPerPixel = v;
+    else if (name == "nodes") l.nodes = v;
+    else if (name == "depth") l.depth = std::min<long long>(v, 100000);  // recursion: the stack bounds it
+    else if (name == "graph-bytes") l.graphBytes = v;
+    else
+        throw Error(where, "unknown limit \"" + name + "\"" + didYouMean(closestMatch(name, names)) +
+                               " (choices: image-texels, samples-per-pixel, nodes, depth, graph-bytes)");
+}
+
+}  // namespace texbake
