@@ -99,7 +99,7 @@ const BadCase kBadCases[] = {
      "/nodes/i/wrap: unknown value \"mirror\" (choices: repeat, black, clamp)"},
     {"output escaping the graph's folder", R"({"version":1,"nodes":{"a":{"type":"uv"}},"outputs":[{"node":"a","file":"../escape.png"}]})",
      "/outputs/0/file: \"../escape.png\" is outside the graph's folder (use --allow-any-path to allow it)"},
-    {"absolute output path", R"({"version":1,"nodes":{"a":{"type":"uv"}},"outputs":[{"node":"a","file":"/tmp/texbake_abs.png"}]})",
+    {"absolute output path outside the folder", R"({"version":1,"nodes":{"a":{"type":"uv"}},"outputs":[{"node":"a","file":"/tmp/texbake_abs.png"}]})",
      "/outputs/0/file: \"/tmp/texbake_abs.png\" is outside the graph's folder (use --allow-any-path to allow it)"},
     {"nested supersampling over the limit", R"({"version":1,"nodes":{"a":{"type":"checkerboard","aamode":"supersample","strata":64,"tex1":{"type":"checkerboard","aamode":"supersample","strata":2}}},"outputs":[{"node":"a","file":"o.png"}]})",
      "/nodes/a/tex1/tex1: nested supersampling would take 16384 samples per pixel, over the limit of 4096"},

@@ -174,11 +174,11 @@ void checkOutputs(const RenderArgs& a, const Graph& g, const CompiledGraph& cg,
     for (size_t i = 0; i < paths.size(); ++i) {
         const std::string where = fromCommandLine ? "-o" : g.name() + ": " + cg.outputs[i].pointer + "/file";
         if (!fromCommandLine && !a.allowAnyPath) {
-            fs::path file(cg.outputs[i].file);
-            fs::path base = (a.outdir.empty() ? g.dir() : fs::path(a.outdir)).lexically_normal();
-            fs::path full = (base / file).lexically_normal();
+            // Lexically, from absolute forms: an absolute path inside the folder is fine.
+            fs::path base = fs::absolute(a.outdir.empty() ? g.dir() : fs::path(a.outdir), ec).lexically_normal();
+            fs::path full = fs::absolute(paths[i], ec).lexically_normal();
             auto rel = full.lexically_relative(base);
-            bool escapes = file.is_absolute() || rel.empty() || *rel.begin() == "..";
+            bool escapes = rel.empty() || *rel.begin() == "..";
             if (escapes)
                 throw Error(where, "\"" + cg.outputs[i].file + "\" is outside " +
                                        (a.outdir.empty() ? "the graph's folder" : "--outdir") +
