@@ -22,29 +22,14 @@
 #include <vector>
 
 #include "image/image_cache.h"
+#include "harness.h"
 #include "texbake/bake.h"
 #include "texbake/graph.h"
 #include "texbake/mapping.h"
 
 namespace fs = std::filesystem;
-using Clock = std::chrono::steady_clock;
 
 namespace {
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
-
-double timeIt(int runs, const std::function<void()>& f) {
-    std::vector<double> t;
-    for (int r = 0; r < runs; ++r) {
-        auto a = Clock::now();
-        f();
-        t.push_back(std::chrono::duration<double>(Clock::now() - a).count());
-    }
-    return median(t);
-}
 
 double rmse(const std::vector<float>& a, const std::vector<float>& b) {
     double s = 0;
@@ -55,6 +40,8 @@ double rmse(const std::vector<float>& a, const std::vector<float>& b) {
 }  // namespace
 
 int main(int argc, char** argv) {
+    using texbake::bench::median;
+    using texbake::bench::timeIt;
     int W = 512, H = 384, runs = 5;
     for (int i = 1; i + 1 < argc; ++i) {
         if (!std::strcmp(argv[i], "--res")) std::sscanf(argv[++i], "%dx%d", &W, &H);

@@ -17,35 +17,20 @@
 #include <string>
 #include <vector>
 
+#include "harness.h"
 #include "texbake/bake.h"
 #include "texbake/graph.h"
 #include "texbake/noise.h"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v[v.size() / 2];
-}
-
-/// Median seconds of `runs` calls of f.
-double timeIt(int runs, const std::function<void()>& f) {
-    std::vector<double> t;
-    for (int r = 0; r < runs; ++r) {
-        auto a = Clock::now();
-        f();
-        t.push_back(std::chrono::duration<double>(Clock::now() - a).count());
-    }
-    return median(t);
-}
-
 volatile float sink;
 
 }  // namespace
 
 int main(int argc, char** argv) {
+    using texbake::bench::median;
+    using texbake::bench::timeIt;
     int size = 2048, runs = 5;
     for (int i = 1; i + 1 < argc; ++i) {
         if (!std::strcmp(argv[i], "--size")) size = std::atoi(argv[++i]);

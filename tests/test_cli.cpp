@@ -270,3 +270,26 @@ TEST_CASE("fuzzer regressions give their documented error") {
         CHECK(r.err == "texbake: error: " + path + ": " + message + "\n");
     }
 }
+
+TEST_CASE("an interrupted bake (SIGINT, SIGTERM) leaves no temporaries and earlier files untouched") {
+    fs::path dir = testing::scratchDir("interrupt");
+    testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [5000, 5000],
+        "nodes": {"f": {"type": "fbm", "aamode": "none", "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": 9}]}}},
+        "outputs": [{"node": "f", "file": "out.png"}, {"node": "f", "file": "out.exr"}]})");
+    // The kill comes 1.5 s in: after start-up (a shell's background job starts
+    // with SIGINT ignored until texbake installs its handler), long before the
+    // 25-megapixel bake can finish.
+    for (const char* sig : {"INT", "TERM"}) {
+        testing::writeFile(dir / "out.png", "earlier content");
+        std::string cmd = "cd " + dir.string() + " && (" + TEXBAKE_EXE + " render g.json --threads 1 & pid=$!; sleep 1.5; kill -" +
+                          sig + " $pid; wait $pid; echo $? > status)";
+        REQUIRE(std::system(cmd.c_str()) == 0);
+        int status = std::stoi(testing::slurp(dir / "status"));
+        const std::string signame = std::string("SIG") + sig;
+        INFO(signame);
+        CHECK(status == 128 + (std::string(sig) == "INT" ? 2 : 15));  // ended by the signal
+        CHECK(testing::slurp(dir / "out.png") == "earlier content");
+        CHECK(!fs::exists(dir / "out.exr"));
+        for (auto& e : fs::directory_iterator(dir)) CHECK(e.path().filename().string().find(".texbake-") == std::string::npos);
+    }
+}

@@ -175,7 +175,9 @@ void checkOutputs(const RenderArgs& a, const Graph& g, const CompiledGraph& cg,
         const std::string where = fromCommandLine ? "-o" : g.name() + ": " + cg.outputs[i].pointer + "/file";
         if (!fromCommandLine && !a.allowAnyPath) {
             // Lexically, from absolute forms: an absolute path inside the folder is fine.
-            fs::path base = fs::absolute(a.outdir.empty() ? g.dir() : fs::path(a.outdir), ec).lexically_normal();
+            fs::path folder = a.outdir.empty() ? g.dir() : fs::path(a.outdir);
+            if (folder.empty()) folder = ".";  // a graph in the current folder
+            fs::path base = fs::absolute(folder, ec).lexically_normal();
             fs::path full = fs::absolute(paths[i], ec).lexically_normal();
             auto rel = full.lexically_relative(base);
             bool escapes = rel.empty() || *rel.begin() == "..";

@@ -107,9 +107,7 @@ NoiseVariant noiseVariant(NodeBuilder& b) { return b.choice("variant") == "pbrt"
 
 void registerPatternTextures(Registry& r) {
     using K = ParamKind;
-    ParamSpec strata{"strata", K::Int, 4, "supersample: sub-samples per axis (strata² per pixel)"};
-    strata.lo = 1;
-    strata.hi = 64;
+    const ParamSpec strata = strataParam();
     ParamSpec dimension{"dimension", K::Int, 2, "2: over (s, t) of a 2D mapping; 3: over a solid mapping's point"};
     dimension.lo = 2;
     dimension.hi = 3;

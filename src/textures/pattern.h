@@ -53,6 +53,9 @@ PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* ke
 /// exp(−2(dx² + dy²)) for each sub-sample.
 void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatch& out, std::vector<float>& weight);
 
+/// The `strata` parameter every pattern texture declares.
+ParamSpec strataParam();
+
 /// Copies samples [start, start + n) of `in` into `out`.
 void sliceBatch(const SampleBatch& in, size_t start, size_t n, SampleBatch& out);
 

@@ -120,9 +120,7 @@ class Rings final : public PatternNode {
 
 void registerProceduralTextures(Registry& r) {
     using K = ParamKind;
-    ParamSpec strata{"strata", K::Int, 4, "supersample: sub-samples per axis (strata² per pixel)"};
-    strata.lo = 1;
-    strata.hi = 64;
+    const ParamSpec strata = strataParam();
     ParamSpec aamode{"aamode", K::Enum, "closedform", "antialiasing", {"none", "closedform", "supersample"}};
     r.add({"stripes", false,
            "tex1 where ⌊c⌋ is even, tex2 where odd, for c = s or t (2D mapping) or x, y or z (solid mapping)",
