@@ -20,7 +20,8 @@ void addValidate(CLI::App& app, int& status) {
         Graph g = loadWithOverrides(*graph, *sets);
         auto cg = compile(g);
         std::cout << *graph << ": ok (" << cg->outputs.size() << " output" << (cg->outputs.size() == 1 ? "" : "s")
-                  << ", " << cg->program.stepCount() << " nodes to evaluate, " << cg->scene.width << "x"
+                  << ", " << cg->program.stepCount() << (cg->program.stepCount() == 1 ? " node" : " nodes")
+                  << " in the main program, " << cg->scene.width << "x"
                   << cg->scene.height << ")\n";
         status = 0;
     });
