@@ -105,7 +105,7 @@ static inline void toTexel(const ImageLevel& l, float s, float t, double& x, dou
 /// floor() into an int, safe for any double (far coordinates only matter
 /// modulo the image size, which repeat reduces again; clamp/black saturate).
 static inline int floorToInt(double v, int size) {
-    if (!(v == v)) return 0;
+    if (!std::isfinite(v)) return 0;
     double f = std::floor(v);
     if (f > 1e9 || f < -1e9) f = std::fmod(f, double(size)) + (f < 0 ? -2.0 * size : 2.0 * size);
     return int(f);
@@ -158,8 +158,19 @@ int MipMap::ewaLevel(int level, float s, float t, const float axis0[2], const fl
     const ImageLevel& l = levels_[level];
     double x, y;
     toTexel(l, s, t, x, y);
-    x -= 0.5;
-    y -= 0.5;
+    // Far outside the image only the position modulo the size (repeat) or
+    // the nearest border (clamp, black) matters: bring the centre near the
+    // image so the texel loop's integers stay small.
+    auto nearImage = [wrap](double v, int size) {
+        if (!std::isfinite(v)) return 0.0;
+        if (wrap == Wrap::Repeat) {
+            double m = std::fmod(v, double(size));
+            return m < 0 ? m + size : m;
+        }
+        return std::clamp(v, -1e6, size + 1e6);
+    };
+    x = nearImage(x, l.width) - 0.5;
+    y = nearImage(y, l.height) - 0.5;
     // pbrt's implicit ellipse A x² + B x y + C y² = F from the two axes, with
     // a one-texel blur (+1) so it always covers a texel.
     double A = double(axis0[1]) * axis0[1] + double(axis1[1]) * axis1[1] + 1;
@@ -173,6 +184,10 @@ int MipMap::ewaLevel(int level, float s, float t, const float axis0[2], const fl
     // so only texels inside are visited.
     double det = 4 * A * C - B * B;
     double tHalf = std::sqrt(4 * A / det);
+    if (!(tHalf < 1e5)) {  // never for finite axes (A, C ≥ 1 before scaling); a guard for the int casts
+        bilinear(level, s, t, wrap, out);
+        return 0;
+    }
     int t0 = int(std::ceil(y - tHalf)), t1 = int(std::floor(y + tHalf));
     const float* table = weightTable();
     float ref[4];

@@ -17,7 +17,12 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInvPi = 1 / kPi, kInv2Pi = 1 / (2 * kPi);
 
-float finiteOr0(double x) { return std::isfinite(x) ? float(x) : 0.0f; }
+// Also 0 where the double is finite but beyond float's range (found by the
+// fuzzer: a camera 1e103 away made s infinite).
+float finiteOr0(double x) {
+    float f = float(x);
+    return std::isfinite(f) ? f : 0.0f;
+}
 
 class UVMapping final : public Mapping {
   public:
