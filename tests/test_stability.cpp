@@ -181,3 +181,19 @@ TEST_CASE("stability: 0 and very large octave counts, negative roughness") {
     CHECK_THROWS_WITH_AS(compile(testing::graphFromText(plane(R"({"f": {"type": "fbm", "octaves": 65}})", "f"))),
                          "test.json: /nodes/f/octaves: 65 is out of range (must be [0, 64])", Error);
 }
+
+TEST_CASE("stability: inputs the fuzzer found render to finite images") {
+    // tests/fuzz/regressions/: each once reached undefined behaviour. Read as the
+    // fuzzer reads them (relative to data/examples/) and baked small.
+    for (const char* file : {"camera_1e103_infinite_s.json"}) {
+        INFO(std::string(file));
+        Graph g = Graph::parse(testing::slurp(testing::sourcePath(std::string("tests/fuzz/regressions/") + file)), file,
+                               testing::sourcePath("data/examples"));
+        auto cg = compile(g);
+        cg->scene.width = 16;
+        cg->scene.height = 12;
+        for (auto& o : cg->outputs) o.dtype = DType::Float, o.srgb = false;
+        auto img = bake(*cg, {});
+        for (size_t i = 0; i < img[0].bytes.size() / 4; ++i) CHECK(std::isfinite(img[0].valueAsFloat(i)));
+    }
+}
