@@ -83,7 +83,7 @@ add_library(texbake::texbake ALIAS texbake)
 # contraction anywhere: every variant then computes the same bits.
 set_source_files_properties(src/noise/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mbmi2")
 set_source_files_properties(src/noise/kernels_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
+  COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx512vbmi;-mavx2;-mfma;-mbmi2")
 target_compile_options(texbake PRIVATE -ffp-contract=off)
 target_include_directories(texbake PUBLIC include PRIVATE src)
 target_link_libraries(texbake

@@ -3,6 +3,8 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <random>
 
@@ -42,4 +44,104 @@ TEST_CASE("batch noise is bit-identical across SSE2, AVX2, AVX-512 and the scala
                 CHECK(std::memcmp(out.data(), scalar.data(), n * sizeof(float)) == 0);
             }
         }
+}
+
+// The test above puts a huge coordinate in every chunk of 64, so the AVX-512
+// byte-permute path (no period, every |x| < 2³¹) never runs there; these
+// inputs are all near the origin so it runs for every chunk but the ones
+// holding the planted non-finite values.
+TEST_CASE("the AVX-512 byte-permute noise path gives the scalar path's bits") {
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> near(-2e9, 2e9), unit(-3, 3);
+    const size_t n = 64 * 40 + 13;
+    std::vector<double> x(n), y(n), z(n);
+    for (size_t i = 0; i < n; ++i) {
+        // Mostly small, some near ±2³¹ (the fast path's edge), some exactly on lattice points.
+        bool edge = i % 13 == 0;
+        x[i] = edge ? near(rng) : unit(rng);
+        y[i] = i % 17 == 0 ? std::floor(unit(rng)) : unit(rng) * 50;
+        z[i] = i % 5 == 0 ? -0.0 : unit(rng);
+        if (i % 23 == 0) {  // lattice points, where noise is ±0 and only the sign of zero can differ
+            x[i] = std::floor(unit(rng) * 40);
+            y[i] = std::floor(unit(rng) * 40);
+            z[i] = std::floor(unit(rng));
+        }
+    }
+    x[64 * 3 + 1] = NAN;            // chunk 3 falls back to the general path
+    y[64 * 7 + 2] = 2147483648.0;   // chunk 7: ⌊y⌋ = 2³¹, just outside the fast range
+    z[64 * 9 + 3] = -2147483648.5;  // chunk 9: ⌊z⌋ = −2³¹ − 1
+    for (NoiseVariant variant : {NoiseVariant::Perlin, NoiseVariant::Pbrt})
+        for (int seed : {0, 9}) {
+            const NoiseLattice& l = noiseLattice(seed, variant);
+            std::vector<float> scalar(n);
+            for (size_t i = 0; i < n; ++i) scalar[i] = noise(l, x[i], y[i], z[i]);
+            for (const char* isa : {"sse2", "avx2", "avx512"}) {
+                const NoiseKernels* k = noiseKernelsFor(isa);
+                if (!k) continue;
+                for (size_t len : {n, size_t(1), size_t(17), size_t(64), size_t(100)}) {
+                    std::vector<float> out(len + 16, 12345.0f);
+                    k->noise(l, x.data(), y.data(), z.data(), out.data(), len, {});
+                    INFO(isa << ", seed " << seed << ", " << len << " samples");
+                    CHECK(std::memcmp(out.data(), scalar.data(), len * sizeof(float)) == 0);
+                    // Nothing written past the end (the vector tail is masked).
+                    CHECK(out[len] == 12345.0f);
+                }
+            }
+        }
+}
+
+// The fused octave loop against a plain per-sample sum of the scalar noise,
+// written out here from pbrt's FBm: whole octaves at full weight, the next
+// one faded in by smoothstep(0.3, 0.7, frac(n)).
+TEST_CASE("the octave kernels equal pbrt's FBm summed from scalar noise, on every instruction set") {
+    std::mt19937_64 rng(8);
+    std::uniform_real_distribution<double> pos(-40, 40);
+    std::uniform_real_distribution<float> oct(0, 8);
+    const size_t n = 300;
+    std::vector<double> x(n), y(n), z(n);
+    std::vector<float> count(n);
+    for (size_t i = 0; i < n; ++i) {
+        x[i] = pos(rng);
+        y[i] = pos(rng);
+        z[i] = pos(rng);
+        count[i] = i % 4 == 0 ? 8.0f : i % 4 == 1 ? std::floor(oct(rng)) : oct(rng);
+    }
+    const NoiseLattice& l = noiseLattice(0, NoiseVariant::Perlin);
+    for (bool turbulence : {false, true}) {
+        OctaveJob job;
+        job.lattice = &l;
+        job.scale = 1.5;
+        job.turbulence = turbulence;
+        std::vector<double> expected(n);
+        for (size_t i = 0; i < n; ++i) {
+            double sum = 0, lambda = job.scale, o = 1;
+            double whole = std::floor(count[i]), t = std::clamp((count[i] - whole - 0.3) / 0.4, 0.0, 1.0);
+            double fade = t * t * (3 - 2 * t);
+            for (int k = 0; k < 8; ++k, lambda *= 1.99, o *= 0.5) {
+                double v = noise(l, x[i] * lambda, y[i] * lambda, z[i] * lambda);
+                if (!turbulence)
+                    sum += o * v * (k < whole ? 1.0 : k == whole ? fade : 0.0);
+                else
+                    sum += o * (k < whole    ? std::abs(v)
+                                : k == whole ? job.absMean + fade * (std::abs(v) - job.absMean)
+                                             : job.absMean);
+            }
+            expected[i] = sum;
+        }
+        std::vector<float> first;
+        for (const char* isa : {"sse2", "avx2", "avx512"}) {
+            const NoiseKernels* k = noiseKernelsFor(isa);
+            if (!k) continue;
+            std::vector<float> out(n);
+            k->octaves(job, x.data(), y.data(), z.data(), count.data(), out.data(), n);
+            INFO(isa << (turbulence ? " turbulence" : " fbm"));
+            double worst = 0;
+            for (size_t i = 0; i < n; ++i) worst = std::max(worst, std::abs(out[i] - expected[i]));
+            CHECK(worst < 1e-5);  // float accumulation of 8 terms ≤ 2 in size
+            if (first.empty())
+                first = out;
+            else
+                CHECK(std::memcmp(out.data(), first.data(), n * sizeof(float)) == 0);
+        }
+    }
 }

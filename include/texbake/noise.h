@@ -16,6 +16,10 @@ enum class NoiseVariant {
 struct NoiseLattice {
     uint8_t perm[512];
     int32_t perm32[512];  ///< the same, widened for vector gathers
+    /// The variant's 16 gradients as vectors: grad(h, x, y, z) equals
+    /// gradient[0][h]·x + gradient[1][h]·y + gradient[2][h]·z (entries 0, ±1)
+    /// up to the sign of a zero result.
+    alignas(64) float gradient[3][16];
     NoiseVariant variant = NoiseVariant::Perlin;
 };
 

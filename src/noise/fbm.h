@@ -24,8 +24,7 @@ struct OctaveSettings {
 
 /// Scratch arrays for octaveSum, reused between calls.
 struct OctaveScratch {
-    std::vector<double> x, y, z;
-    std::vector<float> n, value;
+    std::vector<float> n;  ///< octaves per sample
 };
 
 /// out[i] = FBm or turbulence at scale·p[i], with the filter footprint of

@@ -1,8 +1,10 @@
 #pragma once
 // The vectorised hot loops, compiled once per instruction set (SSE2, AVX2,
 // AVX-512) and picked at run time. Every variant performs the same IEEE
-// operations in the same order (no FMA contraction, no fast-math), so all
-// give the same bits; TEXBAKE_ISA=sse2|avx2|avx512 forces a lower one.
+// operations in the same order (no FMA contraction, no fast-math; the one
+// fused multiply-add in the AVX-512 gradient multiplies by 0 or ±1, which is
+// exact), so all give the same bits; TEXBAKE_ISA=sse2|avx2|avx512 forces a
+// lower one.
 
 #include <cstddef>
 
@@ -10,10 +12,28 @@
 
 namespace texbake {
 
+/// One octave sum (fbm or turbulence) as pbrt defines it, with every octave
+/// of a chunk of samples evaluated while the chunk is in registers/L1.
+struct OctaveJob {
+    const NoiseLattice* lattice = nullptr;
+    NoisePeriod period;       ///< octave 0's period; doubled each octave
+    double scale = 1;         ///< octave 0's frequency
+    double lacunarity = 1.99;
+    float omega = 0.5f;
+    int maxOctaves = 8;
+    bool turbulence = false;
+    float absMean = kAbsNoiseMean;
+};
+
 struct NoiseKernels {
     const char* isa;
     void (*noise)(const NoiseLattice&, const double* x, const double* y, const double* z, float* out, size_t n,
                   const NoisePeriod& period);
+    /// out[i] = Σₖ weightₖ(count[i]) · ωᵏ · noise(λₖ·p[i]) (|noise| for
+    /// turbulence), λₖ = scale·lacunarityᵏ; count[i] is the sample's
+    /// (fractional) octave count, at most maxOctaves.
+    void (*octaves)(const OctaveJob&, const double* x, const double* y, const double* z, const float* count,
+                    float* out, size_t n);
 };
 
 /// The kernels for the best instruction set this CPU has (or TEXBAKE_ISA).

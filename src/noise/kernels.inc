@@ -83,30 +83,108 @@ void blendCorners(const int32_t* P, const int32_t* X, const int32_t* Y, const in
         float g111 = gradSel<kPbrt>(P[BB + dz], x - 1, y - 1, z - 1);
         float r = lerp(w, lerp(v, lerp(u, g000, g100), lerp(u, g010, g110)),
                        lerp(v, lerp(u, g001, g101), lerp(u, g011, g111)));
-        out[i] = ok[i] ? r : 0.0f;
+        out[i] = ok[i] ? r + 0.0f : 0.0f;  // −0 → +0, as the scalar path
     }
+}
+
+/// One octave: v[i] = noise(λ·p[i]) for m ≤ kChunk samples, any input.
+void octaveGeneric(const NoiseLattice& l, const double* x, const double* y, const double* z, double lambda,
+                   size_t m, const NoisePeriod& per, float* v) {
+    alignas(64) int32_t X[kChunk], Y[kChunk], Z[kChunk], X1[kChunk], Y1[kChunk], Z1[kChunk], ok[kChunk];
+    alignas(64) float fx[kChunk], fy[kChunk], fz[kChunk];
+    alignas(64) double s[kChunk];
+    for (size_t i = 0; i < m; ++i) ok[i] = 1;
+    for (size_t i = 0; i < m; ++i) s[i] = x[i] * lambda;
+    splitAxis(s, m, per.x, X, X1, fx, ok);
+    for (size_t i = 0; i < m; ++i) s[i] = y[i] * lambda;
+    splitAxis(s, m, per.y, Y, Y1, fy, ok);
+    for (size_t i = 0; i < m; ++i) s[i] = z[i] * lambda;
+    splitAxis(s, m, per.z, Z, Z1, fz, ok);
+    if (l.variant == NoiseVariant::Perlin)
+        blendCorners<false>(l.perm32, X, Y, Z, X1, Y1, Z1, fx, fy, fz, ok, v, m);
+    else
+        blendCorners<true>(l.perm32, X, Y, Z, X1, Y1, Z1, fx, fy, fz, ok, v, m);
+}
+
+#if TEXBAKE_KERNEL_VBMI
+#include "noise/kernels_vbmi.inc"
+#endif
+
+/// One octave with the fastest means this instruction set has.
+inline void octave(const NoiseLattice& l, const double* x, const double* y, const double* z, double lambda,
+                   size_t m, const NoisePeriod& per, float* v) {
+#if TEXBAKE_KERNEL_VBMI
+    if (!per.any() && vbmi::octave(l, x, y, z, lambda, m, v)) return;
+#endif
+    octaveGeneric(l, x, y, z, lambda, m, per, v);
 }
 
 void noiseBatch(const NoiseLattice& l, const double* x, const double* y, const double* z, float* out, size_t n,
                 const NoisePeriod& per) {
-    alignas(64) int32_t X[kChunk], Y[kChunk], Z[kChunk], X1[kChunk], Y1[kChunk], Z1[kChunk], ok[kChunk];
-    alignas(64) float fx[kChunk], fy[kChunk], fz[kChunk];
+    for (size_t base = 0; base < n; base += kChunk)
+        octave(l, x + base, y + base, z + base, 1.0, std::min(kChunk, n - base), per, out + base);
+}
+
+inline float smoothStep(float a, float b, float x) {
+    float t = std::clamp((x - a) / (b - a), 0.0f, 1.0f);
+    return t * t * (3 - 2 * t);
+}
+
+/// pbrt's FBm and Turbulence, every octave of one chunk before the next chunk.
+void octaveSums(const OctaveJob& j, const double* x, const double* y, const double* z, const float* count,
+                float* out, size_t n) {
+    alignas(64) float v[kChunk];
     for (size_t base = 0; base < n; base += kChunk) {
-        size_t m = std::min(kChunk, n - base);
-        for (size_t i = 0; i < m; ++i) ok[i] = 1;
-        splitAxis(x + base, m, per.x, X, X1, fx, ok);
-        splitAxis(y + base, m, per.y, Y, Y1, fy, ok);
-        splitAxis(z + base, m, per.z, Z, Z1, fz, ok);
-        if (l.variant == NoiseVariant::Perlin)
-            blendCorners<false>(l.perm32, X, Y, Z, X1, Y1, Z1, fx, fy, fz, ok, out + base, m);
-        else
-            blendCorners<true>(l.perm32, X, Y, Z, X1, Y1, Z1, fx, fy, fz, ok, out + base, m);
+        const size_t m = std::min(kChunk, n - base);
+        const float* nk = count + base;
+        float* o = out + base;
+        int needed = 0;
+        for (size_t i = 0; i < m; ++i) {
+            needed = std::max(needed, std::min(j.maxOctaves, int(std::ceil(nk[i]))));
+            o[i] = 0;
+        }
+        double lambda = j.scale;
+        float amp = 1;
+        NoisePeriod per = j.period;
+        for (int k = 0; k < j.maxOctaves; ++k) {
+            if (k < needed)
+                octave(*j.lattice, x + base, y + base, z + base, lambda, m, per, v);
+            else
+                std::fill(v, v + m, 0.0f);
+            for (size_t i = 0; i < m; ++i) {
+                float fl = std::floor(nk[i]);
+                float full = float(k) < fl ? 1.0f : 0.0f;
+                bool partial = k == int(fl) && k < j.maxOctaves;
+                if (!j.turbulence) {
+                    // pbrt's FBm: whole octaves, then the next one faded in.
+                    float weight = full + (partial ? smoothStep(0.3f, 0.7f, nk[i] - fl) : 0.0f);
+                    o[i] += weight != 0 ? amp * weight * v[i] : 0.0f;
+                } else if (full != 0) {
+                    o[i] += amp * std::abs(v[i]);
+                } else if (partial) {
+                    float t = smoothStep(0.3f, 0.7f, nk[i] - fl);
+                    o[i] += amp * (j.absMean + t * (std::abs(v[i]) - j.absMean));
+                } else {
+                    // Octaves finer than the filter add their mean. pbrt starts this
+                    // loop at the partial octave again, counting it twice, so its
+                    // value jumps where n crosses a whole number.
+                    o[i] += amp * j.absMean;
+                }
+            }
+            lambda *= j.lacunarity;
+            amp *= j.omega;
+            if (per.any()) {
+                per.x *= 2;
+                per.y *= 2;
+                per.z *= 2;
+            }
+        }
     }
 }
 
 }  // namespace
 
-extern const NoiseKernels kNoiseKernels = {TEXBAKE_KERNEL_ISA, noiseBatch};
+extern const NoiseKernels kNoiseKernels = {TEXBAKE_KERNEL_ISA, noiseBatch, octaveSums};
 
 }  // namespace TEXBAKE_KERNEL_NS
 }  // namespace texbake

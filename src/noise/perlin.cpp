@@ -42,11 +42,12 @@ inline float noiseAt(const uint8_t* P, double px, double py, double pz, const No
     int A = P[X] + Y, AA = P[A] + Z, AB = P[P[X] + Y1] + Z;
     int B = P[X1] + Y, BA = P[B] + Z, BB = P[P[X1] + Y1] + Z;
     int dz = Z1 - Z;  // 1, or 1 − period at the wrap
-    return lerp(w,
-                lerp(v, lerp(u, Grad(P[AA], x, y, z), Grad(P[BA], x - 1, y, z)),
-                     lerp(u, Grad(P[AB], x, y - 1, z), Grad(P[BB], x - 1, y - 1, z))),
-                lerp(v, lerp(u, Grad(P[AA + dz], x, y, z - 1), Grad(P[BA + dz], x - 1, y, z - 1)),
-                     lerp(u, Grad(P[AB + dz], x, y - 1, z - 1), Grad(P[BB + dz], x - 1, y - 1, z - 1))));
+    float r = lerp(w,
+                   lerp(v, lerp(u, Grad(P[AA], x, y, z), Grad(P[BA], x - 1, y, z)),
+                        lerp(u, Grad(P[AB], x, y - 1, z), Grad(P[BB], x - 1, y - 1, z))),
+                   lerp(v, lerp(u, Grad(P[AA + dz], x, y, z - 1), Grad(P[BA + dz], x - 1, y, z - 1)),
+                        lerp(u, Grad(P[AB + dz], x, y - 1, z - 1), Grad(P[BB + dz], x - 1, y - 1, z - 1))));
+    return r + 0.0f;  // −0 → +0: kernels that form gradients differently agree on every bit
 }
 
 }  // namespace
@@ -72,6 +73,12 @@ const NoiseLattice& noiseLattice(int64_t seed, NoiseVariant variant) {
         for (int i = 0; i < 512; ++i) slot->perm[i] = p[i & 255];
         for (int i = 0; i < 512; ++i) slot->perm32[i] = p[i & 255];
         slot->variant = variant;
+        for (int h = 0; h < 16; ++h) {
+            auto g = variant == NoiseVariant::Perlin ? gradPerlin : gradPbrt;
+            slot->gradient[0][h] = g(h, 1, 0, 0);
+            slot->gradient[1][h] = g(h, 0, 1, 0);
+            slot->gradient[2][h] = g(h, 0, 0, 1);
+        }
     }
     return *slot;
 }

@@ -1,0 +1,126 @@
+// One octave of Perlin noise for 64 samples with AVX-512 VBMI, included by
+// kernels.inc in the avx512 build only. The same IEEE operations as
+// octaveGeneric in the same order, so the same bits; what differs is how the
+// integers are found:
+//
+// - The permutation table (256 bytes) lives in four zmm registers; a lookup
+//   of 64 byte indices is two VPERMT2B (128 entries each) and a blend on the
+//   index's top bit. Perlin's hash chain works modulo 256, which byte
+//   arithmetic gives for free, so the 64 samples' cells are packed one byte
+//   each: byte b of 32-bit lane j holds sample 16·b + j.
+// - The gradient of hash h is (gx[h], gy[h], gz[h]) with entries 0 and ±1;
+//   VPERMPS picks them by the hash's low four bits and
+//   gx·x + gy·y + gz·z is exact in its products, so it equals Perlin's
+//   ±u ± v up to the sign of a zero, which the final "+ 0" removes.
+//
+// Handles the common case only: no period, every |λ·p| < 2³¹. Anything else
+// returns false and the caller takes octaveGeneric.
+
+#include <immintrin.h>
+
+namespace vbmi {
+
+struct Tables {
+    __m512i p0, p1, p2, p3;
+    __m512 gx, gy, gz;
+    explicit Tables(const NoiseLattice& l)
+        : p0(_mm512_loadu_si512(l.perm)),
+          p1(_mm512_loadu_si512(l.perm + 64)),
+          p2(_mm512_loadu_si512(l.perm + 128)),
+          p3(_mm512_loadu_si512(l.perm + 192)),
+          gx(_mm512_load_ps(l.gradient[0])),
+          gy(_mm512_load_ps(l.gradient[1])),
+          gz(_mm512_load_ps(l.gradient[2])) {}
+};
+
+/// perm[i] for 64 byte indices.
+inline __m512i lookup(const Tables& t, __m512i i) {
+    __m512i lo = _mm512_permutex2var_epi8(t.p0, i, t.p1);
+    __m512i hi = _mm512_permutex2var_epi8(t.p2, i, t.p3);
+    return _mm512_mask_blend_epi8(_mm512_movepi8_mask(i), lo, hi);
+}
+
+/// Splits λ·in[0..m) into fractions (4 groups of 16 floats) and cells mod
+/// 256 packed as bytes. False when some lane is not finite or |⌊λ·x⌋| ≥ 2³¹.
+inline bool split(const double* in, double lambda, size_t m, __m512 frac[4], __m512i& cells) {
+    const __m512d lam = _mm512_set1_pd(lambda), lim = _mm512_set1_pd(2147483648.0);
+    const __m512 belowOne = _mm512_set1_ps(0x1.fffffep-1f);
+    __mmask8 good = 0xFF;
+    __m512i c[4];
+    for (int g = 0; g < 4; ++g) {
+        __m256 f[2];
+        __m256i ci[2];
+        for (int h = 0; h < 2; ++h) {
+            size_t off = size_t(16 * g + 8 * h);
+            __mmask8 lm = off >= m ? 0 : m - off >= 8 ? 0xFF : __mmask8((1u << (m - off)) - 1);
+            __m512d d = _mm512_mul_pd(_mm512_maskz_loadu_pd(lm, in + off), lam);
+            __m512d fl = _mm512_roundscale_pd(d, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+            good &= _mm512_cmp_pd_mask(_mm512_abs_pd(fl), lim, _CMP_LT_OQ);  // false for NaN too
+            f[h] = _mm512_cvtpd_ps(_mm512_sub_pd(d, fl));
+            ci[h] = _mm512_cvttpd_epi32(fl);
+        }
+        // x − ⌊x⌋ just below 1 can round up to 1 as a float.
+        frac[g] = _mm512_min_ps(_mm512_insertf32x8(_mm512_castps256_ps512(f[0]), f[1], 1), belowOne);
+        c[g] = _mm512_inserti64x4(_mm512_castsi256_si512(ci[0]), ci[1], 1);
+    }
+    if (good != 0xFF) return false;
+    cells = c[0];
+    cells = _mm512_mask_blend_epi8(0x2222222222222222ull, cells, _mm512_slli_epi32(c[1], 8));
+    cells = _mm512_mask_blend_epi8(0x4444444444444444ull, cells, _mm512_slli_epi32(c[2], 16));
+    cells = _mm512_mask_blend_epi8(0x8888888888888888ull, cells, _mm512_slli_epi32(c[3], 24));
+    return true;
+}
+
+inline __m512 fade(__m512 t) {  // t·t·t·(t·(t·6 − 15) + 10), in that order
+    __m512 a = _mm512_mul_ps(_mm512_mul_ps(t, t), t);
+    __m512 b = _mm512_sub_ps(_mm512_mul_ps(t, _mm512_set1_ps(6)), _mm512_set1_ps(15));
+    b = _mm512_add_ps(_mm512_mul_ps(t, b), _mm512_set1_ps(10));
+    return _mm512_mul_ps(a, b);
+}
+
+inline __m512 lerp(__m512 t, __m512 a, __m512 b) { return _mm512_add_ps(a, _mm512_mul_ps(t, _mm512_sub_ps(b, a))); }
+
+inline __m512 grad(const Tables& t, __m512i h, __m512 x, __m512 y, __m512 z) {
+    __m512 r = _mm512_mul_ps(_mm512_permutexvar_ps(h, t.gx), x);
+    r = _mm512_fmadd_ps(_mm512_permutexvar_ps(h, t.gy), y, r);  // exact: the product is 0 or ±y
+    return _mm512_fmadd_ps(_mm512_permutexvar_ps(h, t.gz), z, r);
+}
+
+inline bool octave(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
+                   size_t m, float* out) {
+    __m512 fx[4], fy[4], fz[4];
+    __m512i X, Y, Z;
+    if (!split(px, lambda, m, fx, X) || !split(py, lambda, m, fy, Y) || !split(pz, lambda, m, fz, Z)) return false;
+    const Tables t(l);
+    const __m512i one = _mm512_set1_epi8(1);
+    // Perlin's hash chain P[P[P[X] + Y] + Z] for the eight corners, mod 256.
+    __m512i PX = lookup(t, X), PX1 = lookup(t, _mm512_add_epi8(X, one));
+    __m512i Y1 = _mm512_add_epi8(Y, one);
+    __m512i AA = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX, Y)), Z);
+    __m512i AB = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX, Y1)), Z);
+    __m512i BA = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX1, Y)), Z);
+    __m512i BB = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX1, Y1)), Z);
+    __m512i h000 = lookup(t, AA), h100 = lookup(t, BA), h010 = lookup(t, AB), h110 = lookup(t, BB);
+    __m512i h001 = lookup(t, _mm512_add_epi8(AA, one)), h101 = lookup(t, _mm512_add_epi8(BA, one));
+    __m512i h011 = lookup(t, _mm512_add_epi8(AB, one)), h111 = lookup(t, _mm512_add_epi8(BB, one));
+    const __m512 k1 = _mm512_set1_ps(1), zero = _mm512_setzero_ps();
+    for (int g = 0; g < 4; ++g) {
+        if (size_t(16 * g) >= m) break;
+        const unsigned sh = unsigned(8 * g);
+        auto at = [&](__m512i h) { return _mm512_srli_epi32(h, sh); };  // VPERMPS reads bits 0–3 only
+        __m512 x = fx[g], y = fy[g], z = fz[g];
+        __m512 x1 = _mm512_sub_ps(x, k1), y1 = _mm512_sub_ps(y, k1), z1 = _mm512_sub_ps(z, k1);
+        __m512 u = fade(x), v = fade(y), w = fade(z);
+        __m512 r = lerp(w,
+                        lerp(v, lerp(u, grad(t, at(h000), x, y, z), grad(t, at(h100), x1, y, z)),
+                             lerp(u, grad(t, at(h010), x, y1, z), grad(t, at(h110), x1, y1, z))),
+                        lerp(v, lerp(u, grad(t, at(h001), x, y, z1), grad(t, at(h101), x1, y, z1)),
+                             lerp(u, grad(t, at(h011), x, y1, z1), grad(t, at(h111), x1, y1, z1))));
+        size_t left = m - size_t(16 * g);
+        __mmask16 sm = left >= 16 ? 0xFFFF : __mmask16((1u << left) - 1);
+        _mm512_mask_storeu_ps(out + 16 * g, sm, _mm512_add_ps(r, zero));
+    }
+    return true;
+}
+
+}  // namespace vbmi
