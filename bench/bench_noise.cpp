@@ -21,6 +21,7 @@
 #include "texbake/bake.h"
 #include "texbake/graph.h"
 #include "texbake/noise.h"
+#include "texbake/version.h"
 
 namespace {
 
@@ -76,6 +77,23 @@ int main(int argc, char** argv) {
         sink = acc;
     });
 
+    // texbake's batch fbm kernel on the same points, one row at a time (the
+    // coordinates computed per row as the libnoise loop computes them per call).
+    std::vector<double> rowX(size), rowY(size), rowZ(size, z);
+    std::vector<float> rowOut(size);
+    double tKernel = timeIt(runs, [&] {
+        float acc = 0;
+        for (int j = 0; j < size; ++j) {
+            for (int i = 0; i < size; ++i) {
+                rowX[i] = scale * (i + 0.5) / size;
+                rowY[i] = scale * (1 - (j + 0.5) / size);
+            }
+            texbake::fbm(lattice, rowX.data(), rowY.data(), rowZ.data(), rowOut.data(), size_t(size), 8, 1.99, 0.5f);
+            acc += rowOut[j % size];
+        }
+        sink = acc;
+    });
+
     // libnoise's Perlin module with the same octaves, lacunarity and persistence.
     noise::module::Perlin perlin;
     perlin.SetOctaveCount(8);
@@ -96,8 +114,12 @@ int main(int argc, char** argv) {
     std::printf("%-44s %10.1f %14.3g %9.2fx\n", "libnoise Perlin module (8 octaves)", ns(tLibnoise), samples / tLibnoise, 1.0);
     std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake scalar per-sample baseline", ns(tScalar), samples / tScalar,
                 tLibnoise / tScalar);
-    std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake render path (batches, fbm node)", ns(tBatch), samples / tBatch,
-                tLibnoise / tBatch);
-    std::printf("\ntexbake batch vs its scalar baseline: %.2fx\n", tScalar / tBatch);
+    std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake fbm kernel (texbake::fbm, rows)", ns(tKernel),
+                samples / tKernel, tLibnoise / tKernel);
+    std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake render path (whole bake, fbm node)", ns(tBatch),
+                samples / tBatch, tLibnoise / tBatch);
+    std::printf("\ntexbake vs its scalar baseline: kernel %.2fx, render path %.2fx\n", tScalar / tKernel,
+                tScalar / tBatch);
+    std::printf("instruction set: %s\n", texbake::isaName());
     return 0;
 }

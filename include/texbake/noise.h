@@ -42,6 +42,12 @@ float noise(const NoiseLattice& lattice, double x, double y, double z, const Noi
 void noise(const NoiseLattice& lattice, const double* x, const double* y, const double* z, float* out, size_t n,
            const NoisePeriod& period = {});
 
+/// fBm at n points with every octave at full weight (no filter clamp):
+/// out[i] = Σₖ<octaves ωᵏ · noise(λᵏ · p[i]), λ = lacunarity, ω = omega.
+/// The same kernel as the fbm node with aamode "none".
+void fbm(const NoiseLattice& lattice, const double* x, const double* y, const double* z, float* out, size_t n,
+         int octaves, double lacunarity = 1.99, float omega = 0.5f);
+
 /// The mean of |noise| over space for Perlin's gradients: 0.2203, measured
 /// over 2·10⁶ random points by the test "noise stays inside its true range"
 /// (standard error 2·10⁻⁴; pbrt-notes.md gives ≈ 0.22). Turbulence adds it

@@ -176,16 +176,26 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
             w.rx.resize(n);
             w.ry.resize(n);
             w.pixel.resize(n);
-            for (size_t i = 0; i < n; ++i) {
+            if (!opt.reference) {
+                // One sample per pixel centre, walking the tile's rows.
+                int x = t.x0 + int(start % tw), y = t.y0 + int(start / tw);
+                for (size_t i = 0; i < n; ++i) {
+                    w.pixel[i] = uint32_t(size_t(y) * scene.width + x);
+                    w.rx[i] = x + 0.5;
+                    w.ry[i] = y + 0.5;
+                    if (++x == t.x1) {
+                        x = t.x0;
+                        ++y;
+                    }
+                }
+            }
+            for (size_t i = 0; i < n && opt.reference; ++i) {
                 size_t g_ = start + i, local = g_ / spp;
                 int k = int(g_ % spp);
                 int x = t.x0 + int(local % tw), y = t.y0 + int(local / tw);
                 uint32_t pix = uint32_t(size_t(y) * scene.width + x);
                 w.pixel[i] = pix;
-                if (!opt.reference) {
-                    w.rx[i] = x + 0.5;
-                    w.ry[i] = y + 0.5;
-                } else {
+                {
                     uint32_t h = hash32(pix, uint32_t(k), 0x2efe2e9cU);
                     w.rx[i] = x + (k % nx + double(unitFloat(h))) / nx;
                     w.ry[i] = y + (k / nx + double(unitFloat(hash32(h)))) / ny;
@@ -198,11 +208,15 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
             for (size_t o = 0; o < g.outputs.size(); ++o) {
                 ConstChannels out = g.program.output(w.scratch, o);
                 if (!opt.reference) {
+                    int x = t.x0 + int(start % tw), y = t.y0 + int(start / tw);
                     for (size_t i = 0; i < n; ++i) {
                         float v[3];
                         for (int c = 0; c < out.count; ++c) v[c] = out.c[c][i];
-                        int x = t.x0 + int((start + i) % tw), y = t.y0 + int((start + i) / tw);
                         store(o, x, y, v, w.batch.hit[i]);
+                        if (++x == t.x1) {
+                            x = t.x0;
+                            ++y;
+                        }
                     }
                 } else {
                     size_t base = 0;

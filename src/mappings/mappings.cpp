@@ -158,18 +158,19 @@ class SolidMapping final : public Mapping {
     bool is3D() const override { return true; }
     void map3D(const SampleBatch& b, TexCoord3D& tc) const override {
         tc.resize(b.n);
+        const Transform m = textureFromSurface_;  // a local copy: no aliasing with the outputs, so it vectorises
         for (size_t i = 0; i < b.n; ++i) {
-            Mapped m = applyTransform(textureFromSurface_, b, i);
+            Mapped q = applyTransform(m, b, i);
             // Points stay double: far from the origin the lattice split needs it.
-            tc.p.x[i] = m.q.x;
-            tc.p.y[i] = m.q.y;
-            tc.p.z[i] = m.q.z;
-            tc.dpdx.x[i] = finiteOr0(m.dx.x);
-            tc.dpdx.y[i] = finiteOr0(m.dx.y);
-            tc.dpdx.z[i] = finiteOr0(m.dx.z);
-            tc.dpdy.x[i] = finiteOr0(m.dy.x);
-            tc.dpdy.y[i] = finiteOr0(m.dy.y);
-            tc.dpdy.z[i] = finiteOr0(m.dy.z);
+            tc.p.x[i] = q.q.x;
+            tc.p.y[i] = q.q.y;
+            tc.p.z[i] = q.q.z;
+            tc.dpdx.x[i] = finiteOr0(q.dx.x);
+            tc.dpdx.y[i] = finiteOr0(q.dx.y);
+            tc.dpdx.z[i] = finiteOr0(q.dx.z);
+            tc.dpdy.x[i] = finiteOr0(q.dy.x);
+            tc.dpdy.y[i] = finiteOr0(q.dy.y);
+            tc.dpdy.z[i] = finiteOr0(q.dy.z);
         }
     }
 

@@ -39,4 +39,16 @@ void octaveSum(const OctaveSettings& s, const TexCoord3D& tc, double scale, floa
     noiseKernels().octaves(job, tc.p.x.data(), tc.p.y.data(), tc.p.z.data(), w.n.data(), out, n);
 }
 
+void fbm(const NoiseLattice& lattice, const double* x, const double* y, const double* z, float* out, size_t n,
+         int octaves, double lacunarity, float omega) {
+    thread_local std::vector<float> count;
+    count.assign(n, float(octaves));
+    OctaveJob job;
+    job.lattice = &lattice;
+    job.lacunarity = lacunarity;
+    job.omega = omega;
+    job.maxOctaves = octaves;
+    noiseKernels().octaves(job, x, y, z, count.data(), out, n);
+}
+
 }  // namespace texbake

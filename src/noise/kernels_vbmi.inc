@@ -42,6 +42,7 @@ inline __m512i lookup(const Tables& t, __m512i i) {
 
 /// Splits λ·in[0..m) into fractions (4 groups of 16 floats) and cells mod
 /// 256 packed as bytes. False when some lane is not finite or |⌊λ·x⌋| ≥ 2³¹.
+template <bool kFull>
 inline bool split(const double* in, double lambda, size_t m, __m512 frac[4], __m512i& cells) {
     const __m512d lam = _mm512_set1_pd(lambda), lim = _mm512_set1_pd(2147483648.0);
     const __m512 belowOne = _mm512_set1_ps(0x1.fffffep-1f);
@@ -52,8 +53,13 @@ inline bool split(const double* in, double lambda, size_t m, __m512 frac[4], __m
         __m256i ci[2];
         for (int h = 0; h < 2; ++h) {
             size_t off = size_t(16 * g + 8 * h);
-            __mmask8 lm = off >= m ? 0 : m - off >= 8 ? 0xFF : __mmask8((1u << (m - off)) - 1);
-            __m512d d = _mm512_mul_pd(_mm512_maskz_loadu_pd(lm, in + off), lam);
+            __m512d d;
+            if (kFull) {
+                d = _mm512_mul_pd(_mm512_loadu_pd(in + off), lam);
+            } else {
+                __mmask8 lm = off >= m ? 0 : m - off >= 8 ? 0xFF : __mmask8((1u << (m - off)) - 1);
+                d = _mm512_mul_pd(_mm512_maskz_loadu_pd(lm, in + off), lam);
+            }
             __m512d fl = _mm512_roundscale_pd(d, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
             good &= _mm512_cmp_pd_mask(_mm512_abs_pd(fl), lim, _CMP_LT_OQ);  // false for NaN too
             f[h] = _mm512_cvtpd_ps(_mm512_sub_pd(d, fl));
@@ -86,11 +92,15 @@ inline __m512 grad(const Tables& t, __m512i h, __m512 x, __m512 y, __m512 z) {
     return _mm512_fmadd_ps(_mm512_permutexvar_ps(h, t.gz), z, r);
 }
 
-inline bool octave(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
-                   size_t m, float* out) {
+/// The 64-sample body; kFull: m = 64, no masks, no tests.
+template <bool kFull>
+inline bool octaveN(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
+                    size_t m, float* out) {
     __m512 fx[4], fy[4], fz[4];
     __m512i X, Y, Z;
-    if (!split(px, lambda, m, fx, X) || !split(py, lambda, m, fy, Y) || !split(pz, lambda, m, fz, Z)) return false;
+    if (!split<kFull>(px, lambda, m, fx, X) || !split<kFull>(py, lambda, m, fy, Y) ||
+        !split<kFull>(pz, lambda, m, fz, Z))
+        return false;
     const Tables t(l);
     const __m512i one = _mm512_set1_epi8(1);
     // Perlin's hash chain P[P[P[X] + Y] + Z] for the eight corners, mod 256.
@@ -105,7 +115,7 @@ inline bool octave(const NoiseLattice& l, const double* px, const double* py, co
     __m512i h011 = lookup(t, _mm512_add_epi8(AB, one)), h111 = lookup(t, _mm512_add_epi8(BB, one));
     const __m512 k1 = _mm512_set1_ps(1), zero = _mm512_setzero_ps();
     for (int g = 0; g < 4; ++g) {
-        if (size_t(16 * g) >= m) break;
+        if (!kFull && size_t(16 * g) >= m) break;
         const unsigned sh = unsigned(8 * g);
         auto at = [&](__m512i h) { return _mm512_srli_epi32(h, sh); };  // VPERMPS reads bits 0–3 only
         __m512 x = fx[g], y = fy[g], z = fz[g];
@@ -116,11 +126,20 @@ inline bool octave(const NoiseLattice& l, const double* px, const double* py, co
                              lerp(u, grad(t, at(h010), x, y1, z), grad(t, at(h110), x1, y1, z))),
                         lerp(v, lerp(u, grad(t, at(h001), x, y, z1), grad(t, at(h101), x1, y, z1)),
                              lerp(u, grad(t, at(h011), x, y1, z1), grad(t, at(h111), x1, y1, z1))));
-        size_t left = m - size_t(16 * g);
-        __mmask16 sm = left >= 16 ? 0xFFFF : __mmask16((1u << left) - 1);
-        _mm512_mask_storeu_ps(out + 16 * g, sm, _mm512_add_ps(r, zero));
+        r = _mm512_add_ps(r, zero);
+        if (kFull) {
+            _mm512_storeu_ps(out + 16 * g, r);
+        } else {
+            size_t left = m - size_t(16 * g);
+            _mm512_mask_storeu_ps(out + 16 * g, left >= 16 ? 0xFFFF : __mmask16((1u << left) - 1), r);
+        }
     }
     return true;
+}
+
+inline bool octave(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
+                   size_t m, float* out) {
+    return m == 64 ? octaveN<true>(l, px, py, pz, lambda, m, out) : octaveN<false>(l, px, py, pz, lambda, m, out);
 }
 
 }  // namespace vbmi
