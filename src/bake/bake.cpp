@@ -22,35 +22,38 @@ constexpr size_t kBatch = 256;
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
-/// Converts one float to the output dtype and stores it.
-inline void encodeValue(const BakedImage& img, bool srgb, float v, uint8_t* dst) {
-    switch (img.dtype) {
-        case DType::UInt8: {
-            if (!(v == v)) v = 0;  // NaN
-            if (srgb) v = srgbEncode(v);
-            float q = std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f;
-            *dst = uint8_t(q);
-            break;
-        }
-        case DType::UInt16: {
-            if (!(v == v)) v = 0;
-            if (srgb) v = srgbEncode(v);
-            uint16_t q = uint16_t(std::clamp(v, 0.0f, 1.0f) * 65535.0f + 0.5f);
-            std::memcpy(dst, &q, 2);
-            break;
-        }
-        case DType::Half: {
-            if (srgb) v = srgbEncode(v);
-            Imath::half h(v);
-            uint16_t bits = h.bits();
-            std::memcpy(dst, &bits, 2);
-            break;
-        }
-        case DType::Float:
-            if (srgb) v = srgbEncode(v);
-            std::memcpy(dst, &v, 4);
-            break;
+/// Converts one float to the output dtype D and stores it.
+template <DType D>
+inline void encodeAs(bool srgb, float v, uint8_t* dst) {
+    if constexpr (D == DType::UInt8) {
+        if (!(v == v)) v = 0;  // NaN
+        if (srgb) v = srgbEncode(v);
+        float q = std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f;
+        *dst = uint8_t(q);
+    } else if constexpr (D == DType::UInt16) {
+        if (!(v == v)) v = 0;
+        if (srgb) v = srgbEncode(v);
+        uint16_t q = uint16_t(std::clamp(v, 0.0f, 1.0f) * 65535.0f + 0.5f);
+        std::memcpy(dst, &q, 2);
+    } else if constexpr (D == DType::Half) {
+        if (srgb) v = srgbEncode(v);
+        Imath::half h(v);
+        uint16_t bits = h.bits();
+        std::memcpy(dst, &bits, 2);
+    } else {
+        if (srgb) v = srgbEncode(v);
+        std::memcpy(dst, &v, 4);
     }
+}
+
+/// Stores n consecutive pixels of one row: channel values from `out`
+/// starting at sample i0, the background where the camera ray missed.
+template <DType D>
+void encodeRun(const ConstChannels& out, size_t i0, size_t n, const uint8_t* hit, const float* background,
+               bool srgb, int channels, uint8_t* dst) {
+    constexpr size_t bpv = D == DType::UInt8 ? 1 : D == DType::Float ? 4 : 2;
+    for (size_t i = i0; i < i0 + n; ++i)
+        for (int c = 0; c < channels; ++c, dst += bpv) encodeAs<D>(srgb, hit[i] ? out.c[c][i] : background[c], dst);
 }
 
 struct Tile {
@@ -154,13 +157,19 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
     int nx = 1, ny = 1;
     stratumCounts(spp, nx, ny);
 
-    // Writes pixel (x, y) of output o from channel values v (background on a miss).
-    auto store = [&](size_t o, int x, int y, const float* v, bool hit) {
+    // Writes n samples from sample i0 on, which lie on row y from column x
+    // on, into output o.
+    auto storeRun = [&](size_t o, const ConstChannels& out, size_t i0, size_t n, int x, int y, const uint8_t* hit) {
         BakedImage& img = images[o];
-        size_t bpv = img.bytesPerValue();
-        uint8_t* dst = img.bytes.data() + ((size_t(y - y0) * W + (x - x0)) * img.channels) * bpv;
-        for (int c = 0; c < img.channels; ++c)
-            encodeValue(img, g.outputs[o].srgb, hit ? v[c] : g.background[c], dst + c * bpv);
+        uint8_t* dst = img.bytes.data() + ((size_t(y - y0) * W + (x - x0)) * img.channels) * img.bytesPerValue();
+        const bool srgb = g.outputs[o].srgb;
+        const float* bg = g.background;
+        switch (img.dtype) {
+            case DType::UInt8: encodeRun<DType::UInt8>(out, i0, n, hit, bg, srgb, img.channels, dst); break;
+            case DType::UInt16: encodeRun<DType::UInt16>(out, i0, n, hit, bg, srgb, img.channels, dst); break;
+            case DType::Half: encodeRun<DType::Half>(out, i0, n, hit, bg, srgb, img.channels, dst); break;
+            case DType::Float: encodeRun<DType::Float>(out, i0, n, hit, bg, srgb, img.channels, dst); break;
+        }
     };
 
     auto runTile = [&](Worker& w, const Tile& t) {
@@ -209,14 +218,12 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
                 ConstChannels out = g.program.output(w.scratch, o);
                 if (!opt.reference) {
                     int x = t.x0 + int(start % tw), y = t.y0 + int(start / tw);
-                    for (size_t i = 0; i < n; ++i) {
-                        float v[3];
-                        for (int c = 0; c < out.count; ++c) v[c] = out.c[c][i];
-                        store(o, x, y, v, w.batch.hit[i]);
-                        if (++x == t.x1) {
-                            x = t.x0;
-                            ++y;
-                        }
+                    for (size_t i = 0; i < n;) {
+                        size_t run = std::min(n - i, size_t(t.x1 - x));
+                        storeRun(o, out, i, run, x, y, w.batch.hit.data());
+                        i += run;
+                        x = t.x0;
+                        ++y;
                     }
                 } else {
                     size_t base = 0;
@@ -238,9 +245,13 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
                 size_t base = 0;
                 for (size_t o = 0; o < g.outputs.size(); ++o) {
                     float v[3];
+                    ConstChannels one;
+                    one.count = g.outputs[o].channels;
+                    for (int c = 0; c < 3; ++c) one.c[c] = &v[c];
                     for (int c = 0; c < g.outputs[o].channels; ++c)
                         v[c] = float(w.sums[local * maxChannels + base + c] / spp);
-                    store(o, x, y, v, true);
+                    const uint8_t hit = 1;
+                    storeRun(o, one, 0, 1, x, y, &hit);
                     base += g.outputs[o].channels;
                 }
             }

@@ -158,20 +158,33 @@ class SolidMapping final : public Mapping {
     bool is3D() const override { return true; }
     void map3D(const SampleBatch& b, TexCoord3D& tc) const override {
         tc.resize(b.n);
-        const Transform m = textureFromSurface_;  // a local copy: no aliasing with the outputs, so it vectorises
-        for (size_t i = 0; i < b.n; ++i) {
-            Mapped q = applyTransform(m, b, i);
-            // Points stay double: far from the origin the lattice split needs it.
-            tc.p.x[i] = q.q.x;
-            tc.p.y[i] = q.q.y;
-            tc.p.z[i] = q.q.z;
-            tc.dpdx.x[i] = finiteOr0(q.dx.x);
-            tc.dpdx.y[i] = finiteOr0(q.dx.y);
-            tc.dpdx.z[i] = finiteOr0(q.dx.z);
-            tc.dpdy.x[i] = finiteOr0(q.dy.x);
-            tc.dpdy.y[i] = finiteOr0(q.dy.y);
-            tc.dpdy.z[i] = finiteOr0(q.dy.z);
+        // applyTransform's arithmetic, one array at a time so the loops vectorise.
+        const std::array<double, 16> m = textureFromSurface_.m;
+        const size_t n = b.n;
+        const double *__restrict x = b.p.x.data(), *__restrict y = b.p.y.data(), *__restrict z = b.p.z.data();
+        double *__restrict qx = tc.p.x.data(), *__restrict qy = tc.p.y.data(), *__restrict qz = tc.p.z.data();
+        // Points stay double: far from the origin the lattice split needs it.
+        for (size_t i = 0; i < n; ++i) {
+            qx[i] = m[0] * x[i] + m[1] * y[i] + m[2] * z[i] + m[3];
+            qy[i] = m[4] * x[i] + m[5] * y[i] + m[6] * z[i] + m[7];
+            qz[i] = m[8] * x[i] + m[9] * y[i] + m[10] * z[i] + m[11];
         }
+        auto vectors = [&](const Vec3Array<float>& d, Vec3Array<float>& out) {
+            const float *__restrict dx = d.x.data(), *__restrict dy = d.y.data(), *__restrict dz = d.z.data();
+            float *__restrict ox = out.x.data(), *__restrict oy = out.y.data(), *__restrict oz = out.z.data();
+            auto finite = [](double v) {  // finiteOr0, branch-free
+                float f = float(v);
+                return std::abs(f) <= 3.40282347e38f ? f : 0.0f;
+            };
+            for (size_t i = 0; i < n; ++i) {
+                double a = dx[i], c = dy[i], e = dz[i];
+                ox[i] = finite(m[0] * a + m[1] * c + m[2] * e);
+                oy[i] = finite(m[4] * a + m[5] * c + m[6] * e);
+                oz[i] = finite(m[8] * a + m[9] * c + m[10] * e);
+            }
+        };
+        vectors(b.dpdx, tc.dpdx);
+        vectors(b.dpdy, tc.dpdy);
     }
 
   private:
