@@ -12,3 +12,7 @@ endif()
 add_executable(texbake_bench_image bench_image.cpp)
 target_include_directories(texbake_bench_image PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(texbake_bench_image PRIVATE texbake OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util texbake_warnings)
+
+add_executable(texbake_bench_bake bench_bake.cpp)
+target_compile_definitions(texbake_bench_bake PRIVATE TEXBAKE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/data/examples")
+target_link_libraries(texbake_bench_bake PRIVATE texbake texbake_warnings)

@@ -30,6 +30,7 @@ struct BakedImage {
     int width = 0, height = 0, channels = 1;
     DType dtype = DType::UInt8;
     std::vector<uint8_t> bytes;
+    int compression = -1;  ///< for the writer: PNG zlib level 0–9, −1 = kDefaultPngLevel
     size_t bytesPerValue() const;
     float valueAsFloat(size_t index) const;  ///< decoded back to float (no sRGB decode)
 };
@@ -56,6 +57,10 @@ void writeImageAtomic(const std::filesystem::path& path, const BakedImage& image
                       const std::vector<std::pair<std::string, std::string>>& metadata);
 
 using Metadata = std::vector<std::pair<std::string, std::string>>;
+
+/// The zlib level PNGs are written with unless the output or --compression
+/// says otherwise (docs/performance.md has the measured trade-off).
+constexpr int kDefaultPngLevel = 3;
 
 /// SIGINT and SIGTERM remove the temporaries being written, then end the
 /// process as the signal would; finished files are never touched.

@@ -55,6 +55,7 @@ struct OutputSpec {
     DType dtype = DType::UInt8;
     bool srgb = true;      ///< encode with the sRGB curve (integer files by default)
     int channels = 1;      ///< 1 for a float node, 3 for RGB
+    int compression = -1;  ///< PNG: zlib level 0–9; −1: the default (kDefaultPngLevel)
 };
 
 struct CompileOptions {

@@ -62,7 +62,7 @@ void writeOne(const std::filesystem::path& file, const BakedImage& img,
     for (auto& [k, v] : metadata) spec.attribute(k, v);
     spec.attribute("DateTime", reproducibleDateTime());
     std::string ext = file.extension().string();
-    if (ext == ".png") spec.attribute("png:compressionLevel", 6);
+    if (ext == ".png") spec.attribute("png:compressionLevel", img.compression >= 0 ? img.compression : kDefaultPngLevel);
     if (ext == ".exr") spec.attribute("compression", "zip");
     if (!out->open(file.string(), spec)) throw Error(label, "cannot open for writing: " + out->geterror());
     if (!out->write_image(oiioType(img.dtype), img.bytes.data())) {

@@ -24,7 +24,7 @@ namespace {
 struct RenderArgs {
     std::string graph, output, node, res, outdir, region, tile, variants, name;
     std::vector<std::string> sets, limits;
-    int threads = 0, spp = 64;
+    int threads = 0, spp = 64, compression = -1;
     bool reference = false, stats = false, json = false, quiet = false, progress = false, allowAnyPath = false;
     long long maxPixels = 1LL << 28;
 };
@@ -131,6 +131,8 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
     BakeOptions bo = base;
     bo.onTile = [&bar](size_t done, size_t total) { bar.update(done, total); };
     std::vector<BakedImage> images = bake(cg, bo, &stats);
+    for (size_t i = 0; i < images.size(); ++i)
+        images[i].compression = a.compression >= 0 ? a.compression : cg.outputs[i].compression;
     auto t2 = Clock::now();
     writeImagesAtomic(paths, images, provenance(g, cg, bo), perOutput(cg));
     auto t3 = Clock::now();
@@ -364,6 +366,9 @@ void addRender(CLI::App& app, int& status) {
     c->add_option("--set", a->sets, "override a parameter: NODE.PARAM=JSON (repeatable)");
     c->add_option("--outdir", a->outdir, "folder for the graph's output files");
     c->add_option("--threads", a->threads, "threads (default: all cores)")->check(CLI::Range(0, 1024));
+    c->add_option("--compression", a->compression,
+                  "PNG zlib level for every PNG written: 0 fastest ... 9 smallest (default: the output's, else 3)")
+        ->check(CLI::Range(0, 9));
     c->add_flag("--reference", a->reference, "bake the ground truth: mean of --spp point samples, no antialiasing");
     c->add_option("--spp", a->spp, "samples per pixel for --reference (default 64)")->check(CLI::Range(1, 65536));
     c->add_option("--region", a->region, "bake only the window X0,Y0,X1,Y1 of the full image (X1, Y1 exclusive)");

@@ -141,7 +141,7 @@ const char* dtypeName(DType d) {
 
 OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequired) {
     if (!o.is_object()) throw Error(pointer, "expected {\"node\": ..., \"file\": ...}, got " + describeJson(o));
-    checkKeys(o, pointer, {"node", "file", "encoding", "dtype"}, "an output");
+    checkKeys(o, pointer, {"node", "file", "encoding", "dtype", "compression"}, "an output");
     OutputSpec out;
     out.pointer = pointer;
     if (!o.contains("node") || !o["node"].is_string()) throw Error(pointer + "/node", "an output needs \"node\": a node name");
@@ -185,6 +185,16 @@ OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequi
         if (o["encoding"] == "sRGB") out.srgb = true;
         else if (o["encoding"] == "linear") out.srgb = false;
         else throw Error(pointer + "/encoding", "expected \"sRGB\" or \"linear\", got " + describeJson(o["encoding"]));
+    }
+    if (o.contains("compression")) {
+        const json& c = o["compression"];
+        if (std::string(f->ext) != ".png")
+            throw Error(pointer + "/compression", "compression is a PNG option (the zlib level); " +
+                                                      std::string(f->ext) + " files have none here");
+        if (!c.is_number_integer() || c.get<int64_t>() < 0 || c.get<int64_t>() > 9)
+            throw Error(pointer + "/compression", "expected a zlib level from 0 (none, fastest) to 9 (smallest), got " +
+                                                      describeJson(c));
+        out.compression = c.get<int>();
     }
     return out;
 }
@@ -342,6 +352,8 @@ static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const 
                 json replaced = outs[i];
                 replaced["file"] = options.onlyFile;
                 replaced.erase("dtype");
+                if (formatOf(options.onlyFile) && std::string(formatOf(options.onlyFile)->ext) != ".png")
+                    replaced.erase("compression");  // a PNG option; the new format has none
                 o = parseOutput(replaced, "-o", true);
                 o.pointer = "/outputs/0";
             }

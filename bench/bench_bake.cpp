@@ -1,0 +1,85 @@
+// A whole 2048² bake of every example graph (data/examples/*.json), on one
+// thread and on all threads, in one run: the render path end to end (scene,
+// mappings, program, encode to the output dtype; not the file write). Prints
+// the medians and the multi-thread speed-up.
+//
+//   ./build/bench/texbake_bench_bake [--size N] [--runs R] [--threads T] [DIR]
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "harness.h"
+#include "texbake/bake.h"
+#include "texbake/graph.h"
+#include "texbake/version.h"
+
+namespace {
+
+volatile float sink;
+
+double bakeOnce(const texbake::CompiledGraph& cg, int threads) {
+    texbake::BakeOptions bo;
+    bo.threads = threads;
+    texbake::BakeStats st;
+    auto images = texbake::bake(cg, bo, &st);
+    sink = images[0].valueAsFloat(images[0].bytes.size() / images[0].bytesPerValue() / 2);
+    return st.evalSeconds;
+}
+
+/// Medians of one-thread and T-thread bakes, the runs interleaved so that
+/// the machine's drift (it is shared and noisy) falls on both alike.
+void bakeSeconds(const texbake::CompiledGraph& cg, int threads, int runs, double& t1, double& tN) {
+    std::vector<double> a, b;
+    for (int r = 0; r < runs; ++r) {
+        a.push_back(bakeOnce(cg, 1));
+        b.push_back(bakeOnce(cg, threads));
+    }
+    t1 = texbake::bench::median(a);
+    tN = texbake::bench::median(b);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    int size = 2048, runs = 3, threads = int(std::max(1u, std::thread::hardware_concurrency()));
+    std::filesystem::path dir = TEXBAKE_EXAMPLES_DIR;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--size") && i + 1 < argc) size = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::atoi(argv[++i]);
+        else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
+        else dir = argv[i];
+    }
+    std::vector<std::filesystem::path> graphs;
+    for (auto& e : std::filesystem::directory_iterator(dir))
+        if (e.path().extension() == ".json") graphs.push_back(e.path());
+    std::sort(graphs.begin(), graphs.end());
+
+    std::printf("whole %dx%d bakes of %s, evaluate + encode (no file write), median of %d runs, %s\n\n", size,
+                size, dir.filename().c_str(), runs, texbake::isaName());
+    std::printf("%-30s %11s %11s %12s %9s\n", "example", "1 thread", std::to_string(threads).append(" threads").c_str(),
+                "ns/sample(1)", "speed-up");
+    double sum1 = 0, sumN = 0;
+    std::vector<double> ups;
+    for (auto& path : graphs) {
+        auto g = texbake::Graph::load(path);
+        auto cg = texbake::compile(g);
+        cg->scene.width = cg->scene.height = size;
+        double t1, tN;
+        bakeSeconds(*cg, threads, runs, t1, tN);
+        sum1 += t1;
+        sumN += tN;
+        ups.push_back(t1 / tN);
+        std::printf("%-30s %9.1f ms %9.1f ms %12.1f %8.2fx\n", path.stem().c_str(), t1 * 1e3, tN * 1e3,
+                    t1 * 1e9 / (double(size) * size), t1 / tN);
+    }
+    std::printf("%-30s %9.1f ms %9.1f ms %12s %8.2fx\n", "all examples", sum1 * 1e3, sumN * 1e3, "", sum1 / sumN);
+    std::printf("\nspeed-up with %d threads: total %.2fx, median over examples %.2fx, lowest %.2fx\n", threads,
+                sum1 / sumN, texbake::bench::median(ups), *std::min_element(ups.begin(), ups.end()));
+    return 0;
+}
