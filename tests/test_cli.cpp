@@ -29,6 +29,10 @@ const BadCase kBadCases[] = {
      "/nodes/c/tex3: unknown parameter \"tex3\" for checkerboard; did you mean \"tex1\"?"},
     {"unknown enum", R"({"version":1,"nodes":{"c":{"type":"checkerboard","aamode":"closedfrom"}},"outputs":[{"node":"c","file":"c.png"}]})",
      "/nodes/c/aamode: unknown value \"closedfrom\"; did you mean \"closedform\"? (choices: none, closedform, supersample)"},
+    {"compression on exr", R"({"version":1,"nodes":{"c":{"type":"checkerboard"}},"outputs":[{"node":"c","file":"c.exr","compression":3}]})",
+     "/outputs/0/compression: compression is a PNG option (the zlib level); .exr files have none here"},
+    {"compression level", R"({"version":1,"nodes":{"c":{"type":"checkerboard"}},"outputs":[{"node":"c","file":"c.png","compression":10}]})",
+     "/outputs/0/compression: expected a zlib level from 0 (none, fastest) to 9 (smallest), got the number 10"},
     {"wrong value type", R"({"version":1,"nodes":{"c":{"type":"checkerboard","dimension":"two"}},"outputs":[{"node":"c","file":"c.png"}]})",
      "/nodes/c/dimension: expected an integer, got the string \"two\""},
     {"wrong float type", R"({"version":1,"nodes":{"m":{"type":"mapping","kind":"uv","uscale":"8"},"c":{"type":"uv","mapping":"m"}},"outputs":[{"node":"c","file":"c.png"}]})",
@@ -292,4 +296,27 @@ TEST_CASE("an interrupted bake (SIGINT, SIGTERM) leaves no temporaries and earli
         CHECK(!fs::exists(dir / "out.exr"));
         for (auto& e : fs::directory_iterator(dir)) CHECK(e.path().filename().string().find(".texbake-") == std::string::npos);
     }
+}
+
+// The zlib level changes the file, never the pixels: level 0 stores the
+// image uncompressed (larger than W·H·3 bytes), 9 compresses a smooth fbm
+// well below level 0; the decoded pixels are the same.
+TEST_CASE("the PNG compression level changes the file size, never the pixels") {
+    fs::path dir = testing::scratchDir("compression");
+    fs::path g = dir / "graph.json";
+    testing::writeFile(g, R"({"version": 1, "resolution": [128, 96], "nodes": {"f": {"type": "fbm"},
+        "c": {"type": "mix", "tex1": [0.1, 0.2, 0.3], "tex2": [0.9, 0.8, 0.5], "amount": "f"}},
+        "outputs": [{"node": "c", "file": "a.png", "compression": 0}]})");
+    auto a = runTexbake("render " + g.string());
+    REQUIRE(a.status == 0);
+    auto b = runTexbake("render " + g.string() + " --compression 9 -o " + (dir / "b.png").string());
+    REQUIRE(b.status == 0);
+    auto c = runTexbake("render " + g.string() + " --compression 10 -o " + (dir / "c.png").string());
+    CHECK(c.status != 0);
+    CHECK(!fs::exists(dir / "c.png"));
+    const auto sizeA = fs::file_size(dir / "a.png"), sizeB = fs::file_size(dir / "b.png");
+    CHECK(sizeA > 128u * 96u * 3u);
+    CHECK(sizeB < sizeA / 2);
+    auto d = runTexbake("diff " + (dir / "a.png").string() + " " + (dir / "b.png").string() + " --fail 0 --warn 0");
+    CHECK(d.status == 0);
 }

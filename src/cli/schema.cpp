@@ -91,7 +91,9 @@ nlohmann::ordered_json graphSchema(const Registry& r) {
          {{"node", {{"type", "string"}}},
           {"file", {{"type", "string"}, {"description", ".png, .exr, .tif, .jpg or .hdr"}}},
           {"encoding", {{"enum", {"sRGB", "linear"}}}},
-          {"dtype", {{"enum", {"uint8", "uint16", "half", "float"}}}}}}};
+          {"dtype", {{"enum", {"uint8", "uint16", "half", "float"}}}},
+          {"compression",
+           {{"type", "integer"}, {"minimum", 0}, {"maximum", 9}, {"description", "PNG only: zlib level (default 3)"}}}}}};
     ordered_json surface = {
         {"type", "object"},
         {"additionalProperties", false},
