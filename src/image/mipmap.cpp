@@ -23,6 +23,30 @@ const float* weightTable() {
     return table.data();
 }
 
+/// The weighted sum of EWA over runs of texels. Along a row r² is the
+/// quadratic A·ss² + bq·ss + c of the texel's offset ss from the centre; it
+/// is stepped by forward differences (exact enough in double: a row holds at
+/// most a few hundred texels) instead of evaluated per texel.
+struct EwaSum {
+    float sum[4] = {0, 0, 0, 0}, wsum = 0;
+    int visited = 0;
+    template <int NC>
+    void add(const float* v, int nc, int len, double ss, double A, double bq, double c, const float* ref,
+             const float* table, int tableSize) {
+        double r = (A * ss + bq) * ss + c, dr = A * (2 * ss + 1) + bq;
+        const double ddr = 2 * A;
+        const int n = NC > 0 ? NC : nc;
+        for (int j = 0; j < len; ++j, v += n, r += dr, dr += ddr) {
+            float r2 = float(r);
+            if (!(r2 < 1)) continue;
+            float wt = table[std::min(int(std::max(r2, 0.0f) * float(tableSize)), tableSize - 1)];
+            for (int k = 0; k < n; ++k) sum[k] += wt * (v[k] - ref[k]);
+            wsum += wt;
+            ++visited;
+        }
+    }
+};
+
 /// One level down: each destination texel is the exact area average of the
 /// source over its footprint. Weights are written as offsets from a reference
 /// texel, so a constant image stays exactly constant.
@@ -72,14 +96,30 @@ MipMap::MipMap(int width, int height, int channels, std::vector<float> level0) :
         levels_.push_back(downsample(levels_.back(), channels));
 }
 
+/// i modulo size, in [0, size); no division for the usual i already inside.
+static inline int wrapRepeat(int i, int size) {
+    if (unsigned(i) < unsigned(size)) return i;
+    i %= size;
+    return i < 0 ? i + size : i;
+}
+
+/// ⌊v⌋ and ⌈v⌉ for |v| < 2³¹ without a libm call (the library's baseline
+/// x86-64 has no rounding instruction).
+static inline int floorSmall(double v) {
+    int i = int(v);
+    return i - (v < i);
+}
+static inline int ceilSmall(double v) {
+    int i = int(v);
+    return i + (v > i);
+}
+
 void MipMap::texel(int level, int x, int y, Wrap wrap, float* out) const {
     const ImageLevel& l = levels_[level];
     switch (wrap) {
         case Wrap::Repeat:
-            x %= l.width;
-            y %= l.height;
-            if (x < 0) x += l.width;
-            if (y < 0) y += l.height;
+            x = wrapRepeat(x, l.width);
+            y = wrapRepeat(y, l.height);
             break;
         case Wrap::Clamp:
             x = std::clamp(x, 0, l.width - 1);
@@ -164,6 +204,7 @@ int MipMap::ewaLevel(int level, float s, float t, const float axis0[2], const fl
     auto nearImage = [wrap](double v, int size) {
         if (!std::isfinite(v)) return 0.0;
         if (wrap == Wrap::Repeat) {
+            if (v >= 0 && v < size) return v;  // the usual case: no fmod
             double m = std::fmod(v, double(size));
             return m < 0 ? m + size : m;
         }
@@ -188,19 +229,16 @@ int MipMap::ewaLevel(int level, float s, float t, const float axis0[2], const fl
         bilinear(level, s, t, wrap, out);
         return 0;
     }
-    int t0 = int(std::ceil(y - tHalf)), t1 = int(std::floor(y + tHalf));
+    int t0 = ceilSmall(y - tHalf), t1 = floorSmall(y + tHalf);
     const float* table = weightTable();
     float ref[4];
     int refX = floorToInt(x + 0.5, l.width), refY = floorToInt(y + 0.5, l.height);
     texel(level, refX, refY, wrap, ref);
     const int nc = channels_, w = l.width, h = l.height;
-    float sum[4] = {0, 0, 0, 0}, wsum = 0;
-    int visited = 0;
+    const double inv2A = 0.5 / A;
+    EwaSum acc;
     auto wrapIndex = [wrap](int i, int size) {
-        if (wrap == Wrap::Repeat) {
-            i %= size;
-            return i < 0 ? i + size : i;
-        }
+        if (wrap == Wrap::Repeat) return wrapRepeat(i, size);
         return std::clamp(i, 0, size - 1);  // clamp; black is handled by the caller
     };
     for (int it = t0; it <= t1; ++it) {
@@ -210,26 +248,29 @@ int MipMap::ewaLevel(int level, float s, float t, const float axis0[2], const fl
         double disc = bq * bq - 4 * A * cq;
         if (disc < 0) continue;
         double root = std::sqrt(disc);
-        int s0 = int(std::ceil(x + (-bq - root) / (2 * A))), s1 = int(std::floor(x + (-bq + root) / (2 * A)));
+        int s0 = ceilSmall(x + (-bq - root) * inv2A), s1 = floorSmall(x + (-bq + root) * inv2A);
         if (wrap == Wrap::Black) {
             s0 = std::max(s0, 0);
             s1 = std::min(s1, w - 1);
         }
         const float* row = &l.texels[size_t(wrapIndex(it, h)) * w * nc];
-        int xi = wrapIndex(s0, w);
-        for (int is = s0; is <= s1; ++is, ++xi) {
-            if (xi == w) xi = wrap == Wrap::Repeat ? 0 : w - 1;
-            int xc = wrap == Wrap::Clamp ? std::clamp(is, 0, w - 1) : xi;
-            double ss = is - x;
-            float r2 = float(A * ss * ss + B * ss * tt + C * tt * tt);
-            if (r2 >= 1) continue;
-            float wt = table[std::min(int(r2 * kWeightTableSize), kWeightTableSize - 1)];
-            const float* v = row + size_t(xc) * nc;
-            for (int k = 0; k < nc; ++k) sum[k] += wt * (v[k] - ref[k]);
-            wsum += wt;
-            ++visited;
+        // The row in runs of consecutive texels: one run inside the image,
+        // more where it wraps (repeat) or leaves it (clamp: one texel each).
+        const double cRow = C * tt * tt;
+        for (int is = s0; is <= s1;) {
+            int xi = wrapIndex(is, w), len;
+            if (wrap == Wrap::Repeat) len = std::min(s1 - is + 1, w - xi);
+            else if (is < 0 || is >= w) len = 1;
+            else len = std::min(s1, w - 1) - is + 1;
+            const float* first = row + size_t(xi) * nc;
+            if (nc == 3) acc.add<3>(first, nc, len, is - x, A, bq, cRow, ref, table, kWeightTableSize);
+            else if (nc == 1) acc.add<1>(first, nc, len, is - x, A, bq, cRow, ref, table, kWeightTableSize);
+            else acc.add<0>(first, nc, len, is - x, A, bq, cRow, ref, table, kWeightTableSize);
+            is += len;
         }
     }
+    float sum[4] = {acc.sum[0], acc.sum[1], acc.sum[2], acc.sum[3]}, wsum = acc.wsum;
+    int visited = acc.visited;
     if (!(wsum > 0)) {
         bilinear(level, s, t, wrap, out);
         return visited;
@@ -265,7 +306,10 @@ void MipMap::ewa(float s, float t, float dsdx, float dtdx, float dsdy, float dtd
         ex = m00 >= m11 ? 1 : 0;
         ey = m00 >= m11 ? 0 : 1;
     }
-    double el = std::hypot(ex, ey);
+    double big = std::max(std::abs(ex), std::abs(ey));  // scaled so the squares cannot under- or overflow
+    ex /= big;
+    ey /= big;
+    double el = std::sqrt(ex * ex + ey * ey);
     ex /= el;
     ey /= el;
     // Clamp the eccentricity: widen the minor axis to major / maxAnisotropy.
