@@ -47,16 +47,18 @@ int main(int argc, char** argv) {
           "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": 4}, {"translate": [0, 0, 0.37]}]}}},
           "outputs": [{"node": "f", "file": "f.exr", "dtype": "float"}]})";
     auto cg = texbake::compile(texbake::Graph::parse(graph, "bench", "."));
-    texbake::BakeOptions bo;
-    bo.threads = 1;
-    std::vector<double> bakeTimes;
+    std::vector<double> bakeTimes, bake2Times;
     for (int r = 0; r < runs; ++r) {
-        texbake::BakeStats st;
-        auto img = texbake::bake(*cg, bo, &st);
-        bakeTimes.push_back(st.evalSeconds);
-        sink = img[0].valueAsFloat(17);
+        for (int threads : {1, 2}) {  // interleaved, so the machine's drift falls on both
+            texbake::BakeOptions bo;
+            bo.threads = threads;
+            texbake::BakeStats st;
+            auto img = texbake::bake(*cg, bo, &st);
+            (threads == 1 ? bakeTimes : bake2Times).push_back(st.evalSeconds);
+            sink = img[0].valueAsFloat(17);
+        }
     }
-    double tBatch = median(bakeTimes);
+    double tBatch = median(bakeTimes), tBatch2 = median(bake2Times);
 
     // texbake's scalar baseline: one sample at a time, octave by octave.
     const texbake::NoiseLattice& lattice = texbake::noiseLattice(0, texbake::NoiseVariant::Perlin);
@@ -109,7 +111,7 @@ int main(int argc, char** argv) {
     });
 
     auto ns = [&](double t) { return t * 1e9 / samples; };
-    std::printf("8-octave fbm, %dx%d grid, 1 thread, median of %d runs\n\n", size, size, runs);
+    std::printf("8-octave fbm, %dx%d grid, 1 thread unless marked, median of %d runs\n\n", size, size, runs);
     std::printf("%-44s %10s %14s %10s\n", "implementation", "ns/sample", "samples/s", "vs libnoise");
     std::printf("%-44s %10.1f %14.3g %9.2fx\n", "libnoise Perlin module (8 octaves)", ns(tLibnoise), samples / tLibnoise, 1.0);
     std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake scalar per-sample baseline", ns(tScalar), samples / tScalar,
@@ -118,7 +120,10 @@ int main(int argc, char** argv) {
                 samples / tKernel, tLibnoise / tKernel);
     std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake render path (whole bake, fbm node)", ns(tBatch),
                 samples / tBatch, tLibnoise / tBatch);
-    std::printf("\ntexbake vs its scalar baseline: kernel %.2fx, render path %.2fx\n", tScalar / tKernel,
+    std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake render path, 2 threads (wall time)", ns(tBatch2),
+                samples / tBatch2, tLibnoise / tBatch2);
+    std::printf("\nrender path, 2 threads vs 1: %.2fx\n", tBatch / tBatch2);
+    std::printf("texbake vs its scalar baseline: kernel %.2fx, render path %.2fx\n", tScalar / tKernel,
                 tScalar / tBatch);
     std::printf("instruction set: %s\n", texbake::isaName());
     return 0;
