@@ -4,7 +4,8 @@
 set -euo pipefail
 packages=(cmake ninja-build g++ clang pkg-config
           libopenimageio-dev libcli11-dev nlohmann-json3-dev doctest-dev
-          fonts-dejavu-core)
+          fonts-dejavu-core
+          libnoise-dev)  # libnoise: the peer of build/bench/texbake_bench_noise only
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
