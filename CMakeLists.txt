@@ -63,6 +63,8 @@ add_library(texbake STATIC
   src/noise/kernels_sse2.cpp
   src/noise/kernels_avx2.cpp
   src/noise/kernels_avx512.cpp
+  src/image/ewa.cpp
+  src/image/ewa_avx512.cpp
   src/textures/basic.cpp
   src/textures/pattern.cpp
   src/textures/checkerboard.cpp
@@ -82,7 +84,7 @@ add_library(texbake::texbake ALIAS texbake)
 # one binary runs on any x86-64 and uses AVX2/AVX-512 where present. No FMA
 # contraction anywhere: every variant then computes the same bits.
 set_source_files_properties(src/noise/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mbmi2")
-set_source_files_properties(src/noise/kernels_avx512.cpp PROPERTIES
+set_source_files_properties(src/noise/kernels_avx512.cpp src/image/ewa_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx512vbmi;-mavx2;-mfma;-mbmi2")
 target_compile_options(texbake PRIVATE -ffp-contract=off)
 target_include_directories(texbake PUBLIC include PRIVATE src)

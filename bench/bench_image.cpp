@@ -111,18 +111,31 @@ int main(int argc, char** argv) {
         double seconds, error;
     };
     std::vector<Row> rows;
+    // The lookups' coordinates packed, for the batch call the image node makes
+    // (batches of 256, as the render path's).
+    std::vector<float> S, T, DSDX, DTDX, DSDY, DTDY;
+    for (size_t i : hits) {
+        S.push_back(tc.s[i]);
+        T.push_back(tc.t[i]);
+        DSDX.push_back(tc.dsdx[i]);
+        DTDX.push_back(tc.dtdx[i]);
+        DSDY.push_back(tc.dsdy[i]);
+        DTDY.push_back(tc.dtdy[i]);
+    }
     auto runTexbake = [&](const char* name, bool ewa, float aniso) {
         double t = timeIt(runs, [&] {
+            if (ewa) {
+                for (size_t k = 0; k < n; k += 256)
+                    mip.ewaBatch(&S[k], &T[k], &DSDX[k], &DTDX[k], &DSDY[k], &DTDY[k], std::min<size_t>(256, n - k),
+                                 aniso, texbake::Wrap::Repeat, &out[k * 3]);
+                return;
+            }
             for (size_t k = 0; k < n; ++k) {
                 size_t i = hits[k];
-                if (ewa)
-                    mip.ewa(tc.s[i], tc.t[i], tc.dsdx[i], tc.dtdx[i], tc.dsdy[i], tc.dtdy[i], aniso,
-                            texbake::Wrap::Repeat, &out[k * 3]);
-                else
-                    mip.trilinear(tc.s[i], tc.t[i],
-                                  std::max(std::max(std::abs(tc.dsdx[i]), std::abs(tc.dtdx[i])),
-                                           std::max(std::abs(tc.dsdy[i]), std::abs(tc.dtdy[i]))),
-                                  texbake::Wrap::Repeat, &out[k * 3]);
+                mip.trilinear(tc.s[i], tc.t[i],
+                              std::max(std::max(std::abs(tc.dsdx[i]), std::abs(tc.dtdx[i])),
+                                       std::max(std::abs(tc.dsdy[i]), std::abs(tc.dtdy[i]))),
+                              texbake::Wrap::Repeat, &out[k * 3]);
             }
         });
         rows.push_back({name, t, rmse(out, ref)});

@@ -5,6 +5,8 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <cmath>
+#include <cstring>
 #include <random>
 
 #include "helpers.h"
@@ -290,4 +292,43 @@ TEST_CASE("on the receding plane with a checker image, RMSE falls in the order p
     CHECK(e[0] > e[1]);
     CHECK(e[1] > e[2]);
     CHECK(e[2] > e[3]);
+}
+
+// The image node runs EWA through ewaBatch, whose texel sums take the
+// AVX-512 kernel where the CPU has it (8 lookups' ellipses in the lanes of
+// one register); ewa() is the scalar definition. They must agree on every
+// bit, for every wrap mode, for grey and RGB, small and large ellipses,
+// centres far outside the image, and the degenerate footprints that take
+// the direct paths.
+TEST_CASE("batched EWA gives the bits of per-lookup EWA, on every wrap mode and channel count") {
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<float> pos(-1.5f, 2.5f), der(-0.05f, 0.05f), tiny(-1e-4f, 1e-4f);
+    for (int channels : {1, 3}) {
+        MipMap mip(37, 24, channels, randomTexels(37, 24, channels, 5));
+        const size_t n = 613;  // several groups of 8 and a tail
+        std::vector<float> s(n), t(n), a(n), b(n), c(n), d(n);
+        for (size_t i = 0; i < n; ++i) {
+            s[i] = pos(rng);
+            t[i] = pos(rng);
+            bool small = i % 3 == 0;
+            a[i] = small ? tiny(rng) : der(rng);
+            b[i] = small ? tiny(rng) : der(rng);
+            c[i] = small ? tiny(rng) : der(rng) * 8;  // long, thin footprints
+            d[i] = small ? tiny(rng) : der(rng) * 8;
+        }
+        s[7] = 1e7f;                 // far away: reduced modulo the image first
+        a[11] = NAN;                 // no footprint: the point
+        c[12] = INFINITY;            // infinite: the top level
+        a[13] = b[13] = c[13] = d[13] = 0;  // a point
+        a[14] = 0.9f, d[14] = 0.9f;  // beyond the pyramid
+        for (Wrap wrap : kWraps)
+            for (float aniso : {1.0f, 8.0f, 64.0f}) {
+                std::vector<float> batch(n * channels), single(n * channels);
+                mip.ewaBatch(s.data(), t.data(), a.data(), b.data(), c.data(), d.data(), n, aniso, wrap,
+                             batch.data());
+                for (size_t i = 0; i < n; ++i) mip.ewa(s[i], t[i], a[i], b[i], c[i], d[i], aniso, wrap, &single[i * channels]);
+                INFO(wrapName(wrap) << ", " << channels << " channels, maxanisotropy " << aniso);
+                CHECK(std::memcmp(batch.data(), single.data(), batch.size() * sizeof(float)) == 0);
+            }
+    }
 }

@@ -1,51 +1,13 @@
 #include "image/mipmap.h"
 
+#include "image/ewa.h"
+
 #include <algorithm>
 #include <cmath>
 
 namespace texbake {
 
 namespace {
-
-constexpr int kWeightTableSize = 128;
-
-/// pbrt's Gaussian EWA weights: exp(−α r²) − exp(−α), α = 2, for r² in [0, 1].
-const float* weightTable() {
-    static const std::vector<float> table = [] {
-        std::vector<float> t(kWeightTableSize);
-        const double alpha = 2;
-        for (int i = 0; i < kWeightTableSize; ++i) {
-            double r2 = double(i) / (kWeightTableSize - 1);
-            t[i] = float(std::exp(-alpha * r2) - std::exp(-alpha));
-        }
-        return t;
-    }();
-    return table.data();
-}
-
-/// The weighted sum of EWA over runs of texels. Along a row r² is the
-/// quadratic A·ss² + bq·ss + c of the texel's offset ss from the centre; it
-/// is stepped by forward differences (exact enough in double: a row holds at
-/// most a few hundred texels) instead of evaluated per texel.
-struct EwaSum {
-    float sum[4] = {0, 0, 0, 0}, wsum = 0;
-    int visited = 0;
-    template <int NC>
-    void add(const float* v, int nc, int len, double ss, double A, double bq, double c, const float* ref,
-             const float* table, int tableSize) {
-        double r = (A * ss + bq) * ss + c, dr = A * (2 * ss + 1) + bq;
-        const double ddr = 2 * A;
-        const int n = NC > 0 ? NC : nc;
-        for (int j = 0; j < len; ++j, v += n, r += dr, dr += ddr) {
-            float r2 = float(r);
-            if (!(r2 < 1)) continue;
-            float wt = table[std::min(int(std::max(r2, 0.0f) * float(tableSize)), tableSize - 1)];
-            for (int k = 0; k < n; ++k) sum[k] += wt * (v[k] - ref[k]);
-            wsum += wt;
-            ++visited;
-        }
-    }
-};
 
 /// One level down: each destination texel is the exact area average of the
 /// source over its footprint. Weights are written as offsets from a reference
@@ -94,24 +56,6 @@ MipMap::MipMap(int width, int height, int channels, std::vector<float> level0) :
     levels_.push_back(std::move(l0));
     while (levels_.back().width > 1 || levels_.back().height > 1)
         levels_.push_back(downsample(levels_.back(), channels));
-}
-
-/// i modulo size, in [0, size); no division for the usual i already inside.
-static inline int wrapRepeat(int i, int size) {
-    if (unsigned(i) < unsigned(size)) return i;
-    i %= size;
-    return i < 0 ? i + size : i;
-}
-
-/// ⌊v⌋ and ⌈v⌉ for |v| < 2³¹ without a libm call (the library's baseline
-/// x86-64 has no rounding instruction).
-static inline int floorSmall(double v) {
-    int i = int(v);
-    return i - (v < i);
-}
-static inline int ceilSmall(double v) {
-    int i = int(v);
-    return i + (v > i);
 }
 
 void MipMap::texel(int level, int x, int y, Wrap wrap, float* out) const {
@@ -193,8 +137,8 @@ void MipMap::trilinear(float s, float t, float width, Wrap wrap, float* out) con
     for (int k = 0; k < channels_; ++k) out[k] = lerp(f, a[k], b[k]);
 }
 
-int MipMap::ewaLevel(int level, float s, float t, const float axis0[2], const float axis1[2], Wrap wrap,
-                     float* out) const {
+bool MipMap::ewaJob(int level, float s, float t, const float axis0[2], const float axis1[2], Wrap wrap,
+                    EwaJob& job) const {
     const ImageLevel& l = levels_[level];
     double x, y;
     toTexel(l, s, t, x, y);
@@ -221,71 +165,54 @@ int MipMap::ewaLevel(int level, float s, float t, const float axis0[2], const fl
     A *= invF;
     B *= invF;
     C *= invF;
-    // The ellipse's vertical extent; per row, solve for the horizontal span,
-    // so only texels inside are visited.
+    // The ellipse's vertical extent; per row the job solves for the
+    // horizontal span, so only texels inside are visited.
     double det = 4 * A * C - B * B;
     double tHalf = std::sqrt(4 * A / det);
-    if (!(tHalf < 1e5)) {  // never for finite axes (A, C ≥ 1 before scaling); a guard for the int casts
+    if (!(tHalf < 1e5)) return false;  // never for finite axes (A, C ≥ 1 before scaling); a guard for the int casts
+    job.texels = l.texels.data();
+    job.w = l.width;
+    job.h = l.height;
+    job.nc = channels_;
+    job.wrap = wrap;
+    job.x = x;
+    job.y = y;
+    job.A = A;
+    job.B = B;
+    job.C = C;
+    job.inv2A = 0.5 / A;
+    job.t0 = ceilSmall(y - tHalf);
+    job.t1 = floorSmall(y + tHalf);
+    texel(level, floorToInt(x + 0.5, l.width), floorToInt(y + 0.5, l.height), wrap, job.ref);
+    return true;
+}
+
+void MipMap::ewaFinish(int level, float s, float t, Wrap wrap, const EwaJob& job, const EwaResult& r,
+                       float* out) const {
+    if (!(r.wsum > 0)) return bilinear(level, s, t, wrap, out);
+    for (int k = 0; k < channels_; ++k) out[k] = job.ref[k] + r.sum[k] / r.wsum;
+}
+
+int MipMap::ewaLevel(int level, float s, float t, const float axis0[2], const float axis1[2], Wrap wrap,
+                     float* out) const {
+    EwaJob job;
+    if (!ewaJob(level, s, t, axis0, axis1, wrap, job)) {
         bilinear(level, s, t, wrap, out);
         return 0;
     }
-    int t0 = ceilSmall(y - tHalf), t1 = floorSmall(y + tHalf);
-    const float* table = weightTable();
-    float ref[4];
-    int refX = floorToInt(x + 0.5, l.width), refY = floorToInt(y + 0.5, l.height);
-    texel(level, refX, refY, wrap, ref);
-    const int nc = channels_, w = l.width, h = l.height;
-    const double inv2A = 0.5 / A;
-    EwaSum acc;
-    auto wrapIndex = [wrap](int i, int size) {
-        if (wrap == Wrap::Repeat) return wrapRepeat(i, size);
-        return std::clamp(i, 0, size - 1);  // clamp; black is handled by the caller
-    };
-    for (int it = t0; it <= t1; ++it) {
-        if (wrap == Wrap::Black && (it < 0 || it >= h)) continue;
-        double tt = it - y;
-        double bq = B * tt, cq = C * tt * tt - 1;
-        double disc = bq * bq - 4 * A * cq;
-        if (disc < 0) continue;
-        double root = std::sqrt(disc);
-        int s0 = ceilSmall(x + (-bq - root) * inv2A), s1 = floorSmall(x + (-bq + root) * inv2A);
-        if (wrap == Wrap::Black) {
-            s0 = std::max(s0, 0);
-            s1 = std::min(s1, w - 1);
-        }
-        const float* row = &l.texels[size_t(wrapIndex(it, h)) * w * nc];
-        // The row in runs of consecutive texels: one run inside the image,
-        // more where it wraps (repeat) or leaves it (clamp: one texel each).
-        const double cRow = C * tt * tt;
-        for (int is = s0; is <= s1;) {
-            int xi = wrapIndex(is, w), len;
-            if (wrap == Wrap::Repeat) len = std::min(s1 - is + 1, w - xi);
-            else if (is < 0 || is >= w) len = 1;
-            else len = std::min(s1, w - 1) - is + 1;
-            const float* first = row + size_t(xi) * nc;
-            if (nc == 3) acc.add<3>(first, nc, len, is - x, A, bq, cRow, ref, table, kWeightTableSize);
-            else if (nc == 1) acc.add<1>(first, nc, len, is - x, A, bq, cRow, ref, table, kWeightTableSize);
-            else acc.add<0>(first, nc, len, is - x, A, bq, cRow, ref, table, kWeightTableSize);
-            is += len;
-        }
-    }
-    float sum[4] = {acc.sum[0], acc.sum[1], acc.sum[2], acc.sum[3]}, wsum = acc.wsum;
-    int visited = acc.visited;
-    if (!(wsum > 0)) {
-        bilinear(level, s, t, wrap, out);
-        return visited;
-    }
-    for (int k = 0; k < channels_; ++k) out[k] = ref[k] + sum[k] / wsum;
-    return visited;
+    EwaResult r;
+    ewaRunScalar(job, r);
+    ewaFinish(level, s, t, wrap, job, r, out);
+    return r.visited;
 }
 
-void MipMap::ewa(float s, float t, float dsdx, float dtdx, float dsdy, float dtdy, float maxAniso, Wrap wrap,
-                 float* out) const {
+bool MipMap::ewaPlan(float s, float t, float dsdx, float dtdx, float dsdy, float dtdy, float maxAniso, Wrap wrap,
+                     EwaPlan& plan, float* out) const {
     const int top = levels() - 1;
     float d[4] = {dsdx, dtdx, dsdy, dtdy};
     for (float& v : d) {
-        if (v != v) return bilinear(0, s, t, wrap, out);  // NaN: no footprint known, read the point
-        if (std::isinf(v)) return bilinear(top, s, t, wrap, out);
+        if (v != v) return bilinear(0, s, t, wrap, out), false;  // NaN: no footprint known, read the point
+        if (std::isinf(v)) return bilinear(top, s, t, wrap, out), false;
     }
     // The footprint's true axes: the singular vectors of J = [(dsdx, dtdx) (dsdy, dtdy)],
     // from the eigen-decomposition of M = J Jᵀ. (pbrt takes the shorter of the
@@ -298,7 +225,7 @@ void MipMap::ewa(float s, float t, float dsdx, float dtdx, float dsdy, float dtd
     double root = std::sqrt(diff * diff + 4 * m01 * m01);
     double l1 = 0.5 * (tr + root), l2 = std::max(0.0, 0.5 * (tr - root));
     double major = std::sqrt(l1), minor = std::sqrt(l2);
-    if (!(major > 0)) return bilinear(0, s, t, wrap, out);  // a point
+    if (!(major > 0)) return bilinear(0, s, t, wrap, out), false;  // a point
     // Major axis direction: the eigenvector of l1, (m01, l1 − m00); when that
     // vanishes (M diagonal) the larger diagonal entry's axis.
     double ex = m01, ey = l1 - m00;
@@ -318,18 +245,69 @@ void MipMap::ewa(float s, float t, float dsdx, float dtdx, float dsdy, float dtd
     int maxDim = std::max(levels_[0].width, levels_[0].height);
     double lod = std::log2(minor * maxDim);
     if (!(lod > 0)) lod = 0;
-    if (lod >= top) return bilinear(top, s, t, wrap, out);  // beyond the pyramid: its top
-    int i = int(std::floor(lod));
-    float f = float(lod - i);
-    float a[4], b[4];
+    if (lod >= top) return bilinear(top, s, t, wrap, out), false;  // beyond the pyramid: its top
+    plan.level = int(std::floor(lod));
+    plan.f = float(lod - plan.level);
     for (int k = 0; k < 2; ++k) {
-        const ImageLevel& l = levels_[i + k];
+        const ImageLevel& l = levels_[plan.level + k];
         // Axes in this level's texel units; y runs down, so t flips.
-        float axis0[2] = {float(major * ex * l.width), float(-major * ey * l.height)};
-        float axis1[2] = {float(-minor * ey * l.width), float(-minor * ex * l.height)};
-        ewaLevel(i + k, s, t, axis0, axis1, wrap, k == 0 ? a : b);
+        plan.axis0[k][0] = float(major * ex * l.width);
+        plan.axis0[k][1] = float(-major * ey * l.height);
+        plan.axis1[k][0] = float(-minor * ey * l.width);
+        plan.axis1[k][1] = float(-minor * ex * l.height);
     }
-    for (int k = 0; k < channels_; ++k) out[k] = lerp(f, a[k], b[k]);
+    return true;
+}
+
+void MipMap::ewa(float s, float t, float dsdx, float dtdx, float dsdy, float dtdy, float maxAniso, Wrap wrap,
+                 float* out) const {
+    EwaPlan plan;
+    if (!ewaPlan(s, t, dsdx, dtdx, dsdy, dtdy, maxAniso, wrap, plan, out)) return;
+    float a[4], b[4];
+    for (int k = 0; k < 2; ++k) ewaLevel(plan.level + k, s, t, plan.axis0[k], plan.axis1[k], wrap, k == 0 ? a : b);
+    for (int k = 0; k < channels_; ++k) out[k] = lerp(plan.f, a[k], b[k]);
+}
+
+void MipMap::ewaBatch(const float* s, const float* t, const float* dsdx, const float* dtdx, const float* dsdy,
+                      const float* dtdy, size_t n, float maxAniso, Wrap wrap, float* out) const {
+    const int nc = channels_;
+    // Plans and jobs for the batch; lookups without a job are done directly.
+    thread_local std::vector<EwaPlan> plans;
+    thread_local std::vector<EwaJob> jobs;
+    thread_local std::vector<EwaResult> results;
+    thread_local std::vector<int> jobOf;  // per lookup and level: index into jobs, −1 = done directly
+    thread_local std::vector<float> direct;
+    plans.resize(n);
+    jobOf.assign(2 * n, -1);
+    direct.resize(2 * n * 4);
+    jobs.clear();
+    thread_local std::vector<char> planned;
+    planned.assign(n, 0);
+    for (size_t i = 0; i < n; ++i) {
+        planned[i] = ewaPlan(s[i], t[i], dsdx[i], dtdx[i], dsdy[i], dtdy[i], maxAniso, wrap, plans[i], &out[i * nc]);
+        if (!planned[i]) continue;
+        for (int k = 0; k < 2; ++k) {
+            EwaJob job;
+            int level = plans[i].level + k;
+            if (ewaJob(level, s[i], t[i], plans[i].axis0[k], plans[i].axis1[k], wrap, job)) {
+                jobOf[2 * i + k] = int(jobs.size());
+                jobs.push_back(job);
+            } else {
+                bilinear(level, s[i], t[i], wrap, &direct[(2 * i + k) * 4]);
+            }
+        }
+    }
+    results.assign(jobs.size(), EwaResult{});
+    ewaRun(jobs.data(), jobs.size(), results.data());
+    for (size_t i = 0; i < n; ++i) {
+        if (!planned[i]) continue;
+        float* v[2] = {&direct[2 * i * 4], &direct[(2 * i + 1) * 4]};
+        for (int k = 0; k < 2; ++k) {
+            int j = jobOf[2 * i + k];
+            if (j >= 0) ewaFinish(plans[i].level + k, s[i], t[i], wrap, jobs[j], results[j], v[k]);
+        }
+        for (int c = 0; c < nc; ++c) out[i * nc + c] = lerp(plans[i].f, v[0][c], v[1][c]);
+    }
 }
 
 }  // namespace texbake

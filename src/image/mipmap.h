@@ -11,6 +11,9 @@ namespace texbake {
 
 enum class Wrap { Repeat, Black, Clamp };
 
+struct EwaJob;
+struct EwaResult;
+
 struct ImageLevel {
     int width = 0, height = 0;
     std::vector<float> texels;  ///< row-major from the top row, channels interleaved
@@ -46,7 +49,27 @@ class MipMap {
     /// texel units; exposed for tests. Returns the number of texels weighed.
     int ewaLevel(int level, float s, float t, const float axis0[2], const float axis1[2], Wrap wrap, float* out) const;
 
+    /// ewa() for n lookups (out: n × channels() floats), with the texel sums
+    /// of the whole batch run together on the vector kernel. Same bits as
+    /// calling ewa() n times.
+    void ewaBatch(const float* s, const float* t, const float* dsdx, const float* dtdx, const float* dsdy,
+                  const float* dtdy, size_t n, float maxAnisotropy, Wrap wrap, float* out) const;
+
   private:
+    struct EwaPlan {
+        int level = 0;
+        float f = 0;  ///< weight of level + 1
+        float axis0[2][2], axis1[2][2];
+    };
+    /// The footprint's axes and levels; false when `out` got the answer directly.
+    bool ewaPlan(float s, float t, float dsdx, float dtdx, float dsdy, float dtdy, float maxAniso, Wrap wrap,
+                 EwaPlan& plan, float* out) const;
+    /// One level's ellipse as a job; false when it cannot be one (then read bilinearly).
+    bool ewaJob(int level, float s, float t, const float axis0[2], const float axis1[2], Wrap wrap,
+                EwaJob& job) const;
+    void ewaFinish(int level, float s, float t, Wrap wrap, const EwaJob& job, const struct EwaResult& r,
+                   float* out) const;
+
     int channels_;
     std::vector<ImageLevel> levels_;
 };

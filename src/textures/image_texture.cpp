@@ -2,6 +2,7 @@
 // one of four filters.
 
 #include <algorithm>
+#include <vector>
 
 #include "graph/builder.h"
 #include "image/image_cache.h"
@@ -28,6 +29,13 @@ class ImageNode final : public TextureNode {
         mapping_->map2D(b, *tc);
         const int nc = out.count;
         float v[4];
+        thread_local std::vector<float> ewaOut;
+        if (filter_ == Filter::EWA) {
+            // The whole batch at once, so the texel sums run on the vector kernel.
+            ewaOut.resize(b.n * size_t(nc));
+            mip.ewaBatch(tc->s.data(), tc->t.data(), tc->dsdx.data(), tc->dtdx.data(), tc->dsdy.data(),
+                         tc->dtdy.data(), b.n, maxAniso_, wrap_, ewaOut.data());
+        }
         for (size_t i = 0; i < b.n; ++i) {
             float s = tc->s[i], t = tc->t[i];
             switch (filter_) {
@@ -40,7 +48,7 @@ class ImageNode final : public TextureNode {
                     break;
                 }
                 case Filter::EWA:
-                    mip.ewa(s, t, tc->dsdx[i], tc->dtdx[i], tc->dsdy[i], tc->dtdy[i], maxAniso_, wrap_, v);
+                    for (int c = 0; c < nc; ++c) v[c] = ewaOut[i * nc + c];
                     break;
             }
             for (int c = 0; c < nc; ++c) {
