@@ -283,10 +283,13 @@ void MipMap::ewaBatch(const float* s, const float* t, const float* dsdx, const f
     jobs.clear();
     thread_local std::vector<char> planned;
     planned.assign(n, 0);
-    for (size_t i = 0; i < n; ++i) {
+    for (size_t i = 0; i < n; ++i)
         planned[i] = ewaPlan(s[i], t[i], dsdx[i], dtdx[i], dsdy[i], dtdy[i], maxAniso, wrap, plans[i], &out[i * nc]);
-        if (!planned[i]) continue;
-        for (int k = 0; k < 2; ++k) {
+    // The finer level's jobs first, then the coarser: jobs that run side by
+    // side in the vector lanes are then of about the same size.
+    for (int k = 0; k < 2; ++k)
+        for (size_t i = 0; i < n; ++i) {
+            if (!planned[i]) continue;
             EwaJob job;
             int level = plans[i].level + k;
             if (ewaJob(level, s[i], t[i], plans[i].axis0[k], plans[i].axis1[k], wrap, job)) {
@@ -296,7 +299,6 @@ void MipMap::ewaBatch(const float* s, const float* t, const float* dsdx, const f
                 bilinear(level, s[i], t[i], wrap, &direct[(2 * i + k) * 4]);
             }
         }
-    }
     results.assign(jobs.size(), EwaResult{});
     ewaRun(jobs.data(), jobs.size(), results.data());
     for (size_t i = 0; i < n; ++i) {
