@@ -79,53 +79,74 @@ void runGroup(const EwaJob* jobs, int m, EwaResult* results) {
     __m256 sum[NC], wsum = _mm256_setzero_ps();
     for (int k = 0; k < NC; ++k) sum[k] = _mm256_setzero_ps();
     __m256i visited = zeroI;
-    __mmask8 need = alive;
     const __m512i stepBytes = _mm512_set1_epi64(NC * int64_t(sizeof(float)));
     __m512i rowStart = vBase, addr = vBase;
-    __mmask8 have = 0;  // lanes standing on a texel of a row
-    // Every pass: lanes that need a row try the next one (a lane whose new
-    // row is empty tries again next pass), then lanes on a row take one
-    // texel. No branch depends on one lane's geometry, so nothing
-    // mispredicts; the loop ends when every lane is past its last row.
-    while (alive) {
-        const __mmask8 mrow = need & alive;
+    __mmask8 have = 0;  // lanes standing on a texel of their current row
+    // Each lane keeps its next row ready: when the current row ends it
+    // switches at once, and the row after is worked out while the texels
+    // are summed, off the path the sums wait on. nOk: the next row has
+    // texels; nDone: there is no next row.
+    __m256i nS0 = zeroI, nS1 = zeroI, nX0 = zeroI;
+    __m512i nStart = vBase, nAddr = vBase;
+    __m512d nQ = _mm512_setzero_pd(), nDq = _mm512_setzero_pd();
+    __mmask8 nOk = 0, nDone = 0;
+    auto nextRow = [&](__mmask8 mrow) {
         it = _mm256_mask_add_epi32(it, mrow, it, oneI);
         const __mmask8 done = mrow & _mm256_cmpgt_epi32_mask(it, vT1);
-        alive &= __mmask8(~done);
+        nDone |= done;
         const __mmask8 fetch = mrow & __mmask8(~done);
-        {
-            __m512d tt = _mm512_sub_pd(_mm512_cvtepi32_pd(it), vy);
-            __m512d bq = _mm512_mul_pd(vB, tt), c = _mm512_mul_pd(_mm512_mul_pd(vC, tt), tt);
-            __m512d disc = _mm512_sub_pd(_mm512_mul_pd(bq, bq), _mm512_mul_pd(fourA, _mm512_sub_pd(c, one)));
-            __mmask8 ok = fetch & _mm512_cmp_pd_mask(disc, _mm512_setzero_pd(), _CMP_GE_OQ);
-            if (wrap == Wrap::Black) ok &= _mm256_cmpge_epi32_mask(it, zeroI) & _mm256_cmplt_epi32_mask(it, vH);
-            __m512d root = _mm512_sqrt_pd(_mm512_max_pd(disc, _mm512_setzero_pd()));
-            __m512d negB = _mm512_xor_pd(bq, signBit);
-            __m512d lo = _mm512_add_pd(vx, _mm512_mul_pd(_mm512_sub_pd(negB, root), vInv2A));
-            __m512d hi = _mm512_add_pd(vx, _mm512_mul_pd(_mm512_add_pd(negB, root), vInv2A));
-            __m256i s0i = _mm512_cvtpd_epi32(_mm512_roundscale_pd(lo, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC));
-            __m256i s1i = _mm512_cvtpd_epi32(_mm512_roundscale_pd(hi, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
-            if (wrap == Wrap::Black) {
-                s0i = _mm256_max_epi32(s0i, zeroI);
-                s1i = _mm256_min_epi32(s1i, _mm256_sub_epi32(vW, oneI));
-            }
-            ok &= _mm256_cmple_epi32_mask(s0i, s1i);
-            __m256i row = wrap == Wrap::Repeat ? wrapRepeat(it, vH) : clampInt(it, vH);
-            __m512i start = _mm512_add_epi64(vBase, _mm512_mul_epu32(_mm512_cvtepu32_epi64(row), vRowBytes));
-            __m512d ss = _mm512_sub_pd(_mm512_cvtepi32_pd(s0i), vx);
-            __m512d q0 = _mm512_add_pd(_mm512_mul_pd(_mm512_add_pd(_mm512_mul_pd(vA, ss), bq), ss), c);
-            __m512d dq0 = _mm512_add_pd(_mm512_mul_pd(vA, _mm512_add_pd(_mm512_mul_pd(two, ss), one)), bq);
-            __m256i x0 = wrap == Wrap::Repeat ? wrapRepeat(s0i, vW) : clampInt(s0i, vW);
-            is = _mm256_mask_blend_epi32(ok, is, s0i);
-            s1 = _mm256_mask_blend_epi32(ok, s1, s1i);
-            xi = _mm256_mask_blend_epi32(ok, xi, x0);
-            rowStart = _mm512_mask_blend_epi64(ok, rowStart, start);
-            addr = _mm512_mask_blend_epi64(ok, addr, _mm512_add_epi64(start, _mm512_mul_epu32(
-                                                                                   _mm512_cvtepu32_epi64(x0), stepBytes)));
-            q = _mm512_mask_blend_pd(ok, q, q0);
-            dq = _mm512_mask_blend_pd(ok, dq, dq0);
-            have = (have | ok) & alive;
+        __m512d tt = _mm512_sub_pd(_mm512_cvtepi32_pd(it), vy);
+        __m512d bq = _mm512_mul_pd(vB, tt), c = _mm512_mul_pd(_mm512_mul_pd(vC, tt), tt);
+        __m512d disc = _mm512_sub_pd(_mm512_mul_pd(bq, bq), _mm512_mul_pd(fourA, _mm512_sub_pd(c, one)));
+        __mmask8 ok = fetch & _mm512_cmp_pd_mask(disc, _mm512_setzero_pd(), _CMP_GE_OQ);
+        if (wrap == Wrap::Black) ok &= _mm256_cmpge_epi32_mask(it, zeroI) & _mm256_cmplt_epi32_mask(it, vH);
+        __m512d root = _mm512_sqrt_pd(_mm512_max_pd(disc, _mm512_setzero_pd()));
+        __m512d negB = _mm512_xor_pd(bq, signBit);
+        __m512d lo = _mm512_add_pd(vx, _mm512_mul_pd(_mm512_sub_pd(negB, root), vInv2A));
+        __m512d hi = _mm512_add_pd(vx, _mm512_mul_pd(_mm512_add_pd(negB, root), vInv2A));
+        __m256i s0i = _mm512_cvtpd_epi32(_mm512_roundscale_pd(lo, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC));
+        __m256i s1i = _mm512_cvtpd_epi32(_mm512_roundscale_pd(hi, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+        if (wrap == Wrap::Black) {
+            s0i = _mm256_max_epi32(s0i, zeroI);
+            s1i = _mm256_min_epi32(s1i, _mm256_sub_epi32(vW, oneI));
         }
+        ok &= _mm256_cmple_epi32_mask(s0i, s1i);
+        __m256i row = wrap == Wrap::Repeat ? wrapRepeat(it, vH) : clampInt(it, vH);
+        __m512i start = _mm512_add_epi64(vBase, _mm512_mul_epu32(_mm512_cvtepu32_epi64(row), vRowBytes));
+        __m512d ss = _mm512_sub_pd(_mm512_cvtepi32_pd(s0i), vx);
+        __m512d q0 = _mm512_add_pd(_mm512_mul_pd(_mm512_add_pd(_mm512_mul_pd(vA, ss), bq), ss), c);
+        __m512d dq0 = _mm512_add_pd(_mm512_mul_pd(vA, _mm512_add_pd(_mm512_mul_pd(two, ss), one)), bq);
+        __m256i x0 = wrap == Wrap::Repeat ? wrapRepeat(s0i, vW) : clampInt(s0i, vW);
+        nS0 = _mm256_mask_blend_epi32(ok, nS0, s0i);
+        nS1 = _mm256_mask_blend_epi32(ok, nS1, s1i);
+        nX0 = _mm256_mask_blend_epi32(ok, nX0, x0);
+        nStart = _mm512_mask_blend_epi64(ok, nStart, start);
+        nAddr = _mm512_mask_blend_epi64(ok, nAddr, _mm512_add_epi64(start, _mm512_mul_epu32(_mm512_cvtepu32_epi64(x0),
+                                                                                           stepBytes)));
+        nQ = _mm512_mask_blend_pd(ok, nQ, q0);
+        nDq = _mm512_mask_blend_pd(ok, nDq, dq0);
+        nOk = __mmask8((nOk & ~mrow) | ok);
+    };
+    nextRow(alive);
+    // Every pass: lanes whose row ended switch to their next row (or, if
+    // that row is empty, wait a pass) and start on the row after; then
+    // lanes on a row take one texel. No branch depends on one lane's
+    // geometry; the loop ends when every lane is past its last row.
+    while (alive) {
+        const __mmask8 need = alive & __mmask8(~have);
+        const __mmask8 take = need & nOk;
+        alive &= __mmask8(~(need & nDone & __mmask8(~nOk)));
+        is = _mm256_mask_blend_epi32(take, is, nS0);
+        s1 = _mm256_mask_blend_epi32(take, s1, nS1);
+        xi = _mm256_mask_blend_epi32(take, xi, nX0);
+        rowStart = _mm512_mask_blend_epi64(take, rowStart, nStart);
+        addr = _mm512_mask_blend_epi64(take, addr, nAddr);
+        q = _mm512_mask_blend_pd(take, q, nQ);
+        dq = _mm512_mask_blend_pd(take, dq, nDq);
+        have |= take;
+        const __mmask8 refill = need & alive & __mmask8(~nDone);
+        nOk &= __mmask8(~take);
+        if (refill) nextRow(refill);
         // One texel for every lane on a row. xi is the texel's column (the
         // wrapped one for repeat, the clamped one for clamp).
         const __mmask8 step = have & alive;
@@ -182,8 +203,6 @@ void runGroup(const EwaJob* jobs, int m, EwaResult* results) {
         }
         const __mmask8 ended = step & _mm256_cmpgt_epi32_mask(is, s1);
         have &= __mmask8(~ended);
-        need = (need & __mmask8(~fetch)) | (fetch & __mmask8(~have)) | ended;
-        need &= alive;
     }
     alignas(32) float out[5][8];
     alignas(32) int32_t vis[8];
