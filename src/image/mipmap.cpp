@@ -89,6 +89,7 @@ static inline void toTexel(const ImageLevel& l, float s, float t, double& x, dou
 /// floor() into an int, safe for any double (far coordinates only matter
 /// modulo the image size, which repeat reduces again; clamp/black saturate).
 static inline int floorToInt(double v, int size) {
+    if (v > -1e9 && v < 1e9) return floorSmall(v);  // the usual case, without a libm call
     if (!std::isfinite(v)) return 0;
     double f = std::floor(v);
     if (f > 1e9 || f < -1e9) f = std::fmod(f, double(size)) + (f < 0 ? -2.0 * size : 2.0 * size);
