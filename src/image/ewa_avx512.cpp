@@ -35,62 +35,79 @@ inline __m256i clampInt(__m256i i, __m256i size) {
     return _mm256_max_epi32(_mm256_min_epi32(i, _mm256_sub_epi32(size, _mm256_set1_epi32(1))), _mm256_setzero_si256());
 }
 
+/// Eight jobs in the lanes: the constants of their ellipses and each lane's
+/// walk (current row, next row, sums). Two groups are stepped in turn so
+/// that one's loads and square roots overlap the other's.
 template <int NC>
-void runGroup(const EwaJob* jobs, int m, EwaResult* results) {
-    alignas(64) double x[8], y[8], A[8], B[8], C[8], inv2A[8];
-    alignas(64) int64_t base[8], rowBytes[8];
-    alignas(32) int32_t t0[8], t1[8], w[8], h[8];
-    alignas(32) float ref[4][8];
-    for (int l = 0; l < 8; ++l) {
-        const EwaJob& j = jobs[std::min(l, m - 1)];  // idle lanes repeat the last job, masked off
-        x[l] = j.x;
-        y[l] = j.y;
-        A[l] = j.A;
-        B[l] = j.B;
-        C[l] = j.C;
-        inv2A[l] = j.inv2A;
-        base[l] = int64_t(reinterpret_cast<uintptr_t>(j.texels));
-        rowBytes[l] = int64_t(j.w) * NC * int64_t(sizeof(float));
-        t0[l] = j.t0;
-        t1[l] = j.t1;
-        w[l] = j.w;
-        h[l] = j.h;
-        for (int k = 0; k < 4; ++k) ref[k][l] = j.ref[k];
-    }
-    const Wrap wrap = jobs[0].wrap;
-    const __m512d vx = _mm512_load_pd(x), vy = _mm512_load_pd(y), vA = _mm512_load_pd(A), vB = _mm512_load_pd(B),
-                  vC = _mm512_load_pd(C), vInv2A = _mm512_load_pd(inv2A);
-    const __m512d four = _mm512_set1_pd(4), one = _mm512_set1_pd(1), two = _mm512_set1_pd(2);
-    const __m512d fourA = _mm512_mul_pd(four, vA), ddr = _mm512_mul_pd(two, vA);
-    const __m512d signBit = _mm512_set1_pd(-0.0);
-    const __m512i vBase = _mm512_load_si512(base), vRowBytes = _mm512_load_si512(rowBytes);
-    const __m256i vT1 = _mm256_load_si256(reinterpret_cast<const __m256i*>(t1)),
-                  vW = _mm256_load_si256(reinterpret_cast<const __m256i*>(w)),
-                  vH = _mm256_load_si256(reinterpret_cast<const __m256i*>(h));
-    const __m256i oneI = _mm256_set1_epi32(1), zeroI = _mm256_setzero_si256();
+struct Group {
+    int m;
+    Wrap wrap;
+    __m512d vx, vy, vA, vB, vC, vInv2A, fourA, ddr;
+    __m512i vBase, vRowBytes;
+    __m256i vT1, vW, vH;
     __m256 vref[NC];
-    for (int k = 0; k < NC; ++k) vref[k] = _mm256_load_ps(ref[k]);
-    const float* table = ewaWeightTable();
+    const float* table;
+    __mmask8 alive, have = 0, nOk = 0, nDone = 0;
+    __m256i it, is, s1, xi, visited, nS0, nS1, nX0;
+    __m512i rowStart, addr, nStart, nAddr;
+    __m512d q, dq, nQ, nDq;
+    __m256 sum[NC], wsum;
 
-    __mmask8 alive = __mmask8((1u << m) - 1);
-    __m256i it = _mm256_sub_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(t0)), oneI);
-    __m256i is = zeroI, s1 = zeroI, xi = zeroI;
-    __m512d q = _mm512_setzero_pd(), dq = _mm512_setzero_pd();
-    __m256 sum[NC], wsum = _mm256_setzero_ps();
-    for (int k = 0; k < NC; ++k) sum[k] = _mm256_setzero_ps();
-    __m256i visited = zeroI;
-    const __m512i stepBytes = _mm512_set1_epi64(NC * int64_t(sizeof(float)));
-    __m512i rowStart = vBase, addr = vBase;
-    __mmask8 have = 0;  // lanes standing on a texel of their current row
-    // Each lane keeps its next row ready: when the current row ends it
-    // switches at once, and the row after is worked out while the texels
-    // are summed, off the path the sums wait on. nOk: the next row has
-    // texels; nDone: there is no next row.
-    __m256i nS0 = zeroI, nS1 = zeroI, nX0 = zeroI;
-    __m512i nStart = vBase, nAddr = vBase;
-    __m512d nQ = _mm512_setzero_pd(), nDq = _mm512_setzero_pd();
-    __mmask8 nOk = 0, nDone = 0;
-    auto nextRow = [&](__mmask8 mrow) {
+    Group(const EwaJob* jobs, int count) : m(count) {
+        alignas(64) double x[8], y[8], A[8], B[8], C[8], inv2A[8];
+        alignas(64) int64_t base[8], rowBytes[8];
+        alignas(32) int32_t t0[8], t1[8], w[8], h[8];
+        alignas(32) float ref[4][8];
+        for (int l = 0; l < 8; ++l) {
+            const EwaJob& j = jobs[std::min(l, m - 1)];  // idle lanes repeat the last job, masked off
+            x[l] = j.x;
+            y[l] = j.y;
+            A[l] = j.A;
+            B[l] = j.B;
+            C[l] = j.C;
+            inv2A[l] = j.inv2A;
+            base[l] = int64_t(reinterpret_cast<uintptr_t>(j.texels));
+            rowBytes[l] = int64_t(j.w) * NC * int64_t(sizeof(float));
+            t0[l] = j.t0;
+            t1[l] = j.t1;
+            w[l] = j.w;
+            h[l] = j.h;
+            for (int k = 0; k < 4; ++k) ref[k][l] = j.ref[k];
+        }
+        wrap = jobs[0].wrap;
+        vx = _mm512_load_pd(x);
+        vy = _mm512_load_pd(y);
+        vA = _mm512_load_pd(A);
+        vB = _mm512_load_pd(B);
+        vC = _mm512_load_pd(C);
+        vInv2A = _mm512_load_pd(inv2A);
+        fourA = _mm512_mul_pd(_mm512_set1_pd(4), vA);
+        ddr = _mm512_mul_pd(_mm512_set1_pd(2), vA);
+        vBase = _mm512_load_si512(base);
+        vRowBytes = _mm512_load_si512(rowBytes);
+        vT1 = _mm256_load_si256(reinterpret_cast<const __m256i*>(t1));
+        vW = _mm256_load_si256(reinterpret_cast<const __m256i*>(w));
+        vH = _mm256_load_si256(reinterpret_cast<const __m256i*>(h));
+        for (int k = 0; k < NC; ++k) vref[k] = _mm256_load_ps(ref[k]);
+        table = ewaWeightTable();
+        const __m256i zeroI = _mm256_setzero_si256();
+        alive = __mmask8((1u << m) - 1);
+        it = _mm256_sub_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(t0)), _mm256_set1_epi32(1));
+        is = s1 = xi = visited = nS0 = nS1 = nX0 = zeroI;
+        rowStart = addr = nStart = nAddr = vBase;
+        q = dq = nQ = nDq = _mm512_setzero_pd();
+        for (int k = 0; k < NC; ++k) sum[k] = _mm256_setzero_ps();
+        wsum = _mm256_setzero_ps();
+        nextRow(alive);
+    }
+
+    /// The row after `it` for the lanes in mrow: each lane keeps its next
+    /// row ready, worked out while the texels are summed, off the path the
+    /// sums wait on. nOk: the next row has texels; nDone: there is none.
+    void nextRow(__mmask8 mrow) {
+        const __m512d one = _mm512_set1_pd(1), two = _mm512_set1_pd(2), signBit = _mm512_set1_pd(-0.0);
+        const __m256i oneI = _mm256_set1_epi32(1), zeroI = _mm256_setzero_si256();
+        const __m512i stepBytes = _mm512_set1_epi64(NC * int64_t(sizeof(float)));
         it = _mm256_mask_add_epi32(it, mrow, it, oneI);
         const __mmask8 done = mrow & _mm256_cmpgt_epi32_mask(it, vT1);
         nDone |= done;
@@ -126,13 +143,14 @@ void runGroup(const EwaJob* jobs, int m, EwaResult* results) {
         nQ = _mm512_mask_blend_pd(ok, nQ, q0);
         nDq = _mm512_mask_blend_pd(ok, nDq, dq0);
         nOk = __mmask8((nOk & ~mrow) | ok);
-    };
-    nextRow(alive);
-    // Every pass: lanes whose row ended switch to their next row (or, if
-    // that row is empty, wait a pass) and start on the row after; then
-    // lanes on a row take one texel. No branch depends on one lane's
-    // geometry; the loop ends when every lane is past its last row.
-    while (alive) {
+    }
+
+    /// One pass: lanes whose row ended switch to their next row (or, if that
+    /// row is empty, wait a pass) and start on the row after; then lanes on
+    /// a row take one texel. No branch depends on one lane's geometry.
+    void pass() {
+        const __m256i oneI = _mm256_set1_epi32(1), zeroI = _mm256_setzero_si256();
+        const __m512i stepBytes = _mm512_set1_epi64(NC * int64_t(sizeof(float)));
         const __mmask8 need = alive & __mmask8(~have);
         const __mmask8 take = need & nOk;
         alive &= __mmask8(~(need & nDone & __mmask8(~nOk)));
@@ -203,31 +221,50 @@ void runGroup(const EwaJob* jobs, int m, EwaResult* results) {
         }
         const __mmask8 ended = step & _mm256_cmpgt_epi32_mask(is, s1);
         have &= __mmask8(~ended);
+        }
+
+    void finish(EwaResult* results) const {
+        alignas(32) float out[5][8];
+        alignas(32) int32_t vis[8];
+        for (int k = 0; k < NC; ++k) _mm256_store_ps(out[k], sum[k]);
+        _mm256_store_ps(out[4], wsum);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(vis), visited);
+        for (int l = 0; l < m; ++l) {
+            EwaResult& r = results[l];
+            for (int k = 0; k < NC; ++k) r.sum[k] = out[k][l];
+            r.wsum = out[4][l];
+            r.visited = vis[l];
+        }
     }
-    alignas(32) float out[5][8];
-    alignas(32) int32_t vis[8];
-    for (int k = 0; k < NC; ++k) _mm256_store_ps(out[k], sum[k]);
-    _mm256_store_ps(out[4], wsum);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(vis), visited);
-    for (int l = 0; l < m; ++l) {
-        EwaResult& r = results[l];
-        for (int k = 0; k < NC; ++k) r.sum[k] = out[k][l];
-        r.wsum = out[4][l];
-        r.visited = vis[l];
+};
+
+template <int NC>
+void runGroups(const EwaJob* jobs, size_t n, EwaResult* results) {
+    size_t g = 0;
+    for (; g + 16 <= n; g += 16) {
+        Group<NC> a(jobs + g, 8), b(jobs + g + 8, 8);
+        while (a.alive | b.alive) {
+            if (a.alive) a.pass();
+            if (b.alive) b.pass();
+        }
+        a.finish(results + g);
+        b.finish(results + g + 8);
+    }
+    for (; g < n; g += 8) {
+        Group<NC> a(jobs + g, int(std::min<size_t>(8, n - g)));
+        while (a.alive) a.pass();
+        a.finish(results + g);
     }
 }
 
 }  // namespace
 
 void ewaRun(const EwaJob* jobs, size_t n, EwaResult* results) {
-    for (size_t g = 0; g < n; g += 8) {
-        const int m = int(std::min<size_t>(8, n - g));
-        const int nc = jobs[g].nc;
-        if (nc == 3) runGroup<3>(jobs + g, m, results + g);
-        else if (nc == 1) runGroup<1>(jobs + g, m, results + g);
-        else
-            for (int l = 0; l < m; ++l) ewaRunScalar(jobs[g + l], results[g + l]);
-    }
+    if (n == 0) return;
+    const int nc = jobs[0].nc;  // one image per batch: every job has its channel count
+    if (nc == 3) return runGroups<3>(jobs, n, results);
+    if (nc == 1) return runGroups<1>(jobs, n, results);
+    for (size_t i = 0; i < n; ++i) ewaRunScalar(jobs[i], results[i]);
 }
 
 }  // namespace avx512
