@@ -61,7 +61,7 @@ struct Tile {
 };
 
 /// Per-thread state: reused across tiles, never shared.
-struct Worker {
+struct alignas(64) Worker {  // its own cache lines: no false sharing between threads
     ProgramScratch scratch;
     SampleBatch batch;
     std::vector<double> rx, ry;
