@@ -15,6 +15,7 @@
 #include <cstring>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "harness.h"
@@ -96,6 +97,28 @@ int main(int argc, char** argv) {
         sink = acc;
     });
 
+    // The same kernel on 2 threads, each its half of the rows: does the
+    // kernel itself scale, apart from the bake around it?
+    auto kernelRows = [&](int j0, int j1, float& acc) {
+        std::vector<double> X(size), Y(size), Z(size, z);
+        std::vector<float> out(size);
+        for (int j = j0; j < j1; ++j) {
+            for (int i = 0; i < size; ++i) {
+                X[i] = scale * (i + 0.5) / size;
+                Y[i] = scale * (1 - (j + 0.5) / size);
+            }
+            texbake::fbm(lattice, X.data(), Y.data(), Z.data(), out.data(), size_t(size), 8, 1.99, 0.5f);
+            acc += out[j % size];
+        }
+    };
+    double tKernel2 = timeIt(runs, [&] {
+        float a = 0, b = 0;
+        std::thread other([&] { kernelRows(size / 2, size, b); });
+        kernelRows(0, size / 2, a);
+        other.join();
+        sink = a + b;
+    });
+
     // libnoise's Perlin module with the same octaves, lacunarity and persistence.
     noise::module::Perlin perlin;
     perlin.SetOctaveCount(8);
@@ -118,11 +141,13 @@ int main(int argc, char** argv) {
                 tLibnoise / tScalar);
     std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake fbm kernel (texbake::fbm, rows)", ns(tKernel),
                 samples / tKernel, tLibnoise / tKernel);
+    std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake fbm kernel, 2 threads (wall time)", ns(tKernel2),
+                samples / tKernel2, tLibnoise / tKernel2);
     std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake render path (whole bake, fbm node)", ns(tBatch),
                 samples / tBatch, tLibnoise / tBatch);
     std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake render path, 2 threads (wall time)", ns(tBatch2),
                 samples / tBatch2, tLibnoise / tBatch2);
-    std::printf("\nrender path, 2 threads vs 1: %.2fx\n", tBatch / tBatch2);
+    std::printf("\n2 threads vs 1: kernel %.2fx, render path %.2fx\n", tKernel / tKernel2, tBatch / tBatch2);
     std::printf("texbake vs its scalar baseline: kernel %.2fx, render path %.2fx\n", tScalar / tKernel,
                 tScalar / tBatch);
     std::printf("instruction set: %s\n", texbake::isaName());
