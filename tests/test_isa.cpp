@@ -108,13 +108,13 @@ TEST_CASE("the octave kernels equal pbrt's FBm summed from scalar noise, on ever
     }
     const NoiseLattice& l = noiseLattice(0, NoiseVariant::Perlin);
     for (bool turbulence : {false, true}) {
-        OctaveJob job;
+        OctaveSettings job;
         job.lattice = &l;
-        job.scale = 1.5;
         job.turbulence = turbulence;
+        const double scale = 1.5;
         std::vector<double> expected(n);
         for (size_t i = 0; i < n; ++i) {
-            double sum = 0, lambda = job.scale, o = 1;
+            double sum = 0, lambda = scale, o = 1;
             double whole = std::floor(count[i]), t = std::clamp((count[i] - whole - 0.3) / 0.4, 0.0, 1.0);
             double fade = t * t * (3 - 2 * t);
             for (int k = 0; k < 8; ++k, lambda *= 1.99, o *= 0.5) {
@@ -133,7 +133,7 @@ TEST_CASE("the octave kernels equal pbrt's FBm summed from scalar noise, on ever
             const NoiseKernels* k = noiseKernelsFor(isa);
             if (!k) continue;
             std::vector<float> out(n);
-            k->octaves(job, x.data(), y.data(), z.data(), count.data(), out.data(), n);
+            k->octaves(job, scale, job.lacunarity(), x.data(), y.data(), z.data(), count.data(), out.data(), n);
             INFO(isa << (turbulence ? " turbulence" : " fbm"));
             double worst = 0;
             for (size_t i = 0; i < n; ++i) worst = std::max(worst, std::abs(out[i] - expected[i]));

@@ -27,28 +27,19 @@ void octaveSum(const OctaveSettings& s, const TexCoord3D& tc, double scale, floa
             w.n[i] = float(s.maxOctaves);
         }
     }
-    OctaveJob job;
-    job.lattice = s.lattice;
-    job.period = s.period;
-    job.scale = scale;
-    job.lacunarity = s.lacunarity();
-    job.omega = s.omega;
-    job.maxOctaves = s.maxOctaves;
-    job.turbulence = s.turbulence;
-    job.absMean = s.absMean;
-    noiseKernels().octaves(job, tc.p.x.data(), tc.p.y.data(), tc.p.z.data(), w.n.data(), out, n);
+    noiseKernels().octaves(s, scale, s.lacunarity(), tc.p.x.data(), tc.p.y.data(), tc.p.z.data(), w.n.data(), out,
+                           n);
 }
 
 void fbm(const NoiseLattice& lattice, const double* x, const double* y, const double* z, float* out, size_t n,
          int octaves, double lacunarity, float omega) {
     thread_local std::vector<float> count;
     count.assign(n, float(octaves));
-    OctaveJob job;
-    job.lattice = &lattice;
-    job.lacunarity = lacunarity;
-    job.omega = omega;
-    job.maxOctaves = octaves;
-    noiseKernels().octaves(job, x, y, z, count.data(), out, n);
+    OctaveSettings s;
+    s.lattice = &lattice;
+    s.omega = omega;
+    s.maxOctaves = octaves;
+    noiseKernels().octaves(s, 1.0, lacunarity, x, y, z, count.data(), out, n);
 }
 
 }  // namespace texbake

@@ -8,32 +8,22 @@
 
 #include <cstddef>
 
+#include "noise/fbm.h"
 #include "texbake/noise.h"
 
 namespace texbake {
-
-/// One octave sum (fbm or turbulence) as pbrt defines it, with every octave
-/// of a chunk of samples evaluated while the chunk is in registers/L1.
-struct OctaveJob {
-    const NoiseLattice* lattice = nullptr;
-    NoisePeriod period;       ///< octave 0's period; doubled each octave
-    double scale = 1;         ///< octave 0's frequency
-    double lacunarity = 1.99;
-    float omega = 0.5f;
-    int maxOctaves = 8;
-    bool turbulence = false;
-    float absMean = kAbsNoiseMean;
-};
 
 struct NoiseKernels {
     const char* isa;
     void (*noise)(const NoiseLattice&, const double* x, const double* y, const double* z, float* out, size_t n,
                   const NoisePeriod& period);
-    /// out[i] = Σₖ weightₖ(count[i]) · ωᵏ · noise(λₖ·p[i]) (|noise| for
-    /// turbulence), λₖ = scale·lacunarityᵏ; count[i] is the sample's
-    /// (fractional) octave count, at most maxOctaves.
-    void (*octaves)(const OctaveJob&, const double* x, const double* y, const double* z, const float* count,
-                    float* out, size_t n);
+    /// pbrt's FBm or Turbulence (s.turbulence), every octave of a chunk of
+    /// samples while it is in registers: out[i] = Σₖ weightₖ(count[i]) · ωᵏ ·
+    /// noise(λₖ·p[i]) (|noise| for turbulence), λₖ = scale·lacunarityᵏ, the
+    /// period doubling each octave; count[i] is the sample's (fractional)
+    /// octave count, at most s.maxOctaves. s.clamp is the caller's business.
+    void (*octaves)(const OctaveSettings& s, double scale, double lacunarity, const double* x, const double* y,
+                    const double* z, const float* count, float* out, size_t n);
 };
 
 /// The kernels for the best instruction set this CPU has (or TEXBAKE_ISA).

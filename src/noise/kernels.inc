@@ -131,8 +131,8 @@ inline float smoothStep(float a, float b, float x) {
 }
 
 /// pbrt's FBm and Turbulence, every octave of one chunk before the next chunk.
-void octaveSums(const OctaveJob& j, const double* x, const double* y, const double* z, const float* count,
-                float* out, size_t n) {
+void octaveSums(const OctaveSettings& j, double scale, double lacunarity, const double* x, const double* y,
+                const double* z, const float* count, float* out, size_t n) {
     alignas(64) float v[kChunk];
     for (size_t base = 0; base < n; base += kChunk) {
         const size_t m = std::min(kChunk, n - base);
@@ -143,7 +143,7 @@ void octaveSums(const OctaveJob& j, const double* x, const double* y, const doub
             needed = std::max(needed, std::min(j.maxOctaves, int(std::ceil(nk[i]))));
             o[i] = 0;
         }
-        double lambda = j.scale;
+        double lambda = scale;
         float amp = 1;
         NoisePeriod per = j.period;
         for (int k = 0; k < j.maxOctaves; ++k) {
@@ -171,7 +171,7 @@ void octaveSums(const OctaveJob& j, const double* x, const double* y, const doub
                     o[i] += amp * j.absMean;
                 }
             }
-            lambda *= j.lacunarity;
+            lambda *= lacunarity;
             amp *= j.omega;
             if (per.any()) {
                 per.x *= 2;
