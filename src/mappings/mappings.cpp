@@ -21,7 +21,7 @@ constexpr double kInvPi = 1 / kPi, kInv2Pi = 1 / (2 * kPi);
 // fuzzer: a camera 1e103 away made s infinite).
 float finiteOr0(double x) {
     float f = float(x);
-    return std::isfinite(f) ? f : 0.0f;
+    return std::abs(f) <= 3.40282347e38f ? f : 0.0f;  // = isfinite(f), written so loops vectorise
 }
 
 class UVMapping final : public Mapping {
@@ -158,29 +158,27 @@ class SolidMapping final : public Mapping {
     bool is3D() const override { return true; }
     void map3D(const SampleBatch& b, TexCoord3D& tc) const override {
         tc.resize(b.n);
-        // applyTransform's arithmetic, one array at a time so the loops vectorise.
-        const std::array<double, 16> m = textureFromSurface_.m;
+        // applyTransform, one array at a time (a local copy of the matrix and
+        // restrict pointers: nothing aliases, so the loops vectorise).
+        const Transform m = textureFromSurface_;
         const size_t n = b.n;
         const double *__restrict x = b.p.x.data(), *__restrict y = b.p.y.data(), *__restrict z = b.p.z.data();
         double *__restrict qx = tc.p.x.data(), *__restrict qy = tc.p.y.data(), *__restrict qz = tc.p.z.data();
         // Points stay double: far from the origin the lattice split needs it.
         for (size_t i = 0; i < n; ++i) {
-            qx[i] = m[0] * x[i] + m[1] * y[i] + m[2] * z[i] + m[3];
-            qy[i] = m[4] * x[i] + m[5] * y[i] + m[6] * z[i] + m[7];
-            qz[i] = m[8] * x[i] + m[9] * y[i] + m[10] * z[i] + m[11];
+            Vec3 q = m.applyPoint({x[i], y[i], z[i]});
+            qx[i] = q.x;
+            qy[i] = q.y;
+            qz[i] = q.z;
         }
         auto vectors = [&](const Vec3Array<float>& d, Vec3Array<float>& out) {
             const float *__restrict dx = d.x.data(), *__restrict dy = d.y.data(), *__restrict dz = d.z.data();
             float *__restrict ox = out.x.data(), *__restrict oy = out.y.data(), *__restrict oz = out.z.data();
-            auto finite = [](double v) {  // finiteOr0, branch-free
-                float f = float(v);
-                return std::abs(f) <= 3.40282347e38f ? f : 0.0f;
-            };
             for (size_t i = 0; i < n; ++i) {
-                double a = dx[i], c = dy[i], e = dz[i];
-                ox[i] = finite(m[0] * a + m[1] * c + m[2] * e);
-                oy[i] = finite(m[4] * a + m[5] * c + m[6] * e);
-                oz[i] = finite(m[8] * a + m[9] * c + m[10] * e);
+                Vec3 v = m.applyVector({dx[i], dy[i], dz[i]});
+                ox[i] = finiteOr0(v.x);
+                oy[i] = finiteOr0(v.y);
+                oz[i] = finiteOr0(v.z);
             }
         };
         vectors(b.dpdx, tc.dpdx);
