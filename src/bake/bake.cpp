@@ -22,6 +22,10 @@ constexpr size_t kBatch = 256;
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
+constexpr size_t dtypeBytes(DType d) {
+    return d == DType::UInt8 ? 1 : d == DType::UInt16 || d == DType::Half ? 2 : 4;
+}
+
 /// Converts one float to the output dtype D and stores it.
 template <DType D>
 inline void encodeAs(bool srgb, float v, uint8_t* dst) {
@@ -51,7 +55,7 @@ inline void encodeAs(bool srgb, float v, uint8_t* dst) {
 template <DType D>
 void encodeRun(const ConstChannels& out, size_t i0, size_t n, const uint8_t* hit, const float* background,
                bool srgb, int channels, uint8_t* dst) {
-    constexpr size_t bpv = D == DType::UInt8 ? 1 : D == DType::Float ? 4 : 2;
+    constexpr size_t bpv = dtypeBytes(D);
     for (size_t i = i0; i < i0 + n; ++i)
         for (int c = 0; c < channels; ++c, dst += bpv) encodeAs<D>(srgb, hit[i] ? out.c[c][i] : background[c], dst);
 }
@@ -89,15 +93,7 @@ float srgbDecode(float x) {
     return std::pow((x + 0.055f) / 1.055f, 2.4f);
 }
 
-size_t BakedImage::bytesPerValue() const {
-    switch (dtype) {
-        case DType::UInt8: return 1;
-        case DType::UInt16:
-        case DType::Half: return 2;
-        case DType::Float: return 4;
-    }
-    return 1;
-}
+size_t BakedImage::bytesPerValue() const { return dtypeBytes(dtype); }
 
 float BakedImage::valueAsFloat(size_t i) const {
     const uint8_t* p = bytes.data() + i * bytesPerValue();
@@ -197,14 +193,14 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
                         ++y;
                     }
                 }
-            }
-            for (size_t i = 0; i < n && opt.reference; ++i) {
-                size_t g_ = start + i, local = g_ / spp;
-                int k = int(g_ % spp);
-                int x = t.x0 + int(local % tw), y = t.y0 + int(local / tw);
-                uint32_t pix = uint32_t(size_t(y) * scene.width + x);
-                w.pixel[i] = pix;
-                {
+            } else {
+                // spp jittered samples per pixel, one per stratum.
+                for (size_t i = 0; i < n; ++i) {
+                    size_t g_ = start + i, local = g_ / spp;
+                    int k = int(g_ % spp);
+                    int x = t.x0 + int(local % tw), y = t.y0 + int(local / tw);
+                    uint32_t pix = uint32_t(size_t(y) * scene.width + x);
+                    w.pixel[i] = pix;
                     uint32_t h = hash32(pix, uint32_t(k), 0x2efe2e9cU);
                     w.rx[i] = x + (k % nx + double(unitFloat(h))) / nx;
                     w.ry[i] = y + (k / nx + double(unitFloat(hash32(h)))) / ny;
