@@ -19,33 +19,6 @@
 #include "texbake/graph.h"
 #include "texbake/version.h"
 
-namespace {
-
-volatile float sink;
-
-double bakeOnce(const texbake::CompiledGraph& cg, int threads) {
-    texbake::BakeOptions bo;
-    bo.threads = threads;
-    texbake::BakeStats st;
-    auto images = texbake::bake(cg, bo, &st);
-    sink = images[0].valueAsFloat(images[0].bytes.size() / images[0].bytesPerValue() / 2);
-    return st.evalSeconds;
-}
-
-/// Medians of one-thread and T-thread bakes, the runs interleaved so that
-/// the machine's drift (it is shared and noisy) falls on both alike.
-void bakeSeconds(const texbake::CompiledGraph& cg, int threads, int runs, double& t1, double& tN) {
-    std::vector<double> a, b;
-    for (int r = 0; r < runs; ++r) {
-        a.push_back(bakeOnce(cg, 1));
-        b.push_back(bakeOnce(cg, threads));
-    }
-    t1 = texbake::bench::median(a);
-    tN = texbake::bench::median(b);
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
     int size = 2048, runs = 3, threads = int(std::max(1u, std::thread::hardware_concurrency()));
     std::filesystem::path dir = TEXBAKE_EXAMPLES_DIR;
@@ -71,7 +44,7 @@ int main(int argc, char** argv) {
         auto cg = texbake::compile(g);
         cg->scene.width = cg->scene.height = size;
         double t1, tN;
-        bakeSeconds(*cg, threads, runs, t1, tN);
+        texbake::bench::bakeMedians(*cg, threads, runs, t1, tN);
         sum1 += t1;
         sumN += tN;
         ups.push_back(t1 / tN);

@@ -48,18 +48,8 @@ int main(int argc, char** argv) {
           "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": 4}, {"translate": [0, 0, 0.37]}]}}},
           "outputs": [{"node": "f", "file": "f.exr", "dtype": "float"}]})";
     auto cg = texbake::compile(texbake::Graph::parse(graph, "bench", "."));
-    std::vector<double> bakeTimes, bake2Times;
-    for (int r = 0; r < runs; ++r) {
-        for (int threads : {1, 2}) {  // interleaved, so the machine's drift falls on both
-            texbake::BakeOptions bo;
-            bo.threads = threads;
-            texbake::BakeStats st;
-            auto img = texbake::bake(*cg, bo, &st);
-            (threads == 1 ? bakeTimes : bake2Times).push_back(st.evalSeconds);
-            sink = img[0].valueAsFloat(17);
-        }
-    }
-    double tBatch = median(bakeTimes), tBatch2 = median(bake2Times);
+    double tBatch, tBatch2;
+    texbake::bench::bakeMedians(*cg, 2, runs, tBatch, tBatch2);
 
     // texbake's scalar baseline: one sample at a time, octave by octave.
     const texbake::NoiseLattice& lattice = texbake::noiseLattice(0, texbake::NoiseVariant::Perlin);
@@ -82,23 +72,6 @@ int main(int argc, char** argv) {
 
     // texbake's batch fbm kernel on the same points, one row at a time (the
     // coordinates computed per row as the libnoise loop computes them per call).
-    std::vector<double> rowX(size), rowY(size), rowZ(size, z);
-    std::vector<float> rowOut(size);
-    double tKernel = timeIt(runs, [&] {
-        float acc = 0;
-        for (int j = 0; j < size; ++j) {
-            for (int i = 0; i < size; ++i) {
-                rowX[i] = scale * (i + 0.5) / size;
-                rowY[i] = scale * (1 - (j + 0.5) / size);
-            }
-            texbake::fbm(lattice, rowX.data(), rowY.data(), rowZ.data(), rowOut.data(), size_t(size), 8, 1.99, 0.5f);
-            acc += rowOut[j % size];
-        }
-        sink = acc;
-    });
-
-    // The same kernel on 2 threads, each its half of the rows: does the
-    // kernel itself scale, apart from the bake around it?
     auto kernelRows = [&](int j0, int j1, float& acc) {
         std::vector<double> X(size), Y(size), Z(size, z);
         std::vector<float> out(size);
@@ -111,6 +84,14 @@ int main(int argc, char** argv) {
             acc += out[j % size];
         }
     };
+    double tKernel = timeIt(runs, [&] {
+        float acc = 0;
+        kernelRows(0, size, acc);
+        sink = acc;
+    });
+
+    // The same kernel on 2 threads, each its half of the rows: does the
+    // kernel itself scale, apart from the bake around it?
     double tKernel2 = timeIt(runs, [&] {
         float a = 0, b = 0;
         std::thread other([&] { kernelRows(size / 2, size, b); });
