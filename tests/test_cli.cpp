@@ -314,6 +314,9 @@ TEST_CASE("the PNG compression level changes the file size, never the pixels") {
     auto c = runTexbake("render " + g.string() + " --compression 10 -o " + (dir / "c.png").string());
     CHECK(c.status != 0);
     CHECK(!fs::exists(dir / "c.png"));
+    // -o to a format without a zlib level drops the graph's PNG option instead of failing.
+    CHECK(runTexbake("render " + g.string() + " -o " + (dir / "d.exr").string()).status == 0);
+    CHECK(fs::exists(dir / "d.exr"));
     const auto sizeA = fs::file_size(dir / "a.png"), sizeB = fs::file_size(dir / "b.png");
     CHECK(sizeA > 128u * 96u * 3u);
     CHECK(sizeB < sizeA / 2);

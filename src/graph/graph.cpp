@@ -110,11 +110,12 @@ struct FormatInfo {
     const char* ext;
     DType defaultType;
     std::vector<DType> allowed;
+    bool compression = false;  ///< takes a zlib level ("compression")
 };
 
 const FormatInfo* formatOf(const std::string& file) {
     static const std::vector<FormatInfo> formats = {
-        {".png", DType::UInt8, {DType::UInt8, DType::UInt16}},
+        {".png", DType::UInt8, {DType::UInt8, DType::UInt16}, true},
         {".jpg", DType::UInt8, {DType::UInt8}},
         {".jpeg", DType::UInt8, {DType::UInt8}},
         {".tif", DType::UInt8, {DType::UInt8, DType::UInt16, DType::Half, DType::Float}},
@@ -188,7 +189,7 @@ OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequi
     }
     if (o.contains("compression")) {
         const json& c = o["compression"];
-        if (std::string(f->ext) != ".png")
+        if (!f->compression)
             throw Error(pointer + "/compression", "compression is a PNG option (the zlib level); " +
                                                       std::string(f->ext) + " files have none here");
         if (!c.is_number_integer() || c.get<int64_t>() < 0 || c.get<int64_t>() > 9)
@@ -352,8 +353,8 @@ static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const 
                 json replaced = outs[i];
                 replaced["file"] = options.onlyFile;
                 replaced.erase("dtype");
-                if (formatOf(options.onlyFile) && std::string(formatOf(options.onlyFile)->ext) != ".png")
-                    replaced.erase("compression");  // a PNG option; the new format has none
+                const FormatInfo* to = formatOf(options.onlyFile);
+                if (to && !to->compression) replaced.erase("compression");  // the new format has none
                 o = parseOutput(replaced, "-o", true);
                 o.pointer = "/outputs/0";
             }
