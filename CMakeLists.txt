@@ -129,3 +129,11 @@ option(TEXBAKE_BUILD_BENCH "Build the benchmark programs" ON)
 if(TEXBAKE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# `cmake --install build` (prefix /usr/local by default) puts texbake on PATH
+# and its bench suite where `texbake bench` looks first (PREFIX/share/texbake/bench).
+include(GNUInstallDirs)
+install(TARGETS texbake_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY data/bench/ DESTINATION ${CMAKE_INSTALL_DATADIR}/texbake/bench FILES_MATCHING PATTERN "*.json")
+# The bench's image scene reads ../images/checker.png.
+install(FILES data/images/checker.png DESTINATION ${CMAKE_INSTALL_DATADIR}/texbake/images)

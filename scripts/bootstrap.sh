@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
-# A fresh machine to baked examples: installs what is missing, builds, and
-# bakes every graph in data/examples/ into out/examples/.
+# A fresh machine to baked examples: installs what is missing, builds,
+# installs texbake on PATH (cmake --install, prefix /usr/local), and bakes
+# every graph in data/examples/ into out/examples/ with the installed texbake.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 bash scripts/build.sh
-mkdir -p out/examples
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO=sudo
+$SUDO cmake --install build --prefix "${PREFIX:-/usr/local}" >/dev/null
+echo "installed $(command -v texbake): $(texbake --version | head -1)"
 for g in data/examples/*.json; do
-  ./build/texbake render "$g" --outdir out/examples
+  texbake render "$g" --outdir out/examples
   echo "baked $g"
 done
 echo "images are in out/examples/"

@@ -1,11 +1,17 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages texbake builds with, if any are missing.
-# Run as root (or with sudo). Installs nothing that is already there.
+# Installs the Debian 12 packages texbake builds and tests with, if any are
+# missing. Run as root (or with sudo). Installs nothing that is already there.
+# The list is checked on a clean Debian 12 root by scripts/fresh-machine-check.sh,
+# not against a developer's machine (which may have more installed).
 set -euo pipefail
 packages=(cmake ninja-build g++ clang pkg-config
           libopenimageio-dev libcli11-dev nlohmann-json3-dev doctest-dev
-          fonts-dejavu-core
-          libnoise-dev)  # libnoise: the peer of build/bench/texbake_bench_noise only
+          # Debian 12's OpenImageIOTargets.cmake checks that /usr/bin/iconvert,
+          # oiiotool, maketx, ... exist, and libopenimageio-dev does not pull in
+          # the package that has them: without it find_package(OpenImageIO) fails.
+          openimageio-tools
+          fonts-dejavu-core    # the caption font of `texbake sheet`
+          libnoise-dev)        # the peer of build/bench/texbake_bench_noise only
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

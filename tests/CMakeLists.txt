@@ -27,3 +27,18 @@ foreach(graph ${TEXBAKE_EXAMPLES})
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/check.sh $<TARGET_FILE:texbake_app> ${graph}
                    ${CMAKE_CURRENT_SOURCE_DIR}/golden ${CMAKE_CURRENT_BINARY_DIR}/golden_out)
 endforeach()
+
+# The documentation as a user meets it: every shell block of README.md and
+# docs/*.md runs (one CTest entry per page), the node tables are the
+# registry's, and nothing points outside the repository.
+file(GLOB TEXBAKE_DOC_PAGES ${PROJECT_SOURCE_DIR}/docs/*.md)
+foreach(page ${PROJECT_SOURCE_DIR}/README.md ${TEXBAKE_DOC_PAGES})
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${page})
+  add_test(NAME "docs: every shell block of ${rel} runs"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_blocks.sh $<TARGET_FILE:texbake_app> ${PROJECT_SOURCE_DIR} ${page})
+endforeach()
+add_test(NAME "docs: format.md's node tables are the registry's"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_node_tables.sh $<TARGET_FILE:texbake_app>
+                 ${PROJECT_SOURCE_DIR}/docs/format.md)
+add_test(NAME "docs: no file refers outside the repository"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/self_contained.sh ${PROJECT_SOURCE_DIR})

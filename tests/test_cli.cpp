@@ -164,14 +164,38 @@ TEST_CASE("an unwritable output folder fails the run and leaves an earlier file 
     testing::writeFile(g, R"({"version":1,"resolution":[8,8],"nodes":{"a":{"type":"uv"}},
         "outputs":[{"node":"a","file":"good.png"},{"node":"a","file":"missing/dir/bad.png"}]})");
     testing::writeFile(dir / "good.png", "earlier content");
+    testing::writeFile(dir / "missing", "a file where the folder would go");
     auto r = runTexbake("render " + g.string());
     CHECK(r.status == 1);
-    CHECK(r.err == "texbake: error: " + (dir / "missing/dir/bad.png").string() + ": the folder " +
-                       (dir / "missing/dir").string() + " does not exist\n");
+    CHECK(r.err == "texbake: error: " + (dir / "missing/dir/bad.png").string() + ": cannot create the folder " +
+                       (dir / "missing/dir").string() + ": Not a directory\n");
     CHECK(testing::slurp(dir / "good.png") == "earlier content");
     size_t files = 0;
     for (auto it = fs::directory_iterator(dir); it != fs::directory_iterator(); ++it) ++files;
-    CHECK(files == 2);  // g.json and the untouched good.png: no temporaries left
+    CHECK(files == 3);  // g.json, the untouched good.png and the blocking file: no temporaries left
+}
+
+TEST_CASE("missing output folders are made with their parents, and removed again when the run fails") {
+    fs::path dir = testing::scratchDir("mkdirs");
+    // --outdir into a folder that does not exist yet (the docs' batch example).
+    auto r = runTexbake("render " + testing::sourcePath("data/examples/bilerp.json") + " --res 8x8 --outdir " +
+                        (dir / "out/variants").string());
+    CHECK(r.status == 0);
+    CHECK(fs::is_regular_file(dir / "out/variants/bilerp.png"));
+    CHECK(fs::is_regular_file(dir / "out/variants/bilerp.exr"));
+    // -o into a missing folder.
+    r = runTexbake("render " + testing::sourcePath("data/examples/bilerp.json") + " --res 8x8 --node ramp -o " +
+                   (dir / "o/deep/x.png").string());
+    CHECK(r.status == 0);
+    CHECK(fs::is_regular_file(dir / "o/deep/x.png"));
+    // A later output that cannot be written: the folders made for the earlier one go too.
+    fs::path g = dir / "g.json";
+    testing::writeFile(g, R"({"version":1,"resolution":[8,8],"nodes":{"a":{"type":"uv"}},
+        "outputs":[{"node":"a","file":"new/a/good.png"},{"node":"a","file":"blocker/bad.png"}]})");
+    testing::writeFile(dir / "blocker", "x");
+    r = runTexbake("render " + g.string());
+    CHECK(r.status == 1);
+    CHECK(!fs::exists(dir / "new"));
 }
 
 TEST_CASE("render writes every example graph, and -o, --node, --set, --res work") {

@@ -1,6 +1,6 @@
 #pragma once
 // Loading, overriding, validating and compiling texture graphs
-// (graph-format.md). Errors are texbake::Error located by JSON Pointer.
+// (docs/format.md). Errors are texbake::Error located by JSON Pointer.
 
 #include <filesystem>
 #include <memory>

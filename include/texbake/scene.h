@@ -21,7 +21,7 @@ struct Surface {
     Shape shape = Shape::Plane;
     double radius = 1, zmin = -1, zmax = 1;
 
-    /// p(u, v), n, dpdu, dpdv in closed form (graph-format.md's table).
+    /// p(u, v), n, dpdu, dpdv in closed form (docs/format.md's table).
     SurfacePoint at(double u, double v) const;
     /// Nearest hit of the ray o + t·d, t > 0: fills (u, v). False on a miss.
     bool intersect(const Vec3& o, const Vec3& d, double& u, double& v) const;

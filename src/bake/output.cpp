@@ -113,17 +113,35 @@ void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const st
                        const Metadata& metadata, const std::vector<Metadata>& perImage) {
     std::vector<std::filesystem::path> temps;
     std::vector<int> slots;
+    std::vector<std::filesystem::path> madeDirs;  // folders this call created, deepest last
     auto cleanup = [&] {
         std::error_code ec;
         for (auto& t : temps) std::filesystem::remove(t, ec);
         for (int s : slots) unregisterTemp(s);
+        // A failed write leaves no trace, not even the folders made for it
+        // (remove() only takes them while they are empty).
+        for (auto d = madeDirs.rbegin(); d != madeDirs.rend(); ++d) std::filesystem::remove(*d, ec);
     };
     try {
         for (size_t i = 0; i < paths.size(); ++i) {
             std::error_code ec;
             auto dir = paths[i].parent_path();
-            if (!dir.empty() && !std::filesystem::is_directory(dir, ec))
-                throw Error(paths[i].string(), "the folder " + dir.string() + " does not exist");
+            if (!dir.empty() && !std::filesystem::is_directory(dir, ec)) {
+                // Missing folders are made, parents first, as `mkdir -p` does.
+                std::vector<std::filesystem::path> chain;
+                for (auto d = dir; !d.empty() && !std::filesystem::exists(d, ec); d = d.parent_path()) {
+                    chain.push_back(d);
+                    if (d == d.parent_path()) break;
+                }
+                for (auto c = chain.rbegin(); c != chain.rend(); ++c) {
+                    if (!std::filesystem::create_directory(*c, ec) && !std::filesystem::is_directory(*c))
+                        throw Error(paths[i].string(), "cannot create the folder " + c->string() +
+                                                           (ec ? ": " + ec.message() : ""));
+                    madeDirs.push_back(*c);
+                }
+                if (!std::filesystem::is_directory(dir, ec))
+                    throw Error(paths[i].string(), dir.string() + " is not a folder");
+            }
             if (std::filesystem::is_directory(paths[i], ec))
                 throw Error(paths[i].string(), "is a directory");
             temps.push_back(temporaryFor(paths[i], int(i)));

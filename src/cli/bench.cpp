@@ -137,9 +137,16 @@ void writeImages(const std::string& dir, const BenchScene& sc) {
 
 int run(BenchArgs& a) {
     if (a.graphs.empty()) {
+        // TEXBAKE_BENCH_DIR, else the suite installed beside the executable
+        // (PREFIX/bin/texbake → PREFIX/share/texbake/bench), else the source tree's.
         const char* env = std::getenv("TEXBAKE_BENCH_DIR");
         std::filesystem::path dir = env && *env ? env : TEXBAKE_BENCH_DIR;
         std::error_code ec;
+        if (!(env && *env)) {
+            auto installed = std::filesystem::read_symlink("/proc/self/exe", ec).parent_path().parent_path() /
+                             "share/texbake/bench";
+            if (!ec && std::filesystem::is_directory(installed, ec)) dir = installed;
+        }
         for (auto& e : std::filesystem::directory_iterator(dir, ec))
             if (e.path().extension() == ".json") a.graphs.push_back(e.path().string());
         if (a.graphs.empty()) throw Error(dir.string(), "no bench scenes here (set TEXBAKE_BENCH_DIR)");

@@ -1,6 +1,7 @@
 // texbake nodes: the node types and their parameters, read from the same
 // registry that parses graphs.
 
+#include <cmath>
 #include <iostream>
 
 #include "cli/cli.h"
@@ -47,15 +48,61 @@ void printType(const NodeType& t) {
     }
 }
 
+/// A Markdown table cell: pipes escaped, no line breaks.
+std::string cell(std::string s) {
+    std::string out;
+    for (char c : s) {
+        if (c == '|') out += "\\|";
+        else if (c == '\n') out += ' ';
+        else out += c;
+    }
+    return out;
+}
+
+/// The reference tables of docs/format.md, from the registry (a test checks
+/// that the page holds exactly this text).
+void printMarkdown(const std::vector<const NodeType*>& list) {
+    for (auto* t : list) {
+        if (t->isMapping) std::cout << "#### mapping `" << t->name << "` → " << t->output << "\n\n";
+        else std::cout << "#### `" << t->name << "` → " << t->output << "\n\n";
+        std::cout << cell(t->doc) << "\n\n";
+        if (t->params.empty()) {
+            std::cout << "No parameters.\n\n";
+            continue;
+        }
+        std::cout << "| parameter | takes | default | meaning |\n|---|---|---|---|\n";
+        for (auto& p : t->params) {
+            std::string kind = paramKindName(p.kind);
+            if (!p.choices.empty()) {
+                kind = "";
+                for (auto& c : p.choices) kind += (kind.empty() ? "" : " | ") + ("`" + c + "`");
+            }
+            if (std::isfinite(p.lo) || std::isfinite(p.hi)) {
+                auto num = [](double v) { return nlohmann::json(v).dump(); };
+                kind += std::isfinite(p.lo) && std::isfinite(p.hi) ? " in [" + num(p.lo) + ", " + num(p.hi) + "]"
+                        : std::isfinite(p.lo)                      ? " ≥ " + num(p.lo)
+                                                                   : " ≤ " + num(p.hi);
+            }
+            std::string def = defaultText(p);
+            if (def.front() != '(') def = "`" + def + "`";
+            std::cout << "| `" << p.name << "` | " << cell(kind) << " | " << cell(def) << " | " << cell(p.doc)
+                      << " |\n";
+        }
+        std::cout << "\n";
+    }
+}
+
 }  // namespace
 
 void addNodes(CLI::App& app, int& status) {
     auto type = std::make_shared<std::string>();
     auto json = std::make_shared<bool>(false);
+    auto markdown = std::make_shared<bool>(false);
     CLI::App* c = app.add_subcommand("nodes", "list node types with every parameter, its type and default");
     c->add_option("type", *type, "show only this type (or a mapping kind)");
     c->add_flag("--json", *json, "print as JSON");
-    c->callback([type, json, &status] {
+    c->add_flag("--markdown", *markdown, "print as the Markdown tables of docs/format.md");
+    c->callback([type, json, markdown, &status] {
         const Registry& r = builtinRegistry();
         std::vector<const NodeType*> list;
         if (type->empty()) {
@@ -72,7 +119,9 @@ void addNodes(CLI::App& app, int& status) {
                 throw Error("nodes " + *type, "unknown node type" + didYouMean(closestMatch(*type, names)));
             }
         }
-        if (*json) {
+        if (*markdown) {
+            printMarkdown(list);
+        } else if (*json) {
             nlohmann::json all = nlohmann::json::array();
             for (auto* t : list) all.push_back(typeJson(*t));
             std::cout << all.dump(2) << "\n";

@@ -1,5 +1,5 @@
 // The synthetic surfaces, the bake grid and the perspective camera with ray
-// differentials. Conventions are graph-format.md's: raster y runs down, the
+// differentials. Conventions are docs/format.md's: raster y runs down, the
 // bake grid's v = 0 is the bottom row.
 
 #include "texbake/scene.h"

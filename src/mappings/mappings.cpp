@@ -1,4 +1,4 @@
-// The five mappings of graph-format.md. Every derivative is the analytic
+// The five mappings of docs/format.md. Every derivative is the analytic
 // Jacobian of the mapping applied to the surface differentials; none is a
 // finite difference. Non-finite inputs map to (0, 0) with zero derivatives.
 

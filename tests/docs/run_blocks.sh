@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Every documented command is a test. Extracts each fenced ```sh / ```bash
+# block of the given Markdown files and runs it, in order within its file, in
+# a scratch copy of the source tree (one copy per file) with the built
+# texbake first on PATH, under `bash -e -o pipefail`.
+#
+# Info-string markers after the language:
+#   no-run      not run (a command that needs what a test cannot have, e.g. a
+#               render farm or root); keep these few
+#   exit=N      the block must end with status N (e.g. a diff that warns)
+# Afterwards every image a page shows (![](path)) must exist in the source
+# tree and must have been written by one of the page's blocks.
+#
+# usage: run_blocks.sh TEXBAKE_EXE SOURCE_DIR FILE.md...
+# TEXBAKE_DOCS_KEEP=1 keeps the scratch copies for a look.
+set -uo pipefail
+exe=$(readlink -f "$1"); src=$(readlink -f "$2"); shift 2
+bindir=$(mktemp -d)
+ln -s "$exe" "$bindir/texbake"
+run=0 skipped=0 failed=0
+scratches=("$bindir")
+cleanup() { [ "${TEXBAKE_DOCS_KEEP:-0}" = 1 ] || rm -rf "${scratches[@]}"; }
+trap cleanup EXIT
+
+for md in "$@"; do
+  rel=${md#"$src"/}
+  scratch=$(mktemp -d)
+  scratches+=("$scratch")
+  # The tree as a user's clone has it: no build folders, no earlier output.
+  tar -C "$src" --exclude=./build\* --exclude=./out --exclude=./.git --exclude=./tmp -cf - . | tar -C "$scratch" -xf -
+  stamp="$scratch/.docs-start"
+  touch "$stamp"; sleep 1
+  blocks="$scratch/.docblocks"; mkdir -p "$blocks"
+  # One file per block: NNN.sh, with NNN.info holding "LINE LANG MARKERS...".
+  awk -v dir="$blocks" '
+    !inb && /^```(sh|bash)([ \t].*)?$/ { n++; inb=1; f=sprintf("%s/%03d.sh", dir, n);
+        info=substr($0, 4); printf "%d %s\n", NR, info > sprintf("%s/%03d.info", dir, n); printf "" > f; next }
+    !inb && /^```/ { other=!other; next }
+    inb && /^```[ \t]*$/ { inb=0; close(f); next }
+    inb { print >> f }' "$md"
+  for b in "$blocks"/*.sh; do
+    [ -e "$b" ] || continue
+    read -r line lang markers < "${b%.sh}.info"
+    expect=0 norun=0
+    for m in $markers; do
+      case $m in
+        no-run) norun=1 ;;
+        exit=*) expect=${m#exit=} ;;
+        *) echo "FAIL $rel:$line: unknown marker \"$m\" (know: no-run, exit=N)"; failed=$((failed + 1)); continue 2 ;;
+      esac
+    done
+    if [ $norun = 1 ]; then
+      skipped=$((skipped + 1)); echo "skip $rel:$line (no-run)"; continue
+    fi
+    t0=$(date +%s.%N)
+    (cd "$scratch" && PATH="$bindir:$PATH" timeout 600 bash -e -o pipefail "$b") > "${b%.sh}.log" 2>&1
+    status=$?
+    secs=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
+    run=$((run + 1))
+    if [ "$status" = "$expect" ]; then
+      echo "ok   $rel:$line (exit $status, ${secs} s)"
+    else
+      failed=$((failed + 1))
+      echo "FAIL $rel:$line: exit $status, documented $expect (${secs} s); the block:"
+      sed 's/^/    | /' "$b"; echo "  its output:"; tail -20 "${b%.sh}.log" | sed 's/^/    > /'
+    fi
+  done
+  # Images the page shows: in the repository, and made by its commands.
+  mddir=$(dirname "$md")
+  for img in $(grep -o '!\[[^]]*\]([^)]*)' "$md" | sed 's/.*](\([^)]*\))/\1/'); do
+    case $img in http*|/*) echo "FAIL $rel: image $img is not a path in the repository"; failed=$((failed + 1)); continue ;; esac
+    p=$(realpath -m --relative-to="$src" "$mddir/$img")
+    if [ ! -f "$src/$p" ]; then
+      echo "FAIL $rel: shows $img, which does not exist"; failed=$((failed + 1))
+    elif [ ! "$scratch/$p" -nt "$stamp" ]; then
+      echo "FAIL $rel: shows $img, which none of its commands writes"; failed=$((failed + 1))
+    fi
+  done
+done
+echo "docs: $run blocks run, $skipped not run (no-run)"
+echo "$((run - failed < 0 ? 0 : run - failed)) passed, $failed failed"
+[ $failed -eq 0 ]
