@@ -28,7 +28,7 @@ t_start=$(date +%s)
 cache=${TEXBAKE_ROOT_CACHE:-/var/cache/texbake}
 tarball="$cache/bookworm-apt.tar"
 mkdir -p "$cache"
-if [ ! -s "$tarball" ]; then
+if [ ! -f "$tarball" ] || [ ! -s "$tarball" ]; then
   # The same Debian mirror as this machine's apt sources (their Debian
   # entries only); mmdebstrap's own default where the host has none.
   mirrors=()
@@ -37,7 +37,8 @@ if [ ! -s "$tarball" ]; then
     grep -Eq '^[^#]*(deb|URIs:).*/debian(-security)?/?( |$)' "$f" && grep -q bookworm "$f" && mirrors+=("$f")
   done
   say "making a clean Debian 12 root (mirrors: ${mirrors[*]:-mmdebstrap default})"
-  mmdebstrap --quiet --variant=apt bookworm "$tarball.part" "${mirrors[@]}" || die "mmdebstrap failed"
+  rm -rf "$tarball.part"
+  mmdebstrap --quiet --variant=apt --format=tar bookworm "$tarball.part" "${mirrors[@]}" || die "mmdebstrap failed"
   mv "$tarball.part" "$tarball"
 else
   say "using the cached root $tarball"
