@@ -47,6 +47,11 @@ fi
 root=$(mktemp -d /var/tmp/texbake-fresh.XXXXXX)
 cleanup() {
   local rc=$?
+  # Nothing may outlive the check inside the root (a test it started, say).
+  for p in /proc/[0-9]*; do
+    [ "$(readlink "$p/root" 2>/dev/null)" = "$root" ] && kill -9 "${p#/proc/}" 2>/dev/null
+  done
+  sleep 0.5
   for m in "$root/dev" "$root/proc"; do
     mountpoint -q "$m" 2>/dev/null && umount -l "$m"
   done
@@ -76,7 +81,9 @@ inroot() {
 for i in 0 1; do
   say "running: ${cmds[$i]}"
   t0=$(date +%s)
-  inroot "${cmds[$i]}" > "$root/cmd$i.log" 2>&1 || { tail -40 "$root/cmd$i.log" >&2; die "\"${cmds[$i]}\" failed"; }
+  # In the background and waited for, so an interrupt reaches the trap at once.
+  inroot "${cmds[$i]}" > "$root/cmd$i.log" 2>&1 &
+  wait $! || { tail -40 "$root/cmd$i.log" >&2; die "\"${cmds[$i]}\" failed"; }
   tail -3 "$root/cmd$i.log"
   say "command $((i + 1)) passed in $(( $(date +%s) - t0 )) s"
   if [ $i -eq 0 ]; then

@@ -35,7 +35,8 @@ file(GLOB TEXBAKE_DOC_PAGES ${PROJECT_SOURCE_DIR}/docs/*.md)
 foreach(page ${PROJECT_SOURCE_DIR}/README.md ${TEXBAKE_DOC_PAGES})
   file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${page})
   add_test(NAME "docs: every shell block of ${rel} runs"
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_blocks.sh $<TARGET_FILE:texbake_app> ${PROJECT_SOURCE_DIR} ${page})
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_blocks.sh $<TARGET_FILE:texbake_app> ${PROJECT_SOURCE_DIR} ${page}
+                   ${PROJECT_SOURCE_DIR}/README.md ${TEXBAKE_DOC_PAGES})
 endforeach()
 add_test(NAME "docs: format.md's node tables are the registry's"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_node_tables.sh $<TARGET_FILE:texbake_app>
