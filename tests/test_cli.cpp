@@ -188,6 +188,11 @@ TEST_CASE("missing output folders are made with their parents, and removed again
                    (dir / "o/deep/x.png").string());
     CHECK(r.status == 0);
     CHECK(fs::is_regular_file(dir / "o/deep/x.png"));
+    // Variants into a missing --outdir (the docs' batch example failed so).
+    r = runTexbake("render " + testing::sourcePath("data/examples/dots_bake.json") + " --res 8x8 --variants " +
+                   testing::sourcePath("data/examples/dots_variants.jsonl") + " --outdir " + (dir / "v/out").string());
+    CHECK(r.status == 0);
+    CHECK(fs::is_regular_file(dir / "v/out/dots_seed0.png"));
     // A later output that cannot be written: the folders made for the earlier one go too.
     fs::path g = dir / "g.json";
     testing::writeFile(g, R"({"version":1,"resolution":[8,8],"nodes":{"a":{"type":"uv"}},
