@@ -77,6 +77,7 @@ add_library(texbake STATIC
   src/bake/bake.cpp
   src/bake/output.cpp
   src/bake/compare.cpp
+  src/io/formats.cpp
   src/bench/speed_error.cpp
 )
 add_library(texbake::texbake ALIAS texbake)

@@ -10,6 +10,7 @@ add_executable(texbake_tests
   test_workflows.cpp
   test_bench.cpp
   test_stability.cpp
+  test_formats.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(texbake_tests PRIVATE texbake doctest::doctest OpenImageIO::OpenImageIO texbake_warnings)

@@ -12,6 +12,7 @@
 
 #include "texbake/error.h"
 #include "texbake/random.h"
+#include "io/formats.h"
 
 namespace texbake {
 
@@ -22,9 +23,7 @@ constexpr size_t kBatch = 256;
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
-constexpr size_t dtypeBytes(DType d) {
-    return d == DType::UInt8 ? 1 : d == DType::UInt16 || d == DType::Half ? 2 : 4;
-}
+using io::dtypeBytes;
 
 /// Converts one float to the output dtype D and stores it.
 template <DType D>
@@ -139,6 +138,7 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
         images[o].height = H;
         images[o].channels = g.outputs[o].channels;
         images[o].dtype = g.outputs[o].dtype;
+        images[o].compression = g.outputs[o].compression;  // the writer's; render --compression overrides
         images[o].bytes.resize(size_t(W) * H * images[o].channels * images[o].bytesPerValue());
     }
 

@@ -12,20 +12,14 @@
 
 #include "texbake/bake.h"
 #include "texbake/error.h"
+#include "io/formats.h"
+#include "io/oiio_types.h"
 
 namespace texbake {
 
 namespace {
 
-OIIO::TypeDesc oiioType(DType d) {
-    switch (d) {
-        case DType::UInt8: return OIIO::TypeDesc::UINT8;
-        case DType::UInt16: return OIIO::TypeDesc::UINT16;
-        case DType::Half: return OIIO::TypeDesc::HALF;
-        case DType::Float: return OIIO::TypeDesc::FLOAT;
-    }
-    return OIIO::TypeDesc::UINT8;
-}
+using io::oiioType;
 
 /// A sibling of `path` that keeps its extension (OpenImageIO picks the
 /// format by extension): dir/.name.texbake-PID-N.ext
@@ -54,16 +48,31 @@ std::string reproducibleDateTime() {
 
 void writeOne(const std::filesystem::path& file, const BakedImage& img,
               const std::vector<std::pair<std::string, std::string>>& metadata, const std::string& label) {
-    auto out = OIIO::ImageOutput::create(file.string());
+    // The format comes from the table (extensions case-insensitive), not
+    // from OpenImageIO's reading of the name, so every option below applies.
+    const io::ImageFormat* fmt = io::formatForPath(file);
+    if (!fmt) throw Error(label, "unknown image format (use " + io::extensionList() + ")");
+    auto out = OIIO::ImageOutput::create(fmt->oiioName);
     if (!out) throw Error(label, "cannot write this format: " + OIIO::geterror());
+    if (fmt->rgbOnly == 3 && img.channels == 1) {
+        // Grey → RGB for a three-channel-only format (HDR).
+        BakedImage rgb = img;
+        rgb.channels = 3;
+        const size_t bpv = img.bytesPerValue(), n = size_t(img.width) * img.height;
+        rgb.bytes.resize(n * 3 * bpv);
+        for (size_t i = 0; i < n; ++i)
+            for (int c = 0; c < 3; ++c) std::memcpy(&rgb.bytes[(i * 3 + c) * bpv], &img.bytes[i * bpv], bpv);
+        writeOne(file, rgb, metadata, label);
+        return;
+    }
     OIIO::ImageSpec spec(img.width, img.height, img.channels, oiioType(img.dtype));
     if (img.channels == 3) spec.channelnames = {"R", "G", "B"};
     else spec.channelnames = {"Y"};
     for (auto& [k, v] : metadata) spec.attribute(k, v);
     spec.attribute("DateTime", reproducibleDateTime());
-    std::string ext = file.extension().string();
-    if (ext == ".png") spec.attribute("png:compressionLevel", img.compression >= 0 ? img.compression : kDefaultPngLevel);
-    if (ext == ".exr") spec.attribute("compression", "zip");
+    if (fmt->compressionLevel)
+        spec.attribute("png:compressionLevel", img.compression >= 0 ? img.compression : kDefaultPngLevel);
+    if (*fmt->fileCompression) spec.attribute("compression", fmt->fileCompression);
     if (!out->open(file.string(), spec)) throw Error(label, "cannot open for writing: " + out->geterror());
     if (!out->write_image(oiioType(img.dtype), img.bytes.data())) {
         std::string e = out->geterror();

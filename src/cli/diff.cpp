@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "cli/cli.h"
+#include "io/formats.h"
 #include "texbake/bake.h"
 #include "texbake/compare.h"
 #include "texbake/error.h"
@@ -30,9 +31,8 @@ std::string channelName(const FloatImage& img, int c) {
 /// Writes a float image: as float where the format holds it, else as 8-bit
 /// linear values clamped to [0, 1].
 void writeDiffImage(const std::string& path, const BakedImage& d) {
-    std::string ext = std::filesystem::path(path).extension().string();
-    for (char& ch : ext) ch = char(std::tolower(ch));
-    if (ext == ".exr" || ext == ".tif" || ext == ".tiff" || ext == ".hdr" || ext == ".pfm") {
+    const io::ImageFormat* f = io::formatForPath(path);
+    if (f && io::holds(*f, DType::Float)) {
         writeImageAtomic(path, d, {{"Software", "texbake diff"}});
         return;
     }

@@ -16,6 +16,7 @@
 #include "texbake/error.h"
 #include "texbake/limits.h"
 #include "texbake/version.h"
+#include "io/formats.h"
 
 namespace texbake::cli {
 
@@ -199,7 +200,7 @@ void checkSize(const RenderArgs& a, const CompiledGraph& cg) {
     const double pixels = double(cg.scene.width) * cg.scene.height;
     double bytes = 0;
     for (auto& o : cg.outputs)
-        bytes += pixels * o.channels * (o.dtype == DType::UInt8 ? 1 : o.dtype == DType::Float ? 4 : 2);
+        bytes += pixels * o.channels * double(io::dtypeBytes(o.dtype));
     if (pixels > double(a.maxPixels) || pixels >= 4294967296.0)
         throw Error("resolution " + std::to_string(cg.scene.width) + "x" + std::to_string(cg.scene.height),
                     std::to_string((long long)pixels) + " pixels is over the limit of " + std::to_string(a.maxPixels) +

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cli/cli.h"
+#include "io/formats.h"
 #include "texbake/registry.h"
 
 namespace texbake {
@@ -89,9 +90,9 @@ nlohmann::ordered_json graphSchema(const Registry& r) {
         {"additionalProperties", false},
         {"properties",
          {{"node", {{"type", "string"}}},
-          {"file", {{"type", "string"}, {"description", ".png, .exr, .tif, .jpg or .hdr"}}},
+          {"file", {{"type", "string"}, {"description", io::extensionList()}}},
           {"encoding", {{"enum", {"sRGB", "linear"}}}},
-          {"dtype", {{"enum", {"uint8", "uint16", "half", "float"}}}},
+          {"dtype", {{"enum", io::dtypeNames()}}},
           {"compression",
            {{"type", "integer"}, {"minimum", 0}, {"maximum", 9}, {"description", "PNG only: zlib level (default 3)"}}}}}};
     ordered_json surface = {

@@ -9,17 +9,13 @@
 #include "cli/cli.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
+#include "io/oiio_types.h"
 
 namespace texbake::cli {
 
 namespace {
 
-DType dtypeOf(OIIO::TypeDesc t) {
-    if (t == OIIO::TypeDesc::UINT8) return DType::UInt8;
-    if (t == OIIO::TypeDesc::UINT16) return DType::UInt16;
-    if (t == OIIO::TypeDesc::HALF) return DType::Half;
-    return DType::Float;
-}
+using io::dtypeOf;
 
 int run(const std::string& output, const std::vector<std::string>& parts) {
     BakedImage full;
@@ -50,10 +46,7 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
                                " channels) than the first part (" + fullSize + ")");
         }
         std::vector<uint8_t> data(size_t(spec.width) * spec.height * full.channels * full.bytesPerValue());
-        OIIO::TypeDesc t = spec.format == OIIO::TypeDesc::UINT8    ? OIIO::TypeDesc::UINT8
-                           : spec.format == OIIO::TypeDesc::UINT16 ? OIIO::TypeDesc::UINT16
-                           : spec.format == OIIO::TypeDesc::HALF   ? OIIO::TypeDesc::HALF
-                                                                   : OIIO::TypeDesc::FLOAT;
+        const OIIO::TypeDesc t = io::oiioType(full.dtype);
         if (!in->read_image(0, 0, 0, full.channels, t, data.data()))
             throw Error(f, "cannot read image: " + in->geterror());
         const size_t row = size_t(spec.width) * full.channels * full.bytesPerValue();

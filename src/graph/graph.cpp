@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "graph/compiler.h"
+#include "io/formats.h"
 #include "texbake/error.h"
 #include "texbake/limits.h"
 
@@ -106,40 +107,6 @@ std::optional<Camera> parseCamera(const json& c) {
     return cam;
 }
 
-struct FormatInfo {
-    const char* ext;
-    DType defaultType;
-    std::vector<DType> allowed;
-    bool compression = false;  ///< takes a zlib level ("compression")
-};
-
-const FormatInfo* formatOf(const std::string& file) {
-    static const std::vector<FormatInfo> formats = {
-        {".png", DType::UInt8, {DType::UInt8, DType::UInt16}, true},
-        {".jpg", DType::UInt8, {DType::UInt8}},
-        {".jpeg", DType::UInt8, {DType::UInt8}},
-        {".tif", DType::UInt8, {DType::UInt8, DType::UInt16, DType::Half, DType::Float}},
-        {".tiff", DType::UInt8, {DType::UInt8, DType::UInt16, DType::Half, DType::Float}},
-        {".exr", DType::Half, {DType::Half, DType::Float}},
-        {".hdr", DType::Float, {DType::Float}},
-    };
-    std::string ext = std::filesystem::path(file).extension().string();
-    for (char& ch : ext) ch = char(std::tolower(ch));
-    for (auto& f : formats)
-        if (ext == f.ext) return &f;
-    return nullptr;
-}
-
-const char* dtypeName(DType d) {
-    switch (d) {
-        case DType::UInt8: return "uint8";
-        case DType::UInt16: return "uint16";
-        case DType::Half: return "half";
-        case DType::Float: return "float";
-    }
-    return "?";
-}
-
 OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequired) {
     if (!o.is_object()) throw Error(pointer, "expected {\"node\": ..., \"file\": ...}, got " + describeJson(o));
     checkKeys(o, pointer, {"node", "file", "encoding", "dtype", "compression"}, "an output");
@@ -155,33 +122,21 @@ OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequi
         throw Error(pointer, "an output needs \"file\"");
     }
     if (out.file.empty()) return out;
-    const FormatInfo* f = formatOf(out.file);
+    const io::ImageFormat* f = io::formatForPath(out.file);
     if (!f)
-        throw Error(pointer + "/file", "unknown image format for \"" + out.file +
-                                           "\" (use .png, .exr, .tif, .jpg or .hdr)");
-    out.dtype = f->defaultType;
+        throw Error(pointer + "/file", "unknown image format for \"" + out.file + "\" (use " + io::extensionList() + ")");
+    out.dtype = f->dtypes.front();
     if (o.contains("dtype")) {
-        static const std::vector<std::string> names = {"uint8", "uint16", "half", "float"};
         if (!o["dtype"].is_string()) throw Error(pointer + "/dtype", "expected a string, got " + describeJson(o["dtype"]));
         std::string d = o["dtype"].get<std::string>();
-        bool found = false;
-        for (int i = 0; i < 4; ++i)
-            if (names[i] == d) {
-                out.dtype = DType(i);
-                found = true;
-            }
-        if (!found)
-            throw Error(pointer + "/dtype", "unknown dtype \"" + d + "\"" + didYouMean(closestMatch(d, names)) +
+        if (!io::parseDType(d, out.dtype))
+            throw Error(pointer + "/dtype", "unknown dtype \"" + d + "\"" + didYouMean(closestMatch(d, io::dtypeNames())) +
                                                 " (choices: uint8, uint16, half, float)");
-        bool ok = false;
-        for (DType a : f->allowed) ok = ok || a == out.dtype;
-        if (!ok) {
-            std::string list;
-            for (DType a : f->allowed) list += (list.empty() ? "" : ", ") + std::string(dtypeName(a));
-            throw Error(pointer + "/dtype", std::string(f->ext) + " files cannot hold " + d + " (choices: " + list + ")");
-        }
+        if (!io::holds(*f, out.dtype))
+            throw Error(pointer + "/dtype", io::lowerExtension(out.file) + " files cannot hold " + d +
+                                                " (choices: " + io::dtypeList(*f) + ")");
     }
-    out.srgb = out.dtype == DType::UInt8 || out.dtype == DType::UInt16;
+    out.srgb = io::isInteger(out.dtype);
     if (o.contains("encoding")) {
         if (o["encoding"] == "sRGB") out.srgb = true;
         else if (o["encoding"] == "linear") out.srgb = false;
@@ -189,9 +144,9 @@ OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequi
     }
     if (o.contains("compression")) {
         const json& c = o["compression"];
-        if (!f->compression)
+        if (!f->compressionLevel)
             throw Error(pointer + "/compression", "compression is a PNG option (the zlib level); " +
-                                                      std::string(f->ext) + " files have none here");
+                                                      io::lowerExtension(out.file) + " files have none here");
         if (!c.is_number_integer() || c.get<int64_t>() < 0 || c.get<int64_t>() > 9)
             throw Error(pointer + "/compression", "expected a zlib level from 0 (none, fastest) to 9 (smallest), got " +
                                                       describeJson(c));
@@ -353,8 +308,8 @@ static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const 
                 json replaced = outs[i];
                 replaced["file"] = options.onlyFile;
                 replaced.erase("dtype");
-                const FormatInfo* to = formatOf(options.onlyFile);
-                if (to && !to->compression) replaced.erase("compression");  // the new format has none
+                const io::ImageFormat* to = io::formatForPath(options.onlyFile);
+                if (to && !to->compressionLevel) replaced.erase("compression");  // the new format has none
                 o = parseOutput(replaced, "-o", true);
                 o.pointer = "/outputs/0";
             }

@@ -1,0 +1,72 @@
+#include "io/formats.h"
+
+#include <cctype>
+
+namespace texbake::io {
+
+const std::vector<ImageFormat>& imageFormats() {
+    using D = DType;
+    static const std::vector<ImageFormat> formats = {
+        {"PNG", "png", {".png"}, {D::UInt8, D::UInt16}, true},
+        {"JPEG", "jpeg", {".jpg", ".jpeg"}, {D::UInt8}},
+        // Debian 12's OpenImageIO writes a TIFF asked for half as 32-bit
+        // float: half is refused rather than silently doubled.
+        {"TIFF", "tiff", {".tif", ".tiff"}, {D::UInt8, D::UInt16, D::Float}, false, "", false, true},
+        {"OpenEXR", "openexr", {".exr"}, {D::Half, D::Float}, false, "zip", true, true},
+        // Radiance RGBE holds three channels only: a float node is written as grey RGB.
+        {"HDR", "hdr", {".hdr"}, {D::Float}, false, "", false, false, 3},
+    };
+    return formats;
+}
+
+const ImageFormat* formatForPath(const std::filesystem::path& file) {
+    const std::string ext = lowerExtension(file);
+    for (const ImageFormat& f : imageFormats())
+        for (const char* e : f.extensions)
+            if (ext == e) return &f;
+    return nullptr;
+}
+
+std::string extensionList() {
+    const auto& all = imageFormats();
+    std::string s;
+    for (size_t i = 0; i < all.size(); ++i)
+        s += (i == 0 ? "" : i + 1 == all.size() ? " or " : ", ") + std::string(all[i].extensions.front());
+    return s;
+}
+
+std::string lowerExtension(const std::filesystem::path& file) {
+    std::string ext = file.extension().string();
+    for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return ext;
+}
+
+bool holds(const ImageFormat& f, DType d) {
+    for (DType a : f.dtypes)
+        if (a == d) return true;
+    return false;
+}
+
+std::string dtypeList(const ImageFormat& f) {
+    std::string s;
+    for (DType a : f.dtypes) s += (s.empty() ? "" : ", ") + std::string(dtypeName(a));
+    return s;
+}
+
+const std::vector<std::string>& dtypeNames() {
+    static const std::vector<std::string> names = {"uint8", "uint16", "half", "float"};
+    return names;
+}
+
+const char* dtypeName(DType d) { return dtypeNames()[size_t(d)].c_str(); }
+
+bool parseDType(const std::string& name, DType& out) {
+    for (size_t i = 0; i < dtypeNames().size(); ++i)
+        if (dtypeNames()[i] == name) {
+            out = DType(i);
+            return true;
+        }
+    return false;
+}
+
+}  // namespace texbake::io

@@ -1,0 +1,55 @@
+#pragma once
+// The one table of image file formats and sample types. The graph parser,
+// the writer, stitch, diff, the schema and the docs read it, so a format's
+// rules (its extensions, what it can hold, its options) live in one place.
+
+#include <cstddef>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "texbake/graph.h"  // DType
+
+namespace texbake::io {
+
+struct ImageFormat {
+    const char* name;                     ///< for messages and docs: "PNG"
+    const char* oiioName;                 ///< OpenImageIO's format name: "png"
+    std::vector<const char*> extensions;  ///< lower case, with the dot; matched case-insensitively
+    std::vector<DType> dtypes;            ///< what it can hold; the first is the default
+    bool compressionLevel = false;        ///< takes "compression" (a zlib level 0-9)
+    const char* fileCompression = "";     ///< the codec texbake asks for, if any ("zip" for EXR)
+    bool layers = false;                  ///< can hold named channel layers
+    bool mipmaps = false;                 ///< can hold MIP levels / tiles
+    int rgbOnly = 0;                      ///< 3: the format holds exactly three channels
+};
+
+/// Every format texbake writes, in the order the docs list them.
+const std::vector<ImageFormat>& imageFormats();
+
+/// The format of a file name by its extension (case-insensitive), or null.
+const ImageFormat* formatForPath(const std::filesystem::path& file);
+
+/// ".png, .jpg, .tif, .exr or .hdr" (each format's first extension), for
+/// messages and the schema.
+std::string extensionList();
+/// The file's extension in lower case, with the dot.
+std::string lowerExtension(const std::filesystem::path& file);
+
+bool holds(const ImageFormat& f, DType d);
+/// "uint8, uint16" — what a format can hold, for messages.
+std::string dtypeList(const ImageFormat& f);
+
+/// The names of the sample types, indexed by DType.
+const std::vector<std::string>& dtypeNames();
+const char* dtypeName(DType d);
+/// Parses "uint8" ... "float"; false if the name is none of them.
+bool parseDType(const std::string& name, DType& out);
+
+constexpr size_t dtypeBytes(DType d) {
+    return d == DType::UInt8 ? 1 : d == DType::UInt16 || d == DType::Half ? 2 : 4;
+}
+/// Integer samples are sRGB-encoded by default, float ones linear.
+constexpr bool isInteger(DType d) { return d == DType::UInt8 || d == DType::UInt16; }
+
+}  // namespace texbake::io

@@ -1,0 +1,103 @@
+// The formats table against the files the writer makes: every option the
+// graph format allows (dtype, encoding, compression), for every format and
+// extension, in lower and upper case, read back with OpenImageIO.
+
+#include <OpenImageIO/imageio.h>
+
+#include <cctype>
+#include <cmath>
+
+#include "doctest/doctest.h"
+#include "helpers.h"
+#include "io/formats.h"
+#include "io/oiio_types.h"
+#include "texbake/bake.h"
+#include "texbake/graph.h"
+
+namespace fs = std::filesystem;
+using namespace texbake;
+
+namespace {
+
+/// Bakes a 64×64 image of `node` (default: a grey of linear value 0.5)
+/// through the graph parser, the baker and the writer, as `render` does.
+fs::path bakeWith(const fs::path& dir, const std::string& file, const std::string& extra,
+                  const std::string& node = R"({"type": "constant", "value": 0.5})") {
+    std::string text = R"({"version": 1, "resolution": [64, 64],
+        "nodes": {"c": )" + node + R"(},
+        "outputs": [{"node": "c", "file": ")" + file + "\"" + extra + "}]}";
+    Graph g = Graph::parse(text, "formats.json", dir);
+    auto cg = compile(g, {});
+    BakeOptions bo;
+    bo.threads = 1;
+    auto images = bake(*cg, bo);
+    fs::path out = dir / file;
+    writeImagesAtomic({out}, images, {});
+    return out;
+}
+
+std::string upper(std::string s) {
+    for (char& c : s) c = char(std::toupper(static_cast<unsigned char>(c)));
+    return s;
+}
+
+}  // namespace
+
+TEST_CASE("every format, extension (any case), dtype and encoding the graph allows is what the file holds") {
+    fs::path dir = testing::scratchDir("formats");
+    int files = 0;
+    for (const io::ImageFormat& f : io::imageFormats()) {
+        for (const char* e : f.extensions) {
+            for (const std::string& ext : {std::string(e), upper(e)}) {
+                for (DType d : f.dtypes) {
+                    for (const char* enc : {"sRGB", "linear"}) {
+                        std::string name = std::string("x_") + io::dtypeName(d) + "_" + enc + ext;
+                        fs::path p = bakeWith(dir, name, std::string(R"(, "dtype": ")") + io::dtypeName(d) +
+                                                             R"(", "encoding": ")" + enc + "\"");
+                        INFO(p.string());
+                        auto in = OIIO::ImageInput::open(p.string());
+                        REQUIRE(in);
+                        CHECK(std::string(in->format_name()) == f.oiioName);
+                        CHECK(io::dtypeOf(in->spec().format) == d);
+                        const OIIO::ImageSpec& spec = in->spec();
+                        std::vector<float> v(size_t(spec.width) * spec.height * spec.nchannels);
+                        REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, v.data()));
+                        // A grey node is one channel, except in a three-channel-only format.
+                        CHECK(spec.nchannels == (f.rgbOnly ? 3 : 1));
+                        // Pixel (0, 0) holds linear ≈ 0.5; sRGB's encoding of 0.5 is
+                        // 1.055·0.5^(1/2.4) − 0.055 = 0.7354 (IEC 61966-2-1).
+                        const double want = std::string(enc) == "sRGB" ? 0.7354 : 0.5;
+                        // One 8-bit step; RGBE's 8-bit mantissa (HDR) about as coarse.
+                        const double tol = d == DType::UInt8 || std::string(f.oiioName) == "hdr" ? 1.0 / 255 + 1e-3 : 2e-3;
+                        CHECK(std::abs(v[0] - want) < tol);
+                        ++files;
+                    }
+                }
+            }
+        }
+    }
+    CHECK(files == 2 * 2 * (2 + 1 + 1 + 3 + 3 + 2 + 1));  // two cases × two encodings × (dtypes per extension)
+}
+
+TEST_CASE("PNG compression is honoured for .png and .PNG alike (UPPER.PNG was written at the default level)") {
+    fs::path dir = testing::scratchDir("formats_png");
+    for (const std::string ext : {".png", ".PNG", ".Png"}) {
+        INFO(ext);
+        const std::string ramp = R"({"type": "uv"})";
+        auto stored = fs::file_size(bakeWith(dir, "level0" + ext, R"(, "compression": 0)", ramp));
+        auto small = fs::file_size(bakeWith(dir, "level9" + ext, R"(, "compression": 9)", ramp));
+        // Level 0 stores the 64×64×3 bytes uncompressed (plus filter bytes and
+        // chunks); level 9 packs this smooth ramp (3 of 4 bytes repeat) far smaller.
+        CHECK(stored >= 64 * 64 * 3);
+        CHECK(small * 4 < stored);
+    }
+}
+
+TEST_CASE("extensions are found in any case, and only the table's") {
+    CHECK(io::formatForPath("a/b/UPPER.PNG") == io::formatForPath("x.png"));
+    CHECK(io::formatForPath("x.JpEg") == io::formatForPath("x.jpg"));
+    CHECK(io::formatForPath("x.TIFF") == io::formatForPath("x.tif"));
+    CHECK(io::formatForPath("x.bmp") == nullptr);
+    CHECK(io::formatForPath("png") == nullptr);
+    CHECK(io::extensionList() == ".png, .jpg, .tif, .exr or .hdr");
+}
