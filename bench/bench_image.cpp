@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "image/ewa.h"
 #include "image/image_cache.h"
 #include "harness.h"
 #include "texbake/bake.h"
@@ -122,12 +123,13 @@ int main(int argc, char** argv) {
         DSDY.push_back(tc.dsdy[i]);
         DTDY.push_back(tc.dtdy[i]);
     }
+    texbake::EwaScratch scratch;
     auto runTexbake = [&](const char* name, bool ewa, float aniso) {
         double t = timeIt(runs, [&] {
             if (ewa) {
                 for (size_t k = 0; k < n; k += 256)
                     mip.ewaBatch(&S[k], &T[k], &DSDX[k], &DTDX[k], &DSDY[k], &DTDY[k], std::min<size_t>(256, n - k),
-                                 aniso, texbake::Wrap::Repeat, &out[k * 3]);
+                                 aniso, texbake::Wrap::Repeat, &out[k * 3], scratch);
                 return;
             }
             for (size_t k = 0; k < n; ++k) {

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "helpers.h"
+#include "image/ewa.h"
 #include "image/mipmap.h"
 
 using namespace texbake;
@@ -324,8 +325,9 @@ TEST_CASE("batched EWA gives the bits of per-lookup EWA, on every wrap mode and 
         for (Wrap wrap : kWraps)
             for (float aniso : {1.0f, 8.0f, 64.0f}) {
                 std::vector<float> batch(n * channels), single(n * channels);
+                EwaScratch scratch;
                 mip.ewaBatch(s.data(), t.data(), a.data(), b.data(), c.data(), d.data(), n, aniso, wrap,
-                             batch.data());
+                             batch.data(), scratch);
                 for (size_t i = 0; i < n; ++i) mip.ewa(s[i], t[i], a[i], b[i], c[i], d[i], aniso, wrap, &single[i * channels]);
                 INFO(wrapName(wrap) << ", " << channels << " channels, maxanisotropy " << aniso);
                 CHECK(std::memcmp(batch.data(), single.data(), batch.size() * sizeof(float)) == 0);

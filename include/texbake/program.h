@@ -81,6 +81,12 @@ class EvalContext {
     Pool<TexCoord3D>& coords3D();
     Pool<SampleBatch>& batches();
 
+    /// This thread's T, made on first use and kept with the scratch from
+    /// batch to batch (a node's own temporaries: EWA plans, octave counts).
+    /// One T per type and scratch: a node uses it only inside its eval().
+    template <typename T>
+    T& workspace();
+
   private:
     ProgramScratch& scratch_;
 };
@@ -112,7 +118,18 @@ struct ProgramScratch {
     Pool<TexCoord3D> coords3D;
     Pool<SampleBatch> batches;
     std::vector<std::pair<const Program*, std::unique_ptr<ProgramScratch>>> subs;
+    /// EvalContext::workspace's objects, by type (the address of a per-type tag).
+    std::vector<std::pair<const void*, std::shared_ptr<void>>> workspaces;
 };
+
+template <typename T>
+T& EvalContext::workspace() {
+    static const char tag = 0;
+    for (auto& [key, object] : scratch_.workspaces)
+        if (key == &tag) return *static_cast<T*>(object.get());
+    scratch_.workspaces.emplace_back(&tag, std::make_shared<T>());
+    return *static_cast<T*>(scratch_.workspaces.back().second.get());
+}
 
 class Program {
   public:

@@ -7,6 +7,7 @@
 // for every job, so they give the same bits.
 
 #include <cstddef>
+#include <vector>
 
 #include "image/mipmap.h"
 
@@ -50,6 +51,16 @@ struct EwaResult {
     float sum[4] = {0, 0, 0, 0};
     float wsum = 0;
     int visited = 0;
+};
+
+/// MipMap::ewaBatch's temporaries, kept from batch to batch by its caller.
+struct EwaScratch {
+    std::vector<MipMap::EwaPlan> plans;
+    std::vector<EwaJob> jobs;
+    std::vector<EwaResult> results;
+    std::vector<int> jobOf;  ///< per lookup and level: index into jobs, −1 = done directly
+    std::vector<float> direct;
+    std::vector<char> planned;
 };
 
 /// The scalar loop: the definition of a job's result.

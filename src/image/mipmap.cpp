@@ -270,19 +270,20 @@ void MipMap::ewa(float s, float t, float dsdx, float dtdx, float dsdy, float dtd
 }
 
 void MipMap::ewaBatch(const float* s, const float* t, const float* dsdx, const float* dtdx, const float* dsdy,
-                      const float* dtdy, size_t n, float maxAniso, Wrap wrap, float* out) const {
+                      const float* dtdy, size_t n, float maxAniso, Wrap wrap, float* out,
+                      EwaScratch& scratch) const {
     const int nc = channels_;
     // Plans and jobs for the batch; lookups without a job are done directly.
-    thread_local std::vector<EwaPlan> plans;
-    thread_local std::vector<EwaJob> jobs;
-    thread_local std::vector<EwaResult> results;
-    thread_local std::vector<int> jobOf;  // per lookup and level: index into jobs, −1 = done directly
-    thread_local std::vector<float> direct;
+    auto& plans = scratch.plans;
+    auto& jobs = scratch.jobs;
+    auto& results = scratch.results;
+    auto& jobOf = scratch.jobOf;  // per lookup and level: index into jobs, −1 = done directly
+    auto& direct = scratch.direct;
+    auto& planned = scratch.planned;
     plans.resize(n);
     jobOf.assign(2 * n, -1);
     direct.resize(2 * n * 4);
     jobs.clear();
-    thread_local std::vector<char> planned;
     planned.assign(n, 0);
     for (size_t i = 0; i < n; ++i)
         planned[i] = ewaPlan(s[i], t[i], dsdx[i], dtdx[i], dsdy[i], dtdy[i], maxAniso, wrap, plans[i], &out[i * nc]);

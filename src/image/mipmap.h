@@ -13,6 +13,7 @@ enum class Wrap { Repeat, Black, Clamp };
 
 struct EwaJob;
 struct EwaResult;
+struct EwaScratch;
 
 struct ImageLevel {
     int width = 0, height = 0;
@@ -52,10 +53,13 @@ class MipMap {
     /// ewa() for n lookups (out: n × channels() floats), with the texel sums
     /// of the whole batch run together on the vector kernel. Same bits as
     /// calling ewa() n times.
+    /// `scratch` holds the batch's plans and jobs (one per thread: the
+    /// evaluating thread's ProgramScratch workspace).
     void ewaBatch(const float* s, const float* t, const float* dsdx, const float* dtdx, const float* dsdy,
-                  const float* dtdy, size_t n, float maxAnisotropy, Wrap wrap, float* out) const;
+                  const float* dtdy, size_t n, float maxAnisotropy, Wrap wrap, float* out, EwaScratch& scratch) const;
 
   private:
+    friend struct EwaScratch;
     struct EwaPlan {
         int level = 0;
         float f = 0;  ///< weight of level + 1

@@ -33,13 +33,17 @@ void octaveSum(const OctaveSettings& s, const TexCoord3D& tc, double scale, floa
 
 void fbm(const NoiseLattice& lattice, const double* x, const double* y, const double* z, float* out, size_t n,
          int octaves, double lacunarity, float omega) {
-    thread_local std::vector<float> count;
-    count.assign(n, float(octaves));
     OctaveSettings s;
     s.lattice = &lattice;
     s.omega = omega;
     s.maxOctaves = octaves;
-    noiseKernels().octaves(s, 1.0, lacunarity, x, y, z, count.data(), out, n);
+    // Every sample has all octaves; in runs of 1024 (a multiple of the
+    // kernels' 64-sample chunks), so the counts need no heap or per-thread buffer.
+    constexpr size_t kRun = 1024;
+    float count[kRun];
+    std::fill(count, count + kRun, float(octaves));
+    for (size_t k = 0; k < n; k += kRun)
+        noiseKernels().octaves(s, 1.0, lacunarity, x + k, y + k, z + k, count, out + k, std::min(kRun, n - k));
 }
 
 }  // namespace texbake

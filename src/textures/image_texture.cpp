@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "graph/builder.h"
+#include "image/ewa.h"
 #include "image/image_cache.h"
 #include "texbake/mapping.h"
 
@@ -29,12 +30,13 @@ class ImageNode final : public TextureNode {
         mapping_->map2D(b, *tc);
         const int nc = out.count;
         float v[4];
-        thread_local std::vector<float> ewaOut;
+        Pool<std::vector<float>>::Lease ewaLease(ctx.floats());
+        std::vector<float>& ewaOut = *ewaLease;
         if (filter_ == Filter::EWA) {
             // The whole batch at once, so the texel sums run on the vector kernel.
             ewaOut.resize(b.n * size_t(nc));
             mip.ewaBatch(tc->s.data(), tc->t.data(), tc->dsdx.data(), tc->dtdx.data(), tc->dsdy.data(),
-                         tc->dtdy.data(), b.n, maxAniso_, wrap_, ewaOut.data());
+                         tc->dtdy.data(), b.n, maxAniso_, wrap_, ewaOut.data(), ctx.workspace<EwaScratch>());
         }
         for (size_t i = 0; i < b.n; ++i) {
             float s = tc->s[i], t = tc->t[i];

@@ -48,7 +48,7 @@ class FBmNode final : public OctaveNode {
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
         mapping_->map3D(b, *tc);
-        thread_local OctaveScratch w;
+        OctaveScratch& w = ctx.workspace<OctaveScratch>();
         octaveSum(s_, *tc, 1.0, out.c[0], b.n, w);
     }
 };
@@ -67,7 +67,7 @@ class WindyNode final : public OctaveNode {
         mapping_->map3D(b, *tc);
         Pool<std::vector<float>>::Lease strength(ctx.floats());
         strength->resize(b.n);
-        thread_local OctaveScratch w;
+        OctaveScratch& w = ctx.workspace<OctaveScratch>();
         octaveSum(wind_, *tc, 0.1, strength->data(), b.n, w);
         octaveSum(s_, *tc, 1.0, out.c[0], b.n, w);
         for (size_t i = 0; i < b.n; ++i) out.c[0][i] *= std::abs((*strength)[i]);
@@ -96,7 +96,7 @@ class MarbleNode final : public OctaveNode {
         mapping_->map3D(b, *tc);
         Pool<std::vector<float>>::Lease f(ctx.floats());
         f->resize(b.n);
-        thread_local OctaveScratch w;
+        OctaveScratch& w = ctx.workspace<OctaveScratch>();
         octaveSum(s_, *tc, scale_, f->data(), b.n, w);
         for (size_t i = 0; i < b.n; ++i) {
             double m = scale_ * tc->p.y[i] + variation_ * (*f)[i];
