@@ -94,6 +94,7 @@ target_link_libraries(texbake
   PRIVATE OpenImageIO::OpenImageIO Imath::Imath texbake_warnings)
 
 add_library(texbake_cli STATIC
+  src/cli/main.cpp
   src/cli/common.cpp
   src/cli/render.cpp
   src/cli/probe.cpp

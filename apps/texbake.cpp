@@ -1,45 +1,5 @@
-// The texbake executable: wires the subcommands to the library and turns
-// errors into one line on stderr and a non-zero exit.
-
-#include <cstdio>
-#include <iostream>
+// The texbake executable: src/cli/main.cpp is all of it.
 
 #include "cli/cli.h"
-#include "texbake/bake.h"
-#include "texbake/error.h"
-#include "texbake/version.h"
 
-int main(int argc, char** argv) {
-    CLI::App app{"texbake: bake JSON texture graphs to images"};
-    app.require_subcommand(1);
-    app.set_version_flag("--version", [] {
-        return std::string("texbake ") + texbake::version() + " (" + texbake::isaName() +
-               "; TEXBAKE_ISA=sse2|avx2|avx512 forces one)";
-    });
-    texbake::installInterruptCleanup();
-    int status = 0;
-    texbake::cli::addRender(app, status);
-    texbake::cli::addProbe(app, status);
-    texbake::cli::addValidate(app, status);
-    texbake::cli::addNodes(app, status);
-    texbake::cli::addDiff(app, status);
-    texbake::cli::addInfo(app, status);
-    texbake::cli::addStitch(app, status);
-    texbake::cli::addSchema(app, status);
-    texbake::cli::addSheet(app, status);
-    texbake::cli::addBench(app, status);
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-        if (e.get_exit_code() == 0) return app.exit(e);
-        std::fprintf(stderr, "texbake: error: %s (see texbake --help)\n", e.what());
-        return 2;
-    } catch (const texbake::Error& e) {
-        std::fprintf(stderr, "texbake: error: %s\n", e.what());
-        return 1;
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "texbake: error: %s\n", e.what());
-        return 1;
-    }
-    return status;
-}
+int main(int argc, char** argv) { return texbake::cli::main(argc, argv); }

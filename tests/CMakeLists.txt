@@ -11,9 +11,10 @@ add_executable(texbake_tests
   test_bench.cpp
   test_stability.cpp
   test_formats.cpp
+  in_process.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(texbake_tests PRIVATE texbake doctest::doctest OpenImageIO::OpenImageIO texbake_warnings)
+target_link_libraries(texbake_tests PRIVATE texbake texbake_cli doctest::doctest OpenImageIO::OpenImageIO texbake_warnings)
 target_compile_definitions(texbake_tests PRIVATE
   TEXBAKE_EXE="$<TARGET_FILE:texbake_app>"
   TEXBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

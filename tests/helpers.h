@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -77,6 +78,14 @@ inline RunResult runTexbake(const std::string& args) {
     std::filesystem::remove(e);
     return r;
 }
+
+/// Runs `texbake ARGS` in this process, through the entry point the
+/// executable calls (texbake::cli::main), with stdout and stderr captured at
+/// the file descriptors. Arguments are split at spaces (no quoting). No
+/// process start-up (~0.4 s with Debian's OpenImageIO), so a corpus of bad
+/// inputs costs milliseconds; exit codes and "nothing written" are also
+/// checked through the real executable by a few runTexbake cases.
+RunResult runInProcess(const std::string& args);
 
 /// A fresh empty folder under the temp directory.
 inline std::filesystem::path scratchDir(const std::string& name) {

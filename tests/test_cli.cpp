@@ -129,7 +129,9 @@ TEST_CASE("every bad-input class gives its documented error, a non-zero exit and
         const bool renderOnly = std::string(c.name).find("output") != std::string::npos;
         for (const char* cmd : {"render", "validate"}) {
             if (renderOnly && std::string(cmd) == "validate") continue;  // output paths are checked when rendering
-            auto r = runTexbake(std::string(cmd) + " " + g.string());
+            // In-process, through the executable's own entry point (texbake::cli::main):
+            // the same message and status without a process start each.
+            auto r = testing::runInProcess(std::string(cmd) + " " + g.string());
             INFO("case: " << std::string(c.name) << " (" << std::string(cmd) << ")");
             CHECK(r.status == 1);
             CHECK(r.err == "texbake: error: " + g.string() + (message[0] == ':' ? "" : ": ") + message + "\n");
@@ -138,6 +140,30 @@ TEST_CASE("every bad-input class gives its documented error, a non-zero exit and
         for (auto& e : fs::directory_iterator(dir))
             files += e.path().filename() != "graph.json" && e.path().filename() != "corrupt.png";
         CHECK_MESSAGE(files == 0, "case " << std::string(c.name) << " wrote a file");
+    }
+}
+
+TEST_CASE("the executable gives the same message, status and no file as the in-process entry point") {
+    // A handful of the corpus through a real process: exit codes and
+    // "nothing written" are properties of the executable, not only of cli::main.
+    fs::path dir = testing::scratchDir("bad_exe");
+    const BadCase* picks[] = {&kBadCases[0], &kBadCases[1], &kBadCases[4]};
+    for (const BadCase* c : picks) {
+        fs::path g = dir / "graph.json";
+        testing::writeFile(g, c->graph);
+        for (const char* cmd : {"render", "validate"}) {
+            INFO("case: " << std::string(c->name) << " (" << std::string(cmd) << ")");
+            auto exe = runTexbake(std::string(cmd) + " " + g.string());
+            auto in = testing::runInProcess(std::string(cmd) + " " + g.string());
+            CHECK(exe.status == 1);
+            CHECK(exe.status == in.status);
+            CHECK(exe.err == "texbake: error: " + g.string() + (c->message[0] == ':' ? "" : ": ") + c->message + "\n");
+            CHECK(exe.err == in.err);
+            CHECK(exe.out == in.out);
+        }
+        size_t files = 0;
+        for (auto& e : fs::directory_iterator(dir)) files += e.path().filename() != "graph.json";
+        CHECK(files == 0);
     }
 }
 

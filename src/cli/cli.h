@@ -12,6 +12,10 @@
 
 namespace texbake::cli {
 
+/// The whole command line, as the executable runs it: returns the exit
+/// status; errors are one line on stderr.
+int main(int argc, char** argv);
+
 void addRender(CLI::App& app, int& status);
 void addProbe(CLI::App& app, int& status);
 void addValidate(CLI::App& app, int& status);

@@ -1,0 +1,52 @@
+// texbake's command line: the subcommands wired to the library, errors
+// turned into one line on stderr and an exit status. The executable is this
+// function; the tests call it in-process too (the same messages and codes).
+
+#include <cstdio>
+#include <iostream>
+
+#include "cli/cli.h"
+#include "texbake/bake.h"
+#include "texbake/error.h"
+#include "texbake/limits.h"
+#include "texbake/version.h"
+
+namespace texbake::cli {
+
+int main(int argc, char** argv) {
+    limits() = Limits{};  // each run starts from the defaults (--limit changes them)
+    CLI::App app{"texbake: bake JSON texture graphs to images"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", [] {
+        return std::string("texbake ") + texbake::version() + " (" + texbake::isaName() +
+               "; TEXBAKE_ISA=sse2|avx2|avx512 forces one)";
+    });
+    texbake::installInterruptCleanup();
+    int status = 0;
+    texbake::cli::addRender(app, status);
+    texbake::cli::addProbe(app, status);
+    texbake::cli::addValidate(app, status);
+    texbake::cli::addNodes(app, status);
+    texbake::cli::addDiff(app, status);
+    texbake::cli::addInfo(app, status);
+    texbake::cli::addStitch(app, status);
+    texbake::cli::addSchema(app, status);
+    texbake::cli::addSheet(app, status);
+    texbake::cli::addBench(app, status);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e);
+        std::fprintf(stderr, "texbake: error: %s (see texbake --help)\n", e.what());
+        return 2;
+    } catch (const texbake::Error& e) {
+        std::fprintf(stderr, "texbake: error: %s\n", e.what());
+        return 1;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "texbake: error: %s\n", e.what());
+        return 1;
+    }
+    return status;
+}
+
+}  // namespace texbake::cli
