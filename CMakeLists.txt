@@ -47,6 +47,7 @@ add_library(texbake_warnings INTERFACE)
 target_compile_options(texbake_warnings INTERFACE -Wall -Wextra -Wno-missing-field-initializers)
 
 add_library(texbake STATIC
+  src/core/version.cpp
   src/core/error.cpp
   src/core/program.cpp
   src/core/vecmath.cpp
@@ -78,7 +79,7 @@ add_library(texbake STATIC
   src/bake/output.cpp
   src/bake/compare.cpp
   src/io/formats.cpp
-  src/bench/speed_error.cpp
+  src/evaluation/speed_error.cpp
 )
 add_library(texbake::texbake ALIAS texbake)
 # The hot loops are built once per instruction set and chosen at run time, so
@@ -88,6 +89,7 @@ set_source_files_properties(src/noise/kernels_avx2.cpp PROPERTIES COMPILE_OPTION
 set_source_files_properties(src/noise/kernels_avx512.cpp src/image/ewa_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx512vbmi;-mavx2;-mfma;-mbmi2")
 target_compile_options(texbake PRIVATE -ffp-contract=off)
+set_source_files_properties(src/core/version.cpp PROPERTIES COMPILE_DEFINITIONS TEXBAKE_VERSION="${PROJECT_VERSION}")
 target_include_directories(texbake PUBLIC include PRIVATE src)
 target_link_libraries(texbake
   PUBLIC nlohmann_json::nlohmann_json Threads::Threads

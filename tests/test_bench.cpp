@@ -4,7 +4,7 @@
 
 #include <doctest/doctest.h>
 
-#include "bench/speed_error.h"
+#include "evaluation/speed_error.h"
 #include "helpers.h"
 
 using namespace texbake;

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <functional>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -118,8 +119,8 @@ void installInterruptCleanup() {
     std::signal(SIGTERM, removeTempsAndDie);
 }
 
-void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const std::vector<BakedImage>& images,
-                       const Metadata& metadata, const std::vector<Metadata>& perImage) {
+void writeFilesAtomic(const std::vector<std::filesystem::path>& paths,
+                      const std::function<void(size_t, const std::filesystem::path&)>& write) {
     std::vector<std::filesystem::path> temps;
     std::vector<int> slots;
     std::vector<std::filesystem::path> madeDirs;  // folders this call created, deepest last
@@ -155,9 +156,7 @@ void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const st
                 throw Error(paths[i].string(), "is a directory");
             temps.push_back(temporaryFor(paths[i], int(i)));
             slots.push_back(registerTemp(temps.back().string()));
-            Metadata md = metadata;
-            if (i < perImage.size()) md.insert(md.end(), perImage[i].begin(), perImage[i].end());
-            writeOne(temps.back(), images[i], md, paths[i].string());
+            write(i, temps.back());
         }
         for (size_t i = 0; i < paths.size(); ++i) {
             std::error_code ec;
@@ -169,6 +168,15 @@ void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const st
         cleanup();
         throw;
     }
+}
+
+void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const std::vector<BakedImage>& images,
+                       const Metadata& metadata, const std::vector<Metadata>& perImage) {
+    writeFilesAtomic(paths, [&](size_t i, const std::filesystem::path& temp) {
+        Metadata md = metadata;
+        if (i < perImage.size()) md.insert(md.end(), perImage[i].begin(), perImage[i].end());
+        writeOne(temp, images[i], md, paths[i].string());
+    });
 }
 
 void writeImageAtomic(const std::filesystem::path& path, const BakedImage& image,

@@ -9,7 +9,7 @@
 #include <map>
 #include <sstream>
 
-#include "bench/speed_error.h"
+#include "evaluation/speed_error.h"
 #include "cli/cli.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
@@ -32,9 +32,11 @@ std::string fmt(const char* f, double v) {
 }
 
 void writeText(const std::string& path, const std::string& text) {
-    std::filesystem::path p(path), tmp = p.parent_path() / ("." + p.filename().string() + ".tmp");
-    std::ofstream(tmp, std::ios::binary) << text;
-    std::filesystem::rename(tmp, p);
+    writeFilesAtomic({path}, [&](size_t, const std::filesystem::path& temp) {
+        std::ofstream out(temp, std::ios::binary);
+        out << text;
+        if (!out.flush()) throw Error(path, "cannot write");
+    });
 }
 
 /// Log-log panels, one per scene: RMSE against ns/sample, every method a

@@ -4,8 +4,6 @@
 
 namespace texbake {
 
-const char* version() { return "0.1.0"; }
-
 namespace cli {
 
 Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets) {

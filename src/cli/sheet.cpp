@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "cli/cli.h"
+#include "texbake/bake.h"
 #include "texbake/error.h"
 
 namespace texbake::cli {
@@ -69,10 +70,9 @@ int run(const SheetArgs& a) {
             OIIO::ImageBufAlgo::render_text(sheet, x, y + ch + 14, text, 12, "DejaVuSans", white);
         }
     }
-    std::filesystem::path out(a.output), tmp = out.parent_path() / ("." + out.filename().string() + ".texbake-" +
-                                                                    std::to_string(::getpid()) + out.extension().string());
-    if (!sheet.write(tmp.string())) throw Error(a.output, "cannot write: " + sheet.geterror());
-    std::filesystem::rename(tmp, out);
+    writeFilesAtomic({a.output}, [&](size_t, const std::filesystem::path& temp) {
+        if (!sheet.write(temp.string())) throw Error(a.output, "cannot write: " + sheet.geterror());
+    });
     if (!temp.empty()) std::filesystem::remove_all(temp);
     std::fprintf(stderr, "%d swatches in a %dx%d sheet: %s\n", n, cols, rows, a.output.c_str());
     return status;

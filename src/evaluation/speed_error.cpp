@@ -1,4 +1,4 @@
-#include "bench/speed_error.h"
+#include "evaluation/speed_error.h"
 
 #include <algorithm>
 #include <cmath>
