@@ -20,24 +20,11 @@ if(TEXBAKE_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
+include(GNUInstallDirs)
 find_package(Threads REQUIRED)
 find_package(Imath CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
-# Debian 12's OpenImageIO config lists /usr/include/opencv4 among its include
-# folders although the -dev package does not depend on OpenCV; drop folders
-# that do not exist instead of pulling in OpenCV.
-foreach(tgt OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
-  get_target_property(dirs ${tgt} INTERFACE_INCLUDE_DIRECTORIES)
-  if(dirs)
-    set(kept "")
-    foreach(d ${dirs})
-      if(EXISTS "${d}")
-        list(APPEND kept "${d}")
-      endif()
-    endforeach()
-    set_target_properties(${tgt} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${kept}")
-  endif()
-endforeach()
+include(cmake/texbakeOpenImageIOFix.cmake)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 
@@ -90,7 +77,8 @@ set_source_files_properties(src/noise/kernels_avx512.cpp src/image/ewa_avx512.cp
   COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx512vbmi;-mavx2;-mfma;-mbmi2")
 target_compile_options(texbake PRIVATE -ffp-contract=off)
 set_source_files_properties(src/core/version.cpp PROPERTIES COMPILE_DEFINITIONS TEXBAKE_VERSION="${PROJECT_VERSION}")
-target_include_directories(texbake PUBLIC include PRIVATE src)
+target_include_directories(texbake PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE src)
 target_link_libraries(texbake
   PUBLIC nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE OpenImageIO::OpenImageIO Imath::Imath texbake_warnings)
@@ -135,9 +123,21 @@ if(TEXBAKE_BUILD_BENCH)
 endif()
 
 # `cmake --install build` (prefix /usr/local by default) puts texbake on PATH
-# and its bench suite where `texbake bench` looks first (PREFIX/share/texbake/bench).
-include(GNUInstallDirs)
+# and its bench suite where `texbake bench` looks first (PREFIX/share/texbake/bench),
+# and installs the library as a CMake package: find_package(texbake) then
+# target_link_libraries(app texbake::texbake).
 install(TARGETS texbake_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY data/bench/ DESTINATION ${CMAKE_INSTALL_DATADIR}/texbake/bench FILES_MATCHING PATTERN "*.json")
 # The bench's image scene reads ../images/checker.png.
 install(FILES data/images/checker.png DESTINATION ${CMAKE_INSTALL_DATADIR}/texbake/images)
+
+install(TARGETS texbake texbake_warnings EXPORT texbakeTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/texbake DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT texbakeTargets NAMESPACE texbake:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/texbake)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/texbakeConfig.cmake.in ${PROJECT_BINARY_DIR}/texbakeConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/texbake)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/texbakeConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/texbakeConfig.cmake ${PROJECT_BINARY_DIR}/texbakeConfigVersion.cmake
+              cmake/texbakeOpenImageIOFix.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/texbake)

@@ -45,3 +45,16 @@ add_test(NAME "docs: format.md's node tables are the registry's"
                  ${PROJECT_SOURCE_DIR}/docs/format.md)
 add_test(NAME "docs: no file refers outside the repository"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/self_contained.sh ${PROJECT_SOURCE_DIR})
+
+set(TEXBAKE_CONSUMER_FLAGS "")
+if(TEXBAKE_SANITIZE OR TEXBAKE_FUZZ)
+  set(TEXBAKE_CONSUMER_FLAGS "-fsanitize=address,undefined")
+endif()
+if(TEXBAKE_FUZZ)
+  string(APPEND TEXBAKE_CONSUMER_FLAGS " -fsanitize=fuzzer-no-link")
+endif()
+# texbake as a library: an outside CMake project finds the installed package
+# (in a temporary prefix) and bakes a graph through the public API.
+add_test(NAME "library: a consumer project builds against the installed package and bakes"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CXX_COMPILER} "${TEXBAKE_CONSUMER_FLAGS}")
