@@ -3,6 +3,7 @@
 
 #include <doctest/doctest.h>
 
+#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
 #include "helpers.h"
@@ -377,4 +378,54 @@ TEST_CASE("the PNG compression level changes the file size, never the pixels") {
     CHECK(sizeB < sizeA / 2);
     auto d = runTexbake("diff " + (dir / "a.png").string() + " " + (dir / "b.png").string() + " --fail 0 --warn 0");
     CHECK(d.status == 0);
+}
+
+namespace {
+/// The first sample of an image file as float, and its stored type.
+std::pair<float, OIIO::TypeDesc> firstSample(const fs::path& p) {
+    auto in = OIIO::ImageInput::open(p.string());
+    REQUIRE(in);
+    const OIIO::ImageSpec& spec = in->spec();
+    std::vector<float> v(size_t(spec.width) * spec.height * spec.nchannels);
+    REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, v.data()));
+    return {v[0], spec.format};
+}
+}  // namespace
+
+TEST_CASE("-o keeps the output's dtype, encoding and compression where the format holds them; --dtype/--encoding override") {
+    fs::path dir = testing::scratchDir("retarget");
+    fs::path g = dir / "g.json";
+    testing::writeFile(g, R"({"version":1,"resolution":[64,64],"nodes":{"height":{"type":"constant","value":0.507},
+        "ramp":{"type":"uv"}},
+        "outputs":[{"node":"height","file":"h.png","dtype":"uint16","encoding":"linear"},
+                   {"node":"ramp","file":"r.png","compression":0}]})");
+    auto run = [&](const std::string& args) { return runTexbake("render " + g.string() + " " + args); };
+    // The issue's case: a uint16 linear height through --node -o stayed 8-bit sRGB (0.507 became 0.741).
+    REQUIRE(run("--node height -o " + (dir / "h16.png").string()).status == 0);
+    auto [v, t] = firstSample(dir / "h16.png");
+    CHECK(t == OIIO::TypeDesc::UINT16);
+    CHECK(std::abs(v - 0.507f) <= 0.5f / 65535 + 1e-6f);  // linear: the value itself, to half a step
+    // EXR cannot hold uint16: its default (half) instead, still linear.
+    REQUIRE(run("--node height -o " + (dir / "h.exr").string()).status == 0);
+    std::tie(v, t) = firstSample(dir / "h.exr");
+    CHECK(t == OIIO::TypeDesc::HALF);
+    CHECK(std::abs(v - 0.507f) < 1e-3f);
+    // --encoding srgb: 1.055·0.507^(1/2.4) − 0.055 = 0.73996 (IEC 61966-2-1), in uint16.
+    REQUIRE(run("--node height -o " + (dir / "hs.png").string() + " --encoding srgb").status == 0);
+    std::tie(v, t) = firstSample(dir / "hs.png");
+    CHECK(t == OIIO::TypeDesc::UINT16);
+    CHECK(std::abs(v - 0.73996f) < 2e-5f);
+    // --dtype picks the type; one the format cannot hold names both, and writes nothing.
+    REQUIRE(run("--node height -o " + (dir / "hf.exr").string() + " --dtype float").status == 0);
+    CHECK(firstSample(dir / "hf.exr").second == OIIO::TypeDesc::FLOAT);
+    auto r = run("--node height -o " + (dir / "bad.png").string() + " --dtype half");
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + g.string() + ": --dtype half: " + (dir / "bad.png").string() +
+                       ": .png files cannot hold half (choices: uint8, uint16)\n");
+    CHECK(!fs::exists(dir / "bad.png"));
+    // The graph's compression 0 stays with -o: stored, not deflated (64×64×3 bytes at least).
+    REQUIRE(run("--node ramp -o " + (dir / "stored.png").string()).status == 0);
+    CHECK(fs::file_size(dir / "stored.png") >= 64 * 64 * 3);
+    REQUIRE(run("--node ramp -o " + (dir / "deflated.png").string() + " --compression 9").status == 0);
+    CHECK(fs::file_size(dir / "deflated.png") * 4 < fs::file_size(dir / "stored.png"));
 }

@@ -63,8 +63,13 @@ struct CompileOptions {
     bool reference = false;
     /// Render only this node (`--node`); empty = the graph's outputs.
     std::string onlyNode;
-    /// With onlyNode: the file to write (`-o`); may be empty.
+    /// With onlyNode: the file to write (`-o`); may be empty. The graph's
+    /// output of that node lends its dtype, encoding and compression where
+    /// the file's format holds them.
     std::string onlyFile;
+    /// `render --dtype` / `--encoding` ("srgb" or "linear"): for every
+    /// output of the run; empty = as the graph says.
+    std::string dtype, encoding;
 };
 
 /// A named or inline mapping reachable from the outputs, kept for `probe`.

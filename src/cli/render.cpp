@@ -23,7 +23,7 @@ namespace texbake::cli {
 namespace {
 
 struct RenderArgs {
-    std::string graph, output, node, res, outdir, region, tile, variants, name;
+    std::string graph, output, node, res, outdir, region, tile, variants, name, dtype, encoding;
     std::vector<std::string> sets, limits;
     int threads = 0, spp = 64, compression = -1;
     bool reference = false, stats = false, json = false, quiet = false, progress = false, allowAnyPath = false;
@@ -326,6 +326,8 @@ int run(const RenderArgs& a) {
     co.reference = a.reference;
     co.onlyNode = a.node;
     co.onlyFile = a.output;
+    co.dtype = a.dtype;
+    co.encoding = a.encoding;
     const bool fileFromCommandLine = !a.output.empty();
     if (!a.node.empty() && a.output.empty()) co.onlyFile = defaultFileFor(g, a.node);
     if (!a.variants.empty()) {
@@ -366,6 +368,8 @@ void addRender(CLI::App& app, int& status) {
     c->add_option("--res", a->res, "resolution WxH, overriding the graph's");
     c->add_option("--set", a->sets, "override a parameter: NODE.PARAM=JSON (repeatable)");
     c->add_option("--outdir", a->outdir, "folder for the graph's output files");
+    c->add_option("--dtype", a->dtype, "sample type of every output of this run: uint8, uint16, half or float");
+    c->add_option("--encoding", a->encoding, "encoding of every output of this run: srgb or linear");
     c->add_option("--threads", a->threads, "threads (default: all cores)")->check(CLI::Range(0, 1024));
     c->add_option("--compression", a->compression,
                   "PNG zlib level for every PNG written: 0 fastest ... 9 smallest (default: the output's, else 3)")

@@ -107,6 +107,45 @@ std::optional<Camera> parseCamera(const json& c) {
     return cam;
 }
 
+/// `-o FILE` in place of an output's file: its dtype, encoding and
+/// compression stay where FILE's format holds them (a dtype it cannot hold
+/// gives way to the format's default; a level only PNG takes is dropped).
+json retarget(json o, const std::string& file) {
+    o["file"] = file;
+    const io::ImageFormat* to = io::formatForPath(file);
+    if (!to) return o;  // parseOutput names the unknown format
+    DType d;
+    if (o.contains("dtype") && o["dtype"].is_string() && io::parseDType(o["dtype"].get<std::string>(), d) &&
+        !io::holds(*to, d))
+        o.erase("dtype");
+    if (!to->compressionLevel) o.erase("compression");
+    return o;
+}
+
+/// render --dtype / --encoding on an output's JSON, before it is parsed:
+/// the dtype checked against the output's format, the error naming both.
+json withOverrides(json o, const CompileOptions& options) {
+    if (!options.dtype.empty()) {
+        DType d;
+        if (!io::parseDType(options.dtype, d))
+            throw Error("--dtype " + options.dtype, "unknown dtype" +
+                                                        didYouMean(closestMatch(options.dtype, io::dtypeNames())) +
+                                                        " (choices: uint8, uint16, half, float)");
+        const std::string file = o.value("file", json("")).is_string() ? o.value("file", std::string()) : "";
+        const io::ImageFormat* f = io::formatForPath(file);
+        if (f && !io::holds(*f, d))
+            throw Error("--dtype " + options.dtype, file + ": " + io::lowerExtension(file) + " files cannot hold " +
+                                                        options.dtype + " (choices: " + io::dtypeList(*f) + ")");
+        o["dtype"] = options.dtype;
+    }
+    if (!options.encoding.empty()) {
+        if (options.encoding == "srgb" || options.encoding == "sRGB") o["encoding"] = "sRGB";
+        else if (options.encoding == "linear") o["encoding"] = "linear";
+        else throw Error("--encoding " + options.encoding, "expected srgb or linear");
+    }
+    return o;
+}
+
 OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequired) {
     if (!o.is_object()) throw Error(pointer, "expected {\"node\": ..., \"file\": ...}, got " + describeJson(o));
     checkKeys(o, pointer, {"node", "file", "encoding", "dtype", "compression"}, "an output");
@@ -293,25 +332,31 @@ static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const 
 
     std::vector<OutputSpec> outputs;
     if (!options.onlyNode.empty()) {
+        // The graph's own output of that node, if it has one, lends its dtype,
+        // encoding and compression (where the file's format holds them).
         json o = {{"node", options.onlyNode}};
-        if (!options.onlyFile.empty()) o["file"] = options.onlyFile;
-        outputs.push_back(parseOutput(o, "--node", false));
+        if (doc.contains("outputs") && doc["outputs"].is_array())
+            for (const json& g : doc["outputs"])
+                if (g.is_object() && g.value("node", json()) == options.onlyNode) {
+                    o = g;
+                    break;
+                }
+        if (!options.onlyFile.empty()) o = retarget(o, options.onlyFile);
+        else o.erase("file");
+        outputs.push_back(parseOutput(withOverrides(o, options), "--node", false));
     } else {
         if (!doc.contains("outputs")) throw Error("/outputs", "the graph has no outputs (or use --node NAME)");
         const json& outs = doc["outputs"];
         if (!outs.is_array()) throw Error("/outputs", "expected an array of outputs, got " + describeJson(outs));
         if (outs.empty()) throw Error("/outputs", "the graph has no outputs (or use --node NAME)");
         for (size_t i = 0; i < outs.size(); ++i) {
-            OutputSpec o = parseOutput(outs[i], "/outputs/" + std::to_string(i), true);
+            const std::string pointer = "/outputs/" + std::to_string(i);
+            OutputSpec o = parseOutput(outs[i], pointer, true);  // the graph's own output is valid as written
             if (!options.onlyFile.empty() && outs.size() == 1) {
-                // -o replaces the file; its dtype follows the new format.
-                json replaced = outs[i];
-                replaced["file"] = options.onlyFile;
-                replaced.erase("dtype");
-                const io::ImageFormat* to = io::formatForPath(options.onlyFile);
-                if (to && !to->compressionLevel) replaced.erase("compression");  // the new format has none
-                o = parseOutput(replaced, "-o", true);
+                o = parseOutput(withOverrides(retarget(outs[i], options.onlyFile), options), "-o", true);
                 o.pointer = "/outputs/0";
+            } else if (!options.dtype.empty() || !options.encoding.empty()) {
+                o = parseOutput(withOverrides(outs[i], options), pointer, true);
             }
             outputs.push_back(o);
         }
