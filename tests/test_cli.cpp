@@ -429,3 +429,33 @@ TEST_CASE("-o keeps the output's dtype, encoding and compression where the forma
     REQUIRE(run("--node ramp -o " + (dir / "deflated.png").string() + " --compression 9").status == 0);
     CHECK(fs::file_size(dir / "deflated.png") * 4 < fs::file_size(dir / "stored.png"));
 }
+
+TEST_CASE("a misspelt command names the nearest one; options that would do nothing are errors (exit 2)") {
+    auto r = runTexbake("rendr x.json");
+    CHECK(r.status == 2);
+    CHECK(r.err == "texbake: error: unknown command \"rendr\"; did you mean \"render\"?\n");
+    r = runTexbake("frobnicate");
+    CHECK(r.status == 2);
+    CHECK(r.err == "texbake: error: unknown command \"frobnicate\" (see texbake --help)\n");
+    const std::string g = testing::sourcePath("data/examples/bilerp.json");
+    fs::path dir = testing::scratchDir("useless_options");
+    for (const auto& c : {std::pair<std::string, std::string>{"--spp 4", "--spp requires --reference"},
+                          {"--json", "--json requires --stats"},
+                          {"--name x.png", "--name requires --variants"}}) {
+        INFO(c.first);
+        r = runTexbake("render " + g + " --outdir " + dir.string() + " " + c.first);
+        CHECK(r.status == 2);
+        CHECK(r.err == "texbake: error: " + c.second + " (see texbake --help)\n");
+    }
+    CHECK(fs::is_empty(dir));
+}
+
+TEST_CASE("--set: a value that starts like JSON but is not says so and shows it; bare words stay strings") {
+    const std::string g = testing::sourcePath("data/examples/checker_plane_none.json");
+    auto r = runTexbake("validate " + g + " --set checks.tex1=[1,0");
+    CHECK(r.status == 1);
+    // Before: "/nodes/checks/tex1: no node named "[1,0"" (the text was taken as a node name).
+    CHECK(r.err.rfind("texbake: error: --set checks.tex1=[1,0: the value [1,0 is not valid JSON: syntax error", 0) == 0);
+    CHECK(runTexbake("validate " + g + " --set checks.aamode=closedform").status == 0);
+    CHECK(runTexbake("validate " + g + " --set checks.tex1=[1,0,0]").status == 0);
+}

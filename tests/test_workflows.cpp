@@ -145,11 +145,14 @@ TEST_CASE("written EXR and PNG files carry texbake's provenance, and info prints
     for (const char* f : {"bilerp.png", "bilerp.exr"}) {
         auto r = runTexbake("info --json " + (dir / f).string());
         REQUIRE(r.status == 0);
-        auto j = nlohmann::json::parse(r.out);
+        auto all = nlohmann::json::parse(r.out);
         INFO(f);
+        // Always an array (one object per file), overrides as JSON, not a string of it.
+        REQUIRE(all.is_array());
+        REQUIRE(all.size() == 1);
+        auto j = all[0];
         CHECK(j["texbake"]["graph_sha1"] == sha);
-        CHECK(nlohmann::json::parse(j["texbake"]["overrides"].get<std::string>()) ==
-              nlohmann::json::array({"ramp.v00=[0,0,0]", "ramp.v11=0.5"}));
+        CHECK(j["texbake"]["overrides"] == nlohmann::json::array({"ramp.v00=[0,0,0]", "ramp.v11=0.5"}));
         CHECK(j["texbake"]["node"] == "ramp");
         CHECK(j["texbake"]["version"] == "0.1.0");
         CHECK(j["width"] == 256);

@@ -27,7 +27,14 @@ void addInfo(CLI::App& app, int& status) {
             nlohmann::ordered_json prov = nlohmann::ordered_json::object();
             for (const auto& p : spec.extra_attribs) {
                 std::string name = p.name().string();
-                if (name.rfind("texbake:", 0) == 0) prov[name.substr(8)] = p.get_string();
+                if (name.rfind("texbake:", 0) != 0) continue;
+                // overrides are stored as JSON text: give them as JSON, not a string of it.
+                if (name == "texbake:overrides") {
+                    auto parsed = nlohmann::ordered_json::parse(p.get_string(), nullptr, false);
+                    prov["overrides"] = parsed.is_discarded() ? nlohmann::ordered_json(p.get_string()) : parsed;
+                } else {
+                    prov[name.substr(8)] = p.get_string();
+                }
             }
             j["texbake"] = prov;
             all.push_back(j);
@@ -36,10 +43,11 @@ void addInfo(CLI::App& app, int& status) {
                           << (spec.nchannels == 1 ? "" : "s") << ", " << spec.format.c_str() << "\n";
                 if (prov.empty()) std::cout << "  (no texbake provenance)\n";
                 for (auto it = prov.begin(); it != prov.end(); ++it)
-                    std::cout << "  " << it.key() << ": " << it.value().get<std::string>() << "\n";
+                    std::cout << "  " << it.key() << ": "
+                              << (it.value().is_string() ? it.value().get<std::string>() : it.value().dump()) << "\n";
             }
         }
-        if (*json) std::cout << (all.size() == 1 ? all[0] : all).dump(2) << "\n";
+        if (*json) std::cout << all.dump(2) << "\n";  // always an array, one object per file
         status = 0;
     });
 }

@@ -2,6 +2,7 @@
 // turned into one line on stderr and an exit status. The executable is this
 // function; the tests call it in-process too (the same messages and codes).
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -33,6 +34,18 @@ int main(int argc, char** argv) {
     texbake::cli::addSchema(app, status);
     texbake::cli::addSheet(app, status);
     texbake::cli::addBench(app, status);
+    // A misspelt command: name it and the nearest one (CLI11 would only say
+    // that a subcommand is required).
+    if (argc > 1 && argv[1][0] != '-') {
+        std::vector<std::string> names;
+        for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+        if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+            const std::string near = texbake::closestMatch(argv[1], names);
+            std::fprintf(stderr, "texbake: error: unknown command \"%s\"%s\n", argv[1],
+                         near.empty() ? " (see texbake --help)" : texbake::didYouMean(near).c_str());
+            return 2;
+        }
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

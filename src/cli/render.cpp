@@ -374,14 +374,15 @@ void addRender(CLI::App& app, int& status) {
     c->add_option("--compression", a->compression,
                   "PNG zlib level for every PNG written: 0 fastest ... 9 smallest (default: the output's, else 3)")
         ->check(CLI::Range(0, 9));
-    c->add_flag("--reference", a->reference, "bake the ground truth: mean of --spp point samples, no antialiasing");
-    c->add_option("--spp", a->spp, "samples per pixel for --reference (default 64)")->check(CLI::Range(1, 65536));
+    auto ref = c->add_flag("--reference", a->reference, "bake the ground truth: mean of --spp point samples, no antialiasing");
+    // Options that would do nothing alone are errors, not silently ignored.
+    c->add_option("--spp", a->spp, "samples per pixel for --reference (default 64)")->check(CLI::Range(1, 65536))->needs(ref);
     c->add_option("--region", a->region, "bake only the window X0,Y0,X1,Y1 of the full image (X1, Y1 exclusive)");
     c->add_option("--tile", a->tile, "bake only band K of N horizontal bands (K/N, K from 0), for render farms");
-    c->add_flag("--stats", a->stats, "print where the time went and the peak memory");
-    c->add_flag("--json", a->json, "with --stats: one JSON object per bake on stdout");
-    c->add_option("--variants", a->variants, "JSON Lines: one object of NODE.PARAM overrides per line (and an optional \"name\")");
-    c->add_option("--name", a->name, "variant file names, e.g. \"{graph}_{index}.png\" ({graph} {index} {line} {output} {node} {ext} {name} or any variant key)");
+    auto stats = c->add_flag("--stats", a->stats, "print where the time went and the peak memory");
+    c->add_flag("--json", a->json, "with --stats: one JSON object per bake on stdout")->needs(stats);
+    auto variants = c->add_option("--variants", a->variants, "JSON Lines: one object of NODE.PARAM overrides per line (and an optional \"name\")");
+    c->add_option("--name", a->name, "variant file names, e.g. \"{graph}_{index}.png\" ({graph} {index} {line} {output} {node} {ext} {name} or any variant key)")->needs(variants);
     c->add_option("--limit", a->limits, "raise or lower a limit: NAME=N (image-texels, samples-per-pixel, nodes, depth, graph-bytes)");
     c->add_flag("--allow-any-path", a->allowAnyPath, "let the graph's outputs leave its folder (absolute paths, ..)");
     c->add_option("--max-pixels", a->maxPixels, "refuse larger images (default 268435456 = 16384²; at most 2³²−1)")

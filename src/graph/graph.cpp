@@ -3,6 +3,7 @@
 
 #include "texbake/graph.h"
 
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -244,8 +245,16 @@ void Graph::set(const std::string& assignment) {
     json value;
     try {
         value = json::parse(valueText);
-    } catch (const json::parse_error&) {
-        // A bare word is taken as a string: --set checks.aamode=none
+    } catch (const json::parse_error& e) {
+        // A bare word is taken as a string (--set checks.aamode=none); text
+        // that starts like JSON but is not is an error, shown as given.
+        const char c = valueText.empty() ? '\0' : valueText[0];
+        if (valueText.empty() || std::strchr("[{\"-+.0123456789", c)) {
+            std::string why = e.what();
+            if (auto p = why.find("syntax error"); p != std::string::npos) why = why.substr(p);
+            throw Error(where, "the value " + (valueText.empty() ? std::string("(empty)") : valueText) +
+                                   " is not valid JSON: " + why);
+        }
         value = valueText;
     }
     std::vector<std::string> parts;
