@@ -459,3 +459,27 @@ TEST_CASE("--set: a value that starts like JSON but is not says so and shows it;
     CHECK(runTexbake("validate " + g + " --set checks.aamode=closedform").status == 0);
     CHECK(runTexbake("validate " + g + " --set checks.tex1=[1,0,0]").status == 0);
 }
+
+TEST_CASE("two outputs or two variant lines naming one file are errors before anything is written") {
+    fs::path dir = testing::scratchDir("dup_dest");
+    fs::path g = dir / "g.json";
+    testing::writeFile(g, R"({"version":1,"resolution":[4,4],"nodes":{"m":{"type":"mapping","kind":"uv"},
+        "u":{"type":"uv","mapping":"m"}},"outputs":[{"node":"u","file":"x.png"},{"node":"u","file":"./x.png"}]})");
+    auto r = runTexbake("render " + g.string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + g.string() + ": /outputs/1/file: \"./x.png\" is also written by /outputs/0\n");
+    fs::path h = dir / "h.json";
+    testing::writeFile(h, R"({"version":1,"resolution":[4,4],"nodes":{"m":{"type":"mapping","kind":"uv"},
+        "u":{"type":"uv","mapping":"m"}},"outputs":[{"node":"u","file":"y.png"}]})");
+    fs::path v = dir / "v.jsonl";
+    // Before: the second line silently replaced the first line's same.png.
+    testing::writeFile(v, "{\"m.vscale\": 1, \"name\": \"same\"}\n{\"m.vscale\": 2, \"name\": \"other\"}\n"
+                          "{\"m.vscale\": 3, \"name\": \"same\"}\n");
+    r = runTexbake("render " + h.string() + " --variants " + v.string());
+    CHECK(r.status == 1);
+    CHECK(r.err.find("texbake: error: " + v.string() + ":3: writes " + (dir / "same.png").string() + ", as " +
+                     v.string() + ":1 does") == 0);
+    size_t files = 0;
+    for (auto it = fs::directory_iterator(dir); it != fs::directory_iterator(); ++it) ++files;
+    CHECK(files == 3);  // the graphs and the variants file: nothing baked
+}

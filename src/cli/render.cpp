@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <mutex>
 
 #include <OpenImageIO/hash.h>
@@ -248,58 +249,120 @@ std::string expandName(const std::string& tmpl, const Graph& g, const OutputSpec
     return out;
 }
 
+namespace {
+
+/// One variant line, compiled, with the files it will write.
+struct PlannedVariant {
+    nlohmann::json v;
+    Graph g;
+    std::unique_ptr<CompiledGraph> cg;
+    std::vector<std::filesystem::path> paths;
+};
+
+PlannedVariant planVariant(const RenderArgs& a, const Graph& base, const CompileOptions& co, const std::string& text,
+                           size_t line, size_t index, const std::string& where) {
+    PlannedVariant pv{nlohmann::json(), base, nullptr, {}};
+    try {
+        pv.v = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::exception& e) {
+        std::string m = e.what();
+        auto colon = m.find("] ");
+        throw Error("", "JSON error: " + (colon == std::string::npos ? m : m.substr(colon + 2)));
+    }
+    const nlohmann::json& v = pv.v;
+    if (!v.is_object()) throw Error("", "a variant is an object of NODE.PARAM overrides, got " + v.dump());
+    Graph& g = pv.g;
+    for (auto it = v.begin(); it != v.end(); ++it) {
+        if (it.key().find('.') == std::string::npos) continue;  // name and other fields
+        g.set(it.key() + "=" + it.value().dump());
+    }
+    pv.cg = compile(g, co);
+    if (!a.res.empty()) parseResolution(a.res, pv.cg->scene.width, pv.cg->scene.height);
+    const bool one = pv.cg->outputs.size() == 1;
+    std::string tmpl = !a.name.empty() ? a.name
+                       : v.contains("name") ? (one ? "{name}.{ext}" : "{name}_{output}.{ext}")
+                                            : (one ? "{graph}_{index}.{ext}" : "{graph}_{index}_{output}.{ext}");
+    for (auto& o : pv.cg->outputs) {
+        std::string file = expandName(tmpl, g, o, index, line, v, where);
+        std::filesystem::path p = outputPath(g, file, a.outdir, false);
+        // The name's extension picks the format, as for any output.
+        if (std::filesystem::path(file).extension() != std::filesystem::path(o.file).extension()) {
+            CompileOptions one = co;
+            one.onlyNode = o.node;
+            one.onlyFile = file;
+            auto re = compile(g, one);
+            o.dtype = re->outputs[0].dtype;
+            o.srgb = re->outputs[0].srgb;
+        }
+        pv.paths.push_back(p);
+    }
+    return pv;
+}
+
+/// A path's identity for "the same file": absolute and normalised.
+std::string fileKey(const std::filesystem::path& p) {
+    std::error_code ec;
+    return std::filesystem::weakly_canonical(std::filesystem::absolute(p, ec), ec).lexically_normal().string();
+}
+
+}  // namespace
+
 int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co, std::vector<BakedVariant>* produced) {
     std::ifstream in(a.variants);
     if (!in) throw Error(a.variants, "cannot open: " + std::string(std::strerror(errno)));
-    std::string text;
-    size_t line = 0, index = 0, failed = 0, done = 0;
-    while (std::getline(in, text)) {
-        ++line;
-        if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-        const std::string where = a.variants + ":" + std::to_string(line);
-        const size_t myIndex = index++;
+    struct Line {
+        std::string text, where;
+        size_t line, index;
+    };
+    std::vector<Line> lines;
+    {
+        std::string text;
+        size_t line = 0, index = 0;
+        while (std::getline(in, text)) {
+            ++line;
+            if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
+            lines.push_back({text, a.variants + ":" + std::to_string(line), line, index++});
+        }
+    }
+    // First every line's files: two lines (or two outputs) naming the same
+    // file would overwrite each other, so that stops the batch before
+    // anything is written. Lines that fail here fail again, reported, below.
+    {
+        std::map<std::string, std::string> claimed;  // file -> the line that writes it
+        size_t clashes = 0;
+        for (const Line& l : lines) {
+            std::vector<std::filesystem::path> paths;
+            try {
+                paths = planVariant(a, base, co, l.text, l.line, l.index, l.where).paths;
+            } catch (const Error&) {
+                continue;
+            }
+            for (auto& p : paths) {
+                auto [it, fresh] = claimed.emplace(fileKey(p), l.where);
+                if (!fresh) {
+                    std::fprintf(stderr, "texbake: error: %s: writes %s, as %s does (make --name or the names differ)\n",
+                                 l.where.c_str(), p.string().c_str(), it->second.c_str());
+                    ++clashes;
+                }
+            }
+        }
+        if (clashes) {
+            if (!a.quiet) std::fprintf(stderr, "0 variants baked: %zu files named twice\n", clashes);
+            return 1;
+        }
+    }
+    size_t failed = 0, done = 0;
+    for (const Line& l : lines) {
+        const std::string& where = l.where;
         try {
             auto t0 = Clock::now();
-            nlohmann::json v;
-            try {
-                v = nlohmann::json::parse(text);
-            } catch (const nlohmann::json::exception& e) {
-                std::string m = e.what();
-                auto colon = m.find("] ");
-                throw Error("", "JSON error: " + (colon == std::string::npos ? m : m.substr(colon + 2)));
-            }
-            if (!v.is_object()) throw Error("", "a variant is an object of NODE.PARAM overrides, got " + v.dump());
-            Graph g = base;
-            for (auto it = v.begin(); it != v.end(); ++it) {
-                if (it.key().find('.') == std::string::npos) continue;  // name and other fields
-                g.set(it.key() + "=" + it.value().dump());
-            }
-            auto cg = compile(g, co);
-            if (!a.res.empty()) parseResolution(a.res, cg->scene.width, cg->scene.height);
-            const bool one = cg->outputs.size() == 1;
-            std::string tmpl = !a.name.empty() ? a.name
-                               : v.contains("name") ? (one ? "{name}.{ext}" : "{name}_{output}.{ext}")
-                                                    : (one ? "{graph}_{index}.{ext}" : "{graph}_{index}_{output}.{ext}");
-            std::vector<std::filesystem::path> paths;
-            for (auto& o : cg->outputs) {
-                std::string file = expandName(tmpl, g, o, myIndex, line, v, where);
-                std::filesystem::path p = outputPath(g, file, a.outdir, false);
-                // The name's extension picks the format, as for any output.
-                if (std::filesystem::path(file).extension() != std::filesystem::path(o.file).extension()) {
-                    CompileOptions one = co;
-                    one.onlyNode = o.node;
-                    one.onlyFile = file;
-                    auto re = compile(g, one);
-                    o.dtype = re->outputs[0].dtype;
-                    o.srgb = re->outputs[0].srgb;
-                }
-                paths.push_back(p);
-            }
-            checkOutputs(a, g, *cg, paths, false);
-            checkSize(a, *cg);
-            bakeAndWrite(a, g, *cg, bakeOptions(a, *cg), paths, t0, myIndex);
+            PlannedVariant pv = planVariant(a, base, co, l.text, l.line, l.index, where);
+            const nlohmann::json& v = pv.v;
+            checkOutputs(a, pv.g, *pv.cg, pv.paths, false);
+            checkSize(a, *pv.cg);
+            bakeAndWrite(a, pv.g, *pv.cg, bakeOptions(a, *pv.cg), pv.paths, t0, l.index);
             if (produced)
-                for (auto& p : paths) {
+                for (auto& p : pv.paths) {
                     std::string caption = v.contains("name") && v["name"].is_string() ? v["name"].get<std::string>() : "";
                     if (caption.empty()) {
                         nlohmann::json sets = v;
@@ -340,6 +403,14 @@ int run(const RenderArgs& a) {
     std::vector<std::filesystem::path> paths;
     for (auto& o : cg->outputs) paths.push_back(outputPath(g, o.file, a.outdir, fileFromCommandLine));
     checkOutputs(a, g, *cg, paths, fileFromCommandLine);
+    // Two outputs to one file: the second would silently replace the first.
+    std::map<std::string, size_t> claimed;
+    for (size_t i = 0; i < paths.size(); ++i) {
+        auto [it, fresh] = claimed.emplace(fileKey(paths[i]), i);
+        if (!fresh)
+            throw Error(g.name() + ": " + cg->outputs[i].pointer + "/file",
+                        "\"" + cg->outputs[i].file + "\" is also written by " + cg->outputs[it->second].pointer);
+    }
     checkSize(a, *cg);
     bakeAndWrite(a, g, *cg, bo, paths, t0, 0);
     return 0;
