@@ -6,6 +6,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <map>
 
 #include "doctest/doctest.h"
 #include "helpers.h"
@@ -100,4 +101,54 @@ TEST_CASE("extensions are found in any case, and only the table's") {
     CHECK(io::formatForPath("x.bmp") == nullptr);
     CHECK(io::formatForPath("png") == nullptr);
     CHECK(io::extensionList() == ".png, .jpg, .tif, .exr or .hdr");
+}
+
+namespace {
+/// The chunks of a PNG file, by type, with their data (PNG spec, section 5.3:
+/// 8-byte signature, then length (big-endian), type, data, CRC).
+std::map<std::string, std::string> pngChunks(const fs::path& p) {
+    const std::string b = testing::slurp(p);
+    std::map<std::string, std::string> chunks;
+    REQUIRE(b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0);
+    for (size_t at = 8; at + 12 <= b.size();) {
+        const auto u = [&](size_t i) { return uint32_t(uint8_t(b[i])); };
+        const uint32_t len = u(at) << 24 | u(at + 1) << 16 | u(at + 2) << 8 | u(at + 3);
+        chunks[b.substr(at + 4, 4)] = b.substr(at + 8, len);
+        at += 12 + len;
+    }
+    return chunks;
+}
+}  // namespace
+
+TEST_CASE("files say their colour space where readers look: oiio:ColorSpace, and PNG's sRGB or gAMA chunk") {
+    fs::path dir = testing::scratchDir("colorspace");
+    struct Case {
+        const char* file;
+        const char* extra;
+        const char* space;
+    };
+    for (const Case& c : {Case{"s8.png", "", "sRGB"}, Case{"l16.png", R"(, "dtype": "uint16", "encoding": "linear")", "Linear"},
+                          Case{"l.exr", "", "Linear"}, Case{"s.tif", "", "sRGB"},
+                          // TIFF records sRGB as Exif ColorSpace 1 and has no code for linear:
+                          // read back, a linear TIFF makes no colour-space claim at all.
+                          Case{"l.tif", R"(, "dtype": "float")", ""}}) {
+        INFO(std::string(c.file));
+        fs::path p = bakeWith(dir, c.file, c.extra);
+        auto in = OIIO::ImageInput::open(p.string());
+        REQUIRE(in);
+        CHECK(in->spec().get_string_attribute("oiio:ColorSpace") == c.space);
+        if (p.extension() != ".png") continue;
+        auto chunks = pngChunks(p);
+        if (std::string(c.space) == "sRGB") {
+            CHECK(chunks.count("sRGB") == 1);
+        } else {
+            // gAMA holds 100000 × the file gamma: 1.0 for linear values, and no sRGB chunk.
+            REQUIRE(chunks.count("gAMA") == 1);
+            const std::string& g = chunks["gAMA"];
+            REQUIRE(g.size() == 4);
+            CHECK((uint32_t(uint8_t(g[0])) << 24 | uint32_t(uint8_t(g[1])) << 16 | uint32_t(uint8_t(g[2])) << 8 |
+                   uint32_t(uint8_t(g[3]))) == 100000u);
+            CHECK(chunks.count("sRGB") == 0);
+        }
+    }
 }

@@ -31,6 +31,9 @@ struct BakedImage {
     DType dtype = DType::UInt8;
     std::vector<uint8_t> bytes;
     int compression = -1;  ///< for the writer: PNG zlib level 0–9, −1 = kDefaultPngLevel
+    /// For the writer: "sRGB" or "Linear", recorded where readers look
+    /// (oiio:ColorSpace; PNG's sRGB or gAMA chunk); empty: not recorded.
+    std::string colorSpace;
     size_t bytesPerValue() const;
     float valueAsFloat(size_t index) const;  ///< decoded back to float (no sRGB decode)
 };

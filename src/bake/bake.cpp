@@ -139,6 +139,7 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
         images[o].channels = g.outputs[o].channels;
         images[o].dtype = g.outputs[o].dtype;
         images[o].compression = g.outputs[o].compression;  // the writer's; render --compression overrides
+        images[o].colorSpace = g.outputs[o].srgb ? "sRGB" : "Linear";
         images[o].bytes.resize(size_t(W) * H * images[o].channels * images[o].bytesPerValue());
     }
 

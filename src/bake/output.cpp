@@ -70,6 +70,8 @@ void writeOne(const std::filesystem::path& file, const BakedImage& img,
     if (img.channels == 3) spec.channelnames = {"R", "G", "B"};
     else spec.channelnames = {"Y"};
     for (auto& [k, v] : metadata) spec.attribute(k, v);
+    // OpenImageIO writes PNG's sRGB chunk for "sRGB" and gAMA 1.0 for "Linear".
+    if (!img.colorSpace.empty()) spec.attribute("oiio:ColorSpace", img.colorSpace);
     spec.attribute("DateTime", reproducibleDateTime());
     if (fmt->compressionLevel)
         spec.attribute("png:compressionLevel", img.compression >= 0 ? img.compression : kDefaultPngLevel);

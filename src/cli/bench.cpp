@@ -120,6 +120,7 @@ void writeImages(const std::string& dir, const BenchScene& sc) {
         img.height = sc.height;
         img.channels = sc.channels;
         img.dtype = DType::UInt8;
+        img.colorSpace = "sRGB";
         img.bytes.resize(v.size());
         for (size_t i = 0; i < v.size(); ++i)
             img.bytes[i] = uint8_t(std::clamp(srgbEncode(v[i]), 0.0f, 1.0f) * 255 + 0.5f);

@@ -39,6 +39,7 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
             full.height = H;
             full.channels = spec.nchannels;
             full.dtype = dtypeOf(spec.format);
+            full.colorSpace = spec.get_string_attribute("oiio:ColorSpace");  // as the parts were baked
             full.bytes.assign(size_t(W) * H * full.channels * full.bytesPerValue(), 0);
             covered.assign(size_t(W) * H, false);
         } else if (size != fullSize || spec.nchannels != full.channels || dtypeOf(spec.format) != full.dtype) {
