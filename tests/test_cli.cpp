@@ -483,3 +483,44 @@ TEST_CASE("two outputs or two variant lines naming one file are errors before an
     for (auto it = fs::directory_iterator(dir); it != fs::directory_iterator(); ++it) ++files;
     CHECK(files == 3);  // the graphs and the variants file: nothing baked
 }
+
+TEST_CASE("an integer output that clips says how much and the range; --quiet silences it; --stats --json has min/max") {
+    fs::path dir = testing::scratchDir("clipping");
+    fs::path g = dir / "g.json";
+    testing::writeFile(g, R"({"version":1,"resolution":[64,64],"nodes":{"h":{"type":"fbm",
+        "mapping":{"type":"mapping","kind":"solid","transform":[{"scale":4}]}}},
+        "outputs":[{"node":"h","file":"h.png","dtype":"uint16","encoding":"linear"},{"node":"h","file":"h.exr","dtype":"float"}]})");
+    auto r = runTexbake("render " + g.string());
+    REQUIRE(r.status == 0);
+    // The expected fraction, independently: count the float file's values outside [0, 1].
+    auto in = OIIO::ImageInput::open((dir / "h.exr").string());
+    REQUIRE(in);
+    std::vector<float> v(64 * 64);
+    REQUIRE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, v.data()));
+    size_t outside = 0;
+    float lo = v[0], hi = v[0];
+    for (float x : v) {
+        outside += x < 0 || x > 1;
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+    }
+    REQUIRE(outside > 0);
+    char want[256];
+    std::snprintf(want, sizeof want,
+                  "texbake: warning: %s: %.3g%% of the values were clipped to [0, 1] (they range from %.4g to %.4g); ",
+                  (dir / "h.png").string().c_str(), 100.0 * outside / v.size(), lo, hi);
+    CHECK(r.err.rfind(want, 0) == 0);
+    CHECK(r.err.find("h.exr") == std::string::npos);  // float files hold any value: no warning
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);  // one line per clipping output
+    r = runTexbake("render " + g.string() + " --quiet");
+    CHECK(r.status == 0);
+    CHECK(r.err.empty());
+    r = runTexbake("render " + g.string() + " --quiet --stats --json");
+    REQUIRE(r.status == 0);
+    auto j = nlohmann::json::parse(r.out);
+    REQUIRE(j["ranges"].size() == 2);
+    CHECK(j["ranges"][0]["min"].get<float>() == lo);
+    CHECK(j["ranges"][0]["max"].get<float>() == hi);
+    CHECK(j["ranges"][0]["clipped_fraction"].get<double>() == doctest::Approx(double(outside) / v.size()));
+    CHECK(j["ranges"][1]["clipped_fraction"].get<double>() == 0.0);
+}

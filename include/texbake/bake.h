@@ -38,11 +38,23 @@ struct BakedImage {
     float valueAsFloat(size_t index) const;  ///< decoded back to float (no sRGB decode)
 };
 
+/// The values an output received before they were stored (linear, as
+/// evaluated): what an integer file clips to [0, 1].
+struct ValueRange {
+    float lo = 0, hi = 0;          ///< finite values only; both 0 if none
+    uint64_t values = 0;           ///< channel values stored
+    uint64_t below = 0, above = 0; ///< < 0 and > 1
+    uint64_t nonFinite = 0;        ///< NaN or ±inf
+    bool any = false;              ///< lo/hi hold a finite value
+    void merge(const ValueRange& o);
+};
+
 struct BakeStats {
     double evalSeconds = 0;    ///< wall time of the tile loop
     double encodeSeconds = 0;  ///< summed over threads: float → dtype conversion
     uint64_t samples = 0;      ///< texture evaluations (pixels × spp)
     int threads = 1;
+    std::vector<ValueRange> ranges;  ///< per output
 };
 
 /// Bakes every output of `graph`. `graph` must have been compiled with

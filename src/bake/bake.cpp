@@ -59,6 +59,35 @@ void encodeRun(const ConstChannels& out, size_t i0, size_t n, const uint8_t* hit
         for (int c = 0; c < channels; ++c, dst += bpv) encodeAs<D>(srgb, hit[i] ? out.c[c][i] : background[c], dst);
 }
 
+/// The range of n pixels' values about to be stored (the same values as
+/// encodeRun's), for clipping warnings and --stats.
+void accumulateRange(const ConstChannels& out, size_t i0, size_t n, const uint8_t* hit, const float* background,
+                     int channels, ValueRange& r) {
+    float lo = r.any ? r.lo : INFINITY, hi = r.any ? r.hi : -INFINITY;
+    uint64_t below = 0, above = 0, bad = 0;
+    for (int c = 0; c < channels; ++c)
+        for (size_t i = i0; i < i0 + n; ++i) {
+            const float v = hit[i] ? out.c[c][i] : background[c];
+            if (!std::isfinite(v)) {
+                ++bad;
+                continue;
+            }
+            lo = std::min(lo, v);
+            hi = std::max(hi, v);
+            below += v < 0;
+            above += v > 1;
+        }
+    r.values += uint64_t(n) * channels;
+    r.below += below;
+    r.above += above;
+    r.nonFinite += bad;
+    if (lo <= hi) {
+        r.lo = lo;
+        r.hi = hi;
+        r.any = true;
+    }
+}
+
 struct Tile {
     int x0, y0, x1, y1;
 };
@@ -70,6 +99,7 @@ struct alignas(64) Worker {  // its own cache lines: no false sharing between th
     std::vector<double> rx, ry;
     std::vector<uint32_t> pixel;
     std::vector<double> sums;  ///< reference: per-pixel channel sums of a tile
+    std::vector<ValueRange> ranges;  ///< per output
     double encodeSeconds = 0;
 };
 
@@ -90,6 +120,18 @@ float srgbEncode(float x) {
 float srgbDecode(float x) {
     if (x <= 0.04045f) return x / 12.92f;
     return std::pow((x + 0.055f) / 1.055f, 2.4f);
+}
+
+void ValueRange::merge(const ValueRange& o) {
+    if (o.any) {
+        lo = any ? std::min(lo, o.lo) : o.lo;
+        hi = any ? std::max(hi, o.hi) : o.hi;
+        any = true;
+    }
+    values += o.values;
+    below += o.below;
+    above += o.above;
+    nonFinite += o.nonFinite;
 }
 
 size_t BakedImage::bytesPerValue() const { return dtypeBytes(dtype); }
@@ -156,8 +198,11 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
 
     // Writes n samples from sample i0 on, which lie on row y from column x
     // on, into output o.
-    auto storeRun = [&](size_t o, const ConstChannels& out, size_t i0, size_t n, int x, int y, const uint8_t* hit) {
+    auto storeRun = [&](Worker& w, size_t o, const ConstChannels& out, size_t i0, size_t n, int x, int y,
+                        const uint8_t* hit) {
         BakedImage& img = images[o];
+        if (w.ranges.size() != images.size()) w.ranges.resize(images.size());
+        accumulateRange(out, i0, n, hit, g.background, img.channels, w.ranges[o]);
         uint8_t* dst = img.bytes.data() + ((size_t(y - y0) * W + (x - x0)) * img.channels) * img.bytesPerValue();
         const bool srgb = g.outputs[o].srgb;
         const float* bg = g.background;
@@ -217,7 +262,7 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
                     int x = t.x0 + int(start % tw), y = t.y0 + int(start / tw);
                     for (size_t i = 0; i < n;) {
                         size_t run = std::min(n - i, size_t(t.x1 - x));
-                        storeRun(o, out, i, run, x, y, w.batch.hit.data());
+                        storeRun(w, o, out, i, run, x, y, w.batch.hit.data());
                         i += run;
                         x = t.x0;
                         ++y;
@@ -248,7 +293,7 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
                     for (int c = 0; c < g.outputs[o].channels; ++c)
                         v[c] = float(w.sums[local * maxChannels + base + c] / spp);
                     const uint8_t hit = 1;
-                    storeRun(o, one, 0, 1, x, y, &hit);
+                    storeRun(w, o, one, 0, 1, x, y, &hit);
                     base += g.outputs[o].channels;
                 }
             }
@@ -285,6 +330,9 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
         for (auto& w : workers) stats->encodeSeconds += w.encodeSeconds;
         stats->samples = uint64_t(W) * H * spp;
         stats->threads = threads;
+        stats->ranges.assign(images.size(), ValueRange{});
+        for (auto& w : workers)
+            for (size_t o = 0; o < w.ranges.size(); ++o) stats->ranges[o].merge(w.ranges[o]);
     }
     return images;
 }

@@ -138,7 +138,29 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
     auto t2 = Clock::now();
     writeImagesAtomic(paths, images, provenance(g, cg, bo), perOutput(cg));
     auto t3 = Clock::now();
+    // Integer files hold [0, 1]: say what was clipped instead of losing it silently.
+    auto clipped = [&](size_t i) {
+        const ValueRange& r = stats.ranges[i];
+        return r.below + r.above + r.nonFinite;
+    };
+    for (size_t i = 0; i < images.size() && !a.quiet; ++i) {
+        if (!io::isInteger(images[i].dtype) || clipped(i) == 0) continue;
+        const ValueRange& r = stats.ranges[i];
+        std::fprintf(stderr,
+                     "texbake: warning: %s: %.3g%% of the values were clipped to [0, 1] (they range from %.4g to %.4g%s); "
+                     "map the node into [0, 1] (scale, mix) or write a float format (.exr)\n",
+                     paths[i].string().c_str(), 100.0 * double(clipped(i)) / double(std::max<uint64_t>(1, r.values)),
+                     r.lo, r.hi, r.nonFinite ? ", and some are not finite" : "");
+    }
     if (!a.stats) return;
+    nlohmann::ordered_json ranges = nlohmann::ordered_json::array();
+    for (size_t i = 0; i < images.size(); ++i) {
+        const ValueRange& r = stats.ranges[i];
+        ranges.push_back({{"file", paths[i].string()}, {"min", r.lo}, {"max", r.hi},
+                          {"clipped_fraction", io::isInteger(images[i].dtype)
+                                                   ? double(clipped(i)) / double(std::max<uint64_t>(1, r.values))
+                                                   : 0.0}});
+    }
     if (a.json) {
         nlohmann::ordered_json j = {{"isa", isaName()},
                                     {"load_s", secondsBetween(t0, t1)},
@@ -153,6 +175,7 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
         std::vector<std::string> files;
         for (auto& p : paths) files.push_back(p.string());
         j["outputs"] = files;
+        j["ranges"] = ranges;  // per output: the values before storing (linear), and what an integer file clipped
         std::printf("%s\n", j.dump().c_str());
         return;
     }
@@ -166,7 +189,9 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
                 stats.encodeSeconds);
     std::printf("write     %9.3f s\n", secondsBetween(t2, t3));
     std::printf("memory    %9.1f MB peak\n", peakMemoryMB());
-    for (auto& p : paths) std::printf("wrote     %s\n", p.string().c_str());
+    for (size_t i = 0; i < paths.size(); ++i)
+        std::printf("wrote     %s  (values %.4g … %.4g)\n", paths[i].string().c_str(), stats.ranges[i].lo,
+                    stats.ranges[i].hi);
 }
 
 /// A graph's outputs stay under its folder (or --outdir): graphs from pull
