@@ -49,12 +49,19 @@ struct ValueRange {
     void merge(const ValueRange& o);
 };
 
+struct BakedImage;
+/// The range of a baked image's stored values (for float and half files,
+/// what was evaluated, to the file's precision).
+ValueRange rangeOf(const BakedImage& image);
+
 struct BakeStats {
     double evalSeconds = 0;    ///< wall time of the tile loop
     double encodeSeconds = 0;  ///< summed over threads: float → dtype conversion
     uint64_t samples = 0;      ///< texture evaluations (pixels × spp)
     int threads = 1;
-    std::vector<ValueRange> ranges;  ///< per output
+    /// Per output; filled for integer outputs (the values before they were
+    /// clipped). Float files hold their values: rangeOf(image) reads them.
+    std::vector<ValueRange> ranges;
 };
 
 /// Bakes every output of `graph`. `graph` must have been compiled with

@@ -65,18 +65,26 @@ void accumulateRange(const ConstChannels& out, size_t i0, size_t n, const uint8_
                      int channels, ValueRange& r) {
     float lo = r.any ? r.lo : INFINITY, hi = r.any ? r.hi : -INFINITY;
     uint64_t below = 0, above = 0, bad = 0;
-    for (int c = 0; c < channels; ++c)
+    for (int c = 0; c < channels; ++c) {
+        const float* x = out.c[c];
+        const float bg = background[c];
+        float l = lo, h = hi;
+        uint32_t b = 0, a = 0, nf = 0;
         for (size_t i = i0; i < i0 + n; ++i) {
-            const float v = hit[i] ? out.c[c][i] : background[c];
-            if (!std::isfinite(v)) {
-                ++bad;
-                continue;
-            }
-            lo = std::min(lo, v);
-            hi = std::max(hi, v);
-            below += v < 0;
-            above += v > 1;
+            const float v = hit[i] ? x[i] : bg;
+            const bool fin = v - v == 0.0f;  // false for NaN and ±inf
+            l = fin && v < l ? v : l;
+            h = fin && v > h ? v : h;
+            b += fin & (v < 0.0f);
+            a += fin & (v > 1.0f);
+            nf += !fin;
         }
+        lo = l;
+        hi = h;
+        below += b;
+        above += a;
+        bad += nf;
+    }
     r.values += uint64_t(n) * channels;
     r.below += below;
     r.above += above;
@@ -132,6 +140,30 @@ void ValueRange::merge(const ValueRange& o) {
     below += o.below;
     above += o.above;
     nonFinite += o.nonFinite;
+}
+
+ValueRange rangeOf(const BakedImage& img) {
+    ValueRange r;
+    const size_t n = img.bytes.size() / std::max<size_t>(1, img.bytesPerValue());
+    float lo = INFINITY, hi = -INFINITY;
+    for (size_t i = 0; i < n; ++i) {
+        const float v = img.valueAsFloat(i);
+        if (!(v - v == 0.0f)) {
+            ++r.nonFinite;
+            continue;
+        }
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+        r.below += v < 0;
+        r.above += v > 1;
+    }
+    r.values = n;
+    if (lo <= hi) {
+        r.lo = lo;
+        r.hi = hi;
+        r.any = true;
+    }
+    return r;
 }
 
 size_t BakedImage::bytesPerValue() const { return dtypeBytes(dtype); }
@@ -202,7 +234,8 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
                         const uint8_t* hit) {
         BakedImage& img = images[o];
         if (w.ranges.size() != images.size()) w.ranges.resize(images.size());
-        accumulateRange(out, i0, n, hit, g.background, img.channels, w.ranges[o]);
+        if (io::isInteger(img.dtype))  // float files keep their values: rangeOf() after the bake
+            accumulateRange(out, i0, n, hit, g.background, img.channels, w.ranges[o]);
         uint8_t* dst = img.bytes.data() + ((size_t(y - y0) * W + (x - x0)) * img.channels) * img.bytesPerValue();
         const bool srgb = g.outputs[o].srgb;
         const float* bg = g.background;

@@ -153,6 +153,8 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
                      r.lo, r.hi, r.nonFinite ? ", and some are not finite" : "");
     }
     if (!a.stats) return;
+    for (size_t i = 0; i < images.size(); ++i)  // outside the timed bake
+        if (!io::isInteger(images[i].dtype)) stats.ranges[i] = rangeOf(images[i]);
     nlohmann::ordered_json ranges = nlohmann::ordered_json::array();
     for (size_t i = 0; i < images.size(); ++i) {
         const ValueRange& r = stats.ranges[i];
