@@ -134,7 +134,7 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
     bo.onTile = [&bar](size_t done, size_t total) { bar.update(done, total); };
     std::vector<BakedImage> images = bake(cg, bo, &stats);
     for (size_t i = 0; i < images.size(); ++i)
-        images[i].compression = a.compression >= 0 ? a.compression : cg.outputs[i].compression;
+        if (a.compression >= 0) images[i].compression = a.compression;  // bake() gave each output its own
     auto t2 = Clock::now();
     writeImagesAtomic(paths, images, provenance(g, cg, bo), perOutput(cg));
     auto t3 = Clock::now();

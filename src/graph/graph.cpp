@@ -131,7 +131,7 @@ json withOverrides(json o, const CompileOptions& options) {
         if (!io::parseDType(options.dtype, d))
             throw Error("--dtype " + options.dtype, "unknown dtype" +
                                                         didYouMean(closestMatch(options.dtype, io::dtypeNames())) +
-                                                        " (choices: uint8, uint16, half, float)");
+                                                        " (choices: " + io::dtypeChoices() + ")");
         const std::string file = o.value("file", json("")).is_string() ? o.value("file", std::string()) : "";
         const io::ImageFormat* f = io::formatForPath(file);
         if (f && !io::holds(*f, d))
@@ -171,7 +171,7 @@ OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequi
         std::string d = o["dtype"].get<std::string>();
         if (!io::parseDType(d, out.dtype))
             throw Error(pointer + "/dtype", "unknown dtype \"" + d + "\"" + didYouMean(closestMatch(d, io::dtypeNames())) +
-                                                " (choices: uint8, uint16, half, float)");
+                                                " (choices: " + io::dtypeChoices() + ")");
         if (!io::holds(*f, out.dtype))
             throw Error(pointer + "/dtype", io::lowerExtension(out.file) + " files cannot hold " + d +
                                                 " (choices: " + io::dtypeList(*f) + ")");

@@ -58,6 +58,12 @@ const std::vector<std::string>& dtypeNames() {
     return names;
 }
 
+std::string dtypeChoices() {
+    std::string s;
+    for (const std::string& n : dtypeNames()) s += (s.empty() ? "" : ", ") + n;
+    return s;
+}
+
 const char* dtypeName(DType d) { return dtypeNames()[size_t(d)].c_str(); }
 
 bool parseDType(const std::string& name, DType& out) {

@@ -43,6 +43,8 @@ std::string dtypeList(const ImageFormat& f);
 /// The names of the sample types, indexed by DType.
 const std::vector<std::string>& dtypeNames();
 const char* dtypeName(DType d);
+/// "uint8, uint16, half, float", for messages.
+std::string dtypeChoices();
 /// Parses "uint8" ... "float"; false if the name is none of them.
 bool parseDType(const std::string& name, DType& out);
 
