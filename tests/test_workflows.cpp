@@ -71,6 +71,36 @@ TEST_CASE("diff: exit codes and metrics on image pairs whose differences are kno
     CHECK(d.values[0] == 0);
 }
 
+TEST_CASE("diff: an idiff command line from a CI script works with only the program name changed") {
+    fs::path dir = testing::scratchDir("diff_idiff");
+    const int w = 10, h = 10;
+    std::vector<float> a(w * h * 3, 0.25f), b = a;
+    b[(4 * w + 3) * 3 + 1] += 0.5f;                          // one pixel, G, +0.5
+    for (int k = 0; k < 9; ++k) b[(k * w + 8) * 3] += 0.01f;  // nine pixels, R, +0.01
+    writeFloat(dir / "a.exr", w, h, 3, a);
+    writeFloat(dir / "b.exr", w, h, 3, b);
+    const std::string A = (dir / "a.exr").string(), B = (dir / "b.exr").string(), D = (dir / "d.exr").string();
+    // As idiff takes it (options first, one dash): 10% of pixels over both
+    // thresholds, allowed by the percentages; nothing over -hardfail 0.6.
+    auto r = runTexbake("diff -fail 0.001 -failpercent 20 -warn 0.005 -warnpercent 20 -hardfail 0.6 -o " + D +
+                        " -abs -scale 2 " + A + " " + B);
+    CHECK(r.status == 0);
+    CHECK(r.out.find("PASS") != std::string::npos);
+    auto d = texbake::readFloatImage(D);
+    CHECK(d.values[(4 * w + 3) * 3 + 1] == doctest::Approx(1.0));  // |−0.5|·2: -abs and -scale took effect
+    // Each single-dash threshold means what its double-dash twin does.
+    CHECK(runTexbake("diff -fail 1 -warn 1 -hardfail 0.4 " + A + " " + B).status == 2);
+    CHECK(runTexbake("diff -fail 1 -warn 1 -hardwarn 0.4 " + A + " " + B).status == 1);
+    CHECK(runTexbake("diff -fail 0.6 -warn 0.005 " + A + " " + B).status == 1);
+    // idiff options texbake does not implement are refused by name, exit 2.
+    for (const char* opt : {"-p", "-perceptual", "-a", "-od"}) {
+        r = runTexbake(std::string("diff ") + opt + " " + A + " " + B);
+        INFO(opt);
+        CHECK(r.status == 2);
+        CHECK(r.err.find(std::string("idiff's option ") + opt + " is not supported") != std::string::npos);
+    }
+}
+
 TEST_CASE("region and tile renders stitch back into the whole bake, bit for bit") {
     fs::path dir = testing::scratchDir("region");
     std::string g = testing::sourcePath("data/examples/marble_sphere.json");

@@ -21,6 +21,10 @@ void addProbe(CLI::App& app, int& status);
 void addValidate(CLI::App& app, int& status);
 void addNodes(CLI::App& app, int& status);
 void addDiff(CLI::App& app, int& status);
+/// `texbake diff` also takes idiff's single-dash spellings (-fail, -warn, ...):
+/// rewrites ARGS (the whole command line, args[1] == "diff") to texbake's, or
+/// returns an error message for an idiff option texbake does not implement.
+std::string idiffSpellings(std::vector<std::string>& args);
 void addInfo(CLI::App& app, int& status);
 void addStitch(CLI::App& app, int& status);
 void addSchema(CLI::App& app, int& status);

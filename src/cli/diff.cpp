@@ -115,6 +115,29 @@ int run(const DiffArgs& a) {
 
 }  // namespace
 
+std::string idiffSpellings(std::vector<std::string>& args) {
+    // idiff spells its long options with one dash. These are idiff's (as its
+    // --help lists them) that texbake diff implements, by the same meaning.
+    static const char* const same[] = {"fail", "failpercent", "hardfail", "warn", "warnpercent", "hardwarn",
+                                       "abs", "scale"};
+    // idiff options texbake diff does not implement: refused by name rather
+    // than read as a file or silently ignored.
+    static const char* const unsupported[] = {"p", "perceptual", "a", "v", "od", "failrelative", "warnrelative",
+                                              "allowfailures", "fovcutoff", "luminance", "threads"};
+    for (size_t i = 2; i < args.size(); ++i) {
+        const std::string& s = args[i];
+        if (s.size() < 2 || s[0] != '-' || s[1] == '-') continue;
+        const std::string name = s.substr(1);
+        for (const char* n : same)
+            if (name == n) args[i] = "--" + name;
+        for (const char* n : unsupported)
+            if (name == n)
+                return "diff: idiff's option " + s + " is not supported by texbake diff (supported: -fail, "
+                       "-failpercent, -hardfail, -warn, -warnpercent, -hardwarn, -abs, -scale, -o, -q)";
+    }
+    return {};
+}
+
 void addDiff(CLI::App& app, int& status) {
     auto a = std::make_shared<DiffArgs>();
     CLI::App* c = app.add_subcommand("diff", "compare two images the way idiff does (exit 0 match, 1 warn, 2 fail, "

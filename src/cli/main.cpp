@@ -46,8 +46,18 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
+    std::vector<std::string> args(argv, argv + argc);
+    if (args.size() > 1 && args[1] == "diff") {
+        const std::string refused = idiffSpellings(args);
+        if (!refused.empty()) {
+            std::fprintf(stderr, "texbake: error: %s\n", refused.c_str());
+            return 2;
+        }
+    }
+    std::vector<char*> argp;
+    for (std::string& s : args) argp.push_back(s.data());
     try {
-        app.parse(argc, argv);
+        app.parse(int(argp.size()), argp.data());
     } catch (const CLI::ParseError& e) {
         if (e.get_exit_code() == 0) return app.exit(e);
         std::fprintf(stderr, "texbake: error: %s (see texbake --help)\n", e.what());
