@@ -66,6 +66,7 @@ add_library(texbake STATIC
   src/bake/output.cpp
   src/bake/compare.cpp
   src/io/formats.cpp
+  src/io/read.cpp
   src/evaluation/speed_error.cpp
 )
 add_library(texbake::texbake ALIAS texbake)

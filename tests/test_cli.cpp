@@ -3,6 +3,8 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
+
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
@@ -165,6 +167,78 @@ TEST_CASE("the executable gives the same message, status and no file as the in-p
         size_t files = 0;
         for (auto& e : fs::directory_iterator(dir)) files += e.path().filename() != "graph.json";
         CHECK(files == 0);
+    }
+}
+
+namespace {
+
+/// A small valid image of each format, written by OpenImageIO (not texbake),
+/// so the truncations below start from files texbake did not make.
+std::string validImageBytes(const fs::path& file, OIIO::TypeDesc type) {
+    const int w = 32, h = 32;
+    std::vector<float> px(w * h * 3);
+    for (size_t i = 0; i < px.size(); ++i) px[i] = float((i * 37) % 101) / 100;
+    auto out = OIIO::ImageOutput::create(file.string());
+    REQUIRE(out);
+    REQUIRE(out->open(file.string(), OIIO::ImageSpec(w, h, 3, type)));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    out->close();
+    return testing::slurp(file);
+}
+
+size_t lines(const std::string& s) { return size_t(std::count(s.begin(), s.end(), '\n')); }
+
+}  // namespace
+
+TEST_CASE("truncated and garbage image files: one error line in texbake's format, exit status, nothing written") {
+    fs::path dir = testing::scratchDir("bad_images");
+    struct Format {
+        const char* ext;
+        OIIO::TypeDesc type;
+    };
+    const Format formats[] = {{"png", OIIO::TypeDesc::UINT8},
+                              {"jpg", OIIO::TypeDesc::UINT8},
+                              {"tif", OIIO::TypeDesc::UINT16},
+                              {"exr", OIIO::TypeDesc::HALF},
+                              {"hdr", OIIO::TypeDesc::FLOAT}};
+    for (const Format& f : formats) {
+        const std::string bytes = validImageBytes(dir / (std::string("valid.") + f.ext), f.type);
+        fs::remove(dir / (std::string("valid.") + f.ext));
+        // Every cut fails, including those a library "recovers" from: libjpeg
+        // pads a JPEG cut in its scan data with grey and libtiff reads a cut
+        // strip as zeros, each with an error OIIO records but does not return.
+        const std::pair<const char*, std::string> cuts[] = {
+            {"header", bytes.substr(0, 8)}, {"half", bytes.substr(0, bytes.size() / 2)}, {"garbage", std::string(200, 'x')}};
+        for (const auto& [cutName, cutBytes] : cuts) {
+            const std::string name = std::string(cutName) + "." + f.ext;
+            const fs::path img = dir / name, g = dir / "g.json";
+            testing::writeFile(img, cutBytes);
+            testing::writeFile(g, R"({"version":1,"resolution":[8,8],"nodes":{"i":{"type":"image","filename":")" +
+                                      name + R"("}},"outputs":[{"node":"i","file":"o.png"}]})");
+            INFO("file " << name);
+            auto r = testing::runInProcess("render " + g.string());
+            // The graph, the parameter's JSON Pointer, the file, one reason; no
+            // second line (OIIO's multi-line text, libpng's own "libpng error:").
+            const std::string prefix =
+                "texbake: error: " + g.string() + ": /nodes/i/filename: cannot read image " + img.string() + ": ";
+            CHECK(r.status == 1);
+            CHECK(r.err.rfind(prefix, 0) == 0);
+            CHECK(r.err.size() > prefix.size() + 1);
+            CHECK(lines(r.err) == 1);
+            CHECK(r.err.find("libpng") == std::string::npos);
+            CHECK(!fs::exists(dir / "o.png"));
+            // diff and info read images too: the same one line, diff's exit 4.
+            auto d = testing::runInProcess("diff " + img.string() + " " + img.string());
+            CHECK(d.status == 4);
+            CHECK(d.err.rfind("texbake: error: " + img.string() + ": cannot read image: ", 0) == 0);
+            CHECK(lines(d.err) == 1);
+            auto i = testing::runInProcess("info " + img.string());
+            if (i.status != 0) {  // an 8-byte or half file may still have a readable header
+                CHECK(i.status == 1);
+                CHECK(lines(i.err) == 1);
+            }
+            fs::remove(img);
+        }
     }
 }
 

@@ -6,17 +6,14 @@
 #include <filesystem>
 
 #include "texbake/error.h"
+#include "io/read.h"
 
 namespace texbake {
 
 FloatImage readFloatImage(const std::string& path) {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec)) throw Error(path, "is a directory, not an image");
-    auto in = OIIO::ImageInput::open(path);
-    if (!in) {
-        std::string e = OIIO::geterror();
-        throw Error(path, "cannot read image" + (e.empty() ? std::string() : ": " + e));
-    }
+    auto in = io::openForReading(path, path, "cannot read image");
     const OIIO::ImageSpec& spec = in->spec();
     FloatImage img;
     img.width = spec.width;
@@ -25,8 +22,7 @@ FloatImage readFloatImage(const std::string& path) {
     img.channelNames = spec.channelnames;
     if (double(img.width) * img.height * img.channels > 4e9) throw Error(path, "image too large to compare");
     img.values.resize(size_t(img.width) * img.height * img.channels);
-    if (!in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.values.data()))
-        throw Error(path, "cannot read image: " + in->geterror());
+    io::readPixels(*in, img.channels, OIIO::TypeDesc::FLOAT, img.values.data(), path, "cannot read image");
     return img;
 }
 

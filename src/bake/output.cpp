@@ -15,6 +15,7 @@
 #include "texbake/error.h"
 #include "io/formats.h"
 #include "io/oiio_types.h"
+#include "io/read.h"
 
 namespace texbake {
 
@@ -54,7 +55,7 @@ void writeOne(const std::filesystem::path& file, const BakedImage& img,
     const io::ImageFormat* fmt = io::formatForPath(file);
     if (!fmt) throw Error(label, "unknown image format (use " + io::extensionList() + ")");
     auto out = OIIO::ImageOutput::create(fmt->oiioName);
-    if (!out) throw Error(label, "cannot write this format: " + OIIO::geterror());
+    if (!out) throw Error(label, "cannot write this format: " + io::oneLine(OIIO::geterror()));
     if (fmt->rgbOnly == 3 && img.channels == 1) {
         // Grey → RGB for a three-channel-only format (HDR).
         BakedImage rgb = img;
@@ -76,13 +77,13 @@ void writeOne(const std::filesystem::path& file, const BakedImage& img,
     if (fmt->compressionLevel)
         spec.attribute("png:compressionLevel", img.compression >= 0 ? img.compression : kDefaultPngLevel);
     if (*fmt->fileCompression) spec.attribute("compression", fmt->fileCompression);
-    if (!out->open(file.string(), spec)) throw Error(label, "cannot open for writing: " + out->geterror());
+    if (!out->open(file.string(), spec)) throw Error(label, "cannot open for writing: " + io::oneLine(out->geterror()));
     if (!out->write_image(oiioType(img.dtype), img.bytes.data())) {
-        std::string e = out->geterror();
+        std::string e = io::oneLine(out->geterror());
         out->close();
         throw Error(label, "write failed: " + e);
     }
-    if (!out->close()) throw Error(label, "write failed: " + out->geterror());
+    if (!out->close()) throw Error(label, "write failed: " + io::oneLine(out->geterror()));
 }
 
 // Temporaries being written, for the SIGINT/SIGTERM handler: a fixed table

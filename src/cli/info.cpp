@@ -6,6 +6,7 @@
 
 #include "cli/cli.h"
 #include "texbake/error.h"
+#include "io/read.h"
 
 namespace texbake::cli {
 
@@ -19,8 +20,7 @@ void addInfo(CLI::App& app, int& status) {
     c->callback([files, json, &status] {
         nlohmann::ordered_json all = nlohmann::ordered_json::array();
         for (const std::string& f : *files) {
-            auto in = OIIO::ImageInput::open(f);
-            if (!in) throw Error(f, "cannot read image: " + OIIO::geterror());
+            auto in = io::openForReading(f, f, "cannot read image");
             const OIIO::ImageSpec& spec = in->spec();
             nlohmann::ordered_json j = {{"file", f}, {"width", spec.width}, {"height", spec.height},
                                         {"channels", spec.nchannels}, {"dtype", spec.format.c_str()}};

@@ -11,6 +11,7 @@
 #include "cli/cli.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
+#include "io/read.h"
 
 namespace texbake::cli {
 
@@ -57,7 +58,7 @@ int run(const SheetArgs& a) {
     for (int i = 0; i < n; ++i) {
         OIIO::ImageBuf img(items[i].file.string());
         if (!img.read(0, 0, true, OIIO::TypeDesc::FLOAT))
-            throw Error(items[i].file.string(), "cannot read image: " + img.geterror());
+            throw Error(items[i].file.string(), "cannot read image: " + io::oneLine(img.geterror()));
         // Grey images show as grey; four or more channels keep RGB.
         OIIO::ImageBuf rgb = img.nchannels() >= 3 ? OIIO::ImageBufAlgo::channels(img, 3, {})
                                                   : OIIO::ImageBufAlgo::channels(img, 3, {0, 0, 0});
@@ -71,7 +72,7 @@ int run(const SheetArgs& a) {
         }
     }
     writeFilesAtomic({a.output}, [&](size_t, const std::filesystem::path& temp) {
-        if (!sheet.write(temp.string())) throw Error(a.output, "cannot write: " + sheet.geterror());
+        if (!sheet.write(temp.string())) throw Error(a.output, "cannot write: " + io::oneLine(sheet.geterror()));
     });
     if (!temp.empty()) std::filesystem::remove_all(temp);
     std::fprintf(stderr, "%d swatches in a %dx%d sheet: %s\n", n, cols, rows, a.output.c_str());

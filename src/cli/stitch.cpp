@@ -10,6 +10,7 @@
 #include "texbake/bake.h"
 #include "texbake/error.h"
 #include "io/oiio_types.h"
+#include "io/read.h"
 
 namespace texbake::cli {
 
@@ -22,8 +23,7 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
     std::vector<bool> covered;
     std::string fullSize;
     for (const std::string& f : parts) {
-        auto in = OIIO::ImageInput::open(f);
-        if (!in) throw Error(f, "cannot read image: " + OIIO::geterror());
+        auto in = io::openForReading(f, f, "cannot read image");
         const OIIO::ImageSpec& spec = in->spec();
         std::string region = spec.get_string_attribute("texbake:region");
         std::string size = spec.get_string_attribute("texbake:full_size");
@@ -48,8 +48,7 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
         }
         std::vector<uint8_t> data(size_t(spec.width) * spec.height * full.channels * full.bytesPerValue());
         const OIIO::TypeDesc t = io::oiioType(full.dtype);
-        if (!in->read_image(0, 0, 0, full.channels, t, data.data()))
-            throw Error(f, "cannot read image: " + in->geterror());
+        io::readPixels(*in, full.channels, t, data.data(), f, "cannot read image");
         const size_t row = size_t(spec.width) * full.channels * full.bytesPerValue();
         for (int y = y0; y < y1; ++y) {
             std::memcpy(&full.bytes[(size_t(y) * W + x0) * full.channels * full.bytesPerValue()],

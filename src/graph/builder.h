@@ -58,6 +58,9 @@ class NodeBuilder {
     const std::filesystem::path& graphDir() const;
     /// The JSON Pointer of the node, or of one of its parameters.
     std::string pointer(const std::string& key = "") const;
+    /// "graph.json: /nodes/n/key": where an error found after compiling
+    /// (while baking) is reported.
+    std::string location(const std::string& key = "") const;
     [[noreturn]] void fail(const std::string& key, const std::string& message) const;
 
     /// For constant folding: every texture input seen so far was constant,

@@ -314,5 +314,8 @@ std::shared_ptr<const Mapping> NodeBuilder::mapping3D(const std::string& key) {
 
 bool NodeBuilder::reference() const { return compiler_.shared().options.reference; }
 const std::filesystem::path& NodeBuilder::graphDir() const { return compiler_.shared().graph->dir(); }
+std::string NodeBuilder::location(const std::string& key) const {
+    return compiler_.shared().graph->name() + ": " + pointer(key);
+}
 
 }  // namespace texbake

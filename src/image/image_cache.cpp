@@ -8,6 +8,7 @@
 #include "texbake/bake.h"
 #include "texbake/error.h"
 #include "texbake/limits.h"
+#include "io/read.h"
 
 namespace texbake {
 
@@ -30,15 +31,16 @@ Decoding parseDecoding(const std::string& e, bool eightBit, const std::string& w
     return d;
 }
 
-const MipMap& CachedImage::mipmap() const {
+const MipMap& CachedImage::mipmap(const std::string& where) const {
     std::call_once(once_, [this] {
+        const std::string what = "cannot read image " + info_.path;
         try {
-            auto in = OIIO::ImageInput::open(info_.path);
-            if (!in) throw Error(where_, "cannot read image " + info_.path + ": " + OIIO::geterror());
+            auto in = io::openForReading(info_.path, "", what);
             const int nc = info_.fileChannels, w = info_.width, h = info_.height;
+            if (in->spec().width != w || in->spec().height != h || in->spec().nchannels != nc)
+                throw Error("", "image " + info_.path + " changed while the graph was being baked");
             std::vector<float> raw(size_t(w) * h * nc);
-            if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, raw.data()))
-                throw Error(where_, "cannot read image " + info_.path + ": " + in->geterror());
+            io::readPixels(*in, nc, OIIO::TypeDesc::FLOAT, raw.data(), "", what);
             // 1 channel: float; 2: grey + alpha, the grey; 3: RGB; 4+: the first three.
             const int out = info_.channels;
             std::vector<float> texels(size_t(w) * h * out);
@@ -55,12 +57,12 @@ const MipMap& CachedImage::mipmap() const {
                 }
             mipmap_ = std::make_unique<MipMap>(w, h, out, std::move(texels));
         } catch (const Error& e) {
-            error_ = e.what();
+            error_ = e.message();
         } catch (const std::exception& e) {
-            error_ = where_ + ": " + e.what();
+            error_ = what + ": " + e.what();
         }
     });
-    if (!mipmap_) throw Error("", error_);
+    if (!mipmap_) throw Error(where, error_);
     return *mipmap_;
 }
 
@@ -72,11 +74,7 @@ std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const 
     if (!std::filesystem::exists(path, ec)) throw Error(where, "no image file " + p);
     if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) == 0)
         throw Error(where, "image " + p + " is an empty file");
-    auto in = OIIO::ImageInput::open(p);
-    if (!in) {
-        std::string e = OIIO::geterror();
-        throw Error(where, "cannot read image " + p + (e.empty() ? "" : ": " + e));
-    }
+    auto in = io::openForReading(p, where, "cannot read image " + p);
     const OIIO::ImageSpec& spec = in->spec();
     ImageInfo info;
     info.path = p;
@@ -102,7 +100,7 @@ std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const 
     std::string key = std::filesystem::weakly_canonical(path, ec).string() + "|" + encoding;
     std::lock_guard<std::mutex> lock(mutex);
     if (auto hit = cache[key]) return hit;
-    auto img = std::make_shared<CachedImage>(info, d, where);
+    auto img = std::make_shared<CachedImage>(info, d);
     cache[key] = img;
     return img;
 }

@@ -29,16 +29,16 @@ struct Decoding {
 
 class CachedImage {
   public:
-    CachedImage(ImageInfo info, Decoding decoding, std::string where)
-        : info_(std::move(info)), decoding_(decoding), where_(std::move(where)) {}
+    CachedImage(ImageInfo info, Decoding decoding) : info_(std::move(info)), decoding_(decoding) {}
     const ImageInfo& info() const { return info_; }
-    /// The pyramid, read and built on the first call (any thread).
-    const MipMap& mipmap() const;
+    /// The pyramid, read and built on the first call (any thread). If the
+    /// pixels cannot be read, every call throws Error at `where` (the caller's
+    /// location: graph file and JSON Pointer — one image may serve several graphs).
+    const MipMap& mipmap(const std::string& where) const;
 
   private:
     ImageInfo info_;
     Decoding decoding_;
-    std::string where_;
     mutable std::once_flag once_;
     mutable std::unique_ptr<MipMap> mipmap_;
     mutable std::string error_;

@@ -17,15 +17,15 @@ enum class Filter { Point, Bilinear, Trilinear, EWA };
 
 class ImageNode final : public TextureNode {
   public:
-    ImageNode(std::shared_ptr<const Mapping> m, std::shared_ptr<CachedImage> img, Filter f, float maxAniso, Wrap wrap,
-              float scale, bool invert)
-        : mapping_(std::move(m)), image_(std::move(img)), filter_(f), maxAniso_(maxAniso), wrap_(wrap),
-          scale_(scale), invert_(invert) {
+    ImageNode(std::shared_ptr<const Mapping> m, std::shared_ptr<CachedImage> img, std::string where, Filter f,
+              float maxAniso, Wrap wrap, float scale, bool invert)
+        : mapping_(std::move(m)), image_(std::move(img)), where_(std::move(where)), filter_(f), maxAniso_(maxAniso),
+          wrap_(wrap), scale_(scale), invert_(invert) {
         setChannels(image_->info().channels);
     }
 
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
-        const MipMap& mip = image_->mipmap();
+        const MipMap& mip = image_->mipmap(where_);
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
         const int nc = out.count;
@@ -65,6 +65,7 @@ class ImageNode final : public TextureNode {
   private:
     std::shared_ptr<const Mapping> mapping_;
     std::shared_ptr<CachedImage> image_;
+    std::string where_;  ///< graph file and JSON Pointer of "filename", for read errors during the bake
     Filter filter_;
     float maxAniso_;
     Wrap wrap_;
@@ -109,7 +110,7 @@ void registerImageTextures(Registry& r) {
                // The reference reads the finest level with bilinear reconstruction.
                if (b.reference()) filter = Filter::Bilinear;
                Wrap wrap = w == "black" ? Wrap::Black : w == "clamp" ? Wrap::Clamp : Wrap::Repeat;
-               return std::make_unique<ImageNode>(m, img, filter, float(b.number("maxanisotropy")), wrap,
+               return std::make_unique<ImageNode>(m, img, b.location("filename"), filter, float(b.number("maxanisotropy")), wrap,
                                                   float(b.number("scale")), b.boolean("invert"));
            }});
 }

@@ -1,0 +1,28 @@
+#pragma once
+// Reading image files through OpenImageIO, with every failure as one
+// texbake error line. OIIO returns several lines for one failure (a truncated
+// PNG gives "Read error: hit end of file", "PNG read error: IDAT: ...", "PNG
+// library error"), and libpng also prints "libpng error: ..." straight to
+// stderr; both are folded into one message here.
+
+#include <OpenImageIO/imageio.h>
+
+#include <memory>
+#include <string>
+
+namespace texbake::io {
+
+/// The first non-empty line of an OIIO error text, trimmed ("" if none).
+std::string oneLine(const std::string& text);
+
+/// Opens PATH for reading. On failure throws Error(where, what + ": " + the
+/// reason), e.g. "/nodes/img/filename: cannot read image a.png: Not a PNG file".
+std::unique_ptr<OIIO::ImageInput> openForReading(const std::string& path, const std::string& where,
+                                                 const std::string& what);
+
+/// Reads subimage 0's first CHANNELS channels as TYPE into DATA; errors as
+/// openForReading's.
+void readPixels(OIIO::ImageInput& in, int channels, OIIO::TypeDesc type, void* data, const std::string& where,
+                const std::string& what);
+
+}  // namespace texbake::io
