@@ -132,6 +132,34 @@ TEST_CASE("region and tile renders stitch back into the whole bake, bit for bit"
     auto missing = runTexbake("stitch -o " + (dir / "s2.exr").string() + " " + (dir / "tile0.exr").string());
     CHECK(missing.status == 1);
     CHECK(missing.err.find("pixels of the 96x80 image are in no part") != std::string::npos);
+
+    // Provenance: the stitched file says what the whole bake says (graph,
+    // hash, overrides, node, full size), and carries no region.
+    auto info = [&](const fs::path& f) { return nlohmann::json::parse(runTexbake("info --json " + f.string()).out)[0]["texbake"]; };
+    nlohmann::json pw = info(dir / "whole.exr"), ps = info(dir / "stitched.exr");
+    for (const char* key : {"graph", "graph_sha1", "overrides", "node", "full_size", "version"}) {
+        INFO(key);
+        CHECK(ps.contains(key));
+        CHECK(ps[key] == pw[key]);
+    }
+    CHECK(!ps.contains("region"));
+    // Parts of another bake are refused, naming what differs; nothing is written.
+    const std::string t2 = (dir / "tile2.exr").string();
+    const std::string other = (dir / "other1.exr").string();
+    REQUIRE(runTexbake("render " + g + " --res 96x80 --tile 1/3 --set marble.scale=7 -o " + other).status == 0);
+    auto mixed = runTexbake("stitch -o " + (dir / "s3.exr").string() + " " + (dir / "tile0.exr").string() + " " + other + " " + t2);
+    CHECK(mixed.status == 1);
+    CHECK(mixed.err == "texbake: error: " + other + ": is not a part of the same bake as " + (dir / "tile0.exr").string() +
+                           ": its overrides is [\"marble.scale=7\"], the first part's []\n");
+    fs::path changed = dir / "changed.json";
+    testing::writeFile(changed, testing::slurp(g) + "\n");  // the same graph but one byte: another hash
+    const std::string cp = (dir / "changed1.exr").string();
+    REQUIRE(runTexbake("render " + changed.string() + " --res 96x80 --tile 1/3 -o " + cp).status == 0);
+    mixed = runTexbake("stitch -o " + (dir / "s3.exr").string() + " " + (dir / "tile0.exr").string() + " " + cp + " " + t2);
+    CHECK(mixed.status == 1);
+    CHECK(mixed.err.rfind("texbake: error: " + cp + ": is not a part of the same bake as " + (dir / "tile0.exr").string() +
+                              ": its graph_sha1 is ", 0) == 0);
+    CHECK(!fs::exists(dir / "s3.exr"));
 }
 
 TEST_CASE("probe --pixel returns exactly the value a float render writes at that pixel") {

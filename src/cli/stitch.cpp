@@ -18,13 +18,49 @@ namespace {
 
 using io::dtypeOf;
 
+/// The provenance a part carries (texbake:* but its own region), in the
+/// order the file has it.
+Metadata provenanceOf(const OIIO::ImageSpec& spec) {
+    Metadata md;
+    for (const auto& p : spec.extra_attribs) {
+        const std::string name = p.name().string();
+        if (name.rfind("texbake:", 0) == 0 && name != "texbake:region") md.push_back({name, p.get_string()});
+    }
+    return md;
+}
+
+std::string valueOf(const Metadata& md, const std::string& key) {
+    for (const auto& [k, v] : md)
+        if (k == key) return v;
+    return "";
+}
+
 int run(const std::string& output, const std::vector<std::string>& parts) {
     BakedImage full;
     std::vector<bool> covered;
     std::string fullSize;
+    Metadata provenance;  // the first part's; every other part must agree
+    std::string first;
     for (const std::string& f : parts) {
         auto in = io::openForReading(f, f, "cannot read image");
         const OIIO::ImageSpec& spec = in->spec();
+        const Metadata md = provenanceOf(spec);
+        if (first.empty()) {
+            first = f;
+            provenance = md;
+        } else {
+            // Parts of one bake: the same graph content, overrides, node, size,
+            // reference setting and texbake version (the graph's path may
+            // differ between machines of a farm, so it is not compared).
+            for (const char* key : {"texbake:graph_sha1", "texbake:overrides", "texbake:node", "texbake:full_size",
+                                    "texbake:reference_spp", "texbake:version"}) {
+                const std::string a = valueOf(provenance, key), b = valueOf(md, key);
+                if (a != b)
+                    throw Error(f, std::string("is not a part of the same bake as ") + first + ": its " + (key + 8) +
+                                       " is " + (b.empty() ? "(none)" : b) + ", the first part's " +
+                                       (a.empty() ? "(none)" : a));
+            }
+        }
         std::string region = spec.get_string_attribute("texbake:region");
         std::string size = spec.get_string_attribute("texbake:full_size");
         int x0, y0, x1, y1, W, H;
@@ -62,7 +98,9 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
     size_t missing = 0;
     for (bool c : covered) missing += !c;
     if (missing) throw Error(output, std::to_string(missing) + " pixels of the " + fullSize + " image are in no part");
-    writeImageAtomic(output, full, {{"Software", "texbake stitch"}, {"texbake:full_size", fullSize}});
+    Metadata md = {{"Software", "texbake stitch"}};
+    md.insert(md.end(), provenance.begin(), provenance.end());
+    writeImageAtomic(output, full, md);
     return 0;
 }
 

@@ -39,14 +39,14 @@ const MipMap& CachedImage::mipmap(const std::string& where) const {
             const int nc = info_.fileChannels, w = info_.width, h = info_.height;
             if (in->spec().width != w || in->spec().height != h || in->spec().nchannels != nc)
                 throw Error("", "image " + info_.path + " changed while the graph was being baked");
-            std::vector<float> raw(size_t(w) * h * nc);
-            io::readPixels(*in, nc, OIIO::TypeDesc::FLOAT, raw.data(), "", what);
-            // 1 channel: float; 2: grey + alpha, the grey; 3: RGB; 4+: the first three.
+            // 1 channel: float; 2: grey + alpha, the grey; 3: RGB; 4+: the
+            // first three. Only those are read (a file may have many more).
             const int out = info_.channels;
             std::vector<float> texels(size_t(w) * h * out);
+            io::readPixels(*in, out, OIIO::TypeDesc::FLOAT, texels.data(), "", what);
             for (size_t i = 0; i < size_t(w) * h; ++i)
                 for (int c = 0; c < out; ++c) {
-                    float v = raw[i * nc + c];
+                    float v = texels[i * out + c];
                     if (!std::isfinite(v)) v = 0;  // documented: non-finite texels read as 0
                     switch (decoding_.kind) {
                         case Decoding::SRGB: v = srgbDecode(v); break;
@@ -66,8 +66,7 @@ const MipMap& CachedImage::mipmap(const std::string& where) const {
     return *mipmap_;
 }
 
-std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,
-                                       const std::string& where, const std::string& encodingWhere) {
+ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& where) {
     std::error_code ec;
     const std::string p = path.string();
     if (std::filesystem::is_directory(path, ec)) throw Error(where, p + " is a directory, not an image");
@@ -92,7 +91,14 @@ std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const 
                                " texels (--limit image-texels=N)");
     info.channels = info.fileChannels >= 3 ? 3 : 1;
     in->close();
+    return info;
+}
+
+std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,
+                                       const std::string& where, const std::string& encodingWhere) {
+    const ImageInfo info = readImageHeader(path, where);
     Decoding d = parseDecoding(encoding, info.eightBit, encodingWhere);
+    std::error_code ec;
 
     static std::mutex mutex;
     // Entries live as long as the process: a batch of variants reads each image once.

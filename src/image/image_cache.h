@@ -45,6 +45,10 @@ class CachedImage {
 };
 
 
+/// Reads and checks the header of `path` (no cache). Throws Error at `where`
+/// if the file is missing, unreadable, empty or too large.
+ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& where);
+
 /// Reads the header of `path` and returns the shared cache entry for it and
 /// `encoding` ("" for the file's default, "sRGB", "linear", "gamma <g>").
 /// Throws Error at `where` if the file is missing, unreadable, empty or too large.
