@@ -101,6 +101,67 @@ TEST_CASE("diff: an idiff command line from a CI script works with only the prog
     }
 }
 
+TEST_CASE("several graphs in one process: each bakes or fails alone, a summary, exit 1 if any failed; - is stdin") {
+    fs::path dir = testing::scratchDir("many");
+    auto graph = [&](const std::string& name, const std::string& nodes, const std::string& file) {
+        testing::writeFile(dir / name, R"({"version":1,"resolution":[16,8],"nodes":)" + nodes +
+                                           R"(,"outputs":[{"node":"a","file":")" + file + R"("}]})");
+        return (dir / name).string();
+    };
+    const std::string A = graph("a.json", R"({"a":{"type":"uv"}})", "a.png");
+    const std::string B = graph("b.json", R"({"a":{"type":"checkerbord"}})", "b.png");  // an error
+    const std::string C = graph("c.json", R"({"a":{"type":"fbm","mapping":{"type":"mapping","kind":"solid"}}})", "c.exr");
+    auto r = runTexbake("render " + A + " " + B + " " + C + " --quiet");
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + B + ": /nodes/a/type: unknown node type \"checkerbord\"; did you mean "
+                   "\"checkerboard\"? (see `texbake nodes`)\n");
+    CHECK(fs::exists(dir / "a.png"));
+    CHECK(fs::exists(dir / "c.exr"));
+    CHECK(!fs::exists(dir / "b.png"));
+    r = runTexbake("render " + A + " " + B + " " + C);
+    CHECK(r.err.find("2 graphs baked, 1 failed\n") != std::string::npos);
+    // A graph baked in a batch has the bits it has alone.
+    const std::string batchC = testing::slurp(dir / "c.exr");
+    REQUIRE(runTexbake("render " + C).status == 0);
+    CHECK(testing::slurp(dir / "c.exr") == batchC);
+    CHECK(runTexbake("render " + A + " " + C + " --quiet").status == 0);
+
+    r = runTexbake("validate " + A + " " + B + " " + C);
+    CHECK(r.status == 1);
+    CHECK(r.out == A + ": ok (1 output, 1 node in the main program, 16x8)\n" + C +
+                       ": ok (1 output, 1 node in the main program, 16x8)\n");
+    CHECK(r.err.find("2 graphs valid, 1 failed\n") != std::string::npos);
+    CHECK(runTexbake("validate " + A + " " + C).status == 0);
+
+    // Two graphs naming one file: refused before anything is written.
+    fs::remove(dir / "a.png");
+    const std::string A2 = graph("a2.json", R"({"a":{"type":"uv"}})", "a.png");
+    r = runTexbake("render " + A + " " + A2 + " --quiet");
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + A2 + ": /outputs/0/file: writes " + (dir / "a.png").string() + ", as " + A +
+                       " does (use --outdir per graph)\n");
+    CHECK(!fs::exists(dir / "a.png"));
+    // -o names one file, so it takes one graph.
+    CHECK(runTexbake("render " + A + " " + C + " -o x.png").status == 1);
+
+    // "-": the graph on standard input; relative paths from the current folder.
+    auto piped = [&](const std::string& from, const std::string& args) {
+        const std::string cmd = "cd " + dir.string() + " && cat " + from + " | " + TEXBAKE_EXE + " " + args + " > out.txt 2> err.txt";
+        int rc = std::system(cmd.c_str());
+        return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    };
+    const auto fileC = texbake::readFloatImage((dir / "c.exr").string());
+    fs::remove(dir / "c.exr");
+    CHECK(piped(C, "render -") == 0);
+    CHECK(texbake::readFloatImage((dir / "c.exr").string()).values == fileC.values);  // provenance says <stdin>
+    CHECK(piped(C, "validate -") == 0);
+    CHECK(testing::slurp(dir / "out.txt") == "<stdin>: ok (1 output, 1 node in the main program, 16x8)\n");
+    CHECK(piped(B, "validate -") == 1);
+    CHECK(testing::slurp(dir / "err.txt").rfind("texbake: error: <stdin>: /nodes/a/type: unknown node type", 0) == 0);
+    CHECK(piped(C, "render - -") == 1);
+    CHECK(testing::slurp(dir / "err.txt") == "texbake: error: -: standard input can be read once; give - only once\n");
+}
+
 TEST_CASE("region and tile renders stitch back into the whole bake, bit for bit") {
     fs::path dir = testing::scratchDir("region");
     std::string g = testing::sourcePath("data/examples/marble_sphere.json");

@@ -42,8 +42,10 @@ int bakeVariants(const std::string& graph, const std::string& variants, const st
 void addSheet(CLI::App& app, int& status);
 void addBench(CLI::App& app, int& status);
 
-/// Loads GRAPH and applies every --set, in order.
+/// Loads GRAPH ("-": standard input) and applies every --set, in order.
 Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets);
+/// Standard input holds one graph: "-" at most once among GRAPHS.
+void checkStdinOnce(const std::vector<std::string>& graphs);
 
 /// Where an output is written: -o paths as given (relative to the current
 /// folder), graph outputs under --outdir or else the graph's folder.

@@ -24,6 +24,7 @@ namespace texbake::cli {
 namespace {
 
 struct RenderArgs {
+    std::vector<std::string> graphs;  ///< as given; `graph` is the one being baked
     std::string graph, output, node, res, outdir, region, tile, variants, name, dtype, encoding;
     std::vector<std::string> sets, limits;
     int threads = 0, spp = 64, compression = -1;
@@ -164,7 +165,8 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
                                                    : 0.0}});
     }
     if (a.json) {
-        nlohmann::ordered_json j = {{"isa", isaName()},
+        nlohmann::ordered_json j = {{"graph", g.name()},
+                                    {"isa", isaName()},
                                     {"load_s", secondsBetween(t0, t1)},
                                     {"evaluate_s", stats.evalSeconds},
                                     {"encode_thread_s", stats.encodeSeconds},
@@ -408,39 +410,111 @@ int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co
     return failed ? 1 : 0;
 }
 
-int run(const RenderArgs& a) {
-    for (auto& l : a.limits) setLimit(l);
-    auto t0 = Clock::now();
-    Graph g = loadWithOverrides(a.graph, a.sets);
+CompileOptions compileOptions(const RenderArgs& a, const Graph& g) {
     CompileOptions co;
     co.reference = a.reference;
     co.onlyNode = a.node;
     co.onlyFile = a.output;
     co.dtype = a.dtype;
     co.encoding = a.encoding;
-    const bool fileFromCommandLine = !a.output.empty();
     if (!a.node.empty() && a.output.empty()) co.onlyFile = defaultFileFor(g, a.node);
-    if (!a.variants.empty()) {
-        if (!a.output.empty()) throw Error("--variants", "name the variants' files with --name, not -o");
-        return runVariants(a, g, co, nullptr);
-    }
-    auto cg = compile(g, co);
-    if (!a.res.empty()) parseResolution(a.res, cg->scene.width, cg->scene.height);
-    BakeOptions bo = bakeOptions(a, *cg);
+    return co;
+}
+
+/// One graph, compiled and checked, with the files it will write: nothing
+/// is baked or written yet.
+struct PlannedGraph {
+    Graph g;
+    std::unique_ptr<CompiledGraph> cg;
+    BakeOptions bo;
     std::vector<std::filesystem::path> paths;
-    for (auto& o : cg->outputs) paths.push_back(outputPath(g, o.file, a.outdir, fileFromCommandLine));
-    checkOutputs(a, g, *cg, paths, fileFromCommandLine);
+    Clock::time_point t0;
+};
+
+std::unique_ptr<PlannedGraph> planGraph(const RenderArgs& a, Graph graph, Clock::time_point t0) {
+    auto p = std::make_unique<PlannedGraph>(PlannedGraph{std::move(graph), nullptr, {}, {}, t0});
+    const Graph& g = p->g;
+    p->cg = compile(g, compileOptions(a, g));
+    CompiledGraph& cg = *p->cg;
+    if (!a.res.empty()) parseResolution(a.res, cg.scene.width, cg.scene.height);
+    p->bo = bakeOptions(a, cg);
+    const bool fileFromCommandLine = !a.output.empty();
+    for (auto& o : cg.outputs) p->paths.push_back(outputPath(g, o.file, a.outdir, fileFromCommandLine));
+    checkOutputs(a, g, cg, p->paths, fileFromCommandLine);
     // Two outputs to one file: the second would silently replace the first.
     std::map<std::string, size_t> claimed;
-    for (size_t i = 0; i < paths.size(); ++i) {
-        auto [it, fresh] = claimed.emplace(fileKey(paths[i]), i);
+    for (size_t i = 0; i < p->paths.size(); ++i) {
+        auto [it, fresh] = claimed.emplace(fileKey(p->paths[i]), i);
         if (!fresh)
-            throw Error(g.name() + ": " + cg->outputs[i].pointer + "/file",
-                        "\"" + cg->outputs[i].file + "\" is also written by " + cg->outputs[it->second].pointer);
+            throw Error(g.name() + ": " + cg.outputs[i].pointer + "/file",
+                        "\"" + cg.outputs[i].file + "\" is also written by " + cg.outputs[it->second].pointer);
     }
-    checkSize(a, *cg);
-    bakeAndWrite(a, g, *cg, bo, paths, t0, 0);
+    checkSize(a, cg);
+    return p;
+}
+
+/// One graph: its outputs, or its --variants.
+int run(const RenderArgs& a) {
+    auto t0 = Clock::now();
+    Graph g = loadWithOverrides(a.graph, a.sets);
+    if (!a.variants.empty()) {
+        if (!a.output.empty()) throw Error("--variants", "name the variants' files with --name, not -o");
+        return runVariants(a, g, compileOptions(a, g), nullptr);
+    }
+    auto p = planGraph(a, std::move(g), t0);
+    bakeAndWrite(a, p->g, *p->cg, p->bo, p->paths, p->t0, 0);
     return 0;
+}
+
+/// Several graphs in one process (one start-up for a whole batch): each
+/// graph's errors are reported and the others still bake; exit 1 if any
+/// failed. As for variants, every graph is compiled and its files named
+/// first, and two graphs writing one file stop the run before anything is
+/// written.
+int runMany(RenderArgs a) {
+    if (!a.output.empty()) throw Error("-o", "names one file; with several graphs, use --outdir");
+    if (!a.variants.empty()) throw Error("--variants", "applies to one graph; run one render per graph");
+    std::vector<std::unique_ptr<PlannedGraph>> plans;
+    size_t failed = 0;
+    for (const std::string& file : a.graphs) {
+        a.graph = file;
+        try {
+            auto t0 = Clock::now();
+            plans.push_back(planGraph(a, loadWithOverrides(file, a.sets), t0));
+        } catch (const Error& e) {
+            std::fprintf(stderr, "texbake: error: %s\n", e.what());
+            ++failed;
+        }
+    }
+    std::map<std::string, std::string> claimed;  // file -> the graph that writes it
+    size_t clashes = 0;
+    for (auto& p : plans)
+        for (size_t i = 0; i < p->paths.size(); ++i) {
+            auto [it, fresh] = claimed.emplace(fileKey(p->paths[i]), p->g.name());
+            if (!fresh) {
+                std::fprintf(stderr, "texbake: error: %s: %s/file: writes %s, as %s does (use --outdir per graph)\n",
+                             p->g.name().c_str(), p->cg->outputs[i].pointer.c_str(), p->paths[i].string().c_str(),
+                             it->second.c_str());
+                ++clashes;
+            }
+        }
+    if (clashes) {
+        if (!a.quiet) std::fprintf(stderr, "0 graphs baked: %zu files named twice\n", clashes);
+        return 1;
+    }
+    size_t done = 0;
+    for (auto& p : plans) {
+        try {
+            bakeAndWrite(a, p->g, *p->cg, p->bo, p->paths, p->t0, 0);
+            ++done;
+        } catch (const Error& e) {
+            std::fprintf(stderr, "texbake: error: %s\n", e.what());
+            ++failed;
+        }
+        p.reset();  // the compiled graph is not needed any more
+    }
+    if (!a.quiet) std::fprintf(stderr, "%zu graphs baked, %zu failed\n", done, failed);
+    return failed ? 1 : 0;
 }
 
 }  // namespace
@@ -449,6 +523,7 @@ int bakeVariants(const std::string& graph, const std::string& variants, const st
                  const std::string& res, std::vector<BakedVariant>& produced) {
     RenderArgs a;
     a.graph = graph;
+    a.graphs = {graph};
     a.variants = variants;
     a.outdir = outdir;
     a.res = res;
@@ -460,7 +535,8 @@ int bakeVariants(const std::string& graph, const std::string& variants, const st
 void addRender(CLI::App& app, int& status) {
     auto a = std::make_shared<RenderArgs>();
     CLI::App* c = app.add_subcommand("render", "bake the graph's outputs to image files");
-    c->add_option("graph", a->graph, "graph file (JSON)")->required();
+    c->add_option("graphs", a->graphs, "graph files (JSON); several bake in one process, - reads standard input")
+        ->required();
     c->add_option("-o,--output", a->output, "output file (relative to the current folder)");
     c->add_option("--node", a->node, "bake only this node");
     c->add_option("--res", a->res, "resolution WxH, overriding the graph's");
@@ -487,7 +563,16 @@ void addRender(CLI::App& app, int& status) {
         ->check(CLI::Range(1LL, 4294967295LL));
     auto q = c->add_flag("-q,--quiet", a->quiet, "no progress bar");
     c->add_flag("--progress", a->progress, "a progress bar even when stderr is not a terminal")->excludes(q);
-    c->callback([a, &status] { status = run(*a); });
+    c->callback([a, &status] {
+        for (auto& l : a->limits) setLimit(l);
+        checkStdinOnce(a->graphs);
+        if (a->graphs.size() == 1) {
+            a->graph = a->graphs[0];
+            status = run(*a);
+        } else {
+            status = runMany(*a);
+        }
+    });
 }
 
 }  // namespace texbake::cli

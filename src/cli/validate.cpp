@@ -1,29 +1,47 @@
-// texbake validate: checks a graph without evaluating it.
+// texbake validate: checks graphs without evaluating them.
 
+#include <cstdio>
 #include <iostream>
 
 #include "cli/cli.h"
+#include "texbake/error.h"
 #include "texbake/limits.h"
 
 namespace texbake::cli {
 
 void addValidate(CLI::App& app, int& status) {
-    auto graph = std::make_shared<std::string>();
+    auto graphs = std::make_shared<std::vector<std::string>>();
     auto sets = std::make_shared<std::vector<std::string>>();
     auto lims = std::make_shared<std::vector<std::string>>();
-    CLI::App* c = app.add_subcommand("validate", "check a graph without evaluating it");
-    c->add_option("graph", *graph, "graph file (JSON)")->required();
+    auto quiet = std::make_shared<bool>(false);
+    CLI::App* c = app.add_subcommand("validate", "check graphs without evaluating them");
+    c->add_option("graphs", *graphs, "graph files (JSON); several are checked in one process, - reads standard input")
+        ->required();
     c->add_option("--set", *sets, "override a parameter: NODE.PARAM=JSON (repeatable)");
     c->add_option("--limit", *lims, "raise or lower a limit: NAME=N");
-    c->callback([graph, sets, lims, &status] {
+    c->add_flag("-q,--quiet", *quiet, "print only errors");
+    c->callback([graphs, sets, lims, quiet, &status] {
         for (auto& l : *lims) setLimit(l);
-        Graph g = loadWithOverrides(*graph, *sets);
-        auto cg = compile(g);
-        std::cout << *graph << ": ok (" << cg->outputs.size() << " output" << (cg->outputs.size() == 1 ? "" : "s")
-                  << ", " << cg->program.stepCount() << (cg->program.stepCount() == 1 ? " node" : " nodes")
-                  << " in the main program, " << cg->scene.width << "x"
-                  << cg->scene.height << ")\n";
-        status = 0;
+        checkStdinOnce(*graphs);
+        // One graph's error does not stop the others; exit 1 if any failed.
+        size_t failed = 0;
+        for (const std::string& file : *graphs) {
+            try {
+                Graph g = loadWithOverrides(file, *sets);
+                auto cg = compile(g);
+                if (!*quiet)
+                    std::cout << g.name() << ": ok (" << cg->outputs.size() << " output"
+                              << (cg->outputs.size() == 1 ? "" : "s") << ", " << cg->program.stepCount()
+                              << (cg->program.stepCount() == 1 ? " node" : " nodes") << " in the main program, "
+                              << cg->scene.width << "x" << cg->scene.height << ")" << std::endl;
+            } catch (const Error& e) {
+                std::fprintf(stderr, "texbake: error: %s\n", e.what());
+                ++failed;
+            }
+        }
+        if (graphs->size() > 1 && !*quiet)
+            std::fprintf(stderr, "%zu graphs valid, %zu failed\n", graphs->size() - failed, failed);
+        status = failed ? 1 : 0;
     });
 }
 
