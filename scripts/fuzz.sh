@@ -49,4 +49,13 @@ run() {  # TARGET CORPUS SEEDS...
     -artifact_prefix=build-asan/ -print_final_stats=1 "$@"
 }
 run texbake_fuzz_graph build-asan/corpus tests/fuzz/seeds data/examples data/bench
-run texbake_fuzz_image build-asan/corpus-image "$seeds"
+# The image target fuzzes without leak checks (the fast unwinder cannot see
+# through the uninstrumented libraries, so a leak inside OpenImageIO could
+# not be told from one of texbake's), then replays everything it kept with
+# full stacks and the suppressions of tests/fuzz/lsan_image.supp: any other
+# leak fails.
+ASAN_OPTIONS=detect_leaks=0 run texbake_fuzz_image build-asan/corpus-image "$seeds"
+ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 \
+LSAN_OPTIONS=suppressions=tests/fuzz/lsan_image.supp:print_suppressions=0 \
+  ./build-asan/tests/fuzz/texbake_fuzz_image -runs=0 -timeout=30 -artifact_prefix=build-asan/ \
+  build-asan/corpus-image "$seeds" 2>&1 | tail -n 3

@@ -10,6 +10,8 @@
 
 #include <unistd.h>
 
+#include <OpenImageIO/imageio.h>
+
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -23,9 +25,15 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size < 1 || size > 1 << 20) return 0;
     static const char* const ext[] = {".png", ".jpg", ".tif", ".exr", ".hdr"};
-    // The pyramid of a 2048² image is quick; larger headers are refused by
-    // the limit before anything is decoded, as --limit does for users.
-    texbake::limits().imageTexels = 1 << 22;
+    // Up to 256² texels: a mutated header claiming a huge image is refused by
+    // the limit before anything is decoded (as --limit does for users), and
+    // the fuzzer stays fast where it matters (the decoders' error paths).
+    texbake::limits().imageTexels = 1 << 16;
+    // Only the reader the extension names: texbake (like OIIO) otherwise
+    // tries every reader on a file its own cannot open, and LibRaw's
+    // start-up alone would take most of the time of an input.
+    static const bool once = OIIO::attribute("try_all_readers", 0);
+    (void)once;
     const std::string path = "/tmp/texbake_fuzz_image_" + std::to_string(::getpid()) + ext[data[0] % 5];
     {
         std::ofstream f(path, std::ios::binary | std::ios::trunc);
