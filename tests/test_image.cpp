@@ -3,6 +3,7 @@
 
 #include <doctest/doctest.h>
 
+#include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
@@ -332,5 +333,44 @@ TEST_CASE("batched EWA gives the bits of per-lookup EWA, on every wrap mode and 
                 INFO(wrapName(wrap) << ", " << channels << " channels, maxanisotropy " << aniso);
                 CHECK(std::memcmp(batch.data(), single.data(), batch.size() * sizeof(float)) == 0);
             }
+    }
+}
+
+TEST_CASE("a lat-long image through layout latlong equals its transposed, flipped copy through pbrt's layout") {
+    // The two layouts differ by a transpose and a vertical flip of the image
+    // (latlong s = pbrt t, latlong t = 1 − pbrt s), so the bakes must agree
+    // texel for texel; only float rounding of 1 − s may move a lookup.
+    namespace fs = std::filesystem;
+    fs::path dir = testing::scratchDir("latlong");
+    const std::string globe = testing::sourcePath("data/images/globe.png");
+    OIIO::ImageBuf src(globe), tr, pbrt;
+    REQUIRE(OIIO::ImageBufAlgo::transpose(tr, src));
+    REQUIRE(OIIO::ImageBufAlgo::flip(pbrt, tr));
+    REQUIRE(pbrt.write((dir / "globe_pbrt.png").string()));
+    REQUIRE(pbrt.spec().width == src.spec().height);
+    auto graph = [](const std::string& file, const std::string& layout, const std::string& filter) {
+        return R"({"version": 1, "resolution": [96, 96], "surface": {"shape": "sphere"},
+          "camera": {"type": "perspective", "eye": [2.2, 0.4, 2.2], "look_at": [0, 0, 0], "up": [0, 0, 1], "fov": 45},
+          "nodes": {"g": {"type": "image", "filename": ")" + file + R"(", "filter": ")" + filter + R"(",
+                          "mapping": {"type": "mapping", "kind": "spherical", "layout": ")" + layout + R"("}}},
+          "outputs": [{"node": "g", "file": "x.exr"}]})";
+    };
+    for (const char* filter : {"point", "bilinear", "ewa"}) {
+        INFO("filter " << filter);
+        auto a = testing::bakeFloat(graph(globe, "latlong", filter));
+        auto b = testing::bakeFloat(graph((dir / "globe_pbrt.png").string(), "pbrt", filter));
+        REQUIRE(a.size() == b.size());
+        double maxDiff = 0;
+        size_t far = 0;
+        for (size_t i = 0; i < a.size(); ++i) {
+            maxDiff = std::max(maxDiff, double(std::abs(a[i] - b[i])));
+            far += std::abs(a[i] - b[i]) > 1e-3f;
+        }
+        // Point sampling may pick the neighbouring texel where 1 − s rounds
+        // across a texel edge; a handful of values at most.
+        CHECK(far <= a.size() / 1000);
+        // Measured: 0 (point), 2e-7 (bilinear), 5e-5 (EWA, whose footprint
+        // axes swap roles and sum in another order).
+        if (std::string(filter) != "point") CHECK(maxDiff < 2e-4);
     }
 }

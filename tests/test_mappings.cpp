@@ -115,6 +115,37 @@ TEST_CASE("spherical mapping derivatives equal finite differences, near the pole
     checkAgainstFiniteDifferences(*r, sphere, spherePoints(), false, true, "rotated spherical");
 }
 
+TEST_CASE("spherical latlong layout: longitude on s, latitude on t (north pole at t = 1); derivatives too") {
+    Surface sphere;
+    sphere.shape = Shape::Sphere;
+    auto ll = mappingFrom(R"({"type": "mapping", "kind": "spherical", "layout": "latlong"})");
+    // s is now the periodic one.
+    checkAgainstFiniteDifferences(*ll, sphere, spherePoints(), true, false, "latlong spherical");
+    auto pb = mappingFrom(R"({"type": "mapping", "kind": "spherical"})");
+    // The sphere's own (u, v) is (φ/2π, 1 − θ/π), so on the untransformed
+    // sphere latlong (s, t) must be (u, v) — the definition of an
+    // equirectangular image baked on the sphere's grid — and pbrt's (θ/π,
+    // φ/2π) is its transpose with t flipped.
+    std::vector<Probe> pts = spherePoints();
+    SampleBatch b;
+    b.resize(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) fill(sphere, pts[i].u, pts[i].v, pts[i].a, pts[i].b, 1e-3, b, i);
+    TexCoord2D a, c;
+    ll->map2D(b, a);
+    pb->map2D(b, c);
+    for (size_t i = 0; i < pts.size(); ++i) {
+        INFO("(u, v) = (" << pts[i].u << ", " << pts[i].v << ")");
+        CHECK(std::abs(a.s[i] - pts[i].u) < 1e-6);
+        CHECK(std::abs(a.t[i] - pts[i].v) < 1e-6);
+        CHECK(a.s[i] == c.t[i]);
+        CHECK(a.t[i] == float(1 - double(c.s[i])));
+        CHECK(a.dsdx[i] == c.dtdx[i]);
+        CHECK(a.dsdy[i] == c.dtdy[i]);
+        CHECK(a.dtdx[i] == -c.dsdx[i]);
+        CHECK(a.dtdy[i] == -c.dsdy[i]);
+    }
+}
+
 TEST_CASE("cylindrical mapping derivatives equal finite differences, on both sides of the seam") {
     Surface cyl;
     cyl.shape = Shape::Cylinder;

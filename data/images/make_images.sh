@@ -1,11 +1,10 @@
 #!/usr/bin/env bash
 # Rebuilds the example images from the graphs in sources/ with texbake itself.
-# globe.png: pbrt's spherical mapping gives s = θ/π (latitude) and t = φ/2π,
-# so a sphere baked on its own (u, v) grid is transposed into place.
+# globe.png is a lat-long image: the sphere baked on its own (u, v) grid is
+# one (u = longitude/2π across, north pole in the top row), read back by the
+# spherical mapping's "layout": "latlong".
 set -euo pipefail
 cd "$(dirname "$0")"
 tb=../../build/texbake
-$tb render sources/checker.json
-$tb render sources/globe.json
-oiiotool globe_untransposed.png --transpose --flip -o globe.png
-rm globe_untransposed.png
+$tb render sources/checker.json --allow-any-path --quiet
+$tb render sources/globe.json --allow-any-path --quiet

@@ -68,7 +68,10 @@ double dAngle(double x, double y, double rho2, const Vec3& d) {
 
 class SphericalMapping final : public Mapping {
   public:
-    explicit SphericalMapping(Transform t) : textureFromSurface_(t) {}
+    /// `latlong`: longitude on s, latitude on t (north pole at t = 1, the
+    /// image's top row), as equirectangular images are stored; otherwise
+    /// pbrt's (θ/π, φ/2π).
+    SphericalMapping(Transform t, bool latlong) : textureFromSurface_(t), latlong_(latlong) {}
     bool is3D() const override { return false; }
     void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
         tc.resize(b.n);
@@ -94,11 +97,22 @@ class SphericalMapping final : public Mapping {
             tc.dsdy[i] = finiteOr0(dTheta(m.dy));
             tc.dtdx[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dx));
             tc.dtdy[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dy));
+            if (latlong_) {
+                // (s, t) = (φ/2π, 1 − θ/π): pbrt's t, and 1 − pbrt's s.
+                const float s = tc.s[i], dsdx = tc.dsdx[i], dsdy = tc.dsdy[i];
+                tc.s[i] = tc.t[i];
+                tc.dsdx[i] = tc.dtdx[i];
+                tc.dsdy[i] = tc.dtdy[i];
+                tc.t[i] = float(1 - double(s));
+                tc.dtdx[i] = -dsdx;
+                tc.dtdy[i] = -dsdy;
+            }
         }
     }
 
   private:
     Transform textureFromSurface_;
+    bool latlong_;
 };
 
 class CylindricalMapping final : public Mapping {
@@ -209,11 +223,16 @@ void registerMappings(Registry& r) {
                                                   b.number("vdelta"));
            }});
     r.add({"spherical", true,
-           "(θ/π, φ/2π) of the transformed point; derivatives analytic, finite at the poles "
-           "(angle derivatives clamped to one period)",
-           "2D", {transformParam()}, nullptr,
+           "(θ/π, φ/2π) of the transformed point (pbrt), or with layout latlong (φ/2π, 1 − θ/π), as "
+           "equirectangular images are stored; derivatives analytic, finite at the poles (angle derivatives "
+           "clamped to one period)",
+           "2D",
+           {transformParam(),
+            {"layout", K::Enum, "pbrt", "pbrt: θ (polar angle) on s, φ on t; latlong: longitude φ on s, latitude on t "
+                                        "(north pole at the image's top)", {"pbrt", "latlong"}}},
+           nullptr,
            [](NodeBuilder& b) -> std::shared_ptr<const Mapping> {
-               return std::make_shared<SphericalMapping>(b.transform("transform"));
+               return std::make_shared<SphericalMapping>(b.transform("transform"), b.choice("layout") == "latlong");
            }});
     r.add({"cylindrical", true, "((π + atan2(y, x))/2π, z) of the transformed point", "2D", {transformParam()},
            nullptr,
