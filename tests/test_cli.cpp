@@ -252,10 +252,10 @@ TEST_CASE("a missing graph file, a folder as the graph, and bad command lines ar
     CHECK(r.err == "texbake: error: " + dir.string() + ": is a directory, not a graph file\n");
     r = runTexbake("render");
     CHECK(r.status == 2);
-    CHECK(r.err.rfind("texbake: error: graph is required", 0) == 0);
+    CHECK(r.err.rfind("texbake: error: graphs is required", 0) == 0);
     r = runTexbake("render " + testing::sourcePath("data/examples/bilerp.json") + " --res 12by4 --outdir " + dir.string());
-    CHECK(r.status == 1);
-    CHECK(r.err == "texbake: error: --res 12by4: expected WxH with positive integers, e.g. 512x512\n");
+    CHECK(r.status == 2);  // malformed by itself: a bad command line, like an unknown option
+    CHECK(r.err == "texbake: error: --res: 12by4 is not WxH with positive integers, e.g. 512x512 (see texbake --help)\n");
     CHECK(fs::is_empty(dir));
 }
 
@@ -521,7 +521,29 @@ TEST_CASE("a misspelt command names the nearest one; options that would do nothi
         CHECK(r.status == 2);
         CHECK(r.err == "texbake: error: " + c.second + " (see texbake --help)\n");
     }
+    // Values malformed by themselves are bad command lines too (exit 2),
+    // refused before the graph is read; --threads 0 means every core.
+    for (const auto& c : {std::pair<std::string, std::string>{"--res 0x0", "--res: 0x0 is not WxH"},
+                          {"--res 64x-1", "--res: 64x-1 is not WxH"},
+                          {"--threads -1", "--threads: Value -1 not in range 0 to 1024"},
+                          {"--spp 0 --reference", "--spp: Value 0 not in range 1 to 65536"},
+                          {"--tile 2/2", "--tile: 2/2 is not K/N with 0 <= K < N"},
+                          {"--region 5,5,5,9", "--region: 5,5,5,9 is not X0,Y0,X1,Y1"},
+                          {"--compression 10", "--compression: Value 10 not in range 0 to 9"}}) {
+        INFO(c.first);
+        r = runTexbake("render " + g + " --outdir " + dir.string() + " " + c.first);
+        CHECK(r.status == 2);
+        CHECK(r.err.rfind("texbake: error: " + c.second, 0) == 0);
+    }
+    CHECK(runTexbake("sheet -o " + (dir / "s.png").string() + " --cell 0x10 " + g).status == 2);
     CHECK(fs::is_empty(dir));
+    CHECK(runTexbake("render " + g + " --outdir " + dir.string() + " --threads 0 --quiet").status == 0);
+    // A type that is no edit away names the types that start with it, or all.
+    r = runTexbake("nodes normal");
+    CHECK(r.status == 1);
+    CHECK(r.err.rfind("texbake: error: nodes normal: unknown node type (types: ", 0) == 0);
+    r = runTexbake("nodes check");
+    CHECK(r.err == "texbake: error: nodes check: unknown node type; did you mean \"checkerboard\"?\n");
 }
 
 TEST_CASE("--set: a value that starts like JSON but is not says so and shows it; bare words stay strings") {
@@ -532,6 +554,29 @@ TEST_CASE("--set: a value that starts like JSON but is not says so and shows it;
     CHECK(r.err.rfind("texbake: error: --set checks.tex1=[1,0: the value [1,0 is not valid JSON: syntax error", 0) == 0);
     CHECK(runTexbake("validate " + g + " --set checks.aamode=closedform").status == 0);
     CHECK(runTexbake("validate " + g + " --set checks.tex1=[1,0,0]").status == 0);
+}
+
+TEST_CASE("--set outputs.N.KEY overrides an output's keys, checked like the file's") {
+    fs::path dir = testing::scratchDir("set_outputs");
+    const std::string g = testing::sourcePath("data/examples/windy_plane.json");  // one uint8 sRGB PNG output
+    auto r = runTexbake("render " + g + " --outdir " + dir.string() +
+                        " --set outputs.0.dtype=uint16 --set outputs.0.encoding=linear --set outputs.0.file=w16.png");
+    REQUIRE(r.status == 0);
+    auto in = OIIO::ImageInput::open((dir / "w16.png").string());
+    REQUIRE(in);
+    CHECK(in->spec().format == OIIO::TypeDesc::UINT16);
+    CHECK(in->spec().get_string_attribute("oiio:ColorSpace") == "Linear");
+    in->close();
+    // Provenance records the override like any other.
+    auto info = nlohmann::json::parse(runTexbake("info --json " + (dir / "w16.png").string()).out);
+    CHECK(info[0]["texbake"]["overrides"][0] == "outputs.0.dtype=uint16");
+    r = runTexbake("validate " + g + " --set outputs.1.dtype=uint16");
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: --set outputs.1.dtype=uint16: the graph has 1 output (outputs.0 to outputs.0)\n");
+    r = runTexbake("validate " + g + " --set outputs.0.dtyp=uint16");
+    CHECK(r.err == "texbake: error: " + g + ": /outputs/0/dtyp: unknown key \"dtyp\" in an output; did you mean \"dtype\"?\n");
+    r = runTexbake("validate " + g + " --set outputs.0.dtype=half");
+    CHECK(r.err == "texbake: error: " + g + ": /outputs/0/dtype: .png files cannot hold half (choices: uint8, uint16)\n");
 }
 
 TEST_CASE("two outputs or two variant lines naming one file are errors before anything is written") {

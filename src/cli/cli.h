@@ -42,6 +42,15 @@ int bakeVariants(const std::string& graph, const std::string& variants, const st
 void addSheet(CLI::App& app, int& status);
 void addBench(CLI::App& app, int& status);
 
+/// WxH with positive integers: a malformed --res or --cell is a bad command
+/// line (exit 2), found before anything is read.
+CLI::Validator resolutionCheck();
+/// X0,Y0,X1,Y1 integers with X0 < X1, Y0 < Y1 (whether it fits the image is
+/// checked against the graph, exit 1).
+CLI::Validator regionCheck();
+/// K/N with 0 <= K < N.
+CLI::Validator tileCheck();
+
 /// Loads GRAPH ("-": standard input) and applies every --set, in order.
 Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets);
 /// Standard input holds one graph: "-" at most once among GRAPHS.

@@ -1,6 +1,7 @@
 #include "cli/cli.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <iostream>
 #include <iterator>
 
@@ -11,6 +12,45 @@
 namespace texbake {
 
 namespace cli {
+
+CLI::Validator resolutionCheck() {
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            int w = 0, h = 0;
+            try {
+                parseResolution(text, w, h);
+            } catch (const Error&) {
+                return text + " is not WxH with positive integers, e.g. 512x512";
+            }
+            return "";
+        },
+        "WxH");
+}
+
+CLI::Validator regionCheck() {
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            int x0, y0, x1, y1;
+            char extra;
+            if (std::sscanf(text.c_str(), "%d,%d,%d,%d%c", &x0, &y0, &x1, &y1, &extra) != 4 || x0 < 0 || y0 < 0 ||
+                x1 <= x0 || y1 <= y0)
+                return text + " is not X0,Y0,X1,Y1 with 0 <= X0 < X1 and 0 <= Y0 < Y1 (pixels, X1 and Y1 exclusive)";
+            return "";
+        },
+        "X0,Y0,X1,Y1");
+}
+
+CLI::Validator tileCheck() {
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            int k = -1, n = 0;
+            char extra;
+            if (std::sscanf(text.c_str(), "%d/%d%c", &k, &n, &extra) != 2 || n < 1 || k < 0 || k >= n)
+                return text + " is not K/N with 0 <= K < N";
+            return "";
+        },
+        "K/N");
+}
 
 void checkStdinOnce(const std::vector<std::string>& graphs) {
     if (std::count(graphs.begin(), graphs.end(), "-") > 1)

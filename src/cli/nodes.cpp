@@ -116,7 +116,16 @@ void addNodes(CLI::App& app, int& status) {
             else {
                 auto names = r.textureNames();
                 for (auto& n : r.mappingNames()) names.push_back(n);
-                throw Error("nodes " + *type, "unknown node type" + didYouMean(closestMatch(*type, names)));
+                // A misspelling names the nearest type; a type that starts with
+                // the word ("check" → checkerboard) is as good a guess; else
+                // every type, since the user is looking for one.
+                std::string near = closestMatch(*type, names);
+                for (const std::string& n : names)
+                    if (near.empty() && n.rfind(*type, 0) == 0) near = n;
+                if (!near.empty()) throw Error("nodes " + *type, "unknown node type" + didYouMean(near));
+                std::string all;
+                for (const std::string& n : names) all += (all.empty() ? "" : ", ") + n;
+                throw Error("nodes " + *type, "unknown node type (types: " + all + ")");
             }
         }
         if (*markdown) {

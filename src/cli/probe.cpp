@@ -103,7 +103,7 @@ void addProbe(CLI::App& app, int& status) {
     auto uv = c->add_option("--uv", a->uv, "surface point U,V (baking only)");
     auto px = c->add_option("--pixel", a->pixel, "pixel X,Y, exactly as render evaluates it");
     uv->excludes(px);
-    c->add_option("--res", a->res, "resolution WxH, overriding the graph's");
+    c->add_option("--res", a->res, "resolution WxH, overriding the graph's")->check(resolutionCheck());
     c->add_option("--set", a->sets, "override a parameter: NODE.PARAM=JSON (repeatable)");
     c->callback([a, &status] {
         if (a->uv.empty() && a->pixel.empty()) throw Error("probe", "give --uv U,V or --pixel X,Y");

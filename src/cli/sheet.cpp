@@ -88,8 +88,8 @@ void addSheet(CLI::App& app, int& status) {
     c->add_option("files", a->files, "swatch images");
     c->add_option("--graph", a->graph, "bake this graph's variants on the fly (with --variants)");
     c->add_option("--variants", a->variants, "JSON Lines of overrides, as for render --variants");
-    c->add_option("--res", a->res, "resolution of swatches baked on the fly (default 192x192)");
-    c->add_option("--cell", a->cell, "size of each cell, WxH (default 192x192)");
+    c->add_option("--res", a->res, "resolution of swatches baked on the fly (default 192x192)")->check(resolutionCheck());
+    c->add_option("--cell", a->cell, "size of each cell, WxH (default 192x192)")->check(resolutionCheck());
     c->add_option("--columns", a->columns, "columns (default: as square as possible)");
     c->add_flag("--no-captions", a->noCaptions, "no captions");
     c->callback([a, &status] { status = run(*a); });

@@ -263,6 +263,23 @@ void Graph::set(const std::string& assignment) {
         parts.push_back(path.substr(start, dot - start));
     parts.push_back(path.substr(start));
     if (parts.size() < 2) throw Error(where, "expected NODE.PARAM=JSON (a node name, a dot, a parameter)");
+    // outputs.N.KEY: a key of the N-th output (from 0), e.g. outputs.0.dtype.
+    // (Parameter names are never numbers, so a node called "outputs" is not
+    // shadowed for its own parameters.)
+    if (parts[0] == "outputs" && !parts[1].empty() && parts[1].find_first_not_of("0123456789") == std::string::npos) {
+        json& outs = doc_["outputs"];
+        const size_t n = outs.is_array() ? outs.size() : 0;
+        if (parts.size() != 3)
+            throw Error(where, "expected outputs.N.KEY=JSON (an output's index, a dot, one of its keys)");
+        if (parts[1].size() > 9 || std::stoul(parts[1]) >= n)
+            throw Error(where, "the graph has " + std::to_string(n) + " output" + (n == 1 ? "" : "s") +
+                                   (n ? " (outputs.0 to outputs." + std::to_string(n - 1) + ")" : ""));
+        json& o = outs[std::stoul(parts[1])];
+        if (!o.is_object()) throw Error(where, "output " + parts[1] + " is not an object");
+        o[parts[2]] = value;  // checked like the file's own keys when the graph compiles
+        overrides_.push_back(assignment);
+        return;
+    }
     json& nodes = doc_["nodes"];
     if (!nodes.is_object() || !nodes.contains(parts[0])) {
         std::vector<std::string> names;
