@@ -39,6 +39,7 @@ struct ParamSpec {
     nlohmann::json def;  ///< default; null means required (or "none", see doc)
     std::string doc;
     std::vector<std::string> choices;  ///< for Enum
+    std::vector<int> choiceValues;     ///< for Enum: each choice's enum value (empty: its index); see enumParam
     double lo = -std::numeric_limits<double>::infinity();
     double hi = std::numeric_limits<double>::infinity();
     bool required = false;

@@ -66,14 +66,16 @@ std::vector<BenchMethod> benchMethods(const Graph& g) {
                 std::string type = n["type"];
                 const NodeType* t = r.texture(type);
                 if (!t) return;
-                if (type == "image") images.push_back(path);
-                else if (type == "dots") dots.push_back(path);
-                else if (const ParamSpec* a = t->param("aamode")) {
-                    if (std::find(a->choices.begin(), a->choices.end(), "clamp") != a->choices.end())
-                        noises.push_back(path);
-                    else if (std::find(a->choices.begin(), a->choices.end(), "closedform") != a->choices.end())
-                        patterns.push_back(path);
-                }
+                // By what the registry says the type can do, not by its name:
+                // a `filter` choice (images), or the `aamode` choices.
+                auto offers = [](const ParamSpec* p, const char* choice) {
+                    return p && std::find(p->choices.begin(), p->choices.end(), choice) != p->choices.end();
+                };
+                const ParamSpec* a = t->param("aamode");
+                if (t->param("filter")) images.push_back(path);
+                else if (offers(a, "clamp")) noises.push_back(path);
+                else if (offers(a, "closedform")) patterns.push_back(path);
+                else if (offers(a, "supersample")) dots.push_back(path);  // no closed form: dots
             });
     std::vector<BenchMethod> m;
     auto all = [](const std::vector<std::string>& nodes, const std::vector<std::string>& params) {

@@ -32,6 +32,12 @@ class NodeBuilder {
     int integer(const std::string& key) const;
     bool boolean(const std::string& key) const;
     std::string choice(const std::string& key) const;
+    /// The enum value the registry bound to the chosen string (enumParam).
+    template <typename E>
+    E choiceAs(const std::string& key) const {
+        return static_cast<E>(choiceValue(key));
+    }
+    int choiceValue(const std::string& key) const;
     std::string string(const std::string& key) const;
     Vec3 vec3(const std::string& key) const;
     Transform transform(const std::string& key) const;
@@ -79,6 +85,19 @@ class NodeBuilder {
     bool onlyConstants_ = true;
     std::vector<Input> inputs_;
 };
+
+/// An Enum parameter whose choices are bound to the values of E once, here:
+/// factories read them typed with NodeBuilder::choiceAs<E>, never by string.
+template <typename E>
+ParamSpec enumParam(std::string name, const std::string& def, std::string doc,
+                    const std::vector<std::pair<std::string, E>>& choices) {
+    ParamSpec s{std::move(name), ParamKind::Enum, def, std::move(doc)};
+    for (const auto& [text, value] : choices) {
+        s.choices.push_back(text);
+        s.choiceValues.push_back(static_cast<int>(value));
+    }
+    return s;
+}
 
 /// Checks a literal parameter value against its spec; throws at `pointer`.
 void checkLiteral(const ParamSpec& spec, const nlohmann::json& value, const std::string& pointer);

@@ -1,6 +1,7 @@
 // Literal parameter values: checking them against the registry's specs and
 // reading them for the node factories.
 
+#include <algorithm>
 #include <cmath>
 
 #include "graph/builder.h"
@@ -176,6 +177,13 @@ int NodeBuilder::integer(const std::string& key) const {
 bool NodeBuilder::boolean(const std::string& key) const { return valueOrDefault(get(key), spec(key)).get<bool>(); }
 std::string NodeBuilder::choice(const std::string& key) const {
     return valueOrDefault(get(key), spec(key)).get<std::string>();
+}
+int NodeBuilder::choiceValue(const std::string& key) const {
+    const ParamSpec& s = spec(key);
+    const std::string c = choice(key);
+    const size_t i = size_t(std::find(s.choices.begin(), s.choices.end(), c) - s.choices.begin());
+    if (i >= s.choices.size()) throw std::logic_error(key + ": \"" + c + "\" is not a choice (checked before)");
+    return s.choiceValues.empty() ? int(i) : s.choiceValues[i];
 }
 std::string NodeBuilder::string(const std::string& key) const {
     const json& v = valueOrDefault(get(key), spec(key));

@@ -66,6 +66,8 @@ double dAngle(double x, double y, double rho2, const Vec3& d) {
     return rho2 > 0 ? (x * d.y - y * d.x) / rho2 * kInv2Pi : HUGE_VAL;
 }
 
+enum class SphericalLayout { Pbrt, LatLong };
+
 class SphericalMapping final : public Mapping {
   public:
     /// `latlong`: longitude on s, latitude on t (north pole at t = 1, the
@@ -228,11 +230,13 @@ void registerMappings(Registry& r) {
            "clamped to one period)",
            "2D",
            {transformParam(),
-            {"layout", K::Enum, "pbrt", "pbrt: θ (polar angle) on s, φ on t; latlong: longitude φ on s, latitude on t "
-                                        "(north pole at the image's top)", {"pbrt", "latlong"}}},
+            enumParam<SphericalLayout>("layout", "pbrt",
+                                       "pbrt: θ (polar angle) on s, φ on t; latlong: longitude φ on s, latitude "
+                                       "on t (north pole at the image's top)",
+                                       {{"pbrt", SphericalLayout::Pbrt}, {"latlong", SphericalLayout::LatLong}})},
            nullptr,
            [](NodeBuilder& b) -> std::shared_ptr<const Mapping> {
-               return std::make_shared<SphericalMapping>(b.transform("transform"), b.choice("layout") == "latlong");
+               return std::make_shared<SphericalMapping>(b.transform("transform"), b.choiceAs<SphericalLayout>("layout") == SphericalLayout::LatLong);
            }});
     r.add({"cylindrical", true, "((π + atan2(y, x))/2π, z) of the transformed point", "2D", {transformParam()},
            nullptr,

@@ -103,8 +103,6 @@ class Dots final : public PatternNode {
 
 }  // namespace
 
-NoiseVariant noiseVariant(NodeBuilder& b) { return b.choice("variant") == "pbrt" ? NoiseVariant::Pbrt : NoiseVariant::Perlin; }
-
 void registerPatternTextures(Registry& r) {
     using K = ParamKind;
     const ParamSpec strata = strataParam();
@@ -119,7 +117,7 @@ void registerPatternTextures(Registry& r) {
             {"tex1", K::Texture, 1, "even cells"},
             {"tex2", K::Texture, 0, "odd cells"},
             dimension,
-            {"aamode", K::Enum, "closedform", "antialiasing", {"none", "closedform", "supersample"}},
+            patternAAModeParam(),
             strata},
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                bool is3D = b.integer("dimension") == 3;
@@ -133,14 +131,14 @@ void registerPatternTextures(Registry& r) {
            {{"mapping", K::Mapping, nullptr, "2D mapping (default uv)"},
             {"inside", K::Texture, 1, "inside the dots"},
             {"outside", K::Texture, 0, "between the dots"},
-            {"aamode", K::Enum, "none", "antialiasing (no closed form for dots)", {"none", "supersample"}},
+            supersampleOnlyAAModeParam("antialiasing (no closed form for dots)"),
             strata,
-            {"variant", K::Enum, "perlin", "noise that places the dots", {"perlin", "pbrt"}},
-            {"seed", K::Int, 0, "noise permutation (0: Perlin's table)"}},
+            noiseVariantParam("noise that places the dots"),
+            seedParam()},
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                auto m = b.mapping2D();
                auto s = patternSetup(b, "outside", "inside");
-               return std::make_unique<Dots>(std::move(s), m, noiseLattice(b.integer("seed"), noiseVariant(b)));
+               return std::make_unique<Dots>(std::move(s), m, latticeOf(b));
            }});
 }
 

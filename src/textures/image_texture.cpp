@@ -87,9 +87,12 @@ void registerImageTextures(Registry& r) {
            "float for 1- and 2-channel images, rgb for 3 and more (alpha is dropped)",
            {{"mapping", K::Mapping, nullptr, "2D mapping (default uv); (0, 0) is the image's lower left"},
             filename,
-            {"filter", K::Enum, "ewa", "reconstruction and prefilter", {"point", "bilinear", "trilinear", "ewa"}},
+            enumParam<Filter>("filter", "ewa", "reconstruction and prefilter",
+                              {{"point", Filter::Point}, {"bilinear", Filter::Bilinear},
+                               {"trilinear", Filter::Trilinear}, {"ewa", Filter::EWA}}),
             aniso,
-            {"wrap", K::Enum, "repeat", "outside [0, 1]²", {"repeat", "black", "clamp"}},
+            enumParam<Wrap>("wrap", "repeat", "outside [0, 1]²",
+                            {{"repeat", Wrap::Repeat}, {"black", Wrap::Black}, {"clamp", Wrap::Clamp}}),
             {"scale", K::Float, 1, "multiplies the texel values"},
             {"invert", K::Bool, false, "1 − value (after scale), as pbrt"},
             {"encoding", K::String, nullptr,
@@ -102,14 +105,10 @@ void registerImageTextures(Registry& r) {
                                                                                       : b.graphDir() / file;
                b.addInputFile(path.string());
                auto img = openImage(path, b.has("encoding") ? b.string("encoding") : "", b.pointer("filename"), b.pointer("encoding"));
-               std::string f = b.choice("filter"), w = b.choice("wrap");
-               Filter filter = f == "point"       ? Filter::Point
-                               : f == "bilinear"  ? Filter::Bilinear
-                               : f == "trilinear" ? Filter::Trilinear
-                                                  : Filter::EWA;
+               Filter filter = b.choiceAs<Filter>("filter");
                // The reference reads the finest level with bilinear reconstruction.
                if (b.reference()) filter = Filter::Bilinear;
-               Wrap wrap = w == "black" ? Wrap::Black : w == "clamp" ? Wrap::Clamp : Wrap::Repeat;
+               const Wrap wrap = b.choiceAs<Wrap>("wrap");
                return std::make_unique<ImageNode>(m, img, b.location("filename"), filter, float(b.number("maxanisotropy")), wrap,
                                                   float(b.number("scale")), b.boolean("invert"));
            }});

@@ -5,18 +5,17 @@
 #include "graph/builder.h"
 #include "noise/fbm.h"
 #include "texbake/mapping.h"
+#include "textures/shared_params.h"
 
 namespace texbake {
-
-NoiseVariant noiseVariant(NodeBuilder& b);
 
 namespace {
 
 /// Reads the parameters every noise-driven node shares.
 OctaveSettings octaveSettings(NodeBuilder& b) {
     OctaveSettings s;
-    s.lattice = &noiseLattice(b.integer("seed"), noiseVariant(b));
-    s.clamp = b.choice("aamode") == "clamp" && !b.reference();
+    s.lattice = &latticeOf(b);
+    s.clamp = b.choiceAs<OctaveAA>("aamode") == OctaveAA::Clamp && !b.reference();
     // pbrt's turbulence substitutes 0.2 for the clamped octaves; match it
     // for the pbrt variant, use the measured mean for Perlin's.
     s.absMean = s.lattice->variant == NoiseVariant::Pbrt ? 0.2f : kAbsNoiseMean;
@@ -124,12 +123,12 @@ class MarbleNode final : public OctaveNode {
 std::vector<ParamSpec> noiseParams() {
     using K = ParamKind;
     return {{"mapping", K::Mapping, nullptr, "3D mapping (default: solid, identity)"},
-            {"variant", K::Enum, "perlin", "perlin: Perlin's 2002 reference; pbrt: pbrt-v3/v4's gradients",
-             {"perlin", "pbrt"}},
-            {"seed", K::Int, 0, "permutation table (0: Perlin's; others: shuffles)"},
+            noiseVariantParam("perlin: Perlin's 2002 reference; pbrt: pbrt-v3/v4's gradients"),
+            seedParam(),
             {"period", K::Vec3, {0, 0, 0}, "lattice period per axis in cells (0: none); octaves then use lacunarity 2"},
-            {"aamode", K::Enum, "clamp", "clamp: octaves limited by the filter width (pbrt); none: all octaves",
-             {"clamp", "none"}}};
+            enumParam<OctaveAA>("aamode", "clamp",
+                                "clamp: octaves limited by the filter width (pbrt); none: all octaves",
+                                {{"clamp", OctaveAA::Clamp}, {"none", OctaveAA::None}})};
 }
 
 void registerNoiseTextures(Registry& r) {

@@ -89,17 +89,9 @@ void sliceBatch(const SampleBatch& in, size_t start, size_t n, SampleBatch& out)
     copy(in.hit, out.hit);
 }
 
-ParamSpec strataParam() {
-    ParamSpec strata{"strata", ParamKind::Int, 4, "supersample: sub-samples per axis (strata² per pixel)"};
-    strata.lo = 1;
-    strata.hi = 64;
-    return strata;
-}
-
 PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* key2) {
     PatternNode::Setup s;
-    std::string mode = b.choice("aamode");
-    s.aa = mode == "closedform" ? AAMode::ClosedForm : mode == "supersample" ? AAMode::Supersample : AAMode::None;
+    s.aa = b.choiceAs<AAMode>("aamode");
     if (b.reference()) s.aa = AAMode::None;
     s.strata = b.integer("strata");
     uint32_t h = 0x811c9dc5u;  // FNV-1a of the node's pointer

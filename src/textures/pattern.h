@@ -12,10 +12,9 @@
 
 #include "graph/builder.h"
 #include "texbake/program.h"
+#include "textures/shared_params.h"
 
 namespace texbake {
-
-enum class AAMode { None, ClosedForm, Supersample };
 
 class PatternNode : public TextureNode {
   public:
@@ -52,9 +51,6 @@ PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* ke
 /// with differentials shrunk by 1/strata. `weight` gets pbrt's Gaussian
 /// exp(−2(dx² + dy²)) for each sub-sample.
 void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatch& out, std::vector<float>& weight);
-
-/// The `strata` parameter every pattern texture declares.
-ParamSpec strataParam();
 
 /// Copies samples [start, start + n) of `in` into `out`.
 void sliceBatch(const SampleBatch& in, size_t start, size_t n, SampleBatch& out);

@@ -10,7 +10,6 @@
 
 namespace texbake {
 
-NoiseVariant noiseVariant(NodeBuilder& b);
 
 namespace {
 
@@ -121,19 +120,18 @@ class Rings final : public PatternNode {
 void registerProceduralTextures(Registry& r) {
     using K = ParamKind;
     const ParamSpec strata = strataParam();
-    ParamSpec aamode{"aamode", K::Enum, "closedform", "antialiasing", {"none", "closedform", "supersample"}};
+    const ParamSpec aamode = patternAAModeParam();
     r.add({"stripes", false,
            "tex1 where ⌊c⌋ is even, tex2 where odd, for c = s or t (2D mapping) or x, y or z (solid mapping)",
            "rgb if either input is rgb, else float",
            {{"mapping", K::Mapping, nullptr, "2D mapping for axis s or t (default uv); solid for x, y, z"},
-            {"axis", K::Enum, "s", "the coordinate the stripes cut", {"s", "t", "x", "y", "z"}},
+            enumParam<int>("axis", "s", "the coordinate the stripes cut", {{"s", 0}, {"t", 1}, {"x", 2}, {"y", 3}, {"z", 4}}),
             {"tex1", K::Texture, 1, "even stripes"},
             {"tex2", K::Texture, 0, "odd stripes"},
             aamode,
             strata},
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
-               static const std::vector<std::string> axes = {"s", "t", "x", "y", "z"};
-               int axis = int(std::find(axes.begin(), axes.end(), b.choice("axis")) - axes.begin());
+               const int axis = b.choiceAs<int>("axis");  // s, t of a 2D mapping; x, y, z of a solid one
                auto m = axis < 2 ? b.mapping2D() : b.mapping3D();
                return std::make_unique<Stripes>(patternSetup(b, "tex1", "tex2"), m, axis);
            }});
@@ -162,14 +160,14 @@ void registerProceduralTextures(Registry& r) {
             waves,
             {"grain", K::Float, 0.4, "amplitude of the noise grain"},
             {"grainscale", K::Float, 4, "frequency of the grain"},
-            {"variant", K::Enum, "perlin", "noise of the grain", {"perlin", "pbrt"}},
-            {"seed", K::Int, 0, "noise permutation (0: Perlin's table)"},
+            noiseVariantParam("noise of the grain"),
+            seedParam(),
             aamode,
             strata},
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                auto m = b.mapping3D();
                Rings::Wood w{b.number("wobble"), double(b.integer("waves")), b.number("grain"),
-                             b.number("grainscale"), &noiseLattice(b.integer("seed"), noiseVariant(b))};
+                             b.number("grainscale"), &latticeOf(b)};
                return std::make_unique<Rings>(patternSetup(b, "tex1", "tex2"), m, w);
            }});
 }
