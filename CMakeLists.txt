@@ -59,6 +59,7 @@ add_library(texbake STATIC
   src/textures/noise_textures.cpp
   src/textures/procedural.cpp
   src/textures/shared_params.cpp
+  src/textures/engine.cpp
   src/textures/image_texture.cpp
   src/image/mipmap.cpp
   src/image/image_cache.cpp

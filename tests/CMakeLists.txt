@@ -11,6 +11,7 @@ add_executable(texbake_tests
   test_bench.cpp
   test_stability.cpp
   test_formats.cpp
+  test_engine.cpp
   in_process.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -29,6 +29,8 @@ enum class ParamKind {
     Texture,       ///< float or RGB texture: literal, node name, or inline node
     FloatTexture,  ///< like Texture, but must be float-valued
     Mapping,       ///< a mapping node: name or inline object
+    Range,         ///< [lo, hi], two finite numbers
+    Stops,         ///< [[position, value], ...]: positions non-decreasing, values all float or all RGB
 };
 
 const char* paramKindName(ParamKind kind);

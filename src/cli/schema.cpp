@@ -29,6 +29,13 @@ ordered_json paramSchema(const ParamSpec& p) {
         case ParamKind::Texture:
         case ParamKind::FloatTexture: s = ref("texture"); break;
         case ParamKind::Mapping: s = ref("mappingref"); break;
+        case ParamKind::Range: s = {{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2}, {"maxItems", 2}}; break;
+        case ParamKind::Stops:
+            s = {{"type", "array"},
+                 {"minItems", 1},
+                 {"items", {{"type", "array"}, {"minItems", 2}, {"maxItems", 2},
+                            {"items", ordered_json::array({{{"type", "number"}}, ref("value")})}}}};
+            break;
     }
     if ((p.kind == ParamKind::Float || p.kind == ParamKind::Int) && std::isfinite(p.lo)) s["minimum"] = p.lo;
     if ((p.kind == ParamKind::Float || p.kind == ParamKind::Int) && std::isfinite(p.hi)) s["maximum"] = p.hi;

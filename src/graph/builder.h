@@ -41,6 +41,10 @@ class NodeBuilder {
     std::string string(const std::string& key) const;
     Vec3 vec3(const std::string& key) const;
     Transform transform(const std::string& key) const;
+    /// A Range parameter's [lo, hi].
+    std::pair<double, double> range(const std::string& key) const;
+    /// A literal parameter as written (or its default), already checked.
+    const nlohmann::json& literal(const std::string& key) const;
     /// A float (1 entry) or RGB (3 entries) literal.
     std::vector<float> value(const std::string& key) const;
 

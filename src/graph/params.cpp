@@ -61,6 +61,30 @@ static void checkNumberArray(const json& v, size_t n, const std::string& ptr, co
     }
 }
 
+/// A ramp's stops: at least one [position, value], positions finite and in
+/// order (equal positions allowed: a hard edge), values all numbers or all
+/// [r, g, b].
+static void checkStops(const json& v, const std::string& ptr) {
+    if (!v.is_array() || v.empty())
+        throw Error(ptr, "expected [[position, value], ...] with at least one stop, got " + describeJson(v));
+    bool rgb = false;
+    for (size_t i = 0; i < v.size(); ++i) {
+        const std::string sp = ptr + "/" + std::to_string(i);
+        const json& s = v[i];
+        if (!s.is_array() || s.size() != 2) throw Error(sp, "expected [position, value], got " + describeJson(s));
+        checkNumberArray(json::array({s[0]}), 1, sp + "/0", "a position");
+        if (s[1].is_number()) checkNumberArray(json::array({s[1]}), 1, sp + "/1", "a value");
+        else checkNumberArray(s[1], 3, sp + "/1", "a number or [r, g, b]");
+        if (i == 0) rgb = s[1].is_array();
+        else if (s[1].is_array() != rgb)
+            throw Error(sp + "/1", std::string("every stop's value must be ") + (rgb ? "[r, g, b]" : "a number") +
+                                       ", as the first stop's is");
+        if (i > 0 && s[0].get<double>() < v[i - 1][0].get<double>())
+            throw Error(sp + "/0", "stops must be in order: position " + s[0].dump() + " comes after " +
+                                       v[i - 1][0].dump());
+    }
+}
+
 static void checkTransform(const json& v, const std::string& ptr) {
     if (!v.is_array())
         throw Error(ptr, "expected an array of transform steps, got " + describeJson(v));
@@ -138,6 +162,8 @@ void checkLiteral(const ParamSpec& spec, const json& v, const std::string& ptr) 
             break;
         case ParamKind::Vec3: checkNumberArray(v, 3, ptr, "[x, y, z]"); break;
         case ParamKind::Transform: checkTransform(v, ptr); break;
+        case ParamKind::Range: checkNumberArray(v, 2, ptr, "[lo, hi]"); break;
+        case ParamKind::Stops: checkStops(v, ptr); break;
         case ParamKind::Value:
             if (v.is_number()) checkNumber(spec, v, ptr);
             else checkNumberArray(v, 3, ptr, "a number or [r, g, b]");
@@ -178,6 +204,11 @@ bool NodeBuilder::boolean(const std::string& key) const { return valueOrDefault(
 std::string NodeBuilder::choice(const std::string& key) const {
     return valueOrDefault(get(key), spec(key)).get<std::string>();
 }
+std::pair<double, double> NodeBuilder::range(const std::string& key) const {
+    const json& v = valueOrDefault(get(key), spec(key));
+    return {v[0].get<double>(), v[1].get<double>()};
+}
+const json& NodeBuilder::literal(const std::string& key) const { return valueOrDefault(get(key), spec(key)); }
 int NodeBuilder::choiceValue(const std::string& key) const {
     const ParamSpec& s = spec(key);
     const std::string c = choice(key);

@@ -17,6 +17,8 @@ const char* paramKindName(ParamKind kind) {
         case ParamKind::Texture: return "texture (float|rgb)";
         case ParamKind::FloatTexture: return "float texture";
         case ParamKind::Mapping: return "mapping";
+        case ParamKind::Range: return "[lo, hi]";
+        case ParamKind::Stops: return "[[position, value], ...]";
     }
     return "?";
 }

@@ -8,6 +8,7 @@ void registerPatternTextures(Registry& r);
 void registerNoiseTextures(Registry& r);
 void registerProceduralTextures(Registry& r);
 void registerImageTextures(Registry& r);
+void registerEngineTextures(Registry& r);
 
 void registerBuiltinNodes(Registry& r) {
     registerMappings(r);
@@ -16,6 +17,7 @@ void registerBuiltinNodes(Registry& r) {
     registerNoiseTextures(r);
     registerProceduralTextures(r);
     registerImageTextures(r);
+    registerEngineTextures(r);
 }
 
 }  // namespace texbake
