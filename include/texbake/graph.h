@@ -54,6 +54,7 @@ struct OutputSpec {
     std::string pointer;   ///< e.g. "/outputs/0"
     DType dtype = DType::UInt8;
     bool srgb = true;      ///< encode with the sRGB curve (integer files by default)
+    bool encodingGiven = false;  ///< the output (or --encoding) named its encoding
     int channels = 1;      ///< 1 for a float node, 3 for RGB
     int compression = -1;  ///< PNG: zlib level 0–9; −1: the default (kDefaultPngLevel)
 };

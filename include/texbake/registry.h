@@ -62,6 +62,9 @@ struct NodeType {
     /// Pure nodes depend on nothing but their texture inputs: when all of those
     /// are constant the node folds to a constant at compile time.
     bool pure = false;
+    /// The node yields data, not colour (normal maps): integer files of it are
+    /// written linear unless the output asks for sRGB.
+    bool linearData = false;
 
     const ParamSpec* param(const std::string& key) const;
 };

@@ -23,6 +23,7 @@ struct SampleBatch {
     Vec3Array<double> p;      ///< surface point
     Vec3Array<float> nrm;     ///< unit surface normal
     Vec3Array<float> dpdu, dpdv;
+    Vec3Array<float> dndu, dndv;  ///< change of the unit normal with u and v (0 on the plane)
     Vec3Array<float> dpdx, dpdy;  ///< change of p one pixel over in x and y
     std::vector<double> u, v;
     std::vector<float> dudx, dudy, dvdx, dvdy;

@@ -15,6 +15,7 @@ enum class Shape { Plane, Sphere, Cylinder };
 /// A point of the surface with its partial derivatives.
 struct SurfacePoint {
     Vec3 p, n, dpdu, dpdv;
+    Vec3 dndu, dndv;  ///< the normal's partials (Weingarten; 0 on the plane)
 };
 
 struct Surface {

@@ -149,7 +149,7 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
         const ValueRange& r = stats.ranges[i];
         std::fprintf(stderr,
                      "texbake: warning: %s: %.3g%% of the values were clipped to [0, 1] (they range from %.4g to %.4g%s); "
-                     "map the node into [0, 1] (scale, mix) or write a float format (.exr)\n",
+                     "map it into [0, 1] with a remap node (\"in\": [lo, hi]) or write a float format (.exr)\n",
                      paths[i].string().c_str(), 100.0 * double(clipped(i)) / double(std::max<uint64_t>(1, r.values)),
                      r.lo, r.hi, r.nonFinite ? ", and some are not finite" : "");
     }

@@ -32,6 +32,8 @@ void SampleBatch::resize(size_t count) {
     nrm.resize(count);
     dpdu.resize(count);
     dpdv.resize(count);
+    dndu.resize(count);
+    dndv.resize(count);
     dpdx.resize(count);
     dpdy.resize(count);
     u.resize(count);
@@ -61,6 +63,9 @@ SurfacePoint Surface::at(double u, double v) const {
             s.dpdu = Vec3{-st * sp, st * cp, 0} * (2 * kPi * radius);
             // dp/dv = dp/dθ · dθ/dv with dθ/dv = −π.
             s.dpdv = Vec3{ct * cp, ct * sp, -st} * (-kPi * radius);
+            // n = p / r on the sphere.
+            s.dndu = s.dpdu * (1 / radius);
+            s.dndv = s.dpdv * (1 / radius);
             break;
         }
         case Shape::Cylinder: {
@@ -69,6 +74,8 @@ SurfacePoint Surface::at(double u, double v) const {
             s.n = {cp, sp, 0};
             s.dpdu = Vec3{-radius * sp, radius * cp, 0} * (2 * kPi);
             s.dpdv = {0, 0, zmax - zmin};
+            // n = (x, y, 0) / r: turns with u, constant along v.
+            s.dndu = s.dpdu * (1 / radius);
             break;
         }
     }
@@ -175,6 +182,11 @@ void Scene::generate(const double* rx, const double* ry, const uint32_t* pixel, 
         std::fill_n(b.dpdv.x.begin(), n, 0.0f);
         std::fill_n(b.dpdv.y.begin(), n, 1.0f);
         std::fill_n(b.dpdv.z.begin(), n, 0.0f);
+        for (auto* a : {&b.dndu, &b.dndv}) {
+            std::fill_n(a->x.begin(), n, 0.0f);
+            std::fill_n(a->y.begin(), n, 0.0f);
+            std::fill_n(a->z.begin(), n, 0.0f);
+        }
         std::fill_n(b.dpdx.x.begin(), n, dudx);
         std::fill_n(b.dpdx.y.begin(), n, zx);
         std::fill_n(b.dpdx.z.begin(), n, zx);
@@ -254,6 +266,8 @@ void Scene::generate(const double* rx, const double* ry, const uint32_t* pixel, 
         store(b.nrm, i, sp.n);
         store(b.dpdu, i, sp.dpdu);
         store(b.dpdv, i, sp.dpdv);
+        store(b.dndu, i, sp.dndu);
+        store(b.dndv, i, sp.dndv);
         store(b.dpdx, i, dpdx);
         store(b.dpdy, i, dpdy);
         b.u[i] = u;
@@ -279,6 +293,8 @@ void Scene::generateAtUV(double u, double v, SampleBatch& b) const {
     store(b.nrm, 0, sp.n);
     store(b.dpdu, 0, sp.dpdu);
     store(b.dpdv, 0, sp.dpdv);
+    store(b.dndu, 0, sp.dndu);
+    store(b.dndv, 0, sp.dndv);
     store(b.dpdx, 0, sp.dpdu * dudx);
     store(b.dpdy, 0, sp.dpdv * dvdy);
     b.u[0] = u;

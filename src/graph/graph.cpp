@@ -178,6 +178,7 @@ OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequi
     }
     out.srgb = io::isInteger(out.dtype);
     if (o.contains("encoding")) {
+        out.encodingGiven = true;
         if (o["encoding"] == "sRGB") out.srgb = true;
         else if (o["encoding"] == "linear") out.srgb = false;
         else throw Error(pointer + "/encoding", "expected \"sRGB\" or \"linear\", got " + describeJson(o["encoding"]));
@@ -407,6 +408,10 @@ static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const 
         }
         Input in = compiler.texture(json(o.node), o.pointer + "/node");
         o.channels = in.channels;
+        const json& node = nodes[o.node];
+        if (node.is_object() && node.contains("type") && node["type"].is_string())
+            if (const NodeType* t = registry.texture(node["type"].get<std::string>()); t && t->linearData && !o.encodingGiven)
+                o.srgb = false;
         cg->program.addRoot(in);
     }
     cg->outputs = std::move(outputs);

@@ -9,6 +9,7 @@ void registerNoiseTextures(Registry& r);
 void registerProceduralTextures(Registry& r);
 void registerImageTextures(Registry& r);
 void registerEngineTextures(Registry& r);
+void registerNormalMap(Registry& r);
 
 void registerBuiltinNodes(Registry& r) {
     registerMappings(r);
@@ -18,6 +19,7 @@ void registerBuiltinNodes(Registry& r) {
     registerProceduralTextures(r);
     registerImageTextures(r);
     registerEngineTextures(r);
+    registerNormalMap(r);
 }
 
 }  // namespace texbake

@@ -77,6 +77,8 @@ void sliceBatch(const SampleBatch& in, size_t start, size_t n, SampleBatch& out)
     copy3(in.nrm, out.nrm);
     copy3(in.dpdu, out.dpdu);
     copy3(in.dpdv, out.dpdv);
+    copy3(in.dndu, out.dndu);
+    copy3(in.dndv, out.dndv);
     copy3(in.dpdx, out.dpdx);
     copy3(in.dpdy, out.dpdy);
     copy(in.u, out.u);
@@ -134,6 +136,12 @@ void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatc
             out.dpdv.x[o] = in.dpdv.x[i];
             out.dpdv.y[o] = in.dpdv.y[i];
             out.dpdv.z[o] = in.dpdv.z[i];
+            out.dndu.x[o] = in.dndu.x[i];
+            out.dndu.y[o] = in.dndu.y[i];
+            out.dndu.z[o] = in.dndu.z[i];
+            out.dndv.x[o] = in.dndv.x[i];
+            out.dndv.y[o] = in.dndv.y[i];
+            out.dndv.z[o] = in.dndv.z[i];
             // Each sub-sample stands for one stratum: its footprint is 1/strata.
             out.dpdx.x[o] = in.dpdx.x[i] * inv;
             out.dpdx.y[o] = in.dpdx.y[i] * inv;

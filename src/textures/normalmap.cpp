@@ -1,0 +1,161 @@
+// normalmap: the shading normal of pbrt's bump mapping, as a game engine or
+// renderer stores it. The surface is displaced along n by strength·height;
+// the displaced partials are
+//   ∂p'/∂u = ∂p/∂u + ∂h/∂u·n + h·∂n/∂u   (likewise v),
+// the normal is their cross product (on the side of n), expressed in the
+// tangent frame (T = ∂p/∂u normalised, B = n × T, n) or in world space, and
+// encoded 0.5·n + 0.5. The height's derivatives are central differences with
+// pbrt's step, ½(|∂u/∂x| + |∂u/∂y|) (0.0005 where that is 0), so the
+// difference also filters over about a pixel; the height is evaluated at the
+// five points of every sample in one batch.
+
+#include <algorithm>
+#include <cmath>
+
+#include "graph/builder.h"
+#include "textures/pattern.h"  // sliceBatch
+
+namespace texbake {
+
+namespace {
+
+enum class Convention { OpenGL, DirectX };
+enum class NormalSpace { Tangent, World };
+
+constexpr int kPoints = 5;  ///< per sample: the point, u + δu, u − δu, v + δv, v − δv
+
+class NormalMapNode final : public TextureNode {
+  public:
+    NormalMapNode(std::shared_ptr<const Program> height, float strength, Convention c, NormalSpace s)
+        : height_(std::move(height)), strength_(strength), convention_(c), space_(s) {
+        setChannels(3);
+    }
+
+    void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
+        // At most ~64K height samples at once, as supersampling does.
+        const size_t chunk = 65536 / kPoints;
+        if (batch.n > chunk) {
+            Pool<SampleBatch>::Lease part(ctx.batches());
+            for (size_t start = 0; start < batch.n; start += chunk) {
+                const size_t m = std::min(chunk, batch.n - start);
+                sliceBatch(batch, start, m, *part);
+                Channels o = out;
+                for (int c = 0; c < o.count; ++c) o.c[c] += start;
+                eval(ctx, *part, o);
+            }
+            return;
+        }
+        Pool<SampleBatch>::Lease shifted(ctx.batches());
+        Pool<std::vector<float>>::Lease steps(ctx.floats());
+        const size_t n = batch.n;
+        steps->resize(2 * n);
+        shifted->resize(n * kPoints);
+        for (size_t i = 0; i < n; ++i) {
+            float du = 0.5f * (std::abs(batch.dudx[i]) + std::abs(batch.dudy[i]));
+            float dv = 0.5f * (std::abs(batch.dvdx[i]) + std::abs(batch.dvdy[i]));
+            if (!(du > 0) || !std::isfinite(du)) du = 0.0005f;
+            if (!(dv > 0) || !std::isfinite(dv)) dv = 0.0005f;
+            (*steps)[2 * i] = du;
+            (*steps)[2 * i + 1] = dv;
+            const double off[kPoints][2] = {{0, 0}, {du, 0}, {-du, 0}, {0, dv}, {0, -dv}};
+            for (int k = 0; k < kPoints; ++k) copyShifted(batch, i, off[k][0], off[k][1], *shifted, i * kPoints + k);
+        }
+        ConstChannels h = ctx.run(*height_, *shifted);
+        const float* H = h.c[0];
+        for (size_t i = 0; i < n; ++i) {
+            const float* hp = H + i * kPoints;
+            const double du = (*steps)[2 * i], dv = (*steps)[2 * i + 1];
+            const double s = strength_;
+            const double h0 = s * hp[0], hu = s * (double(hp[1]) - hp[2]) / (2 * du),
+                         hv = s * (double(hp[3]) - hp[4]) / (2 * dv);
+            const Vec3 nn{batch.nrm.x[i], batch.nrm.y[i], batch.nrm.z[i]};
+            const Vec3 pu{batch.dpdu.x[i], batch.dpdu.y[i], batch.dpdu.z[i]};
+            const Vec3 pv{batch.dpdv.x[i], batch.dpdv.y[i], batch.dpdv.z[i]};
+            const Vec3 nu{batch.dndu.x[i], batch.dndu.y[i], batch.dndu.z[i]};
+            const Vec3 nv{batch.dndv.x[i], batch.dndv.y[i], batch.dndv.z[i]};
+            Vec3 ns = cross(pu + nn * hu + nu * h0, pv + nn * hv + nv * h0);
+            const double len = length(ns);
+            // Where the displaced partials are parallel (a pole of the
+            // sphere, where ∂p/∂u = 0): the surface's own normal.
+            ns = len > 1e-30 && std::isfinite(len) ? ns * (1 / len) : nn;
+            if (dot(ns, nn) < 0) ns = ns * -1.0;
+            Vec3 e = ns;
+            if (space_ == NormalSpace::Tangent) {
+                // T along ∂p/∂u; at a pole (∂p/∂u = 0), along ∂p/∂v × n, its limit.
+                Vec3 t = length(pu) > 1e-30 ? pu : cross(pv, nn);
+                const double tl = length(t);
+                t = tl > 1e-30 ? t * (1 / tl) : Vec3{1, 0, 0};
+                const Vec3 b = cross(nn, t);
+                e = {dot(ns, t), dot(ns, b), dot(ns, nn)};
+            }
+            if (convention_ == Convention::DirectX) e.y = -e.y;
+            out.c[0][i] = float(0.5 * e.x + 0.5);
+            out.c[1][i] = float(0.5 * e.y + 0.5);
+            out.c[2][i] = float(0.5 * e.z + 0.5);
+        }
+    }
+
+  private:
+    /// Sample i of `in` moved by (du, dv) in (u, v), to first order in p (as
+    /// pbrt's bump mapping moves it), into slot o of `out`.
+    static void copyShifted(const SampleBatch& in, size_t i, double du, double dv, SampleBatch& out, size_t o) {
+        out.p.x[o] = in.p.x[i] + du * in.dpdu.x[i] + dv * in.dpdv.x[i];
+        out.p.y[o] = in.p.y[i] + du * in.dpdu.y[i] + dv * in.dpdv.y[i];
+        out.p.z[o] = in.p.z[i] + du * in.dpdu.z[i] + dv * in.dpdv.z[i];
+        out.u[o] = in.u[i] + du;
+        out.v[o] = in.v[i] + dv;
+        auto c3 = [&](const Vec3Array<float>& a, Vec3Array<float>& b) {
+            b.x[o] = a.x[i];
+            b.y[o] = a.y[i];
+            b.z[o] = a.z[i];
+        };
+        c3(in.nrm, out.nrm);
+        c3(in.dpdu, out.dpdu);
+        c3(in.dpdv, out.dpdv);
+        c3(in.dndu, out.dndu);
+        c3(in.dndv, out.dndv);
+        c3(in.dpdx, out.dpdx);
+        c3(in.dpdy, out.dpdy);
+        out.dudx[o] = in.dudx[i];
+        out.dudy[o] = in.dudy[i];
+        out.dvdx[o] = in.dvdx[i];
+        out.dvdy[o] = in.dvdy[i];
+        out.pixel[o] = in.pixel[i];
+        out.hit[o] = in.hit[i];
+    }
+
+    std::shared_ptr<const Program> height_;
+    float strength_;
+    Convention convention_;
+    NormalSpace space_;
+};
+
+}  // namespace
+
+void registerNormalMap(Registry& r) {
+    using K = ParamKind;
+    NodeType t{"normalmap", false,
+               "the shading normal of the surface displaced along n by strength·height (pbrt's bump mapping), "
+               "encoded 0.5·n + 0.5; a periodic height gives a seamless map",
+               "rgb",
+               {{"height", K::FloatTexture, nullptr, "the height (a float node)"},
+                {"strength", K::Float, 1, "the displacement per unit of height, in surface units"},
+                enumParam<Convention>("convention", "opengl", "opengl: green up (+B); directx: green down",
+                                      {{"opengl", Convention::OpenGL}, {"directx", Convention::DirectX}}),
+                enumParam<NormalSpace>("space", "tangent",
+                                       "tangent: in the frame (∂p/∂u normalised, n × it, n); world: x, y, z",
+                                       {{"tangent", NormalSpace::Tangent}, {"world", NormalSpace::World}})},
+               [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+                   // Evaluated at five points per sample.
+                   auto h = b.subprogram("height", kPoints);
+                   if (h->rootChannels(0) != 1) b.fail("height", "the height must be a float texture, not RGB");
+                   return std::make_unique<NormalMapNode>(h, float(b.number("strength")),
+                                                          b.choiceAs<Convention>("convention"),
+                                                          b.choiceAs<NormalSpace>("space"));
+               }};
+    t.params[0].required = true;
+    t.linearData = true;  // vectors: stored linear, as engines read normal maps
+    r.add(t);
+}
+
+}  // namespace texbake

@@ -1,0 +1,167 @@
+// normalmap against independent math: heights whose gradient is known in
+// closed form (linear through bilerp, a cubic through products), the h·∂n/∂u
+// term on a cylinder, directx flipping green only, a periodic height giving a
+// seamless map, finite unit normals at the sphere's poles, and the file
+// written linear.
+
+#include <doctest/doctest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+#include <string>
+
+#include "helpers.h"
+
+namespace {
+
+struct Normal {
+    double x, y, z;
+};
+
+/// The decoded normals (2·v − 1) of a bake of node "n" over W×H.
+std::vector<Normal> normals(const std::string& nodes, int w, int h, const std::string& surface = "") {
+    auto v = testing::bakeFloat(R"({"version": 1, "resolution": [)" + std::to_string(w) + ", " + std::to_string(h) +
+                                "]" + (surface.empty() ? "" : ", \"surface\": " + surface) + R"(, "nodes": )" + nodes +
+                                R"(, "outputs": [{"node": "n", "file": "n.exr"}]})");
+    REQUIRE(v.size() == size_t(w) * h * 3);
+    std::vector<Normal> out;
+    for (size_t i = 0; i < v.size(); i += 3) out.push_back({2.0 * v[i] - 1, 2.0 * v[i + 1] - 1, 2.0 * v[i + 2] - 1});
+    return out;
+}
+
+Normal unit(double x, double y, double z) {
+    const double l = std::sqrt(x * x + y * y + z * z);
+    return {x / l, y / l, z / l};
+}
+
+double distance(const Normal& a, const Normal& b) {
+    return std::max({std::abs(a.x - b.x), std::abs(a.y - b.y), std::abs(a.z - b.z)});
+}
+
+const char* kS = R"("s": {"type": "bilerp", "v00": 0, "v01": 0, "v10": 1, "v11": 1})";  // = u on the flat bake
+
+}  // namespace
+
+TEST_CASE("normalmap of a linear height h = a·u + b·v is (−k·a, −k·b, 1) normalised, at every pixel") {
+    // bilerp of the corner values of a·s + b·t is exactly that plane.
+    const double a = 0.3, b = -0.5, k = 2;
+    auto n = normals(R"({"h": {"type": "bilerp", "v00": 0, "v10": 0.3, "v01": -0.5, "v11": -0.2},
+                         "n": {"type": "normalmap", "height": "h", "strength": 2}})",
+                     24, 16);
+    const Normal expected = unit(-k * a, -k * b, 1);
+    double worst = 0;
+    for (const Normal& x : n) worst = std::max(worst, distance(x, expected));
+    CHECK(worst <= 1e-3);
+    // In world space the flat bake's frame is x, y, z: the same numbers.
+    auto w = normals(R"({"h": {"type": "bilerp", "v00": 0, "v10": 0.3, "v01": -0.5, "v11": -0.2},
+                         "n": {"type": "normalmap", "height": "h", "strength": 2, "space": "world"}})",
+                     24, 16);
+    for (size_t i = 0; i < n.size(); ++i) CHECK(distance(n[i], w[i]) == 0);
+    // Strength 0: the surface's own normal.
+    for (const Normal& x : normals(R"({"n": {"type": "normalmap", "height": 0.7, "strength": 0}})", 4, 4))
+        CHECK(distance(x, {0, 0, 1}) == 0);
+}
+
+TEST_CASE("normalmap of a cubic h = u³ follows ∂h/∂u = 3u² (the central difference's error is δ², under 1e-4)") {
+    const int W = 64;
+    auto n = normals(std::string("{") + kS + R"(, "s2": {"type": "scale", "tex1": "s", "tex2": "s"},
+                         "h": {"type": "scale", "tex1": "s2", "tex2": "s"},
+                         "n": {"type": "normalmap", "height": "h", "strength": 0.5}})",
+                     W, 4);
+    double worst = 0;
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < W; ++x) {
+            const double u = (x + 0.5) / W;
+            worst = std::max(worst, distance(n[size_t(y) * W + x], unit(-0.5 * 3 * u * u, 0, 1)));
+        }
+    CHECK(worst <= 1e-3);
+}
+
+TEST_CASE("normalmap on a cylinder includes h·∂n/∂u: the normal of the displaced radius r + h") {
+    // h = k·u around a unit cylinder: ∂p'/∂u = ∂p/∂u·(1 + h/r) + k·n with
+    // |∂p/∂u| = 2πr, so the tangent-space normal is ∝ (−k, 0, 2πr(1 + k·u/r)).
+    const int W = 32;
+    const double k = 0.5, r = 1;
+    auto n = normals(std::string("{") + kS + R"(, "n": {"type": "normalmap", "height": "s", "strength": 0.5}})", W, 4,
+                     R"({"shape": "cylinder"})");
+    double worst = 0, withoutTerm = 0;
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < W; ++x) {
+            const double u = (x + 0.5) / W;
+            worst = std::max(worst, distance(n[size_t(y) * W + x], unit(-k, 0, 2 * M_PI * r * (1 + k * u / r))));
+            withoutTerm = std::max(withoutTerm, distance(n[size_t(y) * W + x], unit(-k, 0, 2 * M_PI * r)));
+        }
+    CHECK(worst <= 1e-3);
+    CHECK(withoutTerm > 1e-2);  // the term is not negligible here: the test can tell
+}
+
+TEST_CASE("normalmap: directx flips green only") {
+    const std::string h = R"("m": {"type": "mapping", "kind": "solid", "transform": [{"scale": 6}]},
+                              "h": {"type": "fbm", "mapping": "m", "octaves": 5})";
+    auto gl = normals("{" + h + R"(, "n": {"type": "normalmap", "height": "h", "strength": 0.05}})", 32, 32);
+    auto dx = normals("{" + h + R"(, "n": {"type": "normalmap", "height": "h", "strength": 0.05, "convention": "directx"}})",
+                      32, 32);
+    double spread = 0;
+    for (size_t i = 0; i < gl.size(); ++i) {
+        CHECK(gl[i].x == dx[i].x);
+        CHECK(gl[i].z == dx[i].z);
+        CHECK(std::abs(gl[i].y + dx[i].y) <= 1e-6);
+        spread = std::max(spread, std::abs(gl[i].y));
+    }
+    CHECK(spread > 0.05);  // the green channel varies: flipping it is visible
+}
+
+TEST_CASE("normalmap of a periodic height tiles: opposite edges continue each other like neighbouring pixels") {
+    const int W = 128, H = 128;
+    auto n = normals(R"({"m": {"type": "mapping", "kind": "solid", "transform": [{"scale": 4}]},
+                         "h": {"type": "fbm", "mapping": "m", "period": [4, 4, 0], "octaves": 6},
+                         "n": {"type": "normalmap", "height": "h", "strength": 0.03}})",
+                     W, H);
+    auto at = [&](int x, int y) { return n[size_t(y) * W + x]; };
+    double seam = 0, interior = 0;
+    for (int y = 0; y < H; ++y) {
+        seam += distance(at(W - 1, y), at(0, y));
+        interior += distance(at(W / 2, y), at(W / 2 - 1, y));
+    }
+    for (int x = 0; x < W; ++x) {
+        seam += distance(at(x, H - 1), at(x, 0));
+        interior += distance(at(x, H / 2), at(x, H / 2 - 1));
+    }
+    MESSAGE("mean step across the wrap " << seam / (W + H) << ", between interior neighbours " << interior / (W + H));
+    CHECK(seam < 1.5 * interior);
+}
+
+TEST_CASE("normalmap on the sphere: finite unit normals everywhere, the pole rows too, in both spaces") {
+    for (const char* space : {"tangent", "world"}) {
+        INFO(space);
+        auto n = normals(std::string(R"({"m": {"type": "mapping", "kind": "solid", "transform": [{"scale": 3}]},
+                             "h": {"type": "fbm", "mapping": "m", "octaves": 5},
+                             "n": {"type": "normalmap", "height": "h", "strength": 0.05, "space": ")") + space + "\"}}",
+                         32, 32, R"({"shape": "sphere"})");
+        for (const Normal& x : n) {
+            REQUIRE(std::isfinite(x.x));
+            REQUIRE(std::isfinite(x.y));
+            REQUIRE(std::isfinite(x.z));
+            CHECK(std::abs(std::sqrt(x.x * x.x + x.y * x.y + x.z * x.z) - 1) < 2e-3);
+        }
+    }
+}
+
+TEST_CASE("a normal map's integer file is linear by default (engines read it as data), sRGB only when asked") {
+    namespace fs = std::filesystem;
+    fs::path dir = testing::scratchDir("normalmap_file");
+    testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [4, 4], "nodes": {"n": {"type": "normalmap", "height": 0}},
+        "outputs": [{"node": "n", "file": "lin.png"}, {"node": "n", "file": "srgb.png", "encoding": "sRGB"}]})");
+    REQUIRE(testing::runTexbake("render " + (dir / "g.json").string()).status == 0);
+    for (auto [file, space, green] : {std::tuple<const char*, const char*, int>{"lin.png", "Linear", 128},
+                                      {"srgb.png", "sRGB", 188}}) {
+        auto in = OIIO::ImageInput::open((dir / file).string());
+        REQUIRE(in);
+        CHECK(in->spec().get_string_attribute("oiio:ColorSpace") == space);
+        std::vector<uint8_t> px(4 * 4 * 3);
+        REQUIRE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
+        CHECK(int(px[1]) == green);  // flat: 0.5 → 128 linear, 188 through the sRGB curve
+        CHECK(int(px[2]) == 255);
+    }
+}
