@@ -15,4 +15,9 @@ fi
 cmake --build build-asan --parallel
 # Leaks in the uninstrumented system libraries are not ours to fix.
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)"
+# The docs' shell blocks are left to the Release suite (scripts/test.sh runs
+# them): under the sanitizers they bake every example at full size for ~10
+# minutes and reach no code the in-process CLI tests and the golden images
+# do not reach here.
+ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" -E '^docs: every shell block'
+
