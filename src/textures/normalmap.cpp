@@ -13,7 +13,7 @@
 #include <cmath>
 
 #include "graph/builder.h"
-#include "textures/pattern.h"  // sliceBatch
+#include "textures/pattern.h"  // copySample, evalInChunks
 
 namespace texbake {
 
@@ -33,18 +33,9 @@ class NormalMapNode final : public TextureNode {
 
     void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
         // At most ~64K height samples at once, as supersampling does.
-        const size_t chunk = 65536 / kPoints;
-        if (batch.n > chunk) {
-            Pool<SampleBatch>::Lease part(ctx.batches());
-            for (size_t start = 0; start < batch.n; start += chunk) {
-                const size_t m = std::min(chunk, batch.n - start);
-                sliceBatch(batch, start, m, *part);
-                Channels o = out;
-                for (int c = 0; c < o.count; ++c) o.c[c] += start;
-                eval(ctx, *part, o);
-            }
+        if (evalInChunks(ctx, batch, out, 65536 / kPoints,
+                         [&](const SampleBatch& part, Channels o) { eval(ctx, part, o); }))
             return;
-        }
         Pool<SampleBatch>::Lease shifted(ctx.batches());
         Pool<std::vector<float>>::Lease steps(ctx.floats());
         const size_t n = batch.n;
@@ -99,29 +90,12 @@ class NormalMapNode final : public TextureNode {
     /// Sample i of `in` moved by (du, dv) in (u, v), to first order in p (as
     /// pbrt's bump mapping moves it), into slot o of `out`.
     static void copyShifted(const SampleBatch& in, size_t i, double du, double dv, SampleBatch& out, size_t o) {
+        copySample(in, i, out, o);
         out.p.x[o] = in.p.x[i] + du * in.dpdu.x[i] + dv * in.dpdv.x[i];
         out.p.y[o] = in.p.y[i] + du * in.dpdu.y[i] + dv * in.dpdv.y[i];
         out.p.z[o] = in.p.z[i] + du * in.dpdu.z[i] + dv * in.dpdv.z[i];
         out.u[o] = in.u[i] + du;
         out.v[o] = in.v[i] + dv;
-        auto c3 = [&](const Vec3Array<float>& a, Vec3Array<float>& b) {
-            b.x[o] = a.x[i];
-            b.y[o] = a.y[i];
-            b.z[o] = a.z[i];
-        };
-        c3(in.nrm, out.nrm);
-        c3(in.dpdu, out.dpdu);
-        c3(in.dpdv, out.dpdv);
-        c3(in.dndu, out.dndu);
-        c3(in.dndv, out.dndv);
-        c3(in.dpdx, out.dpdx);
-        c3(in.dpdy, out.dpdy);
-        out.dudx[o] = in.dudx[i];
-        out.dudy[o] = in.dudy[i];
-        out.dvdx[o] = in.dvdx[i];
-        out.dvdy[o] = in.dvdy[i];
-        out.pixel[o] = in.pixel[i];
-        out.hit[o] = in.hit[i];
     }
 
     std::shared_ptr<const Program> height_;

@@ -34,17 +34,9 @@ void PatternNode::evalSupersampled(EvalContext& ctx, const SampleBatch& batch, C
     // however many strata (and nested levels) there are.
     const size_t k = size_t(setup_.strata) * setup_.strata;
     const size_t chunk = std::max<size_t>(1, 65536 / k);
-    if (batch.n > chunk) {
-        Pool<SampleBatch>::Lease part(ctx.batches());
-        for (size_t start = 0; start < batch.n; start += chunk) {
-            size_t m = std::min(chunk, batch.n - start);
-            sliceBatch(batch, start, m, *part);
-            Channels o = out;
-            for (int c = 0; c < o.count; ++c) o.c[c] += start;
-            evalSupersampled(ctx, *part, o);
-        }
+    if (evalInChunks(ctx, batch, out, chunk,
+                     [&](const SampleBatch& part, Channels o) { evalSupersampled(ctx, part, o); }))
         return;
-    }
     Pool<SampleBatch>::Lease sub(ctx.batches());
     Pool<std::vector<float>>::Lease gauss(ctx.floats()), w(ctx.floats());
     subsampleBatch(batch, setup_.strata, setup_.salt, *sub, *gauss);
@@ -122,26 +114,12 @@ void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatc
             double dx = (double(j % strata) + jx) * inv - 0.5;
             double dy = (double(j / strata) + jy) * inv - 0.5;
             weight[o] = std::exp(-2.0f * float(dx * dx + dy * dy));
+            copySample(in, i, out, o);  // then moved and shrunk:
             out.p.x[o] = in.p.x[i] + dx * in.dpdx.x[i] + dy * in.dpdy.x[i];
             out.p.y[o] = in.p.y[i] + dx * in.dpdx.y[i] + dy * in.dpdy.y[i];
             out.p.z[o] = in.p.z[i] + dx * in.dpdx.z[i] + dy * in.dpdy.z[i];
             out.u[o] = in.u[i] + dx * in.dudx[i] + dy * in.dudy[i];
             out.v[o] = in.v[i] + dx * in.dvdx[i] + dy * in.dvdy[i];
-            out.nrm.x[o] = in.nrm.x[i];
-            out.nrm.y[o] = in.nrm.y[i];
-            out.nrm.z[o] = in.nrm.z[i];
-            out.dpdu.x[o] = in.dpdu.x[i];
-            out.dpdu.y[o] = in.dpdu.y[i];
-            out.dpdu.z[o] = in.dpdu.z[i];
-            out.dpdv.x[o] = in.dpdv.x[i];
-            out.dpdv.y[o] = in.dpdv.y[i];
-            out.dpdv.z[o] = in.dpdv.z[i];
-            out.dndu.x[o] = in.dndu.x[i];
-            out.dndu.y[o] = in.dndu.y[i];
-            out.dndu.z[o] = in.dndu.z[i];
-            out.dndv.x[o] = in.dndv.x[i];
-            out.dndv.y[o] = in.dndv.y[i];
-            out.dndv.z[o] = in.dndv.z[i];
             // Each sub-sample stands for one stratum: its footprint is 1/strata.
             out.dpdx.x[o] = in.dpdx.x[i] * inv;
             out.dpdx.y[o] = in.dpdx.y[i] * inv;
@@ -153,10 +131,32 @@ void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatc
             out.dudy[o] = in.dudy[i] * inv;
             out.dvdx[o] = in.dvdx[i] * inv;
             out.dvdy[o] = in.dvdy[i] * inv;
-            out.pixel[o] = in.pixel[i];
-            out.hit[o] = in.hit[i];
         }
     }
+}
+
+void copySample(const SampleBatch& in, size_t i, SampleBatch& out, size_t o) {
+    auto c3 = [&](const auto& a, auto& b) {
+        b.x[o] = a.x[i];
+        b.y[o] = a.y[i];
+        b.z[o] = a.z[i];
+    };
+    c3(in.p, out.p);
+    c3(in.nrm, out.nrm);
+    c3(in.dpdu, out.dpdu);
+    c3(in.dpdv, out.dpdv);
+    c3(in.dndu, out.dndu);
+    c3(in.dndv, out.dndv);
+    c3(in.dpdx, out.dpdx);
+    c3(in.dpdy, out.dpdy);
+    out.u[o] = in.u[i];
+    out.v[o] = in.v[i];
+    out.dudx[o] = in.dudx[i];
+    out.dudy[o] = in.dudy[i];
+    out.dvdx[o] = in.dvdx[i];
+    out.dvdy[o] = in.dvdy[i];
+    out.pixel[o] = in.pixel[i];
+    out.hit[o] = in.hit[i];
 }
 
 double filteredOddFraction(double x, double w) {

@@ -55,6 +55,26 @@ void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatc
 /// Copies samples [start, start + n) of `in` into `out`.
 void sliceBatch(const SampleBatch& in, size_t start, size_t n, SampleBatch& out);
 
+/// Copies every field of sample i of `in` into slot o of `out` (sized).
+void copySample(const SampleBatch& in, size_t i, SampleBatch& out, size_t o);
+
+/// For nodes that expand each sample into many (sub-samples, shifted
+/// points): when `batch` holds more than `chunk` samples, runs `eval` on
+/// slices of at most `chunk` with `out` offset to match, and returns true;
+/// otherwise returns false and the caller evaluates the batch itself.
+template <typename Eval>
+bool evalInChunks(EvalContext& ctx, const SampleBatch& batch, Channels out, size_t chunk, Eval&& eval) {
+    if (batch.n <= chunk) return false;
+    Pool<SampleBatch>::Lease part(ctx.batches());
+    for (size_t start = 0; start < batch.n; start += chunk) {
+        sliceBatch(batch, start, std::min(chunk, batch.n - start), *part);
+        Channels o = out;
+        for (int c = 0; c < o.count; ++c) o.c[c] += start;
+        eval(*part, o);
+    }
+    return true;
+}
+
 /// Mean over [x − w, x + w] of the square wave that is 1 where ⌊x⌋ is odd —
 /// the exact box-filtered 1D checker (pbrt-v3's bumpInt integral), finite for
 /// every w ≥ 0 (w = 0 is the point value).
