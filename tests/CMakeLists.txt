@@ -13,6 +13,7 @@ add_executable(texbake_tests
   test_formats.cpp
   test_engine.cpp
   test_normalmap.cpp
+  test_outputs.cpp
   in_process.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -73,7 +73,7 @@ const BadCase kBadCases[] = {
     {"output of unknown node", R"({"version":1,"nodes":{"dots":{"type":"dots"}},"outputs":[{"node":"dot","file":"c.png"}]})",
      "/outputs/0/node: no node named \"dot\"; did you mean \"dots\"?"},
     {"unknown output format", R"({"version":1,"nodes":{"a":{"type":"constant","value":1}},"outputs":[{"node":"a","file":"c.bmpx"}]})",
-     "/outputs/0/file: unknown image format for \"c.bmpx\" (use .png, .jpg, .tif, .exr or .hdr)"},
+     "/outputs/0/file: unknown image format for \"c.bmpx\" (use .png, .jpg, .tif, .exr, .hdr or .tx)"},
     {"dtype the format cannot hold", R"({"version":1,"nodes":{"a":{"type":"constant","value":1}},"outputs":[{"node":"a","file":"c.png","dtype":"half"}]})",
      "/outputs/0/dtype: .png files cannot hold half (choices: uint8, uint16)"},
     {"non-finite literal", R"({"version":1,"nodes":{"a":{"type":"constant","value":1e999}},"outputs":[{"node":"a","file":"c.png"}]})",

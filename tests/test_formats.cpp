@@ -77,7 +77,7 @@ TEST_CASE("every format, extension (any case), dtype and encoding the graph allo
             }
         }
     }
-    CHECK(files == 2 * 2 * (2 + 1 + 1 + 3 + 3 + 2 + 1));  // two cases × two encodings × (dtypes per extension)
+    CHECK(files == 2 * 2 * (2 + 1 + 1 + 3 + 3 + 2 + 1 + 3));  // two cases × two encodings × (dtypes per extension)
 }
 
 TEST_CASE("PNG compression is honoured for .png and .PNG alike (UPPER.PNG was written at the default level)") {
@@ -100,7 +100,7 @@ TEST_CASE("extensions are found in any case, and only the table's") {
     CHECK(io::formatForPath("x.TIFF") == io::formatForPath("x.tif"));
     CHECK(io::formatForPath("x.bmp") == nullptr);
     CHECK(io::formatForPath("png") == nullptr);
-    CHECK(io::extensionList() == ".png, .jpg, .tif, .exr or .hdr");
+    CHECK(io::extensionList() == ".png, .jpg, .tif, .exr, .hdr or .tx");
 }
 
 namespace {

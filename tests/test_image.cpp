@@ -31,6 +31,9 @@ void writeImage(const fs::path& p, int w, int h, int c, const std::vector<float>
     auto out = OIIO::ImageOutput::create(p.string());
     REQUIRE(out);
     OIIO::ImageSpec spec(w, h, c, type);
+    // The values are stored as given: an alpha channel is not divided out
+    // (OIIO's default for PNG), so the file holds exactly `data`.
+    spec.attribute("oiio:UnassociatedAlpha", 1);
     REQUIRE(out->open(p.string(), spec));
     REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, data.data()));
     out->close();

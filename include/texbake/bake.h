@@ -34,6 +34,15 @@ struct BakedImage {
     /// For the writer: "sRGB" or "Linear", recorded where readers look
     /// (oiio:ColorSpace; PNG's sRGB or gAMA chunk); empty: not recorded.
     std::string colorSpace;
+    /// The file's channel names ("R", "normal.G"); empty: Y or R, G, B.
+    std::vector<std::string> channelNames;
+    /// Per channel, when they differ (a layered EXR of half and float
+    /// layers): `bytes` then holds float values, each already rounded to
+    /// its channel's type; empty: every channel is `dtype`.
+    std::vector<DType> channelTypes;
+    /// For the writer: tiled and MIP-mapped, with this wrap mode recorded.
+    bool mipmap = false;
+    std::string wrap;
     size_t bytesPerValue() const;
     float valueAsFloat(size_t index) const;  ///< decoded back to float (no sRGB decode)
 };

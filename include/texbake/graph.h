@@ -48,15 +48,38 @@ class Graph {
 
 enum class DType { UInt8, UInt16, Half, Float };
 
+/// One channel of an output file and where its values come from.
+struct OutputChannel {
+    std::string name;     ///< in the file: "Y", "R", "A", "normal.G"
+    std::string node;     ///< the node it reads
+    std::string source;   ///< as the graph names it: "ao", "albedo.g"
+    int component = -1;   ///< which of the node's channels (−1: all, resolved by compile)
+    std::string pointer;  ///< where the graph names it, for messages
+    size_t root = 0;      ///< the program root holding `node` (set by compile)
+    DType dtype = DType::UInt8;  ///< a layer's own dtype (other kinds: the output's)
+};
+
 struct OutputSpec {
-    std::string node;      ///< name of the node, as in /nodes
+    /// How the output names its values: one node; "channels" (1–4 channels
+    /// packed by position); "layers" (named EXR layers).
+    enum class Kind { Node, Channels, Layers };
+    Kind kind = Kind::Node;
+    std::string node;      ///< Kind::Node: the node's name, as in /nodes
     std::string file;      ///< as written in the graph (relative to its folder)
     std::string pointer;   ///< e.g. "/outputs/0"
-    DType dtype = DType::UInt8;
-    bool srgb = true;      ///< encode with the sRGB curve (integer files by default)
+    DType dtype = DType::UInt8;  ///< the file's (the widest of its channels')
+    bool srgb = true;      ///< encode with the sRGB curve (integer files by default); never an "A" channel
     bool encodingGiven = false;  ///< the output (or --encoding) named its encoding
-    int channels = 1;      ///< 1 for a float node, 3 for RGB
+    int channels = 1;      ///< channels in the file
     int compression = -1;  ///< PNG: zlib level 0–9; −1: the default (kDefaultPngLevel)
+    /// Every channel of the file, in order (filled by compile for every kind).
+    std::vector<OutputChannel> channelMap;
+    bool mipmap = false;   ///< tiled and MIP-mapped (.tx, or "mipmap": true)
+    std::string wrap;      ///< mipmap: "periodic", "clamp", "black" or "mirror"
+    bool wrapGiven = false;
+    /// "node", or for packed and layered outputs a description of the
+    /// channels (e.g. R=ao,G=rough,B=metal) for provenance and names.
+    std::string sourceLabel() const;
 };
 
 struct CompileOptions {
@@ -86,6 +109,9 @@ struct CompiledGraph {
     std::vector<OutputSpec> outputs;
     std::vector<NamedMapping> mappings;
     std::vector<std::string> inputFiles;  ///< image files the outputs read
+    /// Some node the outputs reach has a non-zero `period`: MIP-mapped
+    /// outputs then wrap periodically by default.
+    bool tileable = false;
 };
 
 /// Validates the whole document and compiles what the outputs reach.

@@ -49,25 +49,42 @@ inline void encodeAs(bool srgb, float v, uint8_t* dst) {
     }
 }
 
-/// Stores n consecutive pixels of one row: channel values from `out`
-/// starting at sample i0, the background where the camera ray missed.
+/// One output's channels for a batch: where each comes from and how it is
+/// stored (packed and layered outputs read several nodes' channels).
+struct Gathered {
+    const float* c[io::kMaxFileChannels];
+    float bg[io::kMaxFileChannels];   ///< the background where the camera ray missed
+    bool srgb[io::kMaxFileChannels];
+    bool half[io::kMaxFileChannels];  ///< a half channel of a float file: rounded to half
+    int count = 0;
+};
+
+/// Stores n consecutive pixels of one row: channel values from sample i0
+/// on, the background where the camera ray missed.
 template <DType D>
-void encodeRun(const ConstChannels& out, size_t i0, size_t n, const uint8_t* hit, const float* background,
-               bool srgb, int channels, uint8_t* dst) {
+void encodeRun(const Gathered& out, size_t i0, size_t n, const uint8_t* hit, uint8_t* dst) {
     constexpr size_t bpv = dtypeBytes(D);
     for (size_t i = i0; i < i0 + n; ++i)
-        for (int c = 0; c < channels; ++c, dst += bpv) encodeAs<D>(srgb, hit[i] ? out.c[c][i] : background[c], dst);
+        for (int c = 0; c < out.count; ++c, dst += bpv) {
+            const float v = hit[i] ? out.c[c][i] : out.bg[c];
+            if constexpr (D == DType::Float) {
+                if (out.half[c]) {  // the value the file's half channel will hold
+                    encodeAs<D>(false, float(Imath::half(out.srgb[c] ? srgbEncode(v) : v)), dst);
+                    continue;
+                }
+            }
+            encodeAs<D>(out.srgb[c], v, dst);
+        }
 }
 
 /// The range of n pixels' values about to be stored (the same values as
 /// encodeRun's), for clipping warnings and --stats.
-void accumulateRange(const ConstChannels& out, size_t i0, size_t n, const uint8_t* hit, const float* background,
-                     int channels, ValueRange& r) {
+void accumulateRange(const Gathered& out, size_t i0, size_t n, const uint8_t* hit, ValueRange& r) {
     float lo = r.any ? r.lo : INFINITY, hi = r.any ? r.hi : -INFINITY;
     uint64_t below = 0, above = 0, bad = 0;
-    for (int c = 0; c < channels; ++c) {
+    for (int c = 0; c < out.count; ++c) {
         const float* x = out.c[c];
-        const float bg = background[c];
+        const float bg = out.bg[c];
         float l = lo, h = hi;
         uint32_t b = 0, a = 0, nf = 0;
         for (size_t i = i0; i < i0 + n; ++i) {
@@ -85,7 +102,7 @@ void accumulateRange(const ConstChannels& out, size_t i0, size_t n, const uint8_
         above += a;
         bad += nf;
     }
-    r.values += uint64_t(n) * channels;
+    r.values += uint64_t(n) * out.count;
     r.below += below;
     r.above += above;
     r.nonFinite += bad;
@@ -207,14 +224,38 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
     const int spp = opt.reference ? std::max(1, opt.spp) : 1;
 
     std::vector<BakedImage> images(g.outputs.size());
+    // Per output, its channels' fixed parts: background, encoding, half rounding.
+    std::vector<Gathered> layout(g.outputs.size());
     for (size_t o = 0; o < images.size(); ++o) {
-        images[o].width = W;
-        images[o].height = H;
-        images[o].channels = g.outputs[o].channels;
-        images[o].dtype = g.outputs[o].dtype;
-        images[o].compression = g.outputs[o].compression;  // the writer's; render --compression overrides
-        images[o].colorSpace = g.outputs[o].srgb ? "sRGB" : "Linear";
-        images[o].bytes.resize(size_t(W) * H * images[o].channels * images[o].bytesPerValue());
+        const OutputSpec& spec = g.outputs[o];
+        BakedImage& img = images[o];
+        img.width = W;
+        img.height = H;
+        img.channels = int(spec.channelMap.size());
+        img.dtype = spec.dtype;
+        img.compression = spec.compression;  // the writer's; render --compression overrides
+        img.colorSpace = spec.srgb ? "sRGB" : "Linear";
+        img.mipmap = spec.mipmap;
+        img.wrap = spec.wrap;
+        // Only a layer has a dtype of its own; the others are the output's.
+        auto typeOf = [&](const OutputChannel& ch) {
+            return spec.kind == OutputSpec::Kind::Layers ? ch.dtype : spec.dtype;
+        };
+        bool mixed = false;
+        for (const OutputChannel& ch : spec.channelMap) {
+            img.channelNames.push_back(ch.name);
+            mixed = mixed || typeOf(ch) != spec.dtype;
+        }
+        Gathered& l = layout[o];
+        l.count = img.channels;
+        for (int c = 0; c < l.count; ++c) {
+            const OutputChannel& ch = spec.channelMap[size_t(c)];
+            if (mixed) img.channelTypes.push_back(typeOf(ch));
+            l.bg[c] = g.background[ch.component];
+            l.srgb[c] = spec.srgb && ch.name != "A";  // alpha is stored linear (PNG, TIFF, EXR)
+            l.half[c] = typeOf(ch) == DType::Half && spec.dtype == DType::Float;
+        }
+        img.bytes.resize(size_t(W) * H * img.channels * img.bytesPerValue());
     }
 
     std::vector<Tile> tiles;
@@ -230,31 +271,41 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
 
     // Writes n samples from sample i0 on, which lie on row y from column x
     // on, into output o.
-    auto storeRun = [&](Worker& w, size_t o, const ConstChannels& out, size_t i0, size_t n, int x, int y,
+    auto storeRun = [&](Worker& w, size_t o, const Gathered& out, size_t i0, size_t n, int x, int y,
                         const uint8_t* hit) {
         BakedImage& img = images[o];
         if (w.ranges.size() != images.size()) w.ranges.resize(images.size());
         if (io::isInteger(img.dtype))  // float files keep their values: rangeOf() after the bake
-            accumulateRange(out, i0, n, hit, g.background, img.channels, w.ranges[o]);
+            accumulateRange(out, i0, n, hit, w.ranges[o]);
         uint8_t* dst = img.bytes.data() + ((size_t(y - y0) * W + (x - x0)) * img.channels) * img.bytesPerValue();
-        const bool srgb = g.outputs[o].srgb;
-        const float* bg = g.background;
         switch (img.dtype) {
-            case DType::UInt8: encodeRun<DType::UInt8>(out, i0, n, hit, bg, srgb, img.channels, dst); break;
-            case DType::UInt16: encodeRun<DType::UInt16>(out, i0, n, hit, bg, srgb, img.channels, dst); break;
-            case DType::Half: encodeRun<DType::Half>(out, i0, n, hit, bg, srgb, img.channels, dst); break;
-            case DType::Float: encodeRun<DType::Float>(out, i0, n, hit, bg, srgb, img.channels, dst); break;
+            case DType::UInt8: encodeRun<DType::UInt8>(out, i0, n, hit, dst); break;
+            case DType::UInt16: encodeRun<DType::UInt16>(out, i0, n, hit, dst); break;
+            case DType::Half: encodeRun<DType::Half>(out, i0, n, hit, dst); break;
+            case DType::Float: encodeRun<DType::Float>(out, i0, n, hit, dst); break;
         }
     };
+    // Where output o's channels are in this batch's results.
+    auto gather = [&](const ProgramScratch& scratch, size_t o) {
+        Gathered out = layout[o];
+        for (int c = 0; c < out.count; ++c) {
+            const OutputChannel& ch = g.outputs[o].channelMap[size_t(c)];
+            out.c[c] = g.program.output(scratch, ch.root).c[ch.component];
+        }
+        return out;
+    };
+    size_t sumChannels = 0;  // reference: every output's channels, side by side
+    std::vector<size_t> sumBase;
+    for (auto& im : images) {
+        sumBase.push_back(sumChannels);
+        sumChannels += size_t(im.channels);
+    }
 
     auto runTile = [&](Worker& w, const Tile& t) {
         const size_t tilePixels = size_t(t.x1 - t.x0) * (t.y1 - t.y0);
         const int tw = t.x1 - t.x0;
         const size_t total = tilePixels * spp;
-        size_t maxChannels = 0;
-        for (auto& o : g.outputs) maxChannels += o.channels;
-        if (opt.reference) w.sums.assign(tilePixels * maxChannels, 0.0);
-        std::vector<float> hitCount;
+        if (opt.reference) w.sums.assign(tilePixels * sumChannels, 0.0);
         for (size_t start = 0; start < total; start += kBatch) {
             size_t n = std::min(kBatch, total - start);
             w.rx.resize(n);
@@ -290,7 +341,7 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
             g.program.eval(w.batch, w.scratch);
             auto e0 = Clock::now();
             for (size_t o = 0; o < g.outputs.size(); ++o) {
-                ConstChannels out = g.program.output(w.scratch, o);
+                const Gathered out = gather(w.scratch, o);
                 if (!opt.reference) {
                     int x = t.x0 + int(start % tw), y = t.y0 + int(start / tw);
                     for (size_t i = 0; i < n;) {
@@ -301,13 +352,10 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
                         ++y;
                     }
                 } else {
-                    size_t base = 0;
-                    for (size_t q = 0; q < o; ++q) base += g.outputs[q].channels;
                     for (size_t i = 0; i < n; ++i) {
                         size_t local = (start + i) / spp;
-                        double* s = &w.sums[local * maxChannels + base];
-                        for (int c = 0; c < out.count; ++c)
-                            s[c] += w.batch.hit[i] ? out.c[c][i] : g.background[c];
+                        double* s = &w.sums[local * sumChannels + sumBase[o]];
+                        for (int c = 0; c < out.count; ++c) s[c] += w.batch.hit[i] ? out.c[c][i] : out.bg[c];
                     }
                 }
             }
@@ -315,19 +363,17 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
         }
         if (opt.reference) {
             auto e0 = Clock::now();
+            float v[io::kMaxFileChannels];
             for (size_t local = 0; local < tilePixels; ++local) {
                 int x = t.x0 + int(local % tw), y = t.y0 + int(local / tw);
-                size_t base = 0;
                 for (size_t o = 0; o < g.outputs.size(); ++o) {
-                    float v[3];
-                    ConstChannels one;
-                    one.count = g.outputs[o].channels;
-                    for (int c = 0; c < 3; ++c) one.c[c] = &v[c];
-                    for (int c = 0; c < g.outputs[o].channels; ++c)
-                        v[c] = float(w.sums[local * maxChannels + base + c] / spp);
+                    Gathered one = layout[o];
+                    for (int c = 0; c < one.count; ++c) {
+                        v[c] = float(w.sums[local * sumChannels + sumBase[o] + size_t(c)] / spp);
+                        one.c[c] = &v[c];
+                    }
                     const uint8_t hit = 1;
                     storeRun(w, o, one, 0, 1, x, y, &hit);
-                    base += g.outputs[o].channels;
                 }
             }
             w.encodeSeconds += seconds(e0, Clock::now());

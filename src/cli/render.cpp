@@ -58,7 +58,8 @@ Metadata provenance(const Graph& g, const CompiledGraph& cg, const BakeOptions& 
 
 std::vector<Metadata> perOutput(const CompiledGraph& cg) {
     std::vector<Metadata> v;
-    for (auto& o : cg.outputs) v.push_back({{"texbake:node", o.node}});
+    for (auto& o : cg.outputs)
+        v.push_back({{o.kind == OutputSpec::Kind::Node ? "texbake:node" : "texbake:channels", o.sourceLabel()}});
     return v;
 }
 
@@ -269,7 +270,7 @@ std::string expandName(const std::string& tmpl, const Graph& g, const OutputSpec
         else if (key == "index") out += std::to_string(index);
         else if (key == "line") out += std::to_string(line);
         else if (key == "output") out += file.stem().string();
-        else if (key == "node") out += o.node;
+        else if (key == "node") out += o.kind == OutputSpec::Kind::Node ? o.node : file.stem().string();
         else if (key == "ext") out += file.extension().string().substr(file.extension().string().empty() ? 0 : 1);
         else if (variant.contains(key)) out += variant[key].is_string() ? variant[key].get<std::string>() : variant[key].dump();
         else throw Error(where, "--name uses {" + key + "}, which this variant does not have");
@@ -316,6 +317,9 @@ PlannedVariant planVariant(const RenderArgs& a, const Graph& base, const Compile
         std::filesystem::path p = outputPath(g, file, a.outdir, false);
         // The name's extension picks the format, as for any output.
         if (std::filesystem::path(file).extension() != std::filesystem::path(o.file).extension()) {
+            if (o.kind != OutputSpec::Kind::Node)
+                throw Error(where, "--name gives " + file + " another extension than " + o.file +
+                                       "; a packed or layered output keeps its format");
             CompileOptions one = co;
             one.onlyNode = o.node;
             one.onlyFile = file;

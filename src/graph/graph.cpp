@@ -3,7 +3,10 @@
 
 #include "texbake/graph.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstring>
+#include <map>
 #include <fstream>
 #include <sstream>
 
@@ -138,6 +141,9 @@ json withOverrides(json o, const CompileOptions& options) {
             throw Error("--dtype " + options.dtype, file + ": " + io::lowerExtension(file) + " files cannot hold " +
                                                         options.dtype + " (choices: " + io::dtypeList(*f) + ")");
         o["dtype"] = options.dtype;
+        if (o.contains("layers") && o["layers"].is_object())  // --dtype is for every channel of the run
+            for (auto& l : o["layers"])
+                if (l.is_object()) l.erase("dtype");
     }
     if (!options.encoding.empty()) {
         if (options.encoding == "srgb" || options.encoding == "sRGB") o["encoding"] = "sRGB";
@@ -147,13 +153,56 @@ json withOverrides(json o, const CompileOptions& options) {
     return o;
 }
 
+DType parseDTypeAt(const json& v, const std::string& pointer, const io::ImageFormat& f, const std::string& file) {
+    if (!v.is_string()) throw Error(pointer, "expected a string, got " + describeJson(v));
+    const std::string d = v.get<std::string>();
+    DType out;
+    if (!io::parseDType(d, out))
+        throw Error(pointer, "unknown dtype \"" + d + "\"" + didYouMean(closestMatch(d, io::dtypeNames())) +
+                                 " (choices: " + io::dtypeChoices() + ")");
+    if (!io::holds(f, out))
+        throw Error(pointer, io::lowerExtension(file) + " files cannot hold " + d + " (choices: " + io::dtypeList(f) + ")");
+    return out;
+}
+
+/// A node name, or NODE.r / .g / .b for one channel of an RGB node (a node
+/// whose own name has a dot is taken whole first: compile checks).
+void parseSource(const json& v, const std::string& pointer, OutputChannel& ch) {
+    if (!v.is_string() || v.get<std::string>().empty())
+        throw Error(pointer, "expected a node name (or NODE.r, NODE.g, NODE.b), got " + describeJson(v));
+    ch.node = ch.source = v.get<std::string>();
+    ch.pointer = pointer;
+}
+
+/// The file's channel names by position for formats that store none of
+/// their own (PNG, TIFF, JPEG): grey, grey + alpha, RGB, RGBA.
+const std::vector<std::string>& positionalNames(size_t count) {
+    static const std::vector<std::vector<std::string>> names = {
+        {}, {"Y"}, {"Y", "A"}, {"R", "G", "B"}, {"R", "G", "B", "A"}};
+    return names[count];
+}
+
+bool validLayerName(const std::string& s) {
+    if (s.empty()) return false;
+    for (char c : s)
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+    return true;
+}
+
 OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequired) {
     if (!o.is_object()) throw Error(pointer, "expected {\"node\": ..., \"file\": ...}, got " + describeJson(o));
-    checkKeys(o, pointer, {"node", "file", "encoding", "dtype", "compression"}, "an output");
+    checkKeys(o, pointer, {"node", "channels", "layers", "file", "encoding", "dtype", "compression", "mipmap", "wrap"},
+              "an output");
     OutputSpec out;
     out.pointer = pointer;
-    if (!o.contains("node") || !o["node"].is_string()) throw Error(pointer + "/node", "an output needs \"node\": a node name");
-    out.node = o["node"].get<std::string>();
+    const int kinds = int(o.contains("node")) + int(o.contains("channels")) + int(o.contains("layers"));
+    if (kinds > 1)
+        throw Error(pointer, "an output gives one of \"node\", \"channels\" or \"layers\", not several");
+    if (o.contains("channels")) out.kind = OutputSpec::Kind::Channels;
+    else if (o.contains("layers")) out.kind = OutputSpec::Kind::Layers;
+    else if (!o.contains("node") || !o["node"].is_string())
+        throw Error(pointer + "/node", "an output needs \"node\": a node name (or \"channels\" or \"layers\")");
+    else out.node = o["node"].get<std::string>();
     if (o.contains("file")) {
         if (!o["file"].is_string() || o["file"].get<std::string>().empty())
             throw Error(pointer + "/file", "expected a file name");
@@ -165,18 +214,12 @@ OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequi
     const io::ImageFormat* f = io::formatForPath(out.file);
     if (!f)
         throw Error(pointer + "/file", "unknown image format for \"" + out.file + "\" (use " + io::extensionList() + ")");
+    const std::string ext = io::lowerExtension(out.file);
     out.dtype = f->dtypes.front();
-    if (o.contains("dtype")) {
-        if (!o["dtype"].is_string()) throw Error(pointer + "/dtype", "expected a string, got " + describeJson(o["dtype"]));
-        std::string d = o["dtype"].get<std::string>();
-        if (!io::parseDType(d, out.dtype))
-            throw Error(pointer + "/dtype", "unknown dtype \"" + d + "\"" + didYouMean(closestMatch(d, io::dtypeNames())) +
-                                                " (choices: " + io::dtypeChoices() + ")");
-        if (!io::holds(*f, out.dtype))
-            throw Error(pointer + "/dtype", io::lowerExtension(out.file) + " files cannot hold " + d +
-                                                " (choices: " + io::dtypeList(*f) + ")");
-    }
-    out.srgb = io::isInteger(out.dtype);
+    if (o.contains("dtype")) out.dtype = parseDTypeAt(o["dtype"], pointer + "/dtype", *f, out.file);
+    // Packed channels are data (masks, roughness, occlusion): linear unless
+    // the output says otherwise, as engines read them.
+    out.srgb = io::isInteger(out.dtype) && out.kind == OutputSpec::Kind::Node;
     if (o.contains("encoding")) {
         out.encodingGiven = true;
         if (o["encoding"] == "sRGB") out.srgb = true;
@@ -186,12 +229,108 @@ OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequi
     if (o.contains("compression")) {
         const json& c = o["compression"];
         if (!f->compressionLevel)
-            throw Error(pointer + "/compression", "compression is a PNG option (the zlib level); " +
-                                                      io::lowerExtension(out.file) + " files have none here");
+            throw Error(pointer + "/compression", "compression is a PNG option (the zlib level); " + ext +
+                                                      " files have none here");
         if (!c.is_number_integer() || c.get<int64_t>() < 0 || c.get<int64_t>() > 9)
             throw Error(pointer + "/compression", "expected a zlib level from 0 (none, fastest) to 9 (smallest), got " +
                                                       describeJson(c));
         out.compression = c.get<int>();
+    }
+    out.mipmap = f->alwaysMipmap;
+    if (o.contains("mipmap")) {
+        const json& m = o["mipmap"];
+        if (!m.is_boolean()) throw Error(pointer + "/mipmap", "expected true or false, got " + describeJson(m));
+        if (m.get<bool>() && !f->mipmaps)
+            throw Error(pointer + "/mipmap", ext + " files cannot hold MIP levels (use .tx, .exr or .tif)");
+        if (!m.get<bool>() && f->alwaysMipmap)
+            throw Error(pointer + "/mipmap", ext + " files are always MIP-mapped (use .tif for a plain TIFF)");
+        out.mipmap = m.get<bool>();
+    }
+    if (o.contains("wrap")) {
+        const json& w = o["wrap"];
+        static const std::vector<std::string> wraps = {"periodic", "clamp", "black", "mirror"};
+        if (!out.mipmap)
+            throw Error(pointer + "/wrap", "wrap is recorded in MIP-mapped textures only (a .tx file, or \"mipmap\": true)");
+        if (!w.is_string() || std::find(wraps.begin(), wraps.end(), w.get<std::string>()) == wraps.end())
+            throw Error(pointer + "/wrap", "expected \"periodic\", \"clamp\", \"black\" or \"mirror\", got " +
+                                               describeJson(w) +
+                                               (w.is_string() ? didYouMean(closestMatch(w.get<std::string>(), wraps)) : ""));
+        out.wrap = w.get<std::string>();
+        out.wrapGiven = true;
+    }
+    if (out.kind == OutputSpec::Kind::Channels) {
+        const json& cs = o["channels"];
+        const std::string cp = pointer + "/channels";
+        const int most = f->rgbOnly ? 3 : f->maxChannels;
+        if (!cs.is_array() || cs.empty() || cs.size() > 4)
+            throw Error(cp, "expected an array of 1 to 4 channels, each a node name, NODE.r/.g/.b or "
+                            "{\"node\": ..., \"name\": ...}, got " + describeJson(cs));
+        if (int(cs.size()) > most || (!f->alpha && (cs.size() == 2 || cs.size() == 4)))
+            throw Error(cp, ext + " files hold " + (f->rgbOnly ? "exactly three channels (RGB)" : "grey or RGB, no alpha") +
+                                 ", not " + std::to_string(cs.size()));
+        if (f->rgbOnly && cs.size() != 3) throw Error(cp, ext + " files hold exactly three channels (RGB), not " +
+                                                              std::to_string(cs.size()));
+        const auto& names = positionalNames(cs.size());
+        for (size_t i = 0; i < cs.size(); ++i) {
+            const std::string ip = cp + "/" + std::to_string(i);
+            OutputChannel ch;
+            ch.name = names[i];
+            if (cs[i].is_object()) {
+                checkKeys(cs[i], ip, {"node", "name"}, "a channel");
+                if (!cs[i].contains("node")) throw Error(ip, "a channel needs \"node\"");
+                parseSource(cs[i]["node"], ip + "/node", ch);
+                if (cs[i].contains("name")) {
+                    const json& n = cs[i]["name"];
+                    if (!n.is_string() || n.get<std::string>().empty())
+                        throw Error(ip + "/name", "expected a channel name, got " + describeJson(n));
+                    if (!f->layers && n.get<std::string>() != names[i])
+                        throw Error(ip + "/name", ext + " files name their channels by position (" +
+                                                      [&] {
+                                                          std::string l;
+                                                          for (auto& x : names) l += (l.empty() ? "" : ", ") + x;
+                                                          return l;
+                                                      }() +
+                                                      "); other names need .exr");
+                    ch.name = n.get<std::string>();
+                }
+            } else {
+                parseSource(cs[i], ip, ch);
+            }
+            ch.dtype = out.dtype;
+            out.channelMap.push_back(ch);
+        }
+        for (size_t i = 0; i < out.channelMap.size(); ++i)
+            for (size_t j = 0; j < i; ++j)
+                if (out.channelMap[i].name == out.channelMap[j].name)
+                    throw Error(cp + "/" + std::to_string(i), "two channels are named \"" + out.channelMap[i].name + "\"");
+    } else if (out.kind == OutputSpec::Kind::Layers) {
+        const json& ls = o["layers"];
+        const std::string lp = pointer + "/layers";
+        if (!f->layers) throw Error(lp, "layers are an OpenEXR feature; use a .exr file");
+        if (!ls.is_object() || ls.empty())
+            throw Error(lp, "expected an object of layers, {\"NAME\": node or {\"node\": ..., \"dtype\": ...}}, got " +
+                                describeJson(ls));
+        for (auto it = ls.begin(); it != ls.end(); ++it) {
+            const std::string ip = lp + "/" + pointerEscape(it.key());
+            if (!validLayerName(it.key()))
+                throw Error(ip, "a layer name is letters, digits, _ and - (OpenEXR's layer.channel naming), got \"" +
+                                    it.key() + "\"");
+            OutputChannel ch;
+            ch.name = it.key();  // compile appends .Y or .R/.G/.B
+            ch.dtype = out.dtype;
+            if (it.value().is_object()) {
+                checkKeys(it.value(), ip, {"node", "dtype"}, "a layer");
+                if (!it.value().contains("node")) throw Error(ip, "a layer needs \"node\"");
+                parseSource(it.value()["node"], ip + "/node", ch);
+                if (it.value().contains("dtype")) ch.dtype = parseDTypeAt(it.value()["dtype"], ip + "/dtype", *f, out.file);
+            } else {
+                parseSource(it.value(), ip, ch);
+            }
+            out.channelMap.push_back(ch);
+        }
+        // The file's dtype is its widest channel's.
+        for (auto& ch : out.channelMap)
+            if (io::dtypeBytes(ch.dtype) > io::dtypeBytes(out.dtype)) out.dtype = ch.dtype;
     }
     return out;
 }
@@ -398,24 +537,104 @@ static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const 
     shared.mappingList = &cg->mappings;
     shared.inputFiles = &cg->inputFiles;
     Compiler compiler(shared, cg->program);
-    for (OutputSpec& o : outputs) {
-        const json& nodes = doc.contains("nodes") ? doc["nodes"] : json::object();
-        if (!nodes.contains(o.node)) {
-            std::vector<std::string> names;
-            for (auto it = nodes.begin(); it != nodes.end(); ++it) names.push_back(it.key());
-            throw Error(o.pointer + (o.pointer == "--node" ? "" : "/node"),
-                        "no node named \"" + o.node + "\"" + didYouMean(closestMatch(o.node, names)));
-        }
-        Input in = compiler.texture(json(o.node), o.pointer + "/node");
-        o.channels = in.channels;
-        const json& node = nodes[o.node];
-        if (node.is_object() && node.contains("type") && node["type"].is_string())
-            if (const NodeType* t = registry.texture(node["type"].get<std::string>()); t && t->linearData && !o.encodingGiven)
-                o.srgb = false;
+    const json& nodes = doc.contains("nodes") ? doc["nodes"] : json::object();
+    std::map<std::string, std::pair<size_t, Input>> roots;  // node name → its root: one root per node
+    auto rootOf = [&](const std::string& name, const std::string& pointer) -> std::pair<size_t, Input> {
+        if (auto r = roots.find(name); r != roots.end()) return r->second;
+        Input in = compiler.texture(json(name), pointer);
+        roots[name] = {cg->program.rootCount(), in};
         cg->program.addRoot(in);
+        return roots[name];
+    };
+    auto isNode = [&](const std::string& name) { return nodes.contains(name); };
+    auto noSuchNode = [&](const std::string& name, const std::string& pointer) {
+        std::vector<std::string> names;
+        for (auto it = nodes.begin(); it != nodes.end(); ++it) names.push_back(it.key());
+        throw Error(pointer, "no node named \"" + name + "\"" + didYouMean(closestMatch(name, names)));
+    };
+    for (OutputSpec& o : outputs) {
+        if (o.kind == OutputSpec::Kind::Node) {
+            if (!isNode(o.node)) noSuchNode(o.node, o.pointer + (o.pointer == "--node" ? "" : "/node"));
+            auto [root, in] = rootOf(o.node, o.pointer + "/node");
+            o.channels = in.channels;
+            const json& node = nodes[o.node];
+            if (node.is_object() && node.contains("type") && node["type"].is_string())
+                if (const NodeType* t = registry.texture(node["type"].get<std::string>()); t && t->linearData && !o.encodingGiven)
+                    o.srgb = false;
+            const std::vector<std::string> names = in.channels == 3 ? std::vector<std::string>{"R", "G", "B"}
+                                                                    : std::vector<std::string>{"Y"};
+            o.channelMap.clear();
+            for (int c = 0; c < in.channels; ++c)
+                o.channelMap.push_back({names[size_t(c)], o.node, o.node, c, o.pointer, root, o.dtype});
+            continue;
+        }
+        // Packed or layered: resolve each source to a node and a component.
+        std::vector<OutputChannel> resolved;
+        for (OutputChannel ch : o.channelMap) {
+            int component = -1;
+            if (!isNode(ch.node)) {
+                const auto dot = ch.node.rfind('.');
+                const std::string suffix = dot == std::string::npos ? "" : ch.node.substr(dot + 1);
+                static const std::string rgb = "rgbRGB";
+                if (dot == std::string::npos || suffix.size() != 1 || rgb.find(suffix[0]) == std::string::npos ||
+                    !isNode(ch.node.substr(0, dot)))
+                    noSuchNode(ch.node, ch.pointer);
+                component = int(rgb.find(suffix[0]) % 3);
+                ch.node = ch.node.substr(0, dot);
+            }
+            auto [root, in] = rootOf(ch.node, ch.pointer);
+            ch.root = root;
+            if (o.kind == OutputSpec::Kind::Channels) {
+                if (component >= 0 && in.channels == 1)
+                    throw Error(ch.pointer, "\"" + ch.node + "\" is a float node: it has no channel ." +
+                                                std::string(1, "rgb"[component]) + " (name it alone)");
+                if (component < 0 && in.channels == 3)
+                    throw Error(ch.pointer, "\"" + ch.node + "\" is RGB: name one of its channels (" + ch.node + ".r, " +
+                                                ch.node + ".g or " + ch.node + ".b)");
+                ch.component = component < 0 ? 0 : component;
+                resolved.push_back(ch);
+            } else if (component >= 0 || in.channels == 1) {
+                // A layer of one channel: LAYER.Y, OpenEXR's name for a lone channel.
+                ch.component = component < 0 ? 0 : component;
+                ch.name += ".Y";
+                resolved.push_back(ch);
+            } else {
+                for (int c = 0; c < 3; ++c) {
+                    OutputChannel one = ch;
+                    one.component = c;
+                    one.name += std::string(".") + "RGB"[c];
+                    resolved.push_back(one);
+                }
+            }
+        }
+        if (int(resolved.size()) > io::kMaxFileChannels)
+            throw Error(o.pointer + "/layers", "the layers hold " + std::to_string(resolved.size()) +
+                                                   " channels, over " + std::to_string(io::kMaxFileChannels) + " a file may have");
+        o.channelMap = std::move(resolved);
+        o.channels = int(o.channelMap.size());
     }
+    for (OutputSpec& o : outputs)
+        if (o.mipmap && !o.wrapGiven) o.wrap = shared.tileable ? "periodic" : "clamp";
+    cg->tileable = shared.tileable;
     cg->outputs = std::move(outputs);
     return cg;
+}
+
+}  // namespace texbake
+
+namespace texbake {
+
+std::string OutputSpec::sourceLabel() const {
+    if (kind == Kind::Node) return node;
+    // R=ao,G=rough,B=metal.g or height=h,normal=n: the names as the graph gives them.
+    std::string s, last;
+    for (const OutputChannel& c : channelMap) {
+        const std::string name = kind == Kind::Layers ? c.name.substr(0, c.name.rfind('.')) : c.name;
+        if (kind == Kind::Layers && name == last) continue;
+        s += (s.empty() ? "" : ",") + name + "=" + c.source;
+        last = name;
+    }
+    return s;
 }
 
 }  // namespace texbake

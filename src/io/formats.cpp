@@ -8,13 +8,15 @@ const std::vector<ImageFormat>& imageFormats() {
     using D = DType;
     static const std::vector<ImageFormat> formats = {
         {"PNG", "png", {".png"}, {D::UInt8, D::UInt16}, true},
-        {"JPEG", "jpeg", {".jpg", ".jpeg"}, {D::UInt8}},
+        {"JPEG", "jpeg", {".jpg", ".jpeg"}, {D::UInt8}, false, "", false, false, 0, 3, false},
         // Debian 12's OpenImageIO writes a TIFF asked for half as 32-bit
         // float: half is refused rather than silently doubled.
         {"TIFF", "tiff", {".tif", ".tiff"}, {D::UInt8, D::UInt16, D::Float}, false, "", false, true},
-        {"OpenEXR", "openexr", {".exr"}, {D::Half, D::Float}, false, "zip", true, true},
+        {"OpenEXR", "openexr", {".exr"}, {D::Half, D::Float}, false, "zip", true, true, 0, kMaxFileChannels},
         // Radiance RGBE holds three channels only: a float node is written as grey RGB.
-        {"HDR", "hdr", {".hdr"}, {D::Float}, false, "", false, false, 3},
+        {"HDR", "hdr", {".hdr"}, {D::Float}, false, "", false, false, 3, 3, false},
+        // A tiled, MIP-mapped TIFF as maketx writes it, for renderers' texture systems.
+        {"TX", "tiff", {".tx"}, {D::UInt8, D::UInt16, D::Float}, false, "", false, true, 0, 4, true, true},
     };
     return formats;
 }

@@ -12,6 +12,9 @@
 
 namespace texbake::io {
 
+/// The most channels one output file may have (a layered EXR).
+constexpr int kMaxFileChannels = 32;
+
 struct ImageFormat {
     const char* name;                     ///< for messages and docs: "PNG"
     const char* oiioName;                 ///< OpenImageIO's format name: "png"
@@ -19,9 +22,12 @@ struct ImageFormat {
     std::vector<DType> dtypes;            ///< what it can hold; the first is the default
     bool compressionLevel = false;        ///< takes "compression" (a zlib level 0-9)
     const char* fileCompression = "";     ///< the codec texbake asks for, if any ("zip" for EXR)
-    bool layers = false;                  ///< can hold named channel layers
-    bool mipmaps = false;                 ///< can hold MIP levels / tiles
+    bool layers = false;                  ///< can hold named channels and layers ("layers", channel names)
+    bool mipmaps = false;                 ///< can hold MIP levels / tiles ("mipmap": true)
     int rgbOnly = 0;                      ///< 3: the format holds exactly three channels
+    int maxChannels = 4;                  ///< the most channels a file holds
+    bool alpha = true;                    ///< holds a fourth (alpha) channel
+    bool alwaysMipmap = false;            ///< always written tiled and MIP-mapped (.tx)
 };
 
 /// Every format texbake writes, in the order the docs list them.
@@ -30,7 +36,7 @@ const std::vector<ImageFormat>& imageFormats();
 /// The format of a file name by its extension (case-insensitive), or null.
 const ImageFormat* formatForPath(const std::filesystem::path& file);
 
-/// ".png, .jpg, .tif, .exr or .hdr" (each format's first extension), for
+/// ".png, .jpg, .tif, .exr, .hdr or .tx" (each format's first extension), for
 /// messages and the schema.
 std::string extensionList();
 /// The file's extension in lower case, with the dot.

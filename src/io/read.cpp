@@ -81,7 +81,11 @@ std::unique_ptr<OIIO::ImageInput> openForReading(const std::string& path, const 
     std::string error;
     {
         LibraryOutputQuiet quiet;
-        in = OIIO::ImageInput::open(path);
+        // Values as stored: a fourth channel is data (a packed mask), not a
+        // coverage to multiply the others by (OIIO premultiplies by default).
+        OIIO::ImageSpec config;
+        config.attribute("oiio:UnassociatedAlpha", 1);
+        in = OIIO::ImageInput::open(path, &config);
         if (!in) error = OIIO::geterror();
     }
     if (!in) throw Error(where, what + ": " + reason(error));
