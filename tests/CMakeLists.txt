@@ -14,6 +14,7 @@ add_executable(texbake_tests
   test_engine.cpp
   test_normalmap.cpp
   test_outputs.cpp
+  test_tiling.cpp
   in_process.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

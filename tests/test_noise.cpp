@@ -251,3 +251,87 @@ TEST_CASE("on the windy waves at the horizon, the octave clamp has lower RMSE ag
     MESSAGE("windy waves 160x120, RMSE vs --reference --spp 256: octave clamp " << clamp << ", no clamp " << none);
     CHECK(clamp < none);
 }
+
+TEST_CASE("noise and fbm gradients are analytic: they equal fine central differences of the same noise") {
+    // Independent reference: the symmetric difference (f(p + h) − f(p − h)) / 2h
+    // of the noise itself. Its own error at h = 1e-3: h²·f‴/6 ≈ 2e-5 and the
+    // float noise's rounding (≈ 1e-6) over 2h ≈ 5e-4, so 2e-3 bounds it.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> coord(-40, 40);
+    for (NoiseVariant variant : {NoiseVariant::Perlin, NoiseVariant::Pbrt}) {
+        const NoiseLattice& l = noiseLattice(3, variant);
+        for (const NoisePeriod& per : {NoisePeriod{}, NoisePeriod{5, 7, 3}}) {
+            double worst = 0;
+            for (int k = 0; k < 2000; ++k) {
+                const double x = coord(rng), y = coord(rng), z = coord(rng), h = 1e-3;
+                const NoiseGradient g = noiseGradient(l, x, y, z, per);
+                const double cx = (double(noise(l, x + h, y, z, per)) - noise(l, x - h, y, z, per)) / (2 * h);
+                const double cy = (double(noise(l, x, y + h, z, per)) - noise(l, x, y - h, z, per)) / (2 * h);
+                const double cz = (double(noise(l, x, y, z + h, per)) - noise(l, x, y, z - h, per)) / (2 * h);
+                worst = std::max({worst, std::abs(g.dx - cx), std::abs(g.dy - cy), std::abs(g.dz - cz)});
+            }
+            MESSAGE("noise gradient vs central difference, largest difference " << worst);
+            CHECK(worst < 2e-3);
+        }
+    }
+    // fbm (clamped, with a fractional octave count) and turbulence along a
+    // direction: the octave weights depend on the footprint only, which the
+    // difference keeps fixed.
+    const NoiseLattice& l = noiseLattice(0, NoiseVariant::Perlin);
+    for (bool turbulence : {false, true}) {
+        OctaveSettings s;
+        s.lattice = &l;
+        s.turbulence = turbulence;
+        const size_t n = 500;
+        TexCoord3D tc, plus, minus, along;
+        for (auto* t : {&tc, &plus, &minus, &along}) t->resize(n);
+        // h = 1e-3: the difference's error is about h²·Σ ωᵏ λᵏ³ f‴ / 6 plus
+        // five octaves' float rounding over 2h, a few 1e-3 at the slopes here.
+        const double h = 1e-3;
+        const double dir[3] = {0.6, -0.3, 0.45};
+        for (size_t i = 0; i < n; ++i) {
+            const double p[3] = {coord(rng), coord(rng), coord(rng)};
+            for (auto* t : {&tc, &plus, &minus}) {
+                const double sgn = t == &plus ? 1 : t == &minus ? -1 : 0;
+                t->p.x[i] = p[0] + sgn * h * dir[0];
+                t->p.y[i] = p[1] + sgn * h * dir[1];
+                t->p.z[i] = p[2] + sgn * h * dir[2];
+                // A footprint of 2^−5.6: 4.6 octaves, the fifth faded in.
+                t->dpdx.x[i] = t->dpdy.y[i] = float(std::exp2(-5.6));
+                t->dpdx.y[i] = t->dpdx.z[i] = t->dpdy.x[i] = t->dpdy.z[i] = 0;
+            }
+            along.dpdx.x[i] = float(dir[0]);
+            along.dpdx.y[i] = float(dir[1]);
+            along.dpdx.z[i] = float(dir[2]);
+            along.dpdy.x[i] = along.dpdy.y[i] = along.dpdy.z[i] = 0;
+        }
+        std::vector<float> fp(n), fm(n), du(n), dv(n);
+        OctaveScratch w;
+        octaveSum(s, plus, 1.0, fp.data(), n, w);
+        octaveSum(s, minus, 1.0, fm.data(), n, w);
+        octaveSumGradient(s, tc, 1.0, along, du.data(), dv.data(), n);
+        double worst = 0, scale = 0;
+        int compared = 0;
+        for (size_t i = 0; i < n; ++i) {
+            if (turbulence) {
+                // |noise| has a crease where an octave's noise is 0: compare
+                // only where no octave is that close to 0 within the step.
+                bool smooth = true;
+                double lambda = 1;
+                for (int k = 0; k < 5; ++k, lambda *= 1.99)
+                    smooth = smooth && std::abs(noise(l, tc.p.x[i] * lambda, tc.p.y[i] * lambda, tc.p.z[i] * lambda)) > 0.05;
+                if (!smooth) continue;
+            }
+            const double central = (double(fp[i]) - fm[i]) / (2 * h);
+            worst = std::max(worst, std::abs(du[i] - central));
+            scale = std::max(scale, std::abs(central));
+            CHECK(dv[i] == 0.0f);  // ∂p/∂v was zero
+            ++compared;
+        }
+        MESSAGE(std::string(turbulence ? "turbulence" : "fbm") << " gradient vs central difference over " << compared
+                                                  << " points: largest difference " << worst << " (largest slope " << scale << ")");
+        CHECK(compared > 100);
+        CHECK(worst < 1e-2);
+        CHECK(scale > 1);  // the slopes compared are not trivially small
+    }
+}

@@ -165,3 +165,50 @@ TEST_CASE("a normal map's integer file is linear by default (engines read it as 
         CHECK(int(px[2]) == 255);
     }
 }
+
+TEST_CASE("normalmap of noise heights uses their analytic derivatives: equal to central differences of the same heights") {
+    // "scale" by 1 has no analytic derivative, so the same height through it
+    // takes the central-difference path (step: half a pixel's footprint in
+    // u). The two agree to the central difference's own error, which shrinks
+    // as the pixels do (δ² · h‴): compared at two resolutions.
+    auto compare = [](const std::string& height, int res, double* mean = nullptr) {
+        const std::string base = R"({"m": {"type": "mapping", "kind": "solid", "transform": [{"scale": 3}]},
+                                     "h": )" + height + ",";
+        const auto analytic = normals(base + R"("n": {"type": "normalmap", "height": "h", "strength": 0.05}})", res, res);
+        const auto central = normals(base + R"("s": {"type": "scale", "tex1": "h", "tex2": 1},
+                                     "n": {"type": "normalmap", "height": "s", "strength": 0.05}})", res, res);
+        double worst = 0, sum = 0;
+        for (size_t i = 0; i < analytic.size(); ++i) {
+            worst = std::max(worst, distance(analytic[i], central[i]));
+            sum += distance(analytic[i], central[i]);
+        }
+        if (mean) *mean = sum / double(analytic.size());
+        return worst;
+    };
+    for (const char* h : {R"({"type": "fbm", "mapping": "m", "octaves": 4, "aamode": "none"})",
+                          R"({"type": "noise", "mapping": "m"})",
+                          // (in [−2, 2]: the remap never clamps, its slope 0.25 carries through)
+                          R"({"type": "remap", "tex": {"type": "fbm", "mapping": "m", "octaves": 4}, "in": [-2, 2]})"}) {
+        INFO(std::string(h));
+        const double coarse = compare(h, 96), fine = compare(h, 384);
+        MESSAGE(std::string(h) << ": largest normal difference, analytic vs central, " << coarse << " at 96², " << fine
+                               << " at 384²");
+        CHECK(fine < 0.02);
+        CHECK(fine < coarse / 4);  // the central difference converges to the analytic normal like δ²
+    }
+    // wrinkled's |noise| and a clamping remap have creases, where a central
+    // difference straddling one is not a derivative. Pixels that straddle one
+    // are a share ∝ the pixel size, so the mean difference falls at least
+    // linearly with it.
+    for (const char* h : {R"({"type": "wrinkled", "mapping": "m", "octaves": 3, "aamode": "none"})",
+                          R"({"type": "remap", "tex": {"type": "fbm", "mapping": "m", "octaves": 4}, "in": [-0.4, 0.4]})"}) {
+        INFO(std::string(h));
+        double coarse = 0, fine = 0;
+        compare(h, 96, &coarse);
+        compare(h, 384, &fine);
+        MESSAGE(std::string(h) << ": mean normal difference, analytic vs central, " << coarse << " at 96², " << fine
+                               << " at 384²");
+        CHECK(fine < 0.01);
+        CHECK(fine < coarse / 2);
+    }
+}

@@ -306,6 +306,10 @@ TEST_CASE("texbake schema accepts every graph in data/ and rejects broken ones")
         R"({"version": 1, "resolutoin": [4, 4]})",
         R"({"version": 1, "outputs": [{"node": "a"}]})",
         R"({"version": 1, "nodes": {"i": {"type": "image"}}})",
+        R"({"version": 1, "outputs": [{"channels": ["a", "b", "c", "d", "e"], "file": "x.png"}]})",
+        R"({"version": 1, "outputs": [{"node": "a", "channels": ["a"], "file": "x.png"}]})",
+        R"({"version": 1, "outputs": [{"layers": {"h": {"node": "h", "dtype": "uint8"}}, "file": "x.exr"}]})",
+        R"({"version": 1, "outputs": [{"node": "a", "file": "x.tx", "wrap": "repeat"}]})",
     };
     for (const char* b : broken) {
         INFO(b);

@@ -16,6 +16,10 @@ class Mapping {
     virtual void map2D(const SampleBatch&, TexCoord2D&) const {}
     /// 3D mappings: fills the texture-space point and its differentials.
     virtual void map3D(const SampleBatch&, TexCoord3D&) const {}
+    /// The differentials out are the Jacobian times the differentials in,
+    /// whatever their size (uv, planar, solid); the spherical and
+    /// cylindrical mappings clamp theirs to one period, so they are not.
+    virtual bool differentialsLinear() const { return true; }
 };
 
 }  // namespace texbake

@@ -38,6 +38,13 @@ struct NoisePeriod {
 /// is in [0, 1). A non-finite coordinate gives 0 (the value at lattice points).
 float noise(const NoiseLattice& lattice, double x, double y, double z, const NoisePeriod& period = {});
 
+/// The exact gradient of noise() at a point (∂/∂x, ∂/∂y, ∂/∂z); zero
+/// where noise() gives 0 for a non-finite coordinate.
+struct NoiseGradient {
+    double dx = 0, dy = 0, dz = 0;
+};
+NoiseGradient noiseGradient(const NoiseLattice& lattice, double x, double y, double z, const NoisePeriod& period = {});
+
 /// Noise at n points.
 void noise(const NoiseLattice& lattice, const double* x, const double* y, const double* z, float* out, size_t n,
            const NoisePeriod& period = {});

@@ -103,6 +103,15 @@ class TextureNode {
     /// scratch, not once per batch.
     virtual bool isConstant() const { return false; }
 
+    /// Analytic derivatives of a float node along the surface (for
+    /// normalmap): true if evalSurfaceGradient can give them. `program` is
+    /// the one this node is a step of, to reach its inputs' nodes.
+    virtual bool hasSurfaceGradient(const Program& /*program*/) const { return false; }
+    /// The node's value (as eval gives it) and its exact ∂/∂u, ∂/∂v over the
+    /// batch. Only called where hasSurfaceGradient said true.
+    virtual void evalSurfaceGradient(EvalContext& /*ctx*/, const Program& /*program*/, const SampleBatch& /*batch*/,
+                                     float* /*value*/, float* /*ddu*/, float* /*ddv*/) const {}
+
   private:
     int channels_ = 1;
 };
@@ -146,6 +155,9 @@ class Program {
     int rootChannels(size_t root) const { return roots_[root].channels; }
     size_t stepCount() const { return steps_.size(); }
     const Step& step(size_t i) const { return steps_[i]; }
+    Input root(size_t i) const { return roots_[i]; }
+    /// The node writing `in`'s slot.
+    const TextureNode& nodeOf(Input in) const { return *steps_[size_t(in.slot)].node; }
 
     // Construction (used by the compiler).
     Input addStep(std::unique_ptr<TextureNode> node, std::string pointer);

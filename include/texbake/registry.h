@@ -65,6 +65,9 @@ struct NodeType {
     /// The node yields data, not colour (normal maps): integer files of it are
     /// written linear unless the output asks for sRGB.
     bool linearData = false;
+    /// Parameters other nodes of its family take that this one cannot,
+    /// with why (rings and wood are centred: no `period`), for the error.
+    std::vector<std::pair<std::string, std::string>> refusedParams;
 
     const ParamSpec* param(const std::string& key) const;
 };

@@ -24,6 +24,30 @@ void addInfo(CLI::App& app, int& status) {
             const OIIO::ImageSpec& spec = in->spec();
             nlohmann::ordered_json j = {{"file", f}, {"width", spec.width}, {"height", spec.height},
                                         {"channels", spec.nchannels}, {"dtype", spec.format.c_str()}};
+            // Names and, where they differ, each channel's type (a layered EXR).
+            std::vector<std::string> names, types;
+            std::string described;
+            for (int c = 0; c < spec.nchannels; ++c) {
+                names.push_back(spec.channel_name(c));
+                types.push_back(spec.channelformat(c).c_str());
+                described += (c ? ", " : "") + names.back() + (spec.channelformats.empty() ? "" : " " + types.back());
+            }
+            j["channel_names"] = names;
+            j["channel_types"] = types;
+            // MIP levels: OpenEXR's of subimage 0, or TIFF's subimages as maketx writes them.
+            int levels = 1;
+            if (spec.tile_width > 0) {
+                while (in->seek_subimage(0, levels)) ++levels;
+                if (levels == 1)
+                    while (in->seek_subimage(levels, 0)) ++levels;
+                in->seek_subimage(0, 0);
+            }
+            j["tile"] = {spec.tile_width, spec.tile_height};
+            j["mip_levels"] = levels;
+            std::string layout = spec.tile_width > 0 ? ", tiles " + std::to_string(spec.tile_width) + "x" +
+                                                           std::to_string(spec.tile_height) +
+                                                           (levels > 1 ? ", " + std::to_string(levels) + " MIP levels" : "")
+                                                     : "";
             nlohmann::ordered_json prov = nlohmann::ordered_json::object();
             for (const auto& p : spec.extra_attribs) {
                 std::string name = p.name().string();
@@ -40,7 +64,8 @@ void addInfo(CLI::App& app, int& status) {
             all.push_back(j);
             if (!*json) {
                 std::cout << f << ": " << spec.width << "x" << spec.height << ", " << spec.nchannels << " channel"
-                          << (spec.nchannels == 1 ? "" : "s") << ", " << spec.format.c_str() << "\n";
+                          << (spec.nchannels == 1 ? "" : "s") << " (" << described << "), " << spec.format.c_str()
+                          << layout << "\n";
                 if (prov.empty()) std::cout << "  (no texbake provenance)\n";
                 for (auto it = prov.begin(); it != prov.end(); ++it)
                     std::cout << "  " << it.key() << ": "

@@ -107,6 +107,8 @@ void checkNode(const Graph& g, const Registry& r, const json& node, const std::s
         std::string kp = pointer + "/" + pointerEscape(key);
         const ParamSpec* spec = type.param(key);
         if (!spec) {
+            for (auto& [name, why] : type.refusedParams)
+                if (name == key) throw Error(kp, type.name + " takes no " + key + ": " + why);
             std::vector<std::string> names;
             for (auto& p : type.params) names.push_back(p.name);
             std::string what = type.isMapping ? "mapping kind " + type.name : type.name;
@@ -132,6 +134,14 @@ class ConstantNode final : public TextureNode {
             for (size_t i = 0; i < b.n; ++i) out.c[c][i] = value_[c];
     }
     bool isConstant() const override { return true; }
+    bool hasSurfaceGradient(const Program&) const override { return value_.size() == 1; }
+    void evalSurfaceGradient(EvalContext&, const Program&, const SampleBatch& b, float* value, float* ddu,
+                             float* ddv) const override {
+        for (size_t i = 0; i < b.n; ++i) {
+            value[i] = value_[0];
+            ddu[i] = ddv[i] = 0;
+        }
+    }
 
   private:
     std::vector<float> value_;

@@ -70,6 +70,7 @@ enum class SphericalLayout { Pbrt, LatLong };
 
 class SphericalMapping final : public Mapping {
   public:
+    bool differentialsLinear() const override { return false; }
     /// `latlong`: longitude on s, latitude on t (north pole at t = 1, the
     /// image's top row), as equirectangular images are stored; otherwise
     /// pbrt's (θ/π, φ/2π).
@@ -119,6 +120,7 @@ class SphericalMapping final : public Mapping {
 
 class CylindricalMapping final : public Mapping {
   public:
+    bool differentialsLinear() const override { return false; }
     explicit CylindricalMapping(Transform t) : textureFromSurface_(t) {}
     bool is3D() const override { return false; }
     void map2D(const SampleBatch& b, TexCoord2D& tc) const override {

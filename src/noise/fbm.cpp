@@ -31,6 +31,52 @@ void octaveSum(const OctaveSettings& s, const TexCoord3D& tc, double scale, floa
                            n);
 }
 
+void octaveSumGradient(const OctaveSettings& s, const TexCoord3D& tc, double scale, const TexCoord3D& along,
+                       float* ddu, float* ddv, size_t n) {
+    const float sc2 = float(scale * scale);
+    auto smooth = [](float x) {  // the kernels' smoothStep(0.3, 0.7, x)
+        float t = std::clamp((x - 0.3f) / 0.4f, 0.0f, 1.0f);
+        return t * t * (3 - 2 * t);
+    };
+    const double lacunarity = s.lacunarity();
+    for (size_t i = 0; i < n; ++i) {
+        float nk = float(s.maxOctaves);
+        if (s.clamp) {
+            float dx2 = (tc.dpdx.x[i] * tc.dpdx.x[i] + tc.dpdx.y[i] * tc.dpdx.y[i] + tc.dpdx.z[i] * tc.dpdx.z[i]) * sc2;
+            float dy2 = (tc.dpdy.x[i] * tc.dpdy.x[i] + tc.dpdy.y[i] * tc.dpdy.y[i] + tc.dpdy.z[i] * tc.dpdy.z[i]) * sc2;
+            nk = octaveCount(dx2, dy2, s.maxOctaves);
+        }
+        const float fl = std::floor(nk);
+        double gx = 0, gy = 0, gz = 0, lambda = scale, amp = 1;
+        NoisePeriod per = s.period;
+        for (int k = 0; k < s.maxOctaves && float(k) <= fl; ++k) {
+            const bool full = float(k) < fl;
+            const double weight = full ? 1.0 : double(smooth(nk - fl));  // the partial octave fades in
+            if (weight != 0) {
+                const double x = tc.p.x[i] * lambda, y = tc.p.y[i] * lambda, z = tc.p.z[i] * lambda;
+                NoiseGradient g = noiseGradient(*s.lattice, x, y, z, per);
+                double f = amp * weight * lambda;  // d/dp of noise(λ p) is λ ∇noise
+                if (s.turbulence) {
+                    const float v = noise(*s.lattice, x, y, z, per);
+                    f *= v > 0 ? 1 : v < 0 ? -1 : 0;
+                }
+                gx += f * g.dx;
+                gy += f * g.dy;
+                gz += f * g.dz;
+            }
+            lambda *= lacunarity;
+            amp *= s.omega;
+            if (per.any()) {
+                per.x *= 2;
+                per.y *= 2;
+                per.z *= 2;
+            }
+        }
+        ddu[i] = float(gx * along.dpdx.x[i] + gy * along.dpdx.y[i] + gz * along.dpdx.z[i]);
+        ddv[i] = float(gx * along.dpdy.x[i] + gy * along.dpdy.y[i] + gz * along.dpdy.z[i]);
+    }
+}
+
 void fbm(const NoiseLattice& lattice, const double* x, const double* y, const double* z, float* out, size_t n,
          int octaves, double lacunarity, float omega) {
     OctaveSettings s;

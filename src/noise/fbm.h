@@ -32,6 +32,15 @@ struct OctaveScratch {
 /// double-counted octave fixed).
 void octaveSum(const OctaveSettings& s, const TexCoord3D& tc, double scale, float* out, size_t n, OctaveScratch& w);
 
+/// The exact derivatives of octaveSum's result along the surface: with
+/// `along.dpdx` = ∂p/∂u and `along.dpdy` = ∂p/∂v (texture space), ddu[i] =
+/// ∇(sum) · ∂p/∂u, likewise ddv. The octave weights (the clamp) depend on the
+/// footprint, not on p, so they are constants here; turbulence's |noise|
+/// differentiates to sign(noise)·∇noise, its stand-in mean for finer octaves
+/// to 0. The gradient of each octave is noiseGradient's, analytic.
+void octaveSumGradient(const OctaveSettings& s, const TexCoord3D& tc, double scale, const TexCoord3D& along,
+                       float* ddu, float* ddv, size_t n);
+
 /// The number of octaves a footprint allows: clamp(−1 − ½·log2(max(|dpdx|², |dpdy|²)), 0, maxOctaves).
 /// Zero differentials give maxOctaves; huge or NaN ones give 0.
 float octaveCount(float dx2, float dy2, int maxOctaves);

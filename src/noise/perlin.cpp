@@ -50,7 +50,53 @@ inline float noiseAt(const uint8_t* P, double px, double py, double pz, const No
     return r + 0.0f;  // −0 → +0: kernels that form gradients differently agree on every bit
 }
 
+/// The exact gradient of noiseAt: the noise is Σ over the cell's eight
+/// corners of W(x)·W(y)·W(z)·(g · (p − corner)), with W the fade weights
+/// (1 − fade, fade) and g the corner's gradient (the lattice's table: Grad
+/// is linear in its offset); its derivative along x is Σ W·W·W·g.x plus
+/// fade′(x)·(the x difference of the corner terms), fade′(t) = 30 t² (t − 1)².
+NoiseGradient gradientAt(const NoiseLattice& l, double px, double py, double pz, const NoisePeriod& per) {
+    int X, Y, Z, X1, Y1, Z1;
+    float fx, fy, fz;
+    if (!split(px, per.x, X, X1, fx) || !split(py, per.y, Y, Y1, fy) || !split(pz, per.z, Z, Z1, fz)) return {};
+    const uint8_t* P = l.perm;
+    const double x = fx, y = fy, z = fz;
+    auto fadeD = [](double t) { return t * t * t * (t * (t * 6 - 15) + 10); };
+    auto fadeDeriv = [](double t) { return 30 * t * t * (t - 1) * (t - 1); };
+    const double u = fadeD(x), v = fadeD(y), w = fadeD(z);
+    const double du = fadeDeriv(x), dv = fadeDeriv(y), dw = fadeDeriv(z);
+    const int A = P[X] + Y, B = P[X1] + Y, AY1 = P[X] + Y1, BY1 = P[X1] + Y1;
+    const int dz = Z1 - Z;
+    // Corner hashes as noiseAt forms them, [i][j][k] by the +1 offsets.
+    const int hash[8] = {P[P[A] + Z], P[P[A] + Z + dz], P[P[AY1] + Z], P[P[AY1] + Z + dz],
+                         P[P[B] + Z], P[P[B] + Z + dz], P[P[BY1] + Z], P[P[BY1] + Z + dz]};
+    double d[8], gx[8], gy[8], gz[8];
+    for (int c = 0; c < 8; ++c) {
+        const int h = hash[c] & 15, i = c >> 2, j = (c >> 1) & 1, k = c & 1;
+        gx[c] = l.gradient[0][h];
+        gy[c] = l.gradient[1][h];
+        gz[c] = l.gradient[2][h];
+        d[c] = gx[c] * (x - i) + gy[c] * (y - j) + gz[c] * (z - k);
+    }
+    auto lerpD = [](double t, double a, double b) { return a + t * (b - a); };
+    // Trilinear blends of the corner values a[8]: along z, then y, then x.
+    auto blend = [&](const double* a) {
+        return lerpD(u, lerpD(v, lerpD(w, a[0], a[1]), lerpD(w, a[2], a[3])),
+                     lerpD(v, lerpD(w, a[4], a[5]), lerpD(w, a[6], a[7])));
+    };
+    NoiseGradient g;
+    g.dx = blend(gx) + du * (lerpD(v, lerpD(w, d[4], d[5]), lerpD(w, d[6], d[7])) -
+                             lerpD(v, lerpD(w, d[0], d[1]), lerpD(w, d[2], d[3])));
+    g.dy = blend(gy) + dv * lerpD(u, lerpD(w, d[2], d[3]) - lerpD(w, d[0], d[1]), lerpD(w, d[6], d[7]) - lerpD(w, d[4], d[5]));
+    g.dz = blend(gz) + dw * lerpD(u, lerpD(v, d[1] - d[0], d[3] - d[2]), lerpD(v, d[5] - d[4], d[7] - d[6]));
+    return g;
+}
+
 }  // namespace
+
+NoiseGradient noiseGradient(const NoiseLattice& l, double x, double y, double z, const NoisePeriod& per) {
+    return gradientAt(l, x, y, z, per);
+}
 
 const NoiseLattice& noiseLattice(int64_t seed, NoiseVariant variant) {
     static std::mutex mutex;

@@ -40,6 +40,25 @@ class RemapNode final : public TextureNode {
             }
         }
     }
+    bool hasSurfaceGradient(const Program& p) const override {
+        return in_.channels == 1 && p.nodeOf(in_).hasSurfaceGradient(p);
+    }
+    void evalSurfaceGradient(EvalContext& ctx, const Program& p, const SampleBatch& batch, float* value, float* ddu,
+                             float* ddv) const override {
+        p.nodeOf(in_).evalSurfaceGradient(ctx, p, batch, value, ddu, ddv);
+        for (size_t i = 0; i < batch.n; ++i) {
+            const float x = value[i];
+            float v = x == inLo_ ? outLo_ : x == inHi_ ? outHi_ : k_ * x + offset_;
+            float d = k_;  // the slope; 0 where the clamp holds the value
+            if (clamp_ && !(v >= lo_ && v <= hi_)) {
+                v = std::isnan(v) ? lo_ : std::min(std::max(v, lo_), hi_);
+                d = 0;
+            }
+            value[i] = v;
+            ddu[i] *= d;
+            ddv[i] *= d;
+        }
+    }
 
   private:
     Input in_;

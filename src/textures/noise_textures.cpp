@@ -19,15 +19,7 @@ OctaveSettings octaveSettings(NodeBuilder& b) {
     // pbrt's turbulence substitutes 0.2 for the clamped octaves; match it
     // for the pbrt variant, use the measured mean for Perlin's.
     s.absMean = s.lattice->variant == NoiseVariant::Pbrt ? 0.2f : kAbsNoiseMean;
-    Vec3 per = b.vec3("period");
-    int64_t* dst[3] = {&s.period.x, &s.period.y, &s.period.z};
-    for (int k = 0; k < 3; ++k) {
-        double v = per[k];
-        if (v < 0 || v != std::floor(v) || v > 1e12)
-            b.fail("period", "each period is a whole number of lattice cells >= 0 (0: no period), got " +
-                                 nlohmann::json(v).dump());
-        *dst[k] = int64_t(v);
-    }
+    s.period = periodOf(b);
     return s;
 }
 
@@ -50,6 +42,34 @@ class FBmNode final : public OctaveNode {
         OctaveScratch& w = ctx.workspace<OctaveScratch>();
         octaveSum(s_, *tc, 1.0, out.c[0], b.n, w);
     }
+    bool hasSurfaceGradient(const Program&) const override { return mapping_->differentialsLinear(); }
+    void evalSurfaceGradient(EvalContext& ctx, const Program&, const SampleBatch& b, float* value, float* ddu,
+                             float* ddv) const override {
+        Pool<TexCoord3D>::Lease tc(ctx.coords3D());
+        mapping_->map3D(b, *tc);
+        OctaveScratch& w = ctx.workspace<OctaveScratch>();
+        octaveSum(s_, *tc, 1.0, value, b.n, w);  // the value eval gives, to the bit
+        // The mapping carries differentials by its Jacobian: handed ∂p/∂u and
+        // ∂p/∂v (with ∂u = 1, ∂v = 0 and the reverse) in place of the pixel
+        // steps, it returns the texture point's ∂/∂u and ∂/∂v.
+        Pool<SampleBatch>::Lease unit(ctx.batches());
+        *unit = b;
+        for (size_t i = 0; i < b.n; ++i) {
+            unit->dpdx.x[i] = b.dpdu.x[i];
+            unit->dpdx.y[i] = b.dpdu.y[i];
+            unit->dpdx.z[i] = b.dpdu.z[i];
+            unit->dpdy.x[i] = b.dpdv.x[i];
+            unit->dpdy.y[i] = b.dpdv.y[i];
+            unit->dpdy.z[i] = b.dpdv.z[i];
+            unit->dudx[i] = 1;
+            unit->dvdx[i] = 0;
+            unit->dudy[i] = 0;
+            unit->dvdy[i] = 1;
+        }
+        Pool<TexCoord3D>::Lease along(ctx.coords3D());
+        mapping_->map3D(*unit, *along);
+        octaveSumGradient(s_, *tc, 1.0, *along, ddu, ddv, b.n);
+    }
 };
 
 /// pbrt's windy waves: |FBm(0.1 p, 3 octaves)| (wind strength) × FBm(p, 6 octaves) (wave height).
@@ -59,6 +79,9 @@ class WindyNode final : public OctaveNode {
         s_.omega = 0.5f;
         wind_ = s_;
         wind_.maxOctaves = 3;
+        // The wind is FBm of 0.1·p: its lattice repeats after a tenth as many
+        // cells (the builder checks the period is a multiple of 10).
+        wind_.period = {s_.period.x / 10, s_.period.y / 10, s_.period.z / 10};
         s_.maxOctaves = 6;
     }
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
@@ -125,7 +148,7 @@ std::vector<ParamSpec> noiseParams() {
     return {{"mapping", K::Mapping, nullptr, "3D mapping (default: solid, identity)"},
             noiseVariantParam("perlin: Perlin's 2002 reference; pbrt: pbrt-v3/v4's gradients"),
             seedParam(),
-            {"period", K::Vec3, {0, 0, 0}, "lattice period per axis in cells (0: none); octaves then use lacunarity 2"},
+            periodParam("lattice period per axis in cells (0: none); octaves then use lacunarity 2"),
             enumParam<OctaveAA>("aamode", "clamp",
                                 "clamp: octaves limited by the filter width (pbrt); none: all octaves",
                                 {{"clamp", OctaveAA::Clamp}, {"none", OctaveAA::None}})};
@@ -168,14 +191,23 @@ void registerNoiseTextures(Registry& r) {
                s.turbulence = true;
                return std::make_unique<FBmNode>(b.mapping3D(), s);
            }});
-    r.add({"windy", false, "pbrt's windy waves: |FBm(0.1 p, 3 octaves)| · FBm(p, 6 octaves), ω = 0.5", "float",
-           with({}),
+    r.add({"windy", false,
+           "pbrt's windy waves: |FBm(0.1 p, 3 octaves)| · FBm(p, 6 octaves), ω = 0.5; a period must be a multiple "
+           "of 10 cells (the wind's 0.1 p then repeats too)",
+           "float", with({}),
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
-               return std::make_unique<WindyNode>(b.mapping3D(), octaveSettings(b));
+               OctaveSettings s = octaveSettings(b);
+               for (int64_t p : {s.period.x, s.period.y, s.period.z})
+                   if (p % 10)
+                       b.fail("period", "windy's wind is FBm of 0.1·p, which repeats only if each period is a multiple "
+                                        "of 10 cells, got " + nlohmann::json({s.period.x, s.period.y, s.period.z}).dump());
+               return std::make_unique<WindyNode>(b.mapping3D(), s);
            }});
     ParamSpec scale{"scale", K::Float, 1, "scale of the texture space"};
     ParamSpec variation{"variation", K::Float, 0.2, "amplitude of the FBm perturbation"};
-    r.add({"marble", false, "pbrt's marble: sin(scale·p.y + variation·FBm) through pbrt's marble colour spline",
+    r.add({"marble", false,
+           "pbrt's marble: sin(scale·p.y + variation·FBm) through pbrt's marble colour spline; with a period it "
+           "tiles along x and z (its veins run across y, where a sine of p.y cannot repeat over whole cells)",
            "rgb", with({octaves, roughness, scale, variation}),
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                OctaveSettings s = octaveSettings(b);

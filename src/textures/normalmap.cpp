@@ -4,10 +4,12 @@
 //   ∂p'/∂u = ∂p/∂u + ∂h/∂u·n + h·∂n/∂u   (likewise v),
 // the normal is their cross product (on the side of n), expressed in the
 // tangent frame (T = ∂p/∂u normalised, B = n × T, n) or in world space, and
-// encoded 0.5·n + 0.5. The height's derivatives are central differences with
-// pbrt's step, ½(|∂u/∂x| + |∂u/∂y|) (0.0005 where that is 0), so the
-// difference also filters over about a pixel; the height is evaluated at the
-// five points of every sample in one batch.
+// encoded 0.5·n + 0.5. The height's derivatives are analytic where the
+// height node gives them (TextureNode::evalSurfaceGradient: constants, noise,
+// fbm and wrinkled under a linear mapping, remap of those); otherwise
+// central differences with pbrt's step, ½(|∂u/∂x| + |∂u/∂y|) (0.0005 where
+// that is 0), which also filter over about a pixel, the height evaluated at
+// the five points of every sample in one batch.
 
 #include <algorithm>
 #include <cmath>
@@ -29,6 +31,7 @@ class NormalMapNode final : public TextureNode {
     NormalMapNode(std::shared_ptr<const Program> height, float strength, Convention c, NormalSpace s)
         : height_(std::move(height)), strength_(strength), convention_(c), space_(s) {
         setChannels(3);
+        analytic_ = height_->nodeOf(height_->root(0)).hasSurfaceGradient(*height_);
     }
 
     void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
@@ -36,9 +39,21 @@ class NormalMapNode final : public TextureNode {
         if (evalInChunks(ctx, batch, out, 65536 / kPoints,
                          [&](const SampleBatch& part, Channels o) { eval(ctx, part, o); }))
             return;
+        const size_t n = batch.n;
+        const double s = strength_;
+        if (analytic_) {
+            // The height's exact derivatives, at the sample itself.
+            Pool<std::vector<float>>::Lease h(ctx.floats()), hu(ctx.floats()), hv(ctx.floats());
+            h->resize(n);
+            hu->resize(n);
+            hv->resize(n);
+            height_->nodeOf(height_->root(0)).evalSurfaceGradient(ctx, *height_, batch, h->data(), hu->data(),
+                                                                  hv->data());
+            for (size_t i = 0; i < n; ++i) store(batch, i, s * (*h)[i], s * (*hu)[i], s * (*hv)[i], out);
+            return;
+        }
         Pool<SampleBatch>::Lease shifted(ctx.batches());
         Pool<std::vector<float>>::Lease steps(ctx.floats());
-        const size_t n = batch.n;
         steps->resize(2 * n);
         shifted->resize(n * kPoints);
         for (size_t i = 0; i < n; ++i) {
@@ -56,37 +71,41 @@ class NormalMapNode final : public TextureNode {
         for (size_t i = 0; i < n; ++i) {
             const float* hp = H + i * kPoints;
             const double du = (*steps)[2 * i], dv = (*steps)[2 * i + 1];
-            const double s = strength_;
-            const double h0 = s * hp[0], hu = s * (double(hp[1]) - hp[2]) / (2 * du),
-                         hv = s * (double(hp[3]) - hp[4]) / (2 * dv);
-            const Vec3 nn{batch.nrm.x[i], batch.nrm.y[i], batch.nrm.z[i]};
-            const Vec3 pu{batch.dpdu.x[i], batch.dpdu.y[i], batch.dpdu.z[i]};
-            const Vec3 pv{batch.dpdv.x[i], batch.dpdv.y[i], batch.dpdv.z[i]};
-            const Vec3 nu{batch.dndu.x[i], batch.dndu.y[i], batch.dndu.z[i]};
-            const Vec3 nv{batch.dndv.x[i], batch.dndv.y[i], batch.dndv.z[i]};
-            Vec3 ns = cross(pu + nn * hu + nu * h0, pv + nn * hv + nv * h0);
-            const double len = length(ns);
-            // Where the displaced partials are parallel (a pole of the
-            // sphere, where ∂p/∂u = 0): the surface's own normal.
-            ns = len > 1e-30 && std::isfinite(len) ? ns * (1 / len) : nn;
-            if (dot(ns, nn) < 0) ns = ns * -1.0;
-            Vec3 e = ns;
-            if (space_ == NormalSpace::Tangent) {
-                // T along ∂p/∂u; at a pole (∂p/∂u = 0), along ∂p/∂v × n, its limit.
-                Vec3 t = length(pu) > 1e-30 ? pu : cross(pv, nn);
-                const double tl = length(t);
-                t = tl > 1e-30 ? t * (1 / tl) : Vec3{1, 0, 0};
-                const Vec3 b = cross(nn, t);
-                e = {dot(ns, t), dot(ns, b), dot(ns, nn)};
-            }
-            if (convention_ == Convention::DirectX) e.y = -e.y;
-            out.c[0][i] = float(0.5 * e.x + 0.5);
-            out.c[1][i] = float(0.5 * e.y + 0.5);
-            out.c[2][i] = float(0.5 * e.z + 0.5);
+            store(batch, i, s * hp[0], s * (double(hp[1]) - hp[2]) / (2 * du), s * (double(hp[3]) - hp[4]) / (2 * dv),
+                  out);
         }
     }
 
   private:
+    /// The encoded normal of sample i displaced by h0 (= strength·height)
+    /// with derivatives hu, hv.
+    void store(const SampleBatch& batch, size_t i, double h0, double hu, double hv, Channels out) const {
+        const Vec3 nn{batch.nrm.x[i], batch.nrm.y[i], batch.nrm.z[i]};
+        const Vec3 pu{batch.dpdu.x[i], batch.dpdu.y[i], batch.dpdu.z[i]};
+        const Vec3 pv{batch.dpdv.x[i], batch.dpdv.y[i], batch.dpdv.z[i]};
+        const Vec3 nu{batch.dndu.x[i], batch.dndu.y[i], batch.dndu.z[i]};
+        const Vec3 nv{batch.dndv.x[i], batch.dndv.y[i], batch.dndv.z[i]};
+        Vec3 ns = cross(pu + nn * hu + nu * h0, pv + nn * hv + nv * h0);
+        const double len = length(ns);
+        // Where the displaced partials are parallel (a pole of the
+        // sphere, where ∂p/∂u = 0): the surface's own normal.
+        ns = len > 1e-30 && std::isfinite(len) ? ns * (1 / len) : nn;
+        if (dot(ns, nn) < 0) ns = ns * -1.0;
+        Vec3 e = ns;
+        if (space_ == NormalSpace::Tangent) {
+            // T along ∂p/∂u; at a pole (∂p/∂u = 0), along ∂p/∂v × n, its limit.
+            Vec3 t = length(pu) > 1e-30 ? pu : cross(pv, nn);
+            const double tl = length(t);
+            t = tl > 1e-30 ? t * (1 / tl) : Vec3{1, 0, 0};
+            const Vec3 b = cross(nn, t);
+            e = {dot(ns, t), dot(ns, b), dot(ns, nn)};
+        }
+        if (convention_ == Convention::DirectX) e.y = -e.y;
+        out.c[0][i] = float(0.5 * e.x + 0.5);
+        out.c[1][i] = float(0.5 * e.y + 0.5);
+        out.c[2][i] = float(0.5 * e.z + 0.5);
+    }
+
     /// Sample i of `in` moved by (du, dv) in (u, v), to first order in p (as
     /// pbrt's bump mapping moves it), into slot o of `out`.
     static void copyShifted(const SampleBatch& in, size_t i, double du, double dv, SampleBatch& out, size_t o) {
@@ -99,6 +118,7 @@ class NormalMapNode final : public TextureNode {
     }
 
     std::shared_ptr<const Program> height_;
+    bool analytic_ = false;  ///< the height gives exact derivatives (evalSurfaceGradient)
     float strength_;
     Convention convention_;
     NormalSpace space_;
@@ -110,7 +130,9 @@ void registerNormalMap(Registry& r) {
     using K = ParamKind;
     NodeType t{"normalmap", false,
                "the shading normal of the surface displaced along n by strength·height (pbrt's bump mapping), "
-               "encoded 0.5·n + 0.5; a periodic height gives a seamless map",
+               "encoded 0.5·n + 0.5; the height's derivatives exact for noise, fbm and wrinkled (under a solid "
+               "mapping, through remap), else central differences over about a pixel; a periodic height gives a "
+               "seamless map",
                "rgb",
                {{"height", K::FloatTexture, nullptr, "the height (a float node)"},
                 {"strength", K::Float, 1, "the displacement per unit of height, in surface units"},

@@ -175,4 +175,23 @@ double filteredOddFraction(double x, double w) {
     return std::clamp(f, 0.0, 1.0);
 }
 
+double filteredOddFraction(double x, double w, int64_t period) {
+    if (period <= 0 || period % 2 == 0) return filteredOddFraction(x, w);
+    if (!std::isfinite(x)) return 0.5;
+    if (!(w > 1e-12)) return oddAt(x, period);
+    const double p = double(period), oddPerPeriod = double(period / 2);
+    if (!std::isfinite(w) || w > 1e15) return oddPerPeriod / p;  // the mean over whole periods
+    // Odd cells of [0, y): whole periods, then the cells 0 .. ⌊r⌋ of the last
+    // (within one period the index is not wrapped: pbrt-v3's bumpInt).
+    auto integral = [&](double y) {
+        const double k = std::floor(y / p), r = y - k * p;
+        const double h = std::floor(r / 2);
+        return k * oddPerPeriod + h + 2 * std::max(r / 2 - h - 0.5, 0.0);
+    };
+    // Shift by whole periods so both ends are small and the difference exact.
+    const double x0 = x - w;
+    const double a = x0 - p * std::floor(x0 / p), b = a + 2 * w;
+    return std::clamp((integral(b) - integral(a)) / (2 * w), 0.0, 1.0);
+}
+
 }  // namespace texbake

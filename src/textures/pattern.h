@@ -86,4 +86,16 @@ inline float oddAt(double x) {
     return float(f - 2 * std::floor(f / 2));
 }
 
+/// The same with the cell index taken modulo `period` (0: none): the
+/// checkerboard's `period`. An even period changes nothing (the pattern
+/// already repeats every 2 cells); an odd one puts two cells of one colour
+/// side by side where the period wraps, so that P cells tile.
+inline float oddAt(double x, int64_t period) {
+    if (period <= 0) return oddAt(x);
+    double f = std::floor(x), p = double(period);
+    return oddAt(f - p * std::floor(f / p));
+}
+/// filteredOddFraction with the cell index taken modulo `period`.
+double filteredOddFraction(double x, double w, int64_t period);
+
 }  // namespace texbake

@@ -135,7 +135,13 @@ void registerProceduralTextures(Registry& r) {
                auto m = axis < 2 ? b.mapping2D() : b.mapping3D();
                return std::make_unique<Stripes>(patternSetup(b, "tex1", "tex2"), m, axis);
            }});
-    r.add({"rings", false, "concentric rings about the solid mapping's z axis: tex1 where ⌊√(x² + y²)⌋ is even",
+    // Rings and wood are centred on the z axis: no translate of the pattern
+    // maps it onto itself, so neither can tile.
+    const std::string centred =
+        "its rings are centred on the z axis, so it cannot repeat (bake a tileable grain with fbm or wrinkled)";
+    NodeType rings{"rings", false,
+           "concentric rings about the solid mapping's z axis: tex1 where ⌊√(x² + y²)⌋ is even; centred, so it "
+           "cannot tile (no period)",
            "rgb if either input is rgb, else float",
            {{"mapping", K::Mapping, nullptr, "3D mapping (default solid)"},
             {"tex1", K::Texture, 1, "even rings"},
@@ -145,13 +151,15 @@ void registerProceduralTextures(Registry& r) {
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                auto m = b.mapping3D();
                return std::make_unique<Rings>(patternSetup(b, "tex1", "tex2"), m, Rings::Wood{});
-           }});
+           }};
+    rings.refusedParams = {{"period", centred}};
+    r.add(std::move(rings));
     ParamSpec waves{"waves", K::Int, 6, "wobbles per turn"};
     waves.lo = 0;
     waves.hi = 1000;
-    r.add({"wood", false,
+    NodeType wood{"wood", false,
            "rings whose radius wobbles, r + wobble·sin(waves·θ + z), with noise grain: "
-           "tex1 light wood, tex2 the dark rings",
+           "tex1 light wood, tex2 the dark rings; centred, so it cannot tile (no period)",
            "rgb if either input is rgb, else float",
            {{"mapping", K::Mapping, nullptr, "3D mapping (default solid); the tree's axis is z"},
             {"tex1", K::Texture, {0.72, 0.5, 0.27}, "early wood"},
@@ -169,7 +177,9 @@ void registerProceduralTextures(Registry& r) {
                Rings::Wood w{b.number("wobble"), double(b.integer("waves")), b.number("grain"),
                              b.number("grainscale"), &latticeOf(b)};
                return std::make_unique<Rings>(patternSetup(b, "tex1", "tex2"), m, w);
-           }});
+           }};
+    wood.refusedParams = {{"period", centred}};
+    r.add(std::move(wood));
 }
 
 }  // namespace texbake

@@ -1,5 +1,7 @@
 #include "textures/shared_params.h"
 
+#include <cmath>
+
 namespace texbake {
 
 ParamSpec patternAAModeParam() {
@@ -26,6 +28,22 @@ ParamSpec noiseVariantParam(const std::string& doc) {
 
 ParamSpec seedParam() {
     return {"seed", ParamKind::Int, 0, "noise permutation table (0: Perlin's; others: shuffles)"};
+}
+
+ParamSpec periodParam(const std::string& doc) { return {"period", ParamKind::Vec3, {0, 0, 0}, doc}; }
+
+NoisePeriod periodOf(const NodeBuilder& b) {
+    NoisePeriod period;
+    const Vec3 per = b.vec3("period");
+    int64_t* dst[3] = {&period.x, &period.y, &period.z};
+    for (int k = 0; k < 3; ++k) {
+        const double v = per[k];
+        if (v < 0 || v != std::floor(v) || v > 1e12)
+            b.fail("period", "each period is a whole number of lattice cells >= 0 (0: no period), got " +
+                                 nlohmann::json(v).dump());
+        *dst[k] = int64_t(v);
+    }
+    return period;
 }
 
 const NoiseLattice& latticeOf(const NodeBuilder& b) {

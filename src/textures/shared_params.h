@@ -26,6 +26,10 @@ ParamSpec strataParam();
 ParamSpec noiseVariantParam(const std::string& doc);
 /// `seed`: the noise permutation table.
 ParamSpec seedParam();
+/// `period`: lattice cells per axis after which the pattern repeats (0: none).
+ParamSpec periodParam(const std::string& doc);
+/// A node's `period`, checked: whole numbers of cells, >= 0.
+NoisePeriod periodOf(const NodeBuilder& b);
 /// The lattice a node's `seed` and `variant` select.
 const NoiseLattice& latticeOf(const NodeBuilder& b);
 
