@@ -3,6 +3,7 @@
 
 #include "graph/builder.h"
 #include "graph/compiler.h"
+#include "textures/pattern.h"
 
 namespace texbake {
 
@@ -28,6 +29,19 @@ class ScaleNode final : public TextureNode {
             for (size_t i = 0; i < batch.n; ++i) o[i] = pa[i] * pb[i];
         }
     }
+    bool hasSurfaceGradient(const Program& p) const override {
+        return channels() == 1 && p.nodeOf(a_).hasSurfaceGradient(p) && p.nodeOf(b_).hasSurfaceGradient(p);
+    }
+    void evalSurfaceGradient(EvalContext& ctx, const Program& p, const SampleBatch& batch, float* value, float* ddu,
+                             float* ddv) const override {
+        SurfaceGradient a(ctx, p, a_, batch), b(ctx, p, b_, batch);
+        for (size_t i = 0; i < batch.n; ++i) {  // the product rule
+            const float va = (*a.value)[i], vb = (*b.value)[i];
+            value[i] = va * vb;
+            ddu[i] = (*a.ddu)[i] * vb + va * (*b.ddu)[i];
+            ddv[i] = (*a.ddv)[i] * vb + va * (*b.ddv)[i];
+        }
+    }
 
   private:
     Input a_, b_;
@@ -45,6 +59,21 @@ class MixNode final : public TextureNode {
             // (1 − t)·a + t·b as pbrt writes it; amounts outside [0, 1]
             // extrapolate, as there.
             for (size_t i = 0; i < batch.n; ++i) o[i] = (1 - t[i]) * pa[i] + t[i] * pb[i];
+        }
+    }
+    bool hasSurfaceGradient(const Program& p) const override {
+        return channels() == 1 && p.nodeOf(a_).hasSurfaceGradient(p) && p.nodeOf(b_).hasSurfaceGradient(p) &&
+               p.nodeOf(amount_).hasSurfaceGradient(p);
+    }
+    void evalSurfaceGradient(EvalContext& ctx, const Program& p, const SampleBatch& batch, float* value, float* ddu,
+                             float* ddv) const override {
+        SurfaceGradient a(ctx, p, a_, batch), b(ctx, p, b_, batch), t(ctx, p, amount_, batch);
+        for (size_t i = 0; i < batch.n; ++i) {
+            // d[(1 − t)a + t b] = (1 − t) da + t db + (b − a) dt
+            const float va = (*a.value)[i], vb = (*b.value)[i], vt = (*t.value)[i];
+            value[i] = (1 - vt) * va + vt * vb;
+            ddu[i] = (1 - vt) * (*a.ddu)[i] + vt * (*b.ddu)[i] + (vb - va) * (*t.ddu)[i];
+            ddv[i] = (1 - vt) * (*a.ddv)[i] + vt * (*b.ddv)[i] + (vb - va) * (*t.ddv)[i];
         }
     }
 
@@ -70,6 +99,39 @@ class BilerpNode final : public TextureNode {
                 float s = tc->s[i], t = tc->t[i];
                 o[i] = (1 - s) * (1 - t) * p00[i] + (1 - s) * t * p01[i] + s * (1 - t) * p10[i] + s * t * p11[i];
             }
+        }
+    }
+    bool hasSurfaceGradient(const Program& p) const override {
+        if (channels() != 1 || !mapping_->differentialsLinear()) return false;
+        for (Input v : v_)
+            if (!p.nodeOf(v).hasSurfaceGradient(p)) return false;
+        return true;
+    }
+    void evalSurfaceGradient(EvalContext& ctx, const Program& p, const SampleBatch& batch, float* value, float* ddu,
+                             float* ddv) const override {
+        Pool<TexCoord2D>::Lease tc(ctx.coords2D()), along(ctx.coords2D());
+        mapping_->map2D(batch, *tc);
+        Pool<SampleBatch>::Lease unit(ctx.batches());
+        alongSurface(batch, *unit);
+        mapping_->map2D(*unit, *along);  // dsdx = ∂s/∂u, dsdy = ∂s/∂v, likewise t
+        SurfaceGradient c[4] = {{ctx, p, v_[0], batch}, {ctx, p, v_[1], batch}, {ctx, p, v_[2], batch},
+                                {ctx, p, v_[3], batch}};
+        for (size_t i = 0; i < batch.n; ++i) {
+            const float s = tc->s[i], t = tc->t[i];
+            const float w[4] = {(1 - s) * (1 - t), (1 - s) * t, s * (1 - t), s * t};  // v00, v01, v10, v11
+            const float ws[4] = {-(1 - t), -t, 1 - t, t}, wt[4] = {-(1 - s), 1 - s, -s, s};  // ∂w/∂s, ∂w/∂t
+            const float su = along->dsdx[i], sv = along->dsdy[i], tu = along->dtdx[i], tv = along->dtdy[i];
+            float du = 0, dv = 0;
+            for (int k = 0; k < 4; ++k) {
+                const float x = (*c[k].value)[i];
+                du += (ws[k] * su + wt[k] * tu) * x + w[k] * (*c[k].ddu)[i];
+                dv += (ws[k] * sv + wt[k] * tv) * x + w[k] * (*c[k].ddv)[i];
+            }
+            // The value exactly as eval forms it.
+            value[i] = w[0] * (*c[0].value)[i] + w[1] * (*c[1].value)[i] + w[2] * (*c[2].value)[i] +
+                       w[3] * (*c[3].value)[i];
+            ddu[i] = du;
+            ddv[i] = dv;
         }
     }
 

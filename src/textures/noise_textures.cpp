@@ -4,6 +4,7 @@
 
 #include "graph/builder.h"
 #include "noise/fbm.h"
+#include "textures/pattern.h"
 #include "texbake/mapping.h"
 #include "textures/shared_params.h"
 
@@ -49,23 +50,9 @@ class FBmNode final : public OctaveNode {
         mapping_->map3D(b, *tc);
         OctaveScratch& w = ctx.workspace<OctaveScratch>();
         octaveSum(s_, *tc, 1.0, value, b.n, w);  // the value eval gives, to the bit
-        // The mapping carries differentials by its Jacobian: handed ∂p/∂u and
-        // ∂p/∂v (with ∂u = 1, ∂v = 0 and the reverse) in place of the pixel
-        // steps, it returns the texture point's ∂/∂u and ∂/∂v.
+        // The texture point's ∂/∂u and ∂/∂v, from the mapping's Jacobian.
         Pool<SampleBatch>::Lease unit(ctx.batches());
-        *unit = b;
-        for (size_t i = 0; i < b.n; ++i) {
-            unit->dpdx.x[i] = b.dpdu.x[i];
-            unit->dpdx.y[i] = b.dpdu.y[i];
-            unit->dpdx.z[i] = b.dpdu.z[i];
-            unit->dpdy.x[i] = b.dpdv.x[i];
-            unit->dpdy.y[i] = b.dpdv.y[i];
-            unit->dpdy.z[i] = b.dpdv.z[i];
-            unit->dudx[i] = 1;
-            unit->dvdx[i] = 0;
-            unit->dudy[i] = 0;
-            unit->dvdy[i] = 1;
-        }
+        alongSurface(b, *unit);
         Pool<TexCoord3D>::Lease along(ctx.coords3D());
         mapping_->map3D(*unit, *along);
         octaveSumGradient(s_, *tc, 1.0, *along, ddu, ddv, b.n);

@@ -5,8 +5,9 @@
 // the normal is their cross product (on the side of n), expressed in the
 // tangent frame (T = ∂p/∂u normalised, B = n × T, n) or in world space, and
 // encoded 0.5·n + 0.5. The height's derivatives are analytic where the
-// height node gives them (TextureNode::evalSurfaceGradient: constants, noise,
-// fbm and wrinkled under a linear mapping, remap of those); otherwise
+// height node gives them (TextureNode::evalSurfaceGradient: constant,
+// bilerp, noise, fbm and wrinkled under a mapping whose differentials are
+// linear, and scale, mix and remap of those); otherwise
 // central differences with pbrt's step, ½(|∂u/∂x| + |∂u/∂y|) (0.0005 where
 // that is 0), which also filter over about a pixel, the height evaluated at
 // the five points of every sample in one batch.
@@ -23,15 +24,16 @@ namespace {
 
 enum class Convention { OpenGL, DirectX };
 enum class NormalSpace { Tangent, World };
+enum class Derivatives { Exact, Central };
 
 constexpr int kPoints = 5;  ///< per sample: the point, u + δu, u − δu, v + δv, v − δv
 
 class NormalMapNode final : public TextureNode {
   public:
-    NormalMapNode(std::shared_ptr<const Program> height, float strength, Convention c, NormalSpace s)
+    NormalMapNode(std::shared_ptr<const Program> height, float strength, Convention c, NormalSpace s, Derivatives d)
         : height_(std::move(height)), strength_(strength), convention_(c), space_(s) {
         setChannels(3);
-        analytic_ = height_->nodeOf(height_->root(0)).hasSurfaceGradient(*height_);
+        analytic_ = d == Derivatives::Exact && height_->nodeOf(height_->root(0)).hasSurfaceGradient(*height_);
     }
 
     void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
@@ -130,9 +132,9 @@ void registerNormalMap(Registry& r) {
     using K = ParamKind;
     NodeType t{"normalmap", false,
                "the shading normal of the surface displaced along n by strength·height (pbrt's bump mapping), "
-               "encoded 0.5·n + 0.5; the height's derivatives exact for noise, fbm and wrinkled (under a solid "
-               "mapping, through remap), else central differences over about a pixel; a periodic height gives a "
-               "seamless map",
+               "encoded 0.5·n + 0.5; the height's derivatives exact for constant, bilerp, noise, fbm, wrinkled and "
+               "scale, mix and remap of those, else central differences over about a pixel; a periodic height "
+               "gives a seamless map",
                "rgb",
                {{"height", K::FloatTexture, nullptr, "the height (a float node)"},
                 {"strength", K::Float, 1, "the displacement per unit of height, in surface units"},
@@ -140,14 +142,19 @@ void registerNormalMap(Registry& r) {
                                       {{"opengl", Convention::OpenGL}, {"directx", Convention::DirectX}}),
                 enumParam<NormalSpace>("space", "tangent",
                                        "tangent: in the frame (∂p/∂u normalised, n × it, n); world: x, y, z",
-                                       {{"tangent", NormalSpace::Tangent}, {"world", NormalSpace::World}})},
+                                       {{"tangent", NormalSpace::Tangent}, {"world", NormalSpace::World}}),
+                enumParam<Derivatives>("derivatives", "exact",
+                                       "exact: analytic where the height gives them, else central; central: "
+                                       "pbrt's central differences (filtered over about a pixel) always",
+                                       {{"exact", Derivatives::Exact}, {"central", Derivatives::Central}})},
                [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                    // Evaluated at five points per sample.
                    auto h = b.subprogram("height", kPoints);
                    if (h->rootChannels(0) != 1) b.fail("height", "the height must be a float texture, not RGB");
                    return std::make_unique<NormalMapNode>(h, float(b.number("strength")),
                                                           b.choiceAs<Convention>("convention"),
-                                                          b.choiceAs<NormalSpace>("space"));
+                                                          b.choiceAs<NormalSpace>("space"),
+                                                          b.choiceAs<Derivatives>("derivatives"));
                }};
     t.params[0].required = true;
     t.linearData = true;  // vectors: stored linear, as engines read normal maps

@@ -159,6 +159,22 @@ void copySample(const SampleBatch& in, size_t i, SampleBatch& out, size_t o) {
     out.hit[o] = in.hit[i];
 }
 
+void alongSurface(const SampleBatch& b, SampleBatch& unit) {
+    unit = b;
+    for (size_t i = 0; i < b.n; ++i) {
+        unit.dpdx.x[i] = b.dpdu.x[i];
+        unit.dpdx.y[i] = b.dpdu.y[i];
+        unit.dpdx.z[i] = b.dpdu.z[i];
+        unit.dpdy.x[i] = b.dpdv.x[i];
+        unit.dpdy.y[i] = b.dpdv.y[i];
+        unit.dpdy.z[i] = b.dpdv.z[i];
+        unit.dudx[i] = 1;
+        unit.dvdx[i] = 0;
+        unit.dudy[i] = 0;
+        unit.dvdy[i] = 1;
+    }
+}
+
 double filteredOddFraction(double x, double w) {
     // The integral of the odd-cell indicator from 0 to x (pbrt-v3's bumpInt).
     auto bumpInt = [](double y) {

@@ -58,6 +58,24 @@ void sliceBatch(const SampleBatch& in, size_t start, size_t n, SampleBatch& out)
 /// Copies every field of sample i of `in` into slot o of `out` (sized).
 void copySample(const SampleBatch& in, size_t i, SampleBatch& out, size_t o);
 
+/// `b` with its pixel differentials replaced by the surface's own (∂p/∂u
+/// for ∂p/∂x with ∂u/∂x = 1, ∂v/∂x = 0; ∂p/∂v likewise for y): a mapping
+/// whose differentials are linear in them (Mapping::differentialsLinear)
+/// then returns its coordinates' ∂/∂u and ∂/∂v, for analytic gradients.
+void alongSurface(const SampleBatch& b, SampleBatch& unit);
+
+/// Value, ∂/∂u and ∂/∂v of a float input, from its node's evalSurfaceGradient.
+struct SurfaceGradient {
+    Pool<std::vector<float>>::Lease value, ddu, ddv;
+    SurfaceGradient(EvalContext& ctx, const Program& p, Input in, const SampleBatch& b)
+        : value(ctx.floats()), ddu(ctx.floats()), ddv(ctx.floats()) {
+        value->resize(b.n);
+        ddu->resize(b.n);
+        ddv->resize(b.n);
+        p.nodeOf(in).evalSurfaceGradient(ctx, p, b, value->data(), ddu->data(), ddv->data());
+    }
+};
+
 /// For nodes that expand each sample into many (sub-samples, shifted
 /// points): when `batch` holds more than `chunk` samples, runs `eval` on
 /// slices of at most `chunk` with `out` offset to match, and returns true;
