@@ -39,6 +39,10 @@ double distance(const Normal& a, const Normal& b) {
     return std::max({std::abs(a.x - b.x), std::abs(a.y - b.y), std::abs(a.z - b.z)});
 }
 
+/// `"derivatives"` for a normalmap: the exact ones where the height has
+/// them, or central differences. Closed-form tests run both.
+std::string derivatives(bool central) { return central ? R"("derivatives": "central", )" : ""; }
+
 const char* kS = R"("s": {"type": "bilerp", "v00": 0, "v01": 0, "v10": 1, "v11": 1})";  // = u on the flat bake
 
 }  // namespace
@@ -46,13 +50,19 @@ const char* kS = R"("s": {"type": "bilerp", "v00": 0, "v01": 0, "v10": 1, "v11":
 TEST_CASE("normalmap of a linear height h = a·u + b·v is (−k·a, −k·b, 1) normalised, at every pixel") {
     // bilerp of the corner values of a·s + b·t is exactly that plane.
     const double a = 0.3, b = -0.5, k = 2;
+    for (bool central : {false, true}) {
+        auto n = normals(R"({"h": {"type": "bilerp", "v00": 0, "v10": 0.3, "v01": -0.5, "v11": -0.2},
+                             "n": {"type": "normalmap", )" + derivatives(central) + R"("height": "h", "strength": 2}})",
+                         24, 16);
+        const Normal expected = unit(-k * a, -k * b, 1);
+        double worst = 0;
+        for (const Normal& x : n) worst = std::max(worst, distance(x, expected));
+        INFO("central differences: " << central);
+        CHECK(worst <= 1e-3);
+    }
     auto n = normals(R"({"h": {"type": "bilerp", "v00": 0, "v10": 0.3, "v01": -0.5, "v11": -0.2},
                          "n": {"type": "normalmap", "height": "h", "strength": 2}})",
                      24, 16);
-    const Normal expected = unit(-k * a, -k * b, 1);
-    double worst = 0;
-    for (const Normal& x : n) worst = std::max(worst, distance(x, expected));
-    CHECK(worst <= 1e-3);
     // In world space the flat bake's frame is x, y, z: the same numbers.
     auto w = normals(R"({"h": {"type": "bilerp", "v00": 0, "v10": 0.3, "v01": -0.5, "v11": -0.2},
                          "n": {"type": "normalmap", "height": "h", "strength": 2, "space": "world"}})",
@@ -65,17 +75,26 @@ TEST_CASE("normalmap of a linear height h = a·u + b·v is (−k·a, −k·b, 1)
 
 TEST_CASE("normalmap of a cubic h = u³ follows ∂h/∂u = 3u² (the central difference's error is δ², under 1e-4)") {
     const int W = 64;
-    auto n = normals(std::string("{") + kS + R"(, "s2": {"type": "scale", "tex1": "s", "tex2": "s"},
-                         "h": {"type": "scale", "tex1": "s2", "tex2": "s"},
-                         "n": {"type": "normalmap", "height": "h", "strength": 0.5}})",
-                     W, 4);
-    double worst = 0;
-    for (int y = 0; y < 4; ++y)
-        for (int x = 0; x < W; ++x) {
-            const double u = (x + 0.5) / W;
-            worst = std::max(worst, distance(n[size_t(y) * W + x], unit(-0.5 * 3 * u * u, 0, 1)));
-        }
-    CHECK(worst <= 1e-3);
+    double worstOf[2] = {0, 0};
+    for (bool central : {false, true}) {
+        auto n = normals(std::string("{") + kS + R"(, "s2": {"type": "scale", "tex1": "s", "tex2": "s"},
+                             "h": {"type": "scale", "tex1": "s2", "tex2": "s"},
+                             "n": {"type": "normalmap", )" + derivatives(central) + R"("height": "h", "strength": 0.5}})",
+                         W, 4);
+        double worst = 0;
+        for (int y = 0; y < 4; ++y)
+            for (int x = 0; x < W; ++x) {
+                const double u = (x + 0.5) / W;
+                worst = std::max(worst, distance(n[size_t(y) * W + x], unit(-0.5 * 3 * u * u, 0, 1)));
+            }
+        INFO("central differences: " << central);
+        CHECK(worst <= 1e-3);
+        worstOf[central] = worst;
+    }
+    // The exact derivative is closer than the central difference (whose
+    // error, δ²·h‴/6, is what separates the two paths).
+    MESSAGE("cubic: largest error " << worstOf[0] << " analytic, " << worstOf[1] << " central differences");
+    CHECK(worstOf[0] < worstOf[1] / 4);
 }
 
 TEST_CASE("normalmap on a cylinder includes h·∂n/∂u: the normal of the displaced radius r + h") {
@@ -83,17 +102,21 @@ TEST_CASE("normalmap on a cylinder includes h·∂n/∂u: the normal of the disp
     // |∂p/∂u| = 2πr, so the tangent-space normal is ∝ (−k, 0, 2πr(1 + k·u/r)).
     const int W = 32;
     const double k = 0.5, r = 1;
-    auto n = normals(std::string("{") + kS + R"(, "n": {"type": "normalmap", "height": "s", "strength": 0.5}})", W, 4,
-                     R"({"shape": "cylinder"})");
-    double worst = 0, withoutTerm = 0;
-    for (int y = 0; y < 4; ++y)
-        for (int x = 0; x < W; ++x) {
-            const double u = (x + 0.5) / W;
-            worst = std::max(worst, distance(n[size_t(y) * W + x], unit(-k, 0, 2 * M_PI * r * (1 + k * u / r))));
-            withoutTerm = std::max(withoutTerm, distance(n[size_t(y) * W + x], unit(-k, 0, 2 * M_PI * r)));
-        }
-    CHECK(worst <= 1e-3);
-    CHECK(withoutTerm > 1e-2);  // the term is not negligible here: the test can tell
+    for (bool central : {false, true}) {
+        auto n = normals(std::string("{") + kS + R"(, "n": {"type": "normalmap", )" + derivatives(central) +
+                             R"("height": "s", "strength": 0.5}})",
+                         W, 4, R"({"shape": "cylinder"})");
+        double worst = 0, withoutTerm = 0;
+        for (int y = 0; y < 4; ++y)
+            for (int x = 0; x < W; ++x) {
+                const double u = (x + 0.5) / W;
+                worst = std::max(worst, distance(n[size_t(y) * W + x], unit(-k, 0, 2 * M_PI * r * (1 + k * u / r))));
+                withoutTerm = std::max(withoutTerm, distance(n[size_t(y) * W + x], unit(-k, 0, 2 * M_PI * r)));
+            }
+        INFO("central differences: " << central);
+        CHECK(worst <= 1e-3);
+        CHECK(withoutTerm > 1e-2);  // the term is not negligible here: the test can tell
+    }
 }
 
 TEST_CASE("normalmap: directx flips green only") {
@@ -167,16 +190,16 @@ TEST_CASE("a normal map's integer file is linear by default (engines read it as 
 }
 
 TEST_CASE("normalmap of noise heights uses their analytic derivatives: equal to central differences of the same heights") {
-    // "scale" by 1 has no analytic derivative, so the same height through it
-    // takes the central-difference path (step: half a pixel's footprint in
-    // u). The two agree to the central difference's own error, which shrinks
-    // as the pixels do (δ² · h‴): compared at two resolutions.
+    // "derivatives": "central" takes central differences of the same height
+    // (step: half a pixel's footprint in u). The two agree to the central
+    // difference's own error, which shrinks as the pixels do (δ² · h‴):
+    // compared at two resolutions.
     auto compare = [](const std::string& height, int res, double* mean = nullptr) {
         const std::string base = R"({"m": {"type": "mapping", "kind": "solid", "transform": [{"scale": 3}]},
                                      "h": )" + height + ",";
         const auto analytic = normals(base + R"("n": {"type": "normalmap", "height": "h", "strength": 0.05}})", res, res);
-        const auto central = normals(base + R"("s": {"type": "scale", "tex1": "h", "tex2": 1},
-                                     "n": {"type": "normalmap", "height": "s", "strength": 0.05}})", res, res);
+        const auto central = normals(base + R"("n": {"type": "normalmap", "height": "h", "strength": 0.05,
+                                     "derivatives": "central"}})", res, res);
         double worst = 0, sum = 0;
         for (size_t i = 0; i < analytic.size(); ++i) {
             worst = std::max(worst, distance(analytic[i], central[i]));
@@ -210,5 +233,49 @@ TEST_CASE("normalmap of noise heights uses their analytic derivatives: equal to 
                                << " at 384²");
         CHECK(fine < 0.01);
         CHECK(fine < coarse / 2);
+    }
+}
+
+TEST_CASE("normalmap of a bilinear image lookup: exact slope of the bilinear surface (a ramp image gives h = s)") {
+    // A 16×4 float image whose texel x holds (x + 0.5)/16: read bilinearly
+    // between texel centres it is exactly h = s, so ∂h/∂u = 1 and the normal
+    // is (−k, 0, 1) normalised wherever the four texels lie inside the image.
+    auto dir = testing::scratchDir("ramp_image");
+    const int W = 16, H = 4;
+    std::vector<float> texels;
+    for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) texels.push_back((x + 0.5f) / W);
+    auto out = OIIO::ImageOutput::create((dir / "ramp.exr").string());
+    REQUIRE(out);
+    REQUIRE(out->open((dir / "ramp.exr").string(), OIIO::ImageSpec(W, H, 1, OIIO::TypeDesc::FLOAT)));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, texels.data()));
+    out->close();
+    const double k = 0.5;
+    for (bool central : {false, true}) {
+        testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [64, 8], "nodes": {
+            "h": {"type": "image", "filename": "ramp.exr", "filter": "bilinear", "wrap": "clamp"},
+            "n": {"type": "normalmap", )" + derivatives(central) + R"("height": "h", "strength": 0.5}},
+            "outputs": [{"node": "n", "file": "n.exr", "dtype": "float"}]})");
+        auto r = testing::runInProcess("render " + (dir / "g.json").string() + " --outdir " + dir.string());
+        REQUIRE_MESSAGE(r.status == 0, r.err);
+        auto in = OIIO::ImageInput::open((dir / "n.exr").string());
+        REQUIRE(in);
+        std::vector<float> v(64 * 8 * 3);
+        REQUIRE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, v.data()));
+        const Normal expected = unit(-k, 0, 1);
+        double worst = 0;
+        int compared = 0;
+        for (int y = 0; y < 8; ++y)
+            for (int x = 0; x < 64; ++x) {
+                const double u = (x + 0.5) / 64;
+                // Inside the texel centres, with room for the central step.
+                if (u < 1.0 / W || u > 1 - 1.0 / W) continue;
+                const size_t i = (size_t(y) * 64 + x) * 3;
+                worst = std::max(worst, distance({2.0 * v[i] - 1, 2.0 * v[i + 1] - 1, 2.0 * v[i + 2] - 1}, expected));
+                ++compared;
+            }
+        INFO("central differences: " << central << ", " << compared << " pixels");
+        CHECK(compared > 300);
+        CHECK(worst <= 1e-4);
     }
 }

@@ -121,6 +121,29 @@ void MipMap::bilinear(int level, float s, float t, Wrap wrap, float* out) const 
     for (int k = 0; k < channels_; ++k) out[k] = lerp(fy, lerp(fx, a[k], b[k]), lerp(fx, c[k], d[k]));
 }
 
+void MipMap::bilinearGradient(int level, float s, float t, Wrap wrap, float* out, float* dds, float* ddt) const {
+    bilinear(level, s, t, wrap, out);
+    const ImageLevel& l = levels_[level];
+    double x, y;
+    toTexel(l, s, t, x, y);
+    x -= 0.5;
+    y -= 0.5;
+    int x0 = floorToInt(x, l.width), y0 = floorToInt(y, l.height);
+    float fx = float(x - std::floor(x)), fy = float(y - std::floor(y));
+    if (!(fx == fx)) fx = 0;
+    if (!(fy == fy)) fy = 0;
+    float a[4], b[4], c[4], d[4];
+    texel(level, x0, y0, wrap, a);
+    texel(level, x0 + 1, y0, wrap, b);
+    texel(level, x0, y0 + 1, wrap, c);
+    texel(level, x0 + 1, y0 + 1, wrap, d);
+    // x = s·width, y = (1 − t)·height: ∂x/∂s = width, ∂y/∂t = −height.
+    for (int k = 0; k < channels_; ++k) {
+        dds[k] = float(l.width) * ((1 - fy) * (b[k] - a[k]) + fy * (d[k] - c[k]));
+        ddt[k] = -float(l.height) * ((1 - fx) * (c[k] - a[k]) + fx * (d[k] - b[k]));
+    }
+}
+
 void MipMap::trilinear(float s, float t, float width, Wrap wrap, float* out) const {
     // The level whose texel is `width` wide in (s, t) (pbrt-v3 after PR #275,
     // without the factor 2 that over-blurred). Huge widths: the coarsest level;

@@ -39,6 +39,10 @@ class MipMap {
     void point(float s, float t, Wrap wrap, float* out) const;
     /// Bilinear interpolation of the four texels around (s, t) at a level.
     void bilinear(int level, float s, float t, Wrap wrap, float* out) const;
+    /// bilinear() and its exact derivatives along s and t (of the bilinear
+    /// surface through the four texels; `out`, `dds`, `ddt` get channels()
+    /// floats each).
+    void bilinearGradient(int level, float s, float t, Wrap wrap, float* out, float* dds, float* ddt) const;
     /// pbrt's trilinear: the level whose texels are as wide as the largest
     /// derivative component, blended with the next.
     void trilinear(float s, float t, float width, Wrap wrap, float* out) const;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "graph/builder.h"
+#include "textures/pattern.h"
 #include "image/ewa.h"
 #include "image/image_cache.h"
 #include "texbake/mapping.h"
@@ -59,6 +60,30 @@ class ImageNode final : public TextureNode {
                 if (invert_) x = 1 - x;
                 out.c[c][i] = std::max(0.0f, x);
             }
+        }
+    }
+
+    /// Exact for a grey image read bilinearly: the bilinear surface's slope.
+    bool hasSurfaceGradient(const Program&) const override {
+        return filter_ == Filter::Bilinear && channels() == 1 && mapping_->differentialsLinear();
+    }
+    void evalSurfaceGradient(EvalContext& ctx, const Program&, const SampleBatch& b, float* value, float* ddu,
+                             float* ddv) const override {
+        const MipMap& mip = image_->mipmap(where_);
+        Pool<TexCoord2D>::Lease tc(ctx.coords2D()), along(ctx.coords2D());
+        mapping_->map2D(b, *tc);
+        Pool<SampleBatch>::Lease unit(ctx.batches());
+        alongSurface(b, *unit);
+        mapping_->map2D(*unit, *along);  // dsdx = ∂s/∂u, dsdy = ∂s/∂v, likewise t
+        for (size_t i = 0; i < b.n; ++i) {
+            float v, ds, dt;
+            mip.bilinearGradient(0, tc->s[i], tc->t[i], wrap_, &v, &ds, &dt);
+            float x = scale_ * v, k = scale_;
+            if (invert_) x = 1 - x, k = -k;
+            value[i] = std::max(0.0f, x);  // as eval: scale, invert, clamp at zero
+            if (!(x > 0)) k = 0;
+            ddu[i] = k * (ds * along->dsdx[i] + dt * along->dtdx[i]);
+            ddv[i] = k * (ds * along->dsdy[i] + dt * along->dtdy[i]);
         }
     }
 

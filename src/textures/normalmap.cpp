@@ -132,9 +132,9 @@ void registerNormalMap(Registry& r) {
     using K = ParamKind;
     NodeType t{"normalmap", false,
                "the shading normal of the surface displaced along n by strength·height (pbrt's bump mapping), "
-               "encoded 0.5·n + 0.5; the height's derivatives exact for constant, bilerp, noise, fbm, wrinkled and "
-               "scale, mix and remap of those, else central differences over about a pixel; a periodic height "
-               "gives a seamless map",
+               "encoded 0.5·n + 0.5; the height's derivatives exact for constant, bilerp, bilinear image lookups, "
+               "noise, fbm, wrinkled, and scale, mix and remap of those, else central differences over about a "
+               "pixel; a periodic height gives a seamless map",
                "rgb",
                {{"height", K::FloatTexture, nullptr, "the height (a float node)"},
                 {"strength", K::Float, 1, "the displacement per unit of height, in surface units"},
