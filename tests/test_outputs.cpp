@@ -307,3 +307,27 @@ TEST_CASE(".tx: OpenImageIO's TextureSystem reads it as it reads maketx's copy o
     INFO("largest difference over " << lookups << " lookups: " << worst);
     CHECK(worst <= 1e-3);
 }
+
+TEST_CASE("packed and layered outputs stitch back from tiles bit for bit, their channel names and types kept") {
+    auto dir = testing::scratchDir("outputs_stitch");
+    testing::writeFile(dir / "g.json",
+                       graphWith(R"([{"channels": ["ao", "rough", "col.b", "n.g"], "file": "orm.png"},
+                                     {"layers": {"height": "h", "normal": {"node": "n", "dtype": "float"}}, "file": "l.exr"}])"));
+    const std::string g = (dir / "g.json").string();
+    for (const char* part : {"0/3", "1/3", "2/3"}) {
+        auto r = testing::runInProcess("render " + g + " -q --tile " + part + " --outdir " + (dir / ("t" + std::string(1, part[0]))).string());
+        REQUIRE_MESSAGE(r.status == 0, r.err);
+    }
+    REQUIRE(testing::runInProcess("render " + g + " -q --outdir " + (dir / "whole").string()).status == 0);
+    for (const char* f : {"orm.png", "l.exr"}) {
+        INFO(f);
+        std::string args = "stitch -o " + (dir / (std::string("s_") + f)).string();
+        for (const char* t : {"t0", "t1", "t2"}) args += " " + (dir / t / f).string();
+        auto r = testing::runInProcess(args);
+        REQUIRE_MESSAGE(r.status == 0, r.err);
+        const Read whole = readBack(dir / "whole" / f), stitched = readBack(dir / (std::string("s_") + f));
+        CHECK(stitched.names == whole.names);
+        CHECK(stitched.values == whole.values);
+        for (int c = 0; c < whole.spec.nchannels; ++c) CHECK(stitched.spec.channelformat(c) == whole.spec.channelformat(c));
+    }
+}

@@ -52,7 +52,7 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
             // Parts of one bake: the same graph content, overrides, node, size,
             // reference setting and texbake version (the graph's path may
             // differ between machines of a farm, so it is not compared).
-            for (const char* key : {"texbake:graph_sha1", "texbake:overrides", "texbake:node", "texbake:full_size",
+            for (const char* key : {"texbake:graph_sha1", "texbake:overrides", "texbake:node", "texbake:channels", "texbake:full_size",
                                     "texbake:reference_spp", "texbake:version"}) {
                 const std::string a = valueOf(provenance, key), b = valueOf(md, key);
                 if (a != b)
@@ -74,11 +74,16 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
             full.width = W;
             full.height = H;
             full.channels = spec.nchannels;
-            full.dtype = dtypeOf(spec.format);
+            // Per-channel types (a layered EXR of half and float layers):
+            // read as float, each channel rounded to its type already.
+            full.dtype = spec.channelformats.empty() ? dtypeOf(spec.format) : DType::Float;
+            for (const OIIO::TypeDesc& t : spec.channelformats) full.channelTypes.push_back(dtypeOf(t));
+            full.channelNames = spec.channelnames;  // R, G, B, A; normal.R, …
             full.colorSpace = spec.get_string_attribute("oiio:ColorSpace");  // as the parts were baked
             full.bytes.assign(size_t(W) * H * full.channels * full.bytesPerValue(), 0);
             covered.assign(size_t(W) * H, false);
-        } else if (size != fullSize || spec.nchannels != full.channels || dtypeOf(spec.format) != full.dtype) {
+        } else if (size != fullSize || spec.nchannels != full.channels || spec.channelnames != full.channelNames ||
+                   (spec.channelformats.empty() ? dtypeOf(spec.format) : DType::Float) != full.dtype) {
             throw Error(f, "belongs to another image (" + size + ", " + std::to_string(spec.nchannels) +
                                " channels) than the first part (" + fullSize + ")");
         }
