@@ -25,10 +25,12 @@ double oddAreaFraction(double s0, double s1, double t0, double t1) {
 
 /// Evaluates a compiled float checkerboard (tex1 = 0, tex2 = 1: the value is
 /// the weight of tex2) at samples with the given (u, v) and differentials.
-std::vector<float> evalCheckerboard(const std::string& aamode, const std::vector<std::array<double, 6>>& samples) {
+std::vector<float> evalCheckerboard(const std::string& aamode, const std::vector<std::array<double, 6>>& samples,
+                                    const std::string& type = "checkerboard") {
+    const bool dots = type == "dots";
     auto cg = compile(testing::graphFromText(
-        R"({"version": 1, "nodes": {"c": {"type": "checkerboard", "tex1": 0, "tex2": 1, "aamode": ")" + aamode +
-        R"("}}, "outputs": [{"node": "c", "file": "c.exr"}]})"));
+        R"({"version": 1, "nodes": {"c": {"type": ")" + type + (dots ? R"(", "outside": 0, "inside": 1)" : R"(", "tex1": 0, "tex2": 1)") +
+        R"(, "aamode": ")" + aamode + R"("}}, "outputs": [{"node": "c", "file": "c.exr"}]})"));
     SampleBatch b;
     b.resize(samples.size());
     for (size_t i = 0; i < samples.size(); ++i) {
@@ -144,4 +146,132 @@ TEST_CASE("--reference converges as --spp grows") {
     // Stratified sampling of edges converges about as N^-3/4: spp 256 must be
     // far closer than spp 1.
     CHECK(previous < 0.1 * testing::rmse(testing::bakeFloat(testing::recedingPlane("none"), true, 1), truth));
+}
+
+namespace {
+
+std::string dotsGraph(const std::string& aamode, double cells, int res, bool camera) {
+    return R"({"version": 1, "resolution": [)" + std::to_string(res) + ", " + std::to_string(res * 3 / 4) + "], " +
+           (camera ? R"("camera": {"type": "perspective", "eye": [0, 0, 1], "look_at": [0, 8, 0.3], "up": [0, 0, 1], "fov": 50},
+                        "background": 0.5, )"
+                   : "") +
+           R"("nodes": {"d": {"type": "dots", "aamode": ")" + aamode +
+           R"(", "mapping": {"type": "mapping", "kind": "uv", "uscale": )" + std::to_string(cells) +
+           R"(, "vscale": )" + std::to_string(cells) + R"(}}}, "outputs": [{"node": "d", "file": "d.exr", "dtype": "float"}]})";
+}
+
+}  // namespace
+
+TEST_CASE("dots closedform: nearer the reference than none and than 2x2 supersampling, at a fraction of the cost") {
+    // Expected values come from the reference (--reference, 256 stratified
+    // point samples per pixel), not from the closed form itself.
+    for (bool camera : {false, true}) {
+        const std::string none = dotsGraph("none", camera ? 1 : 30, 160, camera);
+        auto ref = testing::bakeFloat(none, true, 256);
+        const double eNone = testing::rmse(testing::bakeFloat(none), ref);
+        const double eClosed = testing::rmse(testing::bakeFloat(dotsGraph("closedform", camera ? 1 : 30, 160, camera)), ref);
+        std::string super2 = dotsGraph("supersample", camera ? 1 : 30, 160, camera);
+        super2.replace(super2.find("\"supersample\""), 13, "\"supersample\", \"strata\": 2");
+        const double eSuper2 = testing::rmse(testing::bakeFloat(super2), ref);
+        MESSAGE(std::string(camera ? "receding plane" : "flat bake") << ", RMSE vs --reference --spp 256: none " << eNone
+                                                         << ", closedform " << eClosed << ", supersample 2x2 " << eSuper2);
+        CHECK(eClosed < eNone / 2);
+        CHECK(eClosed < eSuper2);
+    }
+}
+
+TEST_CASE("dots closedform: a point footprint is the point value; a footprint over many cells is the pattern's mean") {
+    // Zero differentials (a 1×1 bake of a huge flat square still has some;
+    // the resolution makes them tiny): the closed form equals aamode none.
+    const auto point = testing::bakeFloat(dotsGraph("none", 3, 400, false));
+    const auto closed = testing::bakeFloat(dotsGraph("closedform", 3, 400, false));
+    double differ = 0;
+    for (size_t i = 0; i < point.size(); ++i) differ += std::abs(double(point[i]) - closed[i]) > 0.5;
+    CHECK(differ / double(point.size()) < 0.01);  // only pixels on a dot's edge may differ
+    // Footprints of many cells: every pixel the mean, which the average of a
+    // point-sampled bake over 200 × 150 cells estimates independently.
+    const auto wide = testing::bakeFloat(dotsGraph("closedform", 200 * 40, 8, false));
+    const auto fine = testing::bakeFloat(dotsGraph("none", 200, 1600, false));
+    double mean = 0;
+    for (float v : fine) mean += v;
+    mean /= double(fine.size());
+    for (float v : wide) CHECK(v == doctest::Approx(wide[0]));
+    MESSAGE("dots: closed-form mean " << wide[0] << ", point-sampled average over 30000 cells " << mean);
+    CHECK(std::abs(wide[0] - mean) < 0.005);
+}
+
+TEST_CASE("dots closedform against brute-force coverage of the footprint, degenerate footprints included") {
+    // Brute force: the point-sampled dots (aamode none) averaged over 64 × 64
+    // points spread evenly over the footprint's parallelogram (pixel offsets
+    // in [−½, ½]² along the two differentials), independent of the closed form.
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> pos(-20, 20), unit(-1, 1);
+    // Candidates, kept mostly where the footprint's corners disagree (it
+    // straddles a dot's edge, where the closed form has work to do).
+    std::vector<std::array<double, 6>> candidates, samples;
+    for (int k = 0; k < 6000; ++k) {
+        const double scale = k % 4 ? 0.06 : 0.2;  // small footprints, and some of a fifth of a cell
+        std::array<double, 6> f = {pos(rng), pos(rng), scale * unit(rng), scale * unit(rng), scale * unit(rng),
+                                   scale * unit(rng)};
+        if (k % 10 == 1) f[3] = f[5] = 0;                       // one axis zero
+        if (k % 10 == 2) f[3] = 0.5 * f[2], f[5] = 0.5 * f[4];  // both axes parallel
+        candidates.push_back(f);
+    }
+    std::vector<std::array<double, 6>> corners;
+    for (const auto& f : candidates)
+        for (double x : {-0.5, 0.5})
+            for (double y : {-0.5, 0.5}) corners.push_back({f[0] + x * f[2] + y * f[3], f[1] + x * f[4] + y * f[5], 0, 0, 0, 0});
+    const auto cornerValues = evalCheckerboard("none", corners, "dots");
+    int interior = 0;
+    for (size_t k = 0; k < candidates.size() && samples.size() < 400; ++k) {
+        const float* c = &cornerValues[4 * k];
+        const bool straddles = !(c[0] == c[1] && c[1] == c[2] && c[2] == c[3]);
+        if (straddles || interior++ < 50) samples.push_back(candidates[k]);
+    }
+    const auto closed = evalCheckerboard("closedform", samples, "dots");
+    double worst = 0, sum = 0;
+    int edges = 0, small = 0, within = 0;
+    for (size_t i = 0; i < samples.size(); ++i) {
+        const auto& f = samples[i];
+        std::vector<std::array<double, 6>> points;
+        for (int a = 0; a < 64; ++a)
+            for (int b = 0; b < 64; ++b) {
+                const double x = (a + 0.5) / 64 - 0.5, y = (b + 0.5) / 64 - 0.5;
+                points.push_back({f[0] + x * f[2] + y * f[3], f[1] + x * f[4] + y * f[5], 0, 0, 0, 0});
+            }
+        const auto pts = evalCheckerboard("none", points, "dots");
+        double brute = 0;
+        for (float v : pts) brute += v;
+        brute /= double(pts.size());
+        INFO("footprint " << i << ": " << f[0] << " " << f[1] << " " << f[2] << " " << f[3] << " " << f[4] << " " << f[5]
+                           << ", closed form " << closed[i] << ", brute force " << brute);
+        REQUIRE(std::isfinite(closed[i]));
+        CHECK(closed[i] >= 0);
+        CHECK(closed[i] <= 1);
+        if (brute > 0 && brute < 1) ++edges;  // the footprint straddles an edge
+        worst = std::max(worst, std::abs(closed[i] - brute));
+        sum += std::abs(closed[i] - brute);
+        const double extent = 0.5 * std::max(std::abs(f[2]) + std::abs(f[3]), std::abs(f[4]) + std::abs(f[5]));
+        if (extent < 0.07) {
+            ++small;
+            within += std::abs(closed[i] - brute) < 0.03;
+        }
+        // Every footprint within 0.1: the worst are thin ones lying along a
+        // dot's edge, where its curvature is more than the edge shift models.
+        CHECK(std::abs(closed[i] - brute) < 0.1);
+    }
+    MESSAGE("dots coverage vs brute force over 400 footprints (" << edges << " on an edge): mean "
+                                                                  << sum / samples.size() << ", largest " << worst << "; "
+                                                                  << within << " of " << small << " small ones within 0.03");
+    CHECK(edges > 200);
+    CHECK(sum / samples.size() < 0.01);
+    CHECK(within >= 0.95 * small);  // footprints small against the dot: nearly always within 0.03
+    // Huge and non-finite footprints: finite, in [0, 1].
+    const auto odd = evalCheckerboard("closedform", {{0.3, 0.2, 1e30, 0, 0, 1e30}, {0.3, 0.2, NAN, 0, 0, 0},
+                                                     {0.3, 0.2, INFINITY, 0, 0, 0}, {1e12, 3, 0.01, 0, 0, 0.01}}, "dots");
+    for (float v : odd) {
+        CHECK(std::isfinite(v));
+        CHECK(v >= 0);
+        CHECK(v <= 1);
+    }
 }

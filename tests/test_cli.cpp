@@ -410,13 +410,16 @@ TEST_CASE("an interrupted bake (SIGINT, SIGTERM) leaves no temporaries and earli
     testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [5000, 5000],
         "nodes": {"f": {"type": "fbm", "aamode": "none", "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": 9}]}}},
         "outputs": [{"node": "f", "file": "out.png"}, {"node": "f", "file": "out.exr"}]})");
-    // The kill comes 1.5 s in: after start-up (a shell's background job starts
-    // with SIGINT ignored until texbake installs its handler), long before the
-    // 25-megapixel bake can finish.
+    // A shell's background job starts with SIGINT ignored until texbake
+    // installs its handler, and start-up takes longer on a loaded machine: the
+    // signal is sent every 0.2 s until the process ends, which the first one
+    // after the handler is in place does, long before the 25-megapixel bake
+    // can finish.
     for (const char* sig : {"INT", "TERM"}) {
         testing::writeFile(dir / "out.png", "earlier content");
-        std::string cmd = "cd " + dir.string() + " && (" + TEXBAKE_EXE + " render g.json --threads 1 & pid=$!; sleep 1.5; kill -" +
-                          sig + " $pid; wait $pid; echo $? > status)";
+        std::string cmd = "cd " + dir.string() + " && (" + TEXBAKE_EXE + " render g.json --threads 1 & pid=$!; sleep 0.3; " +
+                          "while kill -0 $pid 2>/dev/null; do kill -" + sig + " $pid 2>/dev/null; sleep 0.2; done; " +
+                          "wait $pid; echo $? > status)";
         REQUIRE(std::system(cmd.c_str()) == 0);
         int status = std::stoi(testing::slurp(dir / "status"));
         const std::string signame = std::string("SIG") + sig;

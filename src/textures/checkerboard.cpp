@@ -86,25 +86,101 @@ class Checkerboard3D final : public PatternNode {
 class Dots final : public PatternNode {
   public:
     Dots(Setup s, std::shared_ptr<const Mapping> m, const NoiseLattice& l, NoisePeriod period)
-        : PatternNode(std::move(s)), mapping_(std::move(m)), lattice_(l), period_(period) {}
+        : PatternNode(std::move(s)), mapping_(std::move(m)), lattice_(l), period_(period) {
+        // The pattern's mean, what a footprint over many cells sees: the
+        // share of cells with a dot times the dot's area. The pattern repeats
+        // after the lattice's period (256 cells, or `period`), so counting
+        // one period of cells gives the share exactly (~2 ms at 256²).
+        const int64_t ps = period_.x > 0 ? period_.x : 256, pt = period_.y > 0 ? period_.y : 256;
+        int64_t withDot = 0;
+        for (int64_t j = 0; j < pt; ++j)
+            for (int64_t i = 0; i < ps; ++i) withDot += noise(lattice_, i + .5, j + .5, .5, period_) > 0;
+        mean_ = double(withDot) / double(ps * pt) * M_PI * kRadius * kRadius;
+    }
 
   protected:
+    static constexpr double kRadius = .35, kMaxShift = .5 - kRadius;
+
+    /// The dot of cell (sc, tc) (its centre), if the cell has one.
+    bool dotOf(double sc, double tc, double& cs, double& ct) const {
+        // Strictly positive: many cell centres give exactly 0.
+        if (!(noise(lattice_, sc + .5, tc + .5, .5, period_) > 0)) return false;
+        cs = sc + kMaxShift * noise(lattice_, sc + 1.5, tc + 2.8, .5, period_);
+        ct = tc + kMaxShift * noise(lattice_, sc + 4.5, tc + 9.8, .5, period_);
+        return true;
+    }
+
+    /// The share of a pixel's box (a parallelogram in (s, t)) on the inside
+    /// of a straight edge at signed distance d from its centre, when the box
+    /// spans widths p and q along the edge's normal: the distribution of the
+    /// sum of two uniform variables of those widths (a trapezoid) up to d.
+    static double edgeCoverage(double d, double p, double q) {
+        if (p < q) std::swap(p, q);
+        if (!(p > 1e-12)) return d > 0 ? 1 : 0;
+        const double a1 = 0.5 * (p - q), a2 = 0.5 * (p + q);
+        if (d >= a2) return 1;
+        if (d <= -a2) return 0;
+        if (std::abs(d) <= a1) return 0.5 + d / p;
+        return d > 0 ? 1 - (a2 - d) * (a2 - d) / (2 * p * q) : (d + a2) * (d + a2) / (2 * p * q);
+    }
+
+    /// The share of the footprint the dots cover. Each dot near the sample
+    /// contributes the box filter of its edge taken as straight there (the
+    /// trapezoid of edgeCoverage, exact for a straight edge). When the
+    /// footprint nears a cell, this blends into the pattern's mean.
+    void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
+        Pool<TexCoord2D>::Lease tc(ctx.coords2D());
+        mapping_->map2D(b, *tc);
+        for (size_t i = 0; i < b.n; ++i) {
+            const double s = tc->s[i], t = tc->t[i];
+            const double sx = tc->dsdx[i], sy = tc->dsdy[i], tx = tc->dtdx[i], ty = tc->dtdy[i];
+            const double ds = 0.5 * (std::abs(sx) + std::abs(sy)), dt = 0.5 * (std::abs(tx) + std::abs(ty));
+            const double extent = std::max(ds, dt);
+            if (!std::isfinite(s) || !std::isfinite(t) || !(extent < 1)) {
+                w[i] = float(std::isfinite(s) && std::isfinite(t) ? mean_ : 0);
+                continue;
+            }
+            double covered = 0;
+            // Dots stay inside their cells (radius + shift = ½): the cells the
+            // footprint's box touches are all that can reach it.
+            for (double c = std::floor(t - dt + .5); c <= std::floor(t + dt + .5); ++c)
+                for (double r = std::floor(s - ds + .5); r <= std::floor(s + ds + .5); ++r) {
+                    double cs, ct;
+                    if (!dotOf(r, c, cs, ct)) continue;
+                    const double vs = s - cs, vt = t - ct, rho = std::sqrt(vs * vs + vt * vt);
+                    const double ns = rho > 0 ? vs / rho : 1, nt = rho > 0 ? vt / rho : 0;
+                    // The pixel's box seen along the radius: the sum of two
+                    // uniform steps of widths |n·∂/∂x| and |n·∂/∂y|. The
+                    // circle bends away along the tangent m: a point moved by
+                    // τ along it is √(ρ² + τ²) from the centre; the box's
+                    // tangential spread (τ² averaged: (|m·∂/∂x|² +
+                    // |m·∂/∂y|²)/12) moves the edge by that much.
+                    const double ms = -nt, mt = ns;
+                    const double mx = ms * sx + mt * tx, my = ms * sy + mt * ty;
+                    const double tau2 = (mx * mx + my * my) / 12;
+                    covered += edgeCoverage(kRadius - std::sqrt(rho * rho + tau2), std::abs(ns * sx + nt * tx),
+                                            std::abs(ns * sy + nt * ty));
+                }
+            covered = std::min(covered, 1.0);
+            // Footprints from a quarter to a whole cell: towards the mean (a
+            // dot inside a footprint much larger than itself is not an edge).
+            const double a = std::clamp((extent - 0.25) / 0.75, 0.0, 1.0), blend = a * a * (3 - 2 * a);
+            w[i] = float((1 - blend) * covered + blend * mean_);
+        }
+    }
+
     void pointWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
         for (size_t i = 0; i < b.n; ++i) {
             double s = tc->s[i], t = tc->t[i];
-            double sc = std::floor(s + .5), tc2 = std::floor(t + .5);
-            w[i] = 0;
-            // Strictly positive: many cell centres give exactly 0.
             // With a period the noise lattice wraps, so cells sc and sc + P
             // (likewise t) draw the same dot: the pattern repeats.
-            if (noise(lattice_, sc + .5, tc2 + .5, .5, period_) > 0) {
-                const double radius = .35, maxShift = .5 - radius;
-                double sCenter = sc + maxShift * noise(lattice_, sc + 1.5, tc2 + 2.8, .5, period_);
-                double tCenter = tc2 + maxShift * noise(lattice_, sc + 4.5, tc2 + 9.8, .5, period_);
-                double ds = s - sCenter, dt = t - tCenter;
-                if (ds * ds + dt * dt < radius * radius) w[i] = 1;
+            double cs, ct;
+            w[i] = 0;
+            if (dotOf(std::floor(s + .5), std::floor(t + .5), cs, ct)) {
+                const double ds = s - cs, dt = t - ct;
+                if (ds * ds + dt * dt < kRadius * kRadius) w[i] = 1;
             }
         }
     }
@@ -113,6 +189,7 @@ class Dots final : public PatternNode {
     std::shared_ptr<const Mapping> mapping_;
     const NoiseLattice& lattice_;
     NoisePeriod period_;
+    double mean_ = 0;  ///< the pattern's mean weight of tex2 (inside)
 };
 
 }  // namespace
@@ -142,12 +219,16 @@ void registerPatternTextures(Registry& r) {
                if (is3D) return std::make_unique<Checkerboard3D>(std::move(s), m, periodOf(b));
                return std::make_unique<Checkerboard2D>(std::move(s), m, periodOf(b));
            }});
-    r.add({"dots", false, "pbrt's random polka dots (with inside and outside the right way round)",
+    ParamSpec dotsAAMode = patternAAModeParam();  // closedform by default: the footprint's coverage
+    r.add({"dots", false,
+           "pbrt's random polka dots (with inside and outside the right way round); closedform: the share of the "
+           "footprint the dots cover (each edge as a ramp over the footprint's width along the radius, the mean "
+           "for footprints near a cell)",
            "rgb if either input is rgb, else float",
            {{"mapping", K::Mapping, nullptr, "2D mapping (default uv)"},
             {"inside", K::Texture, 1, "inside the dots"},
             {"outside", K::Texture, 0, "between the dots"},
-            supersampleOnlyAAModeParam("antialiasing (no closed form for dots)"),
+            dotsAAMode,
             strata,
             noiseVariantParam("noise that places the dots"),
             seedParam(),
