@@ -284,7 +284,10 @@ TEST_CASE(".tx: OpenImageIO's TextureSystem reads it as it reads maketx's copy o
     const std::string maketx = "maketx --wrap periodic " + (dir / "col.tif").string() + " -o " +
                                (dir / "made.tx").string() + " >/dev/null 2>&1";
     REQUIRE_MESSAGE(std::system(maketx.c_str()) == 0, "maketx (openimageio-tools) must be installed");
-    OIIO::TextureSystem* ts = OIIO::TextureSystem::create(false);
+    // The process-wide texture system, never destroyed: Debian 12's
+    // OpenImageIO 2.4 frees a private one with a mismatched delete, which
+    // AddressSanitizer (the sanitizer suite) aborts on.
+    OIIO::TextureSystem* ts = OIIO::TextureSystem::create(true);
     OIIO::TextureOpt opt;  // wrap: the file's own (periodic on both)
     double worst = 0;
     int lookups = 0;
@@ -303,7 +306,7 @@ TEST_CASE(".tx: OpenImageIO's TextureSystem reads it as it reads maketx's copy o
                 }
                 ++lookups;
             }
-    OIIO::TextureSystem::destroy(ts);
+    ts->invalidate_all(true);  // let go of the files
     INFO("largest difference over " << lookups << " lookups: " << worst);
     CHECK(worst <= 1e-3);
 }
