@@ -459,14 +459,8 @@ std::unique_ptr<CompiledGraph> compile(const Graph& graph, const CompileOptions&
     }
 }
 
-static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const CompileOptions& options) {
-    const json& doc = graph.doc();
-    checkKeys(doc, "", {"version", "resolution", "surface", "camera", "background", "nodes", "outputs", "description"},
-              "the graph");
-    if (!doc.contains("version")) throw Error("/version", "the graph needs \"version\": 1");
-    if (doc["version"] != 1) throw Error("/version", "unsupported version " + doc["version"].dump() + " (this texbake reads version 1)");
-
-    auto cg = std::make_unique<CompiledGraph>();
+/// The top level's scene: resolution, surface, camera, background.
+static void parseScene(const json& doc, CompiledGraph& out) {
     if (doc.contains("resolution")) {
         const json& r = doc["resolution"];
         if (!r.is_array() || r.size() != 2 || !r[0].is_number_integer() || !r[1].is_number_integer() ||
@@ -474,28 +468,28 @@ static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const 
             throw Error("/resolution", "expected [width, height], two positive integers, got " + r.dump());
         if (r[0].get<int64_t>() > 1 << 20 || r[1].get<int64_t>() > 1 << 20)
             throw Error("/resolution", "each side must be at most 1048576 pixels");
-        cg->scene.width = int(r[0].get<int64_t>());
-        cg->scene.height = int(r[1].get<int64_t>());
+        out.scene.width = int(r[0].get<int64_t>());
+        out.scene.height = int(r[1].get<int64_t>());
     }
-    cg->scene.surface = parseSurface(doc.contains("surface") ? doc["surface"] : json());
-    cg->scene.camera = parseCamera(doc.contains("camera") ? doc["camera"] : json());
+    out.scene.surface = parseSurface(doc.contains("surface") ? doc["surface"] : json());
+    out.scene.camera = parseCamera(doc.contains("camera") ? doc["camera"] : json());
     if (doc.contains("background")) {
         const json& b = doc["background"];
         if (b.is_number()) {
             float v = float(finiteNumber(b, "/background"));
-            cg->background[0] = cg->background[1] = cg->background[2] = v;
+            out.background[0] = out.background[1] = out.background[2] = v;
         } else {
             Vec3 v = vec3(b, "/background");
-            cg->background[0] = float(v.x);
-            cg->background[1] = float(v.y);
-            cg->background[2] = float(v.z);
+            out.background[0] = float(v.x);
+            out.background[1] = float(v.y);
+            out.background[2] = float(v.z);
         }
     }
-    if (doc.contains("nodes") && !doc["nodes"].is_object())
-        throw Error("/nodes", "expected an object of named nodes, got " + describeJson(doc["nodes"]));
-    const Registry& registry = builtinRegistry();
-    checkAllNodes(graph, registry);
+}
 
+/// The outputs a run writes: the graph's, or only --node's (to -o), each
+/// with the run's --dtype / --encoding applied.
+static std::vector<OutputSpec> selectOutputs(const json& doc, const CompileOptions& options) {
     std::vector<OutputSpec> outputs;
     if (!options.onlyNode.empty()) {
         // The graph's own output of that node, if it has one, lends its dtype,
@@ -530,20 +524,28 @@ static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const 
             throw Error("-o", "the graph has " + std::to_string(outs.size()) + " outputs; use --node NAME with -o, or --outdir");
     }
 
+    return outputs;
+}
+
+/// Compiles what the outputs name into cg's program: one root per node an
+/// output reads, each output's channel map resolved to roots and components.
+static void compileOutputs(const Graph& graph, const Registry& registry, const CompileOptions& options,
+                    std::vector<OutputSpec>& outputs, CompiledGraph& out) {
+    const json& doc = graph.doc();
     CompileShared shared;
     shared.graph = &graph;
     shared.registry = &registry;
     shared.options = options;
-    shared.mappingList = &cg->mappings;
-    shared.inputFiles = &cg->inputFiles;
-    Compiler compiler(shared, cg->program);
+    shared.mappingList = &out.mappings;
+    shared.inputFiles = &out.inputFiles;
+    Compiler compiler(shared, out.program);
     const json& nodes = doc.contains("nodes") ? doc["nodes"] : json::object();
     std::map<std::string, std::pair<size_t, Input>> roots;  // node name → its root: one root per node
     auto rootOf = [&](const std::string& name, const std::string& pointer) -> std::pair<size_t, Input> {
         if (auto r = roots.find(name); r != roots.end()) return r->second;
         Input in = compiler.texture(json(name), pointer);
-        roots[name] = {cg->program.rootCount(), in};
-        cg->program.addRoot(in);
+        roots[name] = {out.program.rootCount(), in};
+        out.program.addRoot(in);
         return roots[name];
     };
     auto isNode = [&](const std::string& name) { return nodes.contains(name); };
@@ -615,7 +617,25 @@ static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const 
     }
     for (OutputSpec& o : outputs)
         if (o.mipmap && !o.wrapGiven) o.wrap = shared.tileable ? "periodic" : "clamp";
-    cg->tileable = shared.tileable;
+    out.tileable = shared.tileable;
+}
+
+static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const CompileOptions& options) {
+    const json& doc = graph.doc();
+    checkKeys(doc, "", {"version", "resolution", "surface", "camera", "background", "nodes", "outputs", "description"},
+              "the graph");
+    if (!doc.contains("version")) throw Error("/version", "the graph needs \"version\": 1");
+    if (doc["version"] != 1) throw Error("/version", "unsupported version " + doc["version"].dump() + " (this texbake reads version 1)");
+
+    auto cg = std::make_unique<CompiledGraph>();
+    parseScene(doc, *cg);
+    if (doc.contains("nodes") && !doc["nodes"].is_object())
+        throw Error("/nodes", "expected an object of named nodes, got " + describeJson(doc["nodes"]));
+    const Registry& registry = builtinRegistry();
+    checkAllNodes(graph, registry);
+
+    std::vector<OutputSpec> outputs = selectOutputs(doc, options);
+    compileOutputs(graph, registry, options, outputs, *cg);
     cg->outputs = std::move(outputs);
     return cg;
 }
