@@ -128,6 +128,40 @@ struct alignas(64) Worker {  // its own cache lines: no false sharing between th
     double encodeSeconds = 0;
 };
 
+/// The raster positions and pixel indices of samples [start, start + n) of
+/// tile t: pixel centres walking its rows, or (spp > 0, the reference) spp
+/// jittered samples per pixel, one per stratum of an nx × ny grid. The
+/// jitter hashes the pixel and the sample: no tile or thread shows.
+void samplePositions(const Tile& t, size_t start, size_t n, int spp, int nx, int ny, int width, Worker& w) {
+    const int tw = t.x1 - t.x0;
+    w.rx.resize(n);
+    w.ry.resize(n);
+    w.pixel.resize(n);
+    if (spp == 0) {
+        int x = t.x0 + int(start % tw), y = t.y0 + int(start / tw);
+        for (size_t i = 0; i < n; ++i) {
+            w.pixel[i] = uint32_t(size_t(y) * width + x);
+            w.rx[i] = x + 0.5;
+            w.ry[i] = y + 0.5;
+            if (++x == t.x1) {
+                x = t.x0;
+                ++y;
+            }
+        }
+        return;
+    }
+    for (size_t i = 0; i < n; ++i) {
+        size_t g = start + i, local = g / spp;
+        int k = int(g % spp);
+        int x = t.x0 + int(local % tw), y = t.y0 + int(local / tw);
+        uint32_t pix = uint32_t(size_t(y) * width + x);
+        w.pixel[i] = pix;
+        uint32_t h = hash32(pix, uint32_t(k), 0x2efe2e9cU);
+        w.rx[i] = x + (k % nx + double(unitFloat(h))) / nx;
+        w.ry[i] = y + (k / nx + double(unitFloat(hash32(h)))) / ny;
+    }
+}
+
 void stratumCounts(int spp, int& nx, int& ny) {
     // nx·ny = spp exactly, as square as possible (a prime spp gives strips).
     nx = int(std::sqrt(double(spp)));
@@ -308,34 +342,7 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
         if (opt.reference) w.sums.assign(tilePixels * sumChannels, 0.0);
         for (size_t start = 0; start < total; start += kBatch) {
             size_t n = std::min(kBatch, total - start);
-            w.rx.resize(n);
-            w.ry.resize(n);
-            w.pixel.resize(n);
-            if (!opt.reference) {
-                // One sample per pixel centre, walking the tile's rows.
-                int x = t.x0 + int(start % tw), y = t.y0 + int(start / tw);
-                for (size_t i = 0; i < n; ++i) {
-                    w.pixel[i] = uint32_t(size_t(y) * scene.width + x);
-                    w.rx[i] = x + 0.5;
-                    w.ry[i] = y + 0.5;
-                    if (++x == t.x1) {
-                        x = t.x0;
-                        ++y;
-                    }
-                }
-            } else {
-                // spp jittered samples per pixel, one per stratum.
-                for (size_t i = 0; i < n; ++i) {
-                    size_t g_ = start + i, local = g_ / spp;
-                    int k = int(g_ % spp);
-                    int x = t.x0 + int(local % tw), y = t.y0 + int(local / tw);
-                    uint32_t pix = uint32_t(size_t(y) * scene.width + x);
-                    w.pixel[i] = pix;
-                    uint32_t h = hash32(pix, uint32_t(k), 0x2efe2e9cU);
-                    w.rx[i] = x + (k % nx + double(unitFloat(h))) / nx;
-                    w.ry[i] = y + (k / nx + double(unitFloat(hash32(h)))) / ny;
-                }
-            }
+            samplePositions(t, start, n, opt.reference ? spp : 0, nx, ny, scene.width, w);
             scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, opt.reference ? 1.0 / std::sqrt(double(spp)) : 1.0,
                            w.batch);
             g.program.eval(w.batch, w.scratch);
