@@ -563,8 +563,7 @@ static void compileOutputs(const Graph& graph, const Registry& registry, const C
             if (node.is_object() && node.contains("type") && node["type"].is_string())
                 if (const NodeType* t = registry.texture(node["type"].get<std::string>()); t && t->linearData && !o.encodingGiven)
                     o.srgb = false;
-            const std::vector<std::string> names = in.channels == 3 ? std::vector<std::string>{"R", "G", "B"}
-                                                                    : std::vector<std::string>{"Y"};
+            const std::vector<std::string>& names = positionalNames(size_t(in.channels));
             o.channelMap.clear();
             for (int c = 0; c < in.channels; ++c)
                 o.channelMap.push_back({names[size_t(c)], o.node, o.node, c, o.pointer, root, o.dtype});

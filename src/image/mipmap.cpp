@@ -102,45 +102,45 @@ void MipMap::point(float s, float t, Wrap wrap, float* out) const {
     texel(0, floorToInt(x, levels_[0].width), floorToInt(y, levels_[0].height), wrap, out);
 }
 
-void MipMap::bilinear(int level, float s, float t, Wrap wrap, float* out) const {
+/// The four texels around (s, t) at a level and the position between them.
+struct BilinearCell {
+    float a[4], b[4], c[4], d[4];  ///< (x0, y0), (x0 + 1, y0), (x0, y0 + 1), (x0 + 1, y0 + 1)
+    float fx, fy;
+};
+
+void MipMap::bilinearCell(int level, float s, float t, Wrap wrap, BilinearCell& q) const {
     const ImageLevel& l = levels_[level];
     double x, y;
     toTexel(l, s, t, x, y);
     x -= 0.5;  // texel centres sit at +0.5
     y -= 0.5;
     int x0 = floorToInt(x, l.width), y0 = floorToInt(y, l.height);
-    float fx = float(x - std::floor(x)), fy = float(y - std::floor(y));
-    if (!(fx == fx)) fx = 0;
-    if (!(fy == fy)) fy = 0;
-    float a[4], b[4], c[4], d[4];
-    texel(level, x0, y0, wrap, a);
-    texel(level, x0 + 1, y0, wrap, b);
-    texel(level, x0, y0 + 1, wrap, c);
-    texel(level, x0 + 1, y0 + 1, wrap, d);
+    q.fx = float(x - std::floor(x));
+    q.fy = float(y - std::floor(y));
+    if (!(q.fx == q.fx)) q.fx = 0;
+    if (!(q.fy == q.fy)) q.fy = 0;
+    texel(level, x0, y0, wrap, q.a);
+    texel(level, x0 + 1, y0, wrap, q.b);
+    texel(level, x0, y0 + 1, wrap, q.c);
+    texel(level, x0 + 1, y0 + 1, wrap, q.d);
+}
+
+void MipMap::bilinear(int level, float s, float t, Wrap wrap, float* out) const {
+    BilinearCell q;
+    bilinearCell(level, s, t, wrap, q);
     // Nested lerps a + t(b − a): exact where the texels are equal.
-    for (int k = 0; k < channels_; ++k) out[k] = lerp(fy, lerp(fx, a[k], b[k]), lerp(fx, c[k], d[k]));
+    for (int k = 0; k < channels_; ++k) out[k] = lerp(q.fy, lerp(q.fx, q.a[k], q.b[k]), lerp(q.fx, q.c[k], q.d[k]));
 }
 
 void MipMap::bilinearGradient(int level, float s, float t, Wrap wrap, float* out, float* dds, float* ddt) const {
-    bilinear(level, s, t, wrap, out);
-    const ImageLevel& l = levels_[level];
-    double x, y;
-    toTexel(l, s, t, x, y);
-    x -= 0.5;
-    y -= 0.5;
-    int x0 = floorToInt(x, l.width), y0 = floorToInt(y, l.height);
-    float fx = float(x - std::floor(x)), fy = float(y - std::floor(y));
-    if (!(fx == fx)) fx = 0;
-    if (!(fy == fy)) fy = 0;
-    float a[4], b[4], c[4], d[4];
-    texel(level, x0, y0, wrap, a);
-    texel(level, x0 + 1, y0, wrap, b);
-    texel(level, x0, y0 + 1, wrap, c);
-    texel(level, x0 + 1, y0 + 1, wrap, d);
+    BilinearCell q;
+    bilinearCell(level, s, t, wrap, q);
+    const float fx = q.fx, fy = q.fy, w = float(levels_[level].width), h = float(levels_[level].height);
     // x = s·width, y = (1 − t)·height: ∂x/∂s = width, ∂y/∂t = −height.
     for (int k = 0; k < channels_; ++k) {
-        dds[k] = float(l.width) * ((1 - fy) * (b[k] - a[k]) + fy * (d[k] - c[k]));
-        ddt[k] = -float(l.height) * ((1 - fx) * (c[k] - a[k]) + fx * (d[k] - b[k]));
+        out[k] = lerp(fy, lerp(fx, q.a[k], q.b[k]), lerp(fx, q.c[k], q.d[k]));  // bilinear()'s value, to the bit
+        dds[k] = w * ((1 - fy) * (q.b[k] - q.a[k]) + fy * (q.d[k] - q.c[k]));
+        ddt[k] = -h * ((1 - fx) * (q.c[k] - q.a[k]) + fx * (q.d[k] - q.b[k]));
     }
 }
 

@@ -14,6 +14,7 @@ enum class Wrap { Repeat, Black, Clamp };
 struct EwaJob;
 struct EwaResult;
 struct EwaScratch;
+struct BilinearCell;
 
 struct ImageLevel {
     int width = 0, height = 0;
@@ -64,6 +65,8 @@ class MipMap {
 
   private:
     friend struct EwaScratch;
+    /// The four texels bilinear() and bilinearGradient() blend, read once.
+    void bilinearCell(int level, float s, float t, Wrap wrap, BilinearCell& cell) const;
     struct EwaPlan {
         int level = 0;
         float f = 0;  ///< weight of level + 1

@@ -15,17 +15,24 @@ float octaveCount(float dx2, float dy2, int maxOctaves) {
     return std::clamp(n, 0.0f, float(maxOctaves));          // +inf → 0, −inf → max
 }
 
+namespace {
+
+/// The (fractional) octave count of sample i: clamped by its footprint
+/// (scaled by √sc2), or every octave without the clamp.
+inline float octavesAt(const OctaveSettings& s, const TexCoord3D& tc, size_t i, float sc2) {
+    if (!s.clamp) return float(s.maxOctaves);
+    float dx2 = (tc.dpdx.x[i] * tc.dpdx.x[i] + tc.dpdx.y[i] * tc.dpdx.y[i] + tc.dpdx.z[i] * tc.dpdx.z[i]) * sc2;
+    float dy2 = (tc.dpdy.x[i] * tc.dpdy.x[i] + tc.dpdy.y[i] * tc.dpdy.y[i] + tc.dpdy.z[i] * tc.dpdy.z[i]) * sc2;
+    return octaveCount(dx2, dy2, s.maxOctaves);
+}
+
+}  // namespace
+
 void octaveSum(const OctaveSettings& s, const TexCoord3D& tc, double scale, float* out, size_t n, OctaveScratch& w) {
     w.n.resize(n);
     const float sc2 = float(scale * scale);
     for (size_t i = 0; i < n; ++i) {
-        if (s.clamp) {
-            float dx2 = (tc.dpdx.x[i] * tc.dpdx.x[i] + tc.dpdx.y[i] * tc.dpdx.y[i] + tc.dpdx.z[i] * tc.dpdx.z[i]) * sc2;
-            float dy2 = (tc.dpdy.x[i] * tc.dpdy.x[i] + tc.dpdy.y[i] * tc.dpdy.y[i] + tc.dpdy.z[i] * tc.dpdy.z[i]) * sc2;
-            w.n[i] = octaveCount(dx2, dy2, s.maxOctaves);
-        } else {
-            w.n[i] = float(s.maxOctaves);
-        }
+        w.n[i] = octavesAt(s, tc, i, sc2);
     }
     noiseKernels().octaves(s, scale, s.lacunarity(), tc.p.x.data(), tc.p.y.data(), tc.p.z.data(), w.n.data(), out,
                            n);
@@ -40,12 +47,7 @@ void octaveSumGradient(const OctaveSettings& s, const TexCoord3D& tc, double sca
     };
     const double lacunarity = s.lacunarity();
     for (size_t i = 0; i < n; ++i) {
-        float nk = float(s.maxOctaves);
-        if (s.clamp) {
-            float dx2 = (tc.dpdx.x[i] * tc.dpdx.x[i] + tc.dpdx.y[i] * tc.dpdx.y[i] + tc.dpdx.z[i] * tc.dpdx.z[i]) * sc2;
-            float dy2 = (tc.dpdy.x[i] * tc.dpdy.x[i] + tc.dpdy.y[i] * tc.dpdy.y[i] + tc.dpdy.z[i] * tc.dpdy.z[i]) * sc2;
-            nk = octaveCount(dx2, dy2, s.maxOctaves);
-        }
+        const float nk = octavesAt(s, tc, i, sc2);
         const float fl = std::floor(nk);
         double gx = 0, gy = 0, gz = 0, lambda = scale, amp = 1;
         NoisePeriod per = s.period;
