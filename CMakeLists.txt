@@ -71,6 +71,7 @@ add_library(texbake STATIC
   src/io/formats.cpp
   src/io/read.cpp
   src/evaluation/speed_error.cpp
+  src/pbrt/import.cpp
 )
 add_library(texbake::texbake ALIAS texbake)
 # The hot loops are built once per instruction set and chosen at run time, so
@@ -100,6 +101,7 @@ add_library(texbake_cli STATIC
   src/cli/schema.cpp
   src/cli/sheet.cpp
   src/cli/bench.cpp
+  src/cli/import_pbrt.cpp
 )
 target_include_directories(texbake_cli PUBLIC src)
 target_link_libraries(texbake_cli PUBLIC texbake CLI11::CLI11 PRIVATE OpenImageIO::OpenImageIO texbake_warnings)

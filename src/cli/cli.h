@@ -41,6 +41,7 @@ int bakeVariants(const std::string& graph, const std::string& variants, const st
 
 void addSheet(CLI::App& app, int& status);
 void addBench(CLI::App& app, int& status);
+void addImportPbrt(CLI::App& app, int& status);
 
 /// WxH with positive integers: a malformed --res or --cell is a bad command
 /// line (exit 2), found before anything is read.

@@ -5,7 +5,9 @@
 #include <iostream>
 #include <iterator>
 
+#include "io/formats.h"
 #include "texbake/error.h"
+#include "texbake/pbrt.h"
 #include "texbake/limits.h"
 #include "texbake/version.h"
 
@@ -71,6 +73,12 @@ Graph loadWithOverrides(const std::string& file, const std::vector<std::string>&
                                            " bytes (--limit graph-bytes=N); not a graph?");
         }
         g = Graph::parse(text, "<stdin>", "");
+    } else if (io::lowerExtension(file) == ".pbrt") {
+        // A pbrt scene: its materials' textures, imported (texbake import-pbrt), read from the scene's folder.
+        const std::filesystem::path scene(file);
+        PbrtImportOptions o;
+        o.graphDir = scene.parent_path();
+        g = Graph::parse(importPbrt(scene, o).graph.dump(2), file, scene.parent_path());
     } else {
         g = Graph::load(file);
     }

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
     texbake::cli::addSchema(app, status);
     texbake::cli::addSheet(app, status);
     texbake::cli::addBench(app, status);
+    texbake::cli::addImportPbrt(app, status);
     // A misspelt command: name it and the nearest one (CLI11 would only say
     // that a subcommand is required).
     if (argc > 1 && argv[1][0] != '-') {

@@ -4,6 +4,8 @@
 #include "graph/builder.h"
 #include "graph/compiler.h"
 #include "textures/pattern.h"
+#include "texbake/error.h"
+#include "texbake/vecmath.h"
 
 namespace texbake {
 
@@ -140,6 +142,30 @@ class BilerpNode final : public TextureNode {
     Input v_[4];
 };
 
+/// pbrt-v4's DirectionMixTexture: tex1 weighted by |n · dir|, tex2 by the
+/// rest, with n the surface's unit normal and dir a unit world direction.
+class DirectionMixNode final : public TextureNode {
+  public:
+    DirectionMixNode(Input a, Input b, Vec3 dir) : a_(a), b_(b), dir_(dir) { setChannels(maxChannels({a, b})); }
+    void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
+        ConstChannels a = ctx.in(a_), b = ctx.in(b_);
+        const float dx = float(dir_.x), dy = float(dir_.y), dz = float(dir_.z);
+        for (int c = 0; c < out.count; ++c) {
+            const float *pa = chan(a, c), *pb = chan(b, c);
+            float* o = out.c[c];
+            for (size_t i = 0; i < batch.n; ++i) {
+                float w = std::fabs(batch.nrm.x[i] * dx + batch.nrm.y[i] * dy + batch.nrm.z[i] * dz);
+                w = std::min(w, 1.0f);  // a unit normal and direction: rounding only
+                o[i] = w * pa[i] + (1 - w) * pb[i];
+            }
+        }
+    }
+
+  private:
+    Input a_, b_;
+    Vec3 dir_;
+};
+
 class UVNode final : public TextureNode {
   public:
     explicit UVNode(std::shared_ptr<const Mapping> m) : mapping_(std::move(m)) { setChannels(3); }
@@ -197,6 +223,18 @@ void registerBasicTextures(Registry& r) {
                auto m = b.mapping2D();
                Input a = b.texture("v00"), c = b.texture("v01"), d = b.texture("v10"), e = b.texture("v11");
                return std::make_unique<BilerpNode>(m, a, c, d, e);
+           }});
+    r.add({"directionmix", false,
+           "pbrt-v4's direction mix: w·tex1 + (1 − w)·tex2 with w = |n · dir|, n the surface's unit normal",
+           "rgb if either input is rgb, else float",
+           {{"tex1", K::Texture, 0, "value where the normal is parallel to dir"},
+            {"tex2", K::Texture, 1, "value where the normal is perpendicular to dir"},
+            {"dir", K::Vec3, nlohmann::json::array({0, 1, 0}), "direction in world space (normalised; not zero)"}},
+           [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
+               Input a = b.texture("tex1"), c = b.texture("tex2");
+               const Vec3 d = b.vec3("dir");
+               if (!(length(d) > 0)) throw Error(b.pointer("dir"), "dir must not be the zero vector");
+               return std::make_unique<DirectionMixNode>(a, c, normalize(d));
            }});
     r.add({"uv", false, "(s − ⌊s⌋, t − ⌊t⌋, 0): the texture coordinates as a colour", "rgb",
            {mapping2D},

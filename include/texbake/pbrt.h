@@ -1,0 +1,38 @@
+#pragma once
+// pbrt scenes as texbake graphs: the Texture and material directives of a
+// pbrt-v3 or pbrt-v4 scene file become a graph with one output per material
+// texture slot (texbake import-pbrt, texbake render SCENE.pbrt).
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace texbake {
+
+struct PbrtImportOptions {
+    /// Only these materials' slots (empty: every material's); an unknown
+    /// name is an error.
+    std::vector<std::string> materials;
+    /// Also bake every texture no material uses (as `texture.NAME.png`).
+    bool all = false;
+    /// The folder the graph will be read from: image file names are written
+    /// relative to it (empty: the scene file's folder).
+    std::filesystem::path graphDir;
+    /// 3 or 4; 0 detects it (pbrt-v3 if any file has WorldEnd, else v4).
+    int version = 0;
+    int width = 512, height = 512;
+};
+
+struct PbrtImport {
+    nlohmann::ordered_json graph;
+    int version = 4;                      ///< the pbrt version whose semantics were used
+    std::vector<std::string> unreferenced;  ///< textures declared but used by no (selected) material
+};
+
+/// Reads `scene` and its Include/Import files. Syntax errors name
+/// file:line:column; directive errors name the directive's file:line.
+PbrtImport importPbrt(const std::filesystem::path& scene, const PbrtImportOptions& options = {});
+
+}  // namespace texbake

@@ -1,0 +1,63 @@
+// texbake import-pbrt: a pbrt scene's material textures as a texbake graph.
+
+#include <cstdio>
+#include <iostream>
+
+#include "cli/cli.h"
+#include "texbake/bake.h"
+#include "texbake/error.h"
+#include "texbake/limits.h"
+#include "texbake/pbrt.h"
+
+namespace texbake::cli {
+
+void addImportPbrt(CLI::App& app, int& status) {
+    struct Args {
+        std::string scene, output, res;
+        std::vector<std::string> materials, limits;
+        bool all = false;
+        int version = 0;
+    };
+    auto a = std::make_shared<Args>();
+    CLI::App* c = app.add_subcommand(
+        "import-pbrt", "write a graph that bakes the textures a pbrt-v3/v4 scene's materials use");
+    c->add_option("scene", a->scene, "the pbrt scene file (its Include/Import files are followed)")->required();
+    c->add_option("-o,--output", a->output, "the graph file to write (default: standard output)");
+    c->add_option("--material", a->materials, "only this material's texture slots (repeatable)");
+    c->add_flag("--all", a->all, "also bake the textures no material uses (texture.NAME.png)");
+    c->add_option("--res", a->res, "the bake's resolution WxH (default 512x512)")->check(resolutionCheck());
+    c->add_option("--pbrt-version", a->version, "3 or 4: whose semantics (default: 3 if the scene has WorldEnd, else 4)")
+        ->check(CLI::IsMember({3, 4}));
+    c->add_option("--limit", a->limits, "raise or lower a limit: NAME=N");
+    c->callback([a, &status] {
+        for (auto& l : a->limits) setLimit(l);
+        PbrtImportOptions o;
+        o.materials = a->materials;
+        o.all = a->all;
+        o.version = a->version;
+        if (!a->res.empty()) std::sscanf(a->res.c_str(), "%dx%d", &o.width, &o.height);
+        const std::filesystem::path out(a->output);
+        o.graphDir = a->output.empty() ? std::filesystem::path() : out.parent_path();
+        if (a->output.empty()) o.graphDir = ".";
+        PbrtImport imp = importPbrt(a->scene, o);
+        const std::string text = imp.graph.dump(2) + "\n";
+        if (a->output.empty()) {
+            std::cout << text;
+        } else {
+            writeFilesAtomic({out}, [&](size_t, const std::filesystem::path& temp) {
+                std::FILE* f = std::fopen(temp.c_str(), "wb");
+                if (!f || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fclose(f) != 0)
+                    throw Error(out.string(), "cannot write the graph");
+            });
+        }
+        if (!imp.unreferenced.empty() && !a->all) {
+            std::string names;
+            for (auto& n : imp.unreferenced) names += (names.empty() ? "" : ", ") + n;
+            std::fprintf(stderr, "texbake: note: %zu texture%s no material uses, not baked (--all bakes them): %s\n",
+                         imp.unreferenced.size(), imp.unreferenced.size() == 1 ? "" : "s", names.c_str());
+        }
+        status = 0;
+    });
+}
+
+}  // namespace texbake::cli
