@@ -15,6 +15,7 @@ add_executable(texbake_tests
   test_normalmap.cpp
   test_outputs.cpp
   test_tiling.cpp
+  test_pbrt.cpp
   in_process.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -1,0 +1,436 @@
+// import-pbrt: pbrt scene snippets (pbrt-v3 and v4 spellings) against
+// hand-written texbake graphs of the same textures. The expected graphs are
+// written from pbrt's definitions (pbrt-v3 and v4 source and the book): which
+// parameter means what, pbrt's defaults, the transform a 3D texture sees
+// (v4: the inverse of the current transform; v3: the current transform
+// itself, as v3's IdentityMapping3D(tex2world) applies it), pbrt's swapped
+// dots, and pbrt's point-sampled 3D checkerboard.
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include <OpenImageIO/imageio.h>
+
+#include "helpers.h"
+#include "texbake/error.h"
+#include "texbake/pbrt.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const int kRes = 24;
+
+fs::path sceneDir() {
+    static fs::path d = testing::scratchDir("pbrt");
+    return d;
+}
+
+/// Writes `text` as scene.pbrt (and `extra` files), imports it at kRes² with
+/// image paths relative to the temp folder (where bakeFloat reads graphs).
+texbake::PbrtImport importText(const std::string& text, texbake::PbrtImportOptions o = {},
+                               const std::vector<std::pair<std::string, std::string>>& extra = {}) {
+    for (auto& [name, body] : extra) {
+        fs::create_directories((sceneDir() / name).parent_path());
+        testing::writeFile(sceneDir() / name, body);
+    }
+    testing::writeFile(sceneDir() / "scene.pbrt", text);
+    o.width = o.height = kRes;
+    o.graphDir = fs::temp_directory_path();
+    return texbake::importPbrt(sceneDir() / "scene.pbrt", o);
+}
+
+std::vector<float> bakeImported(const std::string& text, texbake::PbrtImportOptions o = {}) {
+    return testing::bakeFloat(importText(text, o).graph.dump());
+}
+
+/// A graph of one node (and its helpers), baked at kRes².
+std::vector<float> bakeHand(const std::string& nodes, const std::string& node) {
+    return testing::bakeFloat(R"({"version": 1, "resolution": [)" + std::to_string(kRes) + "," + std::to_string(kRes) +
+                              R"(], "nodes": {)" + nodes + R"(}, "outputs": [{"node": ")" + node +
+                              R"(", "file": "x.exr"}]})");
+}
+
+double maxDiff(const std::vector<float>& a, const std::vector<float>& b) {
+    REQUIRE(a.size() == b.size());
+    double m = 0;
+    for (size_t i = 0; i < a.size(); ++i) m = std::max(m, std::fabs(double(a[i]) - b[i]));
+    return m;
+}
+
+std::string importError(const std::string& text, texbake::PbrtImportOptions o = {},
+                        const std::vector<std::pair<std::string, std::string>>& extra = {}) {
+    try {
+        importText(text, o, extra);
+    } catch (const texbake::Error& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+const std::string kV4 = "WorldBegin\n";
+
+std::vector<float> pixels(const fs::path& p) {
+    auto in = OIIO::ImageInput::open(p.string());
+    REQUIRE(in);
+    const OIIO::ImageSpec& spec = in->spec();
+    std::vector<float> v(size_t(spec.width) * size_t(spec.height) * size_t(spec.nchannels));
+    REQUIRE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, v.data()));
+    return v;
+}
+
+}  // namespace
+
+TEST_CASE("import-pbrt: each procedural class bakes exactly as the hand-written texbake graph of pbrt's texture") {
+    struct Case {
+        const char* what;
+        std::string pbrt, nodes, node;
+        double tolerance = 0;  // 0: bit for bit
+    };
+    const std::vector<Case> cases = {
+        {"constant (v4 spectrum)",
+         kV4 + R"(Texture "t" "spectrum" "constant" "rgb value" [0.2 0.4 0.6]
+                  Material "diffuse" "texture reflectance" "t")",
+         R"("t": {"type": "constant", "value": [0.2, 0.4, 0.6]})", "t"},
+        {"scale (v4 tex and scale) of a checkerboard",
+         kV4 + R"(Texture "c" "spectrum" "checkerboard" "float uscale" [4] "float vscale" [4]
+                  Texture "t" "spectrum" "scale" "texture tex" "c" "float scale" [0.5]
+                  Material "diffuse" "texture reflectance" "t")",
+         R"("c": {"type": "checkerboard", "tex1": [1,1,1], "tex2": [0,0,0],
+                  "mapping": {"type": "mapping", "kind": "uv", "uscale": 4, "vscale": 4}},
+            "t": {"type": "scale", "tex1": "c", "tex2": 0.5})",
+         "t"},
+        {"scale (v3 tex1 and tex2, color)",
+         R"(WorldBegin Texture "t" "color" "scale" "color tex1" [0.5 1 2] "color tex2" [0.25 0.5 0.5]
+            Material "matte" "texture Kd" "t" WorldEnd)",
+         R"("t": {"type": "scale", "tex1": [0.5, 1, 2], "tex2": [0.25, 0.5, 0.5]})", "t"},
+        {"mix with an fbm amount",
+         kV4 + R"(Texture "a" "float" "fbm" "integer octaves" [5]
+                  Texture "t" "spectrum" "mix" "rgb tex1" [1 0 0] "rgb tex2" [0 0 1] "texture amount" "a"
+                  Material "diffuse" "texture reflectance" "t")",
+         R"("a": {"type": "fbm", "variant": "pbrt", "octaves": 5, "roughness": 0.5},
+            "t": {"type": "mix", "tex1": [1, 0, 0], "tex2": [0, 0, 1], "amount": "a"})",
+         "t"},
+        {"bilerp with a uv mapping",
+         kV4 + R"(Texture "t" "float" "bilerp" "float v00" 0.1 "float v01" 0.9 "float v10" 0.3 "float v11" 0.5
+                  "float uscale" [2] "float udelta" [-0.5] "float vdelta" [0.25]
+                  Material "diffuse" "texture roughness" "t")",
+         R"("t": {"type": "bilerp", "v00": 0.1, "v01": 0.9, "v10": 0.3, "v11": 0.5,
+                  "mapping": {"type": "mapping", "kind": "uv", "uscale": 2, "udelta": -0.5, "vdelta": 0.25}})",
+         "t"},
+        {"checkerboard 2D, v3 aamode none",
+         R"(WorldBegin Texture "t" "float" "checkerboard" "string aamode" "none" "float uscale" [7] "float vscale" [3]
+            Material "matte" "texture sigma" "t" WorldEnd)",
+         R"("t": {"type": "checkerboard", "tex1": 1, "tex2": 0, "aamode": "none",
+                  "mapping": {"type": "mapping", "kind": "uv", "uscale": 7, "vscale": 3}})",
+         "t"},
+        {"checkerboard 3D under Scale (v4: texture space is the inverse of the transform; pbrt point-samples it)",
+         R"(WorldBegin AttributeBegin Scale 0.125 0.125 1
+            Texture "t" "float" "checkerboard" "integer dimension" [3] "float tex1" [0.25] "float tex2" [0.75]
+            AttributeEnd
+            Material "diffuse" "texture roughness" "t")",
+         R"("t": {"type": "checkerboard", "dimension": 3, "tex1": 0.25, "tex2": 0.75, "aamode": "none",
+                  "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": [8, 8, 1]}]}})",
+         "t"},
+        {"checkerboard 3D under Scale (v3: the transform itself)",
+         R"(WorldBegin AttributeBegin Scale 8 8 1
+            Texture "t" "float" "checkerboard" "integer dimension" [3]
+            AttributeEnd
+            Material "matte" "texture sigma" "t" WorldEnd)",
+         R"("t": {"type": "checkerboard", "dimension": 3, "tex1": 1, "tex2": 0, "aamode": "none",
+                  "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": [8, 8, 1]}]}})",
+         "t"},
+        {"dots: pbrt draws \"inside\" between the dots",
+         kV4 + R"(Texture "t" "spectrum" "dots" "rgb inside" [1 0 0] "rgb outside" [0 0 1]
+                  "float uscale" [6] "float vscale" [6]
+                  Material "diffuse" "texture reflectance" "t")",
+         R"("t": {"type": "dots", "variant": "pbrt", "inside": [0, 0, 1], "outside": [1, 0, 0],
+                  "mapping": {"type": "mapping", "kind": "uv", "uscale": 6, "vscale": 6}})",
+         "t"},
+        {"fbm under Translate (v4)",
+         R"(WorldBegin Translate 3 -2 0.5 Texture "t" "float" "fbm" "integer octaves" [6] "float roughness" [0.6]
+            Material "diffuse" "texture roughness" "t")",
+         R"("t": {"type": "fbm", "variant": "pbrt", "octaves": 6, "roughness": 0.6,
+                  "mapping": {"type": "mapping", "kind": "solid", "transform": [{"translate": [-3, 2, -0.5]}]}})",
+         "t"},
+        {"fbm under Rotate (v4: the inverse rotation)",
+         R"(WorldBegin Rotate 30 0 0 1 Scale 0.25 0.25 0.25 Texture "t" "float" "fbm"
+            Material "diffuse" "texture roughness" "t")",
+         R"("t": {"type": "fbm", "variant": "pbrt",
+                  "mapping": {"type": "mapping", "kind": "solid",
+                              "transform": [{"rotate": {"angle": -30, "axis": [0, 0, 1]}}, {"scale": 4}]}})",
+         "t", 2e-5},
+        {"wrinkled",
+         kV4 + R"(Texture "t" "float" "wrinkled" "integer octaves" [4] "float roughness" [0.7]
+                  Material "diffuse" "texture roughness" "t")",
+         R"("t": {"type": "wrinkled", "variant": "pbrt", "octaves": 4, "roughness": 0.7})", "t"},
+        {"windy under Scale (v4)",
+         R"(WorldBegin Scale 0.1 0.1 0.1 Texture "t" "float" "windy" Material "diffuse" "texture roughness" "t")",
+         R"("t": {"type": "windy", "variant": "pbrt",
+                  "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": 10}]}})",
+         "t", 1e-6},
+        {"marble",
+         kV4 + R"(Texture "t" "spectrum" "marble" "float scale" [6] "float variation" [0.4] "integer octaves" [5]
+                  Material "diffuse" "texture reflectance" "t")",
+         R"("t": {"type": "marble", "variant": "pbrt", "scale": 6, "variation": 0.4, "octaves": 5, "roughness": 0.5})",
+         "t"},
+        {"uv (v3)",
+         R"(WorldBegin Texture "t" "color" "uv" "float uscale" [3] "float vscale" [2]
+            Material "matte" "texture Kd" "t" WorldEnd)",
+         R"("t": {"type": "uv", "mapping": {"type": "mapping", "kind": "uv", "uscale": 3, "vscale": 2}})", "t"},
+        {"planar mapping under Translate (v4 maps the texture-space point: s = v1 · (p − (1, 0, 0)))",
+         R"(WorldBegin Translate 1 0 0
+            Texture "t" "float" "checkerboard" "string mapping" "planar" "vector3 v1" [4 0 0] "vector3 v2" [0 4 0]
+            Material "diffuse" "texture roughness" "t")",
+         R"("t": {"type": "checkerboard", "tex1": 1, "tex2": 0,
+                  "mapping": {"type": "mapping", "kind": "planar", "v1": [4, 0, 0], "v2": [0, 4, 0], "udelta": -4}})",
+         "t"},
+        {"planar mapping (v3: the world point, no transform)",
+         R"(WorldBegin Translate 1 0 0
+            Texture "t" "float" "checkerboard" "string mapping" "planar" "vector v1" [4 0 0] "vector v2" [0 4 0]
+            Material "matte" "texture sigma" "t" WorldEnd)",
+         R"("t": {"type": "checkerboard", "tex1": 1, "tex2": 0,
+                  "mapping": {"type": "mapping", "kind": "planar", "v1": [4, 0, 0], "v2": [0, 4, 0]}})",
+         "t"},
+        {"spherical mapping under Translate (texture space = the inverse transform, v3 and v4)",
+         R"(WorldBegin Translate 0.5 0.5 -1
+            Texture "t" "spectrum" "checkerboard" "string mapping" "spherical"
+            Material "diffuse" "texture reflectance" "t")",
+         R"("t": {"type": "checkerboard", "tex1": [1,1,1], "tex2": [0,0,0],
+                  "mapping": {"type": "mapping", "kind": "spherical", "transform": [{"translate": [-0.5, -0.5, 1]}]}})",
+         "t"},
+        {"cylindrical mapping",
+         kV4 + R"(Texture "t" "float" "bilerp" "string mapping" "cylindrical" Material "diffuse" "texture roughness" "t")",
+         R"("t": {"type": "bilerp", "v00": 0, "v01": 1, "v10": 0, "v11": 1,
+                  "mapping": {"type": "mapping", "kind": "cylindrical"}})",
+         "t"},
+    };
+    for (const Case& c : cases) {
+        INFO(std::string(c.what));
+        const double d = maxDiff(bakeImported(c.pbrt), bakeHand(c.nodes, c.node));
+        CHECK(d <= c.tolerance);
+    }
+}
+
+TEST_CASE("import-pbrt: imagemap parameters (v4 and v3 spellings) reach the image node") {
+    const fs::path img = sceneDir() / "textures" / "checker.png";
+    fs::create_directories(img.parent_path());
+    fs::copy_file(testing::sourcePath("data/images/checker.png"), img, fs::copy_options::overwrite_existing);
+    const std::string hand = R"("t": {"type": "image", "filename": ")" + img.string() + R"(", )";
+    struct Case {
+        const char* what;
+        std::string pbrt, nodes;
+    };
+    const std::vector<Case> cases = {
+        {"v4 defaults: bilinear, the file's own encoding",
+         kV4 + R"(Texture "t" "spectrum" "imagemap" "string filename" "textures/checker.png" "float uscale" [3]
+                  Material "diffuse" "texture reflectance" "t")",
+         hand + R"("filter": "bilinear", "mapping": {"type": "mapping", "kind": "uv", "uscale": 3}})"},
+        {"v4 filter, wrap, scale, invert, encoding",
+         kV4 + R"(Texture "t" "float" "imagemap" "string filename" "textures/checker.png" "string filter" "trilinear"
+                  "string wrap" "clamp" "float scale" [2] "bool invert" true "string encoding" "gamma 2.2"
+                  "float udelta" [0.3]
+                  Material "diffuse" "texture roughness" "t")",
+         hand + R"("filter": "trilinear", "wrap": "clamp", "scale": 2, "invert": true, "encoding": "gamma 2.2",
+                   "mapping": {"type": "mapping", "kind": "uv", "udelta": 0.3}})"},
+        {"v3 defaults: EWA",
+         R"(WorldBegin Texture "t" "color" "imagemap" "string filename" "textures/checker.png" "float vscale" [2]
+            Material "matte" "texture Kd" "t" WorldEnd)",
+         hand + R"("filter": "ewa", "mapping": {"type": "mapping", "kind": "uv", "vscale": 2}})"},
+        {"v3 trilinear and gamma as strings, maxanisotropy",
+         R"(WorldBegin Texture "t" "color" "imagemap" "string filename" "textures/checker.png"
+            "bool trilinear" "true" "bool gamma" "false" "float maxanisotropy" [4] "string wrap" "black"
+            Material "matte" "texture Kd" "t" WorldEnd)",
+         hand + R"("filter": "trilinear", "encoding": "linear", "maxanisotropy": 4, "wrap": "black"})"},
+    };
+    for (const Case& c : cases) {
+        INFO(std::string(c.what));
+        CHECK(maxDiff(bakeImported(c.pbrt), bakeHand(c.nodes, "t")) == 0);
+    }
+}
+
+TEST_CASE("import-pbrt: directionmix weighs tex1 by |n · dir| (the flat bake and the sphere)") {
+    // Flat bake: n = (0, 0, 1) everywhere; dir = (0, 1, 1)/√2 gives w = 1/√2.
+    const std::string mix = R"(Texture "t" "float" "directionmix" "float tex1" [1] "float tex2" [0.25]
+                               "vector3 dir" [0 1 1] Material "diffuse" "texture roughness" "t")";
+    std::vector<float> flat = bakeImported(kV4 + mix);
+    const double w = 1 / std::sqrt(2.0);
+    for (float v : flat) CHECK(std::fabs(v - (w * 1 + (1 - w) * 0.25)) < 1e-6);
+
+    // Rotate 90 about x takes the texture-space dir (0, 1, 0) to (0, 0, 1) (pbrt-v4 transforms dir out of
+    // texture space), so on the flat bake w = 1 everywhere.
+    std::vector<float> rotated =
+        bakeImported(kV4 + R"(Rotate 90 1 0 0 Texture "t" "float" "directionmix" "float tex1" [1] "float tex2" [0]
+                              Material "diffuse" "texture roughness" "t")");
+    for (float v : rotated) CHECK(std::fabs(v - 1) < 1e-6);
+
+    // On the sphere bake grid n(u, v) = (sin θ cos φ, sin θ sin φ, cos θ), φ = 2πu, θ = π(1 − v), u and v the
+    // pixel centres; tex1 = 1 and tex2 = 0 make the value w = |n · dir| itself.
+    auto imp = importText(kV4 + R"(Texture "t" "float" "directionmix" "float tex1" [1] "float tex2" [0]
+                                    "vector3 dir" [1 2 2] Material "diffuse" "texture roughness" "t")");
+    imp.graph["surface"] = {{"shape", "sphere"}};
+    std::vector<float> sphere = testing::bakeFloat(imp.graph.dump());
+    double worst = 0;
+    for (int j = 0; j < kRes; ++j)
+        for (int i = 0; i < kRes; ++i) {
+            const double u = (i + 0.5) / kRes, v = 1 - (j + 0.5) / kRes;
+            const double phi = 2 * M_PI * u, th = M_PI * (1 - v);
+            const double n[3] = {std::sin(th) * std::cos(phi), std::sin(th) * std::sin(phi), std::cos(th)};
+            const double expect = std::fabs(n[0] * 1 + n[1] * 2 + n[2] * 2) / 3;
+            worst = std::max(worst, std::fabs(sphere[size_t(j * kRes + i)] - expect));
+        }
+    CHECK(worst < 1e-5);
+}
+
+TEST_CASE("import-pbrt: Include and Import relative to the including file, comments, and only what materials use") {
+    const std::string main = R"(# the scene
+        LookAt 0 0 5 0 0 0 0 1 0   # a camera: skipped
+        Camera "perspective" "float fov" [45]
+        WorldBegin
+        Include "sub/textures.pbrt"
+        LightSource "point" "rgb I" [1 1 1]
+        MakeNamedMaterial "floor" "string type" "diffuse" "texture reflectance" [ "checks" ]
+        NamedMaterial "floor"
+        Shape "sphere")";
+    auto imp = importText(main, {},
+                          {{"sub/textures.pbrt", "Import \"more.pbrt\"  # next to this file\n"
+                                                 "Texture \"unused\" \"float\" \"windy\"\n"},
+                           {"sub/more.pbrt", "Texture \"checks\" \"spectrum\" \"checkerboard\"\n"
+                                             "  \"float uscale\" [4] \"float vscale\" [4]  # 4x4\n"}});
+    CHECK(imp.graph["nodes"].size() == 1);
+    CHECK(imp.graph["nodes"].contains("checks"));
+    REQUIRE(imp.graph["outputs"].size() == 1);
+    CHECK(imp.graph["outputs"][0]["file"] == "floor.reflectance.png");
+    REQUIRE(imp.unreferenced.size() == 1);
+    CHECK(imp.unreferenced[0] == "unused");
+
+    texbake::PbrtImportOptions all;
+    all.all = true;
+    auto every = importText(main, all);
+    CHECK(every.graph["outputs"].size() == 2);
+    CHECK(every.graph["outputs"][1]["file"] == "texture.unused.png");
+}
+
+TEST_CASE("import-pbrt: slots become files (colour sRGB 8-bit, float 16-bit linear, displacement a height EXR and a normal map)") {
+    const std::string scene = kV4 + R"(
+        Texture "albedo" "spectrum" "checkerboard"
+        Texture "rough" "float" "fbm"
+        Texture "bump" "float" "wrinkled"
+        MakeNamedMaterial "stone" "string type" "coateddiffuse" "texture reflectance" "albedo"
+            "texture roughness" "rough" "texture displacement" "bump"
+        Material "diffuse" "texture reflectance" "albedo" "float roughness" 0.5
+        Material "conductor" "rgb reflectance" [0.9 0.9 0.9]
+        MakeNamedMaterial "old" "string type" "matte" "texture bumpmap" "rough")";
+    auto imp = importText(scene);
+    const auto& outs = imp.graph["outputs"];
+    REQUIRE(outs.size() == 7);
+    CHECK(outs[0] == nlohmann::ordered_json({{"node", "albedo"}, {"file", "stone.reflectance.png"}}));
+    CHECK(outs[1] == nlohmann::ordered_json(
+                         {{"node", "rough"}, {"file", "stone.roughness.png"}, {"dtype", "uint16"}, {"encoding", "linear"}}));
+    CHECK(outs[2] == nlohmann::ordered_json({{"node", "bump"}, {"file", "stone.displacement.exr"}, {"dtype", "float"}}));
+    CHECK(outs[3]["file"] == "stone.displacement.normal.png");
+    CHECK(imp.graph["nodes"][outs[3]["node"].get<std::string>()] ==
+          nlohmann::ordered_json({{"type", "normalmap"}, {"height", "bump"}}));
+    CHECK(outs[4]["file"] == "material1.reflectance.png");  // anonymous materials are numbered in file order
+    CHECK(outs[5]["file"] == "old.bumpmap.exr");
+    CHECK(outs[6]["file"] == "old.bumpmap.normal.png");
+    // --material picks; an unknown name says the closest.
+    texbake::PbrtImportOptions pick;
+    pick.materials = {"old"};
+    CHECK(importText(scene, pick).graph["outputs"].size() == 2);
+    pick.materials = {"ston"};
+    CHECK(importError(scene, pick) == "--material ston: the scene has no material of that name; did you mean \"stone\"?");
+}
+
+TEST_CASE("import-pbrt: errors name file:line (and the column for syntax), the directive, and the closest name") {
+    const std::string f = (sceneDir() / "scene.pbrt").string();
+    struct Case {
+        std::string pbrt, expect;
+    };
+    const std::vector<Case> cases = {
+        {"WorldBegin\nTexture \"t\" \"float\n", f + ":2:13: syntax error: string not closed"},
+        {"Textur \"t\" \"float\" \"fbm\"", f + ":1:1: syntax error: unknown directive \"Textur\"; did you mean \"Texture\"?"},
+        {"Texture \"t\" \"float\" \"fbm\" \"integer octaves\" [1.2.3]", f + ":1:46: syntax error: \"1.2.3\" is not a finite number"},
+        {"Texture \"t\" \"float\" \"fbm\" \"integer octaves\" [4", f + ":1:1: syntax error: the file ends where \"]\""},
+        {"Texture \"t\"", f + ":1:1: syntax error: the file ends where the texture's type"},
+        {"Texture \"t\" \"float\" \"fbm\" \"octaves\" [4]", f + ":1:27: syntax error: a parameter is declared as \"TYPE NAME\""},
+        {"Texture \"t\" \"float\" \"fbm\" \"int octaves\" [4]", f + ":1:27: unknown parameter type \"int\""},
+        {"\n\nTexture \"t\" \"float\" \"checkerbaord\"",
+         f + ":3: Texture \"t\": unknown texture class \"checkerbaord\"; did you mean \"checkerboard\"?"},
+        {"Texture \"t\" \"float\"\n \"checkerboard\" \"float uscal\" [2]",
+         f + ":2: Texture \"t\": checkerboard has no parameter \"uscal\"; did you mean \"uscale\"?"},
+        {"Texture \"t\" \"spectrum\" \"checkerboard\" \"float tex1\" [2]",
+         f + ":1: Texture \"t\": \"float tex1\" has the wrong type or count: expected \"rgb tex1\" [r g b]"},
+        {"Texture \"t\" \"float\" \"fbm\" \"float octaves\" [2]", f + ":1: Texture \"t\": \"float octaves\" has the wrong type"},
+        {"Texture \"t\" \"float\" \"scale\" \"texture tex1\" \"later\"",
+         f + ":1: Texture \"t\": texture \"later\" is not declared before its use"},
+        {"Texture \"c\" \"spectrum\" \"constant\"\nTexture \"t\" \"float\" \"scale\" \"texture tex1\" \"c\"",
+         f + ":2: Texture \"t\": \"tex1\" needs a float texture, and \"c\" is a spectrum texture"},
+        {"Texture \"t\" \"spectrum\" \"constant\" \"spectrum value\" \"metal-Cu-eta\"",
+         f + ":1: Texture \"t\": \"spectrum value\": only RGB spectra are supported"},
+        {"Texture \"t\" \"spectrum\" \"constant\" \"blackbody value\" [5500]",
+         f + ":1: Texture \"t\": \"blackbody value\": only RGB spectra are supported"},
+        {"Texture \"t\" \"spectrum\" \"imagemap\" \"string filename\" \"nothere.png\"",
+         f + ":1: Texture \"t\": image \"nothere.png\" not found"},
+        {"Texture \"t\" \"spectrum\" \"imagemap\"", f + ":1: Texture \"t\": imagemap needs \"string filename\""},
+        {"Texture \"t\" \"spectrum\" \"ptex\" \"string filename\" \"a.ptx\"", f + ":1: Texture \"t\": ptex is not supported"},
+        {"Texture \"t\" \"float\" \"marble\"", f + ":1: Texture \"t\": pbrt's marble is a spectrum texture only"},
+        {"Texture \"t\" \"colour\" \"fbm\"", f + ":1: Texture \"t\": type \"colour\" is neither"},
+        {"Texture \"t\" \"float\" \"checkerboard\" \"string mapping\" \"spherial\"",
+         f + ":1: Texture \"t\": unknown mapping \"spherial\"; did you mean \"spherical\"?"},
+        {"Texture \"t\" \"float\" \"checkerboard\" \"integer dimension\" [4]", f + ":1: Texture \"t\": dimension must be 2 or 3"},
+        {"Texture \"t\" \"float\" \"checkerboard\" \"string aamode\" \"box\"", f + ":1: Texture \"t\": aamode must be"},
+        {"Material \"diffuse\" \"texture reflectance\" \"nope\"",
+         f + ":1: material \"material1\": texture \"nope\" is not declared before its use"},
+        {"Texture \"c\" \"spectrum\" \"constant\"\nMaterial \"diffuse\" \"texture displacement\" \"c\"",
+         f + ":2: material \"material1\": \"displacement\" needs a float texture"},
+        {"Include \"missing.pbrt\"", f + ":1: cannot open included file"},
+        {"AttributeEnd", f + ":1: AttributeEnd without a matching begin"},
+        {"CoordSysTransform \"camra\"", f + ":1: CoordSysTransform: no coordinate system named \"camra\""},
+        {"Rotate 10 0 0 0", f + ":1: Rotate: the axis must not be the zero vector"},
+        {"Texture \"t\" \"float\" \"fbm\" \"integer octaves\" [4] \"integer octaves\" [5]",
+         f + ":1:49: parameter \"octaves\" is given twice"},
+        {"Texture \"t\" \"float\" \"fbm\"\nMaterial \"diffuse\" \"rgb reflectance\" [1 1 1]",
+         f + ": no selected material uses a texture: nothing to bake (--all bakes every texture)"},
+        {"Shape \"sphere\"", f + ": the scene declares no material: nothing to bake"},
+        {"WorldBegin Scale 0 1 1 Texture \"t\" \"float\" \"fbm\" Material \"diffuse\" \"texture roughness\" \"t\"",
+         f + ":1: Texture \"t\": its transform is singular"},
+    };
+    for (const Case& c : cases) {
+        INFO(c.pbrt);
+        const std::string got = importError(c.pbrt);
+        INFO(got);
+        CHECK(got.rfind(c.expect, 0) == 0);
+    }
+}
+
+TEST_CASE("import-pbrt and render SCENE.pbrt from the command line: the same bits, and nothing written on an error") {
+    const fs::path dir = testing::scratchDir("pbrt_cli");
+    testing::writeFile(dir / "scene.pbrt", R"(WorldBegin
+        Texture "c" "spectrum" "checkerboard" "float uscale" [4] "float vscale" [4]
+        Texture "h" "float" "fbm"
+        MakeNamedMaterial "m" "string type" "diffuse" "texture reflectance" "c" "texture displacement" "h")");
+    const std::string s = (dir / "scene.pbrt").string();
+    auto r = testing::runInProcess("import-pbrt " + s + " -o " + (dir / "g" / "graph.json").string() + " --res 32x16");
+    REQUIRE(r.status == 0);
+    r = testing::runInProcess("render " + (dir / "g" / "graph.json").string() + " --outdir " + (dir / "a").string());
+    REQUIRE(r.status == 0);
+    r = testing::runInProcess("render " + s + " --res 32x16 --outdir " + (dir / "b").string());
+    REQUIRE(r.status == 0);
+    for (const char* f : {"m.reflectance.png", "m.displacement.exr", "m.displacement.normal.png"}) {
+        INFO(std::string(f));
+        REQUIRE(fs::exists(dir / "a" / f));
+        CHECK(maxDiff(pixels(dir / "a" / f), pixels(dir / "b" / f)) == 0);
+    }
+    // An error: one line naming the place, exit 1, no graph and no image.
+    testing::writeFile(dir / "bad.pbrt", "WorldBegin\nTexture \"c\" \"spectrum\" \"checkerbord\"\n");
+    const std::string b = (dir / "bad.pbrt").string();
+    r = testing::runTexbake("import-pbrt " + b + " -o " + (dir / "bad.json").string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + b + ":2: Texture \"c\": unknown texture class \"checkerbord\"; did you mean \"checkerboard\"?\n");
+    CHECK(!fs::exists(dir / "bad.json"));
+    r = testing::runTexbake("render " + b + " --outdir " + (dir / "c").string());
+    CHECK(r.status == 1);
+    CHECK(!fs::exists(dir / "c"));
+}
