@@ -6,7 +6,9 @@
 #   texbake_fuzz_image  image files (PNG, JPEG, TIFF, EXR, HDR) through the
 #                       image node's reading, pyramid and lookups, from small
 #                       valid files of each format (baked here by texbake) and
-#                       their truncations.
+#                       their truncations;
+#   texbake_fuzz_pbrt   pbrt scene text through import-pbrt, compile and a
+#                       tiny bake, from data/pbrt and tests/fuzz/pbrt-seeds.
 # Any crash, hang (10 s per input) or sanitizer report fails; the input is
 # left as build-asan/crash-*/timeout-*.
 set -euo pipefail
@@ -16,7 +18,7 @@ if [ ! -f build-asan/build.ninja ]; then
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
         -DTEXBAKE_SANITIZE=ON -DTEXBAKE_FUZZ=ON -DTEXBAKE_BUILD_BENCH=OFF >/dev/null
 fi
-cmake --build build-asan --parallel --target texbake_fuzz_graph texbake_fuzz_image texbake_app
+cmake --build build-asan --parallel --target texbake_fuzz_graph texbake_fuzz_image texbake_fuzz_pbrt texbake_app
 export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
 # Image seeds: each is one byte naming the format (0 png, 1 jpg, 2 tif,
@@ -49,6 +51,9 @@ run() {  # TARGET CORPUS SEEDS...
     -artifact_prefix=build-asan/ -print_final_stats=1 "$@"
 }
 run texbake_fuzz_graph build-asan/corpus tests/fuzz/seeds data/examples data/bench
+mkdir -p build-asan/corpus-pbrt build-asan/pbrt-seeds
+cp data/pbrt/*.pbrt tests/fuzz/pbrt-seeds/*.pbrt build-asan/pbrt-seeds/
+run texbake_fuzz_pbrt build-asan/corpus-pbrt build-asan/pbrt-seeds
 # The image target fuzzes without leak checks (the fast unwinder cannot see
 # through the uninstrumented libraries, so a leak inside OpenImageIO could
 # not be told from one of texbake's), then replays everything it kept with

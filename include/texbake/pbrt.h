@@ -34,5 +34,9 @@ struct PbrtImport {
 /// Reads `scene` and its Include/Import files. Syntax errors name
 /// file:line:column; directive errors name the directive's file:line.
 PbrtImport importPbrt(const std::filesystem::path& scene, const PbrtImportOptions& options = {});
+/// The same for a scene's text; `name` labels messages, and its folder is
+/// where Include files and images are looked for.
+PbrtImport importPbrtText(const std::string& text, const std::filesystem::path& name,
+                          const PbrtImportOptions& options = {});
 
 }  // namespace texbake

@@ -311,6 +311,8 @@ class SceneReader {
     SceneReader(const PbrtImportOptions& o, const fs::path& scene) : opt_(o), sceneDir_(scene.parent_path()) {}
 
     void readFile(const fs::path& file, int depth, const Loc* from);
+    /// `file` names the text in messages; its folder resolves Include.
+    void readText(const std::string& text, const fs::path& file, int depth);
     PbrtImport finish(const fs::path& scene);
 
   private:
@@ -462,7 +464,11 @@ void SceneReader::readFile(const fs::path& file, int depth, const Loc* from) {
                                        " bytes (--limit graph-bytes=N); not a pbrt scene?");
     std::stringstream ss;
     ss << in.rdbuf();
-    const std::vector<Token> tokens = tokenize(ss.str(), file.string());
+    readText(ss.str(), file, depth);
+}
+
+void SceneReader::readText(const std::string& text, const fs::path& file, int depth) {
+    const std::vector<Token> tokens = tokenize(text, file.string());
     Cursor c{tokens};
     while (!c.atEnd()) {
         const Token& t = c.t[c.i++];
@@ -1016,6 +1022,13 @@ PbrtImport importPbrt(const std::filesystem::path& scene, const PbrtImportOption
     SceneReader reader(options, scene);
     reader.readFile(scene, 0, nullptr);
     return reader.finish(scene);
+}
+
+PbrtImport importPbrtText(const std::string& text, const std::filesystem::path& name,
+                          const PbrtImportOptions& options) {
+    SceneReader reader(options, name);
+    reader.readText(text, name, 0);
+    return reader.finish(name);
 }
 
 }  // namespace texbake

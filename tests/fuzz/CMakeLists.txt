@@ -11,3 +11,10 @@ target_compile_options(texbake_fuzz_image PRIVATE -fsanitize=fuzzer)
 target_link_options(texbake_fuzz_image PRIVATE -fsanitize=fuzzer)
 target_include_directories(texbake_fuzz_image PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(texbake_fuzz_image PRIVATE texbake)
+
+# pbrt scene text through import-pbrt's reader, compile and a tiny bake.
+add_executable(texbake_fuzz_pbrt fuzz_pbrt.cpp)
+target_compile_options(texbake_fuzz_pbrt PRIVATE -fsanitize=fuzzer)
+target_link_options(texbake_fuzz_pbrt PRIVATE -fsanitize=fuzzer)
+target_compile_definitions(texbake_fuzz_pbrt PRIVATE TEXBAKE_PBRT_DIR="${PROJECT_SOURCE_DIR}/data/pbrt")
+target_link_libraries(texbake_fuzz_pbrt PRIVATE texbake)
