@@ -394,6 +394,7 @@ TEST_CASE("import-pbrt: errors name file:line (and the column for syntax), the d
         {"Texture \"t\" \"float\" \"fbm\"\nMaterial \"diffuse\" \"rgb reflectance\" [1 1 1]",
          f + ": no selected material uses a texture: nothing to bake (--all bakes every texture)"},
         {"Shape \"sphere\"", f + ": the scene declares no material: nothing to bake"},
+        {"MakeNamedMaterial \"caf\xe9\"", f + ":1:19: syntax error: the string is not valid UTF-8"},  // Latin-1 é
         {"WorldBegin Scale 0 1 1 Texture \"t\" \"float\" \"fbm\" Material \"diffuse\" \"texture roughness\" \"t\"",
          f + ":1: Texture \"t\": its transform is singular"},
     };

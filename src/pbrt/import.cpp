@@ -51,6 +51,26 @@ std::string describe(const Token& t) {
     return "?";
 }
 
+/// True if `s` is well-formed UTF-8 (names and file names go into JSON).
+bool validUtf8(const std::string& s) {
+    for (size_t i = 0; i < s.size();) {
+        const unsigned char c = static_cast<unsigned char>(s[i]);
+        size_t n = c < 0x80 ? 0 : (c >> 5) == 0x6 ? 1 : (c >> 4) == 0xE ? 2 : (c >> 3) == 0x1E ? 3 : 9;
+        if (n == 9 || i + n >= s.size()) return false;
+        if (n == 1 && c < 0xC2) return false;  // overlong
+        uint32_t cp = n == 0 ? c : n == 1 ? c & 0x1F : n == 2 ? c & 0x0F : c & 0x07;
+        for (size_t k = 1; k <= n; ++k) {
+            const unsigned char d = static_cast<unsigned char>(s[i + k]);
+            if ((d >> 6) != 0x2) return false;
+            cp = (cp << 6) | (d & 0x3F);
+        }
+        if ((n == 2 && (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF))) || (n == 3 && (cp < 0x10000 || cp > 0x10FFFF)))
+            return false;
+        i += n + 1;
+    }
+    return true;
+}
+
 std::vector<Token> tokenize(const std::string& text, const std::string& file) {
     std::vector<Token> out;
     int line = 1, col = 1;
@@ -99,6 +119,7 @@ std::vector<Token> tokenize(const std::string& text, const std::string& file) {
                 t.text.push_back(d);
                 advance(1);
             }
+            if (!validUtf8(t.text)) throw Error(t.loc.str(), "syntax error: the string is not valid UTF-8");
         } else {
             const size_t start = i;
             while (i < text.size() && !std::isspace(static_cast<unsigned char>(text[i])) && text[i] != '[' &&
