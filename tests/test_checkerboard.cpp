@@ -103,6 +103,52 @@ TEST_CASE("filteredOddFraction is finite and in [0, 1] for every width") {
     CHECK(filteredOddFraction(0.3, 5.0) == doctest::Approx(0.5));
 }
 
+TEST_CASE("trapezoidOddFraction: the square wave's mean over a parallelogram footprint, against brute force") {
+    // Independent of the closed form: the mean of oddAt(x + a·ξ + b·η) over a
+    // 1000 × 1000 midpoint grid of (ξ, η) in [−½, ½]² (10⁶ points). The grid
+    // misplaces each edge by at most half a cell of the grid, so it is within
+    // about (edges crossed + 1)/1000 of the true mean.
+    std::mt19937 rng(1234);
+    std::uniform_real_distribution<double> pos(-50, 50), logw(-3, 1.2);
+    struct Fp {
+        double x, a, b;
+    };
+    std::vector<Fp> cases = {{0.3, 0, 0},       {0.999, 1e-9, 0},  {1.2, 0.4, 0},     {1.2, 0, 0.4},
+                             {0.5, 1, 1},       {2.0, 0.3, -0.3},  {-7.25, 2.5, 2.5}, {3.1, 40, 1e-9},
+                             {-0.2, 1e-7, 1e-7}, {10.5, 0.01, 3.7}, {0.0, 70, 35},     {1e6 + 0.7, 0.6, 0.2}};
+    for (int k = 0; k < 28; ++k) cases.push_back({pos(rng), std::pow(10, logw(rng)), -std::pow(10, logw(rng))});
+    const int n = 1000;
+    for (const Fp& c : cases) {
+        double sum = 0;
+        for (int j = 0; j < n; ++j) {
+            const double eta = (j + 0.5) / n - 0.5;
+            for (int i = 0; i < n; ++i) sum += oddAt(c.x + c.a * ((i + 0.5) / n - 0.5) + c.b * eta);
+        }
+        const double brute = sum / (double(n) * n), got = trapezoidOddFraction(c.x, c.a, c.b);
+        INFO("x = " << c.x << ", a = " << c.a << ", b = " << c.b << ": " << got << " vs " << brute);
+        CHECK(std::isfinite(got));
+        CHECK(std::fabs(got - brute) <= (std::fabs(c.a) + std::fabs(c.b) + 2) / n);
+    }
+    // Limits with a closed form of their own: a zero footprint is the point
+    // value; one axis zero is the box of the other's width (the bumpInt
+    // integral); a footprint of whole periods along one axis averages to ½
+    // whatever the other; huge or non-finite footprints are the mean ½.
+    CHECK(trapezoidOddFraction(1.5, 0, 0) == 1);
+    CHECK(trapezoidOddFraction(0.5, 0, 0) == 0);
+    CHECK(trapezoidOddFraction(0.8, 0.6, 0) == doctest::Approx(filteredOddFraction(0.8, 0.3)).epsilon(1e-12));
+    CHECK(trapezoidOddFraction(0.8, 2, 0.37) == doctest::Approx(0.5).epsilon(1e-12));
+    CHECK(trapezoidOddFraction(0.8, 4, 0.37) == doctest::Approx(0.5).epsilon(1e-12));
+    CHECK(trapezoidOddFraction(0.8, 64, 3.2) == doctest::Approx(0.5).epsilon(1e-9));
+    for (double x : {-1e300, -1e15, -3.5, 0.0, 1.0, 2.5, 1e7 + 0.5, 1e300, double(NAN), double(HUGE_VAL)})
+        for (double a : {0.0, 1e-300, 1e-13, 0.25, 1.0, 33.0, 1e6, 1e300, double(HUGE_VAL), double(NAN)})
+            for (double b : {0.0, 1e-200, 0.5, 1e9, double(NAN)}) {
+                const double f = trapezoidOddFraction(x, a, b);
+                CHECK(std::isfinite(f));
+                CHECK(f >= 0);
+                CHECK(f <= 1);
+            }
+}
+
 TEST_CASE("aamode none picks tex1 on even cells and tex2 on odd cells") {
     std::vector<float> got = evalCheckerboard("none", {{0.5, 0.5, 0, 0, 0, 0}, {1.5, 0.5, 0, 0, 0, 0},
                                                        {1.5, 1.5, 0, 0, 0, 0}, {-0.5, 0.5, 0, 0, 0, 0}});

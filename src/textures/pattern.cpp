@@ -191,6 +191,42 @@ double filteredOddFraction(double x, double w) {
     return std::clamp(f, 0.0, 1.0);
 }
 
+double trapezoidOddFraction(double x, double a, double b) {
+    double p = std::abs(a), q = std::abs(b);
+    if (p < q) std::swap(p, q);
+    if (!std::isfinite(x) || !(p <= 1e15)) return 0.5;  // also NaN widths
+    if (!(q > 1e-12 * p)) return filteredOddFraction(x, 0.5 * p);  // one box (the point when p is 0 too)
+    x -= 2 * std::floor(x / 2);  // exact; the pattern's period is 2, so x is now in [0, 2)
+    const double h1 = 0.5 * (p + q), h2 = 0.5 * (p - q), pq = p * q;
+    if (h1 > 32) {
+        // Many cells: the second difference of G, the indicator's second
+        // antiderivative (G(2k + r) = k² − k/2 + k·r + max(r − 1, 0)²/2);
+        // p ≥ 32 keeps the cancellation harmless.
+        auto g = [](double y) {
+            const double k = std::floor(y / 2), r = y - 2 * k, e = std::max(r - 1, 0.0);
+            return k * k - 0.5 * k + k * r + 0.5 * e * e;
+        };
+        return std::clamp((g(x + h1) - g(x + h2) - g(x - h2) + g(x - h1)) / pq, 0.0, 1.0);
+    }
+    // Few cells: the value at the footprint's left end, then each edge inside
+    // it adds ±(the share of the trapezoid right of the edge). An odd integer
+    // starts an odd cell (+), an even one ends it (−).
+    auto rightOf = [&](double z) {  // 1 − the trapezoid's CDF at z
+        if (z <= -h1) return 1.0;
+        if (z >= h1) return 0.0;
+        if (z < -h2) return 1 - (z + h1) * (z + h1) / (2 * pq);
+        if (z <= h2) return 1 - (q / (2 * p) + (z + h2) / p);
+        return (h1 - z) * (h1 - z) / (2 * pq);
+    };
+    double f = oddAt(x - h1);
+    const double first = std::floor(x - h1) + 1;
+    for (double e = first; e < x + h1; e += 1) {
+        const bool odd = std::fmod(std::abs(e), 2.0) == 1.0;
+        f += (odd ? 1 : -1) * rightOf(e - x);
+    }
+    return std::clamp(f, 0.0, 1.0);
+}
+
 double filteredOddFraction(double x, double w, int64_t period) {
     if (period <= 0 || period % 2 == 0) return filteredOddFraction(x, w);
     if (!std::isfinite(x)) return 0.5;

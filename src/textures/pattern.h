@@ -116,4 +116,10 @@ inline float oddAt(double x, int64_t period) {
 /// filteredOddFraction with the cell index taken modulo `period`.
 double filteredOddFraction(double x, double w, int64_t period);
 
+/// Mean of the same square wave over x + a·ξ + b·η with ξ, η uniform on
+/// [−½, ½]: a 1D pattern seen through the pixel's parallelogram footprint,
+/// whose projection onto the coordinate is a trapezoid (boxes of widths |a|
+/// and |b| convolved). Exact for that density, finite for every input.
+double trapezoidOddFraction(double x, double a, double b);
+
 }  // namespace texbake

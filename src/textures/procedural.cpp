@@ -23,14 +23,17 @@ class Stripes final : public PatternNode {
 
   protected:
     void pointWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
-        Coordinate(ctx, *this, b, [&](size_t i, double c, double) { w[i] = oddAt(c); });
+        Coordinate(ctx, *this, b, [&](size_t i, double c, double, double) { w[i] = oddAt(c); });
     }
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
-        Coordinate(ctx, *this, b, [&](size_t i, double c, double half) { w[i] = float(filteredOddFraction(c, half)); });
+        // Exact over the pixel's parallelogram: the trapezoid its two
+        // derivatives along the coordinate make.
+        Coordinate(ctx, *this, b,
+                   [&](size_t i, double c, double dx, double dy) { w[i] = float(trapezoidOddFraction(c, dx, dy)); });
     }
 
   private:
-    /// Calls f(i, coordinate, box half-width) for every sample.
+    /// Calls f(i, coordinate, its change one pixel over in x, in y) for every sample.
     template <typename F>
     static void Coordinate(EvalContext& ctx, const Stripes& self, const SampleBatch& b, F f) {
         if (!self.mapping_->is3D()) {
@@ -39,7 +42,7 @@ class Stripes final : public PatternNode {
             const auto& c = self.axis_ == 0 ? tc->s : tc->t;
             const auto& dx = self.axis_ == 0 ? tc->dsdx : tc->dtdx;
             const auto& dy = self.axis_ == 0 ? tc->dsdy : tc->dtdy;
-            for (size_t i = 0; i < b.n; ++i) f(i, c[i], 0.5 * (std::abs(dx[i]) + std::abs(dy[i])));
+            for (size_t i = 0; i < b.n; ++i) f(i, c[i], dx[i], dy[i]);
         } else {
             Pool<TexCoord3D>::Lease tc(ctx.coords3D());
             self.mapping_->map3D(b, *tc);
@@ -47,7 +50,7 @@ class Stripes final : public PatternNode {
             const auto& c = a == 0 ? tc->p.x : a == 1 ? tc->p.y : tc->p.z;
             const auto& dx = a == 0 ? tc->dpdx.x : a == 1 ? tc->dpdx.y : tc->dpdx.z;
             const auto& dy = a == 0 ? tc->dpdy.x : a == 1 ? tc->dpdy.y : tc->dpdy.z;
-            for (size_t i = 0; i < b.n; ++i) f(i, c[i], 0.5 * (std::abs(dx[i]) + std::abs(dy[i])));
+            for (size_t i = 0; i < b.n; ++i) f(i, c[i], dx[i], dy[i]);
         }
     }
     std::shared_ptr<const Mapping> mapping_;
@@ -77,7 +80,7 @@ class Rings final : public PatternNode {
         mapping_->map3D(b, *tc);
         for (size_t i = 0; i < b.n; ++i) {
             double x = tc->p.x[i], y = tc->p.y[i], z = tc->p.z[i];
-            double c = ringCoordinate(x, y, z), half;
+            double c = ringCoordinate(x, y, z), ddx, ddy;  // its change one pixel over in x and in y
             if (!wood_.lattice) {
                 // The ring coordinate's own gradient (x, y, 0)/r, analytically;
                 // on the axis, the length of the step.
@@ -85,7 +88,8 @@ class Rings final : public PatternNode {
                 auto along = [&](float dx, float dy) {
                     return r > 0 ? std::abs((x * dx + y * dy) / r) : std::hypot(dx, dy);
                 };
-                half = 0.5 * (along(tc->dpdx.x[i], tc->dpdx.y[i]) + along(tc->dpdy.x[i], tc->dpdy.y[i]));
+                ddx = along(tc->dpdx.x[i], tc->dpdx.y[i]);
+                ddy = along(tc->dpdy.x[i], tc->dpdy.y[i]);
             } else {
                 // Wood's coordinate has noise in it: measure its change across the
                 // footprint (a width estimate, not a derivative of the mapping).
@@ -93,10 +97,12 @@ class Rings final : public PatternNode {
                     return std::abs(ringCoordinate(x + 0.5 * dx, y + 0.5 * dy, z + 0.5 * dz) -
                                     ringCoordinate(x - 0.5 * dx, y - 0.5 * dy, z - 0.5 * dz));
                 };
-                half = 0.5 * (change(tc->dpdx.x[i], tc->dpdx.y[i], tc->dpdx.z[i]) +
-                              change(tc->dpdy.x[i], tc->dpdy.y[i], tc->dpdy.z[i]));
+                ddx = change(tc->dpdx.x[i], tc->dpdx.y[i], tc->dpdx.z[i]);
+                ddy = change(tc->dpdy.x[i], tc->dpdy.y[i], tc->dpdy.z[i]);
             }
-            w[i] = float(filteredOddFraction(c, half));
+            // The coordinate's changes one pixel over in x and in y make a
+            // trapezoid over the parallelogram footprint.
+            w[i] = float(trapezoidOddFraction(c, ddx, ddy));
         }
     }
 
