@@ -25,6 +25,11 @@ target_compile_definitions(texbake_tests PRIVATE
   TEXBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(texbake_tests texbake_app)
 doctest_discover_tests(texbake_tests)
+# doctest_discover_tests cuts a case's name at ";" (a CMake list separator),
+# and ctest then runs --test-case=<the cut name>, which matches no case and
+# passes without running anything. No name may hold one.
+add_test(NAME "every doctest case's name reaches ctest whole (no semicolon)"
+         COMMAND bash -c "! grep -n 'TEST_CASE(\"[^\"]*;' ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 
 # Golden-image regression: one CTest entry per example graph.
 file(GLOB TEXBAKE_EXAMPLES ${PROJECT_SOURCE_DIR}/data/examples/*.json)

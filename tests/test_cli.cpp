@@ -469,7 +469,7 @@ std::pair<float, OIIO::TypeDesc> firstSample(const fs::path& p) {
 }
 }  // namespace
 
-TEST_CASE("-o keeps the output's dtype, encoding and compression where the format holds them; --dtype/--encoding override") {
+TEST_CASE("-o keeps the output's dtype, encoding and compression where the format holds them, --dtype/--encoding override") {
     fs::path dir = testing::scratchDir("retarget");
     fs::path g = dir / "g.json";
     testing::writeFile(g, R"({"version":1,"resolution":[64,64],"nodes":{"height":{"type":"constant","value":0.507},
@@ -507,7 +507,7 @@ TEST_CASE("-o keeps the output's dtype, encoding and compression where the forma
     CHECK(fs::file_size(dir / "deflated.png") * 4 < fs::file_size(dir / "stored.png"));
 }
 
-TEST_CASE("a misspelt command names the nearest one; options that would do nothing are errors (exit 2)") {
+TEST_CASE("a misspelt command names the nearest one, options that would do nothing are errors (exit 2)") {
     auto r = runTexbake("rendr x.json");
     CHECK(r.status == 2);
     CHECK(r.err == "texbake: error: unknown command \"rendr\"; did you mean \"render\"?\n");
@@ -542,14 +542,16 @@ TEST_CASE("a misspelt command names the nearest one; options that would do nothi
     CHECK(fs::is_empty(dir));
     CHECK(runTexbake("render " + g + " --outdir " + dir.string() + " --threads 0 --quiet").status == 0);
     // A type that is no edit away names the types that start with it, or all.
-    r = runTexbake("nodes normal");
+    r = runTexbake("nodes gradient");
     CHECK(r.status == 1);
-    CHECK(r.err.rfind("texbake: error: nodes normal: unknown node type (types: ", 0) == 0);
+    CHECK(r.err.rfind("texbake: error: nodes gradient: unknown node type (types: ", 0) == 0);
+    r = runTexbake("nodes normal");
+    CHECK(r.err == "texbake: error: nodes normal: unknown node type; did you mean \"normalmap\"?\n");
     r = runTexbake("nodes check");
     CHECK(r.err == "texbake: error: nodes check: unknown node type; did you mean \"checkerboard\"?\n");
 }
 
-TEST_CASE("--set: a value that starts like JSON but is not says so and shows it; bare words stay strings") {
+TEST_CASE("--set: a value that starts like JSON but is not says so and shows it, bare words stay strings") {
     const std::string g = testing::sourcePath("data/examples/checker_plane_none.json");
     auto r = runTexbake("validate " + g + " --set checks.tex1=[1,0");
     CHECK(r.status == 1);
@@ -606,7 +608,7 @@ TEST_CASE("two outputs or two variant lines naming one file are errors before an
     CHECK(files == 3);  // the graphs and the variants file: nothing baked
 }
 
-TEST_CASE("an integer output that clips says how much and the range; --quiet silences it; --stats --json has min/max") {
+TEST_CASE("an integer output that clips says how much and the range, --quiet silences it, --stats --json has min/max") {
     fs::path dir = testing::scratchDir("clipping");
     fs::path g = dir / "g.json";
     testing::writeFile(g, R"({"version":1,"resolution":[64,64],"nodes":{"h":{"type":"fbm",

@@ -77,7 +77,7 @@ TEST_CASE("remap over a varying input (the batch path) is the closed form at eve
     }
 }
 
-TEST_CASE("ramp: exact at every stop and beyond the ends; linear, smooth and constant between") {
+TEST_CASE("ramp: exact at every stop and beyond the ends, linear, smooth and constant between") {
     const std::string stops = "[[0.2, 0.0], [0.5, 1.0], [0.9, 0.4]]";
     for (const char* mode : {"linear", "smooth", "constant"}) {
         INFO(mode);

@@ -115,7 +115,7 @@ TEST_CASE("spherical mapping derivatives equal finite differences, near the pole
     checkAgainstFiniteDifferences(*r, sphere, spherePoints(), false, true, "rotated spherical");
 }
 
-TEST_CASE("spherical latlong layout: longitude on s, latitude on t (north pole at t = 1); derivatives too") {
+TEST_CASE("spherical latlong layout: longitude on s, latitude on t (north pole at t = 1), derivatives too") {
     Surface sphere;
     sphere.shape = Shape::Sphere;
     auto ll = mappingFrom(R"({"type": "mapping", "kind": "spherical", "layout": "latlong"})");

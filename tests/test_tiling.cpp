@@ -80,7 +80,7 @@ TEST_CASE("period: checkerboard, dots, windy, wrinkled, marble and fbm bakes til
     }
 }
 
-TEST_CASE("period on rings and wood is an error that says why; a checkerboard period must be whole cells") {
+TEST_CASE("period on rings and wood is an error that says why, a checkerboard period must be whole cells") {
     auto err = [](const std::string& node) {
         try {
             testing::bakeFloat(R"({"version": 1, "resolution": [2, 2], "nodes": {"n": )" + node +

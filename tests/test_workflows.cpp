@@ -101,7 +101,7 @@ TEST_CASE("diff: an idiff command line from a CI script works with only the prog
     }
 }
 
-TEST_CASE("several graphs in one process: each bakes or fails alone, a summary, exit 1 if any failed; - is stdin") {
+TEST_CASE("several graphs in one process: each bakes or fails alone, a summary, exit 1 if any failed, - is stdin") {
     fs::path dir = testing::scratchDir("many");
     auto graph = [&](const std::string& name, const std::string& nodes, const std::string& file) {
         testing::writeFile(dir / name, R"({"version":1,"resolution":[16,8],"nodes":)" + nodes +
