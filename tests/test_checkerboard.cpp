@@ -55,24 +55,31 @@ std::vector<float> evalCheckerboard(const std::string& aamode, const std::vector
 
 }  // namespace
 
-TEST_CASE("closedform checkerboard equals the exact box-filter integral over the footprint") {
+TEST_CASE("closedform checkerboard: exact over axis-aligned footprints, nearer the parallelogram mean than its bounding box") {
+    // The closed form takes each axis's exact mean over the footprint (the
+    // trapezoid of its two derivatives) and combines the axes as if
+    // independent, P(odd sum) = a + c − 2ac. Where the footprint is an
+    // axis-aligned rectangle (∂s/∂y = ∂t/∂x = 0, or the axes swapped) the axes
+    // are independent, and it must equal the exact area fraction of the odd
+    // cells in that rectangle, summed cell by cell (oddAreaFraction).
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> pos(-20, 20), width(-3, 3);
-    std::vector<std::array<double, 6>> samples;
+    std::vector<std::array<double, 6>> aligned, general;
     for (int i = 0; i < 2000; ++i) {
         double w = std::pow(10.0, width(rng));  // widths from 1e-3 to 1e3
         std::uniform_real_distribution<double> d(-w, w);
-        samples.push_back({pos(rng), pos(rng), d(rng), d(rng), d(rng), d(rng)});
+        const double s = pos(rng), t = pos(rng), a = d(rng), b = d(rng);
+        aligned.push_back(i % 2 ? std::array<double, 6>{s, t, a, 0, 0, b} : std::array<double, 6>{s, t, 0, a, b, 0});
+        if (w < 3) general.push_back({s, t, a, d(rng), d(rng), b});
     }
     // The hard case of pbrt-v3 (0/0): one width zero, the other crossing an edge.
-    samples.push_back({0.3, 1.0, 0.0, 0.0, 0.2, 0.0});
-    samples.push_back({2.0, 0.5, 0.5, 0.0, 0.0, 0.0});
-    samples.push_back({2.0, 3.0, 0.0, 0.0, 0.0, 0.0});
-    std::vector<float> got = evalCheckerboard("closedform", samples);
-    for (size_t i = 0; i < samples.size(); ++i) {
-        auto& s = samples[i];
-        // The box is the bounding box of the pixel footprint: half-widths ½(|∂/∂x| + |∂/∂y|).
-        double ds = 0.5 * (std::abs(float(s[2])) + std::abs(float(s[3])));
+    aligned.push_back({0.3, 1.0, 0.0, 0.0, 0.2, 0.0});
+    aligned.push_back({2.0, 0.5, 0.5, 0.0, 0.0, 0.0});
+    aligned.push_back({2.0, 3.0, 0.0, 0.0, 0.0, 0.0});
+    std::vector<float> got = evalCheckerboard("closedform", aligned);
+    for (size_t i = 0; i < aligned.size(); ++i) {
+        auto& s = aligned[i];
+        double ds = 0.5 * (std::abs(float(s[2])) + std::abs(float(s[3])));  // one of the two is 0
         double dt = 0.5 * (std::abs(float(s[4])) + std::abs(float(s[5])));
         double su = float(s[0]), tv = float(s[1]);
         double expected;
@@ -88,6 +95,44 @@ TEST_CASE("closedform checkerboard equals the exact box-filter integral over the
         CHECK(std::isfinite(got[i]));
         CHECK(got[i] == doctest::Approx(expected).epsilon(1e-5).scale(1));
     }
+    // General parallelograms: against the brute-force mean over the
+    // parallelogram (a 300 × 300 midpoint grid), the closed form is finite,
+    // in [0, 1], and on average nearer than the exact integral over the
+    // footprint's bounding box (the previous closed form).
+    got = evalCheckerboard("closedform", general);
+    double errNew = 0, errBox = 0;
+    const int n = 300;
+    for (size_t i = 0; i < general.size(); ++i) {
+        auto& s = general[i];
+        const double su = float(s[0]), tv = float(s[1]);
+        const double a = float(s[2]), b = float(s[3]), c = float(s[4]), d = float(s[5]);
+        double sum = 0;
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < n; ++k) {
+                const double x = (k + 0.5) / n - 0.5, y = (j + 0.5) / n - 0.5;
+                sum += std::fmod(std::abs(std::floor(su + a * x + b * y) + std::floor(tv + c * x + d * y)), 2.0);
+            }
+        const double brute = sum / (n * n);
+        const double ds = 0.5 * (std::abs(a) + std::abs(b)), dt = 0.5 * (std::abs(c) + std::abs(d));
+        double box;
+        if (ds == 0 || dt == 0) {
+            double p = ds == 0 ? std::fmod(std::abs(std::floor(su)), 2.0) : oddAreaFraction(su - ds, su + ds, 0, 1);
+            double q = dt == 0 ? std::fmod(std::abs(std::floor(tv)), 2.0) : oddAreaFraction(tv - dt, tv + dt, 0, 1);
+            box = p + q - 2 * p * q;
+        } else {
+            box = oddAreaFraction(su - ds, su + ds, tv - dt, tv + dt);
+        }
+        CHECK(std::isfinite(got[i]));
+        CHECK(got[i] >= 0);
+        CHECK(got[i] <= 1);
+        errNew += std::abs(got[i] - brute);
+        errBox += std::abs(box - brute);
+    }
+    errNew /= double(general.size());
+    errBox /= double(general.size());
+    MESSAGE("mean |error| over " << general.size() << " parallelograms: closed form " << errNew << ", bounding box "
+                                 << errBox);
+    CHECK(errNew < 0.75 * errBox);
 }
 
 TEST_CASE("filteredOddFraction is finite and in [0, 1] for every width") {
@@ -226,7 +271,7 @@ TEST_CASE("dots closedform: nearer the reference than none and than 2x2 supersam
     }
 }
 
-TEST_CASE("dots closedform: a point footprint is the point value; a footprint over many cells is the pattern's mean") {
+TEST_CASE("dots closedform: a point footprint is the point value, a footprint over many cells is the pattern's mean") {
     // Zero differentials (a 1×1 bake of a huge flat square still has some;
     // the resolution makes them tiny): the closed form equals aamode none.
     const auto point = testing::bakeFloat(dotsGraph("none", 3, 400, false));

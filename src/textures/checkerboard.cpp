@@ -30,12 +30,13 @@ class Checkerboard2D final : public PatternNode {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
         for (size_t i = 0; i < b.n; ++i) {
-            // The box is the bounding box of the pixel's footprint in (s, t):
-            // half-widths ½(|∂s/∂x| + |∂s/∂y|). (pbrt-v3 uses max(|∂s/∂x|, |∂s/∂y|),
-            // a box up to twice as wide, which over-blurs.)
-            double ds = 0.5 * (std::abs(tc->dsdx[i]) + std::abs(tc->dsdy[i]));
-            double dt = 0.5 * (std::abs(tc->dtdx[i]) + std::abs(tc->dtdy[i]));
-            double a = filteredOddFraction(tc->s[i], ds, period_.x), c = filteredOddFraction(tc->t[i], dt, period_.y);
+            // Each axis's exact mean over the pixel's parallelogram (the
+            // trapezoid of its two derivatives), the axes then taken as
+            // independent: exact for an axis-aligned footprint, and nearer the
+            // parallelogram's mean than its bounding box otherwise. (pbrt-v3
+            // boxes max(|∂s/∂x|, |∂s/∂y|) each side, which over-blurs.)
+            double a = footprintOddFraction(tc->s[i], tc->dsdx[i], tc->dsdy[i], period_.x);
+            double c = footprintOddFraction(tc->t[i], tc->dtdx[i], tc->dtdy[i], period_.y);
             // Odd parity of the sum: exactly one of the two is odd.
             w[i] = float(a + c - 2 * a * c);
         }
@@ -66,10 +67,9 @@ class Checkerboard3D final : public PatternNode {
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
         mapping_->map3D(b, *tc);
         for (size_t i = 0; i < b.n; ++i) {
-            auto half = [](float a, float c) { return 0.5 * (std::abs(a) + std::abs(c)); };
-            double a = filteredOddFraction(tc->p.x[i], half(tc->dpdx.x[i], tc->dpdy.x[i]), period_.x);
-            double c = filteredOddFraction(tc->p.y[i], half(tc->dpdx.y[i], tc->dpdy.y[i]), period_.y);
-            double d = filteredOddFraction(tc->p.z[i], half(tc->dpdx.z[i], tc->dpdy.z[i]), period_.z);
+            double a = footprintOddFraction(tc->p.x[i], tc->dpdx.x[i], tc->dpdy.x[i], period_.x);
+            double c = footprintOddFraction(tc->p.y[i], tc->dpdx.y[i], tc->dpdy.y[i], period_.y);
+            double d = footprintOddFraction(tc->p.z[i], tc->dpdx.z[i], tc->dpdy.z[i], period_.z);
             // The three axes are independent over a box: P(odd sum) = (1 − Π(1 − 2pᵢ)) / 2.
             w[i] = float(0.5 * (1 - (1 - 2 * a) * (1 - 2 * c) * (1 - 2 * d)));
         }
@@ -201,8 +201,8 @@ void registerPatternTextures(Registry& r) {
     dimension.lo = 2;
     dimension.hi = 3;
     r.add({"checkerboard", false,
-           "tex1 where ⌊s⌋ + ⌊t⌋ (+ ⌊z⌋ in 3D) is even, tex2 where odd; closedform is the exact box "
-           "integral over the footprint's bounding box",
+           "tex1 where ⌊s⌋ + ⌊t⌋ (+ ⌊z⌋ in 3D) is even, tex2 where odd; closedform: each axis's exact mean "
+           "over the pixel's parallelogram footprint, the axes combined as independent",
            "rgb if either input is rgb, else float",
            {{"mapping", K::Mapping, nullptr, "2D mapping (default uv), or 3D (default solid) with dimension 3"},
             {"tex1", K::Texture, 1, "even cells"},

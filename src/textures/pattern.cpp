@@ -227,6 +227,11 @@ double trapezoidOddFraction(double x, double a, double b) {
     return std::clamp(f, 0.0, 1.0);
 }
 
+double footprintOddFraction(double x, double a, double b, int64_t period) {
+    if (period <= 0 || period % 2 == 0) return trapezoidOddFraction(x, a, b);
+    return filteredOddFraction(x, 0.5 * (std::abs(a) + std::abs(b)), period);
+}
+
 double filteredOddFraction(double x, double w, int64_t period) {
     if (period <= 0 || period % 2 == 0) return filteredOddFraction(x, w);
     if (!std::isfinite(x)) return 0.5;

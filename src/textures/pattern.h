@@ -122,4 +122,9 @@ double filteredOddFraction(double x, double w, int64_t period);
 /// and |b| convolved). Exact for that density, finite for every input.
 double trapezoidOddFraction(double x, double a, double b);
 
+/// The odd-cell share along one axis of the footprint whose changes one pixel
+/// over are a and b: the trapezoid's exact mean, or with an odd `period` the
+/// box over the footprint's extent ½(|a| + |b|) each side (filteredOddFraction).
+double footprintOddFraction(double x, double a, double b, int64_t period);
+
 }  // namespace texbake
