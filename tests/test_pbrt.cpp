@@ -248,6 +248,25 @@ TEST_CASE("import-pbrt: imagemap parameters (v4 and v3 spellings) reach the imag
         INFO(std::string(c.what));
         CHECK(maxDiff(bakeImported(c.pbrt), bakeHand(c.nodes, "t")) == 0);
     }
+    // pbrt decodes every PNG as sRGB unless told otherwise, 16-bit ones too
+    // (texbake's own default for 16 bits is linear); other formats linear.
+    const fs::path grey16 = sceneDir() / "textures" / "grey16.png", grey8tif = sceneDir() / "textures" / "grey8.tif";
+    testing::writeFile(sceneDir() / "make.json",
+                       R"({"version": 1, "resolution": [16, 16], "nodes": {"r": {"type": "bilerp"}},
+                           "outputs": [{"node": "r", "file": "textures/grey16.png", "dtype": "uint16", "encoding": "linear"},
+                                       {"node": "r", "file": "textures/grey8.tif", "dtype": "uint8", "encoding": "linear"}]})");
+    REQUIRE(testing::runInProcess("render " + (sceneDir() / "make.json").string() + " --quiet").status == 0);
+    for (const auto& fe : {std::pair<fs::path, std::string>{grey16, "sRGB"}, {grey8tif, "linear"}}) {
+        const fs::path& file = fe.first;
+        const std::string& encoding = fe.second, label = file.string();
+        INFO(label);
+        const std::string rel = fs::relative(file, sceneDir()).string();
+        const std::string pbrt = kV4 + R"(Texture "t" "float" "imagemap" "string filename" ")" + rel +
+                                 R"(" Material "diffuse" "texture roughness" "t")";
+        const std::string hand = R"("t": {"type": "image", "filter": "bilinear", "filename": ")" + file.string() +
+                                 R"(", "encoding": ")" + encoding + R"("})";
+        CHECK(maxDiff(bakeImported(pbrt), bakeHand(hand, "t")) == 0);
+    }
 }
 
 TEST_CASE("import-pbrt: directionmix weighs tex1 by |n · dir| (the flat bake and the sphere)") {

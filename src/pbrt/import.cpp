@@ -954,8 +954,18 @@ std::string SceneReader::nodeFor(size_t index, json& nodes) {
             if (find(t, k)) n[k] = num(k, 0);
         if (find(t, "invert")) n["invert"] = value(t, "invert", PK::Bool, false, nodes);
         if (const Param* p = find(t, "wrap")) n["wrap"] = p->strs[0];
-        if (const Param* p = find(t, "encoding")) n["encoding"] = p->strs[0];
-        else if (const Param* g = find(t, "gamma")) n["encoding"] = g->bools[0] ? "sRGB" : "linear";
+        if (const Param* p = find(t, "encoding")) {
+            n["encoding"] = p->strs[0];
+        } else if (const Param* g = find(t, "gamma")) {
+            n["encoding"] = g->bools[0] ? "sRGB" : "linear";
+        } else {
+            // pbrt's default is by extension, not bit depth: sRGB for PNG (and
+            // pbrt-v3's TGA), linear for everything else — also for a 16-bit
+            // PNG, and an 8-bit TIFF, where texbake's own default differs.
+            std::string ext = img.extension().string();
+            for (char& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+            n["encoding"] = ext == ".png" || (version_ < 4 && ext == ".tga") ? "sRGB" : "linear";
+        }
     }
     if (n.contains("mapping") && (n["mapping"] == json{{"type", "mapping"}, {"kind", "uv"}} ||
                                    n["mapping"] == json{{"type", "mapping"}, {"kind", "solid"}}))
