@@ -291,6 +291,51 @@ TEST_CASE("dots closedform: a point footprint is the point value, a footprint ov
     CHECK(std::abs(wide[0] - mean) < 0.005);
 }
 
+TEST_CASE("dots closedform over footprints from a quarter of a cell to two cells, against brute force") {
+    // The range where the closed form cuts the footprint into n × n pieces
+    // of a quarter cell (from one cell on, of half a cell). Brute force: the
+    // point-sampled dots over 96 × 96 points spread evenly over the
+    // parallelogram, independent of the closed form. Half-extents
+    // (½(|∂s/∂x| + |∂s/∂y|)) from 0.25 to 2 cells, sheared and skewed; the
+    // pattern's mean (what a footprint over very many cells sees) for scale.
+    std::mt19937 rng(29);
+    std::uniform_real_distribution<double> pos(-30, 30), unit(-1, 1), size(0.5, 3);
+    std::vector<std::array<double, 6>> samples;
+    while (samples.size() < 160) {
+        const double w = size(rng);
+        const std::array<double, 6> f = {pos(rng), pos(rng), w * unit(rng), w * unit(rng), w * unit(rng), w * unit(rng)};
+        const double extent = std::max(0.5 * (std::abs(f[2]) + std::abs(f[3])), 0.5 * (std::abs(f[4]) + std::abs(f[5])));
+        if (extent >= 0.25 && extent <= 2) samples.push_back(f);
+    }
+    const auto closed = evalCheckerboard("closedform", samples, "dots");
+    double sum = 0, worst = 0, sumMean = 0;
+    for (size_t i = 0; i < samples.size(); ++i) {
+        const auto& f = samples[i];
+        std::vector<std::array<double, 6>> points;
+        for (int a = 0; a < 96; ++a)
+            for (int b = 0; b < 96; ++b) {
+                const double x = (a + 0.5) / 96 - 0.5, y = (b + 0.5) / 96 - 0.5;
+                points.push_back({f[0] + x * f[2] + y * f[3], f[1] + x * f[4] + y * f[5], 0, 0, 0, 0});
+            }
+        const auto pts = evalCheckerboard("none", points, "dots");
+        double brute = 0;
+        for (float v : pts) brute += v;
+        brute /= double(pts.size());
+        CHECK(std::isfinite(closed[i]));
+        CHECK(closed[i] >= 0);
+        CHECK(closed[i] <= 1);
+        sum += std::abs(closed[i] - brute);
+        worst = std::max(worst, std::abs(closed[i] - brute));
+        sumMean += std::abs(0.1504 - brute);  // the pattern's mean (the test above measures it), for scale
+    }
+    const double mean = sum / double(samples.size()), meanOfMean = sumMean / double(samples.size());
+    MESSAGE("dots closedform vs brute force over 160 footprints of 0.25-2 cells: mean " << mean << ", largest "
+                                                                                         << worst << "; the pattern's mean alone: "
+                                                                                         << meanOfMean);
+    CHECK(mean < 0.01);
+    CHECK(mean < meanOfMean / 4);
+}
+
 TEST_CASE("dots closedform against brute-force coverage of the footprint, degenerate footprints included") {
     // Brute force: the point-sampled dots (aamode none) averaged over 64 × 64
     // points spread evenly over the footprint's parallelogram (pixel offsets

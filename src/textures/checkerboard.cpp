@@ -124,10 +124,42 @@ class Dots final : public PatternNode {
         return d > 0 ? 1 - (a2 - d) * (a2 - d) / (2 * p * q) : (d + a2) * (d + a2) / (2 * p * q);
     }
 
-    /// The share of the footprint the dots cover. Each dot near the sample
-    /// contributes the box filter of its edge taken as straight there (the
-    /// trapezoid of edgeCoverage, exact for a straight edge). When the
-    /// footprint nears a cell, this blends into the pattern's mean.
+    /// The share of the parallelogram centred at (s, t) and spanned by
+    /// (sx, tx), (sy, ty) that the dots cover: each dot near it contributes
+    /// the box filter of its edge taken as straight there (the trapezoid of
+    /// edgeCoverage, exact for a straight edge), nearly exact while the
+    /// parallelogram is small against a dot.
+    double coverage(double s, double t, double sx, double sy, double tx, double ty) const {
+        const double ds = 0.5 * (std::abs(sx) + std::abs(sy)), dt = 0.5 * (std::abs(tx) + std::abs(ty));
+        double covered = 0;
+        // Dots stay inside their cells (radius + shift = ½): the cells the
+        // footprint's box touches are all that can reach it.
+        for (double c = std::floor(t - dt + .5); c <= std::floor(t + dt + .5); ++c)
+            for (double r = std::floor(s - ds + .5); r <= std::floor(s + ds + .5); ++r) {
+                double cs, ct;
+                if (!dotOf(r, c, cs, ct)) continue;
+                const double vs = s - cs, vt = t - ct, rho = std::sqrt(vs * vs + vt * vt);
+                const double ns = rho > 0 ? vs / rho : 1, nt = rho > 0 ? vt / rho : 0;
+                // The pixel's box seen along the radius: the sum of two
+                // uniform steps of widths |n·∂/∂x| and |n·∂/∂y|. The
+                // circle bends away along the tangent m: a point moved by
+                // τ along it is √(ρ² + τ²) from the centre; the box's
+                // tangential spread (τ² averaged: (|m·∂/∂x|² +
+                // |m·∂/∂y|²)/12) moves the edge by that much.
+                const double ms = -nt, mt = ns;
+                const double mx = ms * sx + mt * tx, my = ms * sy + mt * ty;
+                const double tau2 = (mx * mx + my * my) / 12;
+                covered += edgeCoverage(kRadius - std::sqrt(rho * rho + tau2), std::abs(ns * sx + nt * tx),
+                                        std::abs(ns * sy + nt * ty));
+            }
+        return std::min(covered, 1.0);
+    }
+
+    /// The share of the footprint the dots cover. A footprint wider than
+    /// kPiece cells is cut into n × n equal parallelograms (the mean over it
+    /// is exactly the mean of theirs, and coverage's straight edges fit the
+    /// small pieces), n ≤ kMaxPieces; from kSplitMax cells on it blends into
+    /// the pattern's mean, reached at twice that.
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
@@ -135,39 +167,35 @@ class Dots final : public PatternNode {
             const double s = tc->s[i], t = tc->t[i];
             const double sx = tc->dsdx[i], sy = tc->dsdy[i], tx = tc->dtdx[i], ty = tc->dtdy[i];
             const double ds = 0.5 * (std::abs(sx) + std::abs(sy)), dt = 0.5 * (std::abs(tx) + std::abs(ty));
-            const double extent = std::max(ds, dt);
-            if (!std::isfinite(s) || !std::isfinite(t) || !(extent < 1)) {
+            const double extent = std::max(ds, dt);  // half the bounding box's larger side
+            if (!std::isfinite(s) || !std::isfinite(t) || !(extent < 2 * kSplitMax)) {
                 w[i] = float(std::isfinite(s) && std::isfinite(t) ? mean_ : 0);
                 continue;
             }
+            // Pieces up to a quarter cell while that takes at most 4 × 4, then
+            // up to half a cell (its straight edges are then rougher).
+            const double piece = extent <= kPiece * kMaxPieces ? kPiece : 2 * kPiece;
+            const int n = std::clamp(int(std::ceil(extent / piece)), 1, kMaxPieces);
             double covered = 0;
-            // Dots stay inside their cells (radius + shift = ½): the cells the
-            // footprint's box touches are all that can reach it.
-            for (double c = std::floor(t - dt + .5); c <= std::floor(t + dt + .5); ++c)
-                for (double r = std::floor(s - ds + .5); r <= std::floor(s + ds + .5); ++r) {
-                    double cs, ct;
-                    if (!dotOf(r, c, cs, ct)) continue;
-                    const double vs = s - cs, vt = t - ct, rho = std::sqrt(vs * vs + vt * vt);
-                    const double ns = rho > 0 ? vs / rho : 1, nt = rho > 0 ? vt / rho : 0;
-                    // The pixel's box seen along the radius: the sum of two
-                    // uniform steps of widths |n·∂/∂x| and |n·∂/∂y|. The
-                    // circle bends away along the tangent m: a point moved by
-                    // τ along it is √(ρ² + τ²) from the centre; the box's
-                    // tangential spread (τ² averaged: (|m·∂/∂x|² +
-                    // |m·∂/∂y|²)/12) moves the edge by that much.
-                    const double ms = -nt, mt = ns;
-                    const double mx = ms * sx + mt * tx, my = ms * sy + mt * ty;
-                    const double tau2 = (mx * mx + my * my) / 12;
-                    covered += edgeCoverage(kRadius - std::sqrt(rho * rho + tau2), std::abs(ns * sx + nt * tx),
-                                            std::abs(ns * sy + nt * ty));
-                }
-            covered = std::min(covered, 1.0);
-            // Footprints from a quarter to a whole cell: towards the mean (a
-            // dot inside a footprint much larger than itself is not an edge).
-            const double a = std::clamp((extent - 0.25) / 0.75, 0.0, 1.0), blend = a * a * (3 - 2 * a);
+            if (n == 1) {
+                covered = coverage(s, t, sx, sy, tx, ty);
+            } else {
+                const double inv = 1.0 / n;
+                for (int j = 0; j < n; ++j)
+                    for (int k = 0; k < n; ++k) {
+                        const double fx = (k + 0.5) * inv - 0.5, fy = (j + 0.5) * inv - 0.5;
+                        covered += coverage(s + fx * sx + fy * sy, t + fx * tx + fy * ty, sx * inv, sy * inv,
+                                            tx * inv, ty * inv);
+                    }
+                covered *= inv * inv;
+            }
+            const double a = std::clamp((extent - kSplitMax) / kSplitMax, 0.0, 1.0), blend = a * a * (3 - 2 * a);
             w[i] = float((1 - blend) * covered + blend * mean_);
         }
     }
+    static constexpr double kPiece = 0.25;  ///< largest half-extent coverage is given whole
+    static constexpr int kMaxPieces = 4;
+    static constexpr double kSplitMax = 2 * kPiece * kMaxPieces;  ///< pieces of half a cell, 4 × 4
 
     void pointWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
@@ -222,8 +250,8 @@ void registerPatternTextures(Registry& r) {
     ParamSpec dotsAAMode = patternAAModeParam();  // closedform by default: the footprint's coverage
     r.add({"dots", false,
            "pbrt's random polka dots (with inside and outside the right way round); closedform: the share of the "
-           "footprint the dots cover (each edge as a ramp over the footprint's width along the radius, the mean "
-           "for footprints near a cell)",
+           "footprint the dots cover (each edge as a ramp over the footprint's width along the radius; footprints "
+           "over a quarter cell cut into up to 4 × 4 pieces; the pattern's mean beyond 4 cells)",
            "rgb if either input is rgb, else float",
            {{"mapping", K::Mapping, nullptr, "2D mapping (default uv)"},
             {"inside", K::Texture, 1, "inside the dots"},
