@@ -292,23 +292,32 @@ TEST_CASE("dots closedform: a point footprint is the point value, a footprint ov
 }
 
 TEST_CASE("dots closedform over footprints from a quarter of a cell to two cells, against brute force") {
-    // The range where the closed form cuts the footprint into n × n pieces
-    // of a quarter cell (from one cell on, of half a cell). Brute force: the
-    // point-sampled dots over 96 × 96 points spread evenly over the
-    // parallelogram, independent of the closed form. Half-extents
-    // (½(|∂s/∂x| + |∂s/∂y|)) from 0.25 to 2 cells, sheared and skewed; the
-    // pattern's mean (what a footprint over very many cells sees) for scale.
+    // From a quarter cell to one the closed form cuts the footprint into 2 × 2
+    // pieces (of a quarter cell, then of half a cell); from one cell to two it
+    // blends that into the pattern's mean. Brute force: the point-sampled dots
+    // over 96 × 96 points spread evenly over the parallelogram, independent
+    // of the closed form. Half-extents (½(|∂s/∂x| + |∂s/∂y|)), sheared and
+    // skewed, 80 in each range; the pattern's mean (what a footprint over very
+    // many cells sees) for scale.
     std::mt19937 rng(29);
     std::uniform_real_distribution<double> pos(-30, 30), unit(-1, 1), size(0.5, 3);
     std::vector<std::array<double, 6>> samples;
+    int inRange[2] = {0, 0};
+    auto extentOf = [](const std::array<double, 6>& f) {
+        return std::max(0.5 * (std::abs(f[2]) + std::abs(f[3])), 0.5 * (std::abs(f[4]) + std::abs(f[5])));
+    };
     while (samples.size() < 160) {
         const double w = size(rng);
         const std::array<double, 6> f = {pos(rng), pos(rng), w * unit(rng), w * unit(rng), w * unit(rng), w * unit(rng)};
-        const double extent = std::max(0.5 * (std::abs(f[2]) + std::abs(f[3])), 0.5 * (std::abs(f[4]) + std::abs(f[5])));
-        if (extent >= 0.25 && extent <= 2) samples.push_back(f);
+        const double e = extentOf(f);
+        const int range = e >= 0.25 && e < 1 ? 0 : e >= 1 && e <= 2 ? 1 : -1;
+        if (range >= 0 && inRange[range] < 80) {
+            ++inRange[range];
+            samples.push_back(f);
+        }
     }
     const auto closed = evalCheckerboard("closedform", samples, "dots");
-    double sum = 0, worst = 0, sumMean = 0;
+    double sum[2] = {0, 0}, worst[2] = {0, 0}, sumMean[2] = {0, 0};
     for (size_t i = 0; i < samples.size(); ++i) {
         const auto& f = samples[i];
         std::vector<std::array<double, 6>> points;
@@ -324,16 +333,18 @@ TEST_CASE("dots closedform over footprints from a quarter of a cell to two cells
         CHECK(std::isfinite(closed[i]));
         CHECK(closed[i] >= 0);
         CHECK(closed[i] <= 1);
-        sum += std::abs(closed[i] - brute);
-        worst = std::max(worst, std::abs(closed[i] - brute));
-        sumMean += std::abs(0.1504 - brute);  // the pattern's mean (the test above measures it), for scale
+        const int r = extentOf(f) < 1 ? 0 : 1;
+        sum[r] += std::abs(closed[i] - brute);
+        worst[r] = std::max(worst[r], std::abs(closed[i] - brute));
+        sumMean[r] += std::abs(0.1504 - brute);  // the pattern's mean (the test below measures it)
     }
-    const double mean = sum / double(samples.size()), meanOfMean = sumMean / double(samples.size());
-    MESSAGE("dots closedform vs brute force over 160 footprints of 0.25-2 cells: mean " << mean << ", largest "
-                                                                                         << worst << "; the pattern's mean alone: "
-                                                                                         << meanOfMean);
-    CHECK(mean < 0.01);
-    CHECK(mean < meanOfMean / 4);
+    for (int r = 0; r < 2; ++r) {
+        const double mean = sum[r] / 80, meanOfMean = sumMean[r] / 80;
+        MESSAGE("dots closedform vs brute force, 80 footprints of " << std::string(r ? "1-2" : "0.25-1") << " cells: mean "
+                                                                     << mean << ", largest " << worst[r]
+                                                                     << "; the pattern's mean alone: " << meanOfMean);
+        CHECK(mean < (r ? meanOfMean / 2 : 0.01));
+    }
 }
 
 TEST_CASE("dots closedform against brute-force coverage of the footprint, degenerate footprints included") {

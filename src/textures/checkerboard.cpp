@@ -172,8 +172,8 @@ class Dots final : public PatternNode {
                 w[i] = float(std::isfinite(s) && std::isfinite(t) ? mean_ : 0);
                 continue;
             }
-            // Pieces up to a quarter cell while that takes at most 4 × 4, then
-            // up to half a cell (its straight edges are then rougher).
+            // Pieces up to a quarter cell while kMaxPieces² of them do, then up
+            // to half a cell (coverage's straight edges are rougher there).
             const double piece = extent <= kPiece * kMaxPieces ? kPiece : 2 * kPiece;
             const int n = std::clamp(int(std::ceil(extent / piece)), 1, kMaxPieces);
             double covered = 0;
@@ -194,8 +194,8 @@ class Dots final : public PatternNode {
         }
     }
     static constexpr double kPiece = 0.25;  ///< largest half-extent coverage is given whole
-    static constexpr int kMaxPieces = 4;
-    static constexpr double kSplitMax = 2 * kPiece * kMaxPieces;  ///< pieces of half a cell, 4 × 4
+    static constexpr int kMaxPieces = 2;
+    static constexpr double kSplitMax = 2 * kPiece * kMaxPieces;  ///< the largest pieces: half a cell
 
     void pointWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
@@ -251,7 +251,7 @@ void registerPatternTextures(Registry& r) {
     r.add({"dots", false,
            "pbrt's random polka dots (with inside and outside the right way round); closedform: the share of the "
            "footprint the dots cover (each edge as a ramp over the footprint's width along the radius; footprints "
-           "over a quarter cell cut into up to 4 × 4 pieces; the pattern's mean beyond 4 cells)",
+           "over a quarter cell cut into 2 × 2 pieces; blending into the pattern's mean from 1 to 2 cells)",
            "rgb if either input is rgb, else float",
            {{"mapping", K::Mapping, nullptr, "2D mapping (default uv)"},
             {"inside", K::Texture, 1, "inside the dots"},
