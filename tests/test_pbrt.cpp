@@ -200,6 +200,12 @@ TEST_CASE("import-pbrt: each procedural class bakes exactly as the hand-written 
          R"("t": {"type": "checkerboard", "tex1": [1,1,1], "tex2": [0,0,0],
                   "mapping": {"type": "mapping", "kind": "spherical", "transform": [{"translate": [-0.5, -0.5, 1]}]}})",
          "t"},
+        {"a uv mapping ignores the transform, even a singular one",
+         R"(WorldBegin Scale 0 1 1 Texture "t" "float" "checkerboard" "float uscale" [5]
+            Material "diffuse" "texture roughness" "t")",
+         R"("t": {"type": "checkerboard", "tex1": 1, "tex2": 0,
+                  "mapping": {"type": "mapping", "kind": "uv", "uscale": 5}})",
+         "t"},
         {"cylindrical mapping",
          kV4 + R"(Texture "t" "float" "bilerp" "string mapping" "cylindrical" Material "diffuse" "texture roughness" "t")",
          R"("t": {"type": "bilerp", "v00": 0, "v01": 1, "v10": 0, "v11": 1,
@@ -443,6 +449,23 @@ TEST_CASE("import-pbrt and render SCENE.pbrt from the command line: the same bit
         REQUIRE(fs::exists(dir / "a" / f));
         CHECK(maxDiff(pixels(dir / "a" / f), pixels(dir / "b" / f)) == 0);
     }
+    // -o with a bare file name: the graph's image paths are relative to the
+    // current folder, where it is written (run from a folder of its own).
+    fs::create_directories(dir / "scene2" / "tex");
+    fs::copy_file(testing::sourcePath("data/images/checker.png"), dir / "scene2" / "tex" / "c.png");
+    testing::writeFile(dir / "scene2" / "s.pbrt", R"(Texture "i" "spectrum" "imagemap" "string filename" "tex/c.png"
+        Material "diffuse" "texture reflectance" "i")");
+    fs::create_directories(dir / "here");
+    const fs::path cwd = fs::current_path();
+    fs::current_path(dir / "here");
+    r = testing::runInProcess("import-pbrt ../scene2/s.pbrt -o g.json --res 8x8");
+    const auto graph = nlohmann::json::parse(testing::slurp(dir / "here" / "g.json"));
+    const auto rendered = testing::runInProcess("render g.json --quiet");
+    fs::current_path(cwd);
+    REQUIRE(r.status == 0);
+    CHECK(graph["nodes"]["i"]["filename"] == "../scene2/tex/c.png");
+    CHECK(rendered.status == 0);
+    CHECK(fs::exists(dir / "here" / "material1.reflectance.png"));
     // An error: one line naming the place, exit 1, no graph and no image.
     testing::writeFile(dir / "bad.pbrt", "WorldBegin\nTexture \"c\" \"spectrum\" \"checkerbord\"\n");
     const std::string b = (dir / "bad.pbrt").string();

@@ -37,8 +37,9 @@ void addImportPbrt(CLI::App& app, int& status) {
         o.version = a->version;
         if (!a->res.empty()) std::sscanf(a->res.c_str(), "%dx%d", &o.width, &o.height);
         const std::filesystem::path out(a->output);
-        o.graphDir = a->output.empty() ? std::filesystem::path() : out.parent_path();
-        if (a->output.empty()) o.graphDir = ".";
+        // Image names relative to where the graph is read from: -o's folder
+        // (the current one for a bare name, or for standard output).
+        o.graphDir = a->output.empty() || out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path();
         PbrtImport imp = importPbrt(a->scene, o);
         const std::string text = imp.graph.dump(2) + "\n";
         if (a->output.empty()) {

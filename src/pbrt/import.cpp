@@ -823,13 +823,16 @@ json SceneReader::mapping2D(const TextureDecl& t) {
         const Param* p = find(t, n);
         return p ? std::array<double, 3>{p->nums[0], p->nums[1], p->nums[2]} : def;
     };
-    Mat4 texFromWorld;
-    if (!invert(t.ctm, texFromWorld))
-        throw Error(t.loc.at(), "Texture \"" + t.name + "\": its transform is singular (a Scale by 0?)");
     if (kind == "uv") {
         for (const char* k : {"uscale", "vscale", "udelta", "vdelta"})
             if (find(t, k)) m[k] = num(k, 0);
-    } else if (kind == "spherical" || kind == "cylindrical") {
+        return m;  // (u, v): the transform plays no part
+    }
+    // Spherical, cylindrical and pbrt-v4's planar map the texture-space point.
+    Mat4 texFromWorld = identity();
+    if ((kind != "planar" || version_ >= 4) && !invert(t.ctm, texFromWorld))
+        throw Error(t.loc.at(), "Texture \"" + t.name + "\": its transform is singular (a Scale by 0?)");
+    if (kind == "spherical" || kind == "cylindrical") {
         if (!isIdentity(texFromWorld)) m["transform"] = json::array({{{"matrix", matrixJson(texFromWorld)}}});
     } else {  // planar
         std::array<double, 3> v1 = vec("v1", {1, 0, 0}), v2 = vec("v2", {0, 1, 0});
