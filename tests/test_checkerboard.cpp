@@ -53,6 +53,23 @@ std::vector<float> evalCheckerboard(const std::string& aamode, const std::vector
     return std::vector<float>(out.c[0], out.c[0] + samples.size());
 }
 
+/// Brute force, independent of the closed form: the point-sampled dots
+/// (aamode none) averaged over n × n points spread evenly over the
+/// footprint's parallelogram (pixel offsets in [−½, ½]² along the two
+/// differentials of f = {s, t, ∂s/∂x, ∂s/∂y, ∂t/∂x, ∂t/∂y}).
+double bruteDotsCoverage(const std::array<double, 6>& f, int n) {
+    std::vector<std::array<double, 6>> points;
+    for (int a = 0; a < n; ++a)
+        for (int b = 0; b < n; ++b) {
+            const double x = (a + 0.5) / n - 0.5, y = (b + 0.5) / n - 0.5;
+            points.push_back({f[0] + x * f[2] + y * f[3], f[1] + x * f[4] + y * f[5], 0, 0, 0, 0});
+        }
+    const auto pts = evalCheckerboard("none", points, "dots");
+    double brute = 0;
+    for (float v : pts) brute += v;
+    return brute / double(pts.size());
+}
+
 }  // namespace
 
 TEST_CASE("closedform checkerboard: exact over axis-aligned footprints, nearer the parallelogram mean than its bounding box") {
@@ -320,16 +337,7 @@ TEST_CASE("dots closedform over footprints from a quarter of a cell to two cells
     double sum[2] = {0, 0}, worst[2] = {0, 0}, sumMean[2] = {0, 0};
     for (size_t i = 0; i < samples.size(); ++i) {
         const auto& f = samples[i];
-        std::vector<std::array<double, 6>> points;
-        for (int a = 0; a < 96; ++a)
-            for (int b = 0; b < 96; ++b) {
-                const double x = (a + 0.5) / 96 - 0.5, y = (b + 0.5) / 96 - 0.5;
-                points.push_back({f[0] + x * f[2] + y * f[3], f[1] + x * f[4] + y * f[5], 0, 0, 0, 0});
-            }
-        const auto pts = evalCheckerboard("none", points, "dots");
-        double brute = 0;
-        for (float v : pts) brute += v;
-        brute /= double(pts.size());
+        const double brute = bruteDotsCoverage(f, 96);
         CHECK(std::isfinite(closed[i]));
         CHECK(closed[i] >= 0);
         CHECK(closed[i] <= 1);
@@ -348,9 +356,7 @@ TEST_CASE("dots closedform over footprints from a quarter of a cell to two cells
 }
 
 TEST_CASE("dots closedform against brute-force coverage of the footprint, degenerate footprints included") {
-    // Brute force: the point-sampled dots (aamode none) averaged over 64 × 64
-    // points spread evenly over the footprint's parallelogram (pixel offsets
-    // in [−½, ½]² along the two differentials), independent of the closed form.
+    // Brute force: bruteDotsCoverage over 64 × 64 points of the footprint.
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> pos(-20, 20), unit(-1, 1);
     // Candidates, kept mostly where the footprint's corners disagree (it
@@ -380,16 +386,7 @@ TEST_CASE("dots closedform against brute-force coverage of the footprint, degene
     int edges = 0, small = 0, within = 0;
     for (size_t i = 0; i < samples.size(); ++i) {
         const auto& f = samples[i];
-        std::vector<std::array<double, 6>> points;
-        for (int a = 0; a < 64; ++a)
-            for (int b = 0; b < 64; ++b) {
-                const double x = (a + 0.5) / 64 - 0.5, y = (b + 0.5) / 64 - 0.5;
-                points.push_back({f[0] + x * f[2] + y * f[3], f[1] + x * f[4] + y * f[5], 0, 0, 0, 0});
-            }
-        const auto pts = evalCheckerboard("none", points, "dots");
-        double brute = 0;
-        for (float v : pts) brute += v;
-        brute /= double(pts.size());
+        const double brute = bruteDotsCoverage(f, 64);
         INFO("footprint " << i << ": " << f[0] << " " << f[1] << " " << f[2] << " " << f[3] << " " << f[4] << " " << f[5]
                            << ", closed form " << closed[i] << ", brute force " << brute);
         REQUIRE(std::isfinite(closed[i]));
