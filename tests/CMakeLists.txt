@@ -16,6 +16,7 @@ add_executable(texbake_tests
   test_outputs.cpp
   test_tiling.cpp
   test_pbrt.cpp
+  test_golden.cpp
   in_process.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
@@ -24,21 +25,35 @@ target_compile_definitions(texbake_tests PRIVATE
   TEXBAKE_EXE="$<TARGET_FILE:texbake_app>"
   TEXBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(texbake_tests texbake_app)
-doctest_discover_tests(texbake_tests)
-# doctest_discover_tests cuts a case's name at ";" (a CMake list separator),
-# and ctest then runs --test-case=<the cut name>, which matches no case and
-# passes without running anything. No name may hold one.
-add_test(NAME "every doctest case's name reaches ctest whole (no semicolon)"
-         COMMAND bash -c "! grep -n 'TEST_CASE(\"[^\"]*;' ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-
-# Golden-image regression: one CTest entry per example graph.
-file(GLOB TEXBAKE_EXAMPLES ${PROJECT_SOURCE_DIR}/data/examples/*.json)
-foreach(graph ${TEXBAKE_EXAMPLES})
-  get_filename_component(name ${graph} NAME_WE)
-  add_test(NAME "golden image: ${name}"
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/check.sh $<TARGET_FILE:texbake_app> ${graph}
-                   ${CMAKE_CURRENT_SOURCE_DIR}/golden ${CMAKE_CURRENT_BINARY_DIR}/golden_out)
+# The doctest cases as CTest entries: one entry per run of up to
+# TEXBAKE_TEST_SHARD cases of one file (doctest's --source-file with
+# --first/--last, which count the cases passing the filter, in line order).
+# One entry per case would start the test program 127 times, and each start
+# costs ~0.4 s with Debian's OpenImageIO (the loader binds ~260 shared
+# libraries): 50 s of the suite. A single case: texbake_tests -tc="NAME".
+set(TEXBAKE_TEST_SHARD 8)
+file(GLOB TEXBAKE_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${TEXBAKE_TEST_SOURCES})
+  get_filename_component(file ${src} NAME)
+  file(STRINGS ${src} cases REGEX "^TEST_CASE\\(")
+  list(LENGTH cases count)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
+  set(first 1)
+  while(first LESS_EQUAL count)
+    math(EXPR last "${first} + ${TEXBAKE_TEST_SHARD} - 1")
+    if(last GREATER count)
+      set(last ${count})
+    endif()
+    add_test(NAME "${file}: cases ${first}-${last} of ${count}"
+             COMMAND texbake_tests --source-file=*/${file} --first=${first} --last=${last} --no-version)
+    math(EXPR first "${last} + 1")
+  endwhile()
 endforeach()
+# Every case is in some entry: the entries' ranges cover the count of each
+# file, and that count is what doctest itself sees (a case defined in a way
+# the line match above misses would be left out).
+add_test(NAME "every doctest case is in a CTest entry"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_shards.sh $<TARGET_FILE:texbake_tests> ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The documentation as a user meets it: every shell block of README.md and
 # docs/*.md runs (one CTest entry per page), the node tables are the

@@ -65,8 +65,12 @@ inline std::string slurp(const std::filesystem::path& p) {
     return ss.str();
 }
 
-/// Runs `texbake ARGS` through the shell; captures stdout, stderr, status.
-inline RunResult runTexbake(const std::string& args) {
+/// Runs the real executable, `texbake ARGS`, through the shell (stdin from
+/// /dev/null); captures stdout, stderr, status. Each start costs ~0.4 s with
+/// Debian's OpenImageIO (the loader binds ~260 shared libraries), so the
+/// suite keeps these to what only a process shows: exit codes as the shell
+/// sees them, signals, stdin, "nothing written" from outside.
+inline RunResult runExecutable(const std::string& args) {
     static int counter = 0;
     auto dir = std::filesystem::temp_directory_path();
     std::string tag = std::to_string(::getpid()) + "_" + std::to_string(counter++);
@@ -86,6 +90,11 @@ inline RunResult runTexbake(const std::string& args) {
 /// inputs costs milliseconds; exit codes and "nothing written" are also
 /// checked through the real executable by a few runTexbake cases.
 RunResult runInProcess(const std::string& args);
+
+/// `texbake ARGS` as most tests want it: in-process (the executable's own
+/// entry point; the test "the executable gives the same message, status and
+/// no file as the in-process entry point" holds the two equal).
+inline RunResult runTexbake(const std::string& args) { return runInProcess(args); }
 
 /// A fresh empty folder under the temp directory.
 inline std::filesystem::path scratchDir(const std::string& name) {

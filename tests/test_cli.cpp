@@ -156,7 +156,7 @@ TEST_CASE("the executable gives the same message, status and no file as the in-p
         testing::writeFile(g, c->graph);
         for (const char* cmd : {"render", "validate"}) {
             INFO("case: " << std::string(c->name) << " (" << std::string(cmd) << ")");
-            auto exe = runTexbake(std::string(cmd) + " " + g.string());
+            auto exe = testing::runExecutable(std::string(cmd) + " " + g.string());
             auto in = testing::runInProcess(std::string(cmd) + " " + g.string());
             CHECK(exe.status == 1);
             CHECK(exe.status == in.status);
@@ -250,7 +250,7 @@ TEST_CASE("a missing graph file, a folder as the graph, and bad command lines ar
     r = runTexbake("render " + dir.string());
     CHECK(r.status == 1);
     CHECK(r.err == "texbake: error: " + dir.string() + ": is a directory, not a graph file\n");
-    r = runTexbake("render");
+    r = testing::runExecutable("render");  // a real process: exit 2 as the shell sees it
     CHECK(r.status == 2);
     CHECK(r.err.rfind("texbake: error: graphs is required", 0) == 0);
     r = runTexbake("render " + testing::sourcePath("data/examples/bilerp.json") + " --res 12by4 --outdir " + dir.string());

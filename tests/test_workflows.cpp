@@ -342,7 +342,7 @@ TEST_CASE("a 20-variant batch with one bad line bakes the other 19, reports the 
     // A name template with the graph and the index.
     testing::writeFile(dir / "two.jsonl", "{\"checks.aamode\": \"none\"}\n{\"checks.aamode\": \"supersample\"}\n");
     r = runTexbake("render " + testing::sourcePath("data/examples/checker_plane_closedform.json") + " --res 32x24 --variants " +
-                   (dir / "two.jsonl").string() + " --outdir " + dir.string() + " --name \"{graph}_{index}.exr\"");
+                   (dir / "two.jsonl").string() + " --outdir " + dir.string() + " --name {graph}_{index}.exr");
     CHECK(r.status == 0);
     CHECK(fs::exists(dir / "checker_plane_closedform_0.exr"));
     CHECK(fs::exists(dir / "checker_plane_closedform_1.exr"));

@@ -46,9 +46,11 @@ for md in "$page"; do
   scratch=$(mktemp -d)
   scratches+=("$scratch")
   # The tree as a user's clone has it: no build folders, no earlier output.
-  tar -C "$src" --exclude=./build\* --exclude=./out --exclude=./.git --exclude=./tmp -cf - . | tar -C "$scratch" -xf -
+  # Copied with their times set to 1970, so whatever a block writes is newer
+  # than the stamp without waiting out the file system's time resolution.
+  tar -C "$src" --exclude=./build\* --exclude=./out --exclude=./.git --exclude=./tmp --mtime=@0 -cf - . | tar -C "$scratch" -xf -
   stamp="$scratch/.docs-start"
-  touch "$stamp"; sleep 1
+  touch -d @1 "$stamp"
   blocks="$scratch/.docblocks"; mkdir -p "$blocks"
   # One file per block: NNN.sh, with NNN.info holding "LINE LANG MARKERS...".
   awk -v dir="$blocks" '
