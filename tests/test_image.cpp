@@ -280,6 +280,23 @@ TEST_CASE("image loading: channels, bit depths and encodings") {
     CHECK(images[4].valueAsFloat(0) == doctest::Approx(2.5f).epsilon(0.01));
 }
 
+TEST_CASE("an image file written again is read again by the next bake in the same process") {
+    // The image cache lives as long as the process (a batch of variants reads
+    // each image once), so a library user or a test that rewrites an input
+    // must not get the old pixels. Expected values: the constants written.
+    fs::path dir = testing::scratchDir("reread");
+    testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [2, 2], "nodes": {
+        "img": {"type": "image", "filename": "c.exr", "filter": "point"}},
+        "outputs": [{"node": "img", "file": "o.exr", "dtype": "float"}]})");
+    for (float v : {0.25f, 0.75f, 0.5f}) {
+        writeImage(dir / "c.exr", 2, 2, 1, std::vector<float>(4, v), OIIO::TypeDesc::FLOAT);  // same size each time
+        texbake::Graph g = texbake::Graph::load(dir / "g.json");
+        auto images = texbake::bake(*texbake::compile(g), {});
+        CHECK(images[0].valueAsFloat(0) == v);
+        CHECK(images[0].valueAsFloat(3) == v);
+    }
+}
+
 TEST_CASE("on the receding plane with a checker image, RMSE falls in the order point > bilinear > trilinear > ewa") {
     auto scene = [](const char* filter) {
         return std::string(R"({"version": 1, "resolution": [160, 120],

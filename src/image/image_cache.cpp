@@ -100,14 +100,24 @@ std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const 
     Decoding d = parseDecoding(encoding, info.eightBit, encodingWhere);
     std::error_code ec;
 
+    // Entries live as long as the process: a batch of variants reads each
+    // image once. A file that changed since (its time or size; a tool or a
+    // test in one process writing the image again) is read again.
+    struct Entry {
+        std::filesystem::file_time_type time;
+        std::uintmax_t size = 0;
+        std::shared_ptr<CachedImage> image;
+    };
     static std::mutex mutex;
-    // Entries live as long as the process: a batch of variants reads each image once.
-    static std::map<std::string, std::shared_ptr<CachedImage>> cache;
-    std::string key = std::filesystem::weakly_canonical(path, ec).string() + "|" + encoding;
+    static std::map<std::string, Entry> cache;
+    const std::string key = std::filesystem::weakly_canonical(path, ec).string() + "|" + encoding;
+    const auto time = std::filesystem::last_write_time(path, ec);
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
     std::lock_guard<std::mutex> lock(mutex);
-    if (auto hit = cache[key]) return hit;
+    Entry& e = cache[key];
+    if (e.image && e.time == time && e.size == size) return e.image;
     auto img = std::make_shared<CachedImage>(info, d);
-    cache[key] = img;
+    e = Entry{time, size, img};
     return img;
 }
 
