@@ -5,9 +5,14 @@
 
 #include <doctest/doctest.h>
 
+#include <cstring>
+#include <iterator>
+
 #include "helpers.h"
 #include "texbake/mapping.h"
 #include "texbake/scene.h"
+#include "geometry/camera.h"
+#include "reference/camera_scalar.h"
 
 using namespace texbake;
 
@@ -211,4 +216,127 @@ TEST_CASE("spherical mapping is finite exactly at the poles and at the centre") 
     // At the north pole s = θ/π = 0, and moving 0.0224 sideways changes θ by 0.0224.
     CHECK(tc.s[0] == doctest::Approx(0.0));
     CHECK(tc.dsdx[0] == doctest::Approx(std::hypot(0.01, 0.02) / M_PI).epsilon(1e-5));
+}
+
+namespace {
+
+bool sameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool sameBits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+/// The first field of two batches whose bits differ at sample i, or "".
+std::string firstDifference(const texbake::SampleBatch& a, const texbake::SampleBatch& b, size_t i) {
+    auto v3d = [&](const char* name, const texbake::Vec3Array<double>& x, const texbake::Vec3Array<double>& y) {
+        return sameBits(x.x[i], y.x[i]) && sameBits(x.y[i], y.y[i]) && sameBits(x.z[i], y.z[i]) ? "" : name;
+    };
+    auto v3f = [&](const char* name, const texbake::Vec3Array<float>& x, const texbake::Vec3Array<float>& y) {
+        return sameBits(x.x[i], y.x[i]) && sameBits(x.y[i], y.y[i]) && sameBits(x.z[i], y.z[i]) ? "" : name;
+    };
+    for (const char* d : {v3d("p", a.p, b.p), v3f("n", a.nrm, b.nrm), v3f("dpdu", a.dpdu, b.dpdu),
+                          v3f("dpdv", a.dpdv, b.dpdv), v3f("dndu", a.dndu, b.dndu), v3f("dndv", a.dndv, b.dndv),
+                          v3f("dpdx", a.dpdx, b.dpdx), v3f("dpdy", a.dpdy, b.dpdy)})
+        if (*d) return d;
+    if (!sameBits(a.u[i], b.u[i])) return "u";
+    if (!sameBits(a.v[i], b.v[i])) return "v";
+    if (!sameBits(a.dudx[i], b.dudx[i]) || !sameBits(a.dudy[i], b.dudy[i])) return "du";
+    if (!sameBits(a.dvdx[i], b.dvdx[i]) || !sameBits(a.dvdy[i], b.dvdy[i])) return "dv";
+    if (a.pixel[i] != b.pixel[i]) return "pixel";
+    if (a.hit[i] != b.hit[i]) return "hit";
+    return "";
+}
+
+}  // namespace
+
+TEST_CASE("the camera loops give the bits of the per-sample formulation, on every surface, hits and misses") {
+    // Expected values: tests/reference/camera_scalar.h, the geometry one
+    // sample at a time through Surface::intersect, Surface::at and
+    // leastSquaresUV with their branches (the formulation the vectorised
+    // loops were derived from). Cameras: the examples' (receding plane,
+    // sphere and cylinder swatches), grazing ones, one inside the cylinder,
+    // one looking straight down on the plane, one at a pole, one with the
+    // surface behind it (all misses), and the bake grid without a camera.
+    struct Setup {
+        texbake::Shape shape;
+        double radius, zmin, zmax;
+        bool camera;
+        texbake::Vec3 eye, lookAt, up;
+        double fov;
+    };
+    using texbake::Shape;
+    const Setup setups[] = {
+        {Shape::Plane, 1, -1, 1, true, {0, 0, 1}, {0, 8, 0.3}, {0, 0, 1}, 50},
+        {Shape::Plane, 1, -1, 1, true, {0.3, -2, 0.05}, {0.5, 30, 0}, {0, 0, 1}, 70},   // grazing
+        {Shape::Plane, 1, -1, 1, true, {0.5, 0.5, 3}, {0.5, 0.5, 0}, {0, 1, 0}, 40},     // straight down
+        {Shape::Plane, 1, -1, 1, true, {0, 0, -1}, {0, 5, -2}, {0, 0, 1}, 60},          // below, looking away
+        {Shape::Sphere, 1, -1, 1, true, {0, -3, 0.5}, {0, 0, 0}, {0, 0, 1}, 45},
+        {Shape::Sphere, 2.5, -1, 1, true, {0, 0, 6}, {0, 0, 0}, {0, 1, 0}, 60},          // at the pole
+        {Shape::Sphere, 1, -1, 1, true, {0, 0.2, 0}, {0, 1, 0.1}, {0, 0, 1}, 90},        // from inside
+        {Shape::Cylinder, 1, -1, 1, true, {0, -3, 0.3}, {0, 0, 0}, {0, 0, 1}, 50},
+        {Shape::Cylinder, 0.5, -2, 3, true, {0, 0, 0.5}, {1, 0.2, 1}, {0, 0, 1}, 100},   // inside, past the ends
+        {Shape::Cylinder, 1, 1, 1, true, {0, -4, 1}, {0, 0, 1}, {0, 0, 1}, 30},          // zero height
+        {Shape::Plane, 1, -1, 1, false, {}, {}, {}, 0},
+        {Shape::Sphere, 1, -1, 1, false, {}, {}, {}, 0},
+        {Shape::Cylinder, 1.5, -0.5, 2, false, {}, {}, {}, 0},
+    };
+    size_t compared = 0, hits = 0, samples = 0, kernelRuns = 0;
+    for (size_t k = 0; k < std::size(setups); ++k) {
+        const Setup& s = setups[k];
+        texbake::Scene scene;
+        scene.width = 97;
+        scene.height = 61;
+        scene.surface.shape = s.shape;
+        scene.surface.radius = s.radius;
+        scene.surface.zmin = s.zmin;
+        scene.surface.zmax = s.zmax;
+        if (s.camera) scene.camera = texbake::Camera{s.eye, s.lookAt, s.up, s.fov};
+        // Every pixel centre, then jittered sub-pixel positions, in batches of
+        // sizes that are not multiples of the loops' chunk.
+        std::vector<double> rx, ry;
+        std::vector<uint32_t> pix;
+        for (int y = 0; y < scene.height; ++y)
+            for (int x = 0; x < scene.width; ++x) {
+                rx.push_back(x + 0.5), ry.push_back(y + 0.5), pix.push_back(uint32_t(y * scene.width + x));
+                rx.push_back(x + 0.13 * ((x * 7 + y) % 8)), ry.push_back(y + 0.11 * ((y * 5 + x) % 9));
+                pix.push_back(uint32_t(y * scene.width + x));
+            }
+        for (double footprint : {1.0, 0.0625}) {
+            for (size_t start = 0; start < rx.size();) {
+                const size_t n = std::min<size_t>(rx.size() - start, 200 + start % 57);
+                texbake::SampleBatch want;
+                reference::generateScalar(scene, rx.data() + start, ry.data() + start, pix.data() + start, n,
+                                          footprint, want);
+                // Scene::generate as the bake calls it, then the camera loops
+                // of every instruction set this CPU has.
+                for (const char* isa : {"default", "sse2", "avx2", "avx512"}) {
+                    texbake::SampleBatch got;
+                    const texbake::CameraKernels* kern = texbake::cameraKernelsFor(isa);
+                    if (std::string(isa) == "default") {
+                        scene.generate(rx.data() + start, ry.data() + start, pix.data() + start, n, footprint, got);
+                    } else if (kern && s.camera) {
+                        got.resize(n);
+                        kern->run(texbake::CameraFrame(*scene.camera, scene.width, scene.height), scene.surface,
+                                  rx.data() + start, ry.data() + start, pix.data() + start, n, footprint, got);
+                        ++kernelRuns;
+                    } else {
+                        continue;
+                    }
+                    for (size_t i = 0; i < n; ++i) {
+                        const std::string d = firstDifference(got, want, i);
+                        if (!d.empty()) {
+                            FAIL_CHECK(isa << ", setup " << k << ", sample " << start + i << ": " << d << " differs");
+                            break;
+                        }
+                    }
+                    compared += n;
+                }
+                for (size_t i = 0; i < n; ++i) hits += want.hit[i];
+                samples += n;
+                start += n;
+            }
+        }
+    }
+    MESSAGE(compared << " samples compared (" << samples << " positions, " << hits << " of them hits; "
+                     << kernelRuns << " batches through a chosen instruction set)");
+    CHECK(hits > samples / 3);
+    CHECK(hits < samples);  // misses were compared too
+    CHECK(kernelRuns > 0);  // at least SSE2, which every x86-64 has
 }

@@ -4,6 +4,8 @@
 
 #include "texbake/scene.h"
 
+#include "geometry/camera.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -154,6 +156,39 @@ void leastSquaresUV(const Vec3& dpdu, const Vec3& dpdv, const Vec3& dp, double& 
     dv = clean(dv);
 }
 
+namespace {
+
+/// The bake grid on the sphere or the cylinder: (u, v) from the raster,
+/// dp from dpdu and dpdv.
+void bakeGridOnSurface(const Surface& surface, const double* rx, const double* ry, const uint32_t* pixel, size_t n,
+                       double footprint, double W, double H, SampleBatch& b) {
+    const double dudx = footprint / W, dvdy = -footprint / H;
+    for (size_t i = 0; i < n; ++i) {
+        const double u = rx[i] / W, v = 1 - ry[i] / H;
+        const SurfacePoint sp = surface.at(u, v);
+        b.pixel[i] = pixel[i];
+        b.hit[i] = 1;
+        b.p.x[i] = sp.p.x;
+        b.p.y[i] = sp.p.y;
+        b.p.z[i] = sp.p.z;
+        store(b.nrm, i, sp.n);
+        store(b.dpdu, i, sp.dpdu);
+        store(b.dpdv, i, sp.dpdv);
+        store(b.dndu, i, sp.dndu);
+        store(b.dndv, i, sp.dndv);
+        store(b.dpdx, i, sp.dpdu * dudx);
+        store(b.dpdy, i, sp.dpdv * dvdy);
+        b.u[i] = u;
+        b.v[i] = v;
+        b.dudx[i] = float(dudx);
+        b.dudy[i] = 0;
+        b.dvdx[i] = 0;
+        b.dvdy[i] = float(dvdy);
+    }
+}
+
+}  // namespace
+
 void Scene::generate(const double* rx, const double* ry, const uint32_t* pixel, size_t n, double footprint,
                      SampleBatch& b) const {
     b.resize(n);
@@ -199,84 +234,11 @@ void Scene::generate(const double* rx, const double* ry, const uint32_t* pixel, 
         std::fill_n(b.dvdy.begin(), n, dvdy);
         return;
     }
-    Vec3 forward, right, upc;
-    double kx = 0, ky = 0;
-    if (camera) {
-        forward = normalize(camera->lookAt - camera->eye);
-        right = normalize(cross(forward, camera->up));
-        upc = cross(right, forward);
-        double tanHalf = std::tan(camera->fovDegrees * kPi / 360.0);
-        kx = tanHalf * std::max(W / H, 1.0);
-        ky = tanHalf * std::max(H / W, 1.0);
+    if (!camera) {
+        bakeGridOnSurface(surface, rx, ry, pixel, n, footprint, W, H, b);
+        return;
     }
-    for (size_t i = 0; i < n; ++i) {
-        b.pixel[i] = pixel[i];
-        double u, v, dudx, dudy, dvdx, dvdy;
-        Vec3 dpdx, dpdy;
-        SurfacePoint sp;
-        bool hit = true;
-        if (!camera) {
-            u = rx[i] / W;
-            v = 1 - ry[i] / H;
-            dudx = footprint / W;
-            dvdy = -footprint / H;
-            dudy = dvdx = 0;
-            sp = surface.at(u, v);
-            dpdx = sp.dpdu * dudx;
-            dpdy = sp.dpdv * dvdy;
-        } else {
-            auto dirAt = [&](double x, double y) {
-                double sx = (2 * x / W - 1) * kx, sy = (1 - 2 * y / H) * ky;
-                return forward + right * sx + upc * sy;
-            };
-            Vec3 d = dirAt(rx[i], ry[i]);
-            hit = surface.intersect(camera->eye, d, u, v);
-            if (hit) {
-                sp = surface.at(u, v);
-                // Offset rays one footprint over, against the tangent plane at p.
-                auto offset = [&](const Vec3& dir) {
-                    double denom = dot(sp.n, dir);
-                    double t = dot(sp.n, sp.p - camera->eye) / denom;
-                    Vec3 q = camera->eye + dir * t;
-                    Vec3 dp = q - sp.p;
-                    return std::isfinite(t) && isFinite(dp) ? dp : Vec3{};
-                };
-                dpdx = offset(dirAt(rx[i] + footprint, ry[i]));
-                dpdy = offset(dirAt(rx[i], ry[i] + footprint));
-                leastSquaresUV(sp.dpdu, sp.dpdv, dpdx, dudx, dvdx);
-                leastSquaresUV(sp.dpdu, sp.dpdv, dpdy, dudy, dvdy);
-                // Keep dp consistent with the clamp applied to du/dv.
-                auto clampVec = [](Vec3 x) {
-                    for (double* c : {&x.x, &x.y, &x.z}) *c = std::clamp(*c, -1e8, 1e8);
-                    return x;
-                };
-                dpdx = clampVec(dpdx);
-                dpdy = clampVec(dpdy);
-            } else {
-                u = v = 0;
-                sp = SurfacePoint{{0, 0, 0}, {0, 0, 1}, {0, 0, 0}, {0, 0, 0}};
-                dudx = dudy = dvdx = dvdy = 0;
-                dpdx = dpdy = {};
-            }
-        }
-        b.hit[i] = hit;
-        b.p.x[i] = sp.p.x;
-        b.p.y[i] = sp.p.y;
-        b.p.z[i] = sp.p.z;
-        store(b.nrm, i, sp.n);
-        store(b.dpdu, i, sp.dpdu);
-        store(b.dpdv, i, sp.dpdv);
-        store(b.dndu, i, sp.dndu);
-        store(b.dndv, i, sp.dndv);
-        store(b.dpdx, i, dpdx);
-        store(b.dpdy, i, dpdy);
-        b.u[i] = u;
-        b.v[i] = v;
-        b.dudx[i] = float(dudx);
-        b.dudy[i] = float(dudy);
-        b.dvdx[i] = float(dvdx);
-        b.dvdy[i] = float(dvdy);
-    }
+    cameraKernels().run(CameraFrame(*camera, W, H), surface, rx, ry, pixel, n, footprint, b);
 }
 
 void Scene::generateAtUV(double u, double v, SampleBatch& b) const {

@@ -1,0 +1,53 @@
+#pragma once
+// The perspective camera's hot loop — ray generation, the hit on the plane,
+// sphere or cylinder, the offset rays against the tangent plane and the
+// least squares for du/dv — compiled once per instruction set (SSE2, AVX2,
+// AVX-512) like the noise kernels and picked with them (TEXBAKE_ISA
+// applies). Every variant performs the same IEEE operations in the same
+// order (no FMA contraction; sqrt, division and the float conversions are
+// correctly rounded), so all give the bits of the per-sample formulation
+// (tests/reference/camera_scalar.h; tests/test_mappings.cpp compares every
+// instruction set with it).
+
+#include <cstddef>
+#include <cstdint>
+
+#include "texbake/scene.h"
+
+namespace texbake {
+
+struct CameraFrame {
+    double ex, ey, ez;                  // the eye
+    double fx, fy, fz, rx, ry, rz, ux, uy, uz;  // forward, right, up
+    double kx, ky, W, H;
+    /// The camera's frame and the image-plane scale for a W × H raster.
+    CameraFrame(const Camera& c, double width, double height);
+    /// The ray direction through raster point (x, y): forward + right·sx + up·sy.
+    void dir(double x, double y, double& dx, double& dy, double& dz) const {
+        const double sx = (2 * x / W - 1) * kx, sy = (1 - 2 * y / H) * ky;
+        dx = fx + rx * sx + ux * sy;
+        dy = fy + ry * sx + uy * sy;
+        dz = fz + rz * sx + uz * sy;
+    }
+};
+
+struct CameraKernels {
+    const char* isa;
+    /// Fills samples [0, n) of b (already sized) for raster positions
+    /// (rx[i], ry[i]) seen through camera c on surface s, differentials for a
+    /// step of `footprint` pixels.
+    void (*run)(const CameraFrame& c, const Surface& s, const double* rx, const double* ry, const uint32_t* pixel,
+                size_t n, double footprint, SampleBatch& b);
+};
+
+/// The kernels of the instruction set the noise kernels use (TEXBAKE_ISA or
+/// the best this CPU has).
+const CameraKernels& cameraKernels();
+/// Kernels of one instruction set; null when this build or CPU lacks it.
+const CameraKernels* cameraKernelsFor(const char* isa);
+
+namespace sse2 { extern const CameraKernels kCameraKernels; }
+namespace avx2 { extern const CameraKernels kCameraKernels; }
+namespace avx512 { extern const CameraKernels kCameraKernels; }
+
+}  // namespace texbake

@@ -1,0 +1,217 @@
+// The camera loops of src/geometry/camera.h, included by camera_<isa>.cpp
+// with TEXBAKE_KERNEL_NS and TEXBAKE_KERNEL_ISA defined (flags in
+// CMakeLists.txt).
+
+#include <algorithm>
+#include <cmath>
+
+#include "geometry/camera.h"
+
+namespace texbake {
+namespace TEXBAKE_KERNEL_NS {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double wrapPhi(double x, double y) {
+    double phi = std::atan2(y, x);
+    return phi < 0 ? phi + 2 * kPi : phi;
+}
+
+// Samples per pass of the camera loops over curved surfaces: their
+// temporaries live on the stack (no allocation, no per-thread buffers).
+constexpr size_t kChunk = 64;
+
+// The loops below compute what the per-sample formulation (Surface::
+// intersect, Surface::at, the offset rays, leastSquaresUV) computes, with the
+// same operations in the same order, but with selects where it branches, so
+// the compiler vectorises them; the test "the camera loops give the bits of
+// the per-sample formulation" holds them to it.
+
+/// std::isfinite as arithmetic (x − x is 0 exactly for finite x, NaN
+/// otherwise), which vectorises.
+inline bool finite(double x) { return x - x == 0; }
+inline double clampLimit(double x) { return x < -1e8 ? -1e8 : (1e8 < x ? 1e8 : x); }  // std::clamp(x, -1e8, 1e8)
+inline double cleanLimit(double x) { return finite(x) ? clampLimit(x) : 0.0; }
+
+
+/// leastSquaresUV with its branches as selects.
+inline void leastSquares(double pux, double puy, double puz, double pvx, double pvy, double pvz, double dx, double dy,
+                         double dz, double& du, double& dv) {
+    const double a = pux * pux + puy * puy + puz * puz, b = pux * pvx + puy * pvy + puz * pvz,
+                 c = pvx * pvx + pvy * pvy + pvz * pvz;
+    const double ru = pux * dx + puy * dy + puz * dz, rv = pvx * dx + pvy * dy + pvz * dz;
+    const double det = a * c - b * b;
+    const bool full = finite(det) && det > 1e-12 * a * c && det > 0;
+    const bool alongU = a >= c && a > 0, alongV = c > 0;
+    const double u = full ? (c * ru - b * rv) / det : alongU ? ru / a : 0.0;
+    const double v = full ? (a * rv - b * ru) / det : alongU ? 0.0 : alongV ? rv / c : 0.0;
+    du = cleanLimit(u);
+    dv = cleanLimit(v);
+}
+
+/// The step dp against the tangent plane at p (normal n) of the ray from the
+/// eye along (dx, dy, dz); 0 where it is not finite (a ray parallel to the plane).
+inline void offsetRay(const CameraFrame& c, double px, double py, double pz, double nx, double ny, double nz,
+                      double dx, double dy, double dz, double& ox, double& oy, double& oz) {
+    const double denom = nx * dx + ny * dy + nz * dz;
+    const double t = (nx * (px - c.ex) + ny * (py - c.ey) + nz * (pz - c.ez)) / denom;
+    const double qx = c.ex + dx * t - px, qy = c.ey + dy * t - py, qz = c.ez + dz * t - pz;
+    const bool ok = finite(t) && finite(qx) && finite(qy) && finite(qz);
+    ox = ok ? qx : 0.0;
+    oy = ok ? qy : 0.0;
+    oz = ok ? qz : 0.0;
+}
+
+/// The surface at the hit points of one chunk, in double, as Surface::at gives it.
+struct ChunkPoints {
+    double px[kChunk], py[kChunk], pz[kChunk], nx[kChunk], ny[kChunk], nz[kChunk];
+    double pux[kChunk], puy[kChunk], puz[kChunk], pvx[kChunk], pvy[kChunk], pvz[kChunk];
+    double nux[kChunk], nuy[kChunk], nuz[kChunk], nvx[kChunk], nvy[kChunk], nvz[kChunk];
+    double u[kChunk], v[kChunk];
+    uint8_t hit[kChunk];
+};
+
+/// Surface::intersect and Surface::at for the plane z = 0: its constants.
+__attribute__((always_inline)) inline void planeHits(const CameraFrame& c, const double* rx, const double* ry, size_t m, ChunkPoints& s) {
+    for (size_t i = 0; i < m; ++i) {
+        double dx, dy, dz;
+        c.dir(rx[i], ry[i], dx, dy, dz);
+        const double t = -c.ez / dz;
+        const double px = c.ex + dx * t, py = c.ey + dy * t, pz = c.ez + dz * t;
+        s.hit[i] = dz != 0 && t > 0 && finite(t) && finite(px) && finite(py) && finite(pz);
+        s.u[i] = px, s.v[i] = py;
+        s.px[i] = px, s.py[i] = py, s.pz[i] = 0;
+    }
+    std::fill_n(s.nx, m, 0.0), std::fill_n(s.ny, m, 0.0), std::fill_n(s.nz, m, 1.0);
+    std::fill_n(s.pux, m, 1.0), std::fill_n(s.puy, m, 0.0), std::fill_n(s.puz, m, 0.0);
+    std::fill_n(s.pvx, m, 0.0), std::fill_n(s.pvy, m, 1.0), std::fill_n(s.pvz, m, 0.0);
+    for (double* a : {s.nux, s.nuy, s.nuz, s.nvx, s.nvy, s.nvz}) std::fill_n(a, m, 0.0);
+}
+
+/// The sphere or the cylinder: the roots of the quadratic vectorised, the
+/// angles (atan2, acos) and Surface::at (sin, cos) per hit.
+void curvedHits(const CameraFrame& c, const Surface& surf, const double* rx, const double* ry, size_t m,
+                ChunkPoints& s) {
+    const bool sphere = surf.shape == Shape::Sphere;
+    const double r = surf.radius, zlo = std::min(surf.zmin, surf.zmax), zhi = std::max(surf.zmin, surf.zmax);
+    for (size_t i = 0; i < m; ++i) {
+        double dx, dy, dz;
+        c.dir(rx[i], ry[i], dx, dy, dz);
+        double a, bq, cq;
+        if (sphere) {
+            a = dx * dx + dy * dy + dz * dz;
+            bq = 2 * (c.ex * dx + c.ey * dy + c.ez * dz);
+            cq = c.ex * c.ex + c.ey * c.ey + c.ez * c.ez - r * r;
+        } else {
+            a = dx * dx + dy * dy;
+            bq = 2 * (c.ex * dx + c.ey * dy);
+            cq = c.ex * c.ex + c.ey * c.ey - r * r;
+        }
+        const double disc = bq * bq - 4 * a * cq;
+        const double q = -0.5 * (bq + std::copysign(std::sqrt(disc), bq));
+        const double t0 = q / a, t1 = sphere || q != 0 ? cq / q : q / a;
+        const double lo = t0 > t1 ? t1 : t0, hi = t0 > t1 ? t0 : t1;
+        double t;
+        bool ok;
+        if (sphere) {
+            t = lo > 0 ? lo : hi;
+            ok = t > 0 && finite(t);
+        } else {
+            const double zl = c.ez + dz * lo, zh = c.ez + dz * hi;
+            const bool okLo = lo > 0 && finite(lo) && !(zl < zlo) && !(zl > zhi);
+            const bool okHi = hi > 0 && finite(hi) && !(zh < zlo) && !(zh > zhi);
+            t = okLo ? lo : hi;
+            ok = okLo || okHi;
+        }
+        s.hit[i] = disc >= 0 && a != 0 && ok;
+        s.px[i] = c.ex + dx * t;
+        s.py[i] = c.ey + dy * t;
+        s.pz[i] = c.ez + dz * t;
+    }
+    for (size_t i = 0; i < m; ++i) {
+        double u = 0, v = 0;
+        SurfacePoint sp{{0, 0, 0}, {0, 0, 1}, {0, 0, 0}, {0, 0, 0}};
+        if (s.hit[i]) {
+            u = wrapPhi(s.px[i], s.py[i]) / (2 * kPi);
+            v = sphere ? 1 - std::acos(std::clamp(s.pz[i] / r, -1.0, 1.0)) / kPi
+                       : (surf.zmax != surf.zmin ? (s.pz[i] - surf.zmin) / (surf.zmax - surf.zmin) : 0);
+            sp = surf.at(u, v);
+        }
+        s.u[i] = u, s.v[i] = v;
+        s.px[i] = sp.p.x, s.py[i] = sp.p.y, s.pz[i] = sp.p.z;
+        s.nx[i] = sp.n.x, s.ny[i] = sp.n.y, s.nz[i] = sp.n.z;
+        s.pux[i] = sp.dpdu.x, s.puy[i] = sp.dpdu.y, s.puz[i] = sp.dpdu.z;
+        s.pvx[i] = sp.dpdv.x, s.pvy[i] = sp.dpdv.y, s.pvz[i] = sp.dpdv.z;
+        s.nux[i] = sp.dndu.x, s.nuy[i] = sp.dndu.y, s.nuz[i] = sp.dndu.z;
+        s.nvx[i] = sp.dndv.x, s.nvy[i] = sp.dndv.y, s.nvz[i] = sp.dndv.z;
+    }
+}
+
+/// dst[i] = hit[i] ? T(src[i]) : miss.
+template <typename T>
+void storeOr(T* dst, const double* src, const uint8_t* hit, size_t m, T miss) {
+    for (size_t i = 0; i < m; ++i) dst[i] = hit[i] ? T(src[i]) : miss;
+}
+
+/// One chunk of camera samples: the hits, then the offset rays and the least
+/// squares (into local arrays, which nothing else can alias, so the loop
+/// vectorises), then the stores, the misses getting the background's geometry.
+void cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, const double* ry,
+                 const uint32_t* pixel, size_t m, double footprint, SampleBatch& b, size_t o) {
+    ChunkPoints s;
+    if (surf.shape == Shape::Plane) planeHits(c, rx, ry, m, s);
+    else curvedHits(c, surf, rx, ry, m, s);
+    double ax[kChunk], ay[kChunk], az[kChunk], bx[kChunk], by[kChunk], bz[kChunk];
+    double dudx[kChunk], dvdx[kChunk], dudy[kChunk], dvdy[kChunk];
+    for (size_t i = 0; i < m; ++i) {
+        double xx, xy, xz, yx, yy, yz;
+        c.dir(rx[i] + footprint, ry[i], xx, xy, xz);
+        c.dir(rx[i], ry[i] + footprint, yx, yy, yz);
+        double x0, x1, x2, y0, y1, y2;
+        offsetRay(c, s.px[i], s.py[i], s.pz[i], s.nx[i], s.ny[i], s.nz[i], xx, xy, xz, x0, x1, x2);
+        offsetRay(c, s.px[i], s.py[i], s.pz[i], s.nx[i], s.ny[i], s.nz[i], yx, yy, yz, y0, y1, y2);
+        leastSquares(s.pux[i], s.puy[i], s.puz[i], s.pvx[i], s.pvy[i], s.pvz[i], x0, x1, x2, dudx[i], dvdx[i]);
+        leastSquares(s.pux[i], s.puy[i], s.puz[i], s.pvx[i], s.pvy[i], s.pvz[i], y0, y1, y2, dudy[i], dvdy[i]);
+        // Keep dp consistent with the clamp applied to du/dv.
+        ax[i] = clampLimit(x0), ay[i] = clampLimit(x1), az[i] = clampLimit(x2);
+        bx[i] = clampLimit(y0), by[i] = clampLimit(y1), bz[i] = clampLimit(y2);
+    }
+    const uint8_t* hit = s.hit;
+    std::copy_n(pixel, m, b.pixel.data() + o);
+    std::copy_n(s.hit, m, b.hit.data() + o);
+    storeOr(b.p.x.data() + o, s.px, hit, m, 0.0);
+    storeOr(b.p.y.data() + o, s.py, hit, m, 0.0);
+    storeOr(b.p.z.data() + o, s.pz, hit, m, 0.0);
+    storeOr(b.u.data() + o, s.u, hit, m, 0.0);
+    storeOr(b.v.data() + o, s.v, hit, m, 0.0);
+    auto store3 = [&](Vec3Array<float>& dst, const double* x, const double* y, const double* z, float missZ) {
+        storeOr(dst.x.data() + o, x, hit, m, 0.0f);
+        storeOr(dst.y.data() + o, y, hit, m, 0.0f);
+        storeOr(dst.z.data() + o, z, hit, m, missZ);
+    };
+    store3(b.nrm, s.nx, s.ny, s.nz, 1.0f);
+    store3(b.dpdu, s.pux, s.puy, s.puz, 0.0f);
+    store3(b.dpdv, s.pvx, s.pvy, s.pvz, 0.0f);
+    store3(b.dndu, s.nux, s.nuy, s.nuz, 0.0f);
+    store3(b.dndv, s.nvx, s.nvy, s.nvz, 0.0f);
+    store3(b.dpdx, ax, ay, az, 0.0f);
+    store3(b.dpdy, bx, by, bz, 0.0f);
+    storeOr(b.dudx.data() + o, dudx, hit, m, 0.0f);
+    storeOr(b.dudy.data() + o, dudy, hit, m, 0.0f);
+    storeOr(b.dvdx.data() + o, dvdx, hit, m, 0.0f);
+    storeOr(b.dvdy.data() + o, dvdy, hit, m, 0.0f);
+}
+
+void run(const CameraFrame& c, const Surface& s, const double* rx, const double* ry, const uint32_t* pixel, size_t n,
+         double footprint, SampleBatch& b) {
+    for (size_t i0 = 0; i0 < n; i0 += kChunk)
+        cameraChunk(c, s, rx + i0, ry + i0, pixel + i0, std::min(kChunk, n - i0), footprint, b, i0);
+}
+
+}  // namespace
+
+extern const CameraKernels kCameraKernels{TEXBAKE_KERNEL_ISA, run};
+
+}  // namespace TEXBAKE_KERNEL_NS
+}  // namespace texbake
