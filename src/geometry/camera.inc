@@ -18,22 +18,25 @@ double wrapPhi(double x, double y) {
     return phi < 0 ? phi + 2 * kPi : phi;
 }
 
-// Samples per pass of the camera loops over curved surfaces: their
-// temporaries live on the stack (no allocation, no per-thread buffers).
+// Samples per pass: the temporaries live on the stack (no allocation, no
+// per-thread buffers).
 constexpr size_t kChunk = 64;
 
 // The loops below compute what the per-sample formulation (Surface::
 // intersect, Surface::at, the offset rays, leastSquaresUV) computes, with the
-// same operations in the same order, but with selects where it branches, so
-// the compiler vectorises them; the test "the camera loops give the bits of
-// the per-sample formulation" holds them to it.
+// same operations on the same operands, but with selects where it branches
+// (a division whose operands are selected first, so a branchy formula costs
+// one division, not one per branch), so the compiler vectorises them; the
+// test "the camera loops give the bits of the per-sample formulation" holds
+// them to it. Divisions are the cost here (17 per sample before, 7 now on
+// the plane): x/W of a raster position is shared by the rays that share it,
+// and the plane's constant partials fold at compile time.
 
 /// std::isfinite as arithmetic (x − x is 0 exactly for finite x, NaN
 /// otherwise), which vectorises.
 inline bool finite(double x) { return x - x == 0; }
 inline double clampLimit(double x) { return x < -1e8 ? -1e8 : (1e8 < x ? 1e8 : x); }  // std::clamp(x, -1e8, 1e8)
 inline double cleanLimit(double x) { return finite(x) ? clampLimit(x) : 0.0; }
-
 
 /// leastSquaresUV with its branches as selects.
 inline void leastSquares(double pux, double puy, double puz, double pvx, double pvy, double pvz, double dx, double dy,
@@ -43,9 +46,11 @@ inline void leastSquares(double pux, double puy, double puz, double pvx, double 
     const double ru = pux * dx + puy * dy + puz * dz, rv = pvx * dx + pvy * dy + pvz * dz;
     const double det = a * c - b * b;
     const bool full = finite(det) && det > 1e-12 * a * c && det > 0;
-    const bool alongU = a >= c && a > 0, alongV = c > 0;
-    const double u = full ? (c * ru - b * rv) / det : alongU ? ru / a : 0.0;
-    const double v = full ? (a * rv - b * ru) / det : alongU ? 0.0 : alongV ? rv / c : 0.0;
+    const bool alongU = !full && a >= c && a > 0, alongV = !full && !alongU && c > 0;
+    // full: (c·ru − b·rv)/det and (a·rv − b·ru)/det; along u: ru/a and 0;
+    // along v: 0 and rv/c; neither: 0 and 0.
+    const double u = (full || alongU) ? (full ? c * ru - b * rv : ru) / (full ? det : a) : 0.0;
+    const double v = (full || alongV) ? (full ? a * rv - b * ru : rv) / (full ? det : c) : 0.0;
     du = cleanLimit(u);
     dv = cleanLimit(v);
 }
@@ -63,6 +68,18 @@ inline void offsetRay(const CameraFrame& c, double px, double py, double pz, dou
     oz = ok ? qz : 0.0;
 }
 
+/// The image-plane coordinates of a chunk's rays: sx0/sy0 at the sample,
+/// sx1 one footprint right, sy1 one footprint down (CameraFrame::dir's sx, sy).
+struct ChunkRays {
+    double sx0[kChunk], sx1[kChunk], sy0[kChunk], sy1[kChunk];
+};
+
+inline void direction(const CameraFrame& c, double sx, double sy, double& dx, double& dy, double& dz) {
+    dx = c.fx + c.rx * sx + c.ux * sy;
+    dy = c.fy + c.ry * sx + c.uy * sy;
+    dz = c.fz + c.rz * sx + c.uz * sy;
+}
+
 /// The surface at the hit points of one chunk, in double, as Surface::at gives it.
 struct ChunkPoints {
     double px[kChunk], py[kChunk], pz[kChunk], nx[kChunk], ny[kChunk], nz[kChunk];
@@ -72,45 +89,27 @@ struct ChunkPoints {
     uint8_t hit[kChunk];
 };
 
-/// Surface::intersect and Surface::at for the plane z = 0: its constants.
-__attribute__((always_inline)) inline void planeHits(const CameraFrame& c, const double* rx, const double* ry, size_t m, ChunkPoints& s) {
-    for (size_t i = 0; i < m; ++i) {
-        double dx, dy, dz;
-        c.dir(rx[i], ry[i], dx, dy, dz);
-        const double t = -c.ez / dz;
-        const double px = c.ex + dx * t, py = c.ey + dy * t, pz = c.ez + dz * t;
-        s.hit[i] = dz != 0 && t > 0 && finite(t) && finite(px) && finite(py) && finite(pz);
-        s.u[i] = px, s.v[i] = py;
-        s.px[i] = px, s.py[i] = py, s.pz[i] = 0;
-    }
-    std::fill_n(s.nx, m, 0.0), std::fill_n(s.ny, m, 0.0), std::fill_n(s.nz, m, 1.0);
-    std::fill_n(s.pux, m, 1.0), std::fill_n(s.puy, m, 0.0), std::fill_n(s.puz, m, 0.0);
-    std::fill_n(s.pvx, m, 0.0), std::fill_n(s.pvy, m, 1.0), std::fill_n(s.pvz, m, 0.0);
-    for (double* a : {s.nux, s.nuy, s.nuz, s.nvx, s.nvy, s.nvz}) std::fill_n(a, m, 0.0);
-}
-
 /// The sphere or the cylinder: the roots of the quadratic vectorised, the
 /// angles (atan2, acos) and Surface::at (sin, cos) per hit.
-void curvedHits(const CameraFrame& c, const Surface& surf, const double* rx, const double* ry, size_t m,
-                ChunkPoints& s) {
+void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, size_t m, ChunkPoints& s) {
     const bool sphere = surf.shape == Shape::Sphere;
-    const double r = surf.radius, zlo = std::min(surf.zmin, surf.zmax), zhi = std::max(surf.zmin, surf.zmax);
+    const double rad = surf.radius, zlo = std::min(surf.zmin, surf.zmax), zhi = std::max(surf.zmin, surf.zmax);
     for (size_t i = 0; i < m; ++i) {
         double dx, dy, dz;
-        c.dir(rx[i], ry[i], dx, dy, dz);
+        direction(c, r.sx0[i], r.sy0[i], dx, dy, dz);
         double a, bq, cq;
         if (sphere) {
             a = dx * dx + dy * dy + dz * dz;
             bq = 2 * (c.ex * dx + c.ey * dy + c.ez * dz);
-            cq = c.ex * c.ex + c.ey * c.ey + c.ez * c.ez - r * r;
+            cq = c.ex * c.ex + c.ey * c.ey + c.ez * c.ez - rad * rad;
         } else {
             a = dx * dx + dy * dy;
             bq = 2 * (c.ex * dx + c.ey * dy);
-            cq = c.ex * c.ex + c.ey * c.ey - r * r;
+            cq = c.ex * c.ex + c.ey * c.ey - rad * rad;
         }
         const double disc = bq * bq - 4 * a * cq;
         const double q = -0.5 * (bq + std::copysign(std::sqrt(disc), bq));
-        const double t0 = q / a, t1 = sphere || q != 0 ? cq / q : q / a;
+        const double t0 = q / a, t1 = sphere || q != 0 ? cq / q : t0;
         const double lo = t0 > t1 ? t1 : t0, hi = t0 > t1 ? t0 : t1;
         double t;
         bool ok;
@@ -134,7 +133,7 @@ void curvedHits(const CameraFrame& c, const Surface& surf, const double* rx, con
         SurfacePoint sp{{0, 0, 0}, {0, 0, 1}, {0, 0, 0}, {0, 0, 0}};
         if (s.hit[i]) {
             u = wrapPhi(s.px[i], s.py[i]) / (2 * kPi);
-            v = sphere ? 1 - std::acos(std::clamp(s.pz[i] / r, -1.0, 1.0)) / kPi
+            v = sphere ? 1 - std::acos(std::clamp(s.pz[i] / rad, -1.0, 1.0)) / kPi
                        : (surf.zmax != surf.zmin ? (s.pz[i] - surf.zmin) / (surf.zmax - surf.zmin) : 0);
             sp = surf.at(u, v);
         }
@@ -153,26 +152,60 @@ template <typename T>
 void storeOr(T* dst, const double* src, const uint8_t* hit, size_t m, T miss) {
     for (size_t i = 0; i < m; ++i) dst[i] = hit[i] ? T(src[i]) : miss;
 }
+/// dst[i] = hit[i] ? value : miss.
+inline void storeConstOr(float* dst, float value, const uint8_t* hit, size_t m, float miss) {
+    for (size_t i = 0; i < m; ++i) dst[i] = hit[i] ? value : miss;
+}
 
-/// One chunk of camera samples: the hits, then the offset rays and the least
-/// squares (into local arrays, which nothing else can alias, so the loop
-/// vectorises), then the stores, the misses getting the background's geometry.
+/// One chunk of camera samples: the rays' image-plane coordinates, the hits,
+/// then the offset rays and the least squares (into local arrays, which
+/// nothing else can alias, so the loop vectorises), then the stores, the
+/// misses getting the background's geometry. kPlane: the plane z = 0, whose
+/// Surface::at is (u, v, 0) with constant partials and normal.
+template <bool kPlane>
 void cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, const double* ry,
                  const uint32_t* pixel, size_t m, double footprint, SampleBatch& b, size_t o) {
+    ChunkRays r;
+    for (size_t i = 0; i < m; ++i) {
+        const double x1 = rx[i] + footprint, y1 = ry[i] + footprint;
+        r.sx0[i] = (2 * rx[i] / c.W - 1) * c.kx;
+        r.sx1[i] = (2 * x1 / c.W - 1) * c.kx;
+        r.sy0[i] = (1 - 2 * ry[i] / c.H) * c.ky;
+        r.sy1[i] = (1 - 2 * y1 / c.H) * c.ky;
+    }
     ChunkPoints s;
-    if (surf.shape == Shape::Plane) planeHits(c, rx, ry, m, s);
-    else curvedHits(c, surf, rx, ry, m, s);
+    if (kPlane) {
+        // Surface::intersect's plane case.
+        for (size_t i = 0; i < m; ++i) {
+            double dx, dy, dz;
+            direction(c, r.sx0[i], r.sy0[i], dx, dy, dz);
+            const double t = -c.ez / dz;
+            const double px = c.ex + dx * t, py = c.ey + dy * t, pz = c.ez + dz * t;
+            s.hit[i] = dz != 0 && t > 0 && finite(t) && finite(px) && finite(py) && finite(pz);
+            s.u[i] = s.px[i] = px;
+            s.v[i] = s.py[i] = py;
+            s.pz[i] = 0;
+        }
+    } else {
+        curvedHits(c, surf, r, m, s);
+    }
     double ax[kChunk], ay[kChunk], az[kChunk], bx[kChunk], by[kChunk], bz[kChunk];
     double dudx[kChunk], dvdx[kChunk], dudy[kChunk], dvdy[kChunk];
     for (size_t i = 0; i < m; ++i) {
+        // The plane's n = (0, 0, 1), dpdu = (1, 0, 0), dpdv = (0, 1, 0) as
+        // constants: the compiler folds what IEEE arithmetic allows (1·x, x/1)
+        // and keeps the rest (0·x is −0, NaN or 0).
+        const double nx = kPlane ? 0.0 : s.nx[i], ny = kPlane ? 0.0 : s.ny[i], nz = kPlane ? 1.0 : s.nz[i];
+        const double pux = kPlane ? 1.0 : s.pux[i], puy = kPlane ? 0.0 : s.puy[i], puz = kPlane ? 0.0 : s.puz[i];
+        const double pvx = kPlane ? 0.0 : s.pvx[i], pvy = kPlane ? 1.0 : s.pvy[i], pvz = kPlane ? 0.0 : s.pvz[i];
         double xx, xy, xz, yx, yy, yz;
-        c.dir(rx[i] + footprint, ry[i], xx, xy, xz);
-        c.dir(rx[i], ry[i] + footprint, yx, yy, yz);
+        direction(c, r.sx1[i], r.sy0[i], xx, xy, xz);
+        direction(c, r.sx0[i], r.sy1[i], yx, yy, yz);
         double x0, x1, x2, y0, y1, y2;
-        offsetRay(c, s.px[i], s.py[i], s.pz[i], s.nx[i], s.ny[i], s.nz[i], xx, xy, xz, x0, x1, x2);
-        offsetRay(c, s.px[i], s.py[i], s.pz[i], s.nx[i], s.ny[i], s.nz[i], yx, yy, yz, y0, y1, y2);
-        leastSquares(s.pux[i], s.puy[i], s.puz[i], s.pvx[i], s.pvy[i], s.pvz[i], x0, x1, x2, dudx[i], dvdx[i]);
-        leastSquares(s.pux[i], s.puy[i], s.puz[i], s.pvx[i], s.pvy[i], s.pvz[i], y0, y1, y2, dudy[i], dvdy[i]);
+        offsetRay(c, s.px[i], s.py[i], s.pz[i], nx, ny, nz, xx, xy, xz, x0, x1, x2);
+        offsetRay(c, s.px[i], s.py[i], s.pz[i], nx, ny, nz, yx, yy, yz, y0, y1, y2);
+        leastSquares(pux, puy, puz, pvx, pvy, pvz, x0, x1, x2, dudx[i], dvdx[i]);
+        leastSquares(pux, puy, puz, pvx, pvy, pvz, y0, y1, y2, dudy[i], dvdy[i]);
         // Keep dp consistent with the clamp applied to du/dv.
         ax[i] = clampLimit(x0), ay[i] = clampLimit(x1), az[i] = clampLimit(x2);
         bx[i] = clampLimit(y0), by[i] = clampLimit(y1), bz[i] = clampLimit(y2);
@@ -190,11 +223,24 @@ void cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, co
         storeOr(dst.y.data() + o, y, hit, m, 0.0f);
         storeOr(dst.z.data() + o, z, hit, m, missZ);
     };
-    store3(b.nrm, s.nx, s.ny, s.nz, 1.0f);
-    store3(b.dpdu, s.pux, s.puy, s.puz, 0.0f);
-    store3(b.dpdv, s.pvx, s.pvy, s.pvz, 0.0f);
-    store3(b.dndu, s.nux, s.nuy, s.nuz, 0.0f);
-    store3(b.dndv, s.nvx, s.nvy, s.nvz, 0.0f);
+    auto const3 = [&](Vec3Array<float>& dst, float x, float y, float z, float missZ) {
+        storeConstOr(dst.x.data() + o, x, hit, m, 0.0f);
+        storeConstOr(dst.y.data() + o, y, hit, m, 0.0f);
+        storeConstOr(dst.z.data() + o, z, hit, m, missZ);
+    };
+    if (kPlane) {
+        const3(b.nrm, 0, 0, 1, 1);
+        const3(b.dpdu, 1, 0, 0, 0);
+        const3(b.dpdv, 0, 1, 0, 0);
+        const3(b.dndu, 0, 0, 0, 0);
+        const3(b.dndv, 0, 0, 0, 0);
+    } else {
+        store3(b.nrm, s.nx, s.ny, s.nz, 1.0f);
+        store3(b.dpdu, s.pux, s.puy, s.puz, 0.0f);
+        store3(b.dpdv, s.pvx, s.pvy, s.pvz, 0.0f);
+        store3(b.dndu, s.nux, s.nuy, s.nuz, 0.0f);
+        store3(b.dndv, s.nvx, s.nvy, s.nvz, 0.0f);
+    }
     store3(b.dpdx, ax, ay, az, 0.0f);
     store3(b.dpdy, bx, by, bz, 0.0f);
     storeOr(b.dudx.data() + o, dudx, hit, m, 0.0f);
@@ -205,8 +251,11 @@ void cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, co
 
 void run(const CameraFrame& c, const Surface& s, const double* rx, const double* ry, const uint32_t* pixel, size_t n,
          double footprint, SampleBatch& b) {
-    for (size_t i0 = 0; i0 < n; i0 += kChunk)
-        cameraChunk(c, s, rx + i0, ry + i0, pixel + i0, std::min(kChunk, n - i0), footprint, b, i0);
+    for (size_t i0 = 0; i0 < n; i0 += kChunk) {
+        const size_t m = std::min(kChunk, n - i0);
+        if (s.shape == Shape::Plane) cameraChunk<true>(c, s, rx + i0, ry + i0, pixel + i0, m, footprint, b, i0);
+        else cameraChunk<false>(c, s, rx + i0, ry + i0, pixel + i0, m, footprint, b, i0);
+    }
 }
 
 }  // namespace
