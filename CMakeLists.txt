@@ -71,6 +71,7 @@ add_library(texbake STATIC
   src/textures/builtin.cpp
   src/bake/bake.cpp
   src/bake/output.cpp
+  src/bake/probe.cpp
   src/bake/compare.cpp
   src/io/formats.cpp
   src/io/read.cpp

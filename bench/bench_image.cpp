@@ -26,7 +26,7 @@
 #include "harness.h"
 #include "texbake/bake.h"
 #include "texbake/graph.h"
-#include "texbake/mapping.h"
+#include "mappings/mapping.h"
 
 namespace fs = std::filesystem;
 

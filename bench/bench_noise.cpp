@@ -21,7 +21,7 @@
 #include "harness.h"
 #include "texbake/bake.h"
 #include "texbake/graph.h"
-#include "texbake/noise.h"
+#include "noise/noise.h"
 #include "texbake/version.h"
 
 namespace {

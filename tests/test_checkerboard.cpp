@@ -48,8 +48,8 @@ std::vector<float> evalCheckerboard(const std::string& aamode, const std::vector
         b.hit[i] = 1;
     }
     ProgramScratch scratch;
-    cg->program.eval(b, scratch);
-    ConstChannels out = cg->program.output(scratch, 0);
+    cg->program->eval(b, scratch);
+    ConstChannels out = cg->program->output(scratch, 0);
     return std::vector<float>(out.c[0], out.c[0] + samples.size());
 }
 

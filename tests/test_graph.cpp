@@ -5,7 +5,8 @@
 
 #include "helpers.h"
 #include "texbake/error.h"
-#include "texbake/noise.h"
+#include "core/program.h"
+#include "noise/noise.h"
 
 using namespace texbake;
 
@@ -16,11 +17,11 @@ TEST_CASE("a node used by several parents is compiled (and so evaluated) once") 
         "b": {"type": "mix", "tex1": "c", "tex2": "a", "amount": "c"}},
         "outputs": [{"node": "b", "file": "b.exr"}, {"node": "a", "file": "a.exr"}]})"));
     size_t checkerboards = 0;
-    for (size_t i = 0; i < cg->program.stepCount(); ++i)
-        checkerboards += cg->program.step(i).pointer == "/nodes/c";
+    for (size_t i = 0; i < cg->program->stepCount(); ++i)
+        checkerboards += cg->program->step(i).pointer == "/nodes/c";
     CHECK(checkerboards == 1);
     // c with its two default literals (tex1 = 1, tex2 = 0), a and b: five steps.
-    CHECK(cg->program.stepCount() == 5);
+    CHECK(cg->program->stepCount() == 5);
 }
 
 TEST_CASE("only nodes reachable from the outputs are built") {
@@ -28,15 +29,15 @@ TEST_CASE("only nodes reachable from the outputs are built") {
         "used": {"type": "uv"},
         "unused": {"type": "checkerboard", "tex1": {"type": "dots"}}},
         "outputs": [{"node": "used", "file": "u.exr"}]})"));
-    CHECK(cg->program.stepCount() == 1);
-    CHECK(cg->program.step(0).pointer == "/nodes/used");
+    CHECK(cg->program->stepCount() == 1);
+    CHECK(cg->program->step(0).pointer == "/nodes/used");
 }
 
 TEST_CASE("constant subgraphs fold to one constant") {
     auto cg = compile(testing::graphFromText(R"({"version": 1, "nodes": {
         "k": {"type": "mix", "tex1": [1, 0, 0], "tex2": {"type": "scale", "tex1": 0.5, "tex2": [0, 1, 1]}, "amount": 0.25}},
         "outputs": [{"node": "k", "file": "k.exr"}]})"));
-    const Program& p = cg->program;
+    const Program& p = *cg->program;
     // The root is a constant holding (1−¼)·(1,0,0) + ¼·(0, ½, ½).
     CHECK(p.step(p.stepCount() - 1).node->isConstant());
     SampleBatch b;
@@ -78,8 +79,8 @@ TEST_CASE("--set overrides parameters, including inside inline nodes") {
     SampleBatch b;
     b.resize(1);
     ProgramScratch s;
-    cg->program.eval(b, s);
-    CHECK(cg->program.output(s, 0).c[1][0] == doctest::Approx(0.25));
+    cg->program->eval(b, s);
+    CHECK(cg->program->output(s, 0).c[1][0] == doctest::Approx(0.25));
     CHECK_THROWS_WITH_AS(g.set("q.amount=1"), "--set q.amount=1: no node named \"q\"", Error);
     CHECK_THROWS_WITH_AS(g.set("mamount=1"), "--set mamount=1: expected NODE.PARAM=JSON (a node name, a dot, a parameter)", Error);
 }

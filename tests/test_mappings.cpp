@@ -9,7 +9,7 @@
 #include <iterator>
 
 #include "helpers.h"
-#include "texbake/mapping.h"
+#include "mappings/mapping.h"
 #include "texbake/scene.h"
 #include "geometry/camera.h"
 #include "reference/camera_scalar.h"

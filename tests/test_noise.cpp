@@ -6,8 +6,9 @@
 #include <random>
 
 #include "helpers.h"
+#include "core/program.h"
 #include "noise/fbm.h"
-#include "texbake/noise.h"
+#include "noise/noise.h"
 
 using namespace texbake;
 
@@ -183,8 +184,8 @@ TEST_CASE("every noise-driven node is finite on hard cases: huge coordinates, ze
                 b.hit[i] = 1;
             }
             ProgramScratch s;
-            cg->program.eval(b, s);
-            ConstChannels out = cg->program.output(s, 0);
+            cg->program->eval(b, s);
+            ConstChannels out = cg->program->output(s, 0);
             for (int c = 0; c < out.count; ++c)
                 for (int i = 0; i < 5; ++i) {
                     INFO(n << " with " << t << ", sample " << i);

@@ -93,19 +93,6 @@ using Metadata = std::vector<std::pair<std::string, std::string>>;
 /// says otherwise (docs/performance.md has the measured trade-off).
 constexpr int kDefaultPngLevel = 3;
 
-/// SIGINT and SIGTERM remove the temporaries being written, then end the
-/// process as the signal would; finished files are never touched.
-void installInterruptCleanup();
-
-/// Writes every file of `paths`, or (on any failure) none: `write(i, temp)`
-/// fills a temporary beside paths[i] (same extension, so OpenImageIO picks
-/// the same format); when all are written they are renamed into place.
-/// Missing folders are made, parents first, and removed again on failure;
-/// SIGINT/SIGTERM remove the temporaries (installInterruptCleanup). The one
-/// way texbake writes any file.
-void writeFilesAtomic(const std::vector<std::filesystem::path>& paths,
-                      const std::function<void(size_t, const std::filesystem::path&)>& write);
-
 /// Writes all images, or (on any failure) none: every temporary is written
 /// first, then all are renamed. `perImage`, if given, adds attributes to
 /// each image in turn.

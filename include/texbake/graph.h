@@ -9,12 +9,12 @@
 
 #include <nlohmann/json.hpp>
 
-#include "texbake/program.h"
 #include "texbake/scene.h"
 
 namespace texbake {
 
 class Mapping;
+class Program;  // the compiled nodes (internal)
 
 /// A parsed graph file: the JSON document and where it came from.
 class Graph {
@@ -103,9 +103,16 @@ struct NamedMapping {
 };
 
 struct CompiledGraph {
+    CompiledGraph();
+    ~CompiledGraph();
+    CompiledGraph(const CompiledGraph&) = delete;
+    CompiledGraph& operator=(const CompiledGraph&) = delete;
+
     Scene scene;
     float background[3] = {0, 0, 0};
-    Program program;  ///< one root per output, in order
+    /// The nodes the outputs reach, one root per output, in order (internal:
+    /// bake and probe run it).
+    std::unique_ptr<Program> program;
     std::vector<OutputSpec> outputs;
     std::vector<NamedMapping> mappings;
     std::vector<std::string> inputFiles;  ///< image files the outputs read

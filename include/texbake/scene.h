@@ -5,10 +5,14 @@
 
 #include <optional>
 
-#include "texbake/sample_batch.h"
+#include <cstddef>
+#include <cstdint>
+
 #include "texbake/vecmath.h"
 
 namespace texbake {
+
+struct SampleBatch;  // the library's batch of surface samples (internal)
 
 enum class Shape { Plane, Sphere, Cylinder };
 

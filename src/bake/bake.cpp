@@ -1,4 +1,5 @@
 #include "texbake/bake.h"
+#include "core/program.h"
 
 #include <Imath/half.h>
 
@@ -11,7 +12,7 @@
 #include <thread>
 
 #include "texbake/error.h"
-#include "texbake/random.h"
+#include "core/random.h"
 #include "io/formats.h"
 
 namespace texbake {
@@ -324,7 +325,7 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
         Gathered out = layout[o];
         for (int c = 0; c < out.count; ++c) {
             const OutputChannel& ch = g.outputs[o].channelMap[size_t(c)];
-            out.c[c] = g.program.output(scratch, ch.root).c[ch.component];
+            out.c[c] = g.program->output(scratch, ch.root).c[ch.component];
         }
         return out;
     };
@@ -345,7 +346,7 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
             samplePositions(t, start, n, opt.reference ? spp : 0, nx, ny, scene.width, w);
             scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, opt.reference ? 1.0 / std::sqrt(double(spp)) : 1.0,
                            w.batch);
-            g.program.eval(w.batch, w.scratch);
+            g.program->eval(w.batch, w.scratch);
             auto e0 = Clock::now();
             for (size_t o = 0; o < g.outputs.size(); ++o) {
                 const Gathered out = gather(w.scratch, o);

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "bake/write.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
 #include "io/formats.h"

@@ -11,6 +11,7 @@
 
 #include "evaluation/speed_error.h"
 #include "cli/cli.h"
+#include "bake/write.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
 #include "texbake/version.h"

@@ -8,7 +8,7 @@
 #include "io/formats.h"
 #include "texbake/error.h"
 #include "texbake/pbrt.h"
-#include "texbake/limits.h"
+#include "core/limits.h"
 #include "texbake/version.h"
 
 namespace texbake {

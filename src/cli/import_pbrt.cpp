@@ -4,9 +4,10 @@
 #include <iostream>
 
 #include "cli/cli.h"
+#include "bake/write.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
-#include "texbake/limits.h"
+#include "core/limits.h"
 #include "texbake/pbrt.h"
 
 namespace texbake::cli {

@@ -7,9 +7,10 @@
 #include <iostream>
 
 #include "cli/cli.h"
+#include "bake/write.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
-#include "texbake/limits.h"
+#include "core/limits.h"
 #include "texbake/version.h"
 
 namespace texbake::cli {

@@ -7,7 +7,7 @@
 
 #include "cli/cli.h"
 #include "texbake/error.h"
-#include "texbake/mapping.h"
+#include "texbake/probe.h"
 
 namespace texbake::cli {
 
@@ -20,10 +20,7 @@ struct ProbeArgs {
 
 nlohmann::ordered_json num(double x) { return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr); }
 
-template <typename A>
-nlohmann::ordered_json vec(const A& a, size_t i) {
-    return {num(a.x[i]), num(a.y[i]), num(a.z[i])};
-}
+nlohmann::ordered_json vec(const Vec3& a) { return {num(a.x), num(a.y), num(a.z)}; }
 
 int run(const ProbeArgs& a) {
     Graph g = loadWithOverrides(a.graph, a.sets);
@@ -32,9 +29,9 @@ int run(const ProbeArgs& a) {
     auto cg = compile(g, co);
     if (!a.res.empty()) parseResolution(a.res, cg->scene.width, cg->scene.height);
     const Scene& scene = cg->scene;
-    SampleBatch batch;
     nlohmann::ordered_json out;
     out["node"] = a.node;
+    ProbeSample s;
     if (!a.pixel.empty()) {
         int x, y;
         char extra;
@@ -42,9 +39,7 @@ int run(const ProbeArgs& a) {
             y >= scene.height)
             throw Error("--pixel " + a.pixel, "expected X,Y inside the " + std::to_string(scene.width) + "x" +
                                                   std::to_string(scene.height) + " image");
-        double rx = x + 0.5, ry = y + 0.5;
-        uint32_t pix = uint32_t(size_t(y) * scene.width + x);
-        scene.generate(&rx, &ry, &pix, 1, 1.0, batch);
+        s = probePixel(*cg, x, y);
         out["pixel"] = {x, y};
     } else {
         double u, v;
@@ -52,41 +47,30 @@ int run(const ProbeArgs& a) {
         if (std::sscanf(a.uv.c_str(), "%lf,%lf%c", &u, &v, &extra) != 2 || !std::isfinite(u) || !std::isfinite(v))
             throw Error("--uv " + a.uv, "expected U,V (two numbers)");
         if (scene.camera) throw Error("--uv", "the graph has a camera; use --pixel X,Y");
-        scene.generateAtUV(u, v, batch);
+        s = probeUV(*cg, u, v);
     }
-    ProgramScratch scratch;
-    cg->program.eval(batch, scratch);
-    ConstChannels c = cg->program.output(scratch, 0);
-    bool hit = batch.hit[0];
-    if (c.count == 1) out["value"] = num(hit ? c.c[0][0] : cg->background[0]);
-    else
-        out["value"] = {num(hit ? c.c[0][0] : cg->background[0]), num(hit ? c.c[1][0] : cg->background[1]),
-                        num(hit ? c.c[2][0] : cg->background[2])};
-    out["hit"] = hit;
-    out["p"] = vec(batch.p, 0);
-    out["n"] = vec(batch.nrm, 0);
-    out["u"] = num(batch.u[0]);
-    out["v"] = num(batch.v[0]);
-    out["dpdu"] = vec(batch.dpdu, 0);
-    out["dpdv"] = vec(batch.dpdv, 0);
-    out["dpdx"] = vec(batch.dpdx, 0);
-    out["dpdy"] = vec(batch.dpdy, 0);
-    out["dudx"] = num(batch.dudx[0]);
-    out["dudy"] = num(batch.dudy[0]);
-    out["dvdx"] = num(batch.dvdx[0]);
-    out["dvdy"] = num(batch.dvdy[0]);
+    if (s.channels == 1) out["value"] = num(s.value[0]);
+    else out["value"] = {num(s.value[0]), num(s.value[1]), num(s.value[2])};
+    out["hit"] = s.hit;
+    out["p"] = vec(s.p);
+    out["n"] = vec(s.n);
+    out["u"] = num(s.u);
+    out["v"] = num(s.v);
+    out["dpdu"] = vec(s.dpdu);
+    out["dpdv"] = vec(s.dpdv);
+    out["dpdx"] = vec(s.dpdx);
+    out["dpdy"] = vec(s.dpdy);
+    out["dudx"] = num(s.dudx);
+    out["dudy"] = num(s.dudy);
+    out["dvdx"] = num(s.dvdx);
+    out["dvdy"] = num(s.dvdy);
     nlohmann::ordered_json maps = nlohmann::ordered_json::object();
-    for (auto& m : cg->mappings) {
-        if (m.mapping->is3D()) {
-            TexCoord3D tc;
-            m.mapping->map3D(batch, tc);
-            maps[m.pointer] = {{"p", vec(tc.p, 0)}, {"dpdx", vec(tc.dpdx, 0)}, {"dpdy", vec(tc.dpdy, 0)}};
-            continue;
-        }
-        TexCoord2D tc;
-        m.mapping->map2D(batch, tc);
-        maps[m.pointer] = {{"s", num(tc.s[0])},       {"t", num(tc.t[0])},       {"dsdx", num(tc.dsdx[0])},
-                           {"dsdy", num(tc.dsdy[0])}, {"dtdx", num(tc.dtdx[0])}, {"dtdy", num(tc.dtdy[0])}};
+    for (const ProbeSample::MappingValue& m : s.mappings) {
+        if (m.is3D)
+            maps[m.pointer] = {{"p", vec(m.p)}, {"dpdx", vec(m.dpdx)}, {"dpdy", vec(m.dpdy)}};
+        else
+            maps[m.pointer] = {{"s", num(m.s)},       {"t", num(m.t)},       {"dsdx", num(m.dsdx)},
+                               {"dsdy", num(m.dsdy)}, {"dtdx", num(m.dtdx)}, {"dtdy", num(m.dtdy)}};
     }
     out["mappings"] = maps;
     std::cout << out.dump(2) << "\n";

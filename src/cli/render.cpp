@@ -15,7 +15,7 @@
 #include "cli/cli.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
-#include "texbake/limits.h"
+#include "core/limits.h"
 #include "texbake/version.h"
 #include "io/formats.h"
 

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "cli/cli.h"
+#include "bake/write.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
 #include "io/read.h"

@@ -4,8 +4,9 @@
 #include <iostream>
 
 #include "cli/cli.h"
+#include "core/program.h"
 #include "texbake/error.h"
-#include "texbake/limits.h"
+#include "core/limits.h"
 
 namespace texbake::cli {
 
@@ -31,8 +32,8 @@ void addValidate(CLI::App& app, int& status) {
                 auto cg = compile(g);
                 if (!*quiet)
                     std::cout << g.name() << ": ok (" << cg->outputs.size() << " output"
-                              << (cg->outputs.size() == 1 ? "" : "s") << ", " << cg->program.stepCount()
-                              << (cg->program.stepCount() == 1 ? " node" : " nodes") << " in the main program, "
+                              << (cg->outputs.size() == 1 ? "" : "s") << ", " << cg->program->stepCount()
+                              << (cg->program->stepCount() == 1 ? " node" : " nodes") << " in the main program, "
                               << cg->scene.width << "x" << cg->scene.height << ")" << std::endl;
             } catch (const Error& e) {
                 std::fprintf(stderr, "texbake: error: %s\n", e.what());

@@ -1,4 +1,4 @@
-#include "texbake/limits.h"
+#include "core/limits.h"
 
 #include <cstdlib>
 #include <vector>

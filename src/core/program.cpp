@@ -1,4 +1,4 @@
-#include "texbake/program.h"
+#include "core/program.h"
 
 namespace texbake {
 

@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "texbake/scene.h"
+#include "core/sample_batch.h"
 
 namespace texbake {
 

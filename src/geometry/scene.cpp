@@ -3,6 +3,7 @@
 // bake grid's v = 0 is the bottom row.
 
 #include "texbake/scene.h"
+#include "core/sample_batch.h"
 
 #include "geometry/camera.h"
 

@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "texbake/graph.h"
-#include "texbake/mapping.h"
-#include "texbake/program.h"
+#include "mappings/mapping.h"
+#include "core/program.h"
 #include "texbake/registry.h"
 #include "texbake/vecmath.h"
 

@@ -4,7 +4,7 @@
 #include "graph/compiler.h"
 
 #include "texbake/error.h"
-#include "texbake/limits.h"
+#include "core/limits.h"
 
 namespace texbake {
 

@@ -13,7 +13,7 @@
 #include "graph/compiler.h"
 #include "io/formats.h"
 #include "texbake/error.h"
-#include "texbake/limits.h"
+#include "core/limits.h"
 
 namespace texbake {
 
@@ -447,6 +447,9 @@ void parseResolution(const std::string& text, int& width, int& height) {
     height = h;
 }
 
+CompiledGraph::CompiledGraph() : program(std::make_unique<Program>()) {}
+CompiledGraph::~CompiledGraph() = default;
+
 static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const CompileOptions& options);
 
 std::unique_ptr<CompiledGraph> compile(const Graph& graph, const CompileOptions& options) {
@@ -538,14 +541,14 @@ static void compileOutputs(const Graph& graph, const Registry& registry, const C
     shared.options = options;
     shared.mappingList = &out.mappings;
     shared.inputFiles = &out.inputFiles;
-    Compiler compiler(shared, out.program);
+    Compiler compiler(shared, *out.program);
     const json& nodes = doc.contains("nodes") ? doc["nodes"] : json::object();
     std::map<std::string, std::pair<size_t, Input>> roots;  // node name → its root: one root per node
     auto rootOf = [&](const std::string& name, const std::string& pointer) -> std::pair<size_t, Input> {
         if (auto r = roots.find(name); r != roots.end()) return r->second;
         Input in = compiler.texture(json(name), pointer);
-        roots[name] = {out.program.rootCount(), in};
-        out.program.addRoot(in);
+        roots[name] = {out.program->rootCount(), in};
+        out.program->addRoot(in);
         return roots[name];
     };
     auto isNode = [&](const std::string& name) { return nodes.contains(name); };

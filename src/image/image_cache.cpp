@@ -7,7 +7,7 @@
 
 #include "texbake/bake.h"
 #include "texbake/error.h"
-#include "texbake/limits.h"
+#include "core/limits.h"
 #include "io/read.h"
 
 namespace texbake {

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "graph/builder.h"
-#include "texbake/mapping.h"
+#include "mappings/mapping.h"
 
 namespace texbake {
 

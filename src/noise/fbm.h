@@ -6,8 +6,8 @@
 #include <cstddef>
 #include <vector>
 
-#include "texbake/noise.h"
-#include "texbake/sample_batch.h"
+#include "noise/noise.h"
+#include "core/sample_batch.h"
 
 namespace texbake {
 

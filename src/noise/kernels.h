@@ -9,7 +9,7 @@
 #include <cstddef>
 
 #include "noise/fbm.h"
-#include "texbake/noise.h"
+#include "noise/noise.h"
 
 namespace texbake {
 

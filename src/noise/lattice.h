@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "texbake/noise.h"
+#include "noise/noise.h"
 
 namespace texbake {
 

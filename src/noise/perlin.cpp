@@ -10,8 +10,8 @@
 
 #include "noise/kernels.h"
 #include "noise/lattice.h"
-#include "texbake/noise.h"
-#include "texbake/random.h"
+#include "noise/noise.h"
+#include "core/random.h"
 
 namespace texbake {
 

@@ -16,7 +16,7 @@
 #include <sstream>
 
 #include "texbake/error.h"
-#include "texbake/limits.h"
+#include "core/limits.h"
 
 namespace texbake {
 

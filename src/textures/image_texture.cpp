@@ -8,7 +8,7 @@
 #include "textures/pattern.h"
 #include "image/ewa.h"
 #include "image/image_cache.h"
-#include "texbake/mapping.h"
+#include "mappings/mapping.h"
 
 namespace texbake {
 

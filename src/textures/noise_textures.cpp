@@ -5,7 +5,7 @@
 #include "graph/builder.h"
 #include "noise/fbm.h"
 #include "textures/pattern.h"
-#include "texbake/mapping.h"
+#include "mappings/mapping.h"
 #include "textures/shared_params.h"
 
 namespace texbake {

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "texbake/random.h"
+#include "core/random.h"
 
 namespace texbake {
 

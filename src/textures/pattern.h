@@ -11,7 +11,7 @@
 #include <string>
 
 #include "graph/builder.h"
-#include "texbake/program.h"
+#include "core/program.h"
 #include "textures/shared_params.h"
 
 namespace texbake {

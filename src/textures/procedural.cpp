@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "texbake/mapping.h"
-#include "texbake/noise.h"
+#include "mappings/mapping.h"
+#include "noise/noise.h"
 #include "textures/pattern.h"
 
 namespace texbake {

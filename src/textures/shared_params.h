@@ -5,7 +5,7 @@
 #include <string>
 
 #include "graph/builder.h"
-#include "texbake/noise.h"
+#include "noise/noise.h"
 
 namespace texbake {
 

@@ -20,7 +20,7 @@
 #include "image/ewa.h"
 #include "image/image_cache.h"
 #include "texbake/error.h"
-#include "texbake/limits.h"
+#include "core/limits.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size < 1 || size > 1 << 20) return 0;

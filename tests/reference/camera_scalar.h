@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "texbake/scene.h"
+#include "core/sample_batch.h"
 
 namespace reference {
 

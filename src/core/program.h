@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "texbake/sample_batch.h"
+#include "core/sample_batch.h"
 
 namespace texbake {
 

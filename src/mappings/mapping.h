@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "texbake/sample_batch.h"
+#include "core/sample_batch.h"
 
 namespace texbake {
 
