@@ -10,15 +10,12 @@ prefix=$(mktemp -d)
 trap 'rm -rf "$prefix"' EXIT
 cmake --install "$build" --prefix "$prefix/usr" >/dev/null
 test -f "$prefix/usr/lib/cmake/texbake/texbakeConfig.cmake" || test -f "$prefix/usr/lib/x86_64-linux-gnu/cmake/texbake/texbakeConfig.cmake"
-# Every installed header compiles on its own against the installed prefix:
-# none needs one of texbake's internal headers (src/), which are not installed.
-n=0
-for h in "$prefix"/usr/include/texbake/*.h; do
-  echo "#include \"texbake/$(basename "$h")\"" | "$cxx" -std=c++17 -fsyntax-only -I"$prefix/usr/include" -x c++ - ||
-    { echo "installed header $(basename "$h") does not compile alone"; exit 1; }
-  n=$((n + 1))
-done
-echo "$n installed headers compile alone: $(cd "$prefix/usr/include/texbake" && echo *.h)"
+# Every installed header compiles against the installed prefix alone: none
+# needs one of texbake's internal headers (src/), which are not installed.
+headers=$(cd "$prefix/usr/include" && ls texbake/*.h)
+for h in $headers; do echo "#include \"$h\""; done | "$cxx" -std=c++17 -fsyntax-only -I"$prefix/usr/include" -x c++ - ||
+  { echo "the installed headers do not compile against the installed prefix alone"; exit 1; }
+echo "installed headers compile against the prefix alone:" $headers
 cmake -S "$src/tests/consumer" -B "$prefix/build" -G Ninja -DCMAKE_BUILD_TYPE=Release \
       -DCMAKE_PREFIX_PATH="$prefix/usr" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_CXX_COMPILER="$cxx" \
       -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" >/dev/null
