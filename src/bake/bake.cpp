@@ -245,27 +245,36 @@ float BakedImage::valueAsFloat(size_t i) const {
     return 0;
 }
 
-std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, BakeStats* stats) {
-    const Scene& scene = g.scene;
-    int x0 = opt.x0, y0 = opt.y0, x1 = opt.x1, y1 = opt.y1;
-    if (x0 == 0 && y0 == 0 && x1 == 0 && y1 == 0) {
-        x1 = scene.width;
-        y1 = scene.height;
-    }
-    if (x0 < 0 || y0 < 0 || x1 > scene.width || y1 > scene.height || x0 >= x1 || y0 >= y1)
+namespace {
+
+/// The window [x0, x1) × [y0, y1) a bake covers: the options' region or the
+/// whole image.
+struct Window {
+    int x0, y0, x1, y1;
+    int width() const { return x1 - x0; }
+    int height() const { return y1 - y0; }
+};
+
+Window windowOf(const Scene& scene, const BakeOptions& opt) {
+    Window w{opt.x0, opt.y0, opt.x1, opt.y1};
+    if (w.x0 == 0 && w.y0 == 0 && w.x1 == 0 && w.y1 == 0) w = {0, 0, scene.width, scene.height};
+    if (w.x0 < 0 || w.y0 < 0 || w.x1 > scene.width || w.y1 > scene.height || w.x0 >= w.x1 || w.y0 >= w.y1)
         throw Error("--region", "the region must lie inside the " + std::to_string(scene.width) + "x" +
                                     std::to_string(scene.height) + " image and be non-empty");
-    const int W = x1 - x0, H = y1 - y0;
-    const int spp = opt.reference ? std::max(1, opt.spp) : 1;
+    return w;
+}
 
-    std::vector<BakedImage> images(g.outputs.size());
-    // Per output, its channels' fixed parts: background, encoding, half rounding.
-    std::vector<Gathered> layout(g.outputs.size());
+/// Sizes each output's image and fills its channels' fixed parts (background,
+/// encoding, half rounding) into `layout`.
+void prepareImages(const CompiledGraph& g, const Window& win, std::vector<BakedImage>& images,
+                   std::vector<Gathered>& layout) {
+    images.assign(g.outputs.size(), BakedImage{});
+    layout.assign(g.outputs.size(), Gathered{});
     for (size_t o = 0; o < images.size(); ++o) {
         const OutputSpec& spec = g.outputs[o];
         BakedImage& img = images[o];
-        img.width = W;
-        img.height = H;
+        img.width = win.width();
+        img.height = win.height();
         img.channels = int(spec.channelMap.size());
         img.dtype = spec.dtype;
         img.compression = spec.compression;  // the writer's; render --compression overrides
@@ -290,114 +299,154 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
             l.srgb[c] = spec.srgb && ch.name != "A";  // alpha is stored linear (PNG, TIFF, EXR)
             l.half[c] = typeOf(ch) == DType::Half && spec.dtype == DType::Float;
         }
-        img.bytes.resize(size_t(W) * H * img.channels * img.bytesPerValue());
+        img.bytes.resize(size_t(img.width) * img.height * img.channels * img.bytesPerValue());
+    }
+}
+
+std::vector<Tile> tilesOf(const Window& win, int tileSize) {
+    std::vector<Tile> tiles;
+    const int ts = std::max(8, tileSize);
+    for (int ty = win.y0; ty < win.y1; ty += ts)
+        for (int tx = win.x0; tx < win.x1; tx += ts)
+            tiles.push_back({tx, ty, std::min(tx + ts, win.x1), std::min(ty + ts, win.y1)});
+    return tiles;
+}
+
+/// Evaluates tiles in batches and stores them into the images: pixel
+/// centres encoded as each batch finishes, or (the reference) spp samples
+/// per pixel summed per tile, then their means encoded.
+class TileBaker {
+  public:
+    TileBaker(const CompiledGraph& g, const BakeOptions& opt, const Window& win, std::vector<BakedImage>& images,
+              const std::vector<Gathered>& layout)
+        : g_(g), opt_(opt), win_(win), images_(images), layout_(layout),
+          spp_(opt.reference ? std::max(1, opt.spp) : 1) {
+        stratumCounts(spp_, nx_, ny_);
+        for (auto& im : images_) {  // reference: every output's channels, side by side
+            sumBase_.push_back(sumChannels_);
+            sumChannels_ += size_t(im.channels);
+        }
+    }
+    int spp() const { return spp_; }
+
+    void run(Worker& w, const Tile& t) const {
+        const size_t tilePixels = size_t(t.x1 - t.x0) * (t.y1 - t.y0);
+        const size_t total = tilePixels * spp_;
+        if (opt_.reference) w.sums.assign(tilePixels * sumChannels_, 0.0);
+        const double footprint = opt_.reference ? 1.0 / std::sqrt(double(spp_)) : 1.0;
+        for (size_t start = 0; start < total; start += kBatch) {
+            const size_t n = std::min(kBatch, total - start);
+            samplePositions(t, start, n, opt_.reference ? spp_ : 0, nx_, ny_, g_.scene.width, w);
+            g_.scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, footprint, w.batch);
+            g_.program->eval(w.batch, w.scratch);
+            const auto e0 = Clock::now();
+            for (size_t o = 0; o < g_.outputs.size(); ++o) {
+                if (opt_.reference) accumulate(w, o, start, n);
+                else storeBatch(w, o, t, start, n);
+            }
+            w.encodeSeconds += seconds(e0, Clock::now());
+        }
+        if (opt_.reference) storeMeans(w, t);
     }
 
-    std::vector<Tile> tiles;
-    const int ts = std::max(8, opt.tileSize);
-    for (int ty = y0; ty < y1; ty += ts)
-        for (int tx = x0; tx < x1; tx += ts) tiles.push_back({tx, ty, std::min(tx + ts, x1), std::min(ty + ts, y1)});
+  private:
+    /// Where output o's channels are in this batch's results.
+    Gathered gather(const ProgramScratch& scratch, size_t o) const {
+        Gathered out = layout_[o];
+        for (int c = 0; c < out.count; ++c) {
+            const OutputChannel& ch = g_.outputs[o].channelMap[size_t(c)];
+            out.c[c] = g_.program->output(scratch, ch.root).c[ch.component];
+        }
+        return out;
+    }
 
-    int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
-    threads = std::max(1, std::min<int>(threads, int(tiles.size())));
-
-    int nx = 1, ny = 1;
-    stratumCounts(spp, nx, ny);
-
-    // Writes n samples from sample i0 on, which lie on row y from column x
-    // on, into output o.
-    auto storeRun = [&](Worker& w, size_t o, const Gathered& out, size_t i0, size_t n, int x, int y,
-                        const uint8_t* hit) {
-        BakedImage& img = images[o];
-        if (w.ranges.size() != images.size()) w.ranges.resize(images.size());
+    /// Writes n samples from sample i0 on, which lie on row y from column x
+    /// on, into output o.
+    void storeRun(Worker& w, size_t o, const Gathered& out, size_t i0, size_t n, int x, int y,
+                  const uint8_t* hit) const {
+        BakedImage& img = images_[o];
+        if (w.ranges.size() != images_.size()) w.ranges.resize(images_.size());
         if (io::isInteger(img.dtype))  // float files keep their values: rangeOf() after the bake
             accumulateRange(out, i0, n, hit, w.ranges[o]);
-        uint8_t* dst = img.bytes.data() + ((size_t(y - y0) * W + (x - x0)) * img.channels) * img.bytesPerValue();
+        uint8_t* dst = img.bytes.data() +
+                       ((size_t(y - win_.y0) * win_.width() + (x - win_.x0)) * img.channels) * img.bytesPerValue();
         switch (img.dtype) {
             case DType::UInt8: encodeRun<DType::UInt8>(out, i0, n, hit, dst); break;
             case DType::UInt16: encodeRun<DType::UInt16>(out, i0, n, hit, dst); break;
             case DType::Half: encodeRun<DType::Half>(out, i0, n, hit, dst); break;
             case DType::Float: encodeRun<DType::Float>(out, i0, n, hit, dst); break;
         }
-    };
-    // Where output o's channels are in this batch's results.
-    auto gather = [&](const ProgramScratch& scratch, size_t o) {
-        Gathered out = layout[o];
-        for (int c = 0; c < out.count; ++c) {
-            const OutputChannel& ch = g.outputs[o].channelMap[size_t(c)];
-            out.c[c] = g.program->output(scratch, ch.root).c[ch.component];
-        }
-        return out;
-    };
-    size_t sumChannels = 0;  // reference: every output's channels, side by side
-    std::vector<size_t> sumBase;
-    for (auto& im : images) {
-        sumBase.push_back(sumChannels);
-        sumChannels += size_t(im.channels);
     }
 
-    auto runTile = [&](Worker& w, const Tile& t) {
+    /// One batch of pixel centres into output o, row run by row run.
+    void storeBatch(Worker& w, size_t o, const Tile& t, size_t start, size_t n) const {
+        const Gathered out = gather(w.scratch, o);
+        const int tw = t.x1 - t.x0;
+        int x = t.x0 + int(start % tw), y = t.y0 + int(start / tw);
+        for (size_t i = 0; i < n;) {
+            const size_t run = std::min(n - i, size_t(t.x1 - x));
+            storeRun(w, o, out, i, run, x, y, w.batch.hit.data());
+            i += run;
+            x = t.x0;
+            ++y;
+        }
+    }
+
+    /// The reference: one batch's samples added to their pixels' sums.
+    void accumulate(Worker& w, size_t o, size_t start, size_t n) const {
+        const Gathered out = gather(w.scratch, o);
+        for (size_t i = 0; i < n; ++i) {
+            const size_t local = (start + i) / spp_;
+            double* s = &w.sums[local * sumChannels_ + sumBase_[o]];
+            for (int c = 0; c < out.count; ++c) s[c] += w.batch.hit[i] ? out.c[c][i] : out.bg[c];
+        }
+    }
+
+    /// The reference: every pixel's mean of a finished tile, encoded.
+    void storeMeans(Worker& w, const Tile& t) const {
+        const auto e0 = Clock::now();
         const size_t tilePixels = size_t(t.x1 - t.x0) * (t.y1 - t.y0);
         const int tw = t.x1 - t.x0;
-        const size_t total = tilePixels * spp;
-        if (opt.reference) w.sums.assign(tilePixels * sumChannels, 0.0);
-        for (size_t start = 0; start < total; start += kBatch) {
-            size_t n = std::min(kBatch, total - start);
-            samplePositions(t, start, n, opt.reference ? spp : 0, nx, ny, scene.width, w);
-            scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, opt.reference ? 1.0 / std::sqrt(double(spp)) : 1.0,
-                           w.batch);
-            g.program->eval(w.batch, w.scratch);
-            auto e0 = Clock::now();
-            for (size_t o = 0; o < g.outputs.size(); ++o) {
-                const Gathered out = gather(w.scratch, o);
-                if (!opt.reference) {
-                    int x = t.x0 + int(start % tw), y = t.y0 + int(start / tw);
-                    for (size_t i = 0; i < n;) {
-                        size_t run = std::min(n - i, size_t(t.x1 - x));
-                        storeRun(w, o, out, i, run, x, y, w.batch.hit.data());
-                        i += run;
-                        x = t.x0;
-                        ++y;
-                    }
-                } else {
-                    for (size_t i = 0; i < n; ++i) {
-                        size_t local = (start + i) / spp;
-                        double* s = &w.sums[local * sumChannels + sumBase[o]];
-                        for (int c = 0; c < out.count; ++c) s[c] += w.batch.hit[i] ? out.c[c][i] : out.bg[c];
-                    }
+        float v[io::kMaxFileChannels];
+        for (size_t local = 0; local < tilePixels; ++local) {
+            const int x = t.x0 + int(local % tw), y = t.y0 + int(local / tw);
+            for (size_t o = 0; o < g_.outputs.size(); ++o) {
+                Gathered one = layout_[o];
+                for (int c = 0; c < one.count; ++c) {
+                    v[c] = float(w.sums[local * sumChannels_ + sumBase_[o] + size_t(c)] / spp_);
+                    one.c[c] = &v[c];
                 }
+                const uint8_t hit = 1;
+                storeRun(w, o, one, 0, 1, x, y, &hit);
             }
-            w.encodeSeconds += seconds(e0, Clock::now());
         }
-        if (opt.reference) {
-            auto e0 = Clock::now();
-            float v[io::kMaxFileChannels];
-            for (size_t local = 0; local < tilePixels; ++local) {
-                int x = t.x0 + int(local % tw), y = t.y0 + int(local / tw);
-                for (size_t o = 0; o < g.outputs.size(); ++o) {
-                    Gathered one = layout[o];
-                    for (int c = 0; c < one.count; ++c) {
-                        v[c] = float(w.sums[local * sumChannels + sumBase[o] + size_t(c)] / spp);
-                        one.c[c] = &v[c];
-                    }
-                    const uint8_t hit = 1;
-                    storeRun(w, o, one, 0, 1, x, y, &hit);
-                }
-            }
-            w.encodeSeconds += seconds(e0, Clock::now());
-        }
-    };
+        w.encodeSeconds += seconds(e0, Clock::now());
+    }
 
+    const CompiledGraph& g_;
+    const BakeOptions& opt_;
+    const Window win_;
+    std::vector<BakedImage>& images_;
+    const std::vector<Gathered>& layout_;
+    const int spp_;
+    int nx_ = 1, ny_ = 1;
+    size_t sumChannels_ = 0;
+    std::vector<size_t> sumBase_;
+};
+
+/// Runs every tile on `workers.size()` threads (this one included), tiles
+/// handed out in order; the first exception stops the rest and is rethrown.
+void runTiles(const std::vector<Tile>& tiles, std::vector<Worker>& workers, const TileBaker& baker,
+              const std::function<void(size_t, size_t)>& onTile) {
     std::atomic<size_t> next{0}, finished{0};
-    std::vector<Worker> workers(threads);
     std::mutex errorMutex;
     std::exception_ptr error;
-    auto loop = [&](int id) {
+    auto loop = [&](size_t id) {
         try {
             for (size_t i; (i = next.fetch_add(1)) < tiles.size();) {
-                runTile(workers[id], tiles[i]);
-                size_t done = finished.fetch_add(1) + 1;
-                if (opt.onTile) opt.onTile(done, tiles.size());
+                baker.run(workers[id], tiles[i]);
+                const size_t done = finished.fetch_add(1) + 1;
+                if (onTile) onTile(done, tiles.size());
             }
         } catch (...) {
             std::lock_guard<std::mutex> lock(errorMutex);
@@ -405,17 +454,32 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
             next = tiles.size();
         }
     };
-    auto t0 = Clock::now();
     std::vector<std::thread> pool;
-    for (int i = 1; i < threads; ++i) pool.emplace_back(loop, i);
+    for (size_t i = 1; i < workers.size(); ++i) pool.emplace_back(loop, i);
     loop(0);
     for (auto& th : pool) th.join();
     if (error) std::rethrow_exception(error);
+}
+
+}  // namespace
+
+std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, BakeStats* stats) {
+    const Window win = windowOf(g.scene, opt);
+    std::vector<BakedImage> images;
+    std::vector<Gathered> layout;
+    prepareImages(g, win, images, layout);
+    const std::vector<Tile> tiles = tilesOf(win, opt.tileSize);
+    int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+    threads = std::max(1, std::min<int>(threads, int(tiles.size())));
+    const TileBaker baker(g, opt, win, images, layout);
+    std::vector<Worker> workers(static_cast<size_t>(threads));
+    const auto t0 = Clock::now();
+    runTiles(tiles, workers, baker, opt.onTile);
     if (stats) {
         stats->evalSeconds = seconds(t0, Clock::now());
         stats->encodeSeconds = 0;
         for (auto& w : workers) stats->encodeSeconds += w.encodeSeconds;
-        stats->samples = uint64_t(W) * H * spp;
+        stats->samples = uint64_t(win.width()) * win.height() * baker.spp();
         stats->threads = threads;
         stats->ranges.assign(images.size(), ValueRange{});
         for (auto& w : workers)
