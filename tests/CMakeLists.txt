@@ -28,10 +28,10 @@ add_dependencies(texbake_tests texbake_app)
 # The doctest cases as CTest entries: one entry per run of up to
 # TEXBAKE_TEST_SHARD cases of one file (doctest's --source-file with
 # --first/--last, which count the cases passing the filter, in line order).
-# One entry per case would start the test program 127 times, and each start
+# One entry per case would start the test program 130 times, and each start
 # costs ~0.4 s with Debian's OpenImageIO (the loader binds ~260 shared
 # libraries): 50 s of the suite. A single case: texbake_tests -tc="NAME".
-set(TEXBAKE_TEST_SHARD 8)
+set(TEXBAKE_TEST_SHARD 12)
 file(GLOB TEXBAKE_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${TEXBAKE_TEST_SOURCES})
   get_filename_component(file ${src} NAME)
@@ -65,6 +65,10 @@ foreach(page ${PROJECT_SOURCE_DIR}/README.md ${TEXBAKE_DOC_PAGES})
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/run_blocks.sh $<TARGET_FILE:texbake_app> ${PROJECT_SOURCE_DIR} ${page}
                    ${PROJECT_SOURCE_DIR}/README.md ${TEXBAKE_DOC_PAGES})
 endforeach()
+# The two longest entries start first even in a fresh build tree (ctest
+# orders by the last run's times, which a fresh clone has not got).
+set_tests_properties("docs: every shell block of README.md runs" "docs: every shell block of docs/workflows.md runs"
+                     PROPERTIES COST 1000)
 add_test(NAME "docs: format.md's node tables are the registry's"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_node_tables.sh $<TARGET_FILE:texbake_app>
                  ${PROJECT_SOURCE_DIR}/docs/format.md)
