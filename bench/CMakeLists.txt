@@ -16,3 +16,7 @@ target_link_libraries(texbake_bench_image PRIVATE texbake OpenImageIO::OpenImage
 add_executable(texbake_bench_bake bench_bake.cpp)
 target_compile_definitions(texbake_bench_bake PRIVATE TEXBAKE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/data/examples")
 target_link_libraries(texbake_bench_bake PRIVATE texbake texbake_warnings)
+
+add_executable(texbake_bench_camera bench_camera.cpp)
+target_include_directories(texbake_bench_camera PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(texbake_bench_camera PRIVATE texbake texbake_warnings)
