@@ -87,8 +87,10 @@ set_source_files_properties(src/noise/kernels_avx512.cpp src/image/ewa_avx512.cp
   COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx512vbmi;-mavx2;-mfma;-mbmi2")
 target_compile_options(texbake PRIVATE -ffp-contract=off)
 # The camera loops call sqrt: without errno it is the vector instruction (the
-# same correctly rounded result), so they vectorise.
-set_source_files_properties(src/geometry/camera_sse2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+# same correctly rounded result), so they vectorise. In Surface::at it lets
+# clang make each angle's sin and cos one sincos call, which glibc computes
+# with the same reduction and polynomials (same bits: the camera test).
+set_source_files_properties(src/geometry/camera_sse2.cpp src/geometry/scene.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
 set_source_files_properties(src/geometry/camera_avx2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-mavx2;-mfma;-mbmi2")
 set_source_files_properties(src/geometry/camera_avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-fno-math-errno;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")

@@ -89,33 +89,6 @@ struct ChunkPoints {
     uint8_t hit[kChunk];
 };
 
-/// Surface::at for the sphere and the cylinder, the same expressions;
-/// compiled here with -fno-math-errno, clang makes each sin/cos pair of one
-/// angle a single sincos call, which glibc computes with the same reduction
-/// and polynomials as sin and cos (the camera test compares the bits).
-SurfacePoint surfaceAt(const Surface& s, double u, double v) {
-    SurfacePoint p;
-    const double radius = s.radius;
-    if (s.shape == Shape::Sphere) {
-        const double phi = 2 * kPi * u, theta = kPi * (1 - v);
-        const double st = std::sin(theta), ct = std::cos(theta), sp = std::sin(phi), cp = std::cos(phi);
-        p.n = {st * cp, st * sp, ct};
-        p.p = p.n * radius;
-        p.dpdu = Vec3{-st * sp, st * cp, 0} * (2 * kPi * radius);
-        p.dpdv = Vec3{ct * cp, ct * sp, -st} * (-kPi * radius);
-        p.dndu = p.dpdu * (1 / radius);
-        p.dndv = p.dpdv * (1 / radius);
-    } else {
-        const double phi = 2 * kPi * u, sp = std::sin(phi), cp = std::cos(phi);
-        p.p = {radius * cp, radius * sp, s.zmin + v * (s.zmax - s.zmin)};
-        p.n = {cp, sp, 0};
-        p.dpdu = Vec3{-radius * sp, radius * cp, 0} * (2 * kPi);
-        p.dpdv = {0, 0, s.zmax - s.zmin};
-        p.dndu = p.dpdu * (1 / radius);
-    }
-    return p;
-}
-
 /// The sphere or the cylinder: the roots of the quadratic vectorised, the
 /// angles (atan2, acos) and Surface::at (sin, cos) per hit.
 void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, size_t m, ChunkPoints& s) {
@@ -162,7 +135,7 @@ void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, s
             u = wrapPhi(s.px[i], s.py[i]) / (2 * kPi);
             v = sphere ? 1 - std::acos(std::clamp(s.pz[i] / rad, -1.0, 1.0)) / kPi
                        : (surf.zmax != surf.zmin ? (s.pz[i] - surf.zmin) / (surf.zmax - surf.zmin) : 0);
-            sp = surfaceAt(surf, u, v);
+            sp = surf.at(u, v);
         }
         s.u[i] = u, s.v[i] = v;
         s.px[i] = sp.p.x, s.py[i] = sp.p.y, s.pz[i] = sp.p.z;
