@@ -102,36 +102,57 @@ PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* ke
 }
 
 void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatch& out, std::vector<float>& weight) {
-    const size_t k = size_t(strata) * strata;
-    out.resize(in.n * k);
-    weight.resize(in.n * k);
+    const size_t k = size_t(strata) * strata, n = in.n * k;
+    out.resize(n);
+    weight.resize(n);
     const float inv = 1.0f / float(strata);
-    for (size_t i = 0; i < in.n; ++i) {
+    // Field by field, so each loop is a plain stream the compiler vectorises
+    // (one sample's 30 fields at a time was a quarter of a 4×4 bake). First
+    // each sub-sample's offset (dx, dy) in the pixel, held in out.u/out.v
+    // until the moved values replace them, and its Gaussian weight.
+    for (size_t i = 0; i < in.n; ++i)
         for (size_t j = 0; j < k; ++j) {
-            size_t o = i * k + j;
-            uint32_t h = hash32(in.pixel[i], uint32_t(j), salt);
-            float jx = unitFloat(h), jy = unitFloat(hash32(h));
-            double dx = (double(j % strata) + jx) * inv - 0.5;
-            double dy = (double(j / strata) + jy) * inv - 0.5;
+            const size_t o = i * k + j;
+            const uint32_t h = hash32(in.pixel[i], uint32_t(j), salt);
+            const float jx = unitFloat(h), jy = unitFloat(hash32(h));
+            const double dx = (double(j % strata) + jx) * inv - 0.5;
+            const double dy = (double(j / strata) + jy) * inv - 0.5;
             weight[o] = std::exp(-2.0f * float(dx * dx + dy * dy));
-            copySample(in, i, out, o);  // then moved and shrunk:
-            out.p.x[o] = in.p.x[i] + dx * in.dpdx.x[i] + dy * in.dpdy.x[i];
-            out.p.y[o] = in.p.y[i] + dx * in.dpdx.y[i] + dy * in.dpdy.y[i];
-            out.p.z[o] = in.p.z[i] + dx * in.dpdx.z[i] + dy * in.dpdy.z[i];
-            out.u[o] = in.u[i] + dx * in.dudx[i] + dy * in.dudy[i];
-            out.v[o] = in.v[i] + dx * in.dvdx[i] + dy * in.dvdy[i];
-            // Each sub-sample stands for one stratum: its footprint is 1/strata.
-            out.dpdx.x[o] = in.dpdx.x[i] * inv;
-            out.dpdx.y[o] = in.dpdx.y[i] * inv;
-            out.dpdx.z[o] = in.dpdx.z[i] * inv;
-            out.dpdy.x[o] = in.dpdy.x[i] * inv;
-            out.dpdy.y[o] = in.dpdy.y[i] * inv;
-            out.dpdy.z[o] = in.dpdy.z[i] * inv;
-            out.dudx[o] = in.dudx[i] * inv;
-            out.dudy[o] = in.dudy[i] * inv;
-            out.dvdx[o] = in.dvdx[i] * inv;
-            out.dvdy[o] = in.dvdy[i] * inv;
+            out.u[o] = dx;
+            out.v[o] = dy;
         }
+    // The fields a sub-sample keeps from its sample.
+    auto spread = [&](const auto& src, auto& dst) {
+        for (size_t i = 0; i < in.n; ++i) std::fill_n(dst.begin() + i * k, k, src[i]);
+    };
+    for (auto [a, b] : {std::pair{&in.nrm, &out.nrm}, {&in.dpdu, &out.dpdu}, {&in.dpdv, &out.dpdv},
+                        {&in.dndu, &out.dndu}, {&in.dndv, &out.dndv}}) {
+        spread(a->x, b->x);
+        spread(a->y, b->y);
+        spread(a->z, b->z);
+    }
+    spread(in.pixel, out.pixel);
+    spread(in.hit, out.hit);
+    // Then moved by (dx, dy) pixel steps and shrunk: each sub-sample stands
+    // for one stratum, so its footprint is 1/strata.
+    for (size_t o = 0; o < n; ++o) {
+        const size_t i = o / k;
+        const double dx = out.u[o], dy = out.v[o];
+        out.p.x[o] = in.p.x[i] + dx * in.dpdx.x[i] + dy * in.dpdy.x[i];
+        out.p.y[o] = in.p.y[i] + dx * in.dpdx.y[i] + dy * in.dpdy.y[i];
+        out.p.z[o] = in.p.z[i] + dx * in.dpdx.z[i] + dy * in.dpdy.z[i];
+        out.u[o] = in.u[i] + dx * in.dudx[i] + dy * in.dudy[i];
+        out.v[o] = in.v[i] + dx * in.dvdx[i] + dy * in.dvdy[i];
+        out.dpdx.x[o] = in.dpdx.x[i] * inv;
+        out.dpdx.y[o] = in.dpdx.y[i] * inv;
+        out.dpdx.z[o] = in.dpdx.z[i] * inv;
+        out.dpdy.x[o] = in.dpdy.x[i] * inv;
+        out.dpdy.y[o] = in.dpdy.y[i] * inv;
+        out.dpdy.z[o] = in.dpdy.z[i] * inv;
+        out.dudx[o] = in.dudx[i] * inv;
+        out.dudy[o] = in.dudy[i] * inv;
+        out.dvdx[o] = in.dvdx[i] * inv;
+        out.dvdy[o] = in.dvdy[i] * inv;
     }
 }
 
