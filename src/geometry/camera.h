@@ -17,19 +17,15 @@
 
 namespace texbake {
 
+/// The perspective camera as the loops use it: the ray through raster point
+/// (x, y) has direction forward + right·sx + up·sy with sx = (2x/W − 1)·kx
+/// and sy = (1 − 2y/H)·ky.
 struct CameraFrame {
-    double ex, ey, ez;                  // the eye
+    double ex, ey, ez;                          // the eye
     double fx, fy, fz, rx, ry, rz, ux, uy, uz;  // forward, right, up
     double kx, ky, W, H;
     /// The camera's frame and the image-plane scale for a W × H raster.
     CameraFrame(const Camera& c, double width, double height);
-    /// The ray direction through raster point (x, y): forward + right·sx + up·sy.
-    void dir(double x, double y, double& dx, double& dy, double& dz) const {
-        const double sx = (2 * x / W - 1) * kx, sy = (1 - 2 * y / H) * ky;
-        dx = fx + rx * sx + ux * sy;
-        dy = fy + ry * sx + uy * sy;
-        dz = fz + rz * sx + uz * sy;
-    }
 };
 
 struct CameraKernels {
