@@ -648,3 +648,44 @@ TEST_CASE("an integer output that clips says how much and the range, --quiet sil
     CHECK(j["ranges"][0]["clipped_fraction"].get<double>() == doctest::Approx(double(outside) / v.size()));
     CHECK(j["ranges"][1]["clipped_fraction"].get<double>() == 0.0);
 }
+
+TEST_CASE("--stats profiles the bake: geometry, each node the outputs reach in evaluation order, encode, within evaluate") {
+    // Expected values are properties: a node the outputs reach is listed
+    // once, its inputs before it (the program's dependency order); a constant
+    // (filled once, not per batch) is not; every part is a share of the
+    // threads' evaluate time, so their sum is at most threads × evaluate.
+    fs::path dir = testing::scratchDir("profile");
+    fs::path g = dir / "g.json";
+    testing::writeFile(g, R"({"version": 1, "resolution": [96, 64],
+        "camera": {"type": "perspective", "eye": [0, 0, 1], "look_at": [0, 8, 0.3], "up": [0, 0, 1], "fov": 50},
+        "nodes": {"k": {"type": "constant", "value": 0.25},
+                  "f": {"type": "fbm", "octaves": 6, "mapping": {"type": "mapping", "kind": "solid"}},
+                  "c": {"type": "checkerboard", "tex1": "f", "tex2": "k", "aamode": "closedform"},
+                  "unused": {"type": "fbm"}},
+        "outputs": [{"node": "c", "file": "c.exr", "dtype": "float"}]})");
+    for (const char* threads : {"1", "2"}) {
+        INFO("threads " << threads);
+        auto r = runTexbake("render " + g.string() + " --outdir " + dir.string() + " --threads " + threads +
+                            " --stats --json");
+        REQUIRE(r.status == 0);
+        auto j = nlohmann::ordered_json::parse(r.out);
+        REQUIRE(j["nodes_thread_s"].is_object());
+        std::vector<std::string> names;
+        double parts = j["geometry_thread_s"].get<double>() + j["encode_thread_s"].get<double>();
+        for (auto& [name, secs] : j["nodes_thread_s"].items()) {
+            names.push_back(name);
+            CHECK(secs.get<double>() >= 0);
+            parts += secs.get<double>();
+        }
+        CHECK(names == std::vector<std::string>{"/nodes/f", "/nodes/c"});
+        CHECK(j["geometry_thread_s"].get<double>() > 0);
+        CHECK(parts <= j["evaluate_s"].get<double>() * j["threads"].get<int>() * 1.02 + 1e-4);
+    }
+    // The text form names the same parts.
+    auto r = runTexbake("render " + g.string() + " --outdir " + dir.string() + " --stats");
+    REQUIRE(r.status == 0);
+    CHECK(r.out.find("  geometry ") != std::string::npos);
+    CHECK(r.out.find("s  /nodes/f\n") != std::string::npos);
+    CHECK(r.out.find("s  /nodes/c\n") != std::string::npos);
+    CHECK(r.out.find("/nodes/k") == std::string::npos);
+}

@@ -66,6 +66,13 @@ ValueRange rangeOf(const BakedImage& image);
 struct BakeStats {
     double evalSeconds = 0;    ///< wall time of the tile loop
     double encodeSeconds = 0;  ///< summed over threads: float → dtype conversion
+    /// Summed over threads: sample positions and the surface (rays, hits,
+    /// differentials, or the bake grid).
+    double geometrySeconds = 0;
+    /// Summed over threads, per node the outputs reach (its JSON Pointer,
+    /// in evaluation order): the time in its eval, mappings included. A
+    /// node that evaluates its inputs itself (supersampling) counts them.
+    std::vector<std::pair<std::string, double>> nodeSeconds;
     uint64_t samples = 0;      ///< texture evaluations (pixels × spp)
     int threads = 1;
     /// Per output; filled for integer outputs (the values before they were

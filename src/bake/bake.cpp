@@ -127,6 +127,7 @@ struct alignas(64) Worker {  // its own cache lines: no false sharing between th
     std::vector<double> sums;  ///< reference: per-pixel channel sums of a tile
     std::vector<ValueRange> ranges;  ///< per output
     double encodeSeconds = 0;
+    double geometrySeconds = 0;
 };
 
 /// The raster positions and pixel indices of samples [start, start + n) of
@@ -336,8 +337,10 @@ class TileBaker {
         const double footprint = opt_.reference ? 1.0 / std::sqrt(double(spp_)) : 1.0;
         for (size_t start = 0; start < total; start += kBatch) {
             const size_t n = std::min(kBatch, total - start);
+            const auto g0 = Clock::now();
             samplePositions(t, start, n, opt_.reference ? spp_ : 0, nx_, ny_, g_.scene.width, w);
             g_.scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, footprint, w.batch);
+            w.geometrySeconds += seconds(g0, Clock::now());
             g_.program->eval(w.batch, w.scratch);
             const auto e0 = Clock::now();
             for (size_t o = 0; o < g_.outputs.size(); ++o) {
@@ -473,12 +476,24 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
     threads = std::max(1, std::min<int>(threads, int(tiles.size())));
     const TileBaker baker(g, opt, win, images, layout);
     std::vector<Worker> workers(static_cast<size_t>(threads));
+    for (Worker& w : workers) w.scratch.timed = stats != nullptr;
     const auto t0 = Clock::now();
     runTiles(tiles, workers, baker, opt.onTile);
     if (stats) {
         stats->evalSeconds = seconds(t0, Clock::now());
         stats->encodeSeconds = 0;
-        for (auto& w : workers) stats->encodeSeconds += w.encodeSeconds;
+        stats->geometrySeconds = 0;
+        for (auto& w : workers) {
+            stats->encodeSeconds += w.encodeSeconds;
+            stats->geometrySeconds += w.geometrySeconds;
+        }
+        stats->nodeSeconds.clear();
+        for (size_t i = 0; i < g.program->stepCount(); ++i) {
+            if (g.program->step(i).node->isConstant()) continue;  // filled once, not per batch
+            double sum = 0;
+            for (auto& w : workers) sum += i < w.scratch.stepSeconds.size() ? w.scratch.stepSeconds[i] : 0.0;
+            stats->nodeSeconds.emplace_back(g.program->step(i).pointer, sum);
+        }
         stats->samples = uint64_t(win.width()) * win.height() * baker.spp();
         stats->threads = threads;
         stats->ranges.assign(images.size(), ValueRange{});

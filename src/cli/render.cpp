@@ -165,12 +165,16 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
                                                    ? double(clipped(i)) / double(std::max<uint64_t>(1, r.values))
                                                    : 0.0}});
     }
+    nlohmann::ordered_json nodesJson = nlohmann::ordered_json::object();
+    for (const auto& [node, secs] : stats.nodeSeconds) nodesJson[node] = secs;
     if (a.json) {
         nlohmann::ordered_json j = {{"graph", g.name()},
                                     {"isa", isaName()},
                                     {"load_s", secondsBetween(t0, t1)},
                                     {"evaluate_s", stats.evalSeconds},
                                     {"encode_thread_s", stats.encodeSeconds},
+                                    {"geometry_thread_s", stats.geometrySeconds},
+                                    {"nodes_thread_s", nodesJson},
                                     {"write_s", secondsBetween(t2, t3)},
                                     {"threads", stats.threads},
                                     {"samples", stats.samples},
@@ -190,6 +194,10 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
                 stats.evalSeconds, stats.threads, (unsigned long long)stats.samples,
                 stats.samples / std::max(stats.evalSeconds, 1e-9),
                 stats.evalSeconds * stats.threads * 1e9 / std::max<double>(1, stats.samples));
+    std::printf("  geometry %8.3f s  (thread-seconds: sample positions, rays, hits, differentials)\n",
+                stats.geometrySeconds);
+    for (const auto& [node, secs] : stats.nodeSeconds)
+        std::printf("  node    %9.3f s  %s\n", secs, node.c_str());
     std::printf("  encode  %9.3f s  (thread-seconds converting to the output dtype, inside evaluate)\n",
                 stats.encodeSeconds);
     std::printf("write     %9.3f s\n", secondsBetween(t2, t3));

@@ -1,5 +1,7 @@
 #include "core/program.h"
 
+#include <chrono>
+
 namespace texbake {
 
 ConstChannels EvalContext::in(Input i) const {
@@ -61,7 +63,14 @@ void Program::eval(const SampleBatch& batch, ProgramScratch& s) const {
         Channels out;
         out.count = node.channels();
         for (int c = 0; c < out.count; ++c) out.c[c] = s.slots[i].data() + c * s.capacity;
+        if (!s.timed) {
+            node.eval(ctx, batch, out);
+            continue;
+        }
+        if (s.stepSeconds.size() != steps_.size()) s.stepSeconds.assign(steps_.size(), 0.0);
+        const auto t0 = std::chrono::steady_clock::now();
         node.eval(ctx, batch, out);
+        s.stepSeconds[i] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     }
 }
 

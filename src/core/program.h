@@ -129,6 +129,11 @@ struct ProgramScratch {
     std::vector<std::pair<const Program*, std::unique_ptr<ProgramScratch>>> subs;
     /// EvalContext::workspace's objects, by type (the address of a per-type tag).
     std::vector<std::pair<const void*, std::shared_ptr<void>>> workspaces;
+    /// When set, Program::eval adds each step's wall time to stepSeconds (the
+    /// profile `render --stats` prints; a sub-program's time counts in the
+    /// step that runs it).
+    bool timed = false;
+    std::vector<double> stepSeconds;
 };
 
 template <typename T>
