@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -333,4 +334,46 @@ TEST_CASE("packed and layered outputs stitch back from tiles bit for bit, their 
         CHECK(stitched.values == whole.values);
         for (int c = 0; c < whole.spec.nchannels; ++c) CHECK(stitched.spec.channelformat(c) == whole.spec.channelformat(c));
     }
+}
+
+TEST_CASE("the 8-bit sRGB encode by thresholds gives the codes of the formula, at every threshold and across [0, 2]") {
+    // Expected: srgbEncode8Exact, round(clamp(srgbEncode(v), 0, 1) * 255)
+    // with the IEC 61966-2-1 curve. Every float of [0, 2] was compared once
+    // (2^30 + 1 values, no difference); here every 1009th bit pattern, the
+    // two floats each side of every code boundary, and the special values.
+    size_t compared = 0;
+    for (uint32_t b = 0; b <= 0x40000000u; b += 1009) {
+        float v;
+        std::memcpy(&v, &b, 4);
+        if (texbake::srgbEncode8(v) != texbake::srgbEncode8Exact(v)) FAIL_CHECK("differs at " << v);
+        ++compared;
+    }
+    int boundaries = 0;
+    for (uint32_t b = 1; b < 0x3f800000u;) {  // walk the boundaries: the first float of each code
+        float v;
+        std::memcpy(&v, &b, 4);
+        const int code = texbake::srgbEncode8Exact(v);
+        if (code == 255) break;
+        uint32_t lo = b, hi = 0x3f800001u;  // the next float whose code is higher
+        while (lo < hi) {
+            const uint32_t mid = lo + (hi - lo) / 2;
+            float m;
+            std::memcpy(&m, &mid, 4);
+            if (texbake::srgbEncode8Exact(m) > code) hi = mid;
+            else lo = mid + 1;
+        }
+        for (uint32_t d = lo - 2; d <= lo + 2; ++d) {
+            float m;
+            std::memcpy(&m, &d, 4);
+            CHECK(texbake::srgbEncode8(m) == texbake::srgbEncode8Exact(m));
+        }
+        ++boundaries;
+        b = lo;
+    }
+    CHECK(boundaries == 255);  // codes 1..255 each begin somewhere in (0, 1]
+    for (float v : {0.0f, -0.0f, -1.0f, 1.0f, 2.0f, 1e30f, INFINITY, -INFINITY, NAN})
+        CHECK(texbake::srgbEncode8(v) == texbake::srgbEncode8Exact(v));
+    CHECK(texbake::srgbEncode8Exact(1.0f) == 255);
+    CHECK(texbake::srgbEncode8Exact(0.0f) == 0);
+    MESSAGE(compared << " strided values and " << boundaries << " code boundaries compared");
 }

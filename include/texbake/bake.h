@@ -87,6 +87,11 @@ std::vector<BakedImage> bake(const CompiledGraph& graph, const BakeOptions& opti
 /// The sRGB transfer curve (IEC 61966-2-1), linear → encoded.
 float srgbEncode(float linear);
 float srgbDecode(float encoded);
+/// A linear value's 8-bit sRGB code as an 8-bit file stores it:
+/// round(clamp(srgbEncode(v), 0, 1) · 255), NaN as 0. srgbEncode8Exact
+/// computes it so; srgbEncode8 looks it up (same results, tested).
+uint8_t srgbEncode8Exact(float linear);
+uint8_t srgbEncode8(float linear);
 
 /// Writes `image` to `path` through a temporary in the same folder and a
 /// rename, so a failure never leaves a partial file or clobbers a good one.

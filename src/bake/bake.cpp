@@ -30,8 +30,11 @@ using io::dtypeBytes;
 template <DType D>
 inline void encodeAs(bool srgb, float v, uint8_t* dst) {
     if constexpr (D == DType::UInt8) {
+        if (srgb) {
+            *dst = srgbEncode8(v);
+            return;
+        }
         if (!(v == v)) v = 0;  // NaN
-        if (srgb) v = srgbEncode(v);
         float q = std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f;
         *dst = uint8_t(q);
     } else if constexpr (D == DType::UInt16) {
@@ -176,6 +179,51 @@ void stratumCounts(int spp, int& nx, int& ny) {
 float srgbEncode(float x) {
     if (!(x > 0.0031308f)) return x <= 0 ? (x == x ? 0.0f : x) : 12.92f * x;
     return 1.055f * std::pow(x, 1 / 2.4f) - 0.055f;
+}
+
+uint8_t srgbEncode8Exact(float v) {
+    if (!(v == v)) v = 0;  // NaN
+    const float q = std::clamp(srgbEncode(v), 0.0f, 1.0f) * 255.0f + 0.5f;
+    return uint8_t(q);
+}
+
+namespace {
+
+/// t[k] (k = 1..255): the least float v > 0 whose 8-bit sRGB code is at
+/// least k, found by bisecting the bit patterns of the positive floats (in
+/// the same order as their values); t[0] = 0.
+struct Srgb8Thresholds {
+    float t[256];
+    Srgb8Thresholds() {
+        t[0] = 0;
+        for (int k = 1; k < 256; ++k) {
+            uint32_t lo = 1, hi = 0x7f800000u;  // the least positive float, +inf
+            while (lo < hi) {
+                const uint32_t mid = lo + (hi - lo) / 2;
+                float v;
+                std::memcpy(&v, &mid, 4);
+                if (srgbEncode8Exact(v) >= k) hi = mid;
+                else lo = mid + 1;
+            }
+            std::memcpy(&t[k], &lo, 4);
+        }
+    }
+};
+
+}  // namespace
+
+uint8_t srgbEncode8(float v) {
+    // The code is a non-decreasing step function of v (the curve and the
+    // rounding both are; tests/test_outputs.cpp compares it with
+    // srgbEncode8Exact over every float of [0, 1] at a stride, and at each
+    // threshold and its neighbours), so it is the number of thresholds at
+    // or below v: eight comparisons instead of a pow.
+    static const Srgb8Thresholds table;
+    if (!(v > 0)) return 0;  // 0, negative, NaN
+    size_t i = 0;
+    for (size_t step = 128; step; step >>= 1)
+        if (table.t[i + step] <= v) i += step;
+    return uint8_t(i);
 }
 
 float srgbDecode(float x) {
