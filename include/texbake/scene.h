@@ -28,8 +28,6 @@ struct Surface {
 
     /// p(u, v), n, dpdu, dpdv in closed form (docs/format.md's table).
     SurfacePoint at(double u, double v) const;
-    /// Nearest hit of the ray o + t·d, t > 0: fills (u, v). False on a miss.
-    bool intersect(const Vec3& o, const Vec3& d, double& u, double& v) const;
 };
 
 struct Camera {
@@ -53,8 +51,5 @@ struct Scene {
     void generateAtUV(double u, double v, SampleBatch& batch) const;
 };
 
-/// Solves [dpdu dpdv]·(du, dv) = dp in the least-squares sense (pbrt-v4's
-/// approach): results clamped to ±1e8, non-finite results become 0.
-void leastSquaresUV(const Vec3& dpdu, const Vec3& dpdv, const Vec3& dp, double& du, double& dv);
 
 }  // namespace texbake

@@ -22,11 +22,6 @@ void store(Vec3Array<float>& a, size_t i, const Vec3& v) {
     a.z[i] = float(v.z);
 }
 
-double wrapPhi(double x, double y) {
-    double phi = std::atan2(y, x);
-    return phi < 0 ? phi + 2 * kPi : phi;
-}
-
 }  // namespace
 
 void SampleBatch::resize(size_t count) {
@@ -83,78 +78,6 @@ SurfacePoint Surface::at(double u, double v) const {
         }
     }
     return s;
-}
-
-bool Surface::intersect(const Vec3& o, const Vec3& d, double& u, double& v) const {
-    switch (shape) {
-        case Shape::Plane: {
-            if (d.z == 0) return false;
-            double t = -o.z / d.z;
-            if (!(t > 0) || !std::isfinite(t)) return false;
-            Vec3 p = o + d * t;
-            if (!isFinite(p)) return false;
-            u = p.x;
-            v = p.y;
-            return true;
-        }
-        case Shape::Sphere: {
-            // |o + t d|² = r²; the numerically stable form of the quadratic roots.
-            double a = dot(d, d), b = 2 * dot(o, d), c = dot(o, o) - radius * radius;
-            double disc = b * b - 4 * a * c;
-            if (!(disc >= 0) || a == 0) return false;
-            double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
-            double t0 = q / a, t1 = c / q;
-            if (t0 > t1) std::swap(t0, t1);
-            double t = t0 > 0 ? t0 : t1;
-            if (!(t > 0) || !std::isfinite(t)) return false;
-            Vec3 p = o + d * t;
-            u = wrapPhi(p.x, p.y) / (2 * kPi);
-            double theta = std::acos(std::clamp(p.z / radius, -1.0, 1.0));
-            v = 1 - theta / kPi;
-            return true;
-        }
-        case Shape::Cylinder: {
-            double a = d.x * d.x + d.y * d.y, b = 2 * (o.x * d.x + o.y * d.y),
-                   c = o.x * o.x + o.y * o.y - radius * radius;
-            double disc = b * b - 4 * a * c;
-            if (!(disc >= 0) || a == 0) return false;
-            double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
-            double ts[2] = {q / a, q != 0 ? c / q : q / a};
-            if (ts[0] > ts[1]) std::swap(ts[0], ts[1]);
-            for (double t : ts) {
-                if (!(t > 0) || !std::isfinite(t)) continue;
-                Vec3 p = o + d * t;
-                if (p.z < std::min(zmin, zmax) || p.z > std::max(zmin, zmax)) continue;
-                u = wrapPhi(p.x, p.y) / (2 * kPi);
-                v = zmax != zmin ? (p.z - zmin) / (zmax - zmin) : 0;
-                return true;
-            }
-            return false;
-        }
-    }
-    return false;
-}
-
-void leastSquaresUV(const Vec3& dpdu, const Vec3& dpdv, const Vec3& dp, double& du, double& dv) {
-    double a = dot(dpdu, dpdu), b = dot(dpdu, dpdv), c = dot(dpdv, dpdv);
-    double ru = dot(dpdu, dp), rv = dot(dpdv, dp);
-    double det = a * c - b * b;
-    if (std::isfinite(det) && det > 1e-12 * a * c && det > 0) {
-        du = (c * ru - b * rv) / det;
-        dv = (a * rv - b * ru) / det;
-    } else if (a >= c && a > 0) {
-        // Degenerate (a pole, or parallel partials): solve along the longer one.
-        du = ru / a;
-        dv = 0;
-    } else if (c > 0) {
-        du = 0;
-        dv = rv / c;
-    } else {
-        du = dv = 0;
-    }
-    auto clean = [](double x) { return std::isfinite(x) ? std::clamp(x, -1e8, 1e8) : 0.0; };
-    du = clean(du);
-    dv = clean(dv);
 }
 
 namespace {
