@@ -133,7 +133,8 @@ TEST_CASE("the octave kernels equal pbrt's FBm summed from scalar noise, on ever
             const NoiseKernels* k = noiseKernelsFor(isa);
             if (!k) continue;
             std::vector<float> out(n);
-            k->octaves(job, scale, job.lacunarity(), x.data(), y.data(), z.data(), count.data(), out.data(), n);
+            k->octaves(job, scale, job.lacunarity(), x.data(), y.data(), z.data(), nullptr, count.data(),
+                       out.data(), n);
             INFO(isa << (turbulence ? " turbulence" : " fbm"));
             double worst = 0;
             for (size_t i = 0; i < n; ++i) worst = std::max(worst, std::abs(out[i] - expected[i]));
@@ -142,6 +143,20 @@ TEST_CASE("the octave kernels equal pbrt's FBm summed from scalar noise, on ever
                 first = out;
             else
                 CHECK(std::memcmp(out.data(), first.data(), n * sizeof(float)) == 0);
+            // The same points as M·q with q = M⁻¹·p for a diagonal M with
+            // power-of-two entries (exact both ways): the fused affine path
+            // must give the same bits.
+            const double affine[12] = {2, 0, 0, 0, 0, 0.25, 0, 0, 0, 0, -4, 0};
+            std::vector<double> qx(n), qy(n), qz(n);
+            for (size_t i = 0; i < n; ++i) {
+                qx[i] = x[i] / 2;
+                qy[i] = y[i] * 4;
+                qz[i] = z[i] / -4;
+            }
+            std::vector<float> fused(n);
+            k->octaves(job, scale, job.lacunarity(), qx.data(), qy.data(), qz.data(), affine, count.data(),
+                       fused.data(), n);
+            CHECK(std::memcmp(out.data(), fused.data(), n * sizeof(float)) == 0);
         }
     }
 }

@@ -7,6 +7,7 @@
 
 #include "helpers.h"
 #include "core/program.h"
+#include "mappings/mapping.h"
 #include "noise/fbm.h"
 #include "noise/noise.h"
 
@@ -137,6 +138,75 @@ TEST_CASE("the octave count follows the filter width: all at zero, pbrt's count 
     double direct = 0;
     for (int i = 0; i < 8; ++i) direct += std::pow(0.5, i) * noise(noiseLattice(0, NoiseVariant::Perlin), 0.37 * std::pow(1.99, i), 1.91 * std::pow(1.99, i), 2.53 * std::pow(1.99, i));
     CHECK(all == doctest::Approx(direct).epsilon(1e-5));
+}
+
+// The fused path (octaveSumAffine: the solid mapping applied inside the
+// octave kernel) must be a pure re-ordering of work: its expected values are
+// the unfused path's own, the mapping's map3D arrays summed by octaveSum, to
+// the bit, on points and footprints chosen to reach every branch (huge,
+// negative, non-finite coordinates; zero, huge and NaN differentials).
+TEST_CASE("a solid mapping fused into the octave sum gives the bits of its map3D arrays summed") {
+    const char* transforms[] = {
+        "[]",
+        R"([{"scale": 4}, {"translate": [0, 0, 0.37]}])",
+        R"([{"scale": [2, -3, 0.5]}, {"rotate": {"angle": 33, "axis": [1, 2, 3]}}, {"translate": [1e6, -7, 0]}])",
+        R"([{"matrix": [1e200, 0, 0, 0, 0, 1e-200, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]}])",
+    };
+    std::mt19937_64 rng(17);
+    std::uniform_real_distribution<double> pos(-50, 50);
+    std::uniform_real_distribution<float> diff(-0.3f, 0.3f);
+    const size_t n = 333;  // not a multiple of the kernels' chunk
+    SampleBatch b;
+    b.resize(n);
+    const double inf = std::numeric_limits<double>::infinity(), nan = std::nan("");
+    const double hardP[] = {0, -0.0, 1e17, -3e15, inf, -inf, nan, 255.999999, -1e-300};
+    const float hardD[] = {0, 1e30f, -1e-30f, std::nanf(""), std::numeric_limits<float>::infinity(), 1e-3f};
+    for (size_t i = 0; i < n; ++i) {
+        b.p.x[i] = i % 7 == 3 ? hardP[i % 9] : pos(rng);
+        b.p.y[i] = i % 11 == 5 ? hardP[(i / 11) % 9] : pos(rng);
+        b.p.z[i] = pos(rng);
+        for (Vec3Array<float>* d : {&b.dpdx, &b.dpdy}) {
+            d->x[i] = i % 13 == 2 ? hardD[i % 6] : diff(rng);
+            d->y[i] = diff(rng) * float(i % 5);
+            d->z[i] = i % 17 == 1 ? hardD[(i / 17) % 6] : diff(rng) * 0.01f;
+        }
+    }
+    int compared = 0;
+    for (const char* t : transforms) {
+        std::string g = R"({"version": 1, "nodes": {"m": {"type": "mapping", "kind": "solid", "transform": )" +
+                        std::string(t) + R"(}, "f": {"type": "fbm", "mapping": "m"}}, "outputs": [{"node": "f", "file": "f.exr"}]})";
+        auto cg = compile(testing::graphFromText(g));
+        REQUIRE(cg->mappings.size() == 1);
+        const Mapping& m = *cg->mappings[0].mapping;
+        REQUIRE(m.affine3D() != nullptr);
+        TexCoord3D tc;
+        m.map3D(b, tc);
+        for (NoiseVariant variant : {NoiseVariant::Perlin, NoiseVariant::Pbrt})
+            for (int flags = 0; flags < 8; ++flags) {
+                OctaveSettings s;
+                s.lattice = &noiseLattice(3, variant);
+                s.clamp = flags & 1;
+                s.turbulence = flags & 2;
+                if (flags & 4) s.period = {8, 16, 4};
+                s.maxOctaves = 1 + flags % 8;
+                for (double scale : {1.0, 0.1}) {
+                    std::vector<float> unfused(n), fused(n);
+                    OctaveScratch w;
+                    octaveSum(s, tc, scale, unfused.data(), n, w);
+                    octaveSumAffine(s, *m.affine3D(), b, scale, fused.data(), w);
+                    INFO(t << " flags " << flags << " scale " << scale);
+                    CHECK(std::memcmp(unfused.data(), fused.data(), n * sizeof(float)) == 0);
+                    ++compared;
+                }
+            }
+    }
+    CHECK(compared == 4 * 2 * 8 * 2);
+    // Only the solid mapping claims to be affine in 3D.
+    for (const char* kind : {"uv", "spherical", "cylindrical", "planar"}) {
+        auto cg = compile(testing::graphFromText(R"({"version": 1, "nodes": {"m": {"type": "mapping", "kind": ")" +
+                                                 std::string(kind) + R"("}, "f": {"type": "uv", "mapping": "m"}}, "outputs": [{"node": "f", "file": "f.exr"}]})"));
+        CHECK(cg->mappings[0].mapping->affine3D() == nullptr);
+    }
 }
 
 TEST_CASE("turbulence is continuous as the filter width crosses a whole octave count") {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/sample_batch.h"
+#include "texbake/vecmath.h"
 
 namespace texbake {
 
@@ -20,6 +21,10 @@ class Mapping {
     /// whatever their size (uv, planar, solid); the spherical and
     /// cylindrical mappings clamp theirs to one period, so they are not.
     virtual bool differentialsLinear() const { return true; }
+    /// A 3D mapping that is p ↦ M·p with differentials M·dp (each component
+    /// through finiteOr0) returns M, so a consumer can apply it on the fly
+    /// instead of reading map3D's arrays; null for every other mapping.
+    virtual const Transform* affine3D() const { return nullptr; }
 };
 
 }  // namespace texbake

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/finite.h"
 #include "graph/builder.h"
 #include "mappings/mapping.h"
 
@@ -16,13 +17,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kInvPi = 1 / kPi, kInv2Pi = 1 / (2 * kPi);
-
-// Also 0 where the double is finite but beyond float's range (found by the
-// fuzzer: a camera 1e103 away made s infinite).
-float finiteOr0(double x) {
-    float f = float(x);
-    return std::abs(f) <= 3.40282347e38f ? f : 0.0f;  // = isfinite(f), written so loops vectorise
-}
 
 class UVMapping final : public Mapping {
   public:
@@ -174,6 +168,7 @@ class SolidMapping final : public Mapping {
   public:
     explicit SolidMapping(Transform t) : textureFromSurface_(t) {}
     bool is3D() const override { return true; }
+    const Transform* affine3D() const override { return &textureFromSurface_; }
     void map3D(const SampleBatch& b, TexCoord3D& tc) const override {
         tc.resize(b.n);
         // applyTransform, one array at a time (a local copy of the matrix and

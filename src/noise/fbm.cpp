@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/finite.h"
 #include "noise/kernels.h"
 
 namespace texbake {
@@ -34,8 +35,25 @@ void octaveSum(const OctaveSettings& s, const TexCoord3D& tc, double scale, floa
     for (size_t i = 0; i < n; ++i) {
         w.n[i] = octavesAt(s, tc, i, sc2);
     }
-    noiseKernels().octaves(s, scale, s.lacunarity(), tc.p.x.data(), tc.p.y.data(), tc.p.z.data(), w.n.data(), out,
-                           n);
+    noiseKernels().octaves(s, scale, s.lacunarity(), tc.p.x.data(), tc.p.y.data(), tc.p.z.data(), nullptr,
+                           w.n.data(), out, n);
+}
+
+void octaveSumAffine(const OctaveSettings& s, const Transform& m, const SampleBatch& b, double scale, float* out,
+                     OctaveScratch& w) {
+    const size_t n = b.n;
+    w.n.resize(n);
+    const float sc2 = float(scale * scale);
+    // octavesAt over SolidMapping::map3D's differentials, computed in place.
+    auto length2 = [&](const Vec3Array<float>& d, size_t i) {
+        Vec3 v = m.applyVector({d.x[i], d.y[i], d.z[i]});
+        float x = finiteOr0(v.x), y = finiteOr0(v.y), z = finiteOr0(v.z);
+        return (x * x + y * y + z * z) * sc2;
+    };
+    for (size_t i = 0; i < n; ++i)
+        w.n[i] = s.clamp ? octaveCount(length2(b.dpdx, i), length2(b.dpdy, i), s.maxOctaves) : float(s.maxOctaves);
+    noiseKernels().octaves(s, scale, s.lacunarity(), b.p.x.data(), b.p.y.data(), b.p.z.data(), m.m.data(),
+                           w.n.data(), out, n);
 }
 
 void octaveSumGradient(const OctaveSettings& s, const TexCoord3D& tc, double scale, const TexCoord3D& along,
@@ -91,7 +109,8 @@ void fbm(const NoiseLattice& lattice, const double* x, const double* y, const do
     float count[kRun];
     std::fill(count, count + kRun, float(octaves));
     for (size_t k = 0; k < n; k += kRun)
-        noiseKernels().octaves(s, 1.0, lacunarity, x + k, y + k, z + k, count, out + k, std::min(kRun, n - k));
+        noiseKernels().octaves(s, 1.0, lacunarity, x + k, y + k, z + k, nullptr, count, out + k,
+                               std::min(kRun, n - k));
 }
 
 }  // namespace texbake

@@ -8,6 +8,7 @@
 
 #include "noise/noise.h"
 #include "core/sample_batch.h"
+#include "texbake/vecmath.h"
 
 namespace texbake {
 
@@ -31,6 +32,13 @@ struct OctaveScratch {
 /// scale·dpdx[i], scale·dpdy[i] (pbrt's FBm/Turbulence, with turbulence's
 /// double-counted octave fixed).
 void octaveSum(const OctaveSettings& s, const TexCoord3D& tc, double scale, float* out, size_t n, OctaveScratch& w);
+
+/// octaveSum over the points M·p[i] with footprints M·dpdx[i], M·dpdy[i] of
+/// the batch's own geometry: a solid mapping fused into the sum, giving to
+/// the bit what octaveSum gives over that mapping's map3D output, without
+/// writing and re-reading its six arrays.
+void octaveSumAffine(const OctaveSettings& s, const Transform& m, const SampleBatch& b, double scale, float* out,
+                     OctaveScratch& w);
 
 /// The exact derivatives of octaveSum's result along the surface: with
 /// `along.dpdx` = ∂p/∂u and `along.dpdy` = ∂p/∂v (texture space), ddu[i] =

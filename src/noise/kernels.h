@@ -22,8 +22,12 @@ struct NoiseKernels {
     /// noise(λₖ·p[i]) (|noise| for turbulence), λₖ = scale·lacunarityᵏ, the
     /// period doubling each octave; count[i] is the sample's (fractional)
     /// octave count, at most s.maxOctaves. s.clamp is the caller's business.
+    /// With `affine` (12 doubles, the rows of a 3×4 matrix M) the points are
+    /// M·(x, y, z, 1), computed a chunk at a time as Transform::applyPoint
+    /// computes it (the same operations, so the same bits) instead of by the
+    /// caller into arrays: a solid mapping fused into the kernel.
     void (*octaves)(const OctaveSettings& s, double scale, double lacunarity, const double* x, const double* y,
-                    const double* z, const float* count, float* out, size_t n);
+                    const double* z, const double* affine, const float* count, float* out, size_t n);
 };
 
 /// The kernels for the best instruction set this CPU has (or TEXBAKE_ISA).

@@ -132,10 +132,24 @@ inline float smoothStep(float a, float b, float x) {
 
 /// pbrt's FBm and Turbulence, every octave of one chunk before the next chunk.
 void octaveSums(const OctaveSettings& j, double scale, double lacunarity, const double* x, const double* y,
-                const double* z, const float* count, float* out, size_t n) {
+                const double* z, const double* affine, const float* count, float* out, size_t n) {
     alignas(64) float v[kChunk];
+    alignas(64) double qx[kChunk], qy[kChunk], qz[kChunk];
     for (size_t base = 0; base < n; base += kChunk) {
         const size_t m = std::min(kChunk, n - base);
+        const double *px = x + base, *py = y + base, *pz = z + base;
+        if (affine) {
+            const double* a = affine;
+            // Transform::applyPoint, term by term in its order.
+            for (size_t i = 0; i < m; ++i) {
+                qx[i] = a[0] * px[i] + a[1] * py[i] + a[2] * pz[i] + a[3];
+                qy[i] = a[4] * px[i] + a[5] * py[i] + a[6] * pz[i] + a[7];
+                qz[i] = a[8] * px[i] + a[9] * py[i] + a[10] * pz[i] + a[11];
+            }
+            px = qx;
+            py = qy;
+            pz = qz;
+        }
         const float* nk = count + base;
         float* o = out + base;
         int needed = 0;
@@ -148,7 +162,7 @@ void octaveSums(const OctaveSettings& j, double scale, double lacunarity, const 
         NoisePeriod per = j.period;
         for (int k = 0; k < j.maxOctaves; ++k) {
             if (k < needed)
-                octave(*j.lattice, x + base, y + base, z + base, lambda, m, per, v);
+                octave(*j.lattice, px, py, pz, lambda, m, per, v);
             else
                 std::fill(v, v + m, 0.0f);
             for (size_t i = 0; i < m; ++i) {

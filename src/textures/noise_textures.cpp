@@ -29,6 +29,17 @@ class OctaveNode : public TextureNode {
     OctaveNode(std::shared_ptr<const Mapping> m, OctaveSettings s) : mapping_(std::move(m)), s_(s) {}
 
   protected:
+    /// out = octaveSum(s, mapping(b), scale): a solid mapping fused into the
+    /// sum (the same bits, no coordinate arrays), any other through map3D.
+    void mappedOctaveSum(EvalContext& ctx, const OctaveSettings& s, const SampleBatch& b, double scale,
+                         float* out) const {
+        OctaveScratch& w = ctx.workspace<OctaveScratch>();
+        if (const Transform* m = mapping_->affine3D()) return octaveSumAffine(s, *m, b, scale, out, w);
+        Pool<TexCoord3D>::Lease tc(ctx.coords3D());
+        mapping_->map3D(b, *tc);
+        octaveSum(s, *tc, scale, out, b.n, w);
+    }
+
     std::shared_ptr<const Mapping> mapping_;
     OctaveSettings s_;
 };
@@ -38,10 +49,7 @@ class FBmNode final : public OctaveNode {
   public:
     using OctaveNode::OctaveNode;
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
-        Pool<TexCoord3D>::Lease tc(ctx.coords3D());
-        mapping_->map3D(b, *tc);
-        OctaveScratch& w = ctx.workspace<OctaveScratch>();
-        octaveSum(s_, *tc, 1.0, out.c[0], b.n, w);
+        mappedOctaveSum(ctx, s_, b, 1.0, out.c[0]);
     }
     bool hasSurfaceGradient(const Program&) const override { return mapping_->differentialsLinear(); }
     void evalSurfaceGradient(EvalContext& ctx, const Program&, const SampleBatch& b, float* value, float* ddu,
@@ -72,13 +80,18 @@ class WindyNode final : public OctaveNode {
         s_.maxOctaves = 6;
     }
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
-        Pool<TexCoord3D>::Lease tc(ctx.coords3D());
-        mapping_->map3D(b, *tc);
         Pool<std::vector<float>>::Lease strength(ctx.floats());
         strength->resize(b.n);
-        OctaveScratch& w = ctx.workspace<OctaveScratch>();
-        octaveSum(wind_, *tc, 0.1, strength->data(), b.n, w);
-        octaveSum(s_, *tc, 1.0, out.c[0], b.n, w);
+        if (mapping_->affine3D()) {
+            mappedOctaveSum(ctx, wind_, b, 0.1, strength->data());
+            mappedOctaveSum(ctx, s_, b, 1.0, out.c[0]);
+        } else {  // one map3D for both sums
+            Pool<TexCoord3D>::Lease tc(ctx.coords3D());
+            mapping_->map3D(b, *tc);
+            OctaveScratch& w = ctx.workspace<OctaveScratch>();
+            octaveSum(wind_, *tc, 0.1, strength->data(), b.n, w);
+            octaveSum(s_, *tc, 1.0, out.c[0], b.n, w);
+        }
         for (size_t i = 0; i < b.n; ++i) out.c[0][i] *= std::abs((*strength)[i]);
     }
 
