@@ -26,12 +26,70 @@ double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::d
 
 using io::dtypeBytes;
 
-/// Converts one float to the output dtype D and stores it.
+/// The 8-bit sRGB code as a table lookup. t[k] (k = 1..255) is the least
+/// float v > 0 whose code is at least k, found by bisecting the bit patterns
+/// of the positive floats (in the same order as their values) against
+/// srgbEncode8Exact; t[0] = 0, t[256] = +inf. The code is a non-decreasing
+/// step function of v (the curve and the rounding both are), so it is the
+/// number of thresholds at or below v. To find that number without a search,
+/// the floats of [2^-13, 1) are cut into buckets of 2^14 consecutive bit
+/// patterns (512 per binade) and base[b] is the code at bucket b's first
+/// float; a bucket holds at most a threshold or so (at most ~0.11 codes per
+/// bucket, near 1), and encode steps over any it holds.
+struct Srgb8Table {
+    static constexpr uint32_t kLow = 0x39000000u;  // 2^-13: every code below is 0 (t[1] ≈ 1.5e-4)
+    static constexpr uint32_t kOne = 0x3f800000u;  // 1.0f: code 255 from here on
+    static constexpr int kShift = 14;
+    float t[257];
+    uint8_t base[(kOne - kLow) >> kShift];
+
+    Srgb8Table() {
+        t[0] = 0;
+        for (int k = 1; k < 256; ++k) {
+            uint32_t lo = 1, hi = 0x7f800000u;  // the least positive float, +inf
+            while (lo < hi) {
+                const uint32_t mid = lo + (hi - lo) / 2;
+                if (srgbEncode8Exact(floatOf(mid)) >= k) hi = mid;
+                else lo = mid + 1;
+            }
+            t[k] = floatOf(lo);
+        }
+        t[256] = INFINITY;
+        for (uint32_t b = 0; b < sizeof(base); ++b) {
+            const float v = floatOf(kLow + (b << kShift));
+            int code = 0;
+            while (t[code + 1] <= v) ++code;
+            base[b] = uint8_t(code);
+        }
+    }
+    static float floatOf(uint32_t bits) {
+        float v;
+        std::memcpy(&v, &bits, 4);
+        return v;
+    }
+    uint8_t encode(float v) const {
+        if (!(v >= floatOf(kLow))) return 0;  // below t[1], negative, NaN
+        if (!(v < 1.0f)) return 255;          // t[255] < 1, +inf
+        uint32_t bits;
+        std::memcpy(&bits, &v, 4);
+        int code = base[(bits - kLow) >> kShift];
+        while (t[code + 1] <= v) ++code;
+        return uint8_t(code);
+    }
+};
+
+const Srgb8Table& srgb8Table() {
+    static const Srgb8Table table;
+    return table;
+}
+
+/// Converts one float to the output dtype D and stores it (8-bit sRGB codes
+/// by the table).
 template <DType D>
-inline void encodeAs(bool srgb, float v, uint8_t* dst) {
+inline void encodeAs(bool srgb, float v, uint8_t* dst, const Srgb8Table& srgb8) {
     if constexpr (D == DType::UInt8) {
         if (srgb) {
-            *dst = srgbEncode8(v);
+            *dst = srgb8.encode(v);
             return;
         }
         if (!(v == v)) v = 0;  // NaN
@@ -63,22 +121,39 @@ struct Gathered {
     int count = 0;
 };
 
+/// One channel of a run: n values from x (bg where the ray missed), each
+/// stored `stride` bytes after the last. SRGB and HALF are template
+/// parameters so that the loop has no branch left but the hit select.
+template <DType D, bool SRGB, bool HALF>
+void encodeChannel(const float* x, float bg, const uint8_t* hit, size_t n, uint8_t* dst, size_t stride,
+                   const Srgb8Table& srgb8) {
+    for (size_t i = 0; i < n; ++i, dst += stride) {
+        const float v = hit[i] ? x[i] : bg;
+        if constexpr (HALF)  // the value the file's half channel will hold
+            encodeAs<D>(false, float(Imath::half(SRGB ? srgbEncode(v) : v)), dst, srgb8);
+        else
+            encodeAs<D>(SRGB, v, dst, srgb8);
+    }
+}
+
 /// Stores n consecutive pixels of one row: channel values from sample i0
-/// on, the background where the camera ray missed.
+/// on, the background where the camera ray missed; channel by channel.
 template <DType D>
 void encodeRun(const Gathered& out, size_t i0, size_t n, const uint8_t* hit, uint8_t* dst) {
     constexpr size_t bpv = dtypeBytes(D);
-    for (size_t i = i0; i < i0 + n; ++i)
-        for (int c = 0; c < out.count; ++c, dst += bpv) {
-            const float v = hit[i] ? out.c[c][i] : out.bg[c];
-            if constexpr (D == DType::Float) {
-                if (out.half[c]) {  // the value the file's half channel will hold
-                    encodeAs<D>(false, float(Imath::half(out.srgb[c] ? srgbEncode(v) : v)), dst);
-                    continue;
-                }
-            }
-            encodeAs<D>(out.srgb[c], v, dst);
-        }
+    const size_t stride = size_t(out.count) * bpv;
+    const Srgb8Table& srgb8 = srgb8Table();
+    for (int c = 0; c < out.count; ++c) {
+        const float* x = out.c[c] + i0;
+        uint8_t* d = dst + size_t(c) * bpv;
+        const bool half = D == DType::Float && out.half[c];
+        if (half)
+            out.srgb[c] ? encodeChannel<D, true, true>(x, out.bg[c], hit + i0, n, d, stride, srgb8)
+                        : encodeChannel<D, false, true>(x, out.bg[c], hit + i0, n, d, stride, srgb8);
+        else
+            out.srgb[c] ? encodeChannel<D, true, false>(x, out.bg[c], hit + i0, n, d, stride, srgb8)
+                        : encodeChannel<D, false, false>(x, out.bg[c], hit + i0, n, d, stride, srgb8);
+    }
 }
 
 /// The range of n pixels' values about to be stored (the same values as
@@ -187,44 +262,7 @@ uint8_t srgbEncode8Exact(float v) {
     return uint8_t(q);
 }
 
-namespace {
-
-/// t[k] (k = 1..255): the least float v > 0 whose 8-bit sRGB code is at
-/// least k, found by bisecting the bit patterns of the positive floats (in
-/// the same order as their values); t[0] = 0.
-struct Srgb8Thresholds {
-    float t[256];
-    Srgb8Thresholds() {
-        t[0] = 0;
-        for (int k = 1; k < 256; ++k) {
-            uint32_t lo = 1, hi = 0x7f800000u;  // the least positive float, +inf
-            while (lo < hi) {
-                const uint32_t mid = lo + (hi - lo) / 2;
-                float v;
-                std::memcpy(&v, &mid, 4);
-                if (srgbEncode8Exact(v) >= k) hi = mid;
-                else lo = mid + 1;
-            }
-            std::memcpy(&t[k], &lo, 4);
-        }
-    }
-};
-
-}  // namespace
-
-uint8_t srgbEncode8(float v) {
-    // The code is a non-decreasing step function of v (the curve and the
-    // rounding both are; tests/test_outputs.cpp compares it with
-    // srgbEncode8Exact over every float of [0, 1] at a stride, and at each
-    // threshold and its neighbours), so it is the number of thresholds at
-    // or below v: eight comparisons instead of a pow.
-    static const Srgb8Thresholds table;
-    if (!(v > 0)) return 0;  // 0, negative, NaN
-    size_t i = 0;
-    for (size_t step = 128; step; step >>= 1)
-        if (table.t[i + step] <= v) i += step;
-    return uint8_t(i);
-}
+uint8_t srgbEncode8(float v) { return srgb8Table().encode(v); }
 
 float srgbDecode(float x) {
     if (x <= 0.04045f) return x / 12.92f;
