@@ -316,13 +316,18 @@ TEST_CASE("the camera loops give the bits of the per-sample formulation, on ever
                         kern->run(texbake::CameraFrame(*scene.camera, scene.width, scene.height), scene.surface,
                                   rx.data() + start, ry.data() + start, pix.data() + start, n, footprint, got);
                         ++kernelRuns;
+                    } else if (kern && s.shape == texbake::Shape::Plane) {  // the bake grid's own loop
+                        got.resize(n);
+                        kern->grid(rx.data() + start, ry.data() + start, pix.data() + start, n, footprint,
+                                   scene.width, scene.height, got);
+                        ++kernelRuns;
                     } else {
                         continue;
                     }
                     for (size_t i = 0; i < n; ++i) {
                         const std::string d = firstDifference(got, want, i);
                         if (!d.empty()) {
-                            FAIL_CHECK(isa << ", setup " << k << ", sample " << start + i << ": " << d << " differs");
+                            FAIL_CHECK(std::string(isa) << ", setup " << k << ", sample " << start + i << ": " << d << " differs");
                             break;
                         }
                     }

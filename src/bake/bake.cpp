@@ -218,15 +218,20 @@ void samplePositions(const Tile& t, size_t start, size_t n, int spp, int nx, int
     w.ry.resize(n);
     w.pixel.resize(n);
     if (spp == 0) {
+        // Pixel centres, a row's run at a time (plain loops that vectorise).
         int x = t.x0 + int(start % tw), y = t.y0 + int(start / tw);
-        for (size_t i = 0; i < n; ++i) {
-            w.pixel[i] = uint32_t(size_t(y) * width + x);
-            w.rx[i] = x + 0.5;
-            w.ry[i] = y + 0.5;
-            if (++x == t.x1) {
-                x = t.x0;
-                ++y;
+        uint32_t* __restrict pixel = w.pixel.data();
+        double *__restrict rx = w.rx.data(), *__restrict ry = w.ry.data();
+        for (size_t i = 0; i < n; x = t.x0, ++y) {
+            const size_t run = std::min(n - i, size_t(t.x1 - x));
+            const uint32_t first = uint32_t(size_t(y) * width + x);
+            const double cy = y + 0.5;
+            for (size_t k = 0; k < run; ++k) {
+                pixel[i + k] = first + uint32_t(k);
+                rx[i + k] = double(x + int(k)) + 0.5;
+                ry[i + k] = cy;
             }
+            i += run;
         }
         return;
     }

@@ -35,6 +35,10 @@ struct CameraKernels {
     /// step of `footprint` pixels.
     void (*run)(const CameraFrame& c, const Surface& s, const double* rx, const double* ry, const uint32_t* pixel,
                 size_t n, double footprint, SampleBatch& b);
+    /// The same without a camera on the plane z = 0: the bake grid, raster
+    /// (rx, ry) of a W × H image at (u, v) = (rx/W, 1 − ry/H).
+    void (*grid)(const double* rx, const double* ry, const uint32_t* pixel, size_t n, double footprint, double W,
+                 double H, SampleBatch& b);
 };
 
 /// The kernels of the instruction set the noise kernels use (TEXBAKE_ISA or

@@ -258,9 +258,48 @@ void run(const CameraFrame& c, const Surface& s, const double* rx, const double*
     }
 }
 
+/// The bake grid on the plane z = 0 (no camera): Surface::at(u, v) =
+/// (u, v, 0) with its constant partials, u = rx/W and v = 1 − ry/H.
+void grid(const double* rx, const double* ry, const uint32_t* pixel, size_t n, double footprint, double W, double H,
+          SampleBatch& b) {
+    const double du = footprint / W, dv = -footprint / H;
+    const float dudx = float(du), dvdy = float(dv), zx = float(0.0 * du), zy = float(0.0 * dv);  // −0 as dpdv·dvdy gives
+    for (size_t o = 0; o < n; o += kChunk) {
+        const size_t m = std::min(kChunk, n - o);
+        double u[kChunk], v[kChunk];
+        for (size_t i = 0; i < m; ++i) {
+            u[i] = rx[o + i] / W;
+            v[i] = 1 - ry[o + i] / H;
+        }
+        std::copy_n(pixel + o, m, b.pixel.data() + o);
+        std::fill_n(b.hit.data() + o, m, uint8_t(1));
+        std::copy_n(u, m, b.p.x.data() + o);
+        std::copy_n(v, m, b.p.y.data() + o);
+        std::fill_n(b.p.z.data() + o, m, 0.0);
+        std::copy_n(u, m, b.u.data() + o);
+        std::copy_n(v, m, b.v.data() + o);
+    }
+    auto fill3 = [n](Vec3Array<float>& a, float x, float y, float z) {
+        std::fill_n(a.x.data(), n, x);
+        std::fill_n(a.y.data(), n, y);
+        std::fill_n(a.z.data(), n, z);
+    };
+    fill3(b.nrm, 0, 0, 1);
+    fill3(b.dpdu, 1, 0, 0);
+    fill3(b.dpdv, 0, 1, 0);
+    fill3(b.dndu, 0, 0, 0);
+    fill3(b.dndv, 0, 0, 0);
+    fill3(b.dpdx, dudx, zx, zx);
+    fill3(b.dpdy, zy, dvdy, zy);
+    std::fill_n(b.dudx.data(), n, dudx);
+    std::fill_n(b.dudy.data(), n, 0.0f);
+    std::fill_n(b.dvdx.data(), n, 0.0f);
+    std::fill_n(b.dvdy.data(), n, dvdy);
+}
+
 }  // namespace
 
-extern const CameraKernels kCameraKernels{TEXBAKE_KERNEL_ISA, run};
+extern const CameraKernels kCameraKernels{TEXBAKE_KERNEL_ISA, run, grid};
 
 }  // namespace TEXBAKE_KERNEL_NS
 }  // namespace texbake

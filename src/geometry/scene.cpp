@@ -119,43 +119,8 @@ void Scene::generate(const double* rx, const double* ry, const uint32_t* pixel, 
     const double W = width, H = height;
     if (!camera && surface.shape == Shape::Plane) {
         // The bake grid on the plane: the general loop below with at(u, v) =
-        // (u, v, 0) substituted, written so it vectorises. Same values.
-        const double du = footprint / W, dv = -footprint / H;
-        const float dudx = float(du), dvdy = float(dv), zx = float(0.0 * du), zy = float(0.0 * dv);  // −0 as dpdv·dvdy gives
-        for (size_t i = 0; i < n; ++i) {
-            double u = rx[i] / W, v = 1 - ry[i] / H;
-            b.pixel[i] = pixel[i];
-            b.hit[i] = 1;
-            b.p.x[i] = u;
-            b.p.y[i] = v;
-            b.p.z[i] = 0;
-            b.u[i] = u;
-            b.v[i] = v;
-        }
-        std::fill_n(b.nrm.x.begin(), n, 0.0f);
-        std::fill_n(b.nrm.y.begin(), n, 0.0f);
-        std::fill_n(b.nrm.z.begin(), n, 1.0f);
-        std::fill_n(b.dpdu.x.begin(), n, 1.0f);
-        std::fill_n(b.dpdu.y.begin(), n, 0.0f);
-        std::fill_n(b.dpdu.z.begin(), n, 0.0f);
-        std::fill_n(b.dpdv.x.begin(), n, 0.0f);
-        std::fill_n(b.dpdv.y.begin(), n, 1.0f);
-        std::fill_n(b.dpdv.z.begin(), n, 0.0f);
-        for (auto* a : {&b.dndu, &b.dndv}) {
-            std::fill_n(a->x.begin(), n, 0.0f);
-            std::fill_n(a->y.begin(), n, 0.0f);
-            std::fill_n(a->z.begin(), n, 0.0f);
-        }
-        std::fill_n(b.dpdx.x.begin(), n, dudx);
-        std::fill_n(b.dpdx.y.begin(), n, zx);
-        std::fill_n(b.dpdx.z.begin(), n, zx);
-        std::fill_n(b.dpdy.x.begin(), n, zy);
-        std::fill_n(b.dpdy.y.begin(), n, dvdy);
-        std::fill_n(b.dpdy.z.begin(), n, zy);
-        std::fill_n(b.dudx.begin(), n, dudx);
-        std::fill_n(b.dudy.begin(), n, 0.0f);
-        std::fill_n(b.dvdx.begin(), n, 0.0f);
-        std::fill_n(b.dvdy.begin(), n, dvdy);
+        // (u, v, 0) substituted, per instruction set. Same values.
+        cameraKernels().grid(rx, ry, pixel, n, footprint, W, H, b);
         return;
     }
     if (!camera) {
