@@ -129,6 +129,7 @@ int main(int argc, char** argv) {
     std::printf("%-44s %10.1f %14.3g %9.2fx\n", "texbake render path, 2 threads (wall time)", ns(tBatch2),
                 samples / tBatch2, tLibnoise / tBatch2);
     std::printf("\n2 threads vs 1: kernel %.2fx, render path %.2fx\n", tKernel / tKernel2, tBatch / tBatch2);
+    std::printf("render path / kernel, 1 thread: %.2fx the kernel's time per sample\n", tBatch / tKernel);
     std::printf("texbake vs its scalar baseline: kernel %.2fx, render path %.2fx\n", tScalar / tKernel,
                 tScalar / tBatch);
     std::printf("instruction set: %s\n", texbake::isaName());

@@ -46,6 +46,51 @@ TEST_CASE("batch noise is bit-identical across SSE2, AVX2, AVX-512 and the scala
         }
 }
 
+// The batch gradient kernel against the scalar noiseGradient (itself checked
+// against central differences of noise in test_noise.cpp), bit for bit, on
+// the same hard points as batch noise plus points on lattice planes.
+TEST_CASE("the batch noise gradient is bit-identical to noiseGradient on every instruction set") {
+    std::mt19937_64 rng(4);
+    std::uniform_real_distribution<double> near(-300, 300), far(-1e12, 1e12);
+    const size_t n = 2053;
+    std::vector<double> x(n), y(n), z(n);
+    for (size_t i = 0; i < n; ++i) {
+        x[i] = i % 7 == 0 ? far(rng) : near(rng);
+        y[i] = i % 5 == 0 ? std::floor(near(rng)) : near(rng);  // on a lattice plane: fraction 0
+        z[i] = i % 11 == 0 ? far(rng) * 1e10 : near(rng);
+    }
+    x[5] = NAN;
+    y[6] = HUGE_VAL;
+    z[8] = 1e300;
+    x[9] = -0.0;
+    y[10] = std::nextafter(1.0, 0.0);  // the fraction that rounds up to 1 in float
+    const NoisePeriod periods[] = {{}, {3, 5, 7}, {256, 1, 1000003}};
+    int compared = 0;
+    for (const NoisePeriod& per : periods)
+        for (NoiseVariant variant : {NoiseVariant::Perlin, NoiseVariant::Pbrt}) {
+            const NoiseLattice& l = noiseLattice(2, variant);
+            std::vector<double> sx(n), sy(n), sz(n);
+            for (size_t i = 0; i < n; ++i) {
+                NoiseGradient g = noiseGradient(l, x[i], y[i], z[i], per);
+                sx[i] = g.dx;
+                sy[i] = g.dy;
+                sz[i] = g.dz;
+            }
+            for (const char* isa : {"sse2", "avx2", "avx512"}) {
+                const NoiseKernels* k = noiseKernelsFor(isa);
+                if (!k) continue;
+                std::vector<double> gx(n), gy(n), gz(n);
+                k->gradient(l, x.data(), y.data(), z.data(), n, per, gx.data(), gy.data(), gz.data());
+                INFO(isa << ", period (" << per.x << ", " << per.y << ", " << per.z << ")");
+                CHECK(std::memcmp(gx.data(), sx.data(), n * sizeof(double)) == 0);
+                CHECK(std::memcmp(gy.data(), sy.data(), n * sizeof(double)) == 0);
+                CHECK(std::memcmp(gz.data(), sz.data(), n * sizeof(double)) == 0);
+                ++compared;
+            }
+        }
+    CHECK(compared >= 6);  // SSE2 at least, every period and variant
+}
+
 // The test above puts a huge coordinate in every chunk of 64, so the AVX-512
 // byte-permute path (no period, every |x| < 2³¹) never runs there; these
 // inputs are all near the origin so it runs for every chunk but the ones

@@ -3,6 +3,7 @@
 
 #include <doctest/doctest.h>
 
+#include <cstring>
 #include <random>
 
 #include "helpers.h"
@@ -206,6 +207,88 @@ TEST_CASE("a solid mapping fused into the octave sum gives the bits of its map3D
         auto cg = compile(testing::graphFromText(R"({"version": 1, "nodes": {"m": {"type": "mapping", "kind": ")" +
                                                  std::string(kind) + R"("}, "f": {"type": "uv", "mapping": "m"}}, "outputs": [{"node": "f", "file": "f.exr"}]})"));
         CHECK(cg->mappings[0].mapping->affine3D() == nullptr);
+    }
+}
+
+// octaveSumGradient runs the octaves a chunk of samples at a time through
+// the batch gradient kernel; its expected values are the sample-by-sample
+// formulation it replaced, written out here: for each octave k up to the
+// sample's count, amp·weight·λ·∇noise(λp) (times sign(noise) for
+// turbulence), summed in octave order, then dotted with ∂p/∂u and ∂p/∂v.
+TEST_CASE("the batched octave gradient gives the bits of a per-sample sum over noiseGradient") {
+    std::mt19937_64 rng(23);
+    std::uniform_real_distribution<double> pos(-30, 30);
+    std::uniform_real_distribution<float> d(-0.2f, 0.2f), width(0, 1);
+    const size_t n = 201;
+    TexCoord3D tc, along;
+    tc.resize(n);
+    along.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+        tc.p.x[i] = i == 7 ? std::nan("") : pos(rng);
+        tc.p.y[i] = pos(rng);
+        tc.p.z[i] = i % 9 == 0 ? 1e16 : pos(rng);
+        // Footprints from a point to a pixel of many octaves, so the counts
+        // take whole, fractional and zero values.
+        const float wdt = i % 4 == 0 ? 0.0f : std::pow(2.0f, -10 * width(rng));
+        tc.dpdx.x[i] = wdt;
+        tc.dpdx.y[i] = tc.dpdx.z[i] = 0;
+        tc.dpdy.y[i] = wdt * 0.5f;
+        tc.dpdy.x[i] = tc.dpdy.z[i] = 0;
+        for (Vec3Array<float>* a : {&along.dpdx, &along.dpdy}) {
+            a->x[i] = d(rng);
+            a->y[i] = d(rng);
+            a->z[i] = d(rng);
+        }
+    }
+    auto smooth = [](float x) {
+        float t = std::clamp((x - 0.3f) / 0.4f, 0.0f, 1.0f);
+        return t * t * (3 - 2 * t);
+    };
+    for (int flags = 0; flags < 8; ++flags) {
+        OctaveSettings s;
+        s.lattice = &noiseLattice(5, flags & 4 ? NoiseVariant::Pbrt : NoiseVariant::Perlin);
+        s.turbulence = flags & 1;
+        s.clamp = !(flags & 2);
+        if (flags & 4) s.period = {4, 4, 0};
+        s.maxOctaves = 3 + flags;
+        const double scale = 1.7;
+        std::vector<float> ddu(n), ddv(n);
+        octaveSumGradient(s, tc, scale, along, ddu.data(), ddv.data(), n);
+        for (size_t i = 0; i < n; ++i) {
+            const float sc2 = float(scale * scale);
+            auto len2 = [&](const Vec3Array<float>& a) {
+                return (a.x[i] * a.x[i] + a.y[i] * a.y[i] + a.z[i] * a.z[i]) * sc2;
+            };
+            const float nk = s.clamp ? octaveCount(len2(tc.dpdx), len2(tc.dpdy), s.maxOctaves) : float(s.maxOctaves);
+            const float fl = std::floor(nk);
+            double gx = 0, gy = 0, gz = 0, lambda = scale, amp = 1;
+            NoisePeriod per = s.period;
+            for (int k = 0; k < s.maxOctaves && float(k) <= fl; ++k) {
+                const double weight = float(k) < fl ? 1.0 : double(smooth(nk - fl));
+                if (weight != 0) {
+                    const double x = tc.p.x[i] * lambda, y = tc.p.y[i] * lambda, z = tc.p.z[i] * lambda;
+                    NoiseGradient g = noiseGradient(*s.lattice, x, y, z, per);
+                    double f = amp * weight * lambda;
+                    if (s.turbulence) {
+                        const float v = noise(*s.lattice, x, y, z, per);
+                        f *= v > 0 ? 1 : v < 0 ? -1 : 0;
+                    }
+                    gx += f * g.dx;
+                    gy += f * g.dy;
+                    gz += f * g.dz;
+                }
+                lambda *= s.lacunarity();
+                amp *= s.omega;
+                if (per.any()) per = {per.x * 2, per.y * 2, per.z * 2};
+            }
+            const float wu = float(gx * along.dpdx.x[i] + gy * along.dpdx.y[i] + gz * along.dpdx.z[i]);
+            const float wv = float(gx * along.dpdy.x[i] + gy * along.dpdy.y[i] + gz * along.dpdy.z[i]);
+            if (std::memcmp(&wu, &ddu[i], 4) || std::memcmp(&wv, &ddv[i], 4)) {
+                FAIL_CHECK("flags " << flags << ", sample " << i << ": (" << ddu[i] << ", " << ddv[i] << ") against ("
+                                    << wu << ", " << wv << ")");
+                break;
+            }
+        }
     }
 }
 

@@ -64,25 +64,42 @@ void octaveSumGradient(const OctaveSettings& s, const TexCoord3D& tc, double sca
         return t * t * (3 - 2 * t);
     };
     const double lacunarity = s.lacunarity();
-    for (size_t i = 0; i < n; ++i) {
-        const float nk = octavesAt(s, tc, i, sc2);
-        const float fl = std::floor(nk);
-        double gx = 0, gy = 0, gz = 0, lambda = scale, amp = 1;
+    const NoiseKernels& kernels = noiseKernels();
+    // A chunk of samples at a time, octave by octave, each octave's noise
+    // gradients (and for turbulence its values) by the batch kernels; per
+    // sample the same terms are added in the same order as a sample-by-sample
+    // loop over noiseGradient would add them.
+    constexpr size_t kRun = 64;
+    float nk[kRun], fl[kRun], v[kRun];
+    double gx[kRun], gy[kRun], gz[kRun], x[kRun], y[kRun], z[kRun], ox[kRun], oy[kRun], oz[kRun];
+    for (size_t base = 0; base < n; base += kRun) {
+        const size_t m = std::min(kRun, n - base);
+        int needed = 0;  // octaves k with k ≤ ⌊count⌋ for some sample
+        for (size_t i = 0; i < m; ++i) {
+            nk[i] = octavesAt(s, tc, base + i, sc2);
+            fl[i] = std::floor(nk[i]);
+            needed = std::max(needed, int(fl[i]) + 1);
+            gx[i] = gy[i] = gz[i] = 0;
+        }
+        double lambda = scale, amp = 1;
         NoisePeriod per = s.period;
-        for (int k = 0; k < s.maxOctaves && float(k) <= fl; ++k) {
-            const bool full = float(k) < fl;
-            const double weight = full ? 1.0 : double(smooth(nk - fl));  // the partial octave fades in
-            if (weight != 0) {
-                const double x = tc.p.x[i] * lambda, y = tc.p.y[i] * lambda, z = tc.p.z[i] * lambda;
-                NoiseGradient g = noiseGradient(*s.lattice, x, y, z, per);
-                double f = amp * weight * lambda;  // d/dp of noise(λ p) is λ ∇noise
-                if (s.turbulence) {
-                    const float v = noise(*s.lattice, x, y, z, per);
-                    f *= v > 0 ? 1 : v < 0 ? -1 : 0;
-                }
-                gx += f * g.dx;
-                gy += f * g.dy;
-                gz += f * g.dz;
+        for (int k = 0; k < std::min(s.maxOctaves, needed); ++k) {
+            for (size_t i = 0; i < m; ++i) {
+                x[i] = tc.p.x[base + i] * lambda;
+                y[i] = tc.p.y[base + i] * lambda;
+                z[i] = tc.p.z[base + i] * lambda;
+            }
+            kernels.gradient(*s.lattice, x, y, z, m, per, ox, oy, oz);  // d/dp of noise(λ p) is λ ∇noise
+            if (s.turbulence) kernels.noise(*s.lattice, x, y, z, v, m, per);
+            for (size_t i = 0; i < m; ++i) {
+                if (!(float(k) <= fl[i])) continue;
+                const double weight = float(k) < fl[i] ? 1.0 : double(smooth(nk[i] - fl[i]));  // the partial octave fades in
+                if (weight == 0) continue;
+                double f = amp * weight * lambda;
+                if (s.turbulence) f *= v[i] > 0 ? 1 : v[i] < 0 ? -1 : 0;
+                gx[i] += f * ox[i];
+                gy[i] += f * oy[i];
+                gz[i] += f * oz[i];
             }
             lambda *= lacunarity;
             amp *= s.omega;
@@ -92,8 +109,11 @@ void octaveSumGradient(const OctaveSettings& s, const TexCoord3D& tc, double sca
                 per.z *= 2;
             }
         }
-        ddu[i] = float(gx * along.dpdx.x[i] + gy * along.dpdx.y[i] + gz * along.dpdx.z[i]);
-        ddv[i] = float(gx * along.dpdy.x[i] + gy * along.dpdy.y[i] + gz * along.dpdy.z[i]);
+        for (size_t i = 0; i < m; ++i) {
+            const size_t j = base + i;
+            ddu[j] = float(gx[i] * along.dpdx.x[j] + gy[i] * along.dpdx.y[j] + gz[i] * along.dpdx.z[j]);
+            ddv[j] = float(gx[i] * along.dpdy.x[j] + gy[i] * along.dpdy.y[j] + gz[i] * along.dpdy.z[j]);
+        }
     }
 }
 

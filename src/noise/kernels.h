@@ -28,6 +28,9 @@ struct NoiseKernels {
     /// caller into arrays: a solid mapping fused into the kernel.
     void (*octaves)(const OctaveSettings& s, double scale, double lacunarity, const double* x, const double* y,
                     const double* z, const double* affine, const float* count, float* out, size_t n);
+    /// noiseGradient at n points (gx[i], gy[i], gz[i]): the same bits.
+    void (*gradient)(const NoiseLattice&, const double* x, const double* y, const double* z, size_t n,
+                     const NoisePeriod& period, double* gx, double* gy, double* gz);
 };
 
 /// The kernels for the best instruction set this CPU has (or TEXBAKE_ISA).

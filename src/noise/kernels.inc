@@ -106,6 +106,65 @@ void octaveGeneric(const NoiseLattice& l, const double* x, const double* y, cons
         blendCorners<true>(l.perm32, X, Y, Z, X1, Y1, Z1, fx, fy, fz, ok, v, m);
 }
 
+/// noiseGradient (perlin.cpp's gradientAt) for m ≤ kChunk split samples:
+/// the same expressions in the same order, per sample in double; (0, 0, 0)
+/// where a coordinate was not finite.
+void gradientCorners(const NoiseLattice& l, const int32_t* X, const int32_t* Y, const int32_t* Z, const int32_t* X1,
+                     const int32_t* Y1, const int32_t* Z1, const float* fx, const float* fy, const float* fz,
+                     const int32_t* ok, double* outX, double* outY, double* outZ, size_t m) {
+    const int32_t* P = l.perm32;
+    const float *G0 = l.gradient[0], *G1 = l.gradient[1], *G2 = l.gradient[2];
+    for (size_t i = 0; i < m; ++i) {
+        const double x = fx[i], y = fy[i], z = fz[i];
+        const double u = x * x * x * (x * (x * 6 - 15) + 10), v = y * y * y * (y * (y * 6 - 15) + 10),
+                     w = z * z * z * (z * (z * 6 - 15) + 10);
+        const double du = 30 * x * x * (x - 1) * (x - 1), dv = 30 * y * y * (y - 1) * (y - 1),
+                     dw = 30 * z * z * (z - 1) * (z - 1);
+        const int32_t A = P[X[i]] + Y[i], B = P[X1[i]] + Y[i], AY1 = P[X[i]] + Y1[i], BY1 = P[X1[i]] + Y1[i];
+        const int32_t dz = Z1[i] - Z[i], Zi = Z[i];
+        const int32_t hash[8] = {P[P[A] + Zi],   P[P[A] + Zi + dz],   P[P[AY1] + Zi], P[P[AY1] + Zi + dz],
+                                 P[P[B] + Zi],   P[P[B] + Zi + dz],   P[P[BY1] + Zi], P[P[BY1] + Zi + dz]};
+        double d[8], gx[8], gy[8], gz[8];
+        for (int c = 0; c < 8; ++c) {
+            const int32_t h = hash[c] & 15;
+            const int ci = c >> 2, cj = (c >> 1) & 1, ck = c & 1;
+            gx[c] = G0[h];
+            gy[c] = G1[h];
+            gz[c] = G2[h];
+            d[c] = gx[c] * (x - ci) + gy[c] * (y - cj) + gz[c] * (z - ck);
+        }
+        auto lerpD = [](double t, double a, double b) { return a + t * (b - a); };
+        auto blend = [&](const double* a) {
+            return lerpD(u, lerpD(v, lerpD(w, a[0], a[1]), lerpD(w, a[2], a[3])),
+                         lerpD(v, lerpD(w, a[4], a[5]), lerpD(w, a[6], a[7])));
+        };
+        const double rx = blend(gx) + du * (lerpD(v, lerpD(w, d[4], d[5]), lerpD(w, d[6], d[7])) -
+                                            lerpD(v, lerpD(w, d[0], d[1]), lerpD(w, d[2], d[3])));
+        const double ry = blend(gy) + dv * lerpD(u, lerpD(w, d[2], d[3]) - lerpD(w, d[0], d[1]),
+                                                 lerpD(w, d[6], d[7]) - lerpD(w, d[4], d[5]));
+        const double rz = blend(gz) + dw * lerpD(u, lerpD(v, d[1] - d[0], d[3] - d[2]),
+                                                 lerpD(v, d[5] - d[4], d[7] - d[6]));
+        outX[i] = ok[i] ? rx : 0.0;
+        outY[i] = ok[i] ? ry : 0.0;
+        outZ[i] = ok[i] ? rz : 0.0;
+    }
+}
+
+/// noiseGradient at n points, kChunk at a time.
+void gradientBatch(const NoiseLattice& l, const double* x, const double* y, const double* z, size_t n,
+                   const NoisePeriod& per, double* gx, double* gy, double* gz) {
+    alignas(64) int32_t X[kChunk], Y[kChunk], Z[kChunk], X1[kChunk], Y1[kChunk], Z1[kChunk], ok[kChunk];
+    alignas(64) float fx[kChunk], fy[kChunk], fz[kChunk];
+    for (size_t base = 0; base < n; base += kChunk) {
+        const size_t m = std::min(kChunk, n - base);
+        for (size_t i = 0; i < m; ++i) ok[i] = 1;
+        splitAxis(x + base, m, per.x, X, X1, fx, ok);
+        splitAxis(y + base, m, per.y, Y, Y1, fy, ok);
+        splitAxis(z + base, m, per.z, Z, Z1, fz, ok);
+        gradientCorners(l, X, Y, Z, X1, Y1, Z1, fx, fy, fz, ok, gx + base, gy + base, gz + base, m);
+    }
+}
+
 #if TEXBAKE_KERNEL_VBMI
 #include "noise/kernels_vbmi.inc"
 #endif
@@ -198,7 +257,7 @@ void octaveSums(const OctaveSettings& j, double scale, double lacunarity, const 
 
 }  // namespace
 
-extern const NoiseKernels kNoiseKernels = {TEXBAKE_KERNEL_ISA, noiseBatch, octaveSums};
+extern const NoiseKernels kNoiseKernels = {TEXBAKE_KERNEL_ISA, noiseBatch, octaveSums, gradientBatch};
 
 }  // namespace TEXBAKE_KERNEL_NS
 }  // namespace texbake
