@@ -95,7 +95,7 @@ TEST_CASE("the batch noise gradient is bit-identical to noiseGradient on every i
 // byte-permute path (no period, every |x| < 2³¹) never runs there; these
 // inputs are all near the origin so it runs for every chunk but the ones
 // holding the planted non-finite values.
-TEST_CASE("the AVX-512 byte-permute noise path gives the scalar path's bits") {
+TEST_CASE("the AVX-512 byte-permute noise path gives the scalar path's bits, with power-of-two periods too") {
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> near(-2e9, 2e9), unit(-3, 3);
     const size_t n = 64 * 40 + 13;
@@ -115,18 +115,23 @@ TEST_CASE("the AVX-512 byte-permute noise path gives the scalar path's bits") {
     x[64 * 3 + 1] = NAN;            // chunk 3 falls back to the general path
     y[64 * 7 + 2] = 2147483648.0;   // chunk 7: ⌊y⌋ = 2³¹, just outside the fast range
     z[64 * 9 + 3] = -2147483648.5;  // chunk 9: ⌊z⌋ = −2³¹ − 1
+    // Power-of-two periods take the byte path too (masked cells), from the
+    // period 1 to multiples of the table's 256; 6 does not (the general path).
+    const NoisePeriod periods[] = {{}, {4, 8, 0}, {1, 2, 512}, {256, 1024, 16}, {4, 6, 0}};
+    for (const NoisePeriod& per : periods)
     for (NoiseVariant variant : {NoiseVariant::Perlin, NoiseVariant::Pbrt})
         for (int seed : {0, 9}) {
             const NoiseLattice& l = noiseLattice(seed, variant);
             std::vector<float> scalar(n);
-            for (size_t i = 0; i < n; ++i) scalar[i] = noise(l, x[i], y[i], z[i]);
+            for (size_t i = 0; i < n; ++i) scalar[i] = noise(l, x[i], y[i], z[i], per);
             for (const char* isa : {"sse2", "avx2", "avx512"}) {
                 const NoiseKernels* k = noiseKernelsFor(isa);
                 if (!k) continue;
                 for (size_t len : {n, size_t(1), size_t(17), size_t(64), size_t(100)}) {
                     std::vector<float> out(len + 16, 12345.0f);
-                    k->noise(l, x.data(), y.data(), z.data(), out.data(), len, {});
-                    INFO(isa << ", seed " << seed << ", " << len << " samples");
+                    k->noise(l, x.data(), y.data(), z.data(), out.data(), len, per);
+                    INFO(isa << ", seed " << seed << ", " << len << " samples, period (" << per.x << ", " << per.y
+                              << ", " << per.z << ")");
                     CHECK(std::memcmp(out.data(), scalar.data(), len * sizeof(float)) == 0);
                     // Nothing written past the end (the vector tail is masked).
                     CHECK(out[len] == 12345.0f);

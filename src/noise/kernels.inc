@@ -173,7 +173,7 @@ void gradientBatch(const NoiseLattice& l, const double* x, const double* y, cons
 inline void octave(const NoiseLattice& l, const double* x, const double* y, const double* z, double lambda,
                    size_t m, const NoisePeriod& per, float* v) {
 #if TEXBAKE_KERNEL_VBMI
-    if (!per.any() && vbmi::octave(l, x, y, z, lambda, m, v)) return;
+    if (vbmi::octave(l, x, y, z, lambda, m, per, v)) return;
 #endif
     octaveGeneric(l, x, y, z, lambda, m, per, v);
 }

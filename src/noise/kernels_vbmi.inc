@@ -13,8 +13,15 @@
 //   gx·x + gy·y + gz·z is exact in its products, so it equals Perlin's
 //   ±u ± v up to the sign of a zero, which the final "+ 0" removes.
 //
-// Handles the common case only: no period, every |λ·p| < 2³¹. Anything else
-// returns false and the caller takes octaveGeneric.
+// - A period that is a power of two keeps all this: octaveGeneric's cell
+//   ((⌊x⌋ mod p) mod 256) and next cell ((cell + 1 == p ? 0 : cell + 1) mod
+//   256) are then ⌊x⌋ and ⌊x⌋ + 1 masked by min(p, 256) − 1 (two's
+//   complement makes the mask the modulus for negative cells too; a
+//   multiple of 256 is no period for the table at all).
+//
+// Handles the common case only: no period or power-of-two periods, every
+// |λ·p| < 2³¹. Anything else returns false and the caller takes
+// octaveGeneric.
 
 #include <immintrin.h>
 
@@ -93,9 +100,21 @@ inline __m512 grad(const Tables& t, __m512i h, __m512 x, __m512 y, __m512 z) {
 }
 
 /// The 64-sample body; kFull: m = 64, no masks, no tests.
+/// The byte mask that reduces a cell modulo power-of-two period p (and then
+/// modulo 256); false for a period that is not a power of two.
+inline bool periodMask(int64_t p, uint8_t& mask) {
+    if (p <= 0) {
+        mask = 0xFF;  // no period: the table's 256
+        return true;
+    }
+    if (p & (p - 1)) return false;
+    mask = uint8_t(p >= 256 ? 0xFF : p - 1);
+    return true;
+}
+
 template <bool kFull>
 inline bool octaveN(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
-                    size_t m, float* out) {
+                    size_t m, uint8_t mx, uint8_t my, uint8_t mz, float* out) {
     __m512 fx[4], fy[4], fz[4];
     __m512i X, Y, Z;
     if (!split<kFull>(px, lambda, m, fx, X) || !split<kFull>(py, lambda, m, fy, Y) ||
@@ -103,16 +122,22 @@ inline bool octaveN(const NoiseLattice& l, const double* px, const double* py, c
         return false;
     const Tables t(l);
     const __m512i one = _mm512_set1_epi8(1);
+    const __m512i kx = _mm512_set1_epi8(char(mx)), ky = _mm512_set1_epi8(char(my)), kz = _mm512_set1_epi8(char(mz));
+    X = _mm512_and_si512(X, kx);
+    Y = _mm512_and_si512(Y, ky);
+    Z = _mm512_and_si512(Z, kz);
+    const __m512i X1 = _mm512_and_si512(_mm512_add_epi8(X, one), kx);
+    const __m512i Y1 = _mm512_and_si512(_mm512_add_epi8(Y, one), ky);
+    const __m512i dz = _mm512_sub_epi8(_mm512_and_si512(_mm512_add_epi8(Z, one), kz), Z);  // 1, or 1 − p at the wrap
     // Perlin's hash chain P[P[P[X] + Y] + Z] for the eight corners, mod 256.
-    __m512i PX = lookup(t, X), PX1 = lookup(t, _mm512_add_epi8(X, one));
-    __m512i Y1 = _mm512_add_epi8(Y, one);
+    __m512i PX = lookup(t, X), PX1 = lookup(t, X1);
     __m512i AA = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX, Y)), Z);
     __m512i AB = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX, Y1)), Z);
     __m512i BA = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX1, Y)), Z);
     __m512i BB = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX1, Y1)), Z);
     __m512i h000 = lookup(t, AA), h100 = lookup(t, BA), h010 = lookup(t, AB), h110 = lookup(t, BB);
-    __m512i h001 = lookup(t, _mm512_add_epi8(AA, one)), h101 = lookup(t, _mm512_add_epi8(BA, one));
-    __m512i h011 = lookup(t, _mm512_add_epi8(AB, one)), h111 = lookup(t, _mm512_add_epi8(BB, one));
+    __m512i h001 = lookup(t, _mm512_add_epi8(AA, dz)), h101 = lookup(t, _mm512_add_epi8(BA, dz));
+    __m512i h011 = lookup(t, _mm512_add_epi8(AB, dz)), h111 = lookup(t, _mm512_add_epi8(BB, dz));
     const __m512 k1 = _mm512_set1_ps(1), zero = _mm512_setzero_ps();
     for (int g = 0; g < 4; ++g) {
         if (!kFull && size_t(16 * g) >= m) break;
@@ -138,8 +163,11 @@ inline bool octaveN(const NoiseLattice& l, const double* px, const double* py, c
 }
 
 inline bool octave(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
-                   size_t m, float* out) {
-    return m == 64 ? octaveN<true>(l, px, py, pz, lambda, m, out) : octaveN<false>(l, px, py, pz, lambda, m, out);
+                   size_t m, const NoisePeriod& per, float* out) {
+    uint8_t mx, my, mz;
+    if (!periodMask(per.x, mx) || !periodMask(per.y, my) || !periodMask(per.z, mz)) return false;
+    return m == 64 ? octaveN<true>(l, px, py, pz, lambda, m, mx, my, mz, out)
+                   : octaveN<false>(l, px, py, pz, lambda, m, mx, my, mz, out);
 }
 
 }  // namespace vbmi
