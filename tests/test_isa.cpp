@@ -95,7 +95,7 @@ TEST_CASE("the batch noise gradient is bit-identical to noiseGradient on every i
 // byte-permute path (no period, every |x| < 2³¹) never runs there; these
 // inputs are all near the origin so it runs for every chunk but the ones
 // holding the planted non-finite values.
-TEST_CASE("the AVX-512 byte-permute noise path gives the scalar path's bits, with power-of-two periods too") {
+TEST_CASE("the AVX-512 byte-permute noise path gives the scalar path's bits, with periods too") {
     std::mt19937_64 rng(5);
     std::uniform_real_distribution<double> near(-2e9, 2e9), unit(-3, 3);
     const size_t n = 64 * 40 + 13;
@@ -115,9 +115,10 @@ TEST_CASE("the AVX-512 byte-permute noise path gives the scalar path's bits, wit
     x[64 * 3 + 1] = NAN;            // chunk 3 falls back to the general path
     y[64 * 7 + 2] = 2147483648.0;   // chunk 7: ⌊y⌋ = 2³¹, just outside the fast range
     z[64 * 9 + 3] = -2147483648.5;  // chunk 9: ⌊z⌋ = −2³¹ − 1
-    // Power-of-two periods take the byte path too (masked cells), from the
-    // period 1 to multiples of the table's 256; 6 does not (the general path).
-    const NoisePeriod periods[] = {{}, {4, 8, 0}, {1, 2, 512}, {256, 1024, 16}, {4, 6, 0}};
+    // Periods take the byte path too (cells reduced in double as the general
+    // path reduces them): powers of two, the table's 256 and multiples of it,
+    // the period 1, odd ones, one larger than the coordinates, one per axis.
+    const NoisePeriod periods[] = {{}, {4, 8, 0}, {1, 2, 512}, {256, 1024, 16}, {6, 6, 0}, {3, 5, 7}, {1000003, 10, 1}};
     for (const NoisePeriod& per : periods)
     for (NoiseVariant variant : {NoiseVariant::Perlin, NoiseVariant::Pbrt})
         for (int seed : {0, 9}) {

@@ -13,15 +13,13 @@
 //   gx·x + gy·y + gz·z is exact in its products, so it equals Perlin's
 //   ±u ± v up to the sign of a zero, which the final "+ 0" removes.
 //
-// - A period that is a power of two keeps all this: octaveGeneric's cell
-//   ((⌊x⌋ mod p) mod 256) and next cell ((cell + 1 == p ? 0 : cell + 1) mod
-//   256) are then ⌊x⌋ and ⌊x⌋ + 1 masked by min(p, 256) − 1 (two's
-//   complement makes the mask the modulus for negative cells too; a
-//   multiple of 256 is no period for the table at all).
+// - With a period p the cells are octaveGeneric's, computed the same way in
+//   double (q = ⌊x⌋ − p·⌊⌊x⌋/p⌋ repaired into [0, p), next = q + 1 or 0 at
+//   p), then packed as bytes like the others: their low byte is their value
+//   modulo 256, as octaveGeneric reduces them.
 //
-// Handles the common case only: no period or power-of-two periods, every
-// |λ·p| < 2³¹. Anything else returns false and the caller takes
-// octaveGeneric.
+// Handles the common case only: every |λ·p| < 2³¹. Anything else returns
+// false and the caller takes octaveGeneric.
 
 #include <immintrin.h>
 
@@ -47,17 +45,31 @@ inline __m512i lookup(const Tables& t, __m512i i) {
     return _mm512_mask_blend_epi8(_mm512_movepi8_mask(i), lo, hi);
 }
 
-/// Splits λ·in[0..m) into fractions (4 groups of 16 floats) and cells mod
-/// 256 packed as bytes. False when some lane is not finite or |⌊λ·x⌋| ≥ 2³¹.
+/// Packs four groups of 16 int32 (bytes 0 of each) into one byte per
+/// sample: byte b of lane j holds sample 16·b + j.
+inline __m512i packBytes(const __m512i c[4]) {
+    __m512i r = c[0];
+    r = _mm512_mask_blend_epi8(0x2222222222222222ull, r, _mm512_slli_epi32(c[1], 8));
+    r = _mm512_mask_blend_epi8(0x4444444444444444ull, r, _mm512_slli_epi32(c[2], 16));
+    return _mm512_mask_blend_epi8(0x8888888888888888ull, r, _mm512_slli_epi32(c[3], 24));
+}
+
+/// Splits λ·in[0..m) into fractions (4 groups of 16 floats), cells and next
+/// cells (mod `period`, then mod 256) packed as bytes. False when some lane
+/// is not finite or |⌊λ·x⌋| ≥ 2³¹.
 template <bool kFull>
-inline bool split(const double* in, double lambda, size_t m, __m512 frac[4], __m512i& cells) {
+inline bool split(const double* in, double lambda, size_t m, int64_t period, __m512 frac[4], __m512i& cells,
+                  __m512i& next) {
     const __m512d lam = _mm512_set1_pd(lambda), lim = _mm512_set1_pd(2147483648.0);
     const __m512 belowOne = _mm512_set1_ps(0x1.fffffep-1f);
+    const double pd = double(period), invP = 1.0 / pd;
+    const __m512d P = _mm512_set1_pd(pd), IP = _mm512_set1_pd(invP), zero = _mm512_setzero_pd(),
+                  one = _mm512_set1_pd(1.0);
     __mmask8 good = 0xFF;
-    __m512i c[4];
+    __m512i c[4], c1[4];
     for (int g = 0; g < 4; ++g) {
         __m256 f[2];
-        __m256i ci[2];
+        __m256i ci[2], ci1[2];
         for (int h = 0; h < 2; ++h) {
             size_t off = size_t(16 * g + 8 * h);
             __m512d d;
@@ -70,17 +82,28 @@ inline bool split(const double* in, double lambda, size_t m, __m512 frac[4], __m
             __m512d fl = _mm512_roundscale_pd(d, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
             good &= _mm512_cmp_pd_mask(_mm512_abs_pd(fl), lim, _CMP_LT_OQ);  // false for NaN too
             f[h] = _mm512_cvtpd_ps(_mm512_sub_pd(d, fl));
-            ci[h] = _mm512_cvttpd_epi32(fl);
+            if (period > 0) {  // splitAxis's q and q1, operation for operation
+                __m512d q = _mm512_sub_pd(
+                    fl, _mm512_mul_pd(P, _mm512_roundscale_pd(_mm512_mul_pd(fl, IP),
+                                                              _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC)));
+                q = _mm512_mask_add_pd(q, _mm512_cmp_pd_mask(q, zero, _CMP_LT_OQ), q, P);
+                q = _mm512_mask_sub_pd(q, _mm512_cmp_pd_mask(q, P, _CMP_GE_OQ), q, P);
+                __m512d q1 = _mm512_add_pd(q, one);
+                q1 = _mm512_mask_blend_pd(_mm512_cmp_pd_mask(q1, P, _CMP_EQ_OQ), q1, zero);
+                ci[h] = _mm512_cvttpd_epi32(q);
+                ci1[h] = _mm512_cvttpd_epi32(q1);
+            } else {
+                ci[h] = _mm512_cvttpd_epi32(fl);
+            }
         }
         // x − ⌊x⌋ just below 1 can round up to 1 as a float.
         frac[g] = _mm512_min_ps(_mm512_insertf32x8(_mm512_castps256_ps512(f[0]), f[1], 1), belowOne);
         c[g] = _mm512_inserti64x4(_mm512_castsi256_si512(ci[0]), ci[1], 1);
+        if (period > 0) c1[g] = _mm512_inserti64x4(_mm512_castsi256_si512(ci1[0]), ci1[1], 1);
     }
     if (good != 0xFF) return false;
-    cells = c[0];
-    cells = _mm512_mask_blend_epi8(0x2222222222222222ull, cells, _mm512_slli_epi32(c[1], 8));
-    cells = _mm512_mask_blend_epi8(0x4444444444444444ull, cells, _mm512_slli_epi32(c[2], 16));
-    cells = _mm512_mask_blend_epi8(0x8888888888888888ull, cells, _mm512_slli_epi32(c[3], 24));
+    cells = packBytes(c);
+    next = period > 0 ? packBytes(c1) : _mm512_add_epi8(cells, _mm512_set1_epi8(1));
     return true;
 }
 
@@ -100,35 +123,16 @@ inline __m512 grad(const Tables& t, __m512i h, __m512 x, __m512 y, __m512 z) {
 }
 
 /// The 64-sample body; kFull: m = 64, no masks, no tests.
-/// The byte mask that reduces a cell modulo power-of-two period p (and then
-/// modulo 256); false for a period that is not a power of two.
-inline bool periodMask(int64_t p, uint8_t& mask) {
-    if (p <= 0) {
-        mask = 0xFF;  // no period: the table's 256
-        return true;
-    }
-    if (p & (p - 1)) return false;
-    mask = uint8_t(p >= 256 ? 0xFF : p - 1);
-    return true;
-}
-
 template <bool kFull>
 inline bool octaveN(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
-                    size_t m, uint8_t mx, uint8_t my, uint8_t mz, float* out) {
+                    size_t m, const NoisePeriod& per, float* out) {
     __m512 fx[4], fy[4], fz[4];
-    __m512i X, Y, Z;
-    if (!split<kFull>(px, lambda, m, fx, X) || !split<kFull>(py, lambda, m, fy, Y) ||
-        !split<kFull>(pz, lambda, m, fz, Z))
+    __m512i X, Y, Z, X1, Y1, Z1;
+    if (!split<kFull>(px, lambda, m, per.x, fx, X, X1) || !split<kFull>(py, lambda, m, per.y, fy, Y, Y1) ||
+        !split<kFull>(pz, lambda, m, per.z, fz, Z, Z1))
         return false;
     const Tables t(l);
-    const __m512i one = _mm512_set1_epi8(1);
-    const __m512i kx = _mm512_set1_epi8(char(mx)), ky = _mm512_set1_epi8(char(my)), kz = _mm512_set1_epi8(char(mz));
-    X = _mm512_and_si512(X, kx);
-    Y = _mm512_and_si512(Y, ky);
-    Z = _mm512_and_si512(Z, kz);
-    const __m512i X1 = _mm512_and_si512(_mm512_add_epi8(X, one), kx);
-    const __m512i Y1 = _mm512_and_si512(_mm512_add_epi8(Y, one), ky);
-    const __m512i dz = _mm512_sub_epi8(_mm512_and_si512(_mm512_add_epi8(Z, one), kz), Z);  // 1, or 1 − p at the wrap
+    const __m512i dz = _mm512_sub_epi8(Z1, Z);  // 1, or 1 − p at the wrap
     // Perlin's hash chain P[P[P[X] + Y] + Z] for the eight corners, mod 256.
     __m512i PX = lookup(t, X), PX1 = lookup(t, X1);
     __m512i AA = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX, Y)), Z);
@@ -164,10 +168,8 @@ inline bool octaveN(const NoiseLattice& l, const double* px, const double* py, c
 
 inline bool octave(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
                    size_t m, const NoisePeriod& per, float* out) {
-    uint8_t mx, my, mz;
-    if (!periodMask(per.x, mx) || !periodMask(per.y, my) || !periodMask(per.z, mz)) return false;
-    return m == 64 ? octaveN<true>(l, px, py, pz, lambda, m, mx, my, mz, out)
-                   : octaveN<false>(l, px, py, pz, lambda, m, mx, my, mz, out);
+    return m == 64 ? octaveN<true>(l, px, py, pz, lambda, m, per, out)
+                   : octaveN<false>(l, px, py, pz, lambda, m, per, out);
 }
 
 }  // namespace vbmi
