@@ -2,6 +2,7 @@
 // two-tone pattern, antialiased like the checkerboard: a stripe is a 1D
 // checkerboard, so its closed form is the same exact box integral.
 
+#include <algorithm>
 #include <cmath>
 
 #include "mappings/mapping.h"
@@ -73,49 +74,89 @@ class Rings final : public PatternNode {
     void pointWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
         mapping_->map3D(b, *tc);
-        for (size_t i = 0; i < b.n; ++i) w[i] = oddAt(ringCoordinate(tc->p.x[i], tc->p.y[i], tc->p.z[i]));
+        for (size_t base = 0; base < b.n; base += kRun) {
+            const size_t m = std::min(kRun, b.n - base);
+            double c[kRun];
+            ringCoordinates(tc->p.x.data() + base, tc->p.y.data() + base, tc->p.z.data() + base, m, c);
+            for (size_t i = 0; i < m; ++i) w[base + i] = oddAt(c[i]);
+        }
     }
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
         mapping_->map3D(b, *tc);
-        for (size_t i = 0; i < b.n; ++i) {
-            double x = tc->p.x[i], y = tc->p.y[i], z = tc->p.z[i];
-            double c = ringCoordinate(x, y, z), ddx, ddy;  // its change one pixel over in x and in y
-            if (!wood_.lattice) {
+        if (!wood_.lattice) {
+            for (size_t i = 0; i < b.n; ++i) {
+                const double x = tc->p.x[i], y = tc->p.y[i];
                 // The ring coordinate's own gradient (x, y, 0)/r, analytically;
                 // on the axis, the length of the step.
-                double r = std::hypot(x, y);
+                const double r = std::hypot(x, y);
                 auto along = [&](float dx, float dy) {
                     return r > 0 ? std::abs((x * dx + y * dy) / r) : std::hypot(dx, dy);
                 };
-                ddx = along(tc->dpdx.x[i], tc->dpdx.y[i]);
-                ddy = along(tc->dpdy.x[i], tc->dpdy.y[i]);
-            } else {
-                // Wood's coordinate has noise in it: measure its change across the
-                // footprint (a width estimate, not a derivative of the mapping).
-                auto change = [&](float dx, float dy, float dz) {
-                    return std::abs(ringCoordinate(x + 0.5 * dx, y + 0.5 * dy, z + 0.5 * dz) -
-                                    ringCoordinate(x - 0.5 * dx, y - 0.5 * dy, z - 0.5 * dz));
-                };
-                ddx = change(tc->dpdx.x[i], tc->dpdx.y[i], tc->dpdx.z[i]);
-                ddy = change(tc->dpdy.x[i], tc->dpdy.y[i], tc->dpdy.z[i]);
+                // The coordinate's changes one pixel over in x and in y make a
+                // trapezoid over the parallelogram footprint.
+                w[i] = float(trapezoidOddFraction(r, along(tc->dpdx.x[i], tc->dpdx.y[i]),
+                                                  along(tc->dpdy.x[i], tc->dpdy.y[i])));
             }
-            // The coordinate's changes one pixel over in x and in y make a
-            // trapezoid over the parallelogram footprint.
-            w[i] = float(trapezoidOddFraction(c, ddx, ddy));
+            return;
+        }
+        // Wood's coordinate has noise in it: measure its change across the
+        // footprint (a width estimate, not a derivative of the mapping), at
+        // the point and half a pixel step either way in x and in y: five
+        // coordinates per sample, their noise by the batch kernel.
+        constexpr size_t kPts = 5;
+        for (size_t base = 0; base < b.n; base += kRun) {
+            const size_t m = std::min(kRun, b.n - base);
+            double px[kPts * kRun], py[kPts * kRun], pz[kPts * kRun], c[kPts * kRun];
+            for (size_t i = 0; i < m; ++i) {
+                const size_t j = base + i;
+                const double x = tc->p.x[j], y = tc->p.y[j], z = tc->p.z[j];
+                const float d[2][3] = {{tc->dpdx.x[j], tc->dpdx.y[j], tc->dpdx.z[j]},
+                                       {tc->dpdy.x[j], tc->dpdy.y[j], tc->dpdy.z[j]}};
+                px[i] = x, py[i] = y, pz[i] = z;
+                for (int a = 0; a < 2; ++a)
+                    for (int sgn = 0; sgn < 2; ++sgn) {
+                        const size_t k = (1 + 2 * a + sgn) * m + i;
+                        px[k] = sgn ? x - 0.5 * d[a][0] : x + 0.5 * d[a][0];
+                        py[k] = sgn ? y - 0.5 * d[a][1] : y + 0.5 * d[a][1];
+                        pz[k] = sgn ? z - 0.5 * d[a][2] : z + 0.5 * d[a][2];
+                    }
+            }
+            ringCoordinates(px, py, pz, kPts * m, c);
+            for (size_t i = 0; i < m; ++i) {
+                const double ddx = std::abs(c[1 * m + i] - c[2 * m + i]), ddy = std::abs(c[3 * m + i] - c[4 * m + i]);
+                w[base + i] = float(trapezoidOddFraction(c[i], ddx, ddy));
+            }
         }
     }
 
   private:
-    double ringCoordinate(double x, double y, double z) const {
-        double r = std::hypot(x, y);
-        if (!wood_.lattice) return r;
-        // The angle term is continuous across atan2's seam: waves is whole.
-        double theta = std::atan2(y, x);
-        double g = wood_.grainScale;
+    static constexpr size_t kRun = 64;
+
+    /// The ring coordinate at n ≤ 5·kRun points: r, or for wood r + wobble·
+    /// sin(waves·θ + z) + grain·noise(g·x, g·y, g·z/4), the noise of all n
+    /// points by one batch call (the same bits as a call per point).
+    void ringCoordinates(const double* x, const double* y, const double* z, size_t n, double* out) const {
+        if (!wood_.lattice) {
+            for (size_t i = 0; i < n; ++i) out[i] = std::hypot(x[i], y[i]);
+            return;
+        }
+        const double g = wood_.grainScale;
+        double gx[5 * kRun], gy[5 * kRun], gz[5 * kRun];
+        float grain[5 * kRun];
+        for (size_t i = 0; i < n; ++i) {
+            gx[i] = g * x[i];
+            gy[i] = g * y[i];
+            gz[i] = 0.25 * g * z[i];
+        }
         // The grain is stretched along z, the direction of the tree's fibres.
-        return r + wood_.wobble * std::sin(wood_.waves * theta + z) +
-               wood_.grain * noise(*wood_.lattice, g * x, g * y, 0.25 * g * z);
+        noise(*wood_.lattice, gx, gy, gz, grain, n);
+        for (size_t i = 0; i < n; ++i) {
+            // The angle term is continuous across atan2's seam: waves is whole.
+            const double theta = std::atan2(y[i], x[i]);
+            out[i] = std::hypot(x[i], y[i]) + wood_.wobble * std::sin(wood_.waves * theta + z[i]) +
+                     wood_.grain * grain[i];
+        }
     }
     std::shared_ptr<const Mapping> mapping_;
     Wood wood_;
