@@ -2,6 +2,9 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
+
+#include <limits>
 #include <random>
 
 #include "helpers.h"
@@ -150,6 +153,99 @@ TEST_CASE("closedform checkerboard: exact over axis-aligned footprints, nearer t
     MESSAGE("mean |error| over " << general.size() << " parallelograms: closed form " << errNew << ", bounding box "
                                  << errBox);
     CHECK(errNew < 0.75 * errBox);
+}
+
+// Expected values, from three independent computations: the brute-force mean
+// of the odd-parity indicator over a 1500 × 1500 midpoint grid of the
+// parallelogram (2.25·10⁶ points; within 1e-3: a long footprint's check edges
+// can line up with its rows, ~1/(2·1500) each); the mean over 4000 rows of
+// the exact share of each row (a segment walked crossing by crossing), whose
+// only error is the midpoint rule's across rows (within 1e-6); and for
+// axis-aligned footprints the product form of two exact 1D means.
+TEST_CASE("parallelogramCheckerFraction: the exact parallelogram integral of the checkerboard, against brute force") {
+    std::mt19937 rng(29);
+    std::uniform_real_distribution<double> pos(-1e4, 1e4), unit(-1, 1), ang(0, 2 * M_PI);
+    struct F {
+        double s, t, sx, sy, tx, ty;
+    };
+    std::vector<F> cases;
+    for (int i = 0; i < 24; ++i) {
+        const double scale = std::pow(10.0, 1.5 * unit(rng) - 0.5);  // 0.01 to 10 cells
+        cases.push_back({pos(rng), pos(rng), scale * unit(rng), scale * unit(rng), scale * unit(rng),
+                         scale * unit(rng)});
+    }
+    for (int i = 0; i < 12; ++i) {  // long and thin at an angle: the horizon's footprints
+        const double a = ang(rng), len = 2 + 20 * std::abs(unit(rng)), wid = 0.02 + 0.3 * std::abs(unit(rng));
+        cases.push_back({unit(rng) * 50, unit(rng) * 50, wid * std::cos(a + M_PI / 2), len * std::cos(a),
+                         wid * std::sin(a + M_PI / 2), len * std::sin(a)});
+    }
+    cases.push_back({0.5, 0.5, 0.3, 0.3, -0.3, 0.3});        // a diamond on a cell's centre
+    cases.push_back({1.0, 1.0, 0.2, 0.0, 0.0, 0.2});         // centred on a corner: ½
+    cases.push_back({0.25, 0.0, 0.01, 10.0, 0.0, 10.0});     // a thin diagonal: S(s)S(t) = ±1 along it
+    cases.push_back({3.0, -2.0, 1e-3, 1.0, 1e-6, 1.0});      // nearly parallel edges, area 1e-3 of extent²
+    cases.push_back({0.4, 0.7, 1e-5, 0.0, 0.0, 2e-5});       // tiny, inside one cell
+    cases.push_back({1.0 - 1e-6, 2.0, 1e-5, 0, 0, 1e-5});    // tiny, across an edge
+    const int n = 1500;
+    int exact = 0;
+    for (const F& c : cases) {
+        const double got = parallelogramCheckerFraction(c.s, c.t, c.sx, c.sy, c.tx, c.ty);
+        INFO("(" << c.s << ", " << c.t << ") + (" << c.sx << ", " << c.tx << ")ξ + (" << c.sy << ", " << c.ty
+                 << ")η: " << got);
+        REQUIRE(std::isfinite(got));
+        double sum = 0;
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < n; ++k) {
+                const double x = (k + 0.5) / n - 0.5, y = (j + 0.5) / n - 0.5;
+                sum += std::fmod(std::abs(std::floor(c.s + c.sx * x + c.sy * y) + std::floor(c.t + c.tx * x + c.ty * y)),
+                                 2.0);
+            }
+        CHECK(std::abs(got - sum / (double(n) * n)) <= 1e-3);
+        // Row by row: rows along the footprint's longer axis (so each row's
+        // share changes slowly across rows), each row's segment cut at every
+        // integer crossing of s and of t, the parity at each piece's middle.
+        const bool alongFirst = std::hypot(c.sx, c.tx) >= std::hypot(c.sy, c.ty);
+        const double ls = alongFirst ? c.sx : c.sy, lt = alongFirst ? c.tx : c.ty;  // along a row
+        const double as = alongFirst ? c.sy : c.sx, at = alongFirst ? c.ty : c.tx;  // across rows
+        const int rows = 4000;
+        double rowSum = 0;
+        for (int j = 0; j < rows; ++j) {
+            const double y = (j + 0.5) / rows - 0.5;
+            const double s0 = c.s - 0.5 * ls + as * y, t0 = c.t - 0.5 * lt + at * y;
+            std::vector<double> cuts = {0.0, 1.0};
+            for (auto [x0, d] : {std::pair{s0, ls}, std::pair{t0, lt}}) {
+                if (d == 0) continue;
+                const double lo = std::min(x0, x0 + d), hi = std::max(x0, x0 + d);
+                for (double k = std::ceil(lo); k <= hi; ++k) cuts.push_back((k - x0) / d);
+            }
+            std::sort(cuts.begin(), cuts.end());
+            double odd = 0;
+            for (size_t q = 0; q + 1 < cuts.size(); ++q) {
+                const double a = std::clamp(cuts[q], 0.0, 1.0), b = std::clamp(cuts[q + 1], 0.0, 1.0);
+                const double m = 0.5 * (a + b);
+                odd += (b - a) * std::fmod(std::abs(std::floor(s0 + ls * m) + std::floor(t0 + lt * m)), 2.0);
+            }
+            rowSum += odd;
+        }
+        CHECK(std::abs(got - rowSum / rows) <= 1e-6);
+        ++exact;
+    }
+    CHECK(exact == int(cases.size()));
+    // Axis-aligned: the axes are independent, a + c − 2ac of the exact 1D means.
+    for (int i = 0; i < 200; ++i) {
+        const double s = pos(rng), t = pos(rng), a = 3 * unit(rng), b = 3 * unit(rng);
+        const double p = trapezoidOddFraction(s, a, 0), q = trapezoidOddFraction(t, b, 0);
+        CHECK(parallelogramCheckerFraction(s, t, a, 0, 0, b) == doctest::Approx(p + q - 2 * p * q).epsilon(1e-9));
+        CHECK(parallelogramCheckerFraction(s, t, 0, a, b, 0) == doctest::Approx(p + q - 2 * p * q).epsilon(1e-9));
+    }
+    // Where it does not claim exactness it says so (NaN) instead of a wrong number.
+    const double inf = std::numeric_limits<double>::infinity();
+    CHECK(std::isnan(parallelogramCheckerFraction(0.5, 0.5, 0.1, 0, 0, 0)));        // one axis 0
+    CHECK(std::isnan(parallelogramCheckerFraction(0.5, 0.5, 0.1, 0.2, 0.1, 0.2)));  // parallel axes
+    CHECK(std::isnan(parallelogramCheckerFraction(0.5, 0.5, 100, 0, 0, 100)));      // 100 cells both ways
+    CHECK(std::isnan(parallelogramCheckerFraction(0.5, 0.5, 1e9, 0, 0, 1)));        // 10⁹ cells one way
+    CHECK(std::isnan(parallelogramCheckerFraction(inf, 0.5, 0.1, 0, 0, 0.1)));
+    CHECK(std::isnan(parallelogramCheckerFraction(0.5, 0.5, std::nan(""), 0, 0, 0.1)));
+    CHECK(std::isnan(parallelogramCheckerFraction(0.5, 0.5, 0, 0, 0, 0)));  // a point
 }
 
 TEST_CASE("filteredOddFraction is finite and in [0, 1] for every width") {

@@ -1,6 +1,7 @@
 #include "textures/pattern.h"
 
 #include <cmath>
+#include <limits>
 
 #include "core/random.h"
 
@@ -246,6 +247,87 @@ double trapezoidOddFraction(double x, double a, double b) {
         f += (odd ? 1 : -1) * rightOf(e - x);
     }
     return std::clamp(f, 0.0, 1.0);
+}
+
+namespace {
+
+/// The triangle wave T = ∫₀ˣ S (S = +1 on even cells, −1 on odd ones).
+double triangleWave(double x) {
+    const double r = x - 2 * std::floor(x / 2);
+    return r < 1 ? r : 2 - r;
+}
+
+/// U = ∫₀ˣ T: a whole period of T adds 1.
+double triangleIntegral(double x) {
+    const double k = std::floor(x / 2), r = x - 2 * k;
+    return k + (r < 1 ? 0.5 * r * r : 2 * r - 0.5 * r * r - 1);
+}
+
+/// The mean of T − tc over s ∈ [a, b] (either order): for an interval of a
+/// cell or more, U's difference; below that, T is linear on each side of the
+/// one integer it may hold, so the midpoints' values weighted by length.
+double triangleMean(double a, double b, double tc) {
+    if (a > b) std::swap(a, b);
+    const double w = b - a;
+    if (w >= 1) return (triangleIntegral(b) - triangleIntegral(a)) / w - tc;
+    const double k = std::floor(b);
+    if (!(k > a) || k == b) return triangleWave(0.5 * (a + b)) - tc;
+    const double f = (k - a) / w;
+    return f * (triangleWave(0.5 * (a + k)) - tc) + (1 - f) * (triangleWave(0.5 * (k + b)) - tc);
+}
+
+/// ∫ (T(s) − tc)·S(t) dt along the segment (s0, t0) → (s1, t1): pieces cut
+/// where t crosses an integer, S constant on each.
+double edgeIntegral(double s0, double t0, double s1, double t1, double tc) {
+    const double ds = s1 - s0, dt = t1 - t0;
+    if (dt == 0) return 0;
+    const double step = dt > 0 ? 1 : -1;
+    double k = dt > 0 ? std::floor(t0) + 1 : std::ceil(t0) - 1;  // the first integer past t0 towards t1
+    double sum = 0, ta = 0;
+    while (ta < 1) {
+        const double tb = std::clamp((k - t0) / dt, ta, 1.0);
+        const double tm = t0 + 0.5 * (ta + tb) * dt, cell = std::floor(tm);
+        const double sign = cell - 2 * std::floor(cell / 2) == 0 ? 1 : -1;
+        sum += sign * triangleMean(s0 + ta * ds, s0 + tb * ds, tc) * (tb - ta);
+        ta = tb;
+        k += step;
+    }
+    return dt * sum;
+}
+
+/// parallelogramCheckerFraction's integral with t the coordinate whose
+/// crossings cut the edges.
+double greenCheckerMean(double s, double t, double sx, double sy, double tx, double ty, double area) {
+    const double tc = triangleWave(s);
+    const double vs[4] = {s - 0.5 * sx - 0.5 * sy, s + 0.5 * sx - 0.5 * sy, s + 0.5 * sx + 0.5 * sy,
+                          s - 0.5 * sx + 0.5 * sy};
+    const double vt[4] = {t - 0.5 * tx - 0.5 * ty, t + 0.5 * tx - 0.5 * ty, t + 0.5 * tx + 0.5 * ty,
+                          t - 0.5 * tx + 0.5 * ty};
+    double sum = 0;
+    for (int e = 0; e < 4; ++e) sum += edgeIntegral(vs[e], vt[e], vs[(e + 1) % 4], vt[(e + 1) % 4], tc);
+    return sum / area;  // the mean of S(s)·S(t); the signed area undoes the walk's orientation
+}
+
+}  // namespace
+
+double parallelogramCheckerFraction(double s, double t, double sx, double sy, double tx, double ty) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    if (!std::isfinite(s) || !std::isfinite(t) || !std::isfinite(sx) || !std::isfinite(sy) || !std::isfinite(tx) ||
+        !std::isfinite(ty))
+        return nan;
+    const double crossS = std::abs(sx) + std::abs(sy), crossT = std::abs(tx) + std::abs(ty);
+    if (!(std::min(crossS, crossT) <= kParallelogramMaxCrossings / 2) || !(std::max(crossS, crossT) <= 1e6))
+        return nan;
+    const double extent = std::max(crossS, crossT), area = sx * ty - sy * tx;
+    if (!(std::abs(area) >= 1e-8 * extent * extent) || !(area != 0)) return nan;
+    // Shift by even integers (exact; the pattern's period is 2 on each axis).
+    s -= 2 * std::floor(s / 2);
+    t -= 2 * std::floor(t / 2);
+    // Symmetric in s and t: cut the edges where the fewer crossings are
+    // (swapping the axes negates the signed area).
+    const double m = crossT <= crossS ? greenCheckerMean(s, t, sx, sy, tx, ty, area)
+                                      : greenCheckerMean(t, s, tx, ty, sx, sy, -area);
+    return std::clamp(0.5 * (1 - m), 0.0, 1.0);
 }
 
 double footprintOddFraction(double x, double a, double b, int64_t period) {

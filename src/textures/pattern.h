@@ -127,4 +127,21 @@ double trapezoidOddFraction(double x, double a, double b);
 /// box over the footprint's extent ½(|a| + |b|) each side (filteredOddFraction).
 double footprintOddFraction(double x, double a, double b, int64_t period);
 
+/// The checkerboard's odd share (⌊s⌋ + ⌊t⌋ odd) over the parallelogram
+/// (s, t) + (sx, tx)·ξ + (sy, ty)·η, ξ, η uniform on [−½, ½]: the pixel's
+/// first-order footprint, integrated exactly. With S = ±1 the cells' sign
+/// (+ on even cells) and T = ∫S the triangle wave, the mean of S(s)·S(t) is
+/// ∮ T(s)·S(t) dt / area by Green's theorem; each straight edge is cut where
+/// t crosses an integer (S is constant between), and T's mean over each
+/// piece is exact (through U = ∫T over a cell or more, else T's midpoint
+/// values on either side of its one kink; T minus its value at the centre,
+/// so small footprints do not cancel). The edges are cut along whichever
+/// coordinate the footprint crosses fewer cells of. NaN, for the caller's
+/// fallback, where this is not exact to ~1e-8: a non-finite input, a
+/// near-degenerate footprint (area below 1e-8 of its extent squared), one
+/// spanning more than kParallelogramMaxCrossings / 2 cells along both
+/// coordinates or more than 10⁶ along either.
+double parallelogramCheckerFraction(double s, double t, double sx, double sy, double tx, double ty);
+constexpr double kParallelogramMaxCrossings = 64;
+
 }  // namespace texbake
