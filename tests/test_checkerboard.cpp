@@ -76,12 +76,14 @@ double bruteDotsCoverage(const std::array<double, 6>& f, int n) {
 }  // namespace
 
 TEST_CASE("closedform checkerboard: exact over axis-aligned footprints, nearer the parallelogram mean than its bounding box") {
-    // The closed form takes each axis's exact mean over the footprint (the
-    // trapezoid of its two derivatives) and combines the axes as if
-    // independent, P(odd sum) = a + c − 2ac. Where the footprint is an
-    // axis-aligned rectangle (∂s/∂y = ∂t/∂x = 0, or the axes swapped) the axes
-    // are independent, and it must equal the exact area fraction of the odd
-    // cells in that rectangle, summed cell by cell (oddAreaFraction).
+    // The closed form integrates the parallelogram exactly where it crosses
+    // cell edges of both axes (parallelogramCheckerFraction), else takes
+    // each axis's exact mean over the footprint (the trapezoid of its two
+    // derivatives) and combines the axes as independent, P(odd sum) = a + c −
+    // 2ac, which is exact there. Where the footprint is an axis-aligned
+    // rectangle (∂s/∂y = ∂t/∂x = 0, or the axes swapped) it must equal the
+    // exact area fraction of the odd cells in that rectangle, summed cell by
+    // cell (oddAreaFraction).
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> pos(-20, 20), width(-3, 3);
     std::vector<std::array<double, 6>> aligned, general;
@@ -117,8 +119,9 @@ TEST_CASE("closedform checkerboard: exact over axis-aligned footprints, nearer t
     }
     // General parallelograms: against the brute-force mean over the
     // parallelogram (a 300 × 300 midpoint grid), the closed form is finite,
-    // in [0, 1], and on average nearer than the exact integral over the
-    // footprint's bounding box (the previous closed form).
+    // in [0, 1], on average nearer than the exact integral over the
+    // footprint's bounding box (the first closed form), and (the grid's own
+    // error being ~1e-4 on average here) within 2e-4 of it on average.
     got = evalCheckerboard("closedform", general);
     double errNew = 0, errBox = 0;
     const int n = 300;
@@ -153,12 +156,14 @@ TEST_CASE("closedform checkerboard: exact over axis-aligned footprints, nearer t
     MESSAGE("mean |error| over " << general.size() << " parallelograms: closed form " << errNew << ", bounding box "
                                  << errBox);
     CHECK(errNew < 0.75 * errBox);
+    CHECK(errNew < 2e-4);
 }
 
 // Expected values, from three independent computations: the brute-force mean
-// of the odd-parity indicator over a 1500 × 1500 midpoint grid of the
-// parallelogram (2.25·10⁶ points; within 1e-3: a long footprint's check edges
-// can line up with its rows, ~1/(2·1500) each); the mean over 4000 rows of
+// of the odd-parity indicator over a jittered 1500 × 1500 grid of the
+// parallelogram (2.25·10⁶ points, one per stratum: its error is random, ~2e-5
+// for ~20 cell edges across, so within 3e-4; a regular grid's rows can line
+// up with the cells' edges, ~1/3000 each, all of one sign); the mean over 4000 rows of
 // the exact share of each row (a segment walked crossing by crossing), whose
 // only error is the midpoint rule's across rows (within 1e-6); and for
 // axis-aligned footprints the product form of two exact 1D means.
@@ -174,8 +179,9 @@ TEST_CASE("parallelogramCheckerFraction: the exact parallelogram integral of the
         cases.push_back({pos(rng), pos(rng), scale * unit(rng), scale * unit(rng), scale * unit(rng),
                          scale * unit(rng)});
     }
-    for (int i = 0; i < 12; ++i) {  // long and thin at an angle: the horizon's footprints
-        const double a = ang(rng), len = 2 + 20 * std::abs(unit(rng)), wid = 0.02 + 0.3 * std::abs(unit(rng));
+    for (int i = 0; i < 12; ++i) {  // long and thin, along an axis or at an angle: the horizon's footprints
+        const double a = i % 2 ? ang(rng) : 0.2 * unit(rng) + M_PI / 2 * (i % 4 == 0);
+        const double len = 2 + 20 * std::abs(unit(rng)), wid = 0.02 + 0.3 * std::abs(unit(rng));
         cases.push_back({unit(rng) * 50, unit(rng) * 50, wid * std::cos(a + M_PI / 2), len * std::cos(a),
                          wid * std::sin(a + M_PI / 2), len * std::sin(a)});
     }
@@ -186,20 +192,31 @@ TEST_CASE("parallelogramCheckerFraction: the exact parallelogram integral of the
     cases.push_back({0.4, 0.7, 1e-5, 0.0, 0.0, 2e-5});       // tiny, inside one cell
     cases.push_back({1.0 - 1e-6, 2.0, 1e-5, 0, 0, 1e-5});    // tiny, across an edge
     const int n = 1500;
-    int exact = 0;
+    int exact = 0, declined = 0;
+    double worstGrid = 0;
     for (const F& c : cases) {
         const double got = parallelogramCheckerFraction(c.s, c.t, c.sx, c.sy, c.tx, c.ty);
         INFO("(" << c.s << ", " << c.t << ") + (" << c.sx << ", " << c.tx << ")ξ + (" << c.sy << ", " << c.ty
                  << ")η: " << got);
+        // It claims exactness up to kParallelogramMaxCrossings / 2 cells along
+        // the narrower axis (these footprints are not degenerate): NaN beyond.
+        const double narrow = std::min(std::abs(c.sx) + std::abs(c.sy), std::abs(c.tx) + std::abs(c.ty));
+        if (narrow > kParallelogramMaxCrossings / 2) {
+            CHECK(std::isnan(got));
+            ++declined;
+            continue;
+        }
         REQUIRE(std::isfinite(got));
         double sum = 0;
+        std::uniform_real_distribution<double> jitter(0, 1);
         for (int j = 0; j < n; ++j)
             for (int k = 0; k < n; ++k) {
-                const double x = (k + 0.5) / n - 0.5, y = (j + 0.5) / n - 0.5;
+                const double x = (k + jitter(rng)) / n - 0.5, y = (j + jitter(rng)) / n - 0.5;
                 sum += std::fmod(std::abs(std::floor(c.s + c.sx * x + c.sy * y) + std::floor(c.t + c.tx * x + c.ty * y)),
                                  2.0);
             }
-        CHECK(std::abs(got - sum / (double(n) * n)) <= 1e-3);
+        worstGrid = std::max(worstGrid, std::abs(got - sum / (double(n) * n)));
+        CHECK(std::abs(got - sum / (double(n) * n)) <= 3e-4);
         // Row by row: rows along the footprint's longer axis (so each row's
         // share changes slowly across rows), each row's segment cut at every
         // integer crossing of s and of t, the parity at each piece's middle.
@@ -229,7 +246,10 @@ TEST_CASE("parallelogramCheckerFraction: the exact parallelogram integral of the
         CHECK(std::abs(got - rowSum / rows) <= 1e-6);
         ++exact;
     }
-    CHECK(exact == int(cases.size()));
+    CHECK(exact + declined == int(cases.size()));
+    CHECK(exact >= 30);
+    MESSAGE(exact << " footprints integrated, " << declined << " declined; largest difference from the jittered grid "
+                  << worstGrid);
     // Axis-aligned: the axes are independent, a + c − 2ac of the exact 1D means.
     for (int i = 0; i < 200; ++i) {
         const double s = pos(rng), t = pos(rng), a = 3 * unit(rng), b = 3 * unit(rng);

@@ -218,7 +218,7 @@ void addBench(CLI::App& app, int& status) {
     c->add_option("--threads", a->opt.threads, "threads for the timed runs (default 1)")->check(CLI::Range(1, 1024));
     c->add_option("--runs", a->opt.runs, "timed runs per method; the median is reported (default 3)")->check(CLI::Range(1, 100));
     c->add_option("--res", a->res, "resolution WxH for every scene")->check(resolutionCheck());
-    c->add_option("--max-ref-spp", a->opt.maxRefSpp, "cap on the reference's samples per pixel (default 4096)");
+    c->add_option("--max-ref-spp", a->opt.maxRefSpp, "cap on the reference's samples per pixel (default 16384)");
     c->add_option("--json", a->json, "write the results as JSON");
     c->add_option("--csv", a->csv, "write the results as CSV");
     c->add_option("--plot", a->plot, "write an SVG plot of error against time per scene");

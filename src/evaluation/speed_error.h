@@ -36,7 +36,7 @@ struct BenchScene {
 struct BenchOptions {
     int threads = 1;        ///< for the timed runs (the references use all cores)
     int runs = 3;
-    int maxRefSpp = 4096;
+    int maxRefSpp = 16384;
     int width = 0, height = 0;  ///< 0: the graph's resolution
     bool keepImages = false;
 };

@@ -29,14 +29,28 @@ class Checkerboard2D final : public PatternNode {
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
+        const bool oddPeriod = period_.x % 2 != 0 || period_.y % 2 != 0;
         for (size_t i = 0; i < b.n; ++i) {
-            // Each axis's exact mean over the pixel's parallelogram (the
-            // trapezoid of its two derivatives), the axes then taken as
-            // independent: exact for an axis-aligned footprint, and nearer the
-            // parallelogram's mean than its bounding box otherwise. (pbrt-v3
-            // boxes max(|∂s/∂x|, |∂s/∂y|) each side, which over-blurs.)
-            double a = footprintOddFraction(tc->s[i], tc->dsdx[i], tc->dsdy[i], period_.x);
-            double c = footprintOddFraction(tc->t[i], tc->dtdx[i], tc->dtdy[i], period_.y);
+            const double s = tc->s[i], t = tc->t[i];
+            const double sx = tc->dsdx[i], sy = tc->dsdy[i], tx = tc->dtdx[i], ty = tc->dtdy[i];
+            // Where the footprint's box crosses cell edges of both axes, the
+            // exact integral over the parallelogram (Green's theorem; NaN
+            // where it does not claim exactness, e.g. a degenerate footprint).
+            const double ds = 0.5 * (std::abs(sx) + std::abs(sy)), dt = 0.5 * (std::abs(tx) + std::abs(ty));
+            if (!oddPeriod && fastFloor(s - ds) != fastFloor(s + ds) && fastFloor(t - dt) != fastFloor(t + dt)) {
+                const double f = parallelogramCheckerFraction(s, t, sx, sy, tx, ty);
+                if (f == f) {
+                    w[i] = float(f);
+                    continue;
+                }
+            }
+            // Otherwise each axis's exact mean over the parallelogram (the
+            // trapezoid of its two derivatives), the axes taken as independent:
+            // exact where the box crosses edges of one axis only (the other's
+            // cell is then constant), and for an axis-aligned footprint.
+            // (pbrt-v3 boxes max(|∂s/∂x|, |∂s/∂y|) each side, which over-blurs.)
+            double a = footprintOddFraction(s, sx, sy, period_.x);
+            double c = footprintOddFraction(t, tx, ty, period_.y);
             // Odd parity of the sum: exactly one of the two is odd.
             w[i] = float(a + c - 2 * a * c);
         }

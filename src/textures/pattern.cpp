@@ -253,13 +253,13 @@ namespace {
 
 /// The triangle wave T = ∫₀ˣ S (S = +1 on even cells, −1 on odd ones).
 double triangleWave(double x) {
-    const double r = x - 2 * std::floor(x / 2);
+    const double r = x - 2 * fastFloor(x / 2);
     return r < 1 ? r : 2 - r;
 }
 
 /// U = ∫₀ˣ T: a whole period of T adds 1.
 double triangleIntegral(double x) {
-    const double k = std::floor(x / 2), r = x - 2 * k;
+    const double k = fastFloor(x / 2), r = x - 2 * k;
     return k + (r < 1 ? 0.5 * r * r : 2 * r - 0.5 * r * r - 1);
 }
 
@@ -270,7 +270,7 @@ double triangleMean(double a, double b, double tc) {
     if (a > b) std::swap(a, b);
     const double w = b - a;
     if (w >= 1) return (triangleIntegral(b) - triangleIntegral(a)) / w - tc;
-    const double k = std::floor(b);
+    const double k = fastFloor(b);
     if (!(k > a) || k == b) return triangleWave(0.5 * (a + b)) - tc;
     const double f = (k - a) / w;
     return f * (triangleWave(0.5 * (a + k)) - tc) + (1 - f) * (triangleWave(0.5 * (k + b)) - tc);
@@ -281,16 +281,20 @@ double triangleMean(double a, double b, double tc) {
 double edgeIntegral(double s0, double t0, double s1, double t1, double tc) {
     const double ds = s1 - s0, dt = t1 - t0;
     if (dt == 0) return 0;
-    const double step = dt > 0 ? 1 : -1;
-    double k = dt > 0 ? std::floor(t0) + 1 : std::ceil(t0) - 1;  // the first integer past t0 towards t1
-    double sum = 0, ta = 0;
+    const double step = dt > 0 ? 1 : -1, inv = 1 / dt;
+    const double c0 = fastFloor(t0);
+    double k = dt > 0 ? c0 + 1 : (c0 == t0 ? c0 - 1 : c0);  // the first integer past t0 towards t1
+    // The cell the piece lies in, and S there (+1 on even cells): it flips
+    // at every crossing.
+    double sign = (dt > 0 ? c0 : k) - 2 * fastFloor(0.5 * (dt > 0 ? c0 : k)) == 0 ? 1 : -1;
+    double sum = 0, ta = 0, sa = s0;
     while (ta < 1) {
-        const double tb = std::clamp((k - t0) / dt, ta, 1.0);
-        const double tm = t0 + 0.5 * (ta + tb) * dt, cell = std::floor(tm);
-        const double sign = cell - 2 * std::floor(cell / 2) == 0 ? 1 : -1;
-        sum += sign * triangleMean(s0 + ta * ds, s0 + tb * ds, tc) * (tb - ta);
+        const double tb = std::clamp((k - t0) * inv, ta, 1.0), sb = s0 + tb * ds;
+        sum += sign * triangleMean(sa, sb, tc) * (tb - ta);
         ta = tb;
+        sa = sb;
         k += step;
+        sign = -sign;
     }
     return dt * sum;
 }

@@ -98,6 +98,14 @@ bool evalInChunks(EvalContext& ctx, const SampleBatch& batch, Channels out, size
 /// every w ≥ 0 (w = 0 is the point value).
 double filteredOddFraction(double x, double w);
 
+/// ⌊x⌋, inline for |x| < 2⁶² (std::floor is a libm call on the baseline
+/// instruction set); std::floor beyond that and for NaN.
+inline double fastFloor(double x) {
+    if (!(std::abs(x) < 4.6e18)) return std::floor(x);
+    const double f = double(int64_t(x));  // truncation towards 0
+    return f > x ? f - 1 : f;
+}
+
 /// Weight of tex2 (where ⌊x⌋ is odd) at a point.
 inline float oddAt(double x) {
     double f = std::floor(x);
@@ -140,8 +148,11 @@ double footprintOddFraction(double x, double a, double b, int64_t period);
 /// fallback, where this is not exact to ~1e-8: a non-finite input, a
 /// near-degenerate footprint (area below 1e-8 of its extent squared), one
 /// spanning more than kParallelogramMaxCrossings / 2 cells along both
-/// coordinates or more than 10⁶ along either.
+/// coordinates or more than 10⁶ along either. (The cap bounds the cost: on
+/// the bench's receding plane, 8 gave the lowest RMSE of 4, 8, 16 and 64
+/// and 10–15% less time than 64; beyond it the fallback's blur is near the
+/// truth's ½ anyway.)
 double parallelogramCheckerFraction(double s, double t, double sx, double sy, double tx, double ty);
-constexpr double kParallelogramMaxCrossings = 64;
+constexpr double kParallelogramMaxCrossings = 8;
 
 }  // namespace texbake
