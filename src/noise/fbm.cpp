@@ -93,7 +93,8 @@ void octaveSumGradient(const OctaveSettings& s, const TexCoord3D& tc, double sca
             if (s.turbulence) kernels.noise(*s.lattice, x, y, z, v, m, per);
             for (size_t i = 0; i < m; ++i) {
                 if (!(float(k) <= fl[i])) continue;
-                const double weight = float(k) < fl[i] ? 1.0 : double(smooth(nk[i] - fl[i]));  // the partial octave fades in
+                // Whole octaves at full weight, the partial one faded in.
+                const double weight = float(k) < fl[i] ? 1.0 : double(smooth(nk[i] - fl[i]));
                 if (weight == 0) continue;
                 double f = amp * weight * lambda;
                 if (s.turbulence) f *= v[i] > 0 ? 1 : v[i] < 0 ? -1 : 0;
