@@ -925,7 +925,7 @@ std::string SceneReader::nodeFor(size_t index, json& nodes) {
             n["aamode"] = aa ? aa->strs[0] : "closedform";
             if (version_ >= 4 && n["aamode"] == "closedform")
                 note("pbrt-v4 filters its 2D checkerboard with a tent over the footprint; the graph uses texbake's "
-                     "closed form (pbrt-v3's box over the footprint's bounding box)");
+                     "closed form (the exact box over the pixel's parallelogram footprint)");
         }
     } else if (c == "dots") {
         n = {{"type", "dots"}, {"mapping", mapping2D(t)}, {"variant", "pbrt"},

@@ -243,8 +243,9 @@ void registerPatternTextures(Registry& r) {
     dimension.lo = 2;
     dimension.hi = 3;
     r.add({"checkerboard", false,
-           "tex1 where ⌊s⌋ + ⌊t⌋ (+ ⌊z⌋ in 3D) is even, tex2 where odd; closedform: each axis's exact mean "
-           "over the pixel's parallelogram footprint, the axes combined as independent",
+           "tex1 where ⌊s⌋ + ⌊t⌋ (+ ⌊z⌋ in 3D) is even, tex2 where odd; closedform: 2D, the exact mean over "
+           "the pixel's parallelogram footprint (up to 4 cells across); 3D, each axis's exact mean over it, "
+           "the axes combined as independent",
            "rgb if either input is rgb, else float",
            {{"mapping", K::Mapping, nullptr, "2D mapping (default uv), or 3D (default solid) with dimension 3"},
             {"tex1", K::Texture, 1, "even cells"},
