@@ -254,13 +254,14 @@ namespace {
 /// The triangle wave T = ∫₀ˣ S (S = +1 on even cells, −1 on odd ones).
 double triangleWave(double x) {
     const double r = x - 2 * fastFloor(x / 2);
-    return r < 1 ? r : 2 - r;
+    return 1 - std::abs(r - 1);  // r on [0, 1), 2 − r on [1, 2)
 }
 
 /// U = ∫₀ˣ T: a whole period of T adds 1.
 double triangleIntegral(double x) {
-    const double k = fastFloor(x / 2), r = x - 2 * k;
-    return k + (r < 1 ? 0.5 * r * r : 2 * r - 0.5 * r * r - 1);
+    // With q = r − 1: r²/2 below 1 and 2r − r²/2 − 1 above are both ½ + q − q·|q|/2.
+    const double k = fastFloor(x / 2), q = x - 2 * k - 1;
+    return k + 0.5 + q - 0.5 * q * std::abs(q);
 }
 
 /// The mean of T − tc over s ∈ [a, b] (either order): for an interval of a
