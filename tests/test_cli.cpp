@@ -242,6 +242,36 @@ TEST_CASE("truncated and garbage image files: one error line in texbake's format
     }
 }
 
+// Found by the image fuzzer: a PNG chunk claiming more bytes than the file has
+// made libpng allocate and clear that many (1.8 GB, ~9 s for a 529-byte file)
+// before "hit end of file". texbake checks the chunk lengths first. Expected:
+// the chunk, where it starts and both lengths, worked out from the bytes
+// written here (a valid PNG with a 2^30-byte tEXt header put before IEND).
+TEST_CASE("a PNG chunk longer than the file is an error before the image library sees it") {
+    fs::path dir = testing::scratchDir("png_chunk");
+    std::string bytes = validImageBytes(dir / "valid.png", OIIO::TypeDesc::UINT8);
+    REQUIRE(bytes.size() > 20);
+    REQUIRE(bytes.substr(bytes.size() - 8, 4) == "IEND");
+    const size_t at = bytes.size() - 12;  // where IEND's header was
+    const std::string chunk = std::string("\x40\x00\x00\x00", 4) + "tEXtComment";  // 2^30 bytes claimed, 7 there
+    bytes = bytes.substr(0, at) + chunk;
+    const fs::path img = dir / "long_chunk.png";
+    testing::writeFile(img, bytes);
+    const std::string why = "PNG chunk tEXt at byte " + std::to_string(at) + " claims 1073741824 bytes, but the file ends 7 bytes after its header";
+    auto d = testing::runInProcess("diff " + img.string() + " " + img.string());
+    CHECK(d.status == 4);
+    CHECK(d.err == "texbake: error: " + img.string() + ": cannot read image: " + why + "\n");
+    auto i = testing::runInProcess("info " + img.string());
+    CHECK(i.status == 1);
+    CHECK(i.err == "texbake: error: " + img.string() + ": cannot read image: " + why + "\n");
+    const fs::path g = dir / "g.json";
+    testing::writeFile(g, R"({"version":1,"resolution":[8,8],"nodes":{"i":{"type":"image","filename":"long_chunk.png"}},"outputs":[{"node":"i","file":"o.png"}]})");
+    auto r = testing::runInProcess("render " + g.string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + g.string() + ": /nodes/i/filename: cannot read image " + img.string() + ": " + why + "\n");
+    CHECK(!fs::exists(dir / "o.png"));
+}
+
 TEST_CASE("a missing graph file, a folder as the graph, and bad command lines are errors") {
     fs::path dir = testing::scratchDir("badcli");
     auto r = runTexbake("render " + (dir / "nope.json").string());

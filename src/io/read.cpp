@@ -3,7 +3,9 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <mutex>
 
 #include "texbake/error.h"
@@ -56,6 +58,40 @@ class LibraryOutputQuiet {
     }
 };
 
+/// A PNG's chunk lengths against the file's size. libpng allocates (and
+/// clears) an ancillary chunk's whole declared length before it reads it, so
+/// a chunk claiming more bytes than the file has cost a 529-byte file the
+/// fuzzer made 1.8 GB and 9 s before "hit end of file". Walking the chunk
+/// headers (a seek from each to the next) finds that first; "" when the
+/// chunks fit, or the file is not a PNG (then OIIO has its say).
+std::string pngChunkProblem(const std::string& path) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return "";
+    std::string problem;
+    unsigned char head[8];
+    static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (std::fread(head, 1, 8, f) == 8 && std::memcmp(head, kSignature, 8) == 0 && std::fseek(f, 0, SEEK_END) == 0) {
+        const long end = std::ftell(f);
+        const uint64_t size = end > 0 ? uint64_t(end) : 0;
+        uint64_t pos = 8;
+        while (pos + 8 <= size && std::fseek(f, long(pos), SEEK_SET) == 0 && std::fread(head, 1, 8, f) == 8) {
+            const uint64_t length = uint64_t(head[0]) << 24 | uint64_t(head[1]) << 16 | uint64_t(head[2]) << 8 | head[3];
+            std::string type;
+            for (int k = 4; k < 8; ++k)
+                type += head[k] >= 0x20 && head[k] < 0x7f ? char(head[k]) : '?';
+            if (pos + 12 + length > size) {
+                problem = "PNG chunk " + type + " at byte " + std::to_string(pos) + " claims " + std::to_string(length) +
+                          " bytes, but the file ends " + std::to_string(size - pos - 8) + " bytes after its header";
+                break;
+            }
+            if (type == "IEND") break;
+            pos += 12 + length;
+        }
+    }
+    std::fclose(f);
+    return problem;
+}
+
 std::string reason(const std::string& oiioText) {
     std::string r = oneLine(oiioText);
     return r.empty() ? "the file is not a readable image" : r;
@@ -78,7 +114,8 @@ std::string oneLine(const std::string& text) {
 std::unique_ptr<OIIO::ImageInput> openForReading(const std::string& path, const std::string& where,
                                                  const std::string& what) {
     std::unique_ptr<OIIO::ImageInput> in;
-    std::string error;
+    std::string error = pngChunkProblem(path);
+    if (!error.empty()) throw Error(where, what + ": " + error);
     {
         LibraryOutputQuiet quiet;
         // Values as stored: a fourth channel is data (a packed mask), not a
