@@ -270,6 +270,11 @@ TEST_CASE("a PNG chunk longer than the file is an error before the image library
     CHECK(r.status == 1);
     CHECK(r.err == "texbake: error: " + g.string() + ": /nodes/i/filename: cannot read image " + img.string() + ": " + why + "\n");
     CHECK(!fs::exists(dir / "o.png"));
+    // sheet reads its files through another path of the library: checked too.
+    auto sh = testing::runInProcess("sheet -o " + (dir / "sheet.png").string() + " " + img.string());
+    CHECK(sh.status == 1);
+    CHECK(sh.err == "texbake: error: " + img.string() + ": cannot read image: " + why + "\n");
+    CHECK(!fs::exists(dir / "sheet.png"));
 }
 
 TEST_CASE("a missing graph file, a folder as the graph, and bad command lines are errors") {

@@ -27,6 +27,7 @@ struct SheetArgs {
 
 /// A caption for a file: the variant name, else its texbake overrides, else its name.
 std::string captionFor(const std::string& file) {
+    io::checkStructure(file, file, "cannot read image");
     OIIO::ImageBuf in(file);
     std::string o = in.spec().get_string_attribute("texbake:overrides");
     std::string base = std::filesystem::path(file).stem().string();
@@ -57,6 +58,7 @@ int run(const SheetArgs& a) {
     const float grey[3] = {0.12f, 0.12f, 0.13f}, white[3] = {0.92f, 0.92f, 0.92f};
     OIIO::ImageBufAlgo::fill(sheet, grey);
     for (int i = 0; i < n; ++i) {
+        io::checkStructure(items[i].file.string(), items[i].file.string(), "cannot read image");
         OIIO::ImageBuf img(items[i].file.string());
         if (!img.read(0, 0, true, OIIO::TypeDesc::FLOAT))
             throw Error(items[i].file.string(), "cannot read image: " + io::oneLine(img.geterror()));

@@ -111,11 +111,16 @@ std::string oneLine(const std::string& text) {
     return "";
 }
 
+void checkStructure(const std::string& path, const std::string& where, const std::string& what) {
+    const std::string problem = pngChunkProblem(path);
+    if (!problem.empty()) throw Error(where, what + ": " + problem);
+}
+
 std::unique_ptr<OIIO::ImageInput> openForReading(const std::string& path, const std::string& where,
                                                  const std::string& what) {
+    checkStructure(path, where, what);
     std::unique_ptr<OIIO::ImageInput> in;
-    std::string error = pngChunkProblem(path);
-    if (!error.empty()) throw Error(where, what + ": " + error);
+    std::string error;
     {
         LibraryOutputQuiet quiet;
         // Values as stored: a fourth channel is data (a packed mask), not a
