@@ -20,11 +20,14 @@ namespace {
 
 /// The (fractional) octave count of sample i: clamped by its footprint
 /// (scaled by √sc2), or every octave without the clamp.
-inline float octavesAt(const OctaveSettings& s, const TexCoord3D& tc, size_t i, float sc2) {
+/// The same from the footprint's two vectors (ax, ay, az), (bx, by, bz).
+inline float octavesFor(const OctaveSettings& s, float ax, float ay, float az, float bx, float by, float bz,
+                        float sc2) {
     if (!s.clamp) return float(s.maxOctaves);
-    float dx2 = (tc.dpdx.x[i] * tc.dpdx.x[i] + tc.dpdx.y[i] * tc.dpdx.y[i] + tc.dpdx.z[i] * tc.dpdx.z[i]) * sc2;
-    float dy2 = (tc.dpdy.x[i] * tc.dpdy.x[i] + tc.dpdy.y[i] * tc.dpdy.y[i] + tc.dpdy.z[i] * tc.dpdy.z[i]) * sc2;
-    return octaveCount(dx2, dy2, s.maxOctaves);
+    return octaveCount((ax * ax + ay * ay + az * az) * sc2, (bx * bx + by * by + bz * bz) * sc2, s.maxOctaves);
+}
+inline float octavesAt(const OctaveSettings& s, const TexCoord3D& tc, size_t i, float sc2) {
+    return octavesFor(s, tc.dpdx.x[i], tc.dpdx.y[i], tc.dpdx.z[i], tc.dpdy.x[i], tc.dpdy.y[i], tc.dpdy.z[i], sc2);
 }
 
 }  // namespace
@@ -45,13 +48,12 @@ void octaveSumAffine(const OctaveSettings& s, const Transform& m, const SampleBa
     w.n.resize(n);
     const float sc2 = float(scale * scale);
     // octavesAt over SolidMapping::map3D's differentials, computed in place.
-    auto length2 = [&](const Vec3Array<float>& d, size_t i) {
-        Vec3 v = m.applyVector({d.x[i], d.y[i], d.z[i]});
-        float x = finiteOr0(v.x), y = finiteOr0(v.y), z = finiteOr0(v.z);
-        return (x * x + y * y + z * z) * sc2;
-    };
-    for (size_t i = 0; i < n; ++i)
-        w.n[i] = s.clamp ? octaveCount(length2(b.dpdx, i), length2(b.dpdy, i), s.maxOctaves) : float(s.maxOctaves);
+    for (size_t i = 0; i < n; ++i) {
+        const Vec3 a = m.applyVector({b.dpdx.x[i], b.dpdx.y[i], b.dpdx.z[i]});
+        const Vec3 c = m.applyVector({b.dpdy.x[i], b.dpdy.y[i], b.dpdy.z[i]});
+        w.n[i] = octavesFor(s, finiteOr0(a.x), finiteOr0(a.y), finiteOr0(a.z), finiteOr0(c.x), finiteOr0(c.y),
+                            finiteOr0(c.z), sc2);
+    }
     noiseKernels().octaves(s, scale, s.lacunarity(), b.p.x.data(), b.p.y.data(), b.p.z.data(), m.m.data(),
                            w.n.data(), out, n);
 }

@@ -1,6 +1,7 @@
 // The noise-driven textures: noise, fbm, wrinkled (turbulence), windy, marble.
 
 #include <cmath>
+#include <initializer_list>
 
 #include "graph/builder.h"
 #include "noise/fbm.h"
@@ -29,15 +30,24 @@ class OctaveNode : public TextureNode {
     OctaveNode(std::shared_ptr<const Mapping> m, OctaveSettings s) : mapping_(std::move(m)), s_(s) {}
 
   protected:
-    /// out = octaveSum(s, mapping(b), scale): a solid mapping fused into the
-    /// sum (the same bits, no coordinate arrays), any other through map3D.
-    void mappedOctaveSum(EvalContext& ctx, const OctaveSettings& s, const SampleBatch& b, double scale,
-                         float* out) const {
+    /// One octave sum the node needs: out = octaveSum(*s, mapping(b), scale).
+    struct SumJob {
+        const OctaveSettings* s;
+        double scale;
+        float* out;
+    };
+    /// Every job's sum over the batch: with a solid mapping fused into each
+    /// (the same bits, no coordinate arrays), any other mapping's map3D once
+    /// for all of them.
+    void mappedOctaveSums(EvalContext& ctx, const SampleBatch& b, std::initializer_list<SumJob> jobs) const {
         OctaveScratch& w = ctx.workspace<OctaveScratch>();
-        if (const Transform* m = mapping_->affine3D()) return octaveSumAffine(s, *m, b, scale, out, w);
+        if (const Transform* m = mapping_->affine3D()) {
+            for (const SumJob& j : jobs) octaveSumAffine(*j.s, *m, b, j.scale, j.out, w);
+            return;
+        }
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
         mapping_->map3D(b, *tc);
-        octaveSum(s, *tc, scale, out, b.n, w);
+        for (const SumJob& j : jobs) octaveSum(*j.s, *tc, j.scale, j.out, b.n, w);
     }
 
     std::shared_ptr<const Mapping> mapping_;
@@ -49,7 +59,7 @@ class FBmNode final : public OctaveNode {
   public:
     using OctaveNode::OctaveNode;
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
-        mappedOctaveSum(ctx, s_, b, 1.0, out.c[0]);
+        mappedOctaveSums(ctx, b, {{&s_, 1.0, out.c[0]}});
     }
     bool hasSurfaceGradient(const Program&) const override { return mapping_->differentialsLinear(); }
     void evalSurfaceGradient(EvalContext& ctx, const Program&, const SampleBatch& b, float* value, float* ddu,
@@ -82,16 +92,7 @@ class WindyNode final : public OctaveNode {
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
         Pool<std::vector<float>>::Lease strength(ctx.floats());
         strength->resize(b.n);
-        if (mapping_->affine3D()) {
-            mappedOctaveSum(ctx, wind_, b, 0.1, strength->data());
-            mappedOctaveSum(ctx, s_, b, 1.0, out.c[0]);
-        } else {  // one map3D for both sums
-            Pool<TexCoord3D>::Lease tc(ctx.coords3D());
-            mapping_->map3D(b, *tc);
-            OctaveScratch& w = ctx.workspace<OctaveScratch>();
-            octaveSum(wind_, *tc, 0.1, strength->data(), b.n, w);
-            octaveSum(s_, *tc, 1.0, out.c[0], b.n, w);
-        }
+        mappedOctaveSums(ctx, b, {{&wind_, 0.1, strength->data()}, {&s_, 1.0, out.c[0]}});
         for (size_t i = 0; i < b.n; ++i) out.c[0][i] *= std::abs((*strength)[i]);
     }
 
