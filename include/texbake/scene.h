@@ -51,5 +51,4 @@ struct Scene {
     void generateAtUV(double u, double v, SampleBatch& batch) const;
 };
 
-
 }  // namespace texbake

@@ -55,9 +55,9 @@ struct Srgb8Table {
             t[k] = floatOf(lo);
         }
         t[256] = INFINITY;
+        int code = 0;  // non-decreasing with the bucket: carried from one to the next
         for (uint32_t b = 0; b < sizeof(base); ++b) {
             const float v = floatOf(kLow + (b << kShift));
-            int code = 0;
             while (t[code + 1] <= v) ++code;
             base[b] = uint8_t(code);
         }
@@ -146,13 +146,15 @@ void encodeRun(const Gathered& out, size_t i0, size_t n, const uint8_t* hit, uin
     for (int c = 0; c < out.count; ++c) {
         const float* x = out.c[c] + i0;
         uint8_t* d = dst + size_t(c) * bpv;
-        const bool half = D == DType::Float && out.half[c];
-        if (half)
-            out.srgb[c] ? encodeChannel<D, true, true>(x, out.bg[c], hit + i0, n, d, stride, srgb8)
-                        : encodeChannel<D, false, true>(x, out.bg[c], hit + i0, n, d, stride, srgb8);
-        else
-            out.srgb[c] ? encodeChannel<D, true, false>(x, out.bg[c], hit + i0, n, d, stride, srgb8)
-                        : encodeChannel<D, false, false>(x, out.bg[c], hit + i0, n, d, stride, srgb8);
+        if constexpr (D == DType::Float) {  // only a float file has half channels
+            if (out.half[c]) {
+                out.srgb[c] ? encodeChannel<D, true, true>(x, out.bg[c], hit + i0, n, d, stride, srgb8)
+                            : encodeChannel<D, false, true>(x, out.bg[c], hit + i0, n, d, stride, srgb8);
+                continue;
+            }
+        }
+        out.srgb[c] ? encodeChannel<D, true, false>(x, out.bg[c], hit + i0, n, d, stride, srgb8)
+                    : encodeChannel<D, false, false>(x, out.bg[c], hit + i0, n, d, stride, srgb8);
     }
 }
 

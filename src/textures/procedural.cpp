@@ -104,7 +104,6 @@ class Rings final : public PatternNode {
         // footprint (a width estimate, not a derivative of the mapping), at
         // the point and half a pixel step either way in x and in y: five
         // coordinates per sample, their noise by the batch kernel.
-        constexpr size_t kPts = 5;
         for (size_t base = 0; base < b.n; base += kRun) {
             const size_t m = std::min(kRun, b.n - base);
             double px[kPts * kRun], py[kPts * kRun], pz[kPts * kRun], c[kPts * kRun];
@@ -132,8 +131,9 @@ class Rings final : public PatternNode {
 
   private:
     static constexpr size_t kRun = 64;
+    static constexpr size_t kPts = 5;  ///< coordinates per sample wood's filter needs
 
-    /// The ring coordinate at n ≤ 5·kRun points: r, or for wood r + wobble·
+    /// The ring coordinate at n ≤ kPts·kRun points: r, or for wood r + wobble·
     /// sin(waves·θ + z) + grain·noise(g·x, g·y, g·z/4), the noise of all n
     /// points by one batch call (the same bits as a call per point).
     void ringCoordinates(const double* x, const double* y, const double* z, size_t n, double* out) const {
@@ -142,8 +142,8 @@ class Rings final : public PatternNode {
             return;
         }
         const double g = wood_.grainScale;
-        double gx[5 * kRun], gy[5 * kRun], gz[5 * kRun];
-        float grain[5 * kRun];
+        double gx[kPts * kRun], gy[kPts * kRun], gz[kPts * kRun];
+        float grain[kPts * kRun];
         for (size_t i = 0; i < n; ++i) {
             gx[i] = g * x[i];
             gy[i] = g * y[i];
