@@ -305,6 +305,131 @@ TEST_CASE("turbulence is continuous as the filter width crosses a whole octave c
     }
 }
 
+namespace {
+
+/// A footprint for octaveSum: one sample at p with edges a, b.
+TexCoord3D footprint(Vec3 p, Vec3 a, Vec3 b) {
+    TexCoord3D tc;
+    tc.resize(1);
+    tc.p.x[0] = p.x;
+    tc.p.y[0] = p.y;
+    tc.p.z[0] = p.z;
+    tc.dpdx.x[0] = float(a.x);
+    tc.dpdx.y[0] = float(a.y);
+    tc.dpdx.z[0] = float(a.z);
+    tc.dpdy.x[0] = float(b.x);
+    tc.dpdy.y[0] = float(b.y);
+    tc.dpdy.z[0] = float(b.z);
+    return tc;
+}
+
+}  // namespace
+
+TEST_CASE("the octave filter averages fbm and turbulence over random footprints: within half the clamp's error") {
+    // Independent reference: the mean of the unclamped sum Σ ωᵏ noise(λᵏ q)
+    // (|noise| for turbulence), written out here over the scalar noise(), at
+    // a jittered 128 × 128 grid of points q = p + s·a + t·b, s, t in [−½, ½]:
+    // the box average over the parallelogram that --reference estimates.
+    // Footprints: edges of random directions in 3D, lengths log-uniform over
+    // 0.003–3 cells of octave 0, one edge up to 100× the other. The issue's
+    // claim for the filter is "at most half the clamp's RMSE"; it is checked
+    // here against the exact average rather than a render.
+    std::mt19937 rng(20261217);
+    std::uniform_real_distribution<double> uni(0, 1);
+    auto direction = [&] {
+        for (;;) {
+            Vec3 d{2 * uni(rng) - 1, 2 * uni(rng) - 1, 2 * uni(rng) - 1};
+            double l = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+            if (l > 0.1 && l <= 1) return Vec3{d.x / l, d.y / l, d.z / l};
+        }
+    };
+    const NoiseLattice& lattice = noiseLattice(0, NoiseVariant::Perlin);
+    const int kOctaves = 6, kGrid = 128;
+    for (bool turbulence : {false, true}) {
+        OctaveSettings s;
+        s.lattice = &lattice;
+        s.maxOctaves = kOctaves;
+        s.turbulence = turbulence;
+        OctaveSettings filtered = s, clamped = s;
+        filtered.clamp = false;
+        filtered.filter = true;
+        double sqF = 0, sqC = 0, worstF = 0, worstC = 0;
+        const int kFootprints = 48;
+        for (int f = 0; f < kFootprints; ++f) {
+            Vec3 p{100 * uni(rng) - 50, 100 * uni(rng) - 50, 100 * uni(rng) - 50};
+            double la = 0.003 * std::pow(1000.0, uni(rng)), lb = la * std::pow(100.0, uni(rng) - 0.5);
+            Vec3 da = direction(), db = direction();
+            Vec3 a{la * da.x, la * da.y, la * da.z}, b{lb * db.x, lb * db.y, lb * db.z};
+            double sum = 0;
+            for (int i = 0; i < kGrid; ++i)
+                for (int j = 0; j < kGrid; ++j) {
+                    double u = (i + uni(rng)) / kGrid - 0.5, v = (j + uni(rng)) / kGrid - 0.5;
+                    double x = p.x + u * a.x + v * b.x, y = p.y + u * a.y + v * b.y, z = p.z + u * a.z + v * b.z;
+                    double lambda = 1, amp = 1, value = 0;
+                    for (int k = 0; k < kOctaves; ++k, lambda *= s.lacunarity(), amp *= s.omega) {
+                        double nv = noise(lattice, lambda * x, lambda * y, lambda * z);
+                        value += amp * (turbulence ? std::abs(nv) : nv);
+                    }
+                    sum += value;
+                }
+            const double exact = sum / (kGrid * kGrid);
+            TexCoord3D tc = footprint(p, a, b);
+            OctaveScratch w;
+            float fv, cv;
+            octaveSum(filtered, tc, 1.0, &fv, 1, w);
+            octaveSum(clamped, tc, 1.0, &cv, 1, w);
+            INFO((turbulence ? "turbulence" : "fbm") << ", edges " << la << " and " << lb << " cells: average "
+                                                      << exact << ", filter " << fv << ", clamp " << cv);
+            REQUIRE(std::isfinite(fv));
+            sqF += (fv - exact) * (fv - exact);
+            sqC += (cv - exact) * (cv - exact);
+            worstF = std::max(worstF, std::abs(fv - exact));
+            worstC = std::max(worstC, std::abs(cv - exact));
+        }
+        const double rmsF = std::sqrt(sqF / kFootprints), rmsC = std::sqrt(sqC / kFootprints);
+        MESSAGE(std::string(turbulence ? "turbulence" : "fbm") << " over " << kFootprints << " footprints against the "
+                << kGrid << "x" << kGrid << " average: filter RMS " << rmsF << " (worst " << worstF
+                << "), clamp RMS " << rmsC << " (worst " << worstC << ")");
+        CHECK(rmsF <= 0.5 * rmsC);
+        CHECK(worstF < worstC);
+    }
+}
+
+TEST_CASE("the octave filter of a point is the unclamped sum to the bit; of a huge or NaN footprint, the mean") {
+    // A point has nothing to average: every octave is taken at the centre,
+    // as aamode none takes it. A footprint of 10^30 cells (or NaN) averages
+    // every octave to its mean over space: 0 for fbm, Σ ωᵏ·absMean for
+    // turbulence (the mean the clamp substitutes, kAbsNoiseMean).
+    const NoiseLattice& lattice = noiseLattice(7, NoiseVariant::Perlin);
+    for (bool turbulence : {false, true}) {
+        OctaveSettings s;
+        s.lattice = &lattice;
+        s.maxOctaves = 8;
+        s.turbulence = turbulence;
+        s.clamp = false;
+        OctaveSettings f = s;
+        f.filter = true;
+        OctaveScratch w;
+        for (Vec3 p : {Vec3{0.3, 0.2, 0.1}, Vec3{-123.456, 7.5, 1e6}, Vec3{1e9, -1e9, 3}}) {
+            TexCoord3D tc = footprint(p, {0, 0, 0}, {0, 0, 0});
+            float none, filtered;
+            octaveSum(s, tc, 1.0, &none, 1, w);
+            octaveSum(f, tc, 1.0, &filtered, 1, w);
+            INFO("point " << p.x << ", " << p.y << ", " << p.z);
+            CHECK(std::memcmp(&none, &filtered, sizeof none) == 0);
+        }
+        double mean = 0;
+        for (int k = 0; k < 8; ++k) mean += std::pow(0.5, k) * (turbulence ? kAbsNoiseMean : 0.0);
+        for (double e : {1e30, double(NAN), double(HUGE_VAL)}) {
+            TexCoord3D tc = footprint({0.3, 0.2, 0.1}, {e, 0, 0}, {0, e, 0});
+            float filtered;
+            octaveSum(f, tc, 1.0, &filtered, 1, w);
+            INFO("edges " << e);
+            CHECK(filtered == doctest::Approx(mean).epsilon(1e-6));
+        }
+    }
+}
+
 TEST_CASE("every noise-driven node is finite on hard cases: huge coordinates, zero, huge and NaN differentials") {
     const char* nodes[] = {
         R"({"type": "noise", "mapping": "m"})",
@@ -317,6 +442,10 @@ TEST_CASE("every noise-driven node is finite on hard cases: huge coordinates, ze
         R"({"type": "stripes", "axis": "z", "mapping": "m"})",
         R"({"type": "fbm", "mapping": "m", "octaves": 0})",
         R"({"type": "fbm", "mapping": "m", "period": [3, 5, 0]})",
+        R"({"type": "fbm", "mapping": "m", "octaves": 64, "aamode": "filter"})",
+        R"({"type": "wrinkled", "mapping": "m", "aamode": "filter", "period": [2, 0, 7]})",
+        R"({"type": "windy", "mapping": "m", "aamode": "filter"})",
+        R"({"type": "marble", "mapping": "m", "aamode": "filter"})",
     };
     const char* transforms[] = {R"([])", R"([{"scale": 1e300}])", R"([{"translate": [1e308, -1e308, 1e30]}])",
                                 R"([{"scale": 0}])", R"([{"scale": [1e-300, 1, 1e200]}])"};
@@ -391,7 +520,7 @@ TEST_CASE("seeds give different fbm with the same statistics") {
     CHECK(stats(b) == doctest::Approx(stats(a)).epsilon(0.15));
 }
 
-TEST_CASE("on the windy waves at the horizon, the octave clamp has lower RMSE against the reference than none") {
+TEST_CASE("on the windy waves at the horizon, the octave clamp beats none and the octave filter halves the clamp's RMSE") {
     auto scene = [](const char* aamode) {
         return std::string(R"({"version": 1, "resolution": [160, 120],
           "camera": {"type": "perspective", "eye": [0, 0, 1], "look_at": [0, 8, 0.3], "up": [0, 0, 1], "fov": 50},
@@ -402,8 +531,11 @@ TEST_CASE("on the windy waves at the horizon, the octave clamp has lower RMSE ag
     auto ref = testing::bakeFloat(scene("clamp"), true, 256);
     double clamp = testing::rmse(testing::bakeFloat(scene("clamp")), ref);
     double none = testing::rmse(testing::bakeFloat(scene("none")), ref);
-    MESSAGE("windy waves 160x120, RMSE vs --reference --spp 256: octave clamp " << clamp << ", no clamp " << none);
+    double filter = testing::rmse(testing::bakeFloat(scene("filter")), ref);
+    MESSAGE("windy waves 160x120, RMSE vs --reference --spp 256: octave clamp " << clamp << ", no clamp " << none
+                                                                                << ", octave filter " << filter);
     CHECK(clamp < none);
+    CHECK(filter < 0.5 * clamp);  // the issue's bar for the filter
 }
 
 TEST_CASE("noise and fbm gradients are analytic: they equal fine central differences of the same noise") {

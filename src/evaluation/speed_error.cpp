@@ -99,6 +99,7 @@ std::vector<BenchMethod> benchMethods(const Graph& g) {
     }
     if (!noises.empty()) {
         m.push_back({"octave clamp", all(noises, {"aamode=\"clamp\""})});
+        m.push_back({"octave filter", all(noises, {"aamode=\"filter\""})});
         m.push_back({"no clamp", all(noises, {"aamode=\"none\""})});
     }
     if (!images.empty()) {

@@ -17,7 +17,9 @@ namespace {
 OctaveSettings octaveSettings(NodeBuilder& b) {
     OctaveSettings s;
     s.lattice = &latticeOf(b);
-    s.clamp = b.choiceAs<OctaveAA>("aamode") == OctaveAA::Clamp && !b.reference();
+    const OctaveAA aa = b.choiceAs<OctaveAA>("aamode");
+    s.clamp = aa == OctaveAA::Clamp && !b.reference();
+    s.filter = aa == OctaveAA::Filter && !b.reference();
     // pbrt's turbulence substitutes 0.2 for the clamped octaves; match it
     // for the pbrt variant, use the measured mean for Perlin's.
     s.absMean = s.lattice->variant == NoiseVariant::Pbrt ? 0.2f : kAbsNoiseMean;
@@ -41,7 +43,8 @@ class OctaveNode : public TextureNode {
     /// for all of them.
     void mappedOctaveSums(EvalContext& ctx, const SampleBatch& b, std::initializer_list<SumJob> jobs) const {
         OctaveScratch& w = ctx.workspace<OctaveScratch>();
-        if (const Transform* m = mapping_->affine3D()) {
+        const Transform* m = s_.filter ? nullptr : mapping_->affine3D();  // the filter takes mapped coordinates
+        if (m) {
             for (const SumJob& j : jobs) octaveSumAffine(*j.s, *m, b, j.scale, j.out, w);
             return;
         }
@@ -61,7 +64,7 @@ class FBmNode final : public OctaveNode {
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
         mappedOctaveSums(ctx, b, {{&s_, 1.0, out.c[0]}});
     }
-    bool hasSurfaceGradient(const Program&) const override { return mapping_->differentialsLinear(); }
+    bool hasSurfaceGradient(const Program&) const override { return mapping_->differentialsLinear() && !s_.filter; }
     void evalSurfaceGradient(EvalContext& ctx, const Program&, const SampleBatch& b, float* value, float* ddu,
                              float* ddv) const override {
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
@@ -151,8 +154,9 @@ std::vector<ParamSpec> noiseParams() {
             seedParam(),
             periodParam("lattice period per axis in cells (0: none); octaves then use lacunarity 2"),
             enumParam<OctaveAA>("aamode", "clamp",
-                                "clamp: octaves limited by the filter width (pbrt); none: all octaves",
-                                {{"clamp", OctaveAA::Clamp}, {"none", OctaveAA::None}})};
+                                "clamp: octaves limited by the filter width (pbrt); filter: octaves near the "
+                                "footprint's size averaged over it, finer ones by their mean; none: all octaves",
+                                {{"clamp", OctaveAA::Clamp}, {"filter", OctaveAA::Filter}, {"none", OctaveAA::None}})};
 }
 
 void registerNoiseTextures(Registry& r) {
