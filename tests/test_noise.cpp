@@ -446,6 +446,7 @@ TEST_CASE("every noise-driven node is finite on hard cases: huge coordinates, ze
         R"({"type": "wrinkled", "mapping": "m", "aamode": "filter", "period": [2, 0, 7]})",
         R"({"type": "windy", "mapping": "m", "aamode": "filter"})",
         R"({"type": "marble", "mapping": "m", "aamode": "filter"})",
+        R"({"type": "marble", "mapping": "m", "aamode": "adaptive", "variation": 1e6})",
     };
     const char* transforms[] = {R"([])", R"([{"scale": 1e300}])", R"([{"translate": [1e308, -1e308, 1e30]}])",
                                 R"([{"scale": 0}])", R"([{"scale": [1e-300, 1, 1e200]}])"};
@@ -536,6 +537,31 @@ TEST_CASE("on the windy waves at the horizon, the octave clamp beats none and th
                                                                                 << ", octave filter " << filter);
     CHECK(clamp < none);
     CHECK(filter < 0.5 * clamp);  // the issue's bar for the filter
+}
+
+TEST_CASE("adaptive marble: one point where its phase is flat (aamode none's bits), well under the clamp's error where not") {
+    auto scene = [](const char* aamode, double scale, double variation) {
+        return std::string(R"({"version": 1, "resolution": [128, 128], "surface": {"shape": "sphere"},
+          "camera": {"type": "perspective", "eye": [2.2, 0.4, 2.2], "look_at": [0, 0, 0], "up": [0, 0, 1], "fov": 45},
+          "nodes": {"m": {"type": "marble", "octaves": 8, "aamode": ")") + aamode + R"(", "scale": )" +
+               std::to_string(scale) + R"(, "variation": )" + std::to_string(variation) + R"(,
+                          "mapping": {"type": "mapping", "kind": "solid"}}},
+          "outputs": [{"node": "m", "file": "m.exr", "dtype": "float"}]})";
+    };
+    // A phase that changes by ~1e-5 rad across a pixel needs one point: the
+    // pixel's centre, unclamped, which is what aamode none evaluates.
+    CHECK(testing::bakeFloat(scene("adaptive", 0.001, 0.001)) == testing::bakeFloat(scene("none", 0.001, 0.001)));
+    // Fine veins (the bench's marble sphere, at half its resolution): the
+    // grid must see what the reference's 256 point samples per pixel see.
+    // At 256 x 256 texbake bench gives 0.47× the clamp's RMSE; here pixels
+    // are twice as wide and the 4 x 4 cap binds more often (0.51× measured),
+    // so the bound is 0.6×, still far from the clamp and from aamode none
+    // (0.83× on the bench scene).
+    auto ref = testing::bakeFloat(scene("clamp", 12, 1.5), true, 256);
+    double clamp = testing::rmse(testing::bakeFloat(scene("clamp", 12, 1.5)), ref);
+    double adaptive = testing::rmse(testing::bakeFloat(scene("adaptive", 12, 1.5)), ref);
+    MESSAGE("marble sphere 128x128, RMSE vs --reference --spp 256: clamp " << clamp << ", adaptive " << adaptive);
+    CHECK(adaptive < 0.6 * clamp);
 }
 
 TEST_CASE("noise and fbm gradients are analytic: they equal fine central differences of the same noise") {

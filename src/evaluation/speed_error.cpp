@@ -57,7 +57,7 @@ double rmse(const std::vector<float>& a, const std::vector<float>& b) {
 }  // namespace
 
 std::vector<BenchMethod> benchMethods(const Graph& g) {
-    std::vector<std::string> patterns, dots, noises, images;
+    std::vector<std::string> patterns, dots, noises, adaptive, images;
     const Registry& r = builtinRegistry();
     if (g.doc().contains("nodes") && g.doc()["nodes"].is_object())
         for (auto it = g.doc()["nodes"].begin(); it != g.doc()["nodes"].end(); ++it)
@@ -73,7 +73,10 @@ std::vector<BenchMethod> benchMethods(const Graph& g) {
                 };
                 const ParamSpec* a = t->param("aamode");
                 if (t->param("filter")) images.push_back(path);
-                else if (offers(a, "clamp")) noises.push_back(path);
+                else if (offers(a, "clamp")) {
+                    noises.push_back(path);
+                    if (offers(a, "adaptive")) adaptive.push_back(path);
+                }
                 else if (offers(a, "closedform")) patterns.push_back(path);
                 else if (offers(a, "supersample")) dots.push_back(path);  // no closed form: dots
             });
@@ -101,6 +104,7 @@ std::vector<BenchMethod> benchMethods(const Graph& g) {
         m.push_back({"octave clamp", all(noises, {"aamode=\"clamp\""})});
         m.push_back({"octave filter", all(noises, {"aamode=\"filter\""})});
         m.push_back({"no clamp", all(noises, {"aamode=\"none\""})});
+        if (!adaptive.empty()) m.push_back({"adaptive", all(adaptive, {"aamode=\"adaptive\""})});
     }
     if (!images.empty()) {
         for (const char* f : {"point", "bilinear", "trilinear"})

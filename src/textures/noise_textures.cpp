@@ -18,7 +18,7 @@ OctaveSettings octaveSettings(NodeBuilder& b) {
     OctaveSettings s;
     s.lattice = &latticeOf(b);
     const OctaveAA aa = b.choiceAs<OctaveAA>("aamode");
-    s.clamp = aa == OctaveAA::Clamp && !b.reference();
+    s.clamp = (aa == OctaveAA::Clamp || aa == OctaveAA::Adaptive) && !b.reference();
     s.filter = aa == OctaveAA::Filter && !b.reference();
     // pbrt's turbulence substitutes 0.2 for the clamped octaves; match it
     // for the pbrt variant, use the measured mean for Perlin's.
@@ -103,66 +103,154 @@ class WindyNode final : public OctaveNode {
     OctaveSettings wind_;
 };
 
-/// pbrt's marble: the sine of p.y perturbed by FBm, through a cubic Bézier
-/// over nine colours. pbrt-v3 clamps the segment index wrongly (#252) and can
-/// read past the control points at t = 1; here the index is clamped to the
-/// last segment.
+/// pbrt's marble colour spline at phase m: t = ½ + ½ sin m through a cubic
+/// Bézier over nine colours. pbrt-v3 clamps the segment index wrongly (#252)
+/// and can read past the control points at t = 1; here the index is clamped
+/// to the last segment.
+inline void marbleColour(double m, float rgb[3]) {
+    static const float c[9][3] = {{.58f, .58f, .6f}, {.58f, .58f, .6f}, {.58f, .58f, .6f},
+                                  {.5f, .5f, .5f},   {.6f, .59f, .58f}, {.58f, .58f, .6f},
+                                  {.58f, .58f, .6f}, {.2f, .2f, .33f},  {.58f, .58f, .6f}};
+    const int nSeg = 9 - 3;
+    float t = float(0.5 + 0.5 * std::sin(m));
+    if (!(t == t)) t = 0.5f;
+    int first = std::clamp(int(std::floor(t * nSeg)), 0, nSeg - 1);
+    float u = t * nSeg - first;
+    for (int k = 0; k < 3; ++k) {
+        // de Casteljau on the four control points of the segment.
+        float c0 = c[first][k], c1 = c[first + 1][k], c2 = c[first + 2][k], c3 = c[first + 3][k];
+        float s0 = (1 - u) * c0 + u * c1, s1 = (1 - u) * c1 + u * c2, s2 = (1 - u) * c2 + u * c3;
+        s0 = (1 - u) * s0 + u * s1;
+        s1 = (1 - u) * s1 + u * s2;
+        rgb[k] = 1.5f * ((1 - u) * s0 + u * s1);
+    }
+}
+
+/// pbrt's marble: the colour spline at scale·p.y + variation·FBm(scale·p).
+/// Adaptive (aamode "adaptive"): each pixel the mean of an nx × ny midpoint
+/// grid over its footprint (at most 4 × 4), each point an unclamped point
+/// sample (a pixel over which the phase hardly changes is one point, at its
+/// centre), n from the phase's change across the pixel (see strata()).
 class MarbleNode final : public OctaveNode {
   public:
-    MarbleNode(std::shared_ptr<const Mapping> m, OctaveSettings s, double scale, double variation)
-        : OctaveNode(std::move(m), s), scale_(scale), variation_(variation) {
+    MarbleNode(std::shared_ptr<const Mapping> m, OctaveSettings s, double scale, double variation, bool adaptive)
+        : OctaveNode(std::move(m), s), scale_(scale), variation_(variation), adaptive_(adaptive) {
         setChannels(3);
     }
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
-        static const float c[9][3] = {{.58f, .58f, .6f}, {.58f, .58f, .6f}, {.58f, .58f, .6f},
-                                      {.5f, .5f, .5f},   {.6f, .59f, .58f}, {.58f, .58f, .6f},
-                                      {.58f, .58f, .6f}, {.2f, .2f, .33f},  {.58f, .58f, .6f}};
-        const int nSeg = 9 - 3;
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
         mapping_->map3D(b, *tc);
         Pool<std::vector<float>>::Lease f(ctx.floats());
-        f->resize(b.n);
         OctaveScratch& w = ctx.workspace<OctaveScratch>();
-        octaveSum(s_, *tc, scale_, f->data(), b.n, w);
-        for (size_t i = 0; i < b.n; ++i) {
-            double m = scale_ * tc->p.y[i] + variation_ * (*f)[i];
-            float t = float(0.5 + 0.5 * std::sin(m));
-            if (!(t == t)) t = 0.5f;
-            int first = std::clamp(int(std::floor(t * nSeg)), 0, nSeg - 1);
-            float u = t * nSeg - first;
-            for (int k = 0; k < 3; ++k) {
-                // de Casteljau on the four control points of the segment.
-                float c0 = c[first][k], c1 = c[first + 1][k], c2 = c[first + 2][k], c3 = c[first + 3][k];
-                float s0 = (1 - u) * c0 + u * c1, s1 = (1 - u) * c1 + u * c2, s2 = (1 - u) * c2 + u * c3;
-                s0 = (1 - u) * s0 + u * s1;
-                s1 = (1 - u) * s1 + u * s2;
-                out.c[k][i] = 1.5f * ((1 - u) * s0 + u * s1);
+        if (!adaptive_) {
+            f->resize(b.n);
+            octaveSum(s_, *tc, scale_, f->data(), b.n, w);
+            for (size_t i = 0; i < b.n; ++i) {
+                float rgb[3];
+                marbleColour(scale_ * tc->p.y[i] + variation_ * (*f)[i], rgb);
+                for (int k = 0; k < 3; ++k) out.c[k][i] = rgb[k];
             }
+            return;
+        }
+        // Each sample's grid, then every grid point as a sample of its own.
+        Pool<std::vector<float>>::Lease grid(ctx.floats());
+        grid->resize(2 * b.n);
+        size_t total = 0;
+        for (size_t i = 0; i < b.n; ++i) {
+            strata(*tc, i, (*grid)[2 * i], (*grid)[2 * i + 1]);
+            total += size_t((*grid)[2 * i]) * size_t((*grid)[2 * i + 1]);
+        }
+        Pool<TexCoord3D>::Lease sub(ctx.coords3D());
+        sub->resize(total);
+        for (size_t i = 0, o = 0; i < b.n; ++i) {
+            const int nx = int((*grid)[2 * i]), ny = int((*grid)[2 * i + 1]);
+            for (int y = 0; y < ny; ++y)
+                for (int x = 0; x < nx; ++x, ++o) {
+                    // A one-point axis adds nothing (not 0 × a non-finite edge).
+                    const double sx = nx > 1 ? (x + 0.5) / nx - 0.5 : 0.0, sy = ny > 1 ? (y + 0.5) / ny - 0.5 : 0.0;
+                    sub->p.x[o] = tc->p.x[i] + (nx > 1 ? sx * tc->dpdx.x[i] : 0.0) + (ny > 1 ? sy * tc->dpdy.x[i] : 0.0);
+                    sub->p.y[o] = tc->p.y[i] + (nx > 1 ? sx * tc->dpdx.y[i] : 0.0) + (ny > 1 ? sy * tc->dpdy.y[i] : 0.0);
+                    sub->p.z[o] = tc->p.z[i] + (nx > 1 ? sx * tc->dpdx.z[i] : 0.0) + (ny > 1 ? sy * tc->dpdy.z[i] : 0.0);
+                    sub->dpdx.x[o] = tc->dpdx.x[i] / float(nx);
+                    sub->dpdx.y[o] = tc->dpdx.y[i] / float(nx);
+                    sub->dpdx.z[o] = tc->dpdx.z[i] / float(nx);
+                    sub->dpdy.x[o] = tc->dpdy.x[i] / float(ny);
+                    sub->dpdy.y[o] = tc->dpdy.y[i] / float(ny);
+                    sub->dpdy.z[o] = tc->dpdy.z[i] / float(ny);
+                }
+        }
+        f->resize(total);
+        OctaveSettings points = s_;  // point samples, as the reference takes them: the grid does the averaging
+        points.clamp = false;
+        octaveSum(points, *sub, scale_, f->data(), total, w);
+        for (size_t i = 0, o = 0; i < b.n; ++i) {
+            const int count = int((*grid)[2 * i]) * int((*grid)[2 * i + 1]);
+            float sum[3] = {0, 0, 0};
+            for (int j = 0; j < count; ++j, ++o) {
+                float rgb[3];
+                marbleColour(scale_ * sub->p.y[o] + variation_ * (*f)[o], rgb);
+                for (int k = 0; k < 3; ++k) sum[k] += rgb[k];
+            }
+            for (int k = 0; k < 3; ++k) out.c[k][i] = sum[k] / float(count);
         }
     }
 
   private:
+    /// Grid points along each footprint edge: the phase scale·p.y +
+    /// variation·FBm changes along an edge e by about scale·(|e.y| +
+    /// variation·n·|e|) (FBm's gradient: n octaves of slope about 1 each,
+    /// ω·λ ≈ 1), n its octave count there; one point per kMarblePhaseStep of
+    /// that, at most kMarbleMaxStrata. Non-finite footprints get one point.
+    void strata(const TexCoord3D& tc, size_t i, float& nx, float& ny) const {
+        const float sc2 = float(scale_ * scale_);
+        const float ax = tc.dpdx.x[i], ay = tc.dpdx.y[i], az = tc.dpdx.z[i];
+        const float bx = tc.dpdy.x[i], by = tc.dpdy.y[i], bz = tc.dpdy.z[i];
+        const float la2 = ax * ax + ay * ay + az * az, lb2 = bx * bx + by * by + bz * bz;
+        const float octaves = octaveCount(la2 * sc2, lb2 * sc2, s_.maxOctaves);
+        const float v = float(std::abs(variation_)) * std::max(1.0f, octaves), sc = float(std::abs(scale_));
+        auto points = [&](float ey, float l2) {
+            const float phase = sc * (std::abs(ey) + v * std::sqrt(l2));
+            const float n = std::ceil(phase / kMarblePhaseStep);
+            return n >= 1 && n <= kMarbleMaxStrata ? n : n > kMarbleMaxStrata ? float(kMarbleMaxStrata) : 1.0f;
+        };
+        nx = points(ay, la2);
+        ny = points(by, lb2);
+    }
+    /// Radians of phase per grid point, chosen on a marble cylinder of its
+    /// own (not a bench scene): 0.1 / 0.15 / 0.2 / 0.3 gave RMSE 0.026 /
+    /// 0.028 / 0.028 / 0.045 at 3.7 / 2.3 / 2.9 / 1.4× the clamp's time (the
+    /// clamp: 0.050). The grid's points are unclamped point samples; clamped
+    /// ones gave 0.032 at 0.2.
+    static constexpr float kMarblePhaseStep = 0.15f;
+    static constexpr int kMarbleMaxStrata = 4;
+
     double scale_, variation_;
+    bool adaptive_;
 };
 
 }  // namespace
 
-std::vector<ParamSpec> noiseParams() {
+std::vector<ParamSpec> noiseParams(bool adaptive) {
     using K = ParamKind;
+    std::vector<std::pair<std::string, OctaveAA>> modes = {
+        {"clamp", OctaveAA::Clamp}, {"filter", OctaveAA::Filter}, {"none", OctaveAA::None}};
+    std::string doc = "clamp: octaves limited by the filter width (pbrt); filter: octaves near the footprint's size "
+                      "averaged over it, finer ones by their mean; none: all octaves";
+    if (adaptive) {
+        modes.push_back({"adaptive", OctaveAA::Adaptive});
+        doc += "; adaptive: the mean of up to 4 x 4 point samples per pixel, as many as the phase's change across it needs";
+    }
     return {{"mapping", K::Mapping, nullptr, "3D mapping (default: solid, identity)"},
             noiseVariantParam("perlin: Perlin's 2002 reference; pbrt: pbrt-v3/v4's gradients"),
             seedParam(),
             periodParam("lattice period per axis in cells (0: none); octaves then use lacunarity 2"),
-            enumParam<OctaveAA>("aamode", "clamp",
-                                "clamp: octaves limited by the filter width (pbrt); filter: octaves near the "
-                                "footprint's size averaged over it, finer ones by their mean; none: all octaves",
-                                {{"clamp", OctaveAA::Clamp}, {"filter", OctaveAA::Filter}, {"none", OctaveAA::None}})};
+            enumParam<OctaveAA>("aamode", "clamp", doc, modes)};
 }
 
 void registerNoiseTextures(Registry& r) {
     using K = ParamKind;
-    auto with = [](std::vector<ParamSpec> extra) {
-        auto p = noiseParams();
+    auto with = [](std::vector<ParamSpec> extra, bool adaptive = false) {
+        auto p = noiseParams(adaptive);
         p.insert(p.end(), extra.begin(), extra.end());
         return p;
     };
@@ -213,12 +301,14 @@ void registerNoiseTextures(Registry& r) {
     r.add({"marble", false,
            "pbrt's marble: sin(scale·p.y + variation·FBm) through pbrt's marble colour spline; with a period it "
            "tiles along x and z (its veins run across y, where a sine of p.y cannot repeat over whole cells)",
-           "rgb", with({octaves, roughness, scale, variation}),
+           "rgb", with({octaves, roughness, scale, variation}, true),
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                OctaveSettings s = octaveSettings(b);
                s.maxOctaves = b.integer("octaves");
                s.omega = float(b.number("roughness"));
-               return std::make_unique<MarbleNode>(b.mapping3D(), s, b.number("scale"), b.number("variation"));
+               return std::make_unique<MarbleNode>(b.mapping3D(), s, b.number("scale"), b.number("variation"),
+                                                   b.choiceAs<OctaveAA>("aamode") == OctaveAA::Adaptive &&
+                                                       !b.reference());
            }});
 }
 

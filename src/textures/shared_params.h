@@ -14,7 +14,7 @@ namespace texbake {
 enum class AAMode { None, ClosedForm, Supersample };
 
 /// How noise-driven nodes antialias: octaves clamped by the filter width, or all.
-enum class OctaveAA { Clamp, Filter, None };
+enum class OctaveAA { Clamp, Filter, None, Adaptive };
 
 /// `aamode` none | closedform | supersample, default closedform.
 ParamSpec patternAAModeParam();
