@@ -66,7 +66,9 @@ TEST_CASE("bench: methods follow the nodes a scene has") {
     };
     CHECK(names("checker_horizon") ==
           std::vector<std::string>{"aamode none", "closedform", "supersample 2x2", "supersample 4x4", "supersample 8x8"});
-    CHECK(names("windy_plane") == std::vector<std::string>{"octave clamp", "no clamp"});
+    CHECK(names("windy_plane") == std::vector<std::string>{"octave clamp", "octave filter", "no clamp"});
+    CHECK(names("marble_sphere") ==
+          std::vector<std::string>{"octave clamp", "octave filter", "no clamp", "adaptive"});
     CHECK(names("image_minified").size() == 6);
 }
 
