@@ -48,7 +48,7 @@ void octaveSumAffine(const OctaveSettings& s, const Transform& m, const SampleBa
 /// one is the mean of a midpoint grid over the parallelogram with at most
 /// kFilterSpacing cells between points; one that would need more than
 /// kFilterMaxPoints points (octave 0: 4×, octave 1: 2× as many) is replaced by
-/// its mean over space (0, or absMean for turbulence), faded in over the last
+/// its mean over space (0, or absMean for turbulence), faded to it over the last
 /// factor of two. No footprint gives more than 4·kFilterMaxPoints points an
 /// octave; zero differentials give pbrt's sum with every octave, to the bit.
 /// octaveSumFiltered's grid spacing in cells and its most points per octave,
