@@ -41,6 +41,15 @@ void octaveSum(const OctaveSettings& s, const TexCoord3D& tc, double scale, floa
 void octaveSumAffine(const OctaveSettings& s, const Transform& m, const SampleBatch& b, double scale, float* out,
                      OctaveScratch& w);
 
+/// octaveSumFiltered's grid spacing in cells and its most points per octave,
+/// chosen on two scenes of their own (an fbm and a wrinkled plane, neither in
+/// `texbake bench`'s suite): spacing 0.5–0.7 and 8–16 points gave RMSE
+/// 0.010–0.014 (clamp 0.063) at 2.1–2.8× the clamp's time; 0.5 and 12 gave
+/// 0.0114 at 2.3–2.45×, and letting octaves 0 and 1 take 4× and 2× as many
+/// points (long footprints at the horizon) 0.0093 at 2.6×.
+constexpr float kFilterSpacing = 0.5f;
+constexpr float kFilterMaxPoints = 12.0f;
+
 /// FBm or turbulence averaged over each sample's footprint, octave by
 /// octave: the footprint is the parallelogram p + s·dpdx + t·dpdy, s, t in
 /// [−½, ½] (the pixel, to first order). An octave whose footprint spans less
@@ -51,15 +60,6 @@ void octaveSumAffine(const OctaveSettings& s, const Transform& m, const SampleBa
 /// its mean over space (0, or absMean for turbulence), faded to it over the last
 /// factor of two. No footprint gives more than 4·kFilterMaxPoints points an
 /// octave; zero differentials give pbrt's sum with every octave, to the bit.
-/// octaveSumFiltered's grid spacing in cells and its most points per octave,
-/// chosen on two scenes of their own (an fbm and a wrinkled plane, neither in
-/// `texbake bench`'s suite): spacing 0.5–0.7 and 8–16 points gave RMSE
-/// 0.010–0.014 (clamp 0.063) at 2.1–2.8× the clamp's time; 0.5 and 12 gave
-/// 0.0114 at 2.3–2.45×, and letting octaves 0 and 1 take 4× and 2× as many
-/// points (long footprints at the horizon) 0.0093 at 2.6×.
-constexpr float kFilterSpacing = 0.5f;
-constexpr float kFilterMaxPoints = 12.0f;
-
 void octaveSumFiltered(const OctaveSettings& s, const TexCoord3D& tc, double scale, float* out, size_t n);
 
 /// The exact derivatives of octaveSum's result along the surface: with

@@ -18,7 +18,7 @@ OctaveSettings octaveSettings(NodeBuilder& b) {
     OctaveSettings s;
     s.lattice = &latticeOf(b);
     const OctaveAA aa = b.choiceAs<OctaveAA>("aamode");
-    s.clamp = (aa == OctaveAA::Clamp || aa == OctaveAA::Adaptive) && !b.reference();
+    s.clamp = aa == OctaveAA::Clamp && !b.reference();
     s.filter = aa == OctaveAA::Filter && !b.reference();
     // pbrt's turbulence substitutes 0.2 for the clamped octaves; match it
     // for the pbrt variant, use the measured mean for Perlin's.
@@ -180,9 +180,7 @@ class MarbleNode final : public OctaveNode {
                 }
         }
         f->resize(total);
-        OctaveSettings points = s_;  // point samples, as the reference takes them: the grid does the averaging
-        points.clamp = false;
-        octaveSum(points, *sub, scale_, f->data(), total, w);
+        octaveSum(s_, *sub, scale_, f->data(), total, w);  // unclamped point samples: the grid averages
         for (size_t i = 0, o = 0; i < b.n; ++i) {
             const int count = int((*grid)[2 * i]) * int((*grid)[2 * i + 1]);
             float sum[3] = {0, 0, 0};
@@ -200,7 +198,8 @@ class MarbleNode final : public OctaveNode {
     /// variation·FBm changes along an edge e by about scale·(|e.y| +
     /// variation·n·|e|) (FBm's gradient: n octaves of slope about 1 each,
     /// ω·λ ≈ 1), n its octave count there; one point per kMarblePhaseStep of
-    /// that, at most kMarbleMaxStrata. Non-finite footprints get one point.
+    /// that, at most kMarbleMaxStrata. A NaN footprint gets one point, an
+    /// infinite one the most (its points then are non-finite: noise 0).
     void strata(const TexCoord3D& tc, size_t i, float& nx, float& ny) const {
         const float sc2 = float(scale_ * scale_);
         const float ax = tc.dpdx.x[i], ay = tc.dpdx.y[i], az = tc.dpdx.z[i];
