@@ -72,11 +72,11 @@ TEST_CASE("bench: methods follow the nodes a scene has") {
     CHECK(names("image_minified").size() == 6);
 }
 
-TEST_CASE("bench: on the grazing cylinder and the 60-degree stripes the closed form beats 4x4 supersampling") {
+TEST_CASE("bench: on the grazing cylinder, the 60-degree stripes and the solid-checker tunnel the closed form beats 4x4 supersampling") {
     // The closed form is exact over the pixel's parallelogram (to first order
     // in the footprint), so only the footprint's curvature is left to it; 16
     // point samples still miss edges inside the pixel.
-    for (const char* scene : {"rings_cylinder", "stripes_60deg"}) {
+    for (const char* scene : {"rings_cylinder", "stripes_60deg", "checker3d_cylinder"}) {
         BenchScene s = benchAt(scene, 96, 72);
         report(s);
         CHECK(errorOf(s, "closedform") < errorOf(s, "supersample 4x4"));

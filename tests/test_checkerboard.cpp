@@ -268,6 +268,93 @@ TEST_CASE("parallelogramCheckerFraction: the exact parallelogram integral of the
     CHECK(std::isnan(parallelogramCheckerFraction(0.5, 0.5, 0, 0, 0, 0)));  // a point
 }
 
+TEST_CASE("parallelogramSolidCheckerFraction: exact rows of the solid checkerboard, against brute force") {
+    // Independent reference: the parity of ⌊x⌋ + ⌊y⌋ + ⌊z⌋ (each index
+    // modulo its period) averaged over a jittered 1024 × 1024 grid of the
+    // parallelogram p + a·ξ + b·η (1.05·10⁶ points), written out here. A
+    // segment footprint (b = 0) is one exact row: to 1e-4 (the brute force's
+    // own error there is ~1e-6). Any other is exact only where no two axes'
+    // faces cross one piece of a row's strip (rows at most 1/8 cell apart):
+    // no per-footprint bound, but its mean error must be under a tenth of
+    // that of the three axes' independent means (the closed form it replaces
+    // where two or more axes cross).
+    std::mt19937 rng(3141);
+    std::uniform_real_distribution<double> uni(0, 1);
+    uint64_t state = 0x9e3779b97f4a7c15ULL;  // the grid's jitter: a 64-bit LCG, cheap next to mt19937
+    auto jitter = [&] {
+        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+        return double(state >> 11) * 0x1.0p-53;
+    };
+    auto parity = [](const double q[3], const int64_t per[3]) {
+        float o = 0;
+        for (int k = 0; k < 3; ++k) {
+            const float v = oddAt(q[k], per[k]);
+            o = o + v - 2 * o * v;
+        }
+        return double(o);
+    };
+    auto brute = [&](const double p[3], const double a[3], const double b[3], const int64_t per[3]) {
+        const int n = 1024;
+        double sum = 0;
+        for (int i = 0; i < n; ++i)
+            for (int j = 0; j < n; ++j) {
+                const double xi = (i + jitter()) / n - 0.5, eta = (j + jitter()) / n - 0.5;
+                const double q[3] = {p[0] + xi * a[0] + eta * b[0], p[1] + xi * a[1] + eta * b[1],
+                                     p[2] + xi * a[2] + eta * b[2]};
+                sum += parity(q, per);
+            }
+        return sum / (double(n) * n);
+    };
+    auto independent = [](const double p[3], const double a[3], const double b[3], const int64_t per[3]) {
+        double prod = 1;
+        for (int k = 0; k < 3; ++k) prod *= 1 - 2 * footprintOddFraction(p[k], a[k], b[k], per[k]);
+        return 0.5 * (1 - prod);
+    };
+    double errRows = 0, errIndependent = 0, worst = 0;
+    int general = 0;
+    for (int f = 0; f < 16; ++f) {
+        const bool segment = f < 3;
+        const int64_t per[3] = {f % 5 == 3 ? 3 : 0, 0, f % 7 == 2 ? 5 : 0};
+        double p[3], a[3], b[3];
+        // Long edges of 0.5–4 cells per axis, short ones up to 0.9 cells: the
+        // function's whole range (8 rows of 1/8, 16 faces).
+        const double along = 0.5 + 3.5 * uni(rng), width = segment ? 0 : 0.9 * uni(rng);
+        for (int k = 0; k < 3; ++k) {
+            p[k] = 200 * uni(rng) - 100;
+            a[k] = along * (2 * uni(rng) - 1) / std::sqrt(3.0);
+            b[k] = width * (2 * uni(rng) - 1);
+        }
+        const double rows = parallelogramSolidCheckerFraction(p, a, b, per);
+        if (!(rows == rows)) continue;  // declined (more faces than the cap): the fallback's business
+        const double exact = brute(p, a, b, per);
+        INFO("footprint " << f << ": rows " << rows << ", brute force " << exact);
+        CHECK(rows >= 0);
+        CHECK(rows <= 1);
+        if (segment) {
+            CHECK(std::abs(rows - exact) < 1e-4);
+            continue;
+        }
+        errRows += std::abs(rows - exact);
+        errIndependent += std::abs(independent(p, a, b, per) - exact);
+        worst = std::max(worst, std::abs(rows - exact));
+        ++general;
+    }
+    MESSAGE("solid checker, " << general << " footprints: mean error of exact rows " << errRows / general
+                              << " (worst " << worst << "), of independent axes " << errIndependent / general);
+    CHECK(general >= 8);
+    CHECK(errRows < 0.1 * errIndependent);
+    // Declined: non-finite input, too many faces along a row, too wide across.
+    const int64_t none[3] = {0, 0, 0};
+    const double p0[3] = {0.3, 0.4, 0.5}, a0[3] = {1, 1, 1}, b0[3] = {0.1, 0, 0};
+    const double nan3[3] = {NAN, 0, 0}, inf3[3] = {HUGE_VAL, 0, 0}, long3[3] = {10, 10, 10};
+    const double wideA[3] = {2, 0, 0}, wideB[3] = {0, 2, 0};
+    CHECK(std::isnan(parallelogramSolidCheckerFraction(nan3, a0, b0, none)));
+    CHECK(std::isnan(parallelogramSolidCheckerFraction(p0, inf3, b0, none)));
+    CHECK(std::isnan(parallelogramSolidCheckerFraction(p0, long3, b0, none)));
+    CHECK(std::isnan(parallelogramSolidCheckerFraction(p0, wideA, wideB, none)));
+    CHECK(parallelogramSolidCheckerFraction(p0, a0, b0, none) == parallelogramSolidCheckerFraction(p0, a0, b0, none));
+}
+
 TEST_CASE("filteredOddFraction is finite and in [0, 1] for every width") {
     for (double x : {-1e9, -3.5, -1.0, 0.0, 0.999999, 1.0, 2.5, 1e7 + 0.5})
         for (double w : {0.0, 1e-300, 1e-13, 1e-6, 0.25, 1.0, 7.3, 1e6, 1e300, double(HUGE_VAL), double(NAN)}) {

@@ -80,10 +80,28 @@ class Checkerboard3D final : public PatternNode {
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
         mapping_->map3D(b, *tc);
+        const int64_t period[3] = {period_.x, period_.y, period_.z};
         for (size_t i = 0; i < b.n; ++i) {
-            double a = footprintOddFraction(tc->p.x[i], tc->dpdx.x[i], tc->dpdy.x[i], period_.x);
-            double c = footprintOddFraction(tc->p.y[i], tc->dpdx.y[i], tc->dpdy.y[i], period_.y);
-            double d = footprintOddFraction(tc->p.z[i], tc->dpdx.z[i], tc->dpdy.z[i], period_.z);
+            const double p[3] = {tc->p.x[i], tc->p.y[i], tc->p.z[i]};
+            const double dx[3] = {tc->dpdx.x[i], tc->dpdx.y[i], tc->dpdx.z[i]};
+            const double dy[3] = {tc->dpdy.x[i], tc->dpdy.y[i], tc->dpdy.z[i]};
+            // Where the footprint's box crosses cell faces of two or more
+            // axes, their parities are correlated along it: exact rows.
+            int crossing = 0;
+            for (int k = 0; k < 3; ++k) {
+                const double e = 0.5 * (std::abs(dx[k]) + std::abs(dy[k]));
+                crossing += fastFloor(p[k] - e) != fastFloor(p[k] + e);
+            }
+            if (crossing >= 2) {
+                const double f = parallelogramSolidCheckerFraction(p, dx, dy, period);
+                if (f == f) {
+                    w[i] = float(f);
+                    continue;
+                }
+            }
+            double a = footprintOddFraction(p[0], dx[0], dy[0], period_.x);
+            double c = footprintOddFraction(p[1], dx[1], dy[1], period_.y);
+            double d = footprintOddFraction(p[2], dx[2], dy[2], period_.z);
             // The three axes are independent over a box: P(odd sum) = (1 − Π(1 − 2pᵢ)) / 2.
             w[i] = float(0.5 * (1 - (1 - 2 * a) * (1 - 2 * c) * (1 - 2 * d)));
         }
@@ -244,8 +262,8 @@ void registerPatternTextures(Registry& r) {
     dimension.hi = 3;
     r.add({"checkerboard", false,
            "tex1 where ⌊s⌋ + ⌊t⌋ (+ ⌊z⌋ in 3D) is even, tex2 where odd; closedform: 2D, the exact mean over "
-           "the pixel's parallelogram footprint (up to 4 cells across); 3D, each axis's exact mean over it, "
-           "the axes combined as independent",
+           "the pixel's parallelogram footprint (up to 4 cells across); 3D, exact rows over it (up to 8 rows, "
+           "1/8 cell apart) where two or more axes cross, else each axis's exact mean, combined",
            "rgb if either input is rgb, else float",
            {{"mapping", K::Mapping, nullptr, "2D mapping (default uv), or 3D (default solid) with dimension 3"},
             {"tex1", K::Texture, 1, "even cells"},

@@ -1,5 +1,6 @@
 #include "textures/pattern.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -333,6 +334,65 @@ double parallelogramCheckerFraction(double s, double t, double sx, double sy, do
     const double m = crossT <= crossS ? greenCheckerMean(s, t, sx, sy, tx, ty, area)
                                       : greenCheckerMean(t, s, tx, ty, sx, sy, -area);
     return std::clamp(0.5 * (1 - m), 0.0, 1.0);
+}
+
+double parallelogramSolidCheckerFraction(const double p[3], const double a[3], const double b[3],
+                                         const int64_t period[3]) {
+    double spanA = 0, spanB = 0;  // the most cells each edge crosses along one axis
+    for (int k = 0; k < 3; ++k) {
+        if (!(std::isfinite(p[k]) && std::isfinite(a[k]) && std::isfinite(b[k]))) return NAN;
+        spanA = std::max(spanA, std::abs(a[k]));
+        spanB = std::max(spanB, std::abs(b[k]));
+    }
+    // Rows along the edge that crosses more cells.
+    const double* along = spanA >= spanB ? a : b;
+    const double* across = spanA >= spanB ? b : a;
+    const double spanAcross = std::min(spanA, spanB);
+    const double needed = std::ceil(spanAcross / kSolidCheckerRowSpacing);
+    if (!(needed <= kSolidCheckerMaxRows)) return NAN;
+    const int rows = std::max(1, int(needed));
+    double crossings = 0;
+    for (int k = 0; k < 3; ++k) crossings += std::ceil(std::abs(along[k])) + 1;
+    if (!(crossings <= kSolidCheckerMaxCrossings)) return NAN;
+    // Along a row, coordinate k is x0[k] + u·along[k], u in [0, 1]; the row
+    // is cut at every u where one of them is an integer.
+    double cut[kSolidCheckerMaxCrossings + 2];
+    double odd = 0;
+    for (int r = 0; r < rows; ++r) {
+        const double t = (r + 0.5) / rows - 0.5;
+        double x0[3];
+        int n = 0;
+        cut[n++] = 0;
+        for (int k = 0; k < 3; ++k) {
+            x0[k] = p[k] + t * across[k] - 0.5 * along[k];
+            if (along[k] == 0) continue;
+            const double x1 = x0[k] + along[k], lo = std::min(x0[k], x1), hi = std::max(x0[k], x1);
+            for (double c = fastFloor(lo) + 1; c < hi; c += 1) {
+                const double u = (c - x0[k]) / along[k];
+                if (u > 0 && u < 1 && n < kSolidCheckerMaxCrossings + 1) cut[n++] = u;
+            }
+        }
+        cut[n++] = 1;
+        std::sort(cut, cut + n);
+        double rowOdd = 0;
+        for (int i = 0; i + 1 < n; ++i) {
+            const double len = cut[i + 1] - cut[i];
+            if (!(len > 0)) continue;
+            const double u = 0.5 * (cut[i] + cut[i + 1]);
+            // The piece: this stretch of the row, as wide as the row's strip.
+            // Within it no axis crosses a face along the row's centre line,
+            // so each axis's exact mean over the little parallelogram (the
+            // trapezoid), combined as independent, is exact unless faces of
+            // two axes pass through it across the strip.
+            double even = 1;
+            for (int k = 0; k < 3; ++k)
+                even *= 1 - 2 * footprintOddFraction(x0[k] + u * along[k], len * along[k], across[k] / rows, period[k]);
+            const double parity = 0.5 * (1 - even);
+            rowOdd += len * parity;
+        }
+        odd += rowOdd;
+    }
+    return std::clamp(odd / rows, 0.0, 1.0);
 }
 
 double footprintOddFraction(double x, double a, double b, int64_t period) {

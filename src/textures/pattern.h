@@ -155,4 +155,25 @@ double footprintOddFraction(double x, double a, double b, int64_t period);
 double parallelogramCheckerFraction(double s, double t, double sx, double sy, double tx, double ty);
 constexpr double kParallelogramMaxCrossings = 8;
 
+/// The solid checkerboard's odd share (⌊x⌋ + ⌊y⌋ + ⌊z⌋ odd, each index
+/// modulo its period if it has one) over the parallelogram p + a·ξ + b·η,
+/// ξ, η uniform on [−½, ½], in rows: rows parallel to the edge that crosses
+/// more cells, at the midpoints of equal strips across the other edge — as
+/// many as put them at most kSolidCheckerRowSpacing cells apart along every
+/// axis, at most kSolidCheckerMaxRows. Each row is cut where its centre line
+/// crosses a face of any axis; each piece (that stretch, as wide as the
+/// strip) takes each axis's exact mean over it (trapezoidOddFraction),
+/// combined as independent — exact unless faces of two axes cross the piece
+/// across its strip. So a segment footprint is exact, and the error shrinks
+/// with the strips. (On the bench's solid-checker tunnel 2, 4 and 8 rows gave
+/// RMSE 0.0069, 0.0061, 0.0054 at about the same time; midpoint parities
+/// instead of the pieces' means, 0.0079 with 4.) NaN, for the caller's
+/// fallback: a non-finite input, a row crossing more than
+/// kSolidCheckerMaxCrossings cell faces, or more rows needed than allowed.
+double parallelogramSolidCheckerFraction(const double p[3], const double a[3], const double b[3],
+                                         const int64_t period[3]);
+constexpr double kSolidCheckerRowSpacing = 0.125;
+constexpr int kSolidCheckerMaxRows = 8;
+constexpr int kSolidCheckerMaxCrossings = 16;
+
 }  // namespace texbake
