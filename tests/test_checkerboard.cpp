@@ -207,13 +207,21 @@ TEST_CASE("parallelogramCheckerFraction: the exact parallelogram integral of the
             continue;
         }
         REQUIRE(std::isfinite(got));
+        // The jitter from a 64-bit LCG and the parity from the cells' integer
+        // indices (|s|, |t| < 10⁵ here): the same estimator as with mt19937 and fmod, at a
+        // tenth of the time.
         double sum = 0;
-        std::uniform_real_distribution<double> jitter(0, 1);
+        uint64_t state = 0x2545f4914f6cdd1dULL + uint64_t(&c - cases.data());
+        auto jitter = [&] {
+            state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+            return double(state >> 11) * 0x1.0p-53;
+        };
         for (int j = 0; j < n; ++j)
             for (int k = 0; k < n; ++k) {
-                const double x = (k + jitter(rng)) / n - 0.5, y = (j + jitter(rng)) / n - 0.5;
-                sum += std::fmod(std::abs(std::floor(c.s + c.sx * x + c.sy * y) + std::floor(c.t + c.tx * x + c.ty * y)),
-                                 2.0);
+                const double x = (k + jitter()) / n - 0.5, y = (j + jitter()) / n - 0.5;
+                const int64_t cell = int64_t(std::floor(c.s + c.sx * x + c.sy * y)) +
+                                     int64_t(std::floor(c.t + c.tx * x + c.ty * y));
+                sum += double(cell & 1);
             }
         worstGrid = std::max(worstGrid, std::abs(got - sum / (double(n) * n)));
         CHECK(std::abs(got - sum / (double(n) * n)) <= 3e-4);
