@@ -1,6 +1,7 @@
 // pbrt's checkerboard, 2D and 3D, and pbrt's polka dots.
 
 #include <cmath>
+#include <cstring>
 
 #include "mappings/mapping.h"
 #include "noise/noise.h"
@@ -142,6 +143,31 @@ class Dots final : public PatternNode {
         return true;
     }
 
+    /// dotOf's answers for the cells a batch's footprints touched last: the
+    /// pieces of one footprint and neighbouring pixels share most cells, and
+    /// dotOf is three noise lookups. Direct-mapped by the cell's coordinates;
+    /// the answers are dotOf's own, so the bits do not change.
+    struct DotCache {
+        static constexpr int kSize = 64;
+        double r[kSize], c[kSize], cs[kSize], ct[kSize];
+        bool has[kSize];
+        DotCache() { std::fill(r, r + kSize, NAN); }  // NaN matches no cell
+    };
+    bool dotOf(double sc, double tc, double& cs, double& ct, DotCache& cache) const {
+        uint64_t a, b;
+        std::memcpy(&a, &sc, 8);
+        std::memcpy(&b, &tc, 8);
+        const int k = int(((a * 0x9E3779B97F4A7C15ULL) ^ (b * 0xC2B2AE3D27D4EB4FULL)) >> 58);
+        if (!(cache.r[k] == sc && cache.c[k] == tc)) {
+            cache.r[k] = sc;
+            cache.c[k] = tc;
+            cache.has[k] = dotOf(sc, tc, cache.cs[k], cache.ct[k]);
+        }
+        cs = cache.cs[k];
+        ct = cache.ct[k];
+        return cache.has[k];
+    }
+
     /// The share of a pixel's box (a parallelogram in (s, t)) on the inside
     /// of a straight edge at signed distance d from its centre, when the box
     /// spans widths p and q along the edge's normal: the distribution of the
@@ -161,7 +187,7 @@ class Dots final : public PatternNode {
     /// the box filter of its edge taken as straight there (the trapezoid of
     /// edgeCoverage, exact for a straight edge), nearly exact while the
     /// parallelogram is small against a dot.
-    double coverage(double s, double t, double sx, double sy, double tx, double ty) const {
+    double coverage(double s, double t, double sx, double sy, double tx, double ty, DotCache& cache) const {
         const double ds = 0.5 * (std::abs(sx) + std::abs(sy)), dt = 0.5 * (std::abs(tx) + std::abs(ty));
         double covered = 0;
         // Dots stay inside their cells (radius + shift = ½): the cells the
@@ -169,7 +195,7 @@ class Dots final : public PatternNode {
         for (double c = std::floor(t - dt + .5); c <= std::floor(t + dt + .5); ++c)
             for (double r = std::floor(s - ds + .5); r <= std::floor(s + ds + .5); ++r) {
                 double cs, ct;
-                if (!dotOf(r, c, cs, ct)) continue;
+                if (!dotOf(r, c, cs, ct, cache)) continue;
                 const double vs = s - cs, vt = t - ct, rho = std::sqrt(vs * vs + vt * vt);
                 const double ns = rho > 0 ? vs / rho : 1, nt = rho > 0 ? vt / rho : 0;
                 // The pixel's box seen along the radius: the sum of two
@@ -195,6 +221,7 @@ class Dots final : public PatternNode {
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
+        DotCache cache;
         for (size_t i = 0; i < b.n; ++i) {
             const double s = tc->s[i], t = tc->t[i];
             const double sx = tc->dsdx[i], sy = tc->dsdy[i], tx = tc->dtdx[i], ty = tc->dtdy[i];
@@ -210,14 +237,14 @@ class Dots final : public PatternNode {
             const int n = std::clamp(int(std::ceil(extent / piece)), 1, kMaxPieces);
             double covered = 0;
             if (n == 1) {
-                covered = coverage(s, t, sx, sy, tx, ty);
+                covered = coverage(s, t, sx, sy, tx, ty, cache);
             } else {
                 const double inv = 1.0 / n;
                 for (int j = 0; j < n; ++j)
                     for (int k = 0; k < n; ++k) {
                         const double fx = (k + 0.5) * inv - 0.5, fy = (j + 0.5) * inv - 0.5;
                         covered += coverage(s + fx * sx + fy * sy, t + fx * tx + fy * ty, sx * inv, sy * inv,
-                                            tx * inv, ty * inv);
+                                            tx * inv, ty * inv, cache);
                     }
                 covered *= inv * inv;
             }
@@ -232,13 +259,14 @@ class Dots final : public PatternNode {
     void pointWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
+        DotCache cache;
         for (size_t i = 0; i < b.n; ++i) {
             double s = tc->s[i], t = tc->t[i];
             // With a period the noise lattice wraps, so cells sc and sc + P
             // (likewise t) draw the same dot: the pattern repeats.
             double cs, ct;
             w[i] = 0;
-            if (dotOf(std::floor(s + .5), std::floor(t + .5), cs, ct)) {
+            if (dotOf(std::floor(s + .5), std::floor(t + .5), cs, ct, cache)) {
                 const double ds = s - cs, dt = t - ct;
                 if (ds * ds + dt * dt < kRadius * kRadius) w[i] = 1;
             }
