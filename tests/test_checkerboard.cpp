@@ -360,6 +360,11 @@ TEST_CASE("parallelogramSolidCheckerFraction: exact rows of the solid checkerboa
     CHECK(std::isnan(parallelogramSolidCheckerFraction(p0, inf3, b0, none)));
     CHECK(std::isnan(parallelogramSolidCheckerFraction(p0, long3, b0, none)));
     CHECK(std::isnan(parallelogramSolidCheckerFraction(p0, wideA, wideB, none)));
+    // Far from the origin, where a double's spacing nears a cell, it declines
+    // rather than walk faces it cannot tell apart (at 2⁵³ the spacing is 2:
+    // a walk that steps by 1 would never arrive).
+    const double far[3] = {0x1p53, 0.5, 0.5}, farA[3] = {4, 0.5, 0.5};
+    CHECK(std::isnan(parallelogramSolidCheckerFraction(far, farA, b0, none)));
     CHECK(parallelogramSolidCheckerFraction(p0, a0, b0, none) == parallelogramSolidCheckerFraction(p0, a0, b0, none));
 }
 

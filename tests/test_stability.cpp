@@ -59,6 +59,15 @@ TEST_CASE("stability: huge finite positions (a camera 1e15 away, translations of
         finiteBake(plane(std::string(R"({"t": {"type": ")") + n +
                              R"(", "mapping": {"type": "mapping", "kind": "solid", "transform": [{"translate": [1e300, -1e300, 1e300]}]}}})",
                          "t"));
+    // The solid checkerboard's rows walk cell faces: far out, where a double's
+    // spacing nears a cell (2⁴⁰, 10¹⁶) or exceeds it, with footprints long
+    // enough to cross faces (the horizon camera), it must finish and be finite.
+    for (const char* tr : {"[1099511627776.3, -1099511627775.6, 0.5]", "[1e16, 1e16, 3e15]", "[1e300, -1e300, 1e300]"}) {
+        INFO("translate " << tr);
+        finiteBake(plane(std::string(R"({"t": {"type": "checkerboard", "dimension": 3, "mapping": {"type": "mapping", "kind": "solid", "transform": [{"translate": )") +
+                             tr + "}]}}}",
+                         "t", kHorizonCamera));
+    }
 }
 
 TEST_CASE("stability: non-finite numbers in the graph are errors, not NaN images") {

@@ -340,7 +340,8 @@ double parallelogramSolidCheckerFraction(const double p[3], const double a[3], c
                                          const int64_t period[3]) {
     double spanA = 0, spanB = 0;  // the most cells each edge crosses along one axis
     for (int k = 0; k < 3; ++k) {
-        if (!(std::isfinite(p[k]) && std::isfinite(a[k]) && std::isfinite(b[k]))) return NAN;
+        // Beyond 2⁴⁰ a cell is under 2⁻¹² of a double's units: no faces to cut there.
+        if (!(std::abs(p[k]) < 0x1p40 && std::isfinite(a[k]) && std::isfinite(b[k]))) return NAN;
         spanA = std::max(spanA, std::abs(a[k]));
         spanB = std::max(spanB, std::abs(b[k]));
     }
@@ -367,9 +368,10 @@ double parallelogramSolidCheckerFraction(const double p[3], const double a[3], c
             x0[k] = p[k] + t * across[k] - 0.5 * along[k];
             if (along[k] == 0) continue;
             const double x1 = x0[k] + along[k], lo = std::min(x0[k], x1), hi = std::max(x0[k], x1);
-            for (double c = fastFloor(lo) + 1; c < hi; c += 1) {
-                const double u = (c - x0[k]) / along[k];
-                if (u > 0 && u < 1 && n < kSolidCheckerMaxCrossings + 1) cut[n++] = u;
+            const double first = fastFloor(lo) + 1;
+            for (int j = 0; first + j < hi && n < kSolidCheckerMaxCrossings + 1; ++j) {
+                const double u = (first + j - x0[k]) / along[k];
+                if (u > 0 && u < 1) cut[n++] = u;
             }
         }
         cut[n++] = 1;

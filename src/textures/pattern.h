@@ -168,8 +168,9 @@ constexpr double kParallelogramMaxCrossings = 8;
 /// with the strips. (On the bench's solid-checker tunnel 2, 4 and 8 rows gave
 /// RMSE 0.0069, 0.0061, 0.0054 at about the same time; midpoint parities
 /// instead of the pieces' means, 0.0079 with 4.) NaN, for the caller's
-/// fallback: a non-finite input, a row crossing more than
-/// kSolidCheckerMaxCrossings cell faces, or more rows needed than allowed.
+/// fallback: a non-finite input or a coordinate beyond 2⁴⁰, a row crossing
+/// more than kSolidCheckerMaxCrossings cell faces, or more rows needed than
+/// allowed.
 double parallelogramSolidCheckerFraction(const double p[3], const double a[3], const double b[3],
                                          const int64_t period[3]);
 constexpr double kSolidCheckerRowSpacing = 0.125;
