@@ -4,6 +4,10 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <fstream>
+#include <thread>
+
+#include <sys/stat.h>
 
 #include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
@@ -292,6 +296,38 @@ TEST_CASE("a missing graph file, a folder as the graph, and bad command lines ar
     CHECK(r.status == 2);  // malformed by itself: a bad command line, like an unknown option
     CHECK(r.err == "texbake: error: --res: 12by4 is not WxH with positive integers, e.g. 512x512 (see texbake --help)\n");
     CHECK(fs::is_empty(dir));
+}
+
+TEST_CASE("a graph through a pipe (a FIFO, as /dev/stdin often is) reads like a file, bounded by --limit graph-bytes") {
+    // A pipe has no size to ask for: the limit must be enforced while
+    // reading (the message used to claim any pipe was over 64 MiB).
+    fs::path dir = testing::scratchDir("fifo");
+    const std::string text = testing::slurp(testing::sourcePath("data/examples/bilerp.json"));
+    auto throughFifo = [&](const std::string& options) {
+        const fs::path fifo = dir / "graph.fifo";
+        fs::remove(fifo);
+        REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+        std::thread writer([&] {
+            std::ofstream o(fifo, std::ios::binary);  // blocks until texbake opens it
+            o << text;
+        });
+        auto r = runTexbake("validate " + options + fifo.string());
+        writer.join();
+        return r;
+    };
+    auto r = throughFifo("");
+    CHECK(r.status == 0);
+    CHECK(r.out.find("graph.fifo: ok (2 outputs") != std::string::npos);
+    r = throughFifo("--limit graph-bytes=100 ");
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + (dir / "graph.fifo").string() +
+                       ": is larger than 100 bytes (--limit graph-bytes=N); not a graph file?\n");
+    // A regular file over the limit says the same.
+    const fs::path file = dir / "big.json";
+    std::ofstream(file) << text;
+    r = runTexbake("validate --limit graph-bytes=100 " + file.string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + file.string() + ": is larger than 100 bytes (--limit graph-bytes=N); not a graph file?\n");
 }
 
 TEST_CASE("an unwritable output folder fails the run and leaves an earlier file untouched") {

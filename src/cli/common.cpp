@@ -64,15 +64,7 @@ Graph loadWithOverrides(const std::string& file, const std::vector<std::string>&
     if (file == "-") {
         // A graph on standard input: named <stdin> in messages; its relative
         // paths (images, outputs) start from the current folder.
-        std::string text;
-        char buf[65536];
-        while (std::cin.read(buf, sizeof buf) || std::cin.gcount() > 0) {
-            text.append(buf, size_t(std::cin.gcount()));
-            if (double(text.size()) > double(limits().graphBytes))
-                throw Error("<stdin>", "is larger than " + std::to_string(limits().graphBytes) +
-                                           " bytes (--limit graph-bytes=N); not a graph?");
-        }
-        g = Graph::parse(text, "<stdin>", "");
+        g = Graph::parse(readLimited(std::cin, "<stdin>", "graph"), "<stdin>", "");
     } else if (io::lowerExtension(file) == ".pbrt") {
         // A pbrt scene: its materials' textures, imported (texbake import-pbrt), read from the scene's folder.
         const std::filesystem::path scene(file);

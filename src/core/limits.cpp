@@ -1,6 +1,7 @@
 #include "core/limits.h"
 
 #include <cstdlib>
+#include <istream>
 #include <vector>
 
 #include "texbake/error.h"
@@ -30,6 +31,18 @@ void setLimit(const std::string& a) {
     else
         throw Error(where, "unknown limit \"" + name + "\"" + didYouMean(closestMatch(name, names)) +
                                " (choices: image-texels, samples-per-pixel, nodes, depth, graph-bytes)");
+}
+
+std::string readLimited(std::istream& in, const std::string& name, const std::string& what) {
+    std::string text;
+    char buf[65536];
+    while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+        text.append(buf, size_t(in.gcount()));
+        if (double(text.size()) > double(limits().graphBytes))
+            throw Error(name, "is larger than " + std::to_string(limits().graphBytes) +
+                                  " bytes (--limit graph-bytes=N); not a " + what + "?");
+    }
+    return text;
 }
 
 }  // namespace texbake

@@ -368,13 +368,8 @@ Graph Graph::load(const std::filesystem::path& file) {
     if (std::filesystem::is_directory(file, ec)) throw Error(file.string(), "is a directory, not a graph file");
     std::ifstream in(file, std::ios::binary);
     if (!in) throw Error(file.string(), "cannot open: " + std::string(std::strerror(errno)));
-    if (double(std::filesystem::file_size(file, ec)) > double(limits().graphBytes))
-        throw Error(file.string(), "is larger than " + std::to_string(limits().graphBytes) +
-                                       " bytes (--limit graph-bytes=N); not a graph file?");
-    std::stringstream ss;
-    ss << in.rdbuf();
     // An empty folder means the current one: paths then read "x.png", not "./x.png".
-    return parse(ss.str(), file.string(), file.parent_path());
+    return parse(readLimited(in, file.string(), "graph file"), file.string(), file.parent_path());
 }
 
 void Graph::set(const std::string& assignment) {

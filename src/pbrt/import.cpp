@@ -480,12 +480,7 @@ void SceneReader::readFile(const fs::path& file, int depth, const Loc* from) {
     if (!in)
         throw Error(from ? from->at() : file.string(),
                     (from ? "cannot open included file " + file.string() + ": " : "cannot open: ") + std::strerror(errno));
-    if (double(fs::file_size(file, ec)) > double(limits().graphBytes))
-        throw Error(file.string(), "is larger than " + std::to_string(limits().graphBytes) +
-                                       " bytes (--limit graph-bytes=N); not a pbrt scene?");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    readText(ss.str(), file, depth);
+    readText(readLimited(in, file.string(), "pbrt scene"), file, depth);
 }
 
 void SceneReader::readText(const std::string& text, const fs::path& file, int depth) {
