@@ -14,6 +14,16 @@ using namespace texbake;
 
 namespace {
 
+/// The brute-force grids' jitter in [0, 1): a 64-bit LCG (Knuth's MMIX
+/// constants), a tenth of the cost of mt19937 with uniform_real_distribution.
+struct Jitter {
+    uint64_t state;
+    double operator()() {
+        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+        return double(state >> 11) * 0x1.0p-53;
+    }
+};
+
 /// The exact area fraction of odd cells ((⌊s⌋ + ⌊t⌋) odd) inside the box
 /// [s0, s1] × [t0, t1], summed cell by cell — independent of bumpInt.
 double oddAreaFraction(double s0, double s1, double t0, double t1) {
@@ -211,11 +221,7 @@ TEST_CASE("parallelogramCheckerFraction: the exact parallelogram integral of the
         // indices (|s|, |t| < 10⁵ here): the same estimator as with mt19937 and fmod, at a
         // tenth of the time.
         double sum = 0;
-        uint64_t state = 0x2545f4914f6cdd1dULL + uint64_t(&c - cases.data());
-        auto jitter = [&] {
-            state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-            return double(state >> 11) * 0x1.0p-53;
-        };
+        Jitter jitter{0x2545f4914f6cdd1dULL + uint64_t(&c - cases.data())};
         for (int j = 0; j < n; ++j)
             for (int k = 0; k < n; ++k) {
                 const double x = (k + jitter()) / n - 0.5, y = (j + jitter()) / n - 0.5;
@@ -288,11 +294,7 @@ TEST_CASE("parallelogramSolidCheckerFraction: exact rows of the solid checkerboa
     // where two or more axes cross).
     std::mt19937 rng(3141);
     std::uniform_real_distribution<double> uni(0, 1);
-    uint64_t state = 0x9e3779b97f4a7c15ULL;  // the grid's jitter: a 64-bit LCG, cheap next to mt19937
-    auto jitter = [&] {
-        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-        return double(state >> 11) * 0x1.0p-53;
-    };
+    Jitter jitter{0x9e3779b97f4a7c15ULL};
     auto parity = [](const double q[3], const int64_t per[3]) {
         float o = 0;
         for (int k = 0; k < 3; ++k) {

@@ -47,20 +47,28 @@ double maxAbsDiff(const std::vector<float>& a, const std::vector<float>& b) {
     return m;
 }
 
-/// The FBm/turbulence of one point at a footprint of `width` (|dp/dx| = |dp/dy|).
-float octaveAt(bool turbulence, float width, Vec3 p = {0.37, 1.91, 2.53}) {
-    OctaveSettings s;
-    s.lattice = &noiseLattice(0, NoiseVariant::Perlin);
-    s.turbulence = turbulence;
+/// A footprint for octaveSum: one sample at p with edges a, b.
+TexCoord3D footprint(Vec3 p, Vec3 a, Vec3 b) {
     TexCoord3D tc;
     tc.resize(1);
     tc.p.x[0] = p.x;
     tc.p.y[0] = p.y;
     tc.p.z[0] = p.z;
-    tc.dpdx.x[0] = width;
-    tc.dpdx.y[0] = tc.dpdx.z[0] = 0;
-    tc.dpdy.x[0] = tc.dpdy.z[0] = 0;
-    tc.dpdy.y[0] = width;
+    tc.dpdx.x[0] = float(a.x);
+    tc.dpdx.y[0] = float(a.y);
+    tc.dpdx.z[0] = float(a.z);
+    tc.dpdy.x[0] = float(b.x);
+    tc.dpdy.y[0] = float(b.y);
+    tc.dpdy.z[0] = float(b.z);
+    return tc;
+}
+
+/// The FBm/turbulence of one point at a footprint of `width` (|dp/dx| = |dp/dy|).
+float octaveAt(bool turbulence, float width, Vec3 p = {0.37, 1.91, 2.53}) {
+    OctaveSettings s;
+    s.lattice = &noiseLattice(0, NoiseVariant::Perlin);
+    s.turbulence = turbulence;
+    TexCoord3D tc = footprint(p, {width, 0, 0}, {0, width, 0});
     OctaveScratch w;
     float out;
     octaveSum(s, tc, 1.0, &out, 1, w);
@@ -304,26 +312,6 @@ TEST_CASE("turbulence is continuous as the filter width crosses a whole octave c
         CHECK(std::abs(fb - fa) < 2e-3);
     }
 }
-
-namespace {
-
-/// A footprint for octaveSum: one sample at p with edges a, b.
-TexCoord3D footprint(Vec3 p, Vec3 a, Vec3 b) {
-    TexCoord3D tc;
-    tc.resize(1);
-    tc.p.x[0] = p.x;
-    tc.p.y[0] = p.y;
-    tc.p.z[0] = p.z;
-    tc.dpdx.x[0] = float(a.x);
-    tc.dpdx.y[0] = float(a.y);
-    tc.dpdx.z[0] = float(a.z);
-    tc.dpdy.x[0] = float(b.x);
-    tc.dpdy.y[0] = float(b.y);
-    tc.dpdy.z[0] = float(b.z);
-    return tc;
-}
-
-}  // namespace
 
 TEST_CASE("the octave filter averages fbm and turbulence over random footprints: within half the clamp's error") {
     // Independent reference: the mean of the unclamped sum Σ ωᵏ noise(λᵏ q)

@@ -25,7 +25,9 @@ struct SheetArgs {
     bool noCaptions = false;
 };
 
-/// A caption for a file: the variant name, else its texbake overrides, else its name.
+/// A caption for a file: the variant name, else its texbake overrides, else
+/// its name. The first read of a file given on the command line, so the one
+/// that checks its structure (the variants are texbake's own bakes).
 std::string captionFor(const std::string& file) {
     io::checkStructure(file, file, "cannot read image");
     OIIO::ImageBuf in(file);
@@ -58,7 +60,6 @@ int run(const SheetArgs& a) {
     const float grey[3] = {0.12f, 0.12f, 0.13f}, white[3] = {0.92f, 0.92f, 0.92f};
     OIIO::ImageBufAlgo::fill(sheet, grey);
     for (int i = 0; i < n; ++i) {
-        io::checkStructure(items[i].file.string(), items[i].file.string(), "cannot read image");
         OIIO::ImageBuf img(items[i].file.string());
         if (!img.read(0, 0, true, OIIO::TypeDesc::FLOAT))
             throw Error(items[i].file.string(), "cannot read image: " + io::oneLine(img.geterror()));

@@ -8,7 +8,6 @@
 #include <cstring>
 #include <map>
 #include <fstream>
-#include <sstream>
 
 #include "graph/compiler.h"
 #include "io/formats.h"

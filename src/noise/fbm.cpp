@@ -183,10 +183,7 @@ void octaveSumFiltered(const OctaveSettings& s, const TexCoord3D& tc, double sca
 void octaveSumGradient(const OctaveSettings& s, const TexCoord3D& tc, double scale, const TexCoord3D& along,
                        float* ddu, float* ddv, size_t n) {
     const float sc2 = float(scale * scale);
-    auto smooth = [](float x) {  // the kernels' smoothStep(0.3, 0.7, x)
-        float t = std::clamp((x - 0.3f) / 0.4f, 0.0f, 1.0f);
-        return t * t * (3 - 2 * t);
-    };
+    auto smooth = [](float x) { return smoothStep01(std::clamp((x - 0.3f) / 0.4f, 0.0f, 1.0f)); };  // the kernels' smoothStep(0.3, 0.7, x)
     const double lacunarity = s.lacunarity();
     const NoiseKernels& kernels = noiseKernels();
     // A chunk of samples at a time, octave by octave, each octave's noise
@@ -228,11 +225,7 @@ void octaveSumGradient(const OctaveSettings& s, const TexCoord3D& tc, double sca
             }
             lambda *= lacunarity;
             amp *= s.omega;
-            if (per.any()) {
-                per.x *= 2;
-                per.y *= 2;
-                per.z *= 2;
-            }
+            per = doubled(per);
         }
         for (size_t i = 0; i < m; ++i) {
             const size_t j = base + i;
