@@ -65,6 +65,7 @@ add_library(texbake STATIC
   src/textures/shared_params.cpp
   src/textures/engine.cpp
   src/textures/normalmap.cpp
+  src/textures/antialias.cpp
   src/textures/image_texture.cpp
   src/image/mipmap.cpp
   src/image/image_cache.cpp

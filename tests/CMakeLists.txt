@@ -17,6 +17,7 @@ add_executable(texbake_tests
   test_tiling.cpp
   test_pbrt.cpp
   test_golden.cpp
+  test_antialias.cpp
   in_process.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -68,7 +68,8 @@ TEST_CASE("bench: methods follow the nodes a scene has") {
           std::vector<std::string>{"aamode none", "closedform", "supersample 2x2", "supersample 4x4", "supersample 8x8"});
     CHECK(names("windy_plane") == std::vector<std::string>{"octave clamp", "octave filter", "no clamp"});
     CHECK(names("marble_sphere") ==
-          std::vector<std::string>{"octave clamp", "octave filter", "no clamp", "adaptive"});
+          std::vector<std::string>{"octave clamp", "octave filter", "no clamp", "adaptive", "antialias filter 4x4",
+                                   "antialias point 4x4", "antialias point 4x4 look"});
     CHECK(names("image_minified").size() == 6);
 }
 
@@ -82,4 +83,14 @@ TEST_CASE("bench: on the grazing cylinder, the 60-degree stripes and the solid-c
         CHECK(errorOf(s, "closedform") < errorOf(s, "supersample 4x4"));
         CHECK(errorOf(s, "closedform") < errorOf(s, "aamode none") / 2);
     }
+}
+
+TEST_CASE("bench: on a hard-edged ramp of noise, point samples inside antialias beat every filter inside") {
+    // The ramp is nonlinear: a filtered height (clamped or averaged octaves)
+    // is not the mean of the colour; only point samples averaged after the
+    // ramp converge on the reference (which is exactly that, at more samples).
+    BenchScene s = benchAt("ramp_fbm_plane", 96, 72);
+    report(s);
+    const double point = errorOf(s, "antialias point 4x4");
+    for (const char* m : {"octave clamp", "octave filter", "no clamp", "antialias filter 4x4"}) CHECK(point < 0.5 * errorOf(s, m));
 }

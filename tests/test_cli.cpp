@@ -114,6 +114,12 @@ const BadCase kBadCases[] = {
      "/outputs/0/file: \"/tmp/texbake_abs.png\" is outside the graph's folder (use --allow-any-path to allow it)"},
     {"nested supersampling over the limit", R"({"version":1,"nodes":{"a":{"type":"checkerboard","aamode":"supersample","strata":64,"tex1":{"type":"checkerboard","aamode":"supersample","strata":2}}},"outputs":[{"node":"a","file":"o.png"}]})",
      "/nodes/a/tex1/tex1: nested supersampling would take 16384 samples per pixel, over the limit of 4096"},
+    {"antialias nested over the limit", R"({"version":1,"nodes":{"a":{"type":"antialias","strata":16,"tex":{"type":"antialias","strata":16,"tex":"c"}},"c":{"type":"checkerboard"}},"outputs":[{"node":"a","file":"o.png"}]})",
+     "/nodes/a/tex/tex: nested supersampling would take 65536 samples per pixel, over the limit of 4096"},
+    {"antialias without its input", R"({"version":1,"nodes":{"a":{"type":"antialias","strata":4}},"outputs":[{"node":"a","file":"o.png"}]})",
+     "/nodes/a: antialias needs \"tex\" (the subgraph to average (a node, inline node or literal))"},
+    {"antialias: an unknown inside", R"({"version":1,"nodes":{"a":{"type":"antialias","tex":0.5,"inside":"points"}},"outputs":[{"node":"a","file":"o.png"}]})",
+     "/nodes/a/inside: unknown value \"points\"; did you mean \"point\"? (choices: filter, point)"},
     {"error in an unreachable node", R"({"version":1,"nodes":{"a":{"type":"uv"},"b":{"type":"mix","amout":1}},"outputs":[{"node":"a","file":"c.png"}]})",
      "/nodes/b/amout: unknown parameter \"amout\" for mix; did you mean \"amount\"?"},
 };

@@ -45,6 +45,8 @@ const char* kAllTextures[] = {
     R"({"type": "marble"})",
     R"({"type": "bilerp"})",
     R"({"type": "uv"})",
+    R"({"type": "antialias", "tex": {"type": "checkerboard"}, "strata": 3, "feature": 0.01, "threshold": 0.01})",
+    R"({"type": "antialias", "tex": {"type": "fbm"}, "strata": 2, "inside": "point"})",
 };
 
 }  // namespace

@@ -57,7 +57,7 @@ double rmse(const std::vector<float>& a, const std::vector<float>& b) {
 }  // namespace
 
 std::vector<BenchMethod> benchMethods(const Graph& g) {
-    std::vector<std::string> patterns, dots, noises, adaptive, images;
+    std::vector<std::string> patterns, dots, noises, adaptive, images, wrappers;
     const Registry& r = builtinRegistry();
     if (g.doc().contains("nodes") && g.doc()["nodes"].is_object())
         for (auto it = g.doc()["nodes"].begin(); it != g.doc()["nodes"].end(); ++it)
@@ -72,7 +72,8 @@ std::vector<BenchMethod> benchMethods(const Graph& g) {
                     return p && std::find(p->choices.begin(), p->choices.end(), choice) != p->choices.end();
                 };
                 const ParamSpec* a = t->param("aamode");
-                if (t->param("filter")) images.push_back(path);
+                if (offers(t->param("inside"), "point")) wrappers.push_back(path);  // antialias
+                else if (t->param("filter")) images.push_back(path);
                 else if (offers(a, "clamp")) {
                     noises.push_back(path);
                     if (offers(a, "adaptive")) adaptive.push_back(path);
@@ -112,6 +113,14 @@ std::vector<BenchMethod> benchMethods(const Graph& g) {
         for (int a : {2, 8, 32})
             m.push_back({"ewa, maxanisotropy " + std::to_string(a),
                          all(images, {"filter=\"ewa\"", "maxanisotropy=" + std::to_string(a)})});
+    }
+    if (!wrappers.empty()) {
+        // A scene's antialias node is off (strata 1) in its file, for the
+        // rows above; these turn it on over the subgraph as the file has it.
+        m.push_back({"antialias filter 4x4", all(wrappers, {"strata=4", "inside=\"filter\""})});
+        m.push_back({"antialias point 4x4", all(wrappers, {"strata=4", "inside=\"point\""})});
+        m.push_back({"antialias point 4x4 look",  // the first look at 2 x 2, threshold 0.05
+                     all(wrappers, {"strata=4", "inside=\"point\"", "threshold=0.05"})});
     }
     if (m.empty()) m.push_back({"as given", {}});
     return m;

@@ -55,15 +55,19 @@ class NodeBuilder {
     /// Compiles the texture parameter as a separate program, to be evaluated
     /// at points of the node's own choosing (supersampling).
     /// `factor`: how many times per sample the node will run it (for the
-    /// samples-per-pixel limit of nested supersampling).
-    std::shared_ptr<const Program> subprogram(const std::string& key, int factor);
+    /// samples-per-pixel limit of nested supersampling); `pointSampled`:
+    /// every node in it with its antialiasing off, as `render --reference`.
+    std::shared_ptr<const Program> subprogram(const std::string& key, int factor, bool pointSampled = false);
     /// Records a file the graph reads (outputs may never overwrite one).
     void addInputFile(const std::string& path);
 
     std::shared_ptr<const Mapping> mapping2D(const std::string& key = "mapping");
     std::shared_ptr<const Mapping> mapping3D(const std::string& key = "mapping");
+    /// A 2D or a 3D mapping, whichever the graph gives (absent: uv).
+    std::shared_ptr<const Mapping> mappingAny(const std::string& key = "mapping");
 
-    /// `render --reference`: every antialiasing off.
+    /// `render --reference`, or inside a point-sampled sub-program (an
+    /// antialias node's `inside: point`): every antialiasing off.
     bool reference() const;
     const std::filesystem::path& graphDir() const;
     /// The JSON Pointer of the node, or of one of its parameters.

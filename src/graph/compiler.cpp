@@ -232,7 +232,8 @@ Input Compiler::node(const json& n, const std::string& pointer) {
     return in;
 }
 
-std::shared_ptr<const Mapping> Compiler::mapping(const json* v, const std::string& pointer, bool want3D) {
+std::shared_ptr<const Mapping> Compiler::mapping(const json* v, const std::string& pointer, Dim want) {
+    const bool want3D = want == Dim::Three;
     const Registry& r = *shared_.registry;
     std::string key = pointer;
     const json* node = v;
@@ -264,14 +265,15 @@ std::shared_ptr<const Mapping> Compiler::mapping(const json* v, const std::strin
         shared_.mappings[key] = m;
         if (shared_.mappingList) shared_.mappingList->push_back({key, m});
     }
-    if (m->is3D() != want3D)
+    if (want != Dim::Either && m->is3D() != want3D)
         throw Error(pointer, std::string("this texture needs a ") + (want3D ? "3D mapping (kind solid)" :
                                                                               "2D mapping (uv, spherical, cylindrical or planar)") +
                                  ", but \"" + nodeLabel(key) + "\" is " + (m->is3D() ? "3D" : "2D"));
     return m;
 }
 
-std::shared_ptr<const Program> Compiler::subprogram(const json& v, const std::string& pointer, int factor) {
+std::shared_ptr<const Program> Compiler::subprogram(const json& v, const std::string& pointer, int factor,
+                                                   bool pointSampled) {
     const long long before = shared_.samplesPerPixel;
     shared_.samplesPerPixel = before * factor;
     if (shared_.samplesPerPixel > limits().samplesPerPixel)
@@ -279,6 +281,7 @@ std::shared_ptr<const Program> Compiler::subprogram(const json& v, const std::st
                                  " samples per pixel, over the limit of " + std::to_string(limits().samplesPerPixel));
     auto prog = std::make_shared<Program>();
     Compiler sub(shared_, *prog);
+    sub.pointSampled_ = pointSampled_ || pointSampled;
     prog->addRoot(sub.texture(v, pointer));
     shared_.samplesPerPixel = before;
     return prog;
@@ -306,9 +309,9 @@ Input NodeBuilder::floatTexture(const std::string& key) {
     return in;
 }
 
-std::shared_ptr<const Program> NodeBuilder::subprogram(const std::string& key, int factor) {
+std::shared_ptr<const Program> NodeBuilder::subprogram(const std::string& key, int factor, bool pointSampled) {
     onlyConstants_ = false;
-    return compiler_.subprogram(defaultOrValue(get(key), spec(key)), pointer(key), factor);
+    return compiler_.subprogram(defaultOrValue(get(key), spec(key)), pointer(key), factor, pointSampled);
 }
 
 void NodeBuilder::addInputFile(const std::string& path) {
@@ -317,15 +320,20 @@ void NodeBuilder::addInputFile(const std::string& path) {
 
 std::shared_ptr<const Mapping> NodeBuilder::mapping2D(const std::string& key) {
     onlyConstants_ = false;
-    return compiler_.mapping(get(key), pointer(key), false);
+    return compiler_.mapping(get(key), pointer(key), Compiler::Dim::Two);
 }
 
 std::shared_ptr<const Mapping> NodeBuilder::mapping3D(const std::string& key) {
     onlyConstants_ = false;
-    return compiler_.mapping(get(key), pointer(key), true);
+    return compiler_.mapping(get(key), pointer(key), Compiler::Dim::Three);
 }
 
-bool NodeBuilder::reference() const { return compiler_.shared().options.reference; }
+std::shared_ptr<const Mapping> NodeBuilder::mappingAny(const std::string& key) {
+    onlyConstants_ = false;
+    return compiler_.mapping(get(key), pointer(key), Compiler::Dim::Either);
+}
+
+bool NodeBuilder::reference() const { return compiler_.pointSampled(); }
 const std::filesystem::path& NodeBuilder::graphDir() const { return compiler_.shared().graph->dir(); }
 std::string NodeBuilder::location(const std::string& key) const {
     return compiler_.shared().graph->name() + ": " + pointer(key);

@@ -33,9 +33,16 @@ class Compiler {
 
     /// Compiles the texture given by `value` (found at `pointer`).
     Input texture(const nlohmann::json& value, const std::string& pointer);
-    std::shared_ptr<const Mapping> mapping(const nlohmann::json* value, const std::string& pointer, bool want3D);
-    /// Compiles `value` as its own program, evaluated `factor` times per sample.
-    std::shared_ptr<const Program> subprogram(const nlohmann::json& value, const std::string& pointer, int factor);
+    /// The mapping `value` names or holds (absent: uv, or solid for a 3D
+    /// want); it must be of the dimension wanted.
+    enum class Dim { Two, Three, Either };
+    std::shared_ptr<const Mapping> mapping(const nlohmann::json* value, const std::string& pointer, Dim want);
+    /// Compiles `value` as its own program, evaluated `factor` times per
+    /// sample; `pointSampled`: with every antialiasing in it off.
+    std::shared_ptr<const Program> subprogram(const nlohmann::json& value, const std::string& pointer, int factor,
+                                              bool pointSampled);
+    /// `render --reference`, or inside a point-sampled sub-program.
+    bool pointSampled() const { return pointSampled_ || shared_.options.reference; }
     CompileShared& sharedState() { return shared_; }
 
     bool isConstant(Input i) const { return program_.step(i.slot).node->isConstant(); }
@@ -48,6 +55,7 @@ class Compiler {
     CompileShared& shared_;
     Program& program_;
     std::map<std::string, Input> memo_;  ///< by pointer: shared nodes run once
+    bool pointSampled_ = false;
 };
 
 /// The texture node holding a literal value.

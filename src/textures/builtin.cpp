@@ -10,6 +10,7 @@ void registerProceduralTextures(Registry& r);
 void registerImageTextures(Registry& r);
 void registerEngineTextures(Registry& r);
 void registerNormalMap(Registry& r);
+void registerAntialias(Registry& r);
 
 void registerBuiltinNodes(Registry& r) {
     registerMappings(r);
@@ -20,6 +21,7 @@ void registerBuiltinNodes(Registry& r) {
     registerImageTextures(r);
     registerEngineTextures(r);
     registerNormalMap(r);
+    registerAntialias(r);
 }
 
 }  // namespace texbake

@@ -90,9 +90,7 @@ PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* ke
     s.aa = b.choiceAs<AAMode>("aamode");
     if (b.reference()) s.aa = AAMode::None;
     s.strata = b.integer("strata");
-    uint32_t h = 0x811c9dc5u;  // FNV-1a of the node's pointer
-    for (char c : b.pointer()) h = (h ^ uint8_t(c)) * 16777619u;
-    s.salt = h;
+    s.salt = jitterSalt(b.pointer());
     if (s.aa == AAMode::Supersample) {
         s.sub1 = b.subprogram(key1, s.strata * s.strata);
         s.sub2 = b.subprogram(key2, s.strata * s.strata);
@@ -103,29 +101,41 @@ PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* ke
     return s;
 }
 
-void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatch& out, std::vector<float>& weight) {
-    const size_t k = size_t(strata) * strata, n = in.n * k;
+namespace {
+
+/// subsampleBatch for `strataOf(i)` strata per axis in sample i (its
+/// sub-samples contiguous, in sample order); `weight` may be null.
+template <typename StrataOf>
+void subsample(const SampleBatch& in, StrataOf strataOf, uint32_t salt, bool jitter, SampleBatch& out,
+               std::vector<float>* weight) {
+    size_t n = 0;
+    for (size_t i = 0; i < in.n; ++i) n += size_t(strataOf(i)) * strataOf(i);
     out.resize(n);
-    weight.resize(n);
-    const float inv = 1.0f / float(strata);
+    if (weight) weight->resize(n);
     // Field by field, so each loop is a plain stream the compiler vectorises
     // (one sample's 30 fields at a time was a quarter of a 4×4 bake). First
     // each sub-sample's offset (dx, dy) in the pixel, held in out.u/out.v
     // until the moved values replace them, and its Gaussian weight.
-    for (size_t i = 0; i < in.n; ++i)
-        for (size_t j = 0; j < k; ++j) {
-            const size_t o = i * k + j;
-            const uint32_t h = hash32(in.pixel[i], uint32_t(j), salt);
-            const float jx = unitFloat(h), jy = unitFloat(hash32(h));
+    for (size_t i = 0, o = 0; i < in.n; ++i) {
+        const size_t strata = size_t(strataOf(i)), k = strata * strata;
+        const float inv = 1.0f / float(strata);
+        for (size_t j = 0; j < k; ++j, ++o) {
+            const uint32_t h = jitter ? hash32(in.pixel[i], uint32_t(j), salt) : 0;
+            const float jx = jitter ? unitFloat(h) : 0.5f, jy = jitter ? unitFloat(hash32(h)) : 0.5f;
             const double dx = (double(j % strata) + jx) * inv - 0.5;
             const double dy = (double(j / strata) + jy) * inv - 0.5;
-            weight[o] = std::exp(-2.0f * float(dx * dx + dy * dy));
+            if (weight) (*weight)[o] = std::exp(-2.0f * float(dx * dx + dy * dy));
             out.u[o] = dx;
             out.v[o] = dy;
         }
+    }
     // The fields a sub-sample keeps from its sample.
     auto spread = [&](const auto& src, auto& dst) {
-        for (size_t i = 0; i < in.n; ++i) std::fill_n(dst.begin() + i * k, k, src[i]);
+        for (size_t i = 0, o = 0; i < in.n; ++i) {
+            const size_t k = size_t(strataOf(i)) * strataOf(i);
+            std::fill_n(dst.begin() + o, k, src[i]);
+            o += k;
+        }
     };
     for (auto [a, b] : {std::pair{&in.nrm, &out.nrm}, {&in.dpdu, &out.dpdu}, {&in.dpdv, &out.dpdv},
                         {&in.dndu, &out.dndu}, {&in.dndv, &out.dndv}}) {
@@ -137,25 +147,44 @@ void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatc
     spread(in.hit, out.hit);
     // Then moved by (dx, dy) pixel steps and shrunk: each sub-sample stands
     // for one stratum, so its footprint is 1/strata.
-    for (size_t o = 0; o < n; ++o) {
-        const size_t i = o / k;
-        const double dx = out.u[o], dy = out.v[o];
-        out.p.x[o] = in.p.x[i] + dx * in.dpdx.x[i] + dy * in.dpdy.x[i];
-        out.p.y[o] = in.p.y[i] + dx * in.dpdx.y[i] + dy * in.dpdy.y[i];
-        out.p.z[o] = in.p.z[i] + dx * in.dpdx.z[i] + dy * in.dpdy.z[i];
-        out.u[o] = in.u[i] + dx * in.dudx[i] + dy * in.dudy[i];
-        out.v[o] = in.v[i] + dx * in.dvdx[i] + dy * in.dvdy[i];
-        out.dpdx.x[o] = in.dpdx.x[i] * inv;
-        out.dpdx.y[o] = in.dpdx.y[i] * inv;
-        out.dpdx.z[o] = in.dpdx.z[i] * inv;
-        out.dpdy.x[o] = in.dpdy.x[i] * inv;
-        out.dpdy.y[o] = in.dpdy.y[i] * inv;
-        out.dpdy.z[o] = in.dpdy.z[i] * inv;
-        out.dudx[o] = in.dudx[i] * inv;
-        out.dudy[o] = in.dudy[i] * inv;
-        out.dvdx[o] = in.dvdx[i] * inv;
-        out.dvdy[o] = in.dvdy[i] * inv;
+    for (size_t i = 0, o = 0; i < in.n; ++i) {
+        const size_t k = size_t(strataOf(i)) * strataOf(i);
+        const float inv = 1.0f / float(strataOf(i));
+        for (const size_t end = o + k; o < end; ++o) {
+            const double dx = out.u[o], dy = out.v[o];
+            out.p.x[o] = in.p.x[i] + dx * in.dpdx.x[i] + dy * in.dpdy.x[i];
+            out.p.y[o] = in.p.y[i] + dx * in.dpdx.y[i] + dy * in.dpdy.y[i];
+            out.p.z[o] = in.p.z[i] + dx * in.dpdx.z[i] + dy * in.dpdy.z[i];
+            out.u[o] = in.u[i] + dx * in.dudx[i] + dy * in.dudy[i];
+            out.v[o] = in.v[i] + dx * in.dvdx[i] + dy * in.dvdy[i];
+            out.dpdx.x[o] = in.dpdx.x[i] * inv;
+            out.dpdx.y[o] = in.dpdx.y[i] * inv;
+            out.dpdx.z[o] = in.dpdx.z[i] * inv;
+            out.dpdy.x[o] = in.dpdy.x[i] * inv;
+            out.dpdy.y[o] = in.dpdy.y[i] * inv;
+            out.dpdy.z[o] = in.dpdy.z[i] * inv;
+            out.dudx[o] = in.dudx[i] * inv;
+            out.dudy[o] = in.dudy[i] * inv;
+            out.dvdx[o] = in.dvdx[i] * inv;
+            out.dvdy[o] = in.dvdy[i] * inv;
+        }
     }
+}
+
+}  // namespace
+
+void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatch& out, std::vector<float>& weight) {
+    subsample(in, [strata](size_t) { return strata; }, salt, true, out, &weight);
+}
+
+void subsampleBatch(const SampleBatch& in, const uint8_t* strata, uint32_t salt, bool jitter, SampleBatch& out) {
+    subsample(in, [strata](size_t i) { return int(strata[i]); }, salt, jitter, out, nullptr);
+}
+
+uint32_t jitterSalt(const std::string& pointer) {
+    uint32_t h = 0x811c9dc5u;  // FNV-1a of the node's pointer
+    for (char c : pointer) h = (h ^ uint8_t(c)) * 16777619u;
+    return h;
 }
 
 void copySample(const SampleBatch& in, size_t i, SampleBatch& out, size_t o) {

@@ -51,6 +51,14 @@ PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* ke
 /// with differentials shrunk by 1/strata. `weight` gets pbrt's Gaussian
 /// exp(−2(dx² + dy²)) for each sub-sample.
 void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatch& out, std::vector<float>& weight);
+/// The same with strata[i] strata per axis for sample i (from 1), its
+/// sub-samples contiguous in sample order, and no weights; without
+/// `jitter` each sub-sample sits at its stratum's centre, so the shrunk
+/// footprints tile the sample's own.
+void subsampleBatch(const SampleBatch& in, const uint8_t* strata, uint32_t salt, bool jitter, SampleBatch& out);
+
+/// The seed of a node's jitter, from its JSON Pointer: nodes sample apart.
+uint32_t jitterSalt(const std::string& pointer);
 
 /// Copies samples [start, start + n) of `in` into `out`.
 void sliceBatch(const SampleBatch& in, size_t start, size_t n, SampleBatch& out);
