@@ -87,9 +87,15 @@ class AntialiasNode final : public TextureNode {
     /// `span`, also the largest change between them (over the channels).
     void meanOver(EvalContext& ctx, const SampleBatch& batch, const uint8_t* m, Channels out, float* span) const {
         const size_t n = batch.n;
+        // A single stratum is the sample itself: unmoved, its footprint whole.
+        if (std::all_of(m, m + n, [](uint8_t k) { return k == 1; })) {
+            ConstChannels v = ctx.run(*sub_, batch);
+            for (int c = 0; c < out.count; ++c) std::copy_n(v.c[v.count == 1 ? 0 : c], n, out.c[c]);
+            if (span) std::fill_n(span, n, 0.0f);
+            return;
+        }
         Pool<SampleBatch>::Lease sub(ctx.batches());
         subsampleBatch(batch, m, salt_, jitter_, *sub);
-        // A single stratum is the sample itself: unmoved, its footprint whole.
         for (size_t i = 0, o = 0; i < n; o += size_t(m[i]) * m[i], ++i)
             if (m[i] == 1) copySample(batch, i, *sub, o);
         ConstChannels v = ctx.run(*sub_, *sub);
@@ -214,9 +220,11 @@ void registerAntialias(Registry& r) {
                 {"mapping", K::Mapping, nullptr, "2D or 3D mapping feature is measured in (default: uv)"}},
                [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                    auto mapping = b.mappingAny();
-                   if (b.reference()) return std::make_unique<PassNode>(b.texture("tex"));
                    const int strata = b.integer("strata");
                    const bool point = b.choiceAs<Inside>("inside") == Inside::Point;
+                   // The reference samples every pixel itself; one stratum
+                   // filtered inside is the input as it is.
+                   if (b.reference() || (strata == 1 && !point)) return std::make_unique<PassNode>(b.texture("tex"));
                    return std::make_unique<AntialiasNode>(b.subprogram("tex", strata * strata, point),
                                                           std::move(mapping), strata, b.number("feature"),
                                                           b.number("threshold"), point, jitterSalt(b.pointer()));
