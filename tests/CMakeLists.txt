@@ -26,30 +26,61 @@ target_compile_definitions(texbake_tests PRIVATE
   TEXBAKE_EXE="$<TARGET_FILE:texbake_app>"
   TEXBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(texbake_tests texbake_app)
-# The doctest cases as CTest entries: one entry per run of up to
-# TEXBAKE_TEST_SHARD cases of one file (doctest's --source-file with
-# --first/--last, which count the cases passing the filter, in line order).
-# One entry per case would start the test program 130 times, and each start
-# costs ~0.4 s with Debian's OpenImageIO (the loader binds ~260 shared
-# libraries): 50 s of the suite. A single case: texbake_tests -tc="NAME".
-set(TEXBAKE_TEST_SHARD 12)
+# The doctest cases as CTest entries: whole files grouped in file order into
+# entries of up to TEXBAKE_TEST_SHARD cases (doctest's --source-file takes a
+# comma-separated list), a larger file in runs of that many (with --first/
+# --last, which count the cases passing the filter, in line order). Each
+# start of the test program costs ~0.4 s with Debian's OpenImageIO (the
+# loader binds ~260 shared libraries): one entry per case would be 60 s of
+# the suite, one per file 8 s, these groups 3 s. A single case:
+# texbake_tests -tc="NAME"; a file: texbake_tests -sf="*test_x.cpp".
+set(TEXBAKE_TEST_SHARD 30)
 file(GLOB TEXBAKE_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+list(SORT TEXBAKE_TEST_SOURCES)
+set(group_files "")
+set(group_filter "")
+set(group_count 0)
+function(texbake_add_group)
+  if(group_count GREATER 0)
+    string(REPLACE ";" ", " names "${group_files}")
+    add_test(NAME "doctest: ${names} (${group_count} cases)"
+             COMMAND texbake_tests --source-file=${group_filter} --no-version)
+  endif()
+endfunction()
 foreach(src ${TEXBAKE_TEST_SOURCES})
   get_filename_component(file ${src} NAME)
   file(STRINGS ${src} cases REGEX "^TEST_CASE\\(")
   list(LENGTH cases count)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
-  set(first 1)
-  while(first LESS_EQUAL count)
-    math(EXPR last "${first} + ${TEXBAKE_TEST_SHARD} - 1")
-    if(last GREATER count)
-      set(last ${count})
+  math(EXPR total "${group_count} + ${count}")
+  if(total GREATER TEXBAKE_TEST_SHARD)
+    texbake_add_group()
+    set(group_files "")
+    set(group_filter "")
+    set(group_count 0)
+  endif()
+  if(count GREATER TEXBAKE_TEST_SHARD)
+    set(first 1)
+    while(first LESS_EQUAL count)
+      math(EXPR last "${first} + ${TEXBAKE_TEST_SHARD} - 1")
+      if(last GREATER count)
+        set(last ${count})
+      endif()
+      add_test(NAME "doctest: ${file} (cases ${first}-${last} of ${count})"
+               COMMAND texbake_tests --source-file=*/${file} --first=${first} --last=${last} --no-version)
+      math(EXPR first "${last} + 1")
+    endwhile()
+  else()
+    list(APPEND group_files ${file})
+    if(group_filter STREQUAL "")
+      set(group_filter "*/${file}")
+    else()
+      set(group_filter "${group_filter},*/${file}")
     endif()
-    add_test(NAME "${file}: cases ${first}-${last} of ${count}"
-             COMMAND texbake_tests --source-file=*/${file} --first=${first} --last=${last} --no-version)
-    math(EXPR first "${last} + 1")
-  endwhile()
+    math(EXPR group_count "${group_count} + ${count}")
+  endif()
 endforeach()
+texbake_add_group()
 # Every case is in some entry: the entries' ranges cover the count of each
 # file, and that count is what doctest itself sees (a case defined in a way
 # the line match above misses would be left out).
