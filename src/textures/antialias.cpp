@@ -34,8 +34,7 @@ class AntialiasNode final : public TextureNode {
     AntialiasNode(std::shared_ptr<const Program> sub, std::shared_ptr<const Mapping> m, int strata, double feature,
                   double threshold, bool jitter, uint32_t salt)
         : sub_(std::move(sub)), mapping_(std::move(m)), strata_(strata), feature_(feature), threshold_(threshold),
-          jitter_(jitter),
-          salt_(salt) {
+          jitter_(jitter), salt_(salt) {
         setChannels(sub_->rootChannels(0));
     }
 
