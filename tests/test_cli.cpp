@@ -287,6 +287,43 @@ TEST_CASE("a PNG chunk longer than the file is an error before the image library
     CHECK(!fs::exists(dir / "sheet.png"));
 }
 
+// Found by the image fuzzer: OpenImageIO 2.4 reads a JPEG's Photoshop IPTC
+// block (APP13) for as many bytes as the block declares, past the segment's
+// end (AddressSanitizer: a heap over-read in decode_iptc_iim). texbake checks
+// the declared size against the segment first. Expected: the segment, where it
+// starts and both sizes, from the bytes written here (a valid JPEG with an
+// APP13 segment put after its SOI marker: 26 header bytes and 10 of data,
+// the block claiming 200).
+TEST_CASE("a JPEG IPTC block longer than its segment is an error before the image library sees it") {
+    fs::path dir = testing::scratchDir("jpeg_iptc");
+    const std::string valid = validImageBytes(dir / "valid.jpg", OIIO::TypeDesc::UINT8);
+    REQUIRE(valid.size() > 4);
+    REQUIRE(valid.substr(0, 2) == "\xFF\xD8");
+    auto withApp13 = [&](unsigned declared) {
+        std::string block = std::string("Photoshop 3.0\0", 14) + "8BIM" + std::string("\x04\x04\0\0\0\0", 6);
+        block += char(declared >> 8);
+        block += char(declared & 0xff);
+        block += std::string("\x1c\x02\x78\x00\x05hello", 10);  // one IIM record: a caption of 5 bytes
+        const size_t length = block.size() + 2;
+        return valid.substr(0, 2) + "\xFF\xED" + char(length >> 8) + char(length & 0xff) + block + valid.substr(2);
+    };
+    const fs::path good = dir / "iptc_ok.jpg", bad = dir / "iptc_long.jpg";
+    testing::writeFile(good, withApp13(10));
+    testing::writeFile(bad, withApp13(200));
+    auto ok = testing::runInProcess("info " + good.string());
+    CHECK(ok.status == 0);  // a block that fits is read as before
+    const std::string why = "JPEG APP13 segment at byte 2: its IPTC block claims 200 bytes, but the segment holds 10 after the block's header";
+    auto i = testing::runInProcess("info " + bad.string());
+    CHECK(i.status == 1);
+    CHECK(i.err == "texbake: error: " + bad.string() + ": cannot read image: " + why + "\n");
+    const fs::path g = dir / "g.json";
+    testing::writeFile(g, R"({"version":1,"resolution":[8,8],"nodes":{"i":{"type":"image","filename":"iptc_long.jpg"}},"outputs":[{"node":"i","file":"o.png"}]})");
+    auto r = testing::runInProcess("render " + g.string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + g.string() + ": /nodes/i/filename: cannot read image " + bad.string() + ": " + why + "\n");
+    CHECK(!fs::exists(dir / "o.png"));
+}
+
 TEST_CASE("a missing graph file, a folder as the graph, and bad command lines are errors") {
     fs::path dir = testing::scratchDir("badcli");
     auto r = runTexbake("render " + (dir / "nope.json").string());
