@@ -137,14 +137,23 @@ TEST_CASE("antialias: the first look refines to exactly the uniform strata; feat
         return bakeFloat(graph(R"({"c": )" + checks + (aa.empty() ? "" : R"(, "aa": {"type": "antialias", "tex": "c", )" + aa + "}") + "}",
                                aa.empty() ? "c" : "aa", W, H, kPlaneCamera));
     };
-    const auto input = plane(""), uniform = plane(R"("strata": 4)"), adaptive = plane(R"("strata": 4, "feature": 0.1)");
+    const auto input = plane(""), uniform = plane(R"("strata": 4)");
     auto row = [&](const std::vector<float>& v, int y) { return std::vector<float>(v.begin() + y * W, v.begin() + (y + 1) * W); };
-    CHECK(sameBits(row(adaptive, H - 1), row(input, H - 1)));  // the nearest row: footprints ≤ 0.064 in (u, v)
     CHECK(!sameBits(row(uniform, H - 1), row(input, H - 1)));
-    int farRows = 0;
-    for (int y = 0; y < H; ++y)
-        if (sameBits(row(adaptive, y), row(uniform, y)) && !sameBits(row(uniform, y), row(input, y))) ++farRows;
-    CHECK(farRows >= 3);
+    // The feature measured in (u, v), and in a solid mapping scaled by 1/16
+    // (the plane's p is (u, v, 0), so footprints are 16 times shorter there,
+    // and so is the feature): the same rows. Measured in (u, v) instead, the
+    // second feature would refine the nearest row too.
+    for (const char* measured : {R"("feature": 0.1)",
+                                 R"("feature": 0.00625, "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": 0.0625}]})"}) {
+        INFO(measured);
+        const auto adaptive = plane(std::string(R"("strata": 4, )") + measured);
+        CHECK(sameBits(row(adaptive, H - 1), row(input, H - 1)));  // the nearest row: footprints ≤ 0.064 in (u, v)
+        int farRows = 0;
+        for (int y = 0; y < H; ++y)
+            if (sameBits(row(adaptive, y), row(uniform, y)) && !sameBits(row(uniform, y), row(input, y))) ++farRows;
+        CHECK(farRows >= 3);
+    }
 }
 
 TEST_CASE("antialias: point samples inside average a ramp of noise that no filter inside can") {
