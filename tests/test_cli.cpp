@@ -252,6 +252,31 @@ TEST_CASE("truncated and garbage image files: one error line in texbake's format
     }
 }
 
+// An image file texbake refuses before the image library reads it: `why` in
+// the one-line error of diff (exit 4), info, a graph's image node and sheet
+// (exit 1), and nothing written.
+static void refusedEverywhere(const fs::path& img, const std::string& why) {
+    const fs::path dir = img.parent_path();
+    auto d = testing::runInProcess("diff " + img.string() + " " + img.string());
+    CHECK(d.status == 4);
+    CHECK(d.err == "texbake: error: " + img.string() + ": cannot read image: " + why + "\n");
+    auto i = testing::runInProcess("info " + img.string());
+    CHECK(i.status == 1);
+    CHECK(i.err == "texbake: error: " + img.string() + ": cannot read image: " + why + "\n");
+    const fs::path g = dir / "g.json";
+    testing::writeFile(g, R"({"version":1,"resolution":[8,8],"nodes":{"i":{"type":"image","filename":")" +
+                              img.filename().string() + R"("}},"outputs":[{"node":"i","file":"o.png"}]})");
+    auto r = testing::runInProcess("render " + g.string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: " + g.string() + ": /nodes/i/filename: cannot read image " + img.string() + ": " + why + "\n");
+    CHECK(!fs::exists(dir / "o.png"));
+    // sheet reads its files through another path of the library: checked too.
+    auto sh = testing::runInProcess("sheet -o " + (dir / "sheet.png").string() + " " + img.string());
+    CHECK(sh.status == 1);
+    CHECK(sh.err == "texbake: error: " + img.string() + ": cannot read image: " + why + "\n");
+    CHECK(!fs::exists(dir / "sheet.png"));
+}
+
 // Found by the image fuzzer: a PNG chunk claiming more bytes than the file has
 // made libpng allocate and clear that many (1.8 GB, ~9 s for a 529-byte file)
 // before "hit end of file". texbake checks the chunk lengths first. Expected:
@@ -267,24 +292,8 @@ TEST_CASE("a PNG chunk longer than the file is an error before the image library
     bytes = bytes.substr(0, at) + chunk;
     const fs::path img = dir / "long_chunk.png";
     testing::writeFile(img, bytes);
-    const std::string why = "PNG chunk tEXt at byte " + std::to_string(at) + " claims 1073741824 bytes, but the file ends 7 bytes after its header";
-    auto d = testing::runInProcess("diff " + img.string() + " " + img.string());
-    CHECK(d.status == 4);
-    CHECK(d.err == "texbake: error: " + img.string() + ": cannot read image: " + why + "\n");
-    auto i = testing::runInProcess("info " + img.string());
-    CHECK(i.status == 1);
-    CHECK(i.err == "texbake: error: " + img.string() + ": cannot read image: " + why + "\n");
-    const fs::path g = dir / "g.json";
-    testing::writeFile(g, R"({"version":1,"resolution":[8,8],"nodes":{"i":{"type":"image","filename":"long_chunk.png"}},"outputs":[{"node":"i","file":"o.png"}]})");
-    auto r = testing::runInProcess("render " + g.string());
-    CHECK(r.status == 1);
-    CHECK(r.err == "texbake: error: " + g.string() + ": /nodes/i/filename: cannot read image " + img.string() + ": " + why + "\n");
-    CHECK(!fs::exists(dir / "o.png"));
-    // sheet reads its files through another path of the library: checked too.
-    auto sh = testing::runInProcess("sheet -o " + (dir / "sheet.png").string() + " " + img.string());
-    CHECK(sh.status == 1);
-    CHECK(sh.err == "texbake: error: " + img.string() + ": cannot read image: " + why + "\n");
-    CHECK(!fs::exists(dir / "sheet.png"));
+    refusedEverywhere(img, "PNG chunk tEXt at byte " + std::to_string(at) +
+                               " claims 1073741824 bytes, but the file ends 7 bytes after its header");
 }
 
 // Found by the image fuzzer: OpenImageIO 2.4 reads a JPEG's Photoshop IPTC
@@ -312,16 +321,7 @@ TEST_CASE("a JPEG IPTC block longer than its segment is an error before the imag
     testing::writeFile(bad, withApp13(200));
     auto ok = testing::runInProcess("info " + good.string());
     CHECK(ok.status == 0);  // a block that fits is read as before
-    const std::string why = "JPEG APP13 segment at byte 2: its IPTC block claims 200 bytes, but the segment holds 10 after the block's header";
-    auto i = testing::runInProcess("info " + bad.string());
-    CHECK(i.status == 1);
-    CHECK(i.err == "texbake: error: " + bad.string() + ": cannot read image: " + why + "\n");
-    const fs::path g = dir / "g.json";
-    testing::writeFile(g, R"({"version":1,"resolution":[8,8],"nodes":{"i":{"type":"image","filename":"iptc_long.jpg"}},"outputs":[{"node":"i","file":"o.png"}]})");
-    auto r = testing::runInProcess("render " + g.string());
-    CHECK(r.status == 1);
-    CHECK(r.err == "texbake: error: " + g.string() + ": /nodes/i/filename: cannot read image " + bad.string() + ": " + why + "\n");
-    CHECK(!fs::exists(dir / "o.png"));
+    refusedEverywhere(bad, "JPEG APP13 segment at byte 2: its IPTC block claims 200 bytes, but the segment holds 10 after the block's header");
 }
 
 TEST_CASE("a missing graph file, a folder as the graph, and bad command lines are errors") {

@@ -64,33 +64,21 @@ class LibraryOutputQuiet {
 /// a chunk claiming more bytes than the file has cost a 529-byte file the
 /// fuzzer made 1.8 GB and 9 s before "hit end of file". Walking the chunk
 /// headers (a seek from each to the next) finds that first; "" when the
-/// chunks fit, or the file is not a PNG (then OIIO has its say).
-std::string pngChunkProblem(const std::string& path) {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return "";
-    std::string problem;
+/// chunks fit. `f`: the PNG, `size` bytes long, past its signature.
+std::string pngChunkProblem(std::FILE* f, uint64_t size) {
     unsigned char head[8];
-    static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    if (std::fread(head, 1, 8, f) == 8 && std::memcmp(head, kSignature, 8) == 0 && std::fseek(f, 0, SEEK_END) == 0) {
-        const long end = std::ftell(f);
-        const uint64_t size = end > 0 ? uint64_t(end) : 0;
-        uint64_t pos = 8;
-        while (pos + 8 <= size && std::fseek(f, long(pos), SEEK_SET) == 0 && std::fread(head, 1, 8, f) == 8) {
-            const uint64_t length = uint64_t(head[0]) << 24 | uint64_t(head[1]) << 16 | uint64_t(head[2]) << 8 | head[3];
-            std::string type;
-            for (int k = 4; k < 8; ++k)
-                type += head[k] >= 0x20 && head[k] < 0x7f ? char(head[k]) : '?';
-            if (pos + 12 + length > size) {
-                problem = "PNG chunk " + type + " at byte " + std::to_string(pos) + " claims " + std::to_string(length) +
-                          " bytes, but the file ends " + std::to_string(size - pos - 8) + " bytes after its header";
-                break;
-            }
-            if (type == "IEND") break;
-            pos += 12 + length;
-        }
+    for (uint64_t pos = 8; pos + 8 <= size && std::fseek(f, long(pos), SEEK_SET) == 0 && std::fread(head, 1, 8, f) == 8;) {
+        const uint64_t length = uint64_t(head[0]) << 24 | uint64_t(head[1]) << 16 | uint64_t(head[2]) << 8 | head[3];
+        std::string type;
+        for (int k = 4; k < 8; ++k)
+            type += head[k] >= 0x20 && head[k] < 0x7f ? char(head[k]) : '?';
+        if (pos + 12 + length > size)
+            return "PNG chunk " + type + " at byte " + std::to_string(pos) + " claims " + std::to_string(length) +
+                   " bytes, but the file ends " + std::to_string(size - pos - 8) + " bytes after its header";
+        if (type == "IEND") break;
+        pos += 12 + length;
     }
-    std::fclose(f);
-    return problem;
+    return "";
 }
 
 /// A JPEG's Photoshop IPTC block (an APP13 segment starting "Photoshop
@@ -100,56 +88,45 @@ std::string pngChunkProblem(const std::string& path) {
 /// size past the segment's end is a heap over-read inside the library (the
 /// fuzzer found one: 97 bytes past a 151-byte segment). Walking the marker
 /// segments before the image data (a seek from each to the next) finds that
-/// first; "" when the block fits, there is none, or the file is not a JPEG.
-std::string jpegIptcProblem(const std::string& path) {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return "";
-    std::string problem;
+/// first; "" when the block fits or there is none. `f`: the JPEG, `size`
+/// bytes long.
+std::string jpegIptcProblem(std::FILE* f, uint64_t size) {
     unsigned char head[4];
-    if (std::fread(head, 1, 2, f) == 2 && head[0] == 0xFF && head[1] == 0xD8 && std::fseek(f, 0, SEEK_END) == 0) {
-        const long end = std::ftell(f);
-        const uint64_t size = end > 0 ? uint64_t(end) : 0;
-        uint64_t pos = 2;
-        while (pos + 4 <= size && std::fseek(f, long(pos), SEEK_SET) == 0 && std::fread(head, 1, 4, f) == 4) {
-            if (head[0] != 0xFF) break;  // not a marker: libjpeg's own error
-            if (head[1] == 0xFF) {       // fill byte
-                pos += 1;
-                continue;
-            }
-            const unsigned marker = head[1];
-            if (marker == 0xDA || marker == 0xD9) break;  // the image data (metadata comes before it), or the end
-            if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD8)) {  // markers without a segment
-                pos += 2;
-                continue;
-            }
-            const uint64_t length = uint64_t(head[2]) << 8 | head[3];  // counts its own two bytes
-            if (length < 2) break;
-            const uint64_t data = pos + 4, have = std::min<uint64_t>(length - 2, size - data);
-            if (marker == 0xED) {
-                static const char kHeader[] = "Photoshop 3.0";  // with its NUL: 14 bytes
-                unsigned char block[26] = {};
-                const size_t got = std::fread(block, 1, std::min<uint64_t>(have, 26), f);
-                const bool photoshop = got >= 13 && std::memcmp(block, kHeader, 13) == 0 && (got == 13 || block[13] == 0);
-                if (photoshop && got < 26) {
-                    problem = "JPEG APP13 segment at byte " + std::to_string(pos) + " holds " + std::to_string(have) +
-                              " bytes, too few for the Photoshop IPTC header it starts";
-                    break;
-                }
-                if (photoshop && std::memcmp(block + 14, "8BIM", 4) == 0 && block[18] == 4 && block[19] == 4) {
-                    const uint64_t declared = uint64_t(block[24]) << 8 | block[25];
-                    if (26 + declared > have) {
-                        problem = "JPEG APP13 segment at byte " + std::to_string(pos) + ": its IPTC block claims " +
-                                  std::to_string(declared) + " bytes, but the segment holds " +
-                                  std::to_string(have - 26) + " after the block's header";
-                        break;
-                    }
-                }
-            }
-            pos = data + length - 2;
+    uint64_t pos = 2;
+    while (pos + 4 <= size && std::fseek(f, long(pos), SEEK_SET) == 0 && std::fread(head, 1, 4, f) == 4) {
+        if (head[0] != 0xFF) break;  // not a marker: libjpeg's own error
+        if (head[1] == 0xFF) {       // fill byte
+            pos += 1;
+            continue;
         }
+        const unsigned marker = head[1];
+        if (marker == 0xDA || marker == 0xD9) break;  // the image data (metadata comes before it), or the end
+        if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD8)) {  // markers without a segment
+            pos += 2;
+            continue;
+        }
+        const uint64_t length = uint64_t(head[2]) << 8 | head[3];  // counts its own two bytes
+        if (length < 2) break;
+        const uint64_t data = pos + 4, have = std::min<uint64_t>(length - 2, size - data);
+        if (marker == 0xED) {
+            static const char kHeader[] = "Photoshop 3.0";  // with its NUL: 14 bytes
+            unsigned char block[26] = {};
+            const size_t got = std::fread(block, 1, std::min<uint64_t>(have, 26), f);
+            const bool photoshop = got >= 13 && std::memcmp(block, kHeader, 13) == 0 && (got == 13 || block[13] == 0);
+            if (photoshop && got < 26)
+                return "JPEG APP13 segment at byte " + std::to_string(pos) + " holds " + std::to_string(have) +
+                       " bytes, too few for the Photoshop IPTC header it starts";
+            if (photoshop && std::memcmp(block + 14, "8BIM", 4) == 0 && block[18] == 4 && block[19] == 4) {
+                const uint64_t declared = uint64_t(block[24]) << 8 | block[25];
+                if (26 + declared > have)
+                    return "JPEG APP13 segment at byte " + std::to_string(pos) + ": its IPTC block claims " +
+                           std::to_string(declared) + " bytes, but the segment holds " + std::to_string(have - 26) +
+                           " after the block's header";
+            }
+        }
+        pos = data + length - 2;
     }
-    std::fclose(f);
-    return problem;
+    return "";
 }
 
 std::string reason(const std::string& oiioText) {
@@ -172,8 +149,21 @@ std::string oneLine(const std::string& text) {
 }
 
 void checkStructure(const std::string& path, const std::string& where, const std::string& what) {
-    std::string problem = pngChunkProblem(path);
-    if (problem.empty()) problem = jpegIptcProblem(path);
+    // One open for both checks: the signature says which applies (any other
+    // file is OIIO's to judge).
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return;
+    std::string problem;
+    unsigned char head[8];
+    static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    const size_t got = std::fread(head, 1, 8, f);
+    if (got >= 2 && std::fseek(f, 0, SEEK_END) == 0) {
+        const long end = std::ftell(f);
+        const uint64_t size = end > 0 ? uint64_t(end) : 0;
+        if (got == 8 && std::memcmp(head, kPng, 8) == 0) problem = pngChunkProblem(f, size);
+        else if (head[0] == 0xFF && head[1] == 0xD8) problem = jpegIptcProblem(f, size);
+    }
+    std::fclose(f);
     if (!problem.empty()) throw Error(where, what + ": " + problem);
 }
 
