@@ -5,6 +5,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <iterator>
 
@@ -344,4 +345,72 @@ TEST_CASE("the camera loops give the bits of the per-sample formulation, on ever
     CHECK(hits > samples / 3);
     CHECK(hits < samples);  // misses were compared too
     CHECK(kernelRuns > 0);  // at least SSE2, which every x86-64 has
+}
+
+TEST_CASE("the camera's differentials are the derivatives of the hit point and of (u, v) at the pixel") {
+    // Expected values: central differences of the hit points themselves,
+    // (p(x + h) − p(x − h)) / 2h with h = 1e-3 pixels (error O(h²)); the
+    // hit positions are held to the per-sample formulation by the test above.
+    // dp/dx is the derivative of the ray's hit on the tangent plane, which
+    // agrees with the surface to first order, so the two must match. A chord
+    // one pixel long (pbrt's offset rays) is not the derivative: on the
+    // receding plane it differs by far more than the tolerance, checked too.
+    struct Setup {
+        texbake::Shape shape;
+        texbake::Vec3 eye, lookAt;
+    };
+    using texbake::Shape;
+    const Setup setups[] = {
+        {Shape::Plane, {0, 0, 1}, {0, 8, 0.3}},
+        {Shape::Plane, {0.3, -2, 0.2}, {0.5, 30, 0}},
+        {Shape::Sphere, {0, -3, 0.5}, {0, 0, 0}},
+        {Shape::Cylinder, {0.4, -3, 0.3}, {0, 0, 0}},
+    };
+    size_t checked = 0;
+    double chordGap = 0;
+    for (const Setup& s : setups) {
+        texbake::Scene scene;
+        scene.width = 64;
+        scene.height = 48;
+        scene.surface.shape = s.shape;
+        scene.camera = texbake::Camera{s.eye, s.lookAt, {0, 0, 1}, 50};
+        const double h = 1e-3;
+        for (int y = 1; y < 48; y += 3)
+            for (int x = 1; x < 64; x += 3) {
+                const double cx = x + 0.5, cy = y + 0.5;
+                const double rx[7] = {cx, cx + h, cx - h, cx, cx, cx + 1, cx};
+                const double ry[7] = {cy, cy, cy, cy + h, cy - h, cy, cy + 1};
+                const uint32_t pix[7] = {0, 0, 0, 0, 0, 0, 0};
+                texbake::SampleBatch b;
+                scene.generate(rx, ry, pix, 7, 1.0, b);
+                if (!std::all_of(b.hit.begin(), b.hit.begin() + 7, [](uint8_t v) { return v != 0; })) continue;
+                // Not across the seam of u, nor where the surface turns away (a
+                // silhouette, where the derivative's own change is steep).
+                if (std::abs(b.u[1] - b.u[2]) > 0.25 || std::abs(b.u[3] - b.u[4]) > 0.25) continue;
+                auto check = [&](int plus, int minus, const texbake::Vec3Array<float>& dp, const std::vector<float>& du,
+                                 const std::vector<float>& dv) {
+                    const double fx = (b.p.x[plus] - b.p.x[minus]) / (2 * h), fy = (b.p.y[plus] - b.p.y[minus]) / (2 * h),
+                                 fz = (b.p.z[plus] - b.p.z[minus]) / (2 * h);
+                    const double len = std::sqrt(fx * fx + fy * fy + fz * fz);
+                    const double tol = 2e-4 * len + 1e-9;
+                    CHECK(std::abs(dp.x[0] - fx) <= tol);
+                    CHECK(std::abs(dp.y[0] - fy) <= tol);
+                    CHECK(std::abs(dp.z[0] - fz) <= tol);
+                    const double fu = (b.u[plus] - b.u[minus]) / (2 * h), fv = (b.v[plus] - b.v[minus]) / (2 * h);
+                    CHECK(std::abs(du[0] - fu) <= 2e-4 * (std::abs(fu) + std::abs(fv)) + 1e-9);
+                    CHECK(std::abs(dv[0] - fv) <= 2e-4 * (std::abs(fu) + std::abs(fv)) + 1e-9);
+                    ++checked;
+                };
+                check(1, 2, b.dpdx, b.dudx, b.dvdx);
+                check(3, 4, b.dpdy, b.dudy, b.dvdy);
+                if (s.shape == Shape::Plane) {  // the one-pixel chord down the image, relative to the derivative
+                    const double gx = b.p.x[6] - b.p.x[0] - b.dpdy.x[0], gy = b.p.y[6] - b.p.y[0] - b.dpdy.y[0];
+                    chordGap = std::max(chordGap, std::hypot(gx, gy) / std::hypot(b.dpdy.x[0], b.dpdy.y[0]));
+                }
+            }
+    }
+    MESSAGE(checked << " derivatives checked; the one-pixel chord differs from the derivative by up to "
+                    << chordGap * 100 << "%");
+    CHECK(checked > 800);
+    CHECK(chordGap > 0.02);  // far beyond the tolerance: the test tells a chord from the derivative
 }

@@ -1,6 +1,6 @@
 #pragma once
 // The perspective camera's hot loop — ray generation, the hit on the plane,
-// sphere or cylinder, the offset rays against the tangent plane and the
+// sphere or cylinder, the hit's derivatives on the tangent plane and the
 // least squares for du/dv — compiled once per instruction set (SSE2, AVX2,
 // AVX-512) like the noise kernels and picked with them (TEXBAKE_ISA
 // applies). Every variant performs the same IEEE operations in the same
@@ -32,7 +32,7 @@ struct CameraKernels {
     const char* isa;
     /// Fills samples [0, n) of b (already sized) for raster positions
     /// (rx[i], ry[i]) seen through camera c on surface s, differentials for a
-    /// step of `footprint` pixels.
+    /// step of `footprint` pixels (the derivative at the point times the step).
     void (*run)(const CameraFrame& c, const Surface& s, const double* rx, const double* ry, const uint32_t* pixel,
                 size_t n, double footprint, SampleBatch& b);
     /// The same without a camera on the plane z = 0: the bake grid, raster

@@ -23,14 +23,14 @@ double wrapPhi(double x, double y) {
 constexpr size_t kChunk = 64;
 
 // The loops below compute what the per-sample formulation (Surface::
-// intersect, Surface::at, the offset rays, leastSquaresUV) computes, with the
+// intersect, Surface::at, the tangent-plane derivatives, leastSquaresUV) computes, with the
 // same operations on the same operands, but with selects where it branches
 // (a division whose operands are selected first, so a branchy formula costs
 // one division, not one per branch), so the compiler vectorises them; the
 // test "the camera loops give the bits of the per-sample formulation" holds
-// them to it. Divisions are the cost here (17 per sample before, 7 now on
-// the plane): x/W of a raster position is shared by the rays that share it,
-// and the plane's constant partials fold at compile time.
+// them to it. Divisions are the cost here (17 per sample once, 4 now on the
+// plane: the image-plane x and y, the hit, and one 1/(n·d) for both
+// derivatives), and the plane's constant partials fold at compile time.
 
 /// std::isfinite as arithmetic (x − x is 0 exactly for finite x, NaN
 /// otherwise), which vectorises.
@@ -55,23 +55,23 @@ inline void leastSquares(double pux, double puy, double puz, double pvx, double 
     dv = cleanLimit(v);
 }
 
-/// The step dp against the tangent plane at p (normal n) of the ray from the
-/// eye along (dx, dy, dz); 0 where it is not finite (a ray parallel to the plane).
-inline void offsetRay(const CameraFrame& c, double px, double py, double pz, double nx, double ny, double nz,
-                      double dx, double dy, double dz, double& ox, double& oy, double& oz) {
-    const double denom = nx * dx + ny * dy + nz * dz;
-    const double t = (nx * (px - c.ex) + ny * (py - c.ey) + nz * (pz - c.ez)) / denom;
-    const double qx = c.ex + dx * t - px, qy = c.ey + dy * t - py, qz = c.ez + dz * t - pz;
+/// The derivative of the hit on the tangent plane at p (normal n) as the ray
+/// direction d moves by a (the change of direction over the step): with
+/// q(s) = e + (d + s·a)·t(s), t(s) = n·(p − e)/n·(d + s·a), dq/ds at s = 0 is
+/// t·(a − d·(n·a)/(n·d)); 0 where it is not finite (a ray parallel to the plane).
+inline void tangentStep(double t, double inv, double nx, double ny, double nz, double dx, double dy, double dz,
+                        double ax, double ay, double az, double& ox, double& oy, double& oz) {
+    const double k = (nx * ax + ny * ay + nz * az) * inv;
+    const double qx = (ax - dx * k) * t, qy = (ay - dy * k) * t, qz = (az - dz * k) * t;
     const bool ok = finite(t) && finite(qx) && finite(qy) && finite(qz);
     ox = ok ? qx : 0.0;
     oy = ok ? qy : 0.0;
     oz = ok ? qz : 0.0;
 }
 
-/// The image-plane coordinates of a chunk's rays: sx0/sy0 at the sample,
-/// sx1 one footprint right, sy1 one footprint down (CameraFrame::dir's sx, sy).
+/// The image-plane coordinates of a chunk's rays (CameraFrame's sx, sy).
 struct ChunkRays {
-    double sx0[kChunk], sx1[kChunk], sy0[kChunk], sy1[kChunk];
+    double sx0[kChunk], sy0[kChunk];
 };
 
 inline void direction(const CameraFrame& c, double sx, double sy, double& dx, double& dy, double& dz) {
@@ -158,7 +158,7 @@ inline void storeConstOr(float* dst, float value, const uint8_t* hit, size_t m, 
 }
 
 /// One chunk of camera samples: the rays' image-plane coordinates, the hits,
-/// then the offset rays and the least squares (into local arrays, which
+/// then the hit's derivatives and the least squares (into local arrays, which
 /// nothing else can alias, so the loop vectorises), then the stores, the
 /// misses getting the background's geometry. kPlane: the plane z = 0, whose
 /// Surface::at is (u, v, 0) with constant partials and normal.
@@ -167,12 +167,14 @@ void cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, co
                  const uint32_t* pixel, size_t m, double footprint, SampleBatch& b, size_t o) {
     ChunkRays r;
     for (size_t i = 0; i < m; ++i) {
-        const double x1 = rx[i] + footprint, y1 = ry[i] + footprint;
         r.sx0[i] = (2 * rx[i] / c.W - 1) * c.kx;
-        r.sx1[i] = (2 * x1 / c.W - 1) * c.kx;
         r.sy0[i] = (1 - 2 * ry[i] / c.H) * c.ky;
-        r.sy1[i] = (1 - 2 * y1 / c.H) * c.ky;
     }
+    // The direction's change over a step of `footprint` pixels right and down:
+    // dsx/dx = 2·kx/W, dsy/dy = −2·ky/H.
+    const double gx = 2 * footprint / c.W * c.kx, gy = -2 * footprint / c.H * c.ky;
+    const double sax = c.rx * gx, say = c.ry * gx, saz = c.rz * gx;
+    const double sbx = c.ux * gy, sby = c.uy * gy, sbz = c.uz * gy;
     ChunkPoints s;
     if (kPlane) {
         // Surface::intersect's plane case.
@@ -198,12 +200,13 @@ void cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, co
         const double nx = kPlane ? 0.0 : s.nx[i], ny = kPlane ? 0.0 : s.ny[i], nz = kPlane ? 1.0 : s.nz[i];
         const double pux = kPlane ? 1.0 : s.pux[i], puy = kPlane ? 0.0 : s.puy[i], puz = kPlane ? 0.0 : s.puz[i];
         const double pvx = kPlane ? 0.0 : s.pvx[i], pvy = kPlane ? 1.0 : s.pvy[i], pvz = kPlane ? 0.0 : s.pvz[i];
-        double xx, xy, xz, yx, yy, yz;
-        direction(c, r.sx1[i], r.sy0[i], xx, xy, xz);
-        direction(c, r.sx0[i], r.sy1[i], yx, yy, yz);
+        double dx, dy, dz;
+        direction(c, r.sx0[i], r.sy0[i], dx, dy, dz);
+        const double inv = 1 / (nx * dx + ny * dy + nz * dz);
+        const double t = (nx * (s.px[i] - c.ex) + ny * (s.py[i] - c.ey) + nz * (s.pz[i] - c.ez)) * inv;
         double x0, x1, x2, y0, y1, y2;
-        offsetRay(c, s.px[i], s.py[i], s.pz[i], nx, ny, nz, xx, xy, xz, x0, x1, x2);
-        offsetRay(c, s.px[i], s.py[i], s.pz[i], nx, ny, nz, yx, yy, yz, y0, y1, y2);
+        tangentStep(t, inv, nx, ny, nz, dx, dy, dz, sax, say, saz, x0, x1, x2);
+        tangentStep(t, inv, nx, ny, nz, dx, dy, dz, sbx, sby, sbz, y0, y1, y2);
         leastSquares(pux, puy, puz, pvx, pvy, pvz, x0, x1, x2, dudx[i], dvdx[i]);
         leastSquares(pux, puy, puz, pvx, pvy, pvz, y0, y1, y2, dudy[i], dvdy[i]);
         // Keep dp consistent with the clamp applied to du/dv.

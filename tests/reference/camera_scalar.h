@@ -147,16 +147,18 @@ inline void generateScalar(const Scene& scene, const double* rx, const double* r
             hit = intersect(surface, camera->eye, d, u, v);
             if (hit) {
                 sp = surface.at(u, v);
-                // Offset rays one footprint over, against the tangent plane at p.
-                auto offset = [&](const Vec3& dir) {
-                    double denom = dot(sp.n, dir);
-                    double t = dot(sp.n, sp.p - camera->eye) / denom;
-                    Vec3 q = camera->eye + dir * t;
-                    Vec3 dp = q - sp.p;
+                // The derivative of the ray's hit on the tangent plane at p
+                // as the raster point moves one footprint: q(s) = e + (d + s·a)·t(s)
+                // with t(s) = n·(p − e)/n·(d + s·a) gives dq/ds = t·(a − d·(n·a)/(n·d)).
+                double inv = 1 / dot(sp.n, d);
+                double t = dot(sp.n, sp.p - camera->eye) * inv;
+                auto step = [&](const Vec3& a) {
+                    Vec3 dp = (a - d * (dot(sp.n, a) * inv)) * t;
                     return std::isfinite(t) && isFinite(dp) ? dp : Vec3{};
                 };
-                dpdx = offset(dirAt(rx[i] + footprint, ry[i]));
-                dpdy = offset(dirAt(rx[i], ry[i] + footprint));
+                double gx = 2 * footprint / W * kx, gy = -2 * footprint / H * ky;
+                dpdx = step(right * gx);
+                dpdy = step(upc * gy);
                 leastSquaresUV(sp.dpdu, sp.dpdv, dpdx, dudx, dvdx);
                 leastSquaresUV(sp.dpdu, sp.dpdv, dpdy, dudy, dvdy);
                 // Keep dp consistent with the clamp applied to du/dv.
