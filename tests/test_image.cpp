@@ -221,6 +221,26 @@ TEST_CASE("EWA is finite and bounded on degenerate ellipses: zero, parallel, hug
     CHECK(visited <= 4 * 129 * 3);
 }
 
+TEST_CASE("EWA's axes are scaled so that its weights spread as far as the pixel's box filter") {
+    // Expected value: the box filter of a pixel has the second moment 1/12
+    // per axis. The EWA weights w = exp(−2r²) − exp(−2) on the unit disk,
+    // integrated here by a midpoint sum on a 2000 × 2000 grid (not the
+    // closed form the constant was derived from), with the axes scaled by
+    // kEwaFootprintScale, must have the same.
+    const int n = 2000;
+    double w = 0, wx2 = 0;
+    for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+            const double x = -1 + (i + 0.5) * 2 / n, y = -1 + (j + 0.5) * 2 / n, r2 = x * x + y * y;
+            if (r2 >= 1) continue;
+            const double wt = std::exp(-2 * r2) - std::exp(-2.0);
+            w += wt;
+            wx2 += wt * x * x;
+        }
+    const double moment = wx2 / w * kEwaFootprintScale * kEwaFootprintScale;
+    CHECK(moment == doctest::Approx(1.0 / 12).epsilon(1e-4));
+}
+
 TEST_CASE("sRGB decoding round-trips every 8-bit value through a real PNG, the image node and an sRGB output") {
     fs::path dir = testing::scratchDir("srgb");
     std::vector<float> ramp(256);

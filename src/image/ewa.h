@@ -36,6 +36,14 @@ inline int ceilSmall(double v) {
 /// pbrt's Gaussian EWA weights: exp(−α r²) − exp(−α), α = 2, for r² in [0, 1].
 const float* ewaWeightTable();
 
+/// The ellipse's axes are the footprint's axes times this. pbrt puts the
+/// ellipse's edge (r = 1) one differential out, so its weights spread more
+/// than the pixel does: over the unit disk, w = exp(−2r²) − exp(−2) has a
+/// second moment per axis of ½·∫r³w dr / ∫r w dr = 0.136080, the pixel's box
+/// 1/12; scaling the axes by √((1/12)/0.136080) gives the filter the box's
+/// spread (tests/test_image.cpp integrates the moment independently).
+constexpr double kEwaFootprintScale = 0.7825494033487855;
+
 struct EwaJob {
     const float* texels = nullptr;  ///< the level's texels
     int w = 0, h = 0, nc = 1;

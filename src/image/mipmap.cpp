@@ -248,7 +248,7 @@ bool MipMap::ewaPlan(float s, float t, float dsdx, float dtdx, float dsdy, float
     double tr = m00 + m11, diff = m00 - m11;
     double root = std::sqrt(diff * diff + 4 * m01 * m01);
     double l1 = 0.5 * (tr + root), l2 = std::max(0.0, 0.5 * (tr - root));
-    double major = std::sqrt(l1), minor = std::sqrt(l2);
+    double major = std::sqrt(l1) * kEwaFootprintScale, minor = std::sqrt(l2) * kEwaFootprintScale;
     if (!(major > 0)) return bilinear(0, s, t, wrap, out), false;  // a point
     // Major axis direction: the eigenvector of l1, (m01, l1 − m00); when that
     // vanishes (M diagonal) the larger diagonal entry's axis.
