@@ -116,18 +116,21 @@ void subsample(const SampleBatch& in, StrataOf strataOf, uint32_t salt, bool jit
     // (one sample's 30 fields at a time was a quarter of a 4×4 bake). First
     // each sub-sample's offset (dx, dy) in the pixel, held in out.u/out.v
     // until the moved values replace them, and its Gaussian weight.
+    // Stratum j = row·strata + column, walked as rows and columns (no
+    // integer division per sub-sample).
     for (size_t i = 0, o = 0; i < in.n; ++i) {
-        const size_t strata = size_t(strataOf(i)), k = strata * strata;
+        const uint32_t strata = uint32_t(strataOf(i));
         const float inv = 1.0f / float(strata);
-        for (size_t j = 0; j < k; ++j, ++o) {
-            const uint32_t h = jitter ? hash32(in.pixel[i], uint32_t(j), salt) : 0;
-            const float jx = jitter ? unitFloat(h) : 0.5f, jy = jitter ? unitFloat(hash32(h)) : 0.5f;
-            const double dx = (double(j % strata) + jx) * inv - 0.5;
-            const double dy = (double(j / strata) + jy) * inv - 0.5;
-            if (weight) (*weight)[o] = std::exp(-2.0f * float(dx * dx + dy * dy));
-            out.u[o] = dx;
-            out.v[o] = dy;
-        }
+        for (uint32_t row = 0, j = 0; row < strata; ++row)
+            for (uint32_t col = 0; col < strata; ++col, ++j, ++o) {
+                const uint32_t h = jitter ? hash32(in.pixel[i], j, salt) : 0;
+                const float jx = jitter ? unitFloat(h) : 0.5f, jy = jitter ? unitFloat(hash32(h)) : 0.5f;
+                const double dx = (double(col) + jx) * inv - 0.5;
+                const double dy = (double(row) + jy) * inv - 0.5;
+                if (weight) (*weight)[o] = std::exp(-2.0f * float(dx * dx + dy * dy));
+                out.u[o] = dx;
+                out.v[o] = dy;
+            }
     }
     // The fields a sub-sample keeps from its sample.
     auto spread = [&](const auto& src, auto& dst) {
@@ -146,29 +149,49 @@ void subsample(const SampleBatch& in, StrataOf strataOf, uint32_t salt, bool jit
     spread(in.pixel, out.pixel);
     spread(in.hit, out.hit);
     // Then moved by (dx, dy) pixel steps and shrunk: each sub-sample stands
-    // for one stratum, so its footprint is 1/strata.
+    // for one stratum, so its footprint is 1/strata. Field by field again
+    // (one loop over all seventeen arrays did not vectorise: too many
+    // pointers to prove apart); the positions first, (u, v) last, since
+    // out.u/out.v hold the offsets until then.
+    const double* ox = out.u.data();
+    const double* oy = out.v.data();
+    auto move = [&](const std::vector<double>& base, const std::vector<float>& ddx, const std::vector<float>& ddy,
+                    std::vector<double>& to) {
+        double* __restrict dst = to.data();
+        for (size_t i = 0, o = 0; i < in.n; ++i) {
+            const size_t k = size_t(strataOf(i)) * strataOf(i);
+            const double b = base[i], a = ddx[i], c = ddy[i];
+            for (const size_t end = o + k; o < end; ++o) dst[o] = b + ox[o] * a + oy[o] * c;
+        }
+    };
+    move(in.p.x, in.dpdx.x, in.dpdy.x, out.p.x);
+    move(in.p.y, in.dpdx.y, in.dpdy.y, out.p.y);
+    move(in.p.z, in.dpdx.z, in.dpdy.z, out.p.z);
     for (size_t i = 0, o = 0; i < in.n; ++i) {
         const size_t k = size_t(strataOf(i)) * strataOf(i);
-        const float inv = 1.0f / float(strataOf(i));
+        const double u = in.u[i], ux = in.dudx[i], uy = in.dudy[i], v = in.v[i], vx = in.dvdx[i], vy = in.dvdy[i];
         for (const size_t end = o + k; o < end; ++o) {
             const double dx = out.u[o], dy = out.v[o];
-            out.p.x[o] = in.p.x[i] + dx * in.dpdx.x[i] + dy * in.dpdy.x[i];
-            out.p.y[o] = in.p.y[i] + dx * in.dpdx.y[i] + dy * in.dpdy.y[i];
-            out.p.z[o] = in.p.z[i] + dx * in.dpdx.z[i] + dy * in.dpdy.z[i];
-            out.u[o] = in.u[i] + dx * in.dudx[i] + dy * in.dudy[i];
-            out.v[o] = in.v[i] + dx * in.dvdx[i] + dy * in.dvdy[i];
-            out.dpdx.x[o] = in.dpdx.x[i] * inv;
-            out.dpdx.y[o] = in.dpdx.y[i] * inv;
-            out.dpdx.z[o] = in.dpdx.z[i] * inv;
-            out.dpdy.x[o] = in.dpdy.x[i] * inv;
-            out.dpdy.y[o] = in.dpdy.y[i] * inv;
-            out.dpdy.z[o] = in.dpdy.z[i] * inv;
-            out.dudx[o] = in.dudx[i] * inv;
-            out.dudy[o] = in.dudy[i] * inv;
-            out.dvdx[o] = in.dvdx[i] * inv;
-            out.dvdy[o] = in.dvdy[i] * inv;
+            out.u[o] = u + dx * ux + dy * uy;
+            out.v[o] = v + dx * vx + dy * vy;
         }
     }
+    auto shrink = [&](const std::vector<float>& src, std::vector<float>& dst) {
+        for (size_t i = 0, o = 0; i < in.n; ++i) {
+            const size_t k = size_t(strataOf(i)) * strataOf(i);
+            std::fill_n(dst.begin() + o, k, src[i] * (1.0f / float(strataOf(i))));
+            o += k;
+        }
+    };
+    for (auto [a, b] : {std::pair{&in.dpdx, &out.dpdx}, {&in.dpdy, &out.dpdy}}) {
+        shrink(a->x, b->x);
+        shrink(a->y, b->y);
+        shrink(a->z, b->z);
+    }
+    shrink(in.dudx, out.dudx);
+    shrink(in.dudy, out.dudy);
+    shrink(in.dvdx, out.dvdx);
+    shrink(in.dvdy, out.dvdy);
 }
 
 }  // namespace
