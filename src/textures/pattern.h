@@ -116,7 +116,11 @@ inline double fastFloor(double x) {
 
 /// Weight of tex2 (where ⌊x⌋ is odd) at a point.
 inline float oddAt(double x) {
-    double f = std::floor(x);
+    if (std::abs(x) < 4.6e18) {  // ⌊x⌋'s parity as an integer: no libm call (std::floor is one on SSE2)
+        const int64_t i = int64_t(x) - (double(int64_t(x)) > x);
+        return float(i & 1);
+    }
+    const double f = std::floor(x);  // also NaN and ±∞
     return float(f - 2 * std::floor(f / 2));
 }
 
