@@ -101,6 +101,36 @@ PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* ke
     return s;
 }
 
+// e^x for x in [−1, 0] (a sub-sample's Gaussian weight, x = −2r² with r
+// at most √½ from the pixel's centre): the Taylor series about −½ to degree
+// 13 in double, within 1e-15 of e^x, so the float it rounds to is e^x
+// correctly rounded in all but ~1e-8 of cases. A chain of multiplies and
+// adds, so the weights' loop vectorises and gives the same bits on every
+// machine and C library (libm's expf, a call per weight, was a seventh of a
+// 4 × 4 supersampled bake; it is within 0.502 ulp, so it differs from this
+// in the last bit for a few weights in a thousand).
+float gaussianExp(float x) {
+    constexpr double kInvFactorial[14] = {1.0,
+                                          1.0,
+                                          1.0 / 2,
+                                          1.0 / 6,
+                                          1.0 / 24,
+                                          1.0 / 120,
+                                          1.0 / 720,
+                                          1.0 / 5040,
+                                          1.0 / 40320,
+                                          1.0 / 362880,
+                                          1.0 / 3628800,
+                                          1.0 / 39916800,
+                                          1.0 / 479001600,
+                                          1.0 / 6227020800.0};
+    constexpr double kExpMinusHalf = 0.60653065971263342360;  // e^−½
+    const double y = double(x) + 0.5;
+    double p = kInvFactorial[13];
+    for (int k = 12; k >= 0; --k) p = p * y + kInvFactorial[k];
+    return float(p * kExpMinusHalf);
+}
+
 namespace {
 
 /// subsampleBatch for `strataOf(i)` strata per axis in sample i (its
@@ -127,11 +157,13 @@ void subsample(const SampleBatch& in, StrataOf strataOf, uint32_t salt, bool jit
                 const float jx = jitter ? unitFloat(h) : 0.5f, jy = jitter ? unitFloat(hash32(h)) : 0.5f;
                 const double dx = (double(col) + jx) * inv - 0.5;
                 const double dy = (double(row) + jy) * inv - 0.5;
-                if (weight) (*weight)[o] = std::exp(-2.0f * float(dx * dx + dy * dy));
+                if (weight) (*weight)[o] = -2.0f * float(dx * dx + dy * dy);
                 out.u[o] = dx;
                 out.v[o] = dy;
             }
     }
+    if (weight)  // the Gaussian weights, in a loop of their own that vectorises
+        for (float& x : *weight) x = gaussianExp(x);
     // The fields a sub-sample keeps from its sample.
     auto spread = [&](const auto& src, auto& dst) {
         for (size_t i = 0, o = 0; i < in.n; ++i) {

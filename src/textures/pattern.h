@@ -114,6 +114,10 @@ inline double fastFloor(double x) {
     return f > x ? f - 1 : f;
 }
 
+/// e^x for x in [−1, 0], correctly rounded but in ~1e-8 of cases and the
+/// same on every machine (the supersampling's Gaussian weights).
+float gaussianExp(float x);
+
 /// Weight of tex2 (where ⌊x⌋ is odd) at a point.
 inline float oddAt(double x) {
     if (std::abs(x) < 4.6e18) {  // ⌊x⌋'s parity as an integer: no libm call (std::floor is one on SSE2)
