@@ -315,7 +315,7 @@ TEST_CASE("the camera loops give the bits of the per-sample formulation, on ever
                     } else if (kern && s.camera) {
                         got.resize(n);
                         kern->run(texbake::CameraFrame(*scene.camera, scene.width, scene.height), scene.surface,
-                                  rx.data() + start, ry.data() + start, pix.data() + start, n, footprint, got);
+                                  rx.data() + start, ry.data() + start, pix.data() + start, n, footprint, got, nullptr);
                         ++kernelRuns;
                     } else if (kern && s.shape == texbake::Shape::Plane) {  // the bake grid's own loop
                         got.resize(n);
@@ -413,4 +413,87 @@ TEST_CASE("the camera's differentials are the derivatives of the hit point and o
                     << chordGap * 100 << "%");
     CHECK(checked > 800);
     CHECK(chordGap > 0.02);  // far beyond the tolerance: the test tells a chord from the derivative
+}
+
+TEST_CASE("the plane's horizon: each pixel's covered share against counted rays, and the samples moved onto it") {
+    // Expected values: the share of a 512 × 512 grid of point rays over the
+    // pixel (Scene::generate without coverage, whose hits the test above
+    // holds to the per-sample formulation) that hit the plane; a straight
+    // edge across the grid is counted to within about 2/512. Cameras: level,
+    // rolled (a slanted horizon), pitched up from below the plane, and
+    // looking straight along it.
+    struct Setup {
+        texbake::Vec3 eye, lookAt, up;
+    };
+    const Setup setups[] = {
+        {{0, 0, 1}, {0, 8, 0.3}, {0, 0, 1}},
+        {{0, 0, 0.5}, {0, 10, 0}, {0.3, 0, 1}},
+        {{0.2, 0, -0.7}, {0, 10, 0.5}, {0, 0, 1}},
+        {{0, 0, 0.01}, {0, 100, 0.01}, {0, 0, 1}},
+    };
+    size_t straddling = 0, moved = 0;
+    double worst = 0;
+    for (const Setup& s : setups) {
+        texbake::Scene scene;
+        scene.width = 40;
+        scene.height = 30;
+        scene.camera = texbake::Camera{s.eye, s.lookAt, s.up, 50};
+        std::vector<double> rx, ry;
+        std::vector<uint32_t> pix;
+        for (int y = 0; y < 30; ++y)
+            for (int x = 0; x < 40; ++x) rx.push_back(x + 0.5), ry.push_back(y + 0.5), pix.push_back(uint32_t(y * 40 + x));
+        const size_t n = rx.size();
+        texbake::SampleBatch plain, covered;
+        std::vector<float> cov(n);
+        scene.generate(rx.data(), ry.data(), pix.data(), n, 1.0, plain);
+        scene.generate(rx.data(), ry.data(), pix.data(), n, 1.0, covered, cov.data());
+        for (size_t i = 0; i < n; ++i) {
+            INFO("camera at " << s.eye.z << ", pixel " << i << ", coverage " << cov[i]);
+            CHECK((cov[i] >= 0 && cov[i] <= 1));
+            CHECK(bool(covered.hit[i]) == (cov[i] > 0));  // on the plane wherever any of the pixel is
+            if (cov[i] == 1) CHECK(firstDifference(covered, plain, i).empty());  // untouched: the same bits
+            if (cov[i] == 0 || cov[i] == 1) continue;
+            ++straddling;
+            moved += !plain.hit[i];
+            // Count the pixel's rays.
+            const int k = 512;
+            std::vector<double> gx, gy;
+            std::vector<uint32_t> gp(size_t(k) * k, 0);
+            for (int a = 0; a < k; ++a)
+                for (int b = 0; b < k; ++b) gx.push_back(rx[i] - 0.5 + (b + 0.5) / k), gy.push_back(ry[i] - 0.5 + (a + 0.5) / k);
+            texbake::SampleBatch grid;
+            scene.generate(gx.data(), gy.data(), gp.data(), gx.size(), 1.0 / k, grid);
+            size_t hits = 0;
+            for (size_t j = 0; j < gx.size(); ++j) hits += grid.hit[j];
+            const double share = double(hits) / double(gx.size());
+            worst = std::max(worst, std::abs(share - cov[i]));
+            CHECK(std::abs(share - cov[i]) <= 2.0 / k);
+        }
+    }
+    MESSAGE(straddling << " pixels the horizon crosses (" << moved << " of them moved onto the plane), largest "
+                       << "difference from the counted share " << worst);
+    CHECK(straddling >= 80);
+    CHECK(moved > 10);
+}
+
+TEST_CASE("a bake across the horizon: each pixel the mean of plane and background in their shares") {
+    // Expected values: render --reference's pixel means (4096 stratified
+    // point samples, each on the plane or not), against which a pixel the
+    // horizon crosses may differ by the reference's noise only; a constant
+    // over the plane makes the pixel's value its covered share alone.
+    const std::string graph = R"({"version": 1, "resolution": [32, 24],
+        "camera": {"type": "perspective", "eye": [0, 0, 0.5], "look_at": [0, 10, 0], "up": [0.3, 0, 1], "fov": 50},
+        "background": [0.2, 0.2, 0.2], "nodes": {"c": {"type": "constant", "value": 0.9}},
+        "outputs": [{"node": "c", "file": "c.exr"}]})";
+    const std::vector<float> got = testing::bakeFloat(graph), want = testing::bakeFloat(graph, true, 4096);
+    REQUIRE(got.size() == want.size());
+    size_t between = 0;
+    double worst = 0;
+    for (size_t i = 0; i < got.size(); ++i) {
+        between += got[i] > 0.2f + 1e-6f && got[i] < 0.9f - 1e-6f;
+        worst = std::max(worst, double(std::abs(got[i] - want[i])));
+    }
+    MESSAGE(between << " values between sky and plane; largest difference from the reference " << worst);
+    CHECK(between >= 24);  // the slanted horizon crosses every column, one pixel or two
+    CHECK(worst <= 0.01);  // 4096 stratified samples of a straight edge: ~1/64 · 0.7 at worst
 }

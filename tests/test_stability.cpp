@@ -166,9 +166,18 @@ TEST_CASE("stability: 1x1 and 1xN images under every filter and wrap") {
                 auto v = finiteBake(plane(std::string(R"({"i": {"type": "image", "filename": ")") + (dir / name).string() +
                                               R"(", "filter": ")" + f + R"(", "wrap": ")" + w + R"("}})",
                                           "i", kHorizonCamera));
-                // A constant image under repeat or clamp is the constant everywhere the plane is hit.
-                if (std::string(w) != "black")
-                    for (float x : v) CHECK((x == 0.25f || x == 0.0f));  // 0: the background above the horizon
+                // A constant image under repeat or clamp is the constant everywhere the plane is hit,
+                // 0 (the background) above the horizon, and between the two only in the pixels the
+                // horizon crosses (their shares of plane and sky): one row of the 48 × 36 image, or
+                // two where it runs along a row boundary.
+                if (std::string(w) != "black") {
+                    size_t between = 0;
+                    for (float x : v) {
+                        CHECK((x >= 0.0f && x <= 0.25f));
+                        between += x != 0.25f && x != 0.0f;
+                    }
+                    CHECK(between <= 2 * 48);
+                }
             }
     }
 }

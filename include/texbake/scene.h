@@ -43,8 +43,14 @@ struct Scene {
     /// Fills `batch` with the samples at raster positions (rx[i], ry[i])
     /// (x right, y down, pixel centres at +0.5). Differentials describe a
     /// step of `footprint` pixels (1 for rendering; smaller for sub-samples).
+    /// With `coverage`, also each sample's share of its footprint square
+    /// (footprint × footprint pixels around it) whose rays meet the surface:
+    /// exact across the plane's horizon, where a sample whose centre misses
+    /// but whose square does not is moved onto the plane (half-way to the
+    /// square's farthest covered corner, in h = −eye.z·dir.z); elsewhere 1
+    /// for a hit and 0 for a miss.
     void generate(const double* rx, const double* ry, const uint32_t* pixel, size_t n,
-                  double footprint, SampleBatch& batch) const;
+                  double footprint, SampleBatch& batch, float* coverage = nullptr) const;
 
     /// Baking only: the sample at surface point (u, v) with the bake grid's
     /// differentials for this resolution.

@@ -204,6 +204,8 @@ struct alignas(64) Worker {  // its own cache lines: no false sharing between th
     SampleBatch batch;
     std::vector<double> rx, ry;
     std::vector<uint32_t> pixel;
+    std::vector<float> coverage;  ///< each pixel's share on the surface (the plane's horizon crosses some)
+    std::vector<float> blended[io::kMaxFileChannels];  ///< a batch's values blended with the background by coverage
     std::vector<double> sums;  ///< reference: per-pixel channel sums of a tile
     std::vector<ValueRange> ranges;  ///< per output
     double encodeSeconds = 0;
@@ -432,7 +434,11 @@ class TileBaker {
             const size_t n = std::min(kBatch, total - start);
             const auto g0 = Clock::now();
             samplePositions(t, start, n, opt_.reference ? spp_ : 0, nx_, ny_, g_.scene.width, w);
-            g_.scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, footprint, w.batch);
+            // Coverage for pixel centres only: the reference's point samples
+            // hit or miss.
+            w.coverage.resize(n);
+            g_.scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, footprint, w.batch,
+                              opt_.reference ? nullptr : w.coverage.data());
             w.geometrySeconds += seconds(g0, Clock::now());
             g_.program->eval(w.batch, w.scratch);
             const auto e0 = Clock::now();
@@ -474,9 +480,24 @@ class TileBaker {
         }
     }
 
-    /// One batch of pixel centres into output o, row run by row run.
+    /// One batch of pixel centres into output o, row run by row run; a pixel
+    /// the plane's horizon crosses is its value and the background in the
+    /// shares of its area (the values blended in linear, before encoding).
     void storeBatch(Worker& w, size_t o, const Tile& t, size_t start, size_t n) const {
-        const Gathered out = gather(w.scratch, o);
+        Gathered out = gather(w.scratch, o);
+        const uint8_t* hit = w.batch.hit.data();
+        const float* cov = w.coverage.data();
+        bool partial = false;
+        for (size_t i = 0; i < n; ++i) partial |= hit[i] && cov[i] < 1.0f;
+        if (partial)
+            for (int c = 0; c < out.count; ++c) {
+                std::vector<float>& v = w.blended[c];
+                v.assign(out.c[c], out.c[c] + n);
+                const float bg = out.bg[c];
+                for (size_t i = 0; i < n; ++i)
+                    if (hit[i] && cov[i] < 1.0f) v[i] = cov[i] * v[i] + (1.0f - cov[i]) * bg;
+                out.c[c] = v.data();
+            }
         const int tw = t.x1 - t.x0;
         int x = t.x0 + int(start % tw), y = t.y0 + int(start / tw);
         for (size_t i = 0; i < n;) {

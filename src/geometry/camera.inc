@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/coverage.h"
 #include "geometry/camera.h"
 
 namespace texbake {
@@ -157,6 +158,41 @@ inline void storeConstOr(float* dst, float value, const uint8_t* hit, size_t m, 
     for (size_t i = 0; i < m; ++i) dst[i] = hit[i] ? value : miss;
 }
 
+/// The plane's horizon across each sample's footprint square. The ray from
+/// raster (x, y) meets the plane z = 0 in front of the eye where h = −ez·dz
+/// > 0 (t = −ez/dz > 0), and dz = fz + rz·sx + uz·sy is affine in (x, y): the
+/// square's covered share is a half-plane's, halfPlaneCoverage of h at the
+/// centre over the widths of h's changes along the square's two sides. A
+/// sample whose centre misses but whose square does not moves along h's
+/// gradient to h = half the square's largest h, onto the plane (its texture
+/// there, as far away as the horizon, is what the covered part holds); the
+/// others keep their positions (x, y) and so their bits.
+void planeCoverage(const CameraFrame& c, const double* rx, const double* ry, size_t m, double footprint, double* x,
+                   double* y, float* coverage) {
+    const double ax = -c.ez * c.rz * (2 * c.kx / c.W), ay = -c.ez * c.uz * (-2 * c.ky / c.H);
+    const double p = std::abs(ax * footprint), q = std::abs(ay * footprint), reach = 0.5 * (p + q);
+    const double g2 = ax * ax + ay * ay;
+    for (size_t i = 0; i < m; ++i) {
+        const double sx = (2 * rx[i] / c.W - 1) * c.kx, sy = (1 - 2 * ry[i] / c.H) * c.ky;
+        const double h = -c.ez * (c.fz + c.rz * sx + c.uz * sy);
+        x[i] = rx[i];
+        y[i] = ry[i];
+        if (h >= reach || !(h > -reach)) {  // wholly on one side (or not finite)
+            coverage[i] = h >= reach ? 1.0f : 0.0f;
+            continue;
+        }
+        // Shares within 1e-6 of 0 or 1 are taken as such: a pixel the horizon
+        // only grazes keeps its sample as it is.
+        const double share = halfPlaneCoverage(h, p, q);
+        coverage[i] = share < 1e-6 ? 0.0f : (share > 1 - 1e-6 ? 1.0f : float(share));
+        if (h <= 0 && g2 > 0 && coverage[i] > 0) {
+            const double lambda = (0.5 * (h + reach) - h) / g2;
+            x[i] = rx[i] + lambda * ax;
+            y[i] = ry[i] + lambda * ay;
+        }
+    }
+}
+
 /// One chunk of camera samples: the rays' image-plane coordinates, the hits,
 /// then the hit's derivatives and the least squares (into local arrays, which
 /// nothing else can alias, so the loop vectorises), then the stores, the
@@ -164,7 +200,13 @@ inline void storeConstOr(float* dst, float value, const uint8_t* hit, size_t m, 
 /// Surface::at is (u, v, 0) with constant partials and normal.
 template <bool kPlane>
 void cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, const double* ry,
-                 const uint32_t* pixel, size_t m, double footprint, SampleBatch& b, size_t o) {
+                 const uint32_t* pixel, size_t m, double footprint, SampleBatch& b, size_t o, float* coverage) {
+    double movedX[kChunk], movedY[kChunk];
+    if (kPlane && coverage) {
+        planeCoverage(c, rx, ry, m, footprint, movedX, movedY, coverage);
+        rx = movedX;
+        ry = movedY;
+    }
     ChunkRays r;
     for (size_t i = 0; i < m; ++i) {
         r.sx0[i] = (2 * rx[i] / c.W - 1) * c.kx;
@@ -250,14 +292,19 @@ void cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, co
     storeOr(b.dudy.data() + o, dudy, hit, m, 0.0f);
     storeOr(b.dvdx.data() + o, dvdx, hit, m, 0.0f);
     storeOr(b.dvdy.data() + o, dvdy, hit, m, 0.0f);
+    if (!kPlane && coverage)
+        for (size_t i = 0; i < m; ++i) coverage[i] = hit[i] ? 1.0f : 0.0f;
 }
 
 void run(const CameraFrame& c, const Surface& s, const double* rx, const double* ry, const uint32_t* pixel, size_t n,
-         double footprint, SampleBatch& b) {
+         double footprint, SampleBatch& b, float* coverage) {
     for (size_t i0 = 0; i0 < n; i0 += kChunk) {
         const size_t m = std::min(kChunk, n - i0);
-        if (s.shape == Shape::Plane) cameraChunk<true>(c, s, rx + i0, ry + i0, pixel + i0, m, footprint, b, i0);
-        else cameraChunk<false>(c, s, rx + i0, ry + i0, pixel + i0, m, footprint, b, i0);
+        float* cov = coverage ? coverage + i0 : nullptr;
+        if (s.shape == Shape::Plane)
+            cameraChunk<true>(c, s, rx + i0, ry + i0, pixel + i0, m, footprint, b, i0, cov);
+        else
+            cameraChunk<false>(c, s, rx + i0, ry + i0, pixel + i0, m, footprint, b, i0, cov);
     }
 }
 

@@ -114,20 +114,20 @@ void bakeGridOnSurface(const Surface& surface, const double* rx, const double* r
 }  // namespace
 
 void Scene::generate(const double* rx, const double* ry, const uint32_t* pixel, size_t n, double footprint,
-                     SampleBatch& b) const {
+                     SampleBatch& b, float* coverage) const {
     b.resize(n);
     const double W = width, H = height;
-    if (!camera && surface.shape == Shape::Plane) {
-        // The bake grid on the plane: the general loop below with at(u, v) =
-        // (u, v, 0) substituted, per instruction set. Same values.
-        cameraKernels().grid(rx, ry, pixel, n, footprint, W, H, b);
-        return;
-    }
     if (!camera) {
-        bakeGridOnSurface(surface, rx, ry, pixel, n, footprint, W, H, b);
+        if (surface.shape == Shape::Plane)
+            // The bake grid on the plane: the general loop below with at(u, v)
+            // = (u, v, 0) substituted, per instruction set. Same values.
+            cameraKernels().grid(rx, ry, pixel, n, footprint, W, H, b);
+        else
+            bakeGridOnSurface(surface, rx, ry, pixel, n, footprint, W, H, b);
+        if (coverage) std::fill_n(coverage, n, 1.0f);  // every sample on the surface
         return;
     }
-    cameraKernels().run(CameraFrame(*camera, W, H), surface, rx, ry, pixel, n, footprint, b);
+    cameraKernels().run(CameraFrame(*camera, W, H), surface, rx, ry, pixel, n, footprint, b, coverage);
 }
 
 void Scene::generateAtUV(double u, double v, SampleBatch& b) const {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/coverage.h"
 #include "mappings/mapping.h"
 #include "noise/noise.h"
 #include "textures/pattern.h"
@@ -168,24 +169,10 @@ class Dots final : public PatternNode {
         return cache.has[k];
     }
 
-    /// The share of a pixel's box (a parallelogram in (s, t)) on the inside
-    /// of a straight edge at signed distance d from its centre, when the box
-    /// spans widths p and q along the edge's normal: the distribution of the
-    /// sum of two uniform variables of those widths (a trapezoid) up to d.
-    static double edgeCoverage(double d, double p, double q) {
-        if (p < q) std::swap(p, q);
-        if (!(p > 1e-12)) return d > 0 ? 1 : 0;
-        const double a1 = 0.5 * (p - q), a2 = 0.5 * (p + q);
-        if (d >= a2) return 1;
-        if (d <= -a2) return 0;
-        if (std::abs(d) <= a1) return 0.5 + d / p;
-        return d > 0 ? 1 - (a2 - d) * (a2 - d) / (2 * p * q) : (d + a2) * (d + a2) / (2 * p * q);
-    }
-
     /// The share of the parallelogram centred at (s, t) and spanned by
     /// (sx, tx), (sy, ty) that the dots cover: each dot near it contributes
     /// the box filter of its edge taken as straight there (the trapezoid of
-    /// edgeCoverage, exact for a straight edge), nearly exact while the
+    /// halfPlaneCoverage, exact for a straight edge), nearly exact while the
     /// parallelogram is small against a dot.
     double coverage(double s, double t, double sx, double sy, double tx, double ty, DotCache& cache) const {
         const double ds = 0.5 * (std::abs(sx) + std::abs(sy)), dt = 0.5 * (std::abs(tx) + std::abs(ty));
@@ -207,7 +194,7 @@ class Dots final : public PatternNode {
                 const double ms = -nt, mt = ns;
                 const double mx = ms * sx + mt * tx, my = ms * sy + mt * ty;
                 const double tau2 = (mx * mx + my * my) / 12;
-                covered += edgeCoverage(kRadius - std::sqrt(rho * rho + tau2), std::abs(ns * sx + nt * tx),
+                covered += halfPlaneCoverage(kRadius - std::sqrt(rho * rho + tau2), std::abs(ns * sx + nt * tx),
                                         std::abs(ns * sy + nt * ty));
             }
         return std::min(covered, 1.0);
