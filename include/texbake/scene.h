@@ -48,9 +48,10 @@ struct Scene {
     /// exact across the plane's horizon, where a sample whose centre misses
     /// but whose square does not is moved onto the plane (half-way to the
     /// square's farthest covered corner, in h = −eye.z·dir.z); elsewhere 1
-    /// for a hit and 0 for a miss.
-    void generate(const double* rx, const double* ry, const uint32_t* pixel, size_t n,
-                  double footprint, SampleBatch& batch, float* coverage = nullptr) const;
+    /// for a hit and 0 for a miss. Returns how many samples the horizon
+    /// crosses (0 without `coverage`).
+    size_t generate(const double* rx, const double* ry, const uint32_t* pixel, size_t n,
+                    double footprint, SampleBatch& batch, float* coverage = nullptr) const;
 
     /// Baking only: the sample at surface point (u, v) with the bake grid's
     /// differentials for this resolution.

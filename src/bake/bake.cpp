@@ -205,6 +205,7 @@ struct alignas(64) Worker {  // its own cache lines: no false sharing between th
     std::vector<double> rx, ry;
     std::vector<uint32_t> pixel;
     std::vector<float> coverage;  ///< each pixel's share on the surface (the plane's horizon crosses some)
+    size_t across = 0;            ///< how many pixels of the batch the horizon crosses
     std::vector<float> blended[io::kMaxFileChannels];  ///< a batch's values blended with the background by coverage
     std::vector<double> sums;  ///< reference: per-pixel channel sums of a tile
     std::vector<ValueRange> ranges;  ///< per output
@@ -437,8 +438,8 @@ class TileBaker {
             // Coverage for pixel centres only: the reference's point samples
             // hit or miss.
             w.coverage.resize(n);
-            g_.scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, footprint, w.batch,
-                              opt_.reference ? nullptr : w.coverage.data());
+            w.across = g_.scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, footprint, w.batch,
+                                         opt_.reference ? nullptr : w.coverage.data());
             w.geometrySeconds += seconds(g0, Clock::now());
             g_.program->eval(w.batch, w.scratch);
             const auto e0 = Clock::now();
@@ -487,9 +488,7 @@ class TileBaker {
         Gathered out = gather(w.scratch, o);
         const uint8_t* hit = w.batch.hit.data();
         const float* cov = w.coverage.data();
-        bool partial = false;
-        for (size_t i = 0; i < n; ++i) partial |= hit[i] && cov[i] < 1.0f;
-        if (partial)
+        if (w.across)
             for (int c = 0; c < out.count; ++c) {
                 std::vector<float>& v = w.blended[c];
                 v.assign(out.c[c], out.c[c] + n);

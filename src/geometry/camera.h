@@ -33,8 +33,8 @@ struct CameraKernels {
     /// Fills samples [0, n) of b (already sized) for raster positions
     /// (rx[i], ry[i]) seen through camera c on surface s, differentials for a
     /// step of `footprint` pixels (the derivative at the point times the step).
-    /// coverage (may be null): Scene::generate's.
-    void (*run)(const CameraFrame& c, const Surface& s, const double* rx, const double* ry, const uint32_t* pixel,
+    /// coverage (may be null) and the count returned: Scene::generate's.
+    size_t (*run)(const CameraFrame& c, const Surface& s, const double* rx, const double* ry, const uint32_t* pixel,
                 size_t n, double footprint, SampleBatch& b, float* coverage);
     /// The same without a camera on the plane z = 0: the bake grid, raster
     /// (rx, ry) of a W × H image at (u, v) = (rx/W, 1 − ry/H).

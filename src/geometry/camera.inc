@@ -166,31 +166,38 @@ inline void storeConstOr(float* dst, float value, const uint8_t* hit, size_t m, 
 /// sample whose centre misses but whose square does not moves along h's
 /// gradient to h = half the square's largest h, onto the plane (its texture
 /// there, as far away as the horizon, is what the covered part holds); the
-/// others keep their positions (x, y) and so their bits.
-void planeCoverage(const CameraFrame& c, const double* rx, const double* ry, size_t m, double footprint, double* x,
-                   double* y, float* coverage) {
+/// others keep their positions and so their bits. Returns how many samples'
+/// squares the horizon crosses; x, y are filled only when some do.
+size_t planeCoverage(const CameraFrame& c, const double* rx, const double* ry, const double* h, size_t m,
+                     double footprint, double* x, double* y, float* coverage, bool& moved) {
+    // h = −ez·(fz + rz·sx + uz·sy) with sx = (2x/W − 1)·kx, sy = (1 − 2y/H)·ky:
+    // its changes along the square's sides.
     const double ax = -c.ez * c.rz * (2 * c.kx / c.W), ay = -c.ez * c.uz * (-2 * c.ky / c.H);
     const double p = std::abs(ax * footprint), q = std::abs(ay * footprint), reach = 0.5 * (p + q);
+    size_t across = 0;
+    for (size_t i = 0; i < m; ++i) {
+        coverage[i] = h[i] >= reach ? 1.0f : 0.0f;  // wholly on one side (0 also where h is not finite)
+        across += h[i] < reach && h[i] > -reach;
+    }
+    moved = false;
+    if (!across) return 0;
     const double g2 = ax * ax + ay * ay;
     for (size_t i = 0; i < m; ++i) {
-        const double sx = (2 * rx[i] / c.W - 1) * c.kx, sy = (1 - 2 * ry[i] / c.H) * c.ky;
-        const double h = -c.ez * (c.fz + c.rz * sx + c.uz * sy);
         x[i] = rx[i];
         y[i] = ry[i];
-        if (h >= reach || !(h > -reach)) {  // wholly on one side (or not finite)
-            coverage[i] = h >= reach ? 1.0f : 0.0f;
-            continue;
-        }
+        if (!(h[i] < reach && h[i] > -reach)) continue;
         // Shares within 1e-6 of 0 or 1 are taken as such: a pixel the horizon
         // only grazes keeps its sample as it is.
-        const double share = halfPlaneCoverage(h, p, q);
+        const double share = halfPlaneCoverage(h[i], p, q);
         coverage[i] = share < 1e-6 ? 0.0f : (share > 1 - 1e-6 ? 1.0f : float(share));
-        if (h <= 0 && g2 > 0 && coverage[i] > 0) {
-            const double lambda = (0.5 * (h + reach) - h) / g2;
+        if (h[i] <= 0 && g2 > 0 && coverage[i] > 0) {
+            const double lambda = (0.5 * (h[i] + reach) - h[i]) / g2;
             x[i] = rx[i] + lambda * ax;
             y[i] = ry[i] + lambda * ay;
+            moved = true;
         }
     }
+    return across;
 }
 
 /// One chunk of camera samples: the rays' image-plane coordinates, the hits,
@@ -199,36 +206,47 @@ void planeCoverage(const CameraFrame& c, const double* rx, const double* ry, siz
 /// misses getting the background's geometry. kPlane: the plane z = 0, whose
 /// Surface::at is (u, v, 0) with constant partials and normal.
 template <bool kPlane>
-void cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, const double* ry,
-                 const uint32_t* pixel, size_t m, double footprint, SampleBatch& b, size_t o, float* coverage) {
-    double movedX[kChunk], movedY[kChunk];
-    if (kPlane && coverage) {
-        planeCoverage(c, rx, ry, m, footprint, movedX, movedY, coverage);
-        rx = movedX;
-        ry = movedY;
-    }
+size_t cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, const double* ry,
+                   const uint32_t* pixel, size_t m, double footprint, SampleBatch& b, size_t o, float* coverage) {
     ChunkRays r;
-    for (size_t i = 0; i < m; ++i) {
-        r.sx0[i] = (2 * rx[i] / c.W - 1) * c.kx;
-        r.sy0[i] = (1 - 2 * ry[i] / c.H) * c.ky;
-    }
+    auto rays = [&](const double* x, const double* y) {
+        for (size_t i = 0; i < m; ++i) {
+            r.sx0[i] = (2 * x[i] / c.W - 1) * c.kx;
+            r.sy0[i] = (1 - 2 * y[i] / c.H) * c.ky;
+        }
+    };
+    rays(rx, ry);
     // The direction's change over a step of `footprint` pixels right and down:
     // dsx/dx = 2·kx/W, dsy/dy = −2·ky/H.
     const double gx = 2 * footprint / c.W * c.kx, gy = -2 * footprint / c.H * c.ky;
     const double sax = c.rx * gx, say = c.ry * gx, saz = c.rz * gx;
     const double sbx = c.ux * gy, sby = c.uy * gy, sbz = c.uz * gy;
     ChunkPoints s;
+    size_t across = 0;
     if (kPlane) {
-        // Surface::intersect's plane case.
-        for (size_t i = 0; i < m; ++i) {
-            double dx, dy, dz;
-            direction(c, r.sx0[i], r.sy0[i], dx, dy, dz);
-            const double t = -c.ez / dz;
-            const double px = c.ex + dx * t, py = c.ey + dy * t, pz = c.ez + dz * t;
-            s.hit[i] = dz != 0 && t > 0 && finite(t) && finite(px) && finite(py) && finite(pz);
-            s.u[i] = s.px[i] = px;
-            s.v[i] = s.py[i] = py;
-            s.pz[i] = 0;
+        // Surface::intersect's plane case; h = −ez·dz > 0 where the ray meets
+        // the plane in front of the eye (planeCoverage).
+        double h[kChunk];
+        auto planeHits = [&] {
+            for (size_t i = 0; i < m; ++i) {
+                double dx, dy, dz;
+                direction(c, r.sx0[i], r.sy0[i], dx, dy, dz);
+                const double t = -c.ez / dz;
+                const double px = c.ex + dx * t, py = c.ey + dy * t, pz = c.ez + dz * t;
+                s.hit[i] = dz != 0 && t > 0 && finite(t) && finite(px) && finite(py) && finite(pz);
+                s.u[i] = s.px[i] = px;
+                s.v[i] = s.py[i] = py;
+                s.pz[i] = 0;
+                h[i] = -c.ez * dz;
+            }
+        };
+        planeHits();
+        bool moved = false;
+        double movedX[kChunk], movedY[kChunk];
+        if (coverage) across = planeCoverage(c, rx, ry, h, m, footprint, movedX, movedY, coverage, moved);
+        if (moved) {  // rare: the chunks the horizon crosses, again with the moved samples
+            rays(movedX, movedY);
+            planeHits();
         }
     } else {
         curvedHits(c, surf, r, m, s);
@@ -294,18 +312,21 @@ void cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, co
     storeOr(b.dvdy.data() + o, dvdy, hit, m, 0.0f);
     if (!kPlane && coverage)
         for (size_t i = 0; i < m; ++i) coverage[i] = hit[i] ? 1.0f : 0.0f;
+    return across;
 }
 
-void run(const CameraFrame& c, const Surface& s, const double* rx, const double* ry, const uint32_t* pixel, size_t n,
-         double footprint, SampleBatch& b, float* coverage) {
+size_t run(const CameraFrame& c, const Surface& s, const double* rx, const double* ry, const uint32_t* pixel,
+           size_t n, double footprint, SampleBatch& b, float* coverage) {
+    size_t across = 0;
     for (size_t i0 = 0; i0 < n; i0 += kChunk) {
         const size_t m = std::min(kChunk, n - i0);
         float* cov = coverage ? coverage + i0 : nullptr;
         if (s.shape == Shape::Plane)
-            cameraChunk<true>(c, s, rx + i0, ry + i0, pixel + i0, m, footprint, b, i0, cov);
+            across += cameraChunk<true>(c, s, rx + i0, ry + i0, pixel + i0, m, footprint, b, i0, cov);
         else
-            cameraChunk<false>(c, s, rx + i0, ry + i0, pixel + i0, m, footprint, b, i0, cov);
+            across += cameraChunk<false>(c, s, rx + i0, ry + i0, pixel + i0, m, footprint, b, i0, cov);
     }
+    return across;
 }
 
 /// The bake grid on the plane z = 0 (no camera): Surface::at(u, v) =

@@ -113,8 +113,8 @@ void bakeGridOnSurface(const Surface& surface, const double* rx, const double* r
 
 }  // namespace
 
-void Scene::generate(const double* rx, const double* ry, const uint32_t* pixel, size_t n, double footprint,
-                     SampleBatch& b, float* coverage) const {
+size_t Scene::generate(const double* rx, const double* ry, const uint32_t* pixel, size_t n, double footprint,
+                       SampleBatch& b, float* coverage) const {
     b.resize(n);
     const double W = width, H = height;
     if (!camera) {
@@ -125,9 +125,9 @@ void Scene::generate(const double* rx, const double* ry, const uint32_t* pixel, 
         else
             bakeGridOnSurface(surface, rx, ry, pixel, n, footprint, W, H, b);
         if (coverage) std::fill_n(coverage, n, 1.0f);  // every sample on the surface
-        return;
+        return 0;
     }
-    cameraKernels().run(CameraFrame(*camera, W, H), surface, rx, ry, pixel, n, footprint, b, coverage);
+    return cameraKernels().run(CameraFrame(*camera, W, H), surface, rx, ry, pixel, n, footprint, b, coverage);
 }
 
 void Scene::generateAtUV(double u, double v, SampleBatch& b) const {
