@@ -76,8 +76,8 @@ int main(int argc, char** argv) {
                 std::printf(" %9s", "-");
                 continue;
             }
-            const double s =
-                sweep([&] { k->run(frame, scene.surface, rx.data(), ry.data(), pix.data(), 256, 1.0, batch, nullptr); });
+            const double s = sweep(
+                [&] { k->run(frame, scene.surface, rx.data(), ry.data(), pix.data(), 256, 1.0, batch, nullptr); });
             std::printf(" %9.2f", s * 1e9 / (double(size) * size));
         }
         const std::string shape = v.shape == texbake::Shape::Plane ? "plane" : v.shape == texbake::Shape::Sphere ? "sphere" : "cylinder";

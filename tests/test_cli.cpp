@@ -451,7 +451,7 @@ TEST_CASE("probe prints the value and the whole differential geometry as JSON") 
                         " --node checks --pixel 100,300");
     REQUIRE(r.status == 0);
     auto j = nlohmann::json::parse(r.out);
-    for (const char* k : {"value", "hit", "p", "n", "u", "v", "dpdu", "dpdv", "dpdx", "dpdy", "dudx", "dudy", "dvdx",
+    for (const char* k : {"value", "hit", "coverage", "p", "n", "u", "v", "dpdu", "dpdv", "dpdx", "dpdy", "dudx", "dudy", "dvdx",
                           "dvdy", "mappings"})
         CHECK_MESSAGE(j.contains(k), k);
     CHECK(j["hit"] == true);

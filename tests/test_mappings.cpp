@@ -11,6 +11,7 @@
 
 #include "helpers.h"
 #include "mappings/mapping.h"
+#include "texbake/probe.h"
 #include "texbake/scene.h"
 #include "geometry/camera.h"
 #include "reference/camera_scalar.h"
@@ -496,4 +497,13 @@ TEST_CASE("a bake across the horizon: each pixel the mean of plane and backgroun
     MESSAGE(between << " values between sky and plane; largest difference from the reference " << worst);
     CHECK(between >= 24);  // the slanted horizon crosses every column, one pixel or two
     CHECK(worst <= 0.01);  // 4096 stratified samples of a straight edge: ~1/64 · 0.7 at worst
+    // probe --pixel reports what render stored, the share with it.
+    auto cg = texbake::compile(testing::graphFromText(graph));
+    for (int y = 0; y < 24; ++y)
+        for (int x = 0; x < 32; ++x) {
+            const texbake::ProbeSample p = texbake::probePixel(*cg, x, y);
+            const float v = got[size_t(y) * 32 + x];
+            CHECK(p.value[0] == v);
+            CHECK(((p.coverage > 0 && p.coverage < 1) == (v > 0.2f + 1e-6f && v < 0.9f - 1e-6f)));
+        }
 }

@@ -12,6 +12,11 @@ namespace texbake {
 
 struct ProbeSample {
     bool hit = true;   ///< false where a camera ray missed the surface (value = background)
+    /// The pixel's share on the surface: below 1 where the plane's horizon
+    /// crosses it, whose value is then the texture's and the background's
+    /// blend in those shares (the sample moved onto the plane if its centre
+    /// ray missed), as render stores it.
+    double coverage = 1;
     int channels = 1;  ///< of the value: 1 or 3
     float value[3] = {0, 0, 0};
     /// The surface point: p, its normal, partials; (u, v) and their screen

@@ -16,14 +16,18 @@ Vec3 at(const A& a, size_t i) {
     return {double(a.x[i]), double(a.y[i]), double(a.z[i])};
 }
 
-ProbeSample evaluate(const CompiledGraph& cg, const SampleBatch& batch) {
+ProbeSample evaluate(const CompiledGraph& cg, const SampleBatch& batch, float coverage = 1) {
     ProgramScratch scratch;
     cg.program->eval(batch, scratch);
     const ConstChannels c = cg.program->output(scratch, 0);
     ProbeSample s;
     s.hit = batch.hit[0];
+    s.coverage = s.hit ? coverage : 0;
     s.channels = c.count;
-    for (int k = 0; k < c.count; ++k) s.value[k] = s.hit ? c.c[k][0] : cg.background[k];
+    for (int k = 0; k < c.count; ++k)  // render's storeBatch blends the same way
+        s.value[k] = !s.hit ? cg.background[k]
+                     : coverage < 1.0f ? coverage * c.c[k][0] + (1.0f - coverage) * cg.background[k]
+                                       : c.c[k][0];
     s.p = at(batch.p, 0);
     s.n = at(batch.nrm, 0);
     s.dpdu = at(batch.dpdu, 0);
@@ -67,8 +71,9 @@ ProbeSample probePixel(const CompiledGraph& cg, int x, int y) {
     const double rx = x + 0.5, ry = y + 0.5;
     const uint32_t pix = uint32_t(size_t(y) * scene.width + x);
     SampleBatch batch;
-    scene.generate(&rx, &ry, &pix, 1, 1.0, batch);
-    return evaluate(cg, batch);
+    float coverage = 1;
+    scene.generate(&rx, &ry, &pix, 1, 1.0, batch, &coverage);
+    return evaluate(cg, batch, coverage);
 }
 
 ProbeSample probeUV(const CompiledGraph& cg, double u, double v) {

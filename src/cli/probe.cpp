@@ -52,6 +52,7 @@ int run(const ProbeArgs& a) {
     if (s.channels == 1) out["value"] = num(s.value[0]);
     else out["value"] = {num(s.value[0]), num(s.value[1]), num(s.value[2])};
     out["hit"] = s.hit;
+    out["coverage"] = s.coverage;
     out["p"] = vec(s.p);
     out["n"] = vec(s.n);
     out["u"] = num(s.u);
