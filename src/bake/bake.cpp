@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "texbake/error.h"
+#include "core/coverage.h"
 #include "core/random.h"
 #include "io/formats.h"
 
@@ -494,7 +495,7 @@ class TileBaker {
                 v.assign(out.c[c], out.c[c] + n);
                 const float bg = out.bg[c];
                 for (size_t i = 0; i < n; ++i)
-                    if (hit[i] && cov[i] < 1.0f) v[i] = cov[i] * v[i] + (1.0f - cov[i]) * bg;
+                    if (hit[i]) v[i] = blend(bg, v[i], cov[i]);
                 out.c[c] = v.data();
             }
         const int tw = t.x1 - t.x0;

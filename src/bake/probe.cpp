@@ -2,6 +2,7 @@
 
 #include "texbake/probe.h"
 
+#include "core/coverage.h"
 #include "core/program.h"
 #include "core/sample_batch.h"
 #include "mappings/mapping.h"
@@ -24,10 +25,8 @@ ProbeSample evaluate(const CompiledGraph& cg, const SampleBatch& batch, float co
     s.hit = batch.hit[0];
     s.coverage = s.hit ? coverage : 0;
     s.channels = c.count;
-    for (int k = 0; k < c.count; ++k)  // render's storeBatch blends the same way
-        s.value[k] = !s.hit ? cg.background[k]
-                     : coverage < 1.0f ? coverage * c.c[k][0] + (1.0f - coverage) * cg.background[k]
-                                       : c.c[k][0];
+    for (int k = 0; k < c.count; ++k)  // as render's storeBatch blends them
+        s.value[k] = s.hit ? blend(cg.background[k], c.c[k][0], coverage) : cg.background[k];
     s.p = at(batch.p, 0);
     s.n = at(batch.nrm, 0);
     s.dpdu = at(batch.dpdu, 0);

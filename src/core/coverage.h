@@ -1,7 +1,8 @@
 #pragma once
 // The share of a pixel's box on one side of a straight edge: used by the
 // dots' closed form (each dot's edge across the footprint) and by the
-// camera (the plane's horizon across a pixel).
+// camera (the plane's horizon across a pixel); and two values blended in
+// given shares (the patterns' weights, a pixel the horizon crosses).
 
 #include <cmath>
 #include <utility>
@@ -22,5 +23,10 @@ inline double halfPlaneCoverage(double d, double p, double q) {
     if (std::abs(d) <= a1) return 0.5 + d / p;
     return d > 0 ? 1 - (a2 - d) * (a2 - d) / (2 * p * q) : (d + a2) * (d + a2) / (2 * p * q);
 }
+
+/// a and b in the shares 1 − w and w, exactly a at w ≤ 0 and exactly b at
+/// w ≥ 1, so an infinite value in the unselected one never turns into
+/// 0·∞ = NaN.
+inline float blend(float a, float b, float w) { return w <= 0 ? a : w >= 1 ? b : (1 - w) * a + w * b; }
 
 }  // namespace texbake

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/coverage.h"
 #include "core/random.h"
 
 namespace texbake {
@@ -14,11 +15,6 @@ PatternNode::PatternNode(Setup s) : setup_(std::move(s)) {
     setChannels(std::max(c1, c2));
 }
 
-static inline float blend(float a, float b, float w) {
-    // Exact selection at 0 and 1, so an infinite value in the unselected
-    // texture never turns into 0·∞ = NaN.
-    return w <= 0 ? a : w >= 1 ? b : (1 - w) * a + w * b;
-}
 
 void PatternNode::eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const {
     if (setup_.aa == AAMode::Supersample) return evalSupersampled(ctx, batch, out);
