@@ -434,6 +434,10 @@ TEST_CASE("the plane's horizon: each pixel's covered share against counted rays,
     };
     size_t straddling = 0, moved = 0;
     double worst = 0;
+    const int k = 512;
+    std::vector<double> gx(size_t(k) * k), gy(size_t(k) * k);
+    std::vector<uint32_t> gp(size_t(k) * k, 0);
+    texbake::SampleBatch grid;  // one for every pixel: its arrays allocated once
     for (const Setup& s : setups) {
         texbake::Scene scene;
         scene.width = 40;
@@ -457,12 +461,11 @@ TEST_CASE("the plane's horizon: each pixel's covered share against counted rays,
             ++straddling;
             moved += !plain.hit[i];
             // Count the pixel's rays.
-            const int k = 512;
-            std::vector<double> gx, gy;
-            std::vector<uint32_t> gp(size_t(k) * k, 0);
             for (int a = 0; a < k; ++a)
-                for (int b = 0; b < k; ++b) gx.push_back(rx[i] - 0.5 + (b + 0.5) / k), gy.push_back(ry[i] - 0.5 + (a + 0.5) / k);
-            texbake::SampleBatch grid;
+                for (int b = 0; b < k; ++b) {
+                    gx[size_t(a) * k + b] = rx[i] - 0.5 + (b + 0.5) / k;
+                    gy[size_t(a) * k + b] = ry[i] - 0.5 + (a + 0.5) / k;
+                }
             scene.generate(gx.data(), gy.data(), gp.data(), gx.size(), 1.0 / k, grid);
             size_t hits = 0;
             for (size_t j = 0; j < gx.size(); ++j) hits += grid.hit[j];
