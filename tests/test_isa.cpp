@@ -49,9 +49,12 @@ TEST_CASE("batch noise is bit-identical across SSE2, AVX2, AVX-512 and the scala
 // The batch gradient kernel against the scalar noiseGradient (itself checked
 // against central differences of noise in test_noise.cpp), bit for bit, on
 // the same hard points as batch noise plus points on lattice planes.
+// A second set of points, all near the origin but in a few chunks of 64,
+// takes the AVX-512 byte-permute path (every |x| < 2³¹, all finite) for
+// most chunks, and every length exercises its masked tail.
 TEST_CASE("the batch noise gradient is bit-identical to noiseGradient on every instruction set") {
     std::mt19937_64 rng(4);
-    std::uniform_real_distribution<double> near(-300, 300), far(-1e12, 1e12);
+    std::uniform_real_distribution<double> near(-300, 300), far(-1e12, 1e12), unit(-3, 3);
     const size_t n = 2053;
     std::vector<double> x(n), y(n), z(n);
     for (size_t i = 0; i < n; ++i) {
@@ -64,8 +67,20 @@ TEST_CASE("the batch noise gradient is bit-identical to noiseGradient on every i
     z[8] = 1e300;
     x[9] = -0.0;
     y[10] = std::nextafter(1.0, 0.0);  // the fraction that rounds up to 1 in float
-    const NoisePeriod periods[] = {{}, {3, 5, 7}, {256, 1, 1000003}};
+    std::vector<double> nx(n), ny(n), nz(n);
+    for (size_t i = 0; i < n; ++i) {
+        nx[i] = unit(rng) * 40;
+        ny[i] = i % 17 == 0 ? std::floor(unit(rng)) : unit(rng) * 50;
+        nz[i] = i % 5 == 0 ? -0.0 : unit(rng);
+        if (i % 23 == 0) nx[i] = std::floor(nx[i]);
+    }
+    nx[64 * 3 + 1] = NAN;            // chunk 3 falls back to the general path
+    ny[64 * 7 + 2] = 2147483648.0;   // chunk 7: ⌊y⌋ = 2³¹, just outside the fast range
+    nz[64 * 9 + 3] = std::nextafter(1.0, 0.0);
+    const NoisePeriod periods[] = {{}, {3, 5, 7}, {256, 1, 1000003}, {4, 8, 0}, {6, 6, 0}};
     int compared = 0;
+    for (int set = 0; set < 2; ++set) {
+    if (set == 1) x = nx, y = ny, z = nz;
     for (const NoisePeriod& per : periods)
         for (NoiseVariant variant : {NoiseVariant::Perlin, NoiseVariant::Pbrt}) {
             const NoiseLattice& l = noiseLattice(2, variant);
@@ -79,16 +94,21 @@ TEST_CASE("the batch noise gradient is bit-identical to noiseGradient on every i
             for (const char* isa : {"sse2", "avx2", "avx512"}) {
                 const NoiseKernels* k = noiseKernelsFor(isa);
                 if (!k) continue;
-                std::vector<double> gx(n), gy(n), gz(n);
-                k->gradient(l, x.data(), y.data(), z.data(), n, per, gx.data(), gy.data(), gz.data());
-                INFO(isa << ", period (" << per.x << ", " << per.y << ", " << per.z << ")");
-                CHECK(std::memcmp(gx.data(), sx.data(), n * sizeof(double)) == 0);
-                CHECK(std::memcmp(gy.data(), sy.data(), n * sizeof(double)) == 0);
-                CHECK(std::memcmp(gz.data(), sz.data(), n * sizeof(double)) == 0);
+                for (size_t len : {n, size_t(1), size_t(9), size_t(64), size_t(100)}) {
+                    std::vector<double> gx(len + 8, 12345.0), gy(len + 8, 12345.0), gz(len + 8, 12345.0);
+                    k->gradient(l, x.data(), y.data(), z.data(), len, per, gx.data(), gy.data(), gz.data());
+                    INFO(isa << ", point set " << set << ", " << len << " samples, period (" << per.x << ", "
+                             << per.y << ", " << per.z << ")");
+                    CHECK(std::memcmp(gx.data(), sx.data(), len * sizeof(double)) == 0);
+                    CHECK(std::memcmp(gy.data(), sy.data(), len * sizeof(double)) == 0);
+                    CHECK(std::memcmp(gz.data(), sz.data(), len * sizeof(double)) == 0);
+                    CHECK((gx[len] == 12345.0 && gy[len] == 12345.0 && gz[len] == 12345.0));  // nothing past the end
+                }
                 ++compared;
             }
         }
-    CHECK(compared >= 6);  // SSE2 at least, every period and variant
+    }
+    CHECK(compared >= 20);  // SSE2 at least, both point sets, every period and variant
 }
 
 // The test above puts a huge coordinate in every chunk of 64, so the AVX-512

@@ -144,11 +144,24 @@ void gradientCorners(const NoiseLattice& l, const int32_t* X, const int32_t* Y, 
                                                  lerpD(w, d[6], d[7]) - lerpD(w, d[4], d[5]));
         const double rz = blend(gz) + dw * lerpD(u, lerpD(v, d[1] - d[0], d[3] - d[2]),
                                                  lerpD(v, d[5] - d[4], d[7] - d[6]));
-        outX[i] = ok[i] ? rx : 0.0;
-        outY[i] = ok[i] ? ry : 0.0;
-        outZ[i] = ok[i] ? rz : 0.0;
+        outX[i] = rx;
+        outY[i] = ry;
+        outZ[i] = rz;
+    }
+    // Zeros where a coordinate was not finite, in a loop of their own: a
+    // select inside the loop above lets the compiler branch around all of
+    // it, and then it does not vectorise it.
+    for (size_t i = 0; i < m; ++i) {
+        const bool good = ok[i] != 0;
+        outX[i] = good ? outX[i] : 0.0;
+        outY[i] = good ? outY[i] : 0.0;
+        outZ[i] = good ? outZ[i] : 0.0;
     }
 }
+
+#if TEXBAKE_KERNEL_VBMI
+#include "noise/kernels_vbmi.inc"
+#endif
 
 /// noiseGradient at n points, kChunk at a time.
 void gradientBatch(const NoiseLattice& l, const double* x, const double* y, const double* z, size_t n,
@@ -157,6 +170,9 @@ void gradientBatch(const NoiseLattice& l, const double* x, const double* y, cons
     alignas(64) float fx[kChunk], fy[kChunk], fz[kChunk];
     for (size_t base = 0; base < n; base += kChunk) {
         const size_t m = std::min(kChunk, n - base);
+#if TEXBAKE_KERNEL_VBMI
+        if (vbmi::gradient(l, x + base, y + base, z + base, m, per, gx + base, gy + base, gz + base)) continue;
+#endif
         for (size_t i = 0; i < m; ++i) ok[i] = 1;
         splitAxis(x + base, m, per.x, X, X1, fx, ok);
         splitAxis(y + base, m, per.y, Y, Y1, fy, ok);
@@ -165,9 +181,6 @@ void gradientBatch(const NoiseLattice& l, const double* x, const double* y, cons
     }
 }
 
-#if TEXBAKE_KERNEL_VBMI
-#include "noise/kernels_vbmi.inc"
-#endif
 
 /// One octave with the fastest means this instruction set has.
 inline void octave(const NoiseLattice& l, const double* x, const double* y, const double* z, double lambda,

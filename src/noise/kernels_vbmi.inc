@@ -166,6 +166,99 @@ inline bool octaveN(const NoiseLattice& l, const double* px, const double* py, c
     return true;
 }
 
+/// Double lanes a + t·(b − a), as gradientCorners' lerpD.
+inline __m512d lerpD(__m512d t, __m512d a, __m512d b) { return _mm512_add_pd(a, _mm512_mul_pd(t, _mm512_sub_pd(b, a))); }
+
+/// x·x·x·(x·(x·6 − 15) + 10) and 30·x·x·(x − 1)·(x − 1), in that order.
+inline void fadeD(__m512d x, __m512d& f, __m512d& df) {
+    const __m512d one = _mm512_set1_pd(1);
+    __m512d b = _mm512_sub_pd(_mm512_mul_pd(x, _mm512_set1_pd(6)), _mm512_set1_pd(15));
+    b = _mm512_add_pd(_mm512_mul_pd(x, b), _mm512_set1_pd(10));
+    f = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(x, x), x), b);
+    __m512d x1 = _mm512_sub_pd(x, one);
+    df = _mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(_mm512_mul_pd(_mm512_set1_pd(30), x), x), x1), x1);
+}
+
+/// gradientCorners for 64 samples (m ≤ 64, every |x| < 2³¹, all finite):
+/// the hash chain as octaveN finds it, the corners' gradients by VPERMPS,
+/// then gradientCorners' double arithmetic operation for operation, eight
+/// samples a vector, so the same bits. False: the caller takes the general path.
+inline bool gradient(const NoiseLattice& l, const double* px, const double* py, const double* pz, size_t m,
+                     const NoisePeriod& per, double* outX, double* outY, double* outZ) {
+    __m512 fx[4], fy[4], fz[4];
+    __m512i X, Y, Z, X1, Y1, Z1;
+    const bool full = m == 64;
+    if (full ? !split<true>(px, 1.0, m, per.x, fx, X, X1) || !split<true>(py, 1.0, m, per.y, fy, Y, Y1) ||
+                   !split<true>(pz, 1.0, m, per.z, fz, Z, Z1)
+             : !split<false>(px, 1.0, m, per.x, fx, X, X1) || !split<false>(py, 1.0, m, per.y, fy, Y, Y1) ||
+                   !split<false>(pz, 1.0, m, per.z, fz, Z, Z1))
+        return false;
+    const Tables t(l);
+    const __m512i dz = _mm512_sub_epi8(Z1, Z);
+    const __m512i PX = lookup(t, X), PX1 = lookup(t, X1);
+    const __m512i hA = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX, Y)), Z);
+    const __m512i hAY1 = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX, Y1)), Z);
+    const __m512i hB = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX1, Y)), Z);
+    const __m512i hBY1 = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX1, Y1)), Z);
+    // Corner c = 4·ci + 2·cj + ck, in gradientCorners' order.
+    const __m512i hash[8] = {lookup(t, hA),   lookup(t, _mm512_add_epi8(hA, dz)),
+                             lookup(t, hAY1), lookup(t, _mm512_add_epi8(hAY1, dz)),
+                             lookup(t, hB),   lookup(t, _mm512_add_epi8(hB, dz)),
+                             lookup(t, hBY1), lookup(t, _mm512_add_epi8(hBY1, dz))};
+    const __m512d one = _mm512_set1_pd(1);
+    for (int g = 0; g < 4; ++g) {
+        if (size_t(16 * g) >= m) break;
+        const unsigned sh = unsigned(8 * g);
+        __m512 cgx[8], cgy[8], cgz[8];  // 16 samples' corner gradients, as floats (0, ±1)
+        for (int c = 0; c < 8; ++c) {
+            const __m512i h = _mm512_srli_epi32(hash[c], sh);  // VPERMPS reads bits 0–3 only
+            cgx[c] = _mm512_permutexvar_ps(h, t.gx);
+            cgy[c] = _mm512_permutexvar_ps(h, t.gy);
+            cgz[c] = _mm512_permutexvar_ps(h, t.gz);
+        }
+        for (int half = 0; half < 2; ++half) {
+            const size_t off = size_t(16 * g + 8 * half);
+            if (off >= m) break;
+            auto lo = [half](__m512 v) {
+                return _mm512_cvtps_pd(half ? _mm512_extractf32x8_ps(v, 1) : _mm512_castps512_ps256(v));
+            };
+            const __m512d x = lo(fx[g]), y = lo(fy[g]), z = lo(fz[g]);
+            const __m512d x1 = _mm512_sub_pd(x, one), y1 = _mm512_sub_pd(y, one), z1 = _mm512_sub_pd(z, one);
+            __m512d u, v, w, du, dv, dw;
+            fadeD(x, u, du);
+            fadeD(y, v, dv);
+            fadeD(z, w, dw);
+            __m512d gx[8], gy[8], gz[8], d[8];
+            for (int c = 0; c < 8; ++c) {
+                gx[c] = lo(cgx[c]);
+                gy[c] = lo(cgy[c]);
+                gz[c] = lo(cgz[c]);
+                const __m512d ox = c & 4 ? x1 : x, oy = c & 2 ? y1 : y, oz = c & 1 ? z1 : z;
+                d[c] = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(gx[c], ox), _mm512_mul_pd(gy[c], oy)),
+                                     _mm512_mul_pd(gz[c], oz));
+            }
+            auto blend = [&](const __m512d* a) {
+                return lerpD(u, lerpD(v, lerpD(w, a[0], a[1]), lerpD(w, a[2], a[3])),
+                             lerpD(v, lerpD(w, a[4], a[5]), lerpD(w, a[6], a[7])));
+            };
+            const __m512d rx = _mm512_add_pd(
+                blend(gx), _mm512_mul_pd(du, _mm512_sub_pd(lerpD(v, lerpD(w, d[4], d[5]), lerpD(w, d[6], d[7])),
+                                                           lerpD(v, lerpD(w, d[0], d[1]), lerpD(w, d[2], d[3])))));
+            const __m512d ry = _mm512_add_pd(
+                blend(gy), _mm512_mul_pd(dv, lerpD(u, _mm512_sub_pd(lerpD(w, d[2], d[3]), lerpD(w, d[0], d[1])),
+                                                   _mm512_sub_pd(lerpD(w, d[6], d[7]), lerpD(w, d[4], d[5])))));
+            const __m512d rz = _mm512_add_pd(
+                blend(gz), _mm512_mul_pd(dw, lerpD(u, lerpD(v, _mm512_sub_pd(d[1], d[0]), _mm512_sub_pd(d[3], d[2])),
+                                                   lerpD(v, _mm512_sub_pd(d[5], d[4]), _mm512_sub_pd(d[7], d[6])))));
+            const __mmask8 keep = m - off >= 8 ? 0xFF : __mmask8((1u << (m - off)) - 1);
+            _mm512_mask_storeu_pd(outX + off, keep, rx);
+            _mm512_mask_storeu_pd(outY + off, keep, ry);
+            _mm512_mask_storeu_pd(outZ + off, keep, rz);
+        }
+    }
+    return true;
+}
+
 inline bool octave(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
                    size_t m, const NoisePeriod& per, float* out) {
     return m == 64 ? octaveN<true>(l, px, py, pz, lambda, m, per, out)
