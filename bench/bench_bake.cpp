@@ -3,13 +3,14 @@
 // mappings, program, encode to the output dtype; not the file write). Prints
 // the medians and the multi-thread speed-up.
 //
-//   ./build/bench/texbake_bench_bake [--size N] [--runs R] [--threads T] [DIR]
+//   ./build/bench/texbake_bench_bake [--size N] [--runs R] [--threads T] [FOLDER]
 
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -21,16 +22,22 @@
 
 int main(int argc, char** argv) {
     int size = 2048, runs = 3, threads = int(std::max(1u, std::thread::hardware_concurrency()));
-    std::filesystem::path dir = TEXBAKE_EXAMPLES_DIR;
-    for (int i = 1; i < argc; ++i) {
-        if (!std::strcmp(argv[i], "--size") && i + 1 < argc) size = std::atoi(argv[++i]);
-        else if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::atoi(argv[++i]);
-        else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
-        else dir = argv[i];
-    }
+    std::string folder = TEXBAKE_EXAMPLES_DIR;
+    texbake::bench::parseCommandLine(argc, argv, "[--size N] [--runs R] [--threads T] [FOLDER of graphs]",
+                                     {texbake::bench::positiveOption("--size", size),
+                                      texbake::bench::positiveOption("--runs", runs),
+                                      texbake::bench::positiveOption("--threads", threads)},
+                                     &folder);
+    const std::filesystem::path dir = folder;
+    std::error_code ec;
     std::vector<std::filesystem::path> graphs;
-    for (auto& e : std::filesystem::directory_iterator(dir))
-        if (e.path().extension() == ".json") graphs.push_back(e.path());
+    for (std::filesystem::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+        if (it->path().extension() == ".json") graphs.push_back(it->path());
+    if (ec || graphs.empty()) {
+        std::fprintf(stderr, "%s: %s: %s\n", argv[0], folder.c_str(),
+                     ec ? ec.message().c_str() : "no .json graphs in this folder");
+        return 2;
+    }
     std::sort(graphs.begin(), graphs.end());
 
     std::printf("whole %dx%d bakes of %s, evaluate + encode (no file write), median of %d runs, %s\n\n", size,
@@ -40,8 +47,13 @@ int main(int argc, char** argv) {
     double sum1 = 0, sumN = 0;
     std::vector<double> ups;
     for (auto& path : graphs) {
-        auto g = texbake::Graph::load(path);
-        auto cg = texbake::compile(g);
+        std::unique_ptr<texbake::CompiledGraph> cg;
+        try {
+            cg = texbake::compile(texbake::Graph::load(path));
+        } catch (const std::exception& e) {  // texbake's one-line message, which names the file
+            std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
+            return 2;
+        }
         cg->scene.width = cg->scene.height = size;
         double t1, tN;
         texbake::bench::bakeMedians(*cg, threads, runs, t1, tN);

@@ -34,8 +34,7 @@ struct View {
 
 int main(int argc, char** argv) {
     int runs = 5;
-    for (int i = 1; i < argc; ++i)
-        if (!std::strcmp(argv[i], "--runs") && i + 1 < argc) runs = std::atoi(argv[++i]);
+    texbake::bench::parseCommandLine(argc, argv, "[--runs R]", {texbake::bench::positiveOption("--runs", runs)});
     const int size = 1024;
     const View views[] = {
         {"plane", texbake::Shape::Plane, {{0, 0, 1}, {0, 8, 0.3}, {0, 0, 1}, 50}},

@@ -44,10 +44,19 @@ int main(int argc, char** argv) {
     using texbake::bench::median;
     using texbake::bench::timeIt;
     int W = 512, H = 384, runs = 5;
-    for (int i = 1; i + 1 < argc; ++i) {
-        if (!std::strcmp(argv[i], "--res")) std::sscanf(argv[++i], "%dx%d", &W, &H);
-        if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[++i]);
-    }
+    auto resolution = [&](const char* s) {  // WxH, both positive
+        const char* x = std::strchr(s, 'x');
+        if (!x) return false;
+        const std::string w(s, x);
+        int a = 0, b = 0;
+        if (!texbake::bench::parsePositive(w.c_str(), a) || !texbake::bench::parsePositive(x + 1, b)) return false;
+        W = a;
+        H = b;
+        return true;
+    };
+    texbake::bench::parseCommandLine(argc, argv, "[--res WxH] [--runs R]",
+                                     {{"--res", "a resolution WxH", resolution},
+                                      texbake::bench::positiveOption("--runs", runs)});
     fs::path dir = fs::temp_directory_path() / "texbake_bench_image";
     fs::create_directories(dir);
     // The image: a 1024² linear checker (8×8 checks), baked by texbake, as EXR so

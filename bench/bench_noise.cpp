@@ -34,10 +34,9 @@ int main(int argc, char** argv) {
     using texbake::bench::median;
     using texbake::bench::timeIt;
     int size = 2048, runs = 5;
-    for (int i = 1; i + 1 < argc; ++i) {
-        if (!std::strcmp(argv[i], "--size")) size = std::atoi(argv[++i]);
-        if (!std::strcmp(argv[i], "--runs")) runs = std::atoi(argv[++i]);
-    }
+    texbake::bench::parseCommandLine(argc, argv, "[--size N] [--runs R]",
+                                     {texbake::bench::positiveOption("--size", size),
+                                      texbake::bench::positiveOption("--runs", runs)});
     const double samples = double(size) * size;
     // Texture space: (4u, 4v, 0.37) over the unit square — a 4×4-cell window.
     const double scale = 4, z = 0.37;
