@@ -18,6 +18,7 @@ add_executable(texbake_tests
   test_pbrt.cpp
   test_golden.cpp
   test_antialias.cpp
+  test_trig.cpp
   in_process.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

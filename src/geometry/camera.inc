@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/coverage.h"
+#include "geometry/curved.h"
 #include "geometry/camera.h"
 
 namespace texbake {
@@ -14,10 +15,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double wrapPhi(double x, double y) {
-    double phi = std::atan2(y, x);
-    return phi < 0 ? phi + 2 * kPi : phi;
-}
 
 // Samples per pass: the temporaries live on the stack (no allocation, no
 // per-thread buffers).
@@ -90,10 +87,12 @@ struct ChunkPoints {
     uint8_t hit[kChunk];
 };
 
-/// The sphere or the cylinder: the roots of the quadratic vectorised, the
-/// angles (atan2, acos) and Surface::at (sin, cos) per hit.
+/// The sphere or the cylinder: the roots of the quadratic, then the angles
+/// (atan2, acos) and Surface::at (sin, cos) by core/trig.h's polynomials,
+/// both vectorised (libm's calls, one lane at a time, were half the cost).
+template <bool kSphere>
 void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, size_t m, ChunkPoints& s) {
-    const bool sphere = surf.shape == Shape::Sphere;
+    constexpr bool sphere = kSphere;
     const double rad = surf.radius, zlo = std::min(surf.zmin, surf.zmax), zhi = std::max(surf.zmin, surf.zmax);
     for (size_t i = 0; i < m; ++i) {
         double dx, dy, dz;
@@ -129,15 +128,7 @@ void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, s
         s.py[i] = c.ey + dy * t;
         s.pz[i] = c.ez + dz * t;
     }
-    for (size_t i = 0; i < m; ++i) {
-        double u = 0, v = 0;
-        SurfacePoint sp{{0, 0, 0}, {0, 0, 1}, {0, 0, 0}, {0, 0, 0}};
-        if (s.hit[i]) {
-            u = wrapPhi(s.px[i], s.py[i]) / (2 * kPi);
-            v = sphere ? 1 - std::acos(std::clamp(s.pz[i] / rad, -1.0, 1.0)) / kPi
-                       : (surf.zmax != surf.zmin ? (s.pz[i] - surf.zmin) / (surf.zmax - surf.zmin) : 0);
-            sp = surf.at(u, v);
-        }
+    auto store = [&s](size_t i, double u, double v, const SurfacePoint& sp) {
         s.u[i] = u, s.v[i] = v;
         s.px[i] = sp.p.x, s.py[i] = sp.p.y, s.pz[i] = sp.p.z;
         s.nx[i] = sp.n.x, s.ny[i] = sp.n.y, s.nz[i] = sp.n.z;
@@ -145,6 +136,49 @@ void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, s
         s.pvx[i] = sp.dpdv.x, s.pvy[i] = sp.dpdv.y, s.pvz[i] = sp.dpdv.z;
         s.nux[i] = sp.dndu.x, s.nuy[i] = sp.dndu.y, s.nuz[i] = sp.dndu.z;
         s.nvx[i] = sp.dndv.x, s.nvy[i] = sp.dndv.y, s.nvz[i] = sp.dndv.z;
+    };
+    // Every lane, hit or not, with trig.h's polynomials, so that the loop
+    // vectorises: a miss computes the point (1, 0, 0)'s values and takes
+    // the background's geometry by selects; a hit at a point that is not
+    // finite (a ray that overflowed) is done again below the per-sample way.
+    double qx[kChunk], qy[kChunk], qz[kChunk];  // the hit points, kept for those lanes
+    uint8_t good[kChunk];
+    bool anyInfinite = false;
+    for (size_t i = 0; i < m; ++i) {
+        good[i] = s.hit[i] && finite(s.px[i]) && finite(s.py[i]) && finite(s.pz[i]);
+        anyInfinite |= s.hit[i] && !good[i];
+        qx[i] = s.px[i], qy[i] = s.py[i], qz[i] = s.pz[i];
+    }
+    const double zmin = surf.zmin, zmax = surf.zmax, zspan = zmax - zmin;
+    for (size_t i = 0; i < m; ++i) {
+        const bool g = good[i];
+        const double x = g ? qx[i] : 1.0, y = g ? qy[i] : 0.0, z = g ? qz[i] : 0.0;
+        const double u = curved::uFromFast(x, y);
+        SurfacePoint sp;
+        double v;
+        if constexpr (kSphere) {
+            v = curved::sphereV(z, rad);
+            curved::sphereAt<trig::sinCosFast>(rad, u, v, sp);
+        } else {
+            v = zspan != 0 ? (z - zmin) / (zspan != 0 ? zspan : 1.0) : 0.0;
+            curved::cylinderAt<trig::sinCosFast>(rad, zmin, zmax, u, v, sp);
+        }
+        s.u[i] = g ? u : 0.0;
+        s.v[i] = g ? v : 0.0;
+        s.px[i] = g ? sp.p.x : 0.0, s.py[i] = g ? sp.p.y : 0.0, s.pz[i] = g ? sp.p.z : 0.0;
+        s.nx[i] = g ? sp.n.x : 0.0, s.ny[i] = g ? sp.n.y : 0.0, s.nz[i] = g ? sp.n.z : 1.0;
+        s.pux[i] = g ? sp.dpdu.x : 0.0, s.puy[i] = g ? sp.dpdu.y : 0.0, s.puz[i] = g ? sp.dpdu.z : 0.0;
+        s.pvx[i] = g ? sp.dpdv.x : 0.0, s.pvy[i] = g ? sp.dpdv.y : 0.0, s.pvz[i] = g ? sp.dpdv.z : 0.0;
+        s.nux[i] = g ? sp.dndu.x : 0.0, s.nuy[i] = g ? sp.dndu.y : 0.0, s.nuz[i] = g ? sp.dndu.z : 0.0;
+        s.nvx[i] = g ? sp.dndv.x : 0.0, s.nvy[i] = g ? sp.dndv.y : 0.0, s.nvz[i] = g ? sp.dndv.z : 0.0;
+    }
+    if (!anyInfinite) return;
+    for (size_t i = 0; i < m; ++i) {
+        if (!s.hit[i] || (finite(qx[i]) && finite(qy[i]) && finite(qz[i]))) continue;
+        const double u = curved::uFrom(qx[i], qy[i]);
+        const double v = sphere ? curved::sphereV(qz[i], rad)
+                                : (surf.zmax != surf.zmin ? (qz[i] - surf.zmin) / (surf.zmax - surf.zmin) : 0);
+        store(i, u, v, surf.at(u, v));
     }
 }
 
@@ -249,7 +283,7 @@ size_t cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, 
             planeHits();
         }
     } else {
-        curvedHits(c, surf, r, m, s);
+        surf.shape == Shape::Sphere ? curvedHits<true>(c, surf, r, m, s) : curvedHits<false>(c, surf, r, m, s);
     }
     double ax[kChunk], ay[kChunk], az[kChunk], bx[kChunk], by[kChunk], bz[kChunk];
     double dudx[kChunk], dvdx[kChunk], dudy[kChunk], dvdy[kChunk];

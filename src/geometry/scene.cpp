@@ -4,6 +4,7 @@
 
 #include "texbake/scene.h"
 #include "core/sample_batch.h"
+#include "geometry/curved.h"
 
 #include "geometry/camera.h"
 
@@ -14,7 +15,6 @@ namespace texbake {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 void store(Vec3Array<float>& a, size_t i, const Vec3& v) {
     a.x[i] = float(v.x);
@@ -53,29 +53,8 @@ SurfacePoint Surface::at(double u, double v) const {
             s.dpdu = {1, 0, 0};
             s.dpdv = {0, 1, 0};
             break;
-        case Shape::Sphere: {
-            double phi = 2 * kPi * u, theta = kPi * (1 - v);
-            double st = std::sin(theta), ct = std::cos(theta), sp = std::sin(phi), cp = std::cos(phi);
-            s.n = {st * cp, st * sp, ct};
-            s.p = s.n * radius;
-            s.dpdu = Vec3{-st * sp, st * cp, 0} * (2 * kPi * radius);
-            // dp/dv = dp/dθ · dθ/dv with dθ/dv = −π.
-            s.dpdv = Vec3{ct * cp, ct * sp, -st} * (-kPi * radius);
-            // n = p / r on the sphere.
-            s.dndu = s.dpdu * (1 / radius);
-            s.dndv = s.dpdv * (1 / radius);
-            break;
-        }
-        case Shape::Cylinder: {
-            double phi = 2 * kPi * u, sp = std::sin(phi), cp = std::cos(phi);
-            s.p = {radius * cp, radius * sp, zmin + v * (zmax - zmin)};
-            s.n = {cp, sp, 0};
-            s.dpdu = Vec3{-radius * sp, radius * cp, 0} * (2 * kPi);
-            s.dpdv = {0, 0, zmax - zmin};
-            // n = (x, y, 0) / r: turns with u, constant along v.
-            s.dndu = s.dpdu * (1 / radius);
-            break;
-        }
+        case Shape::Sphere: curved::sphereAt<trig::sinCosD>(radius, u, v, s); break;
+        case Shape::Cylinder: curved::cylinderAt<trig::sinCosD>(radius, zmin, zmax, u, v, s); break;
     }
     return s;
 }

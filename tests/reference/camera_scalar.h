@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "geometry/curved.h"
 #include "texbake/scene.h"
 #include "core/sample_batch.h"
 
@@ -26,10 +27,6 @@ inline void storeRef(Vec3Array<float>& a, size_t i, const Vec3& v) {
 
 constexpr double kPi = 3.14159265358979323846;
 
-inline double wrapPhi(double x, double y) {
-    double phi = std::atan2(y, x);
-    return phi < 0 ? phi + 2 * kPi : phi;
-}
 
 /// Nearest hit of the ray o + t·d, t > 0: fills (u, v). False on a miss.
 inline bool intersect(const Surface& surface, const Vec3& o, const Vec3& d, double& u, double& v) {
@@ -56,9 +53,8 @@ inline bool intersect(const Surface& surface, const Vec3& o, const Vec3& d, doub
             double t = t0 > 0 ? t0 : t1;
             if (!(t > 0) || !std::isfinite(t)) return false;
             Vec3 p = o + d * t;
-            u = wrapPhi(p.x, p.y) / (2 * kPi);
-            double theta = std::acos(std::clamp(p.z / radius, -1.0, 1.0));
-            v = 1 - theta / kPi;
+            u = curved::uFrom(p.x, p.y);
+            v = curved::sphereV(p.z, radius);
             return true;
         }
         case Shape::Cylinder: {
@@ -73,7 +69,7 @@ inline bool intersect(const Surface& surface, const Vec3& o, const Vec3& d, doub
                 if (!(t > 0) || !std::isfinite(t)) continue;
                 Vec3 p = o + d * t;
                 if (p.z < std::min(zmin, zmax) || p.z > std::max(zmin, zmax)) continue;
-                u = wrapPhi(p.x, p.y) / (2 * kPi);
+                u = curved::uFrom(p.x, p.y);
                 v = zmax != zmin ? (p.z - zmin) / (zmax - zmin) : 0;
                 return true;
             }
