@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/trig.h"
 #include "mappings/mapping.h"
 #include "noise/noise.h"
 #include "textures/pattern.h"
@@ -151,12 +152,22 @@ class Rings final : public PatternNode {
         }
         // The grain is stretched along z, the direction of the tree's fibres.
         noise(*wood_.lattice, gx, gy, gz, grain, n);
+        // The angle term is continuous across atan2's seam: waves is whole.
+        // The wobble by core/trig.h's polynomials in loops that vectorise,
+        // then libm for the arguments they leave (a point or a phase that is
+        // not finite, a phase beyond 1e6): each point trig::sinD(waves·
+        // trig::atan2D(y, x) + z)'s bits.
+        double phase[kPts * kRun], wob[kPts * kRun];
+        const double waves = wood_.waves;
+        for (size_t i = 0; i < n; ++i) phase[i] = waves * trig::atan2Fast(y[i], x[i]) + z[i];
+        for (size_t i = 0; i < n; ++i) wob[i] = trig::sinFast(phase[i]);
         for (size_t i = 0; i < n; ++i) {
-            // The angle term is continuous across atan2's seam: waves is whole.
-            const double theta = std::atan2(y[i], x[i]);
-            out[i] = std::hypot(x[i], y[i]) + wood_.wobble * std::sin(wood_.waves * theta + z[i]) +
-                     wood_.grain * grain[i];
+            if (std::isfinite(x[i]) && std::isfinite(y[i]) && trig::sinCosCovers(phase[i])) continue;
+            phase[i] = waves * trig::atan2D(y[i], x[i]) + z[i];
+            wob[i] = trig::sinD(phase[i]);
         }
+        for (size_t i = 0; i < n; ++i)
+            out[i] = std::hypot(x[i], y[i]) + wood_.wobble * wob[i] + wood_.grain * grain[i];
     }
     std::shared_ptr<const Mapping> mapping_;
     Wood wood_;
