@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "core/coverage.h"
 #include "core/random.h"
@@ -144,12 +145,24 @@ void subsample(const SampleBatch& in, StrataOf strataOf, uint32_t salt, bool jit
     // until the moved values replace them, and its Gaussian weight.
     // Stratum j = row·strata + column, walked as rows and columns (no
     // integer division per sub-sample).
+    // hash32(pixel, j, salt) = hash32(pixel ^ hash32(j ^ hash32(salt + k))):
+    // the inner two depend on the stratum alone, so they are computed once
+    // per stratum here, not once per sub-sample (the same bits).
+    std::vector<uint32_t> strataKey;
+    if (jitter) {
+        size_t most = 0;
+        for (size_t i = 0; i < in.n; ++i) most = std::max(most, size_t(strataOf(i)));
+        strataKey.resize(most * most);
+        const uint32_t inner = hash32(salt + 0x9e3779b9U);
+        for (uint32_t j = 0; j < uint32_t(strataKey.size()); ++j) strataKey[j] = hash32(j ^ inner);
+    }
     for (size_t i = 0, o = 0; i < in.n; ++i) {
         const uint32_t strata = uint32_t(strataOf(i));
         const float inv = 1.0f / float(strata);
+        const uint32_t pixel = in.pixel[i];
         for (uint32_t row = 0, j = 0; row < strata; ++row)
             for (uint32_t col = 0; col < strata; ++col, ++j, ++o) {
-                const uint32_t h = jitter ? hash32(in.pixel[i], j, salt) : 0;
+                const uint32_t h = jitter ? hash32(pixel ^ strataKey[j]) : 0;
                 const float jx = jitter ? unitFloat(h) : 0.5f, jy = jitter ? unitFloat(hash32(h)) : 0.5f;
                 const double dx = (double(col) + jx) * inv - 0.5;
                 const double dy = (double(row) + jy) * inv - 0.5;
