@@ -23,6 +23,7 @@
 // to the caller; sinD, cosD and atan2D check and call libm).
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 namespace texbake::trig {
@@ -35,30 +36,32 @@ constexpr double kTwoOverPi = 0x1.45f306dc9c883p-1;
 constexpr double kP1 = 0x1.921fb54400000p+0, kP2 = 0x1.0b4611a600000p-34, kP3 = 0x1.3198a2e037073p-69;
 constexpr double kRound = 0x1.8p52;  ///< adding and subtracting it rounds to the nearest integer
 
+/// c[0] + z·(c[1] + z·(c[2] + …)), from the innermost term out.
+template <size_t N>
+inline double horner(double z, const double (&c)[N]) {
+    double p = c[N - 1];
+    for (size_t k = N - 1; k-- > 0;) p = c[k] + z * p;
+    return p;
+}
+
+/// sin r = r + r·z·(−1/3! + z/5! − … + z⁷/17!) and cos r = 1 − (z/2 +
+/// z²·(−1/4! + z/6! − … + z⁷/18!)), z = r²: the coefficients from the inside
+/// of each parenthesis out.
+constexpr double kSinTerms[] = {-1.0 / 6.0,          1.0 / 120.0,           -1.0 / 5040.0,
+                                1.0 / 362880.0,      -1.0 / 39916800.0,     1.0 / 6227020800.0,
+                                -1.0 / 1307674368000.0, 1.0 / 355687428096000.0};
+constexpr double kCosTerms[] = {-1.0 / 24.0,         1.0 / 720.0,              -1.0 / 40320.0,
+                                1.0 / 3628800.0,     -1.0 / 479001600.0,       1.0 / 87178291200.0,
+                                -1.0 / 20922789888000.0, 1.0 / 6402373705728000.0};
+/// atan u = u + u·z·(−1/3 + z/5 − z²/7 + … − z⁸/19), z = u².
+constexpr double kAtanTerms[] = {-1.0 / 3, 1.0 / 5, -1.0 / 7, 1.0 / 9, -1.0 / 11, 1.0 / 13, -1.0 / 15, 1.0 / 17, -1.0 / 19};
+
 /// sin r and cos r for |r| ≤ π/4 (a little more is harmless).
 inline void sinCosReduced(double r, double& s, double& c) {
     const double z = r * r;
-    // sin r = r + r·z·(−1/3! + z/5! − z²/7! + … + z⁷/17!), z = r².
-    double ps = 1.0 / 355687428096000.0;   // 1/17!
-    ps = -1.0 / 1307674368000.0 + z * ps;  // −1/15!
-    ps = 1.0 / 6227020800.0 + z * ps;      // 1/13!
-    ps = -1.0 / 39916800.0 + z * ps;       // −1/11!
-    ps = 1.0 / 362880.0 + z * ps;          // 1/9!
-    ps = -1.0 / 5040.0 + z * ps;           // −1/7!
-    ps = 1.0 / 120.0 + z * ps;             // 1/5!
-    ps = -1.0 / 6.0 + z * ps;              // −1/3!
-    s = r + (r * z) * ps;
+    s = r + (r * z) * horner(z, kSinTerms);
     s = r == 0 ? r : s;  // sin ±0 = ±0 (the sum above is +0 for both)
-    // cos r = 1 − (z/2 + z²·(−1/4! + z/6! − … + z⁷/18!)).
-    double pc = 1.0 / 6402373705728000.0;  // 1/18!
-    pc = -1.0 / 20922789888000.0 + z * pc; // −1/16!
-    pc = 1.0 / 87178291200.0 + z * pc;     // 1/14!
-    pc = -1.0 / 479001600.0 + z * pc;      // −1/12!
-    pc = 1.0 / 3628800.0 + z * pc;         // 1/10!
-    pc = -1.0 / 40320.0 + z * pc;          // −1/8!
-    pc = 1.0 / 720.0 + z * pc;             // 1/6!
-    pc = -1.0 / 24.0 + z * pc;             // −1/4!, subtracted below
-    c = 1.0 - (0.5 * z + (z * z) * pc);
+    c = 1.0 - (0.5 * z + (z * z) * horner(z, kCosTerms));
 }
 
 /// x − k·π/2 and k mod 4, for |x| ≤ kTrigReduceLimit.
@@ -118,17 +121,7 @@ inline double atan2Fast(double y, double x) {
     const double cq = idx * 0.25;
     const double u = (t - cq) / (1.0 + t * cq);  // |u| ≤ ⅛
     const double z = u * u;
-    // atan u = u + u·z·(−1/3 + z/5 − z²/7 + … − z⁸/19), z = u².
-    double p = -1.0 / 19;
-    p = 1.0 / 17 + z * p;
-    p = -1.0 / 15 + z * p;
-    p = 1.0 / 13 + z * p;
-    p = -1.0 / 11 + z * p;
-    p = 1.0 / 9 + z * p;
-    p = -1.0 / 7 + z * p;
-    p = 1.0 / 5 + z * p;
-    p = -1.0 / 3 + z * p;
-    const double at = u + (u * z) * p;  // atan u
+    const double at = u + (u * z) * detail::horner(z, detail::kAtanTerms);  // atan u
     const int family = (std::signbit(x) ? 2 : 0) + (swap ? 1 : 0);
     // Families 1 and 2 subtract atan u, 0 and 3 add it.
     const double sgn = (family == 1 || family == 2) ? -1.0 : 1.0;
