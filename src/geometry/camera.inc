@@ -15,7 +15,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-
 // Samples per pass: the temporaries live on the stack (no allocation, no
 // per-thread buffers).
 constexpr size_t kChunk = 64;
@@ -160,6 +159,8 @@ void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, s
             v = curved::sphereV(z, rad);
             curved::sphereAt<trig::sinCosFast>(rad, u, v, sp);
         } else {
+            // The per-sample v; the inner select keeps a flat cylinder's lanes
+            // from dividing by zero, which the outer one discards anyway.
             v = zspan != 0 ? (z - zmin) / (zspan != 0 ? zspan : 1.0) : 0.0;
             curved::cylinderAt<trig::sinCosFast>(rad, zmin, zmax, u, v, sp);
         }
