@@ -23,6 +23,8 @@ double ulpsOff(double got, long double want) {
     return double(std::abs((long double)got - want) / (long double)u);
 }
 
+volatile double sink;  ///< keeps the unchecked calls below from being dropped
+
 bool sameBits(double a, double b) { return std::signbit(a) == std::signbit(b) && (a == b || (a != a && b != b)); }
 
 }  // namespace
@@ -59,6 +61,15 @@ TEST_CASE("sin and cos by reduction and Taylor series: within 3 ulp of long doub
     // an ulp more than libm's, largest where |r| is just below a power of two.
     CHECK(worstS <= 3);
     CHECK(worstC <= 3);
+    // The unchecked form on what it does not cover: some value and no
+    // undefined behaviour, which the sanitizer build's run of this case
+    // checks (it aborted on the quadrant's int conversion of a NaN before
+    // that was guarded); loops compute every lane and discard these.
+    for (double x : {1e7, -1e300, double(INFINITY), double(NAN)}) {
+        double s, c;
+        texbake::trig::sinCosFast(x, s, c);
+        sink = s + c;
+    }
     // Beyond the reduction's reach and off the reals: libm's answers.
     for (double x : {1e6 * (1 + 1e-15), 1e7, -3e15, 1e300, double(INFINITY), double(-INFINITY), double(NAN)}) {
         CHECK(!texbake::trig::sinCosCovers(x));
@@ -102,6 +113,10 @@ TEST_CASE("atan2 by quarter-point reduction and Taylor series: within 3 ulp of l
     }
     CHECK(checkedDiffer == 0);
     MESSAGE(ps.size() << " pairs: atan2 within " << worst << " ulp");
+    // Likewise atan2Fast off the finite pairs: the table index must stay in
+    // range (the sanitizer build checks the reads).
+    for (auto [y, x] : {std::pair<double, double>{NAN, 1.0}, {1.0, INFINITY}, {INFINITY, INFINITY}, {NAN, NAN}})
+        sink = texbake::trig::atan2Fast(y, x);
     CHECK(worst <= 3);  // largest at t just above ⅛, where the result is just below ⅛
     for (auto [y, x] : {std::pair<double, double>{INFINITY, 1.0}, {1.0, -INFINITY}, {INFINITY, INFINITY},
                         {NAN, 1.0}, {1.0, NAN}})

@@ -66,7 +66,9 @@ inline void sinCosReduced(double r, double& s, double& c) {
 
 /// x − k·π/2 and k mod 4, for |x| ≤ kTrigReduceLimit.
 inline double reduce(double x, int32_t& quadrant) {
-    const double k = (x * kTwoOverPi + kRound) - kRound;
+    // A lane the reduction does not cover (huge, NaN: its result is
+    // discarded) takes k = 0, so that the conversion stays defined.
+    const double k0 = (x * kTwoOverPi + kRound) - kRound, k = std::abs(k0) <= 1073741824.0 ? k0 : 0.0;
     quadrant = int32_t(k) & 3;
     return ((x - k * kP1) - k * kP2) - k * kP3;
 }
@@ -88,7 +90,8 @@ constexpr double kAtanLo[4][5] = {
      0x1.a79394c9e8a0ap-54}};
 }  // namespace detail
 
-/// sin x and cos x for finite |x| ≤ kTrigReduceLimit (anything else: garbage).
+/// sin x and cos x for finite |x| ≤ kTrigReduceLimit (anything else: some
+/// value, with no undefined behaviour, for a loop's lanes it discards).
 inline void sinCosFast(double x, double& s, double& c) {
     int32_t q;
     const double r = detail::reduce(x, q);
