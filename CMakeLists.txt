@@ -48,6 +48,9 @@ add_library(texbake STATIC
   src/geometry/camera_sse2.cpp
   src/geometry/camera_avx2.cpp
   src/geometry/camera_avx512.cpp
+  src/textures/subsample_sse2.cpp
+  src/textures/subsample_avx2.cpp
+  src/textures/subsample_avx512.cpp
   src/mappings/mappings.cpp
   src/noise/perlin.cpp
   src/noise/fbm.cpp
@@ -88,13 +91,15 @@ set_source_files_properties(src/noise/kernels_avx512.cpp src/image/ewa_avx512.cp
   COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx512vbmi;-mavx2;-mfma;-mbmi2")
 target_compile_options(texbake PRIVATE -ffp-contract=off)
 # The camera loops call sqrt: without errno it is the vector instruction (the
-# same correctly rounded result), so they vectorise. In Surface::at it lets
-# clang make each angle's sin and cos one sincos call, which glibc computes
-# with the same reduction and polynomials (same bits: the camera test).
+# same correctly rounded result), so they vectorise; Surface::at (scene.cpp)
+# shares their sin, cos and atan2 (src/core/trig.h), so the same flag there.
 set_source_files_properties(src/geometry/camera_sse2.cpp src/geometry/scene.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
 set_source_files_properties(src/geometry/camera_avx2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-mavx2;-mfma;-mbmi2")
 set_source_files_properties(src/geometry/camera_avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-fno-math-errno;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
+set_source_files_properties(src/textures/subsample_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mbmi2")
+set_source_files_properties(src/textures/subsample_avx512.cpp PROPERTIES COMPILE_OPTIONS
+  "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
 set_source_files_properties(src/core/version.cpp PROPERTIES COMPILE_DEFINITIONS TEXBAKE_VERSION="${PROJECT_VERSION}")
 target_include_directories(texbake PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE src)

@@ -7,8 +7,13 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <string>
+#include <type_traits>
 
+#include "core/random.h"
+#include "core/sample_batch.h"
 #include "noise/kernels.h"
+#include "textures/subsample.h"
 
 using namespace texbake;
 
@@ -230,4 +235,100 @@ TEST_CASE("the octave kernels equal pbrt's FBm summed from scalar noise, on ever
             CHECK(std::memcmp(out.data(), fused.data(), n * sizeof(float)) == 0);
         }
     }
+}
+
+// The sub-sampling loops (textures/subsample.inc, one build per ISA) against
+// each other, every output array byte for byte, for uniform strata with
+// jitter and weights and for per-sample strata with and without jitter; and
+// without jitter against the strata's centres written out here: sub-sample
+// (row, col) of m × m sits at ((col + ½)/m − ½, (row + ½)/m − ½) pixel
+// steps, its (u, v) moved by dudx, dudy, dvdx, dvdy times those.
+TEST_CASE("the sub-sampling loops give the same bits on every instruction set, and the strata's centres") {
+    std::mt19937_64 rng(21);
+    std::uniform_real_distribution<double> d(-3, 3);
+    const size_t n = 157;
+    texbake::SampleBatch in;
+    in.resize(n);
+    auto fill3 = [&](auto& a) {
+        using T = typename std::remove_reference_t<decltype(a.x)>::value_type;
+        for (size_t i = 0; i < n; ++i) a.x[i] = T(d(rng)), a.y[i] = T(d(rng)), a.z[i] = T(d(rng));
+    };
+    fill3(in.p), fill3(in.nrm), fill3(in.dpdu), fill3(in.dpdv), fill3(in.dndu), fill3(in.dndv), fill3(in.dpdx), fill3(in.dpdy);
+    for (size_t i = 0; i < n; ++i) {
+        in.u[i] = d(rng), in.v[i] = d(rng);
+        in.dudx[i] = float(d(rng)), in.dudy[i] = float(d(rng)), in.dvdx[i] = float(d(rng)), in.dvdy[i] = float(d(rng));
+        in.pixel[i] = uint32_t(rng());
+        in.hit[i] = uint8_t(i % 5 != 0);
+    }
+    std::vector<uint8_t> strata(n);
+    for (size_t i = 0; i < n; ++i) strata[i] = uint8_t(1 + rng() % 6);
+    // Every array of a batch, as bytes.
+    auto arrays = [](const texbake::SampleBatch& b) {
+        std::vector<std::pair<const void*, size_t>> a;
+        auto add3 = [&](const auto& v) {
+            for (const auto* c : {&v.x, &v.y, &v.z}) a.push_back({c->data(), c->size() * sizeof((*c)[0])});
+        };
+        add3(b.p), add3(b.nrm), add3(b.dpdu), add3(b.dpdv), add3(b.dndu), add3(b.dndv), add3(b.dpdx), add3(b.dpdy);
+        for (const auto* c : {&b.u, &b.v}) a.push_back({c->data(), c->size() * sizeof(double)});
+        for (const auto* c : {&b.dudx, &b.dudy, &b.dvdx, &b.dvdy}) a.push_back({c->data(), c->size() * sizeof(float)});
+        a.push_back({b.pixel.data(), b.pixel.size() * sizeof(uint32_t)});
+        a.push_back({b.hit.data(), b.hit.size()});
+        return a;
+    };
+    auto same = [&](const texbake::SampleBatch& a, const texbake::SampleBatch& b) {
+        if (a.n != b.n) return false;
+        const auto x = arrays(a), y = arrays(b);
+        for (size_t k = 0; k < x.size(); ++k)
+            if (x[k].second != y[k].second || std::memcmp(x[k].first, y[k].first, x[k].second) != 0) return false;
+        return true;
+    };
+    int compared = 0;
+    for (int form = 0; form < 3; ++form) {  // uniform 3×3 with weights; per sample, jittered; per sample, centres
+        texbake::SampleBatch base;
+        std::vector<float> baseWeight;
+        for (const char* isa : {"sse2", "avx2", "avx512"}) {
+            if (!texbake::subsampleKernelsFor(isa)) continue;
+            const texbake::SubsampleKernels& k = *texbake::subsampleKernelsFor(isa);
+            texbake::SampleBatch out;
+            std::vector<float> weight;
+            // Sized and keyed as subsampleBatch does it (pattern.cpp).
+            size_t total = 0;
+            for (size_t i = 0; i < n; ++i) total += form == 0 ? 9 : size_t(strata[i]) * strata[i];
+            out.resize(total);
+            weight.resize(total);
+            std::vector<uint32_t> key(36);
+            const uint32_t inner = texbake::hash32(77u + 0x9e3779b9U);
+            for (uint32_t j = 0; j < 36; ++j) key[j] = texbake::hash32(j ^ inner);
+            if (form == 0) k.uniform(in, 3, key.data(), out, weight.data());
+            else k.perSample(in, strata.data(), form == 1 ? key.data() : nullptr, out);
+            INFO(std::string(isa) << ", form " << form);
+            if (base.n == 0) {
+                base = out;
+                baseWeight = weight;
+            } else {
+                CHECK(same(out, base));
+                CHECK(std::memcmp(weight.data(), baseWeight.data(), weight.size() * sizeof(float)) == 0);
+            }
+            ++compared;
+            if (form == 2) {  // the strata's centres
+                size_t o = 0, wrong = 0;
+                for (size_t i = 0; i < n; ++i) {
+                    const int m = strata[i];
+                    for (int row = 0; row < m; ++row)
+                        for (int col = 0; col < m; ++col, ++o) {
+                            const double dx = (col + 0.5) / m - 0.5, dy = (row + 0.5) / m - 0.5;
+                            const double u = in.u[i] + dx * in.dudx[i] + dy * in.dudy[i];
+                            const double v = in.v[i] + dx * in.dvdx[i] + dy * in.dvdy[i];
+                            // (the loops step by 1/m rounded to float: within 1e-7 here)
+                            wrong += std::abs(out.u[o] - u) > 1e-6 || std::abs(out.v[o] - v) > 1e-6 ||
+                                     out.pixel[o] != in.pixel[i] || out.hit[o] != in.hit[i] ||
+                                     std::abs(out.dudx[o] - in.dudx[i] / m) > 1e-6f;
+                        }
+                }
+                CHECK(o == out.n);
+                CHECK(wrong == 0);
+            }
+        }
+    }
+    CHECK(compared >= 3);  // SSE2 at least, each form
 }

@@ -3,6 +3,7 @@
 // Every node evaluates a whole batch per call, so dispatch costs vanish and
 // loops over the arrays vectorise.
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 

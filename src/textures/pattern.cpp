@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <vector>
 
 #include "core/coverage.h"
 #include "core/random.h"
+#include "noise/kernels.h"
+#include "textures/subsample.h"
 
 namespace texbake {
 
@@ -98,151 +101,54 @@ PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* ke
     return s;
 }
 
-// e^x for x in [−1, 0] (a sub-sample's Gaussian weight, x = −2r² with r
-// at most √½ from the pixel's centre): the Taylor series about −½ to degree
-// 13 in double, within 1e-15 of e^x, so the float it rounds to is e^x
-// correctly rounded in all but ~1e-8 of cases. A chain of multiplies and
-// adds, so the weights' loop vectorises and gives the same bits on every
-// machine and C library (libm's expf, a call per weight, was a seventh of a
-// 4 × 4 supersampled bake; it is within 0.502 ulp, so it differs from this
-// in the last bit for a few weights in a thousand).
-float gaussianExp(float x) {
-    constexpr double kInvFactorial[14] = {1.0,
-                                          1.0,
-                                          1.0 / 2,
-                                          1.0 / 6,
-                                          1.0 / 24,
-                                          1.0 / 120,
-                                          1.0 / 720,
-                                          1.0 / 5040,
-                                          1.0 / 40320,
-                                          1.0 / 362880,
-                                          1.0 / 3628800,
-                                          1.0 / 39916800,
-                                          1.0 / 479001600,
-                                          1.0 / 6227020800.0};
-    constexpr double kExpMinusHalf = 0.60653065971263342360;  // e^−½
-    const double y = double(x) + 0.5;
-    double p = kInvFactorial[13];
-    for (int k = 12; k >= 0; --k) p = p * y + kInvFactorial[k];
-    return float(p * kExpMinusHalf);
-}
-
 namespace {
 
-/// subsampleBatch for `strataOf(i)` strata per axis in sample i (its
-/// sub-samples contiguous, in sample order); `weight` may be null.
+/// Sizes `out` (and `weight`) for the sub-samples of `in` and returns the
+/// per-stratum part of the jitter's hash (strataKey[j] = hash32(j ^
+/// hash32(salt + k)), for j below the largest strata² in the batch), so that
+/// the kernels (src/textures/subsample.inc, one build per instruction set)
+/// only fill arrays.
 template <typename StrataOf>
-void subsample(const SampleBatch& in, StrataOf strataOf, uint32_t salt, bool jitter, SampleBatch& out,
-               std::vector<float>* weight) {
-    size_t n = 0;
-    for (size_t i = 0; i < in.n; ++i) n += size_t(strataOf(i)) * strataOf(i);
+std::vector<uint32_t> prepare(const SampleBatch& in, StrataOf strataOf, uint32_t salt, bool jitter, SampleBatch& out,
+                              std::vector<float>* weight) {
+    size_t n = 0, most = 0;
+    for (size_t i = 0; i < in.n; ++i) {
+        const size_t m = size_t(strataOf(i));
+        n += m * m;
+        most = std::max(most, m);
+    }
     out.resize(n);
     if (weight) weight->resize(n);
-    // Field by field, so each loop is a plain stream the compiler vectorises
-    // (one sample's 30 fields at a time was a quarter of a 4×4 bake). First
-    // each sub-sample's offset (dx, dy) in the pixel, held in out.u/out.v
-    // until the moved values replace them, and its Gaussian weight.
-    // Stratum j = row·strata + column, walked as rows and columns (no
-    // integer division per sub-sample).
-    // hash32(pixel, j, salt) = hash32(pixel ^ hash32(j ^ hash32(salt + k))):
-    // the inner two depend on the stratum alone, so they are computed once
-    // per stratum here, not once per sub-sample (the same bits).
-    std::vector<uint32_t> strataKey;
-    if (jitter) {
-        size_t most = 0;
-        for (size_t i = 0; i < in.n; ++i) most = std::max(most, size_t(strataOf(i)));
-        strataKey.resize(most * most);
-        const uint32_t inner = hash32(salt + 0x9e3779b9U);
-        for (uint32_t j = 0; j < uint32_t(strataKey.size()); ++j) strataKey[j] = hash32(j ^ inner);
-    }
-    for (size_t i = 0, o = 0; i < in.n; ++i) {
-        const uint32_t strata = uint32_t(strataOf(i));
-        const float inv = 1.0f / float(strata);
-        const uint32_t pixel = in.pixel[i];
-        for (uint32_t row = 0, j = 0; row < strata; ++row)
-            for (uint32_t col = 0; col < strata; ++col, ++j, ++o) {
-                const uint32_t h = jitter ? hash32(pixel ^ strataKey[j]) : 0;
-                const float jx = jitter ? unitFloat(h) : 0.5f, jy = jitter ? unitFloat(hash32(h)) : 0.5f;
-                const double dx = (double(col) + jx) * inv - 0.5;
-                const double dy = (double(row) + jy) * inv - 0.5;
-                if (weight) (*weight)[o] = -2.0f * float(dx * dx + dy * dy);
-                out.u[o] = dx;
-                out.v[o] = dy;
-            }
-    }
-    if (weight)  // the Gaussian weights, in a loop of their own that vectorises
-        for (float& x : *weight) x = gaussianExp(x);
-    // The fields a sub-sample keeps from its sample.
-    auto spread = [&](const auto& src, auto& dst) {
-        for (size_t i = 0, o = 0; i < in.n; ++i) {
-            const size_t k = size_t(strataOf(i)) * strataOf(i);
-            std::fill_n(dst.begin() + o, k, src[i]);
-            o += k;
-        }
-    };
-    for (auto [a, b] : {std::pair{&in.nrm, &out.nrm}, {&in.dpdu, &out.dpdu}, {&in.dpdv, &out.dpdv},
-                        {&in.dndu, &out.dndu}, {&in.dndv, &out.dndv}}) {
-        spread(a->x, b->x);
-        spread(a->y, b->y);
-        spread(a->z, b->z);
-    }
-    spread(in.pixel, out.pixel);
-    spread(in.hit, out.hit);
-    // Then moved by (dx, dy) pixel steps and shrunk: each sub-sample stands
-    // for one stratum, so its footprint is 1/strata. Field by field again
-    // (one loop over all seventeen arrays did not vectorise: too many
-    // pointers to prove apart); the positions first, (u, v) last, since
-    // out.u/out.v hold the offsets until then.
-    const double* ox = out.u.data();
-    const double* oy = out.v.data();
-    auto move = [&](const std::vector<double>& base, const std::vector<float>& ddx, const std::vector<float>& ddy,
-                    std::vector<double>& to) {
-        double* __restrict dst = to.data();
-        for (size_t i = 0, o = 0; i < in.n; ++i) {
-            const size_t k = size_t(strataOf(i)) * strataOf(i);
-            const double b = base[i], a = ddx[i], c = ddy[i];
-            for (const size_t end = o + k; o < end; ++o) dst[o] = b + ox[o] * a + oy[o] * c;
-        }
-    };
-    move(in.p.x, in.dpdx.x, in.dpdy.x, out.p.x);
-    move(in.p.y, in.dpdx.y, in.dpdy.y, out.p.y);
-    move(in.p.z, in.dpdx.z, in.dpdy.z, out.p.z);
-    for (size_t i = 0, o = 0; i < in.n; ++i) {
-        const size_t k = size_t(strataOf(i)) * strataOf(i);
-        const double u = in.u[i], ux = in.dudx[i], uy = in.dudy[i], v = in.v[i], vx = in.dvdx[i], vy = in.dvdy[i];
-        for (const size_t end = o + k; o < end; ++o) {
-            const double dx = out.u[o], dy = out.v[o];
-            out.u[o] = u + dx * ux + dy * uy;
-            out.v[o] = v + dx * vx + dy * vy;
-        }
-    }
-    auto shrink = [&](const std::vector<float>& src, std::vector<float>& dst) {
-        for (size_t i = 0, o = 0; i < in.n; ++i) {
-            const size_t k = size_t(strataOf(i)) * strataOf(i);
-            std::fill_n(dst.begin() + o, k, src[i] * (1.0f / float(strataOf(i))));
-            o += k;
-        }
-    };
-    for (auto [a, b] : {std::pair{&in.dpdx, &out.dpdx}, {&in.dpdy, &out.dpdy}}) {
-        shrink(a->x, b->x);
-        shrink(a->y, b->y);
-        shrink(a->z, b->z);
-    }
-    shrink(in.dudx, out.dudx);
-    shrink(in.dudy, out.dudy);
-    shrink(in.dvdx, out.dvdx);
-    shrink(in.dvdy, out.dvdy);
+    std::vector<uint32_t> key(jitter ? most * most : 0);
+    const uint32_t inner = hash32(salt + 0x9e3779b9U);
+    for (uint32_t j = 0; j < uint32_t(key.size()); ++j) key[j] = hash32(j ^ inner);
+    return key;
 }
 
 }  // namespace
 
 void subsampleBatch(const SampleBatch& in, int strata, uint32_t salt, SampleBatch& out, std::vector<float>& weight) {
-    subsample(in, [strata](size_t) { return strata; }, salt, true, out, &weight);
+    const std::vector<uint32_t> key = prepare(in, [strata](size_t) { return strata; }, salt, true, out, &weight);
+    subsampleKernels().uniform(in, strata, key.data(), out, weight.data());
 }
 
 void subsampleBatch(const SampleBatch& in, const uint8_t* strata, uint32_t salt, bool jitter, SampleBatch& out) {
-    subsample(in, [strata](size_t i) { return int(strata[i]); }, salt, jitter, out, nullptr);
+    const std::vector<uint32_t> key = prepare(in, [strata](size_t i) { return int(strata[i]); }, salt, jitter, out,
+                                              nullptr);
+    subsampleKernels().perSample(in, strata, jitter ? key.data() : nullptr, out);
+}
+
+const SubsampleKernels* subsampleKernelsFor(const char* isa) {
+    if (!noiseKernelsFor(isa)) return nullptr;  // not on this CPU
+    if (!std::strcmp(isa, "sse2")) return &sse2::kSubsampleKernels;
+    if (!std::strcmp(isa, "avx2")) return &avx2::kSubsampleKernels;
+    if (!std::strcmp(isa, "avx512")) return &avx512::kSubsampleKernels;
+    return nullptr;
+}
+
+const SubsampleKernels& subsampleKernels() {
+    static const SubsampleKernels* k = subsampleKernelsFor(noiseKernels().isa);
+    return *k;
 }
 
 uint32_t jitterSalt(const std::string& pointer) {

@@ -12,6 +12,7 @@
 
 #include "graph/builder.h"
 #include "core/program.h"
+#include "textures/gaussian.h"  // gaussianExp
 #include "textures/shared_params.h"
 
 namespace texbake {
@@ -114,9 +115,6 @@ inline double fastFloor(double x) {
     return f > x ? f - 1 : f;
 }
 
-/// e^x for x in [−1, 0], correctly rounded but in ~1e-8 of cases and the
-/// same on every machine (the supersampling's Gaussian weights).
-float gaussianExp(float x);
 
 /// Weight of tex2 (where ⌊x⌋ is odd) at a point.
 inline float oddAt(double x) {

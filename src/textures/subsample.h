@@ -1,0 +1,36 @@
+#pragma once
+// The sub-sampling loops behind subsampleBatch (textures/pattern.h), built
+// once per instruction set like the camera and noise loops
+// (src/textures/subsample.inc) and chosen with them. They fill arrays that
+// subsampleBatch has sized; the same operations in every build, so the
+// same bits.
+
+#include <cstddef>
+#include <cstdint>
+
+namespace texbake {
+
+struct SampleBatch;
+
+struct SubsampleKernels {
+    const char* isa;
+    /// strata² sub-samples of every sample of `in` into `out` (sized), each
+    /// jittered in its stratum by hash32(pixel ^ key[j]) (key: the stratum's
+    /// part of the hash, see pattern.cpp) and its Gaussian weight into
+    /// `weight` (sized).
+    void (*uniform)(const SampleBatch& in, int strata, const uint32_t* key, SampleBatch& out, float* weight);
+    /// strata[i]² sub-samples of sample i, jittered as above, or at the
+    /// strata's centres where key is null; no weights.
+    void (*perSample)(const SampleBatch& in, const uint8_t* strata, const uint32_t* key, SampleBatch& out);
+};
+
+/// The kernels of the instruction set the noise kernels use.
+const SubsampleKernels& subsampleKernels();
+/// Kernels of one instruction set; null when this build or CPU lacks it.
+const SubsampleKernels* subsampleKernelsFor(const char* isa);
+
+namespace sse2 { extern const SubsampleKernels kSubsampleKernels; }
+namespace avx2 { extern const SubsampleKernels kSubsampleKernels; }
+namespace avx512 { extern const SubsampleKernels kSubsampleKernels; }
+
+}  // namespace texbake
