@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include "noise/kernels.h"
 
@@ -24,11 +23,7 @@ CameraFrame::CameraFrame(const Camera& c, double width, double height) : W(width
 }
 
 const CameraKernels* cameraKernelsFor(const char* isa) {
-    if (!noiseKernelsFor(isa)) return nullptr;  // not on this CPU
-    if (!std::strcmp(isa, "sse2")) return &sse2::kCameraKernels;
-    if (!std::strcmp(isa, "avx2")) return &avx2::kCameraKernels;
-    if (!std::strcmp(isa, "avx512")) return &avx512::kCameraKernels;
-    return nullptr;
+    return kernelsFor(isa, sse2::kCameraKernels, avx2::kCameraKernels, avx512::kCameraKernels);
 }
 
 const CameraKernels& cameraKernels() {

@@ -7,6 +7,7 @@
 // lower one.
 
 #include <cstddef>
+#include <cstring>
 
 #include "noise/fbm.h"
 #include "noise/noise.h"
@@ -38,6 +39,18 @@ const NoiseKernels& noiseKernels();
 
 /// Kernels of one instruction set; null when this build or CPU lacks it.
 const NoiseKernels* noiseKernelsFor(const char* isa);
+
+/// The table of a family of per-instruction-set loops (the camera's, the
+/// sub-sampling's) for `isa`, chosen like the noise kernels: null where this
+/// build or CPU lacks it.
+template <typename Kernels>
+const Kernels* kernelsFor(const char* isa, const Kernels& sse2, const Kernels& avx2, const Kernels& avx512) {
+    if (!noiseKernelsFor(isa)) return nullptr;  // not on this CPU
+    if (!std::strcmp(isa, "sse2")) return &sse2;
+    if (!std::strcmp(isa, "avx2")) return &avx2;
+    if (!std::strcmp(isa, "avx512")) return &avx512;
+    return nullptr;
+}
 
 namespace sse2 { extern const NoiseKernels kNoiseKernels; }
 namespace avx2 { extern const NoiseKernels kNoiseKernels; }

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -139,11 +138,7 @@ void subsampleBatch(const SampleBatch& in, const uint8_t* strata, uint32_t salt,
 }
 
 const SubsampleKernels* subsampleKernelsFor(const char* isa) {
-    if (!noiseKernelsFor(isa)) return nullptr;  // not on this CPU
-    if (!std::strcmp(isa, "sse2")) return &sse2::kSubsampleKernels;
-    if (!std::strcmp(isa, "avx2")) return &avx2::kSubsampleKernels;
-    if (!std::strcmp(isa, "avx512")) return &avx512::kSubsampleKernels;
-    return nullptr;
+    return kernelsFor(isa, sse2::kSubsampleKernels, avx2::kSubsampleKernels, avx512::kSubsampleKernels);
 }
 
 const SubsampleKernels& subsampleKernels() {
