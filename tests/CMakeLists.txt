@@ -88,6 +88,16 @@ texbake_add_group()
 add_test(NAME "every doctest case is in a CTest entry"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_shards.sh $<TARGET_FILE:texbake_tests> ${CMAKE_CURRENT_SOURCE_DIR})
 
+# No per-ISA loop object defines a weak function that baseline callers
+# could be linked to (check_isa_objects.sh says why). Optimised builds only:
+# at -O0, and with the sanitizers' instrumentation, even std::vector's
+# accessors stay out of line there (such builds are for this machine's own
+# checks, not for other CPUs).
+if(NOT TEXBAKE_SANITIZE AND NOT TEXBAKE_FUZZ AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
+  add_test(NAME "library: the per-ISA loops define no weak functions"
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_isa_objects.sh "$<TARGET_OBJECTS:texbake>")
+endif()
+
 # The documentation as a user meets it: every shell block of README.md and
 # docs/*.md runs (one CTest entry per page), the node tables are the
 # registry's, and nothing points outside the repository.

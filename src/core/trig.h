@@ -28,6 +28,12 @@
 
 namespace texbake::trig {
 
+// Internal linkage in every file that includes this (the per-ISA loops
+// among them): a copy the compiler does not inline stays that file's own,
+// so a function built with AVX-512 flags can never be linked in for a
+// caller in the baseline build (test: check_isa_objects.sh).
+namespace {
+
 /// sin and cos reduce exactly up to here (|k| < 2²⁰).
 constexpr double kTrigReduceLimit = 1e6;
 
@@ -153,5 +159,7 @@ inline double atan2D(double y, double x) {
 /// acos c for c in [−1, 1], as atan2(√((1 − c)(1 + c)), c) (exact products
 /// near ±1, where 1 − c² would cancel).
 inline double acosFast(double c) { return atan2Fast(std::sqrt((1 - c) * (1 + c)), c); }
+
+}  // namespace
 
 }  // namespace texbake::trig

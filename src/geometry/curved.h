@@ -12,6 +12,12 @@
 
 namespace texbake::curved {
 
+// Internal linkage in every file that includes this (the per-ISA loops
+// among them): a copy the compiler does not inline stays that file's own,
+// so a function built with AVX-512 flags can never be linked in for a
+// caller in the baseline build (test: check_isa_objects.sh).
+namespace {
+
 constexpr double kPi = 3.14159265358979323846;
 
 /// A sin-and-cos of the angle: trig::sinCosD (any argument) or
@@ -64,5 +70,7 @@ inline double uFrom(double x, double y) {
 /// v of a hit on the sphere at height z: 1 − θ/π, θ = acos(z/r) (clamped:
 /// z/r rounds past ±1 at the poles).
 inline double sphereV(double z, double r) { return 1 - trig::acosFast(std::clamp(z / r, -1.0, 1.0)) / kPi; }
+
+}  // namespace
 
 }  // namespace texbake::curved

@@ -4,6 +4,12 @@
 
 namespace texbake {
 
+// Internal linkage in every file that includes this (the per-ISA loops
+// among them): a copy the compiler does not inline stays that file's own,
+// so a function built with AVX-512 flags can never be linked in for a
+// caller in the baseline build (test: check_isa_objects.sh).
+namespace {
+
 // e^x for x in [−1, 0] (a sub-sample's Gaussian weight, x = −2r² with r
 // at most √½ from the pixel's centre): the Taylor series about −½ to degree
 // 13 in double, within 1e-15 of e^x, so the float it rounds to is e^x
@@ -33,5 +39,7 @@ inline float gaussianExp(float x) {
     for (int k = 12; k >= 0; --k) p = p * y + kInvFactorial[k];
     return float(p * kExpMinusHalf);
 }
+
+}  // namespace
 
 }  // namespace texbake
