@@ -297,8 +297,7 @@ TEST_CASE("the sub-sampling loops give the same bits on every instruction set, a
             out.resize(total);
             weight.resize(total);
             std::vector<uint32_t> key(36);
-            const uint32_t inner = texbake::hash32(77u + 0x9e3779b9U);
-            for (uint32_t j = 0; j < 36; ++j) key[j] = texbake::hash32(j ^ inner);
+            for (uint32_t j = 0; j < 36; ++j) key[j] = texbake::hash32Key(j, 77u);
             if (form == 0) k.uniform(in, 3, key.data(), out, weight.data());
             else k.perSample(in, strata.data(), form == 1 ? key.data() : nullptr, out);
             INFO(std::string(isa) << ", form " << form);

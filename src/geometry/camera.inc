@@ -148,7 +148,7 @@ void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, s
         anyInfinite |= s.hit[i] && !good[i];
         qx[i] = s.px[i], qy[i] = s.py[i], qz[i] = s.pz[i];
     }
-    const double zmin = surf.zmin, zmax = surf.zmax, zspan = zmax - zmin;
+    const double zmin = surf.zmin, zmax = surf.zmax;
     for (size_t i = 0; i < m; ++i) {
         const bool g = good[i];
         const double x = g ? qx[i] : 1.0, y = g ? qy[i] : 0.0, z = g ? qz[i] : 0.0;
@@ -159,9 +159,7 @@ void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, s
             v = curved::sphereV(z, rad);
             curved::sphereAt<trig::sinCosFast>(rad, u, v, sp);
         } else {
-            // The per-sample v; the inner select keeps a flat cylinder's lanes
-            // from dividing by zero, which the outer one discards anyway.
-            v = zspan != 0 ? (z - zmin) / (zspan != 0 ? zspan : 1.0) : 0.0;
+            v = curved::cylinderV(z, zmin, zmax);
             curved::cylinderAt<trig::sinCosFast>(rad, zmin, zmax, u, v, sp);
         }
         s.u[i] = g ? u : 0.0;
@@ -177,8 +175,7 @@ void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, s
     for (size_t i = 0; i < m; ++i) {
         if (!s.hit[i] || (finite(qx[i]) && finite(qy[i]) && finite(qz[i]))) continue;
         const double u = curved::uFrom(qx[i], qy[i]);
-        const double v = sphere ? curved::sphereV(qz[i], rad)
-                                : (surf.zmax != surf.zmin ? (qz[i] - surf.zmin) / (surf.zmax - surf.zmin) : 0);
+        const double v = sphere ? curved::sphereV(qz[i], rad) : curved::cylinderV(qz[i], zmin, zmax);
         store(i, u, v, surf.at(u, v));
     }
 }

@@ -71,6 +71,13 @@ inline double uFrom(double x, double y) {
 /// z/r rounds past ±1 at the poles).
 inline double sphereV(double z, double r) { return 1 - trig::acosFast(std::clamp(z / r, -1.0, 1.0)) / kPi; }
 
+/// v of a hit on the cylinder at height z: (z − zmin)/(zmax − zmin), 0 on a
+/// flat one (whose division the inner select keeps defined in a loop that
+/// computes every lane).
+inline double cylinderV(double z, double zmin, double zmax) {
+    return zmax != zmin ? (z - zmin) / (zmax != zmin ? zmax - zmin : 1.0) : 0.0;
+}
+
 }  // namespace
 
 }  // namespace texbake::curved

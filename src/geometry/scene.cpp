@@ -15,7 +15,6 @@ namespace texbake {
 
 namespace {
 
-
 void store(Vec3Array<float>& a, size_t i, const Vec3& v) {
     a.x[i] = float(v.x);
     a.y[i] = float(v.y);

@@ -18,7 +18,6 @@ PatternNode::PatternNode(Setup s) : setup_(std::move(s)) {
     setChannels(std::max(c1, c2));
 }
 
-
 void PatternNode::eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const {
     if (setup_.aa == AAMode::Supersample) return evalSupersampled(ctx, batch, out);
     Pool<std::vector<float>>::Lease w(ctx.floats());
@@ -103,10 +102,10 @@ PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* ke
 namespace {
 
 /// Sizes `out` (and `weight`) for the sub-samples of `in` and returns the
-/// per-stratum part of the jitter's hash (strataKey[j] = hash32(j ^
-/// hash32(salt + k)), for j below the largest strata² in the batch), so that
-/// the kernels (src/textures/subsample.inc, one build per instruction set)
-/// only fill arrays.
+/// per-stratum part of the jitter's hash (key[j] = hash32Key(j, salt), for
+/// j below the largest strata² in the batch), so that the kernels
+/// (src/textures/subsample.inc, one build per instruction set) only fill
+/// arrays.
 template <typename StrataOf>
 std::vector<uint32_t> prepare(const SampleBatch& in, StrataOf strataOf, uint32_t salt, bool jitter, SampleBatch& out,
                               std::vector<float>* weight) {
@@ -119,8 +118,7 @@ std::vector<uint32_t> prepare(const SampleBatch& in, StrataOf strataOf, uint32_t
     out.resize(n);
     if (weight) weight->resize(n);
     std::vector<uint32_t> key(jitter ? most * most : 0);
-    const uint32_t inner = hash32(salt + 0x9e3779b9U);
-    for (uint32_t j = 0; j < uint32_t(key.size()); ++j) key[j] = hash32(j ^ inner);
+    for (uint32_t j = 0; j < uint32_t(key.size()); ++j) key[j] = hash32Key(j, salt);
     return key;
 }
 

@@ -25,7 +25,7 @@ void subsample(const SampleBatch& in, StrataOf strataOf, const uint32_t* key, Sa
     // until the moved values replace them, and its Gaussian weight.
     // Stratum j = row·strata + column, walked as rows and columns (no
     // integer division per sub-sample); the jitter's hash32(pixel, j, salt)
-    // is hash32(pixel ^ key[j]).
+    // is hash32(pixel ^ key[j]), key[j] = hash32Key(j, salt).
     double* ou = out.u.data();
     double* ov = out.v.data();
     for (size_t i = 0, o = 0; i < in.n; ++i) {

@@ -70,7 +70,7 @@ inline bool intersect(const Surface& surface, const Vec3& o, const Vec3& d, doub
                 Vec3 p = o + d * t;
                 if (p.z < std::min(zmin, zmax) || p.z > std::max(zmin, zmax)) continue;
                 u = curved::uFrom(p.x, p.y);
-                v = zmax != zmin ? (p.z - zmin) / (zmax - zmin) : 0;
+                v = curved::cylinderV(p.z, zmin, zmax);
                 return true;
             }
             return false;
