@@ -111,6 +111,10 @@ TEST_CASE("closedform checkerboard: exact over axis-aligned footprints, nearer t
     aligned.push_back({0.3, 1.0, 0.0, 0.0, 0.2, 0.0});
     aligned.push_back({2.0, 0.5, 0.5, 0.0, 0.0, 0.0});
     aligned.push_back({2.0, 3.0, 0.0, 0.0, 0.0, 0.0});
+    // Beyond ±2³⁰, where the inside-one-cell test leaves the sample to the
+    // general code, and just inside it.
+    aligned.push_back({3.0e9 + 768, -5.0e9, 300.0, 0.0, 0.0, 0.5});
+    aligned.push_back({-1073741696.0, 1073741696.0, 0.25, 0.0, 0.0, 0.25});
     std::vector<float> got = evalCheckerboard("closedform", aligned);
     for (size_t i = 0; i < aligned.size(); ++i) {
         auto& s = aligned[i];

@@ -32,33 +32,76 @@ class Checkerboard2D final : public PatternNode {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
         const bool oddPeriod = period_.x % 2 != 0 || period_.y % 2 != 0;
-        for (size_t i = 0; i < b.n; ++i) {
-            const double s = tc->s[i], t = tc->t[i];
-            const double sx = tc->dsdx[i], sy = tc->dsdy[i], tx = tc->dtdx[i], ty = tc->dtdy[i];
-            // Where the footprint's box crosses cell edges of both axes, the
-            // exact integral over the parallelogram (Green's theorem; NaN
-            // where it does not claim exactness, e.g. a degenerate footprint).
-            const double ds = 0.5 * (std::abs(sx) + std::abs(sy)), dt = 0.5 * (std::abs(tx) + std::abs(ty));
-            if (!oddPeriod && fastFloor(s - ds) != fastFloor(s + ds) && fastFloor(t - dt) != fastFloor(t + dt)) {
-                const double f = parallelogramCheckerFraction(s, t, sx, sy, tx, ty);
-                if (f == f) {
-                    w[i] = float(f);
-                    continue;
-                }
-            }
-            // Otherwise each axis's exact mean over the parallelogram (the
-            // trapezoid of its two derivatives), the axes taken as independent:
-            // exact where the box crosses edges of one axis only (the other's
-            // cell is then constant), and for an axis-aligned footprint.
-            // (pbrt-v3 boxes max(|∂s/∂x|, |∂s/∂y|) each side, which over-blurs.)
-            double a = footprintOddFraction(s, sx, sy, period_.x);
-            double c = footprintOddFraction(t, tx, ty, period_.y);
-            // Odd parity of the sum: exactly one of the two is odd.
-            w[i] = float(a + c - 2 * a * c);
+        // Most footprints lie inside one cell (every pixel but the farthest
+        // at 2048², 85% at 256 × 192 on a plane to the horizon): there the
+        // pattern is constant over the footprint's box, so the exact mean is
+        // the cell's parity. A loop the compiler vectorises finds them and
+        // writes it; the rest take the general code below.
+        if (oddPeriod) {
+            for (size_t i = 0; i < b.n; ++i) w[i] = generalWeight(*tc, i, true);
+            return;
+        }
+        constexpr size_t kChunk = 64;
+        for (size_t base = 0; base < b.n; base += kChunk) {
+            const size_t m = std::min(kChunk, b.n - base);
+            unsigned char general[kChunk];
+            cellParity(tc->s.data() + base, tc->t.data() + base, tc->dsdx.data() + base, tc->dsdy.data() + base,
+                       tc->dtdx.data() + base, tc->dtdy.data() + base, m, w + base, general);
+            for (size_t j = 0; j < m; ++j)
+                if (general[j]) w[base + j] = generalWeight(*tc, base + j, false);
         }
     }
 
   private:
+    /// w[i] = the parity of (s, t)'s cell and general[i] = 0 where the
+    /// footprint's box, half-widths (|∂/∂x| + |∂/∂y|)/2, lies inside that
+    /// cell on both axes; general[i] = 1 elsewhere (w[i] then unspecified).
+    /// Coordinates beyond ±2³⁰ or not finite are general.
+    static void cellParity(const float* sp, const float* tp, const float* sxp, const float* syp,
+                           const float* txp, const float* typ, size_t n, float* w, unsigned char* general) {
+        for (size_t i = 0; i < n; ++i) {
+            // In double, as generalWeight computes the box.
+            const double s = sp[i], t = tp[i];
+            const double ds = 0.5 * (std::abs(double(sxp[i])) + std::abs(double(syp[i])));
+            const double dt = 0.5 * (std::abs(double(txp[i])) + std::abs(double(typ[i])));
+            const double s0 = s - ds, s1 = s + ds, t0 = t - dt, t1 = t + dt;
+            // In range, so the conversions below are defined (NaN fails too).
+            const bool inRange = std::abs(s0) < 0x1p30 && std::abs(s1) < 0x1p30 && std::abs(t0) < 0x1p30 &&
+                                 std::abs(t1) < 0x1p30;
+            auto floorOf = [inRange](double x) {
+                const double y = inRange ? x : 0;
+                const int32_t k = int32_t(y);
+                return k - int32_t(double(k) > y);
+            };
+            const int32_t a0 = floorOf(s0), a1 = floorOf(s1), c0 = floorOf(t0), c1 = floorOf(t1);
+            general[i] = !inRange || a0 != a1 || c0 != c1;
+            w[i] = float((a0 ^ c0) & 1);
+        }
+    }
+
+    /// The weight where the footprint's box crosses cell edges.
+    float generalWeight(const TexCoord2D& tc, size_t i, bool oddPeriod) const {
+        const double s = tc.s[i], t = tc.t[i];
+        const double sx = tc.dsdx[i], sy = tc.dsdy[i], tx = tc.dtdx[i], ty = tc.dtdy[i];
+        // Where the footprint's box crosses cell edges of both axes, the
+        // exact integral over the parallelogram (Green's theorem; NaN
+        // where it does not claim exactness, e.g. a degenerate footprint).
+        const double ds = 0.5 * (std::abs(sx) + std::abs(sy)), dt = 0.5 * (std::abs(tx) + std::abs(ty));
+        if (!oddPeriod && fastFloor(s - ds) != fastFloor(s + ds) && fastFloor(t - dt) != fastFloor(t + dt)) {
+            const double f = parallelogramCheckerFraction(s, t, sx, sy, tx, ty);
+            if (f == f) return float(f);
+        }
+        // Otherwise each axis's exact mean over the parallelogram (the
+        // trapezoid of its two derivatives), the axes taken as independent:
+        // exact where the box crosses edges of one axis only (the other's
+        // cell is then constant), and for an axis-aligned footprint.
+        // (pbrt-v3 boxes max(|∂s/∂x|, |∂s/∂y|) each side, which over-blurs.)
+        double a = footprintOddFraction(s, sx, sy, period_.x);
+        double c = footprintOddFraction(t, tx, ty, period_.y);
+        // Odd parity of the sum: exactly one of the two is odd.
+        return float(a + c - 2 * a * c);
+    }
+
     std::shared_ptr<const Mapping> mapping_;
     NoisePeriod period_;
 };
@@ -179,8 +222,11 @@ class Dots final : public PatternNode {
         double covered = 0;
         // Dots stay inside their cells (radius + shift = ½): the cells the
         // footprint's box touches are all that can reach it.
-        for (double c = std::floor(t - dt + .5); c <= std::floor(t + dt + .5); ++c)
-            for (double r = std::floor(s - ds + .5); r <= std::floor(s + ds + .5); ++r) {
+        // fastFloor: ⌊⌋ without a libm call (the footprint is finite here).
+        const double r0 = fastFloor(s - ds + .5), r1 = fastFloor(s + ds + .5);
+        const double c0 = fastFloor(t - dt + .5), c1 = fastFloor(t + dt + .5);
+        for (double c = c0; c <= c1; ++c)
+            for (double r = r0; r <= r1; ++r) {
                 double cs, ct;
                 if (!dotOf(r, c, cs, ct, cache)) continue;
                 const double vs = s - cs, vt = t - ct, rho = std::sqrt(vs * vs + vt * vt);

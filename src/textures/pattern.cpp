@@ -235,9 +235,12 @@ double trapezoidOddFraction(double x, double a, double b) {
     };
     double f = oddAt(x - h1);
     const double first = std::floor(x - h1) + 1;
+    // The edges are consecutive integers, so their parity alternates: the
+    // first's once (|first| ≤ 35, exact), then a flip per edge.
+    double sign = first - 2 * std::floor(first / 2) == 1 ? 1 : -1;
     for (double e = first; e < x + h1; e += 1) {
-        const bool odd = std::fmod(std::abs(e), 2.0) == 1.0;
-        f += (odd ? 1 : -1) * rightOf(e - x);
+        f += sign * rightOf(e - x);
+        sign = -sign;
     }
     return std::clamp(f, 0.0, 1.0);
 }
