@@ -222,11 +222,8 @@ class Dots final : public PatternNode {
         double covered = 0;
         // Dots stay inside their cells (radius + shift = ½): the cells the
         // footprint's box touches are all that can reach it.
-        // fastFloor: ⌊⌋ without a libm call (the footprint is finite here).
-        const double r0 = fastFloor(s - ds + .5), r1 = fastFloor(s + ds + .5);
-        const double c0 = fastFloor(t - dt + .5), c1 = fastFloor(t + dt + .5);
-        for (double c = c0; c <= c1; ++c)
-            for (double r = r0; r <= r1; ++r) {
+        for (double c = std::floor(t - dt + .5); c <= std::floor(t + dt + .5); ++c)
+            for (double r = std::floor(s - ds + .5); r <= std::floor(s + ds + .5); ++r) {
                 double cs, ct;
                 if (!dotOf(r, c, cs, ct, cache)) continue;
                 const double vs = s - cs, vt = t - ct, rho = std::sqrt(vs * vs + vt * vt);
