@@ -390,6 +390,82 @@ TEST_CASE("filteredOddFraction is finite and in [0, 1] for every width") {
     CHECK(filteredOddFraction(0.3, 5.0) == doctest::Approx(0.5));
 }
 
+TEST_CASE("closedform solid checkerboard: the cell's parity inside one cell, the 1D mean across one face") {
+    // Independent expectations: a footprint whose box lies inside one cell
+    // sees a constant pattern, so its mean is the parity of ⌊x⌋ + ⌊y⌋ + ⌊z⌋;
+    // a box that crosses faces of x only (∂p along x, the other axes inside
+    // their cells) sees x's square wave, flipped where the other two cells'
+    // parity is odd: the exact 1D fraction summed cell by cell (oddAreaFraction).
+    auto cg = compile(testing::graphFromText(
+        R"({"version": 1, "nodes": {"c": {"type": "checkerboard", "dimension": 3, "tex1": 0, "tex2": 1}},
+            "outputs": [{"node": "c", "file": "c.exr"}]})"));
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> pos(-40, 40), unit(0, 1);
+    struct Case {
+        double p[3], dx[3], dy[3];
+    };
+    std::vector<Case> cases;
+    for (int i = 0; i < 3000; ++i) {
+        Case c{{pos(rng), pos(rng), pos(rng)}, {}, {}};
+        const double w = std::pow(10.0, -4 + 3.5 * unit(rng));  // 1e-4 to ~0.3 cells
+        if (i % 2) {
+            for (int k = 0; k < 3; ++k) {
+                c.dx[k] = w * (unit(rng) - 0.5);
+                c.dy[k] = w * (unit(rng) - 0.5);
+            }
+        } else {
+            c.dx[0] = 20 * w;  // along x only; may cross x's faces
+        }
+        cases.push_back(c);
+    }
+    // Beyond ±2³⁰ (left to the general code) and just inside it.
+    cases.push_back({{3.0e9 + 0.5, 2.25, -7.5}, {0.01, 0, 0}, {0, 0.01, 0}});
+    cases.push_back({{-1073741823.5, 1073741822.5, 0.5}, {0.01, 0, 0}, {0, 0, 0.01}});
+    SampleBatch b;
+    b.resize(cases.size());
+    for (size_t i = 0; i < cases.size(); ++i) {
+        b.p.x[i] = cases[i].p[0];
+        b.p.y[i] = cases[i].p[1];
+        b.p.z[i] = cases[i].p[2];
+        b.dpdx.x[i] = float(cases[i].dx[0]);
+        b.dpdx.y[i] = float(cases[i].dx[1]);
+        b.dpdx.z[i] = float(cases[i].dx[2]);
+        b.dpdy.x[i] = float(cases[i].dy[0]);
+        b.dpdy.y[i] = float(cases[i].dy[1]);
+        b.dpdy.z[i] = float(cases[i].dy[2]);
+        b.pixel[i] = uint32_t(i);
+        b.hit[i] = 1;
+    }
+    ProgramScratch scratch;
+    cg->program->eval(b, scratch);
+    ConstChannels out = cg->program->output(scratch, 0);
+    int inside = 0, across = 0;
+    for (size_t i = 0; i < cases.size(); ++i) {
+        const double x = b.p.x[i], y = b.p.y[i], z = b.p.z[i];
+        double e[3];
+        const float* dx[3] = {&b.dpdx.x[i], &b.dpdx.y[i], &b.dpdx.z[i]};
+        const float* dy[3] = {&b.dpdy.x[i], &b.dpdy.y[i], &b.dpdy.z[i]};
+        for (int k = 0; k < 3; ++k) e[k] = 0.5 * (std::abs(double(*dx[k])) + std::abs(double(*dy[k])));
+        auto cell = [](double v) { return std::floor(v); };
+        const bool inX = cell(x - e[0]) == cell(x + e[0]), inY = cell(y - e[1]) == cell(y + e[1]),
+                   inZ = cell(z - e[2]) == cell(z + e[2]);
+        const double yz = std::fmod(std::abs(cell(y) + cell(z)), 2.0);
+        INFO("case " << i << ": p = (" << x << ", " << y << ", " << z << "), box half-widths " << e[0] << ", "
+                     << e[1] << ", " << e[2]);
+        if (inX && inY && inZ) {
+            ++inside;
+            CHECK(out.c[0][i] == float(std::fmod(std::abs(cell(x) + cell(y) + cell(z)), 2.0)));
+        } else if (inY && inZ && e[1] == 0 && e[2] == 0) {
+            ++across;
+            const double a = oddAreaFraction(x - e[0], x + e[0], 0, 1);
+            CHECK(out.c[0][i] == doctest::Approx(yz == 1 ? 1 - a : a).epsilon(1e-5).scale(1));
+        }
+    }
+    MESSAGE(inside << " footprints inside one cell, " << across << " across faces of x only");
+    CHECK(inside > 1500);
+    CHECK(across > 300);
+}
+
 TEST_CASE("trapezoidOddFraction: the square wave's mean over a parallelogram footprint, against brute force") {
     // Independent of the closed form: the mean of oddAt(x + a·ξ + b·η) over a
     // 1000 × 1000 midpoint grid of (ξ, η) in [−½, ½]² (10⁶ points). The grid

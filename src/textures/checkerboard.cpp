@@ -12,6 +12,43 @@ namespace texbake {
 
 namespace {
 
+/// Where a footprint's box (half-widths (|∂/∂x| + |∂/∂y|)/2 on each of
+/// the N axes) lies inside one cell, the checkerboard is constant over it,
+/// so the exact mean is the cell's parity: w[i] = that parity and
+/// general[i] = 0 there; general[i] = 1 elsewhere (w[i] then unspecified),
+/// and for coordinates beyond ±2³⁰ or not finite. Most footprints are inside
+/// one cell (every pixel of a 2048² bake but the farthest, 85% at 256 × 192
+/// on a plane to the horizon); this loop, which the compiler vectorises,
+/// finds them, and only the rest take the general code. In double, as the
+/// general code computes the box.
+template <int N, class P>
+void insideOneCell(const P* const (&pos)[N], const float* const (&dx)[N], const float* const (&dy)[N], size_t n,
+                   float* w, unsigned char* general) {
+    for (size_t i = 0; i < n; ++i) {
+        bool inRange = true;
+        int32_t lo[N], hi[N];
+        double x0[N], x1[N];
+        for (int k = 0; k < N; ++k) {
+            const double x = pos[k][i], e = 0.5 * (std::abs(double(dx[k][i])) + std::abs(double(dy[k][i])));
+            x0[k] = x - e;
+            x1[k] = x + e;
+            // In range, so the conversions below are defined (NaN fails too).
+            inRange = inRange && std::abs(x0[k]) < 0x1p30 && std::abs(x1[k]) < 0x1p30;
+        }
+        int32_t parity = 0, crosses = 0;
+        for (int k = 0; k < N; ++k) {
+            const double a = inRange ? x0[k] : 0, b = inRange ? x1[k] : 0;
+            const int32_t ia = int32_t(a), ib = int32_t(b);
+            lo[k] = ia - int32_t(double(ia) > a);
+            hi[k] = ib - int32_t(double(ib) > b);
+            crosses |= lo[k] ^ hi[k];
+            parity ^= lo[k];
+        }
+        general[i] = !inRange || crosses != 0;
+        w[i] = float(parity & 1);
+    }
+}
+
 /// tex1 where ⌊s⌋ + ⌊t⌋ is even, tex2 where it is odd.
 class Checkerboard2D final : public PatternNode {
   public:
@@ -32,11 +69,6 @@ class Checkerboard2D final : public PatternNode {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
         const bool oddPeriod = period_.x % 2 != 0 || period_.y % 2 != 0;
-        // Most footprints lie inside one cell (every pixel but the farthest
-        // at 2048², 85% at 256 × 192 on a plane to the horizon): there the
-        // pattern is constant over the footprint's box, so the exact mean is
-        // the cell's parity. A loop the compiler vectorises finds them and
-        // writes it; the rest take the general code below.
         if (oddPeriod) {
             for (size_t i = 0; i < b.n; ++i) w[i] = generalWeight(*tc, i, true);
             return;
@@ -45,40 +77,16 @@ class Checkerboard2D final : public PatternNode {
         for (size_t base = 0; base < b.n; base += kChunk) {
             const size_t m = std::min(kChunk, b.n - base);
             unsigned char general[kChunk];
-            cellParity(tc->s.data() + base, tc->t.data() + base, tc->dsdx.data() + base, tc->dsdy.data() + base,
-                       tc->dtdx.data() + base, tc->dtdy.data() + base, m, w + base, general);
+            const float* const pos[2] = {tc->s.data() + base, tc->t.data() + base};
+            const float* const dx[2] = {tc->dsdx.data() + base, tc->dtdx.data() + base};
+            const float* const dy[2] = {tc->dsdy.data() + base, tc->dtdy.data() + base};
+            insideOneCell<2>(pos, dx, dy, m, w + base, general);
             for (size_t j = 0; j < m; ++j)
                 if (general[j]) w[base + j] = generalWeight(*tc, base + j, false);
         }
     }
 
   private:
-    /// w[i] = the parity of (s, t)'s cell and general[i] = 0 where the
-    /// footprint's box, half-widths (|∂/∂x| + |∂/∂y|)/2, lies inside that
-    /// cell on both axes; general[i] = 1 elsewhere (w[i] then unspecified).
-    /// Coordinates beyond ±2³⁰ or not finite are general.
-    static void cellParity(const float* sp, const float* tp, const float* sxp, const float* syp,
-                           const float* txp, const float* typ, size_t n, float* w, unsigned char* general) {
-        for (size_t i = 0; i < n; ++i) {
-            // In double, as generalWeight computes the box.
-            const double s = sp[i], t = tp[i];
-            const double ds = 0.5 * (std::abs(double(sxp[i])) + std::abs(double(syp[i])));
-            const double dt = 0.5 * (std::abs(double(txp[i])) + std::abs(double(typ[i])));
-            const double s0 = s - ds, s1 = s + ds, t0 = t - dt, t1 = t + dt;
-            // In range, so the conversions below are defined (NaN fails too).
-            const bool inRange = std::abs(s0) < 0x1p30 && std::abs(s1) < 0x1p30 && std::abs(t0) < 0x1p30 &&
-                                 std::abs(t1) < 0x1p30;
-            auto floorOf = [inRange](double x) {
-                const double y = inRange ? x : 0;
-                const int32_t k = int32_t(y);
-                return k - int32_t(double(k) > y);
-            };
-            const int32_t a0 = floorOf(s0), a1 = floorOf(s1), c0 = floorOf(t0), c1 = floorOf(t1);
-            general[i] = !inRange || a0 != a1 || c0 != c1;
-            w[i] = float((a0 ^ c0) & 1);
-        }
-    }
-
     /// The weight where the footprint's box crosses cell edges.
     float generalWeight(const TexCoord2D& tc, size_t i, bool oddPeriod) const {
         const double s = tc.s[i], t = tc.t[i];
@@ -125,34 +133,49 @@ class Checkerboard3D final : public PatternNode {
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
         mapping_->map3D(b, *tc);
-        const int64_t period[3] = {period_.x, period_.y, period_.z};
-        for (size_t i = 0; i < b.n; ++i) {
-            const double p[3] = {tc->p.x[i], tc->p.y[i], tc->p.z[i]};
-            const double dx[3] = {tc->dpdx.x[i], tc->dpdx.y[i], tc->dpdx.z[i]};
-            const double dy[3] = {tc->dpdy.x[i], tc->dpdy.y[i], tc->dpdy.z[i]};
-            // Where the footprint's box crosses cell faces of two or more
-            // axes, their parities are correlated along it: exact rows.
-            int crossing = 0;
-            for (int k = 0; k < 3; ++k) {
-                const double e = 0.5 * (std::abs(dx[k]) + std::abs(dy[k]));
-                crossing += fastFloor(p[k] - e) != fastFloor(p[k] + e);
-            }
-            if (crossing >= 2) {
-                const double f = parallelogramSolidCheckerFraction(p, dx, dy, period);
-                if (f == f) {
-                    w[i] = float(f);
-                    continue;
-                }
-            }
-            double a = footprintOddFraction(p[0], dx[0], dy[0], period_.x);
-            double c = footprintOddFraction(p[1], dx[1], dy[1], period_.y);
-            double d = footprintOddFraction(p[2], dx[2], dy[2], period_.z);
-            // The three axes are independent over a box: P(odd sum) = (1 − Π(1 − 2pᵢ)) / 2.
-            w[i] = float(0.5 * (1 - (1 - 2 * a) * (1 - 2 * c) * (1 - 2 * d)));
+        const bool oddPeriod = period_.x % 2 != 0 || period_.y % 2 != 0 || period_.z % 2 != 0;
+        if (oddPeriod) {
+            for (size_t i = 0; i < b.n; ++i) w[i] = generalWeight(*tc, i);
+            return;
+        }
+        constexpr size_t kChunk = 64;
+        for (size_t base = 0; base < b.n; base += kChunk) {
+            const size_t m = std::min(kChunk, b.n - base);
+            unsigned char general[kChunk];
+            const double* const pos[3] = {tc->p.x.data() + base, tc->p.y.data() + base, tc->p.z.data() + base};
+            const float* const dx[3] = {tc->dpdx.x.data() + base, tc->dpdx.y.data() + base, tc->dpdx.z.data() + base};
+            const float* const dy[3] = {tc->dpdy.x.data() + base, tc->dpdy.y.data() + base, tc->dpdy.z.data() + base};
+            insideOneCell<3>(pos, dx, dy, m, w + base, general);
+            for (size_t j = 0; j < m; ++j)
+                if (general[j]) w[base + j] = generalWeight(*tc, base + j);
         }
     }
 
   private:
+    /// The weight where the footprint's box crosses cell faces.
+    float generalWeight(const TexCoord3D& tc, size_t i) const {
+        const int64_t period[3] = {period_.x, period_.y, period_.z};
+        const double p[3] = {tc.p.x[i], tc.p.y[i], tc.p.z[i]};
+        const double dx[3] = {tc.dpdx.x[i], tc.dpdx.y[i], tc.dpdx.z[i]};
+        const double dy[3] = {tc.dpdy.x[i], tc.dpdy.y[i], tc.dpdy.z[i]};
+        // Where the footprint's box crosses cell faces of two or more
+        // axes, their parities are correlated along it: exact rows.
+        int crossing = 0;
+        for (int k = 0; k < 3; ++k) {
+            const double e = 0.5 * (std::abs(dx[k]) + std::abs(dy[k]));
+            crossing += fastFloor(p[k] - e) != fastFloor(p[k] + e);
+        }
+        if (crossing >= 2) {
+            const double f = parallelogramSolidCheckerFraction(p, dx, dy, period);
+            if (f == f) return float(f);
+        }
+        double a = footprintOddFraction(p[0], dx[0], dy[0], period_.x);
+        double c = footprintOddFraction(p[1], dx[1], dy[1], period_.y);
+        double d = footprintOddFraction(p[2], dx[2], dy[2], period_.z);
+        // The three axes are independent over a box: P(odd sum) = (1 − Π(1 − 2pᵢ)) / 2.
+        return float(0.5 * (1 - (1 - 2 * a) * (1 - 2 * c) * (1 - 2 * d)));
+    }
+
     std::shared_ptr<const Mapping> mapping_;
     NoisePeriod period_;
 };
