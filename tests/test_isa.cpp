@@ -13,6 +13,7 @@
 #include "core/random.h"
 #include "core/sample_batch.h"
 #include "noise/kernels.h"
+#include "textures/cells.h"
 #include "textures/subsample.h"
 
 using namespace texbake;
@@ -330,4 +331,72 @@ TEST_CASE("the sub-sampling loops give the same bits on every instruction set, a
         }
     }
     CHECK(compared >= 3);  // SSE2 at least, each form
+}
+
+TEST_CASE("the checkerboards' inside-one-cell loops agree with floor on every instruction set") {
+    // Expected from std::floor directly: a box [x − e, x + e] (e = (|dx| +
+    // |dy|)/2) inside one cell on every axis means equal floors at both
+    // ends; then the weight is the parity of the floors' sum. Coordinates
+    // whose box reaches ±2³⁰, or that are not finite, must be left general.
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> pos(-50, 50), unit(0, 1);
+    const size_t n = 2053;  // not a multiple of any vector width
+    std::vector<double> p3[3];
+    std::vector<float> s2[2], d[6];
+    for (auto& v : p3) v.resize(n);
+    for (auto& v : s2) v.resize(n);
+    for (auto& v : d) v.resize(n);
+    const double special[] = {0x1p30 - 0.25, -0x1p30 + 0.25, 0x1p30, 3e9, NAN, INFINITY, -0.0, 1.0, -1.0};
+    for (size_t i = 0; i < n; ++i) {
+        for (int k = 0; k < 3; ++k) {
+            p3[k][i] = i % 37 == 0 ? special[(i / 37 + k) % 9] : pos(rng);
+            if (i % 5 == 0) p3[k][i] = std::round(p3[k][i]);  // on an edge
+        }
+        for (int k = 0; k < 2; ++k) s2[k][i] = float(p3[k][i]);
+        const double w = std::pow(10.0, -5 + 5 * unit(rng));
+        for (auto& v : d) v[i] = float(w * (unit(rng) - 0.5));
+    }
+    auto expected = [](int axes, const double* x, const float* dx, const float* dy, float& w, unsigned char& g) {
+        double sum = 0;
+        bool general = false;
+        for (int k = 0; k < axes; ++k) {
+            const double e = 0.5 * (std::abs(double(dx[k])) + std::abs(double(dy[k])));
+            const double lo = x[k] - e, hi = x[k] + e;
+            if (!(std::abs(lo) < 0x1p30 && std::abs(hi) < 0x1p30) || std::floor(lo) != std::floor(hi)) general = true;
+            else sum += std::floor(lo);
+        }
+        g = general;
+        if (!general) w = float(std::fmod(std::abs(sum), 2.0));
+    };
+    int compared = 0;
+    for (const char* isa : {"sse2", "avx2", "avx512"}) {
+        const CellKernels* k = cellKernelsFor(isa);
+        if (!k) continue;
+        INFO(isa);
+        std::vector<float> w2(n), w3(n);
+        std::vector<unsigned char> g2(n), g3(n);
+        k->inside2D(s2[0].data(), s2[1].data(), d[0].data(), d[1].data(), d[2].data(), d[3].data(), n, w2.data(),
+                    g2.data());
+        const double* p[3] = {p3[0].data(), p3[1].data(), p3[2].data()};
+        const float* dx[3] = {d[0].data(), d[2].data(), d[4].data()};
+        const float* dy[3] = {d[1].data(), d[3].data(), d[5].data()};
+        k->inside3D(p, dx, dy, n, w3.data(), g3.data());
+        size_t wrong = 0, inside = 0;
+        for (size_t i = 0; i < n; ++i) {
+            const double x2[2] = {s2[0][i], s2[1][i]}, x3[3] = {p3[0][i], p3[1][i], p3[2][i]};
+            const float ex2[2] = {d[0][i], d[2][i]}, ey2[2] = {d[1][i], d[3][i]};
+            const float ex3[3] = {d[0][i], d[2][i], d[4][i]}, ey3[3] = {d[1][i], d[3][i], d[5][i]};
+            float e2 = -1, e3 = -1;
+            unsigned char h2, h3;
+            expected(2, x2, ex2, ey2, e2, h2);
+            expected(3, x3, ex3, ey3, e3, h3);
+            wrong += g2[i] != h2 || (!h2 && w2[i] != e2) || g3[i] != h3 || (!h3 && w3[i] != e3);
+            inside += !h2 + !h3;
+        }
+        CHECK(wrong == 0);
+        CHECK(inside > n);  // both outcomes occur
+        CHECK(inside < 2 * n - 100);
+        ++compared;
+    }
+    CHECK(compared >= 1);
 }

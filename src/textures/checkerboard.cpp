@@ -5,49 +5,14 @@
 
 #include "core/coverage.h"
 #include "mappings/mapping.h"
+#include "noise/kernels.h"
 #include "noise/noise.h"
+#include "textures/cells.h"
 #include "textures/pattern.h"
 
 namespace texbake {
 
 namespace {
-
-/// Where a footprint's box (half-widths (|∂/∂x| + |∂/∂y|)/2 on each of
-/// the N axes) lies inside one cell, the checkerboard is constant over it,
-/// so the exact mean is the cell's parity: w[i] = that parity and
-/// general[i] = 0 there; general[i] = 1 elsewhere (w[i] then unspecified),
-/// and for coordinates beyond ±2³⁰ or not finite. Most footprints are inside
-/// one cell (every pixel of a 2048² bake but the farthest, 85% at 256 × 192
-/// on a plane to the horizon); this loop, which the compiler vectorises,
-/// finds them, and only the rest take the general code. In double, as the
-/// general code computes the box.
-template <int N, class P>
-void insideOneCell(const P* const (&pos)[N], const float* const (&dx)[N], const float* const (&dy)[N], size_t n,
-                   float* w, unsigned char* general) {
-    for (size_t i = 0; i < n; ++i) {
-        bool inRange = true;
-        int32_t lo[N], hi[N];
-        double x0[N], x1[N];
-        for (int k = 0; k < N; ++k) {
-            const double x = pos[k][i], e = 0.5 * (std::abs(double(dx[k][i])) + std::abs(double(dy[k][i])));
-            x0[k] = x - e;
-            x1[k] = x + e;
-            // In range, so the conversions below are defined (NaN fails too).
-            inRange = inRange && std::abs(x0[k]) < 0x1p30 && std::abs(x1[k]) < 0x1p30;
-        }
-        int32_t parity = 0, crosses = 0;
-        for (int k = 0; k < N; ++k) {
-            const double a = inRange ? x0[k] : 0, b = inRange ? x1[k] : 0;
-            const int32_t ia = int32_t(a), ib = int32_t(b);
-            lo[k] = ia - int32_t(double(ia) > a);
-            hi[k] = ib - int32_t(double(ib) > b);
-            crosses |= lo[k] ^ hi[k];
-            parity ^= lo[k];
-        }
-        general[i] = !inRange || crosses != 0;
-        w[i] = float(parity & 1);
-    }
-}
 
 /// tex1 where ⌊s⌋ + ⌊t⌋ is even, tex2 where it is odd.
 class Checkerboard2D final : public PatternNode {
@@ -77,10 +42,10 @@ class Checkerboard2D final : public PatternNode {
         for (size_t base = 0; base < b.n; base += kChunk) {
             const size_t m = std::min(kChunk, b.n - base);
             unsigned char general[kChunk];
-            const float* const pos[2] = {tc->s.data() + base, tc->t.data() + base};
-            const float* const dx[2] = {tc->dsdx.data() + base, tc->dtdx.data() + base};
-            const float* const dy[2] = {tc->dsdy.data() + base, tc->dtdy.data() + base};
-            insideOneCell<2>(pos, dx, dy, m, w + base, general);
+            // Footprints inside one cell: the cell's parity, exactly (cells.h).
+            cellKernels().inside2D(tc->s.data() + base, tc->t.data() + base, tc->dsdx.data() + base,
+                                   tc->dsdy.data() + base, tc->dtdx.data() + base, tc->dtdy.data() + base, m,
+                                   w + base, general);
             for (size_t j = 0; j < m; ++j)
                 if (general[j]) w[base + j] = generalWeight(*tc, base + j, false);
         }
@@ -145,7 +110,7 @@ class Checkerboard3D final : public PatternNode {
             const double* const pos[3] = {tc->p.x.data() + base, tc->p.y.data() + base, tc->p.z.data() + base};
             const float* const dx[3] = {tc->dpdx.x.data() + base, tc->dpdx.y.data() + base, tc->dpdx.z.data() + base};
             const float* const dy[3] = {tc->dpdy.x.data() + base, tc->dpdy.y.data() + base, tc->dpdy.z.data() + base};
-            insideOneCell<3>(pos, dx, dy, m, w + base, general);
+            cellKernels().inside3D(pos, dx, dy, m, w + base, general);  // as in 2D
             for (size_t j = 0; j < m; ++j)
                 if (general[j]) w[base + j] = generalWeight(*tc, base + j);
         }
@@ -334,6 +299,15 @@ class Dots final : public PatternNode {
 };
 
 }  // namespace
+
+const CellKernels* cellKernelsFor(const char* isa) {
+    return kernelsFor(isa, sse2::kCellKernels, avx2::kCellKernels, avx512::kCellKernels);
+}
+
+const CellKernels& cellKernels() {
+    static const CellKernels* k = cellKernelsFor(noiseKernels().isa);
+    return *k;
+}
 
 void registerPatternTextures(Registry& r) {
     using K = ParamKind;

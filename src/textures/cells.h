@@ -1,0 +1,34 @@
+#pragma once
+// The checkerboards' first pass (textures/checkerboard.cpp): which
+// footprints lie inside one cell, built once per instruction set like the
+// sub-sampling loops (src/textures/cells.inc) and chosen with them. Integer
+// comparisons and a parity, so every build gives the same answers.
+
+#include <cstddef>
+
+namespace texbake {
+
+struct CellKernels {
+    const char* isa;
+    /// Where a footprint's box (half-widths (|∂/∂x| + |∂/∂y|)/2 on each
+    /// axis) lies inside one cell of the unit grid: w[i] = that cell's parity
+    /// (⌊s⌋ + ⌊t⌋ odd) and general[i] = 0; general[i] = 1 elsewhere (w[i]
+    /// then unspecified) and for coordinates beyond ±2³⁰ or not finite. The
+    /// box in double, as the general code computes it.
+    void (*inside2D)(const float* s, const float* t, const float* dsdx, const float* dsdy, const float* dtdx,
+                     const float* dtdy, size_t n, float* w, unsigned char* general);
+    /// The same over a solid grid: (x, y, z) and the two differentials' components.
+    void (*inside3D)(const double* const p[3], const float* const dpdx[3], const float* const dpdy[3], size_t n,
+                     float* w, unsigned char* general);
+};
+
+/// The kernels of the instruction set the noise kernels use.
+const CellKernels& cellKernels();
+/// Kernels of one instruction set; null when this build or CPU lacks it.
+const CellKernels* cellKernelsFor(const char* isa);
+
+namespace sse2 { extern const CellKernels kCellKernels; }
+namespace avx2 { extern const CellKernels kCellKernels; }
+namespace avx512 { extern const CellKernels kCellKernels; }
+
+}  // namespace texbake
