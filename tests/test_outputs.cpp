@@ -348,7 +348,8 @@ TEST_CASE("the 8-bit sRGB encode by thresholds gives the codes of the formula, a
         if (texbake::srgbEncode8(v) != texbake::srgbEncode8Exact(v)) FAIL_CHECK("differs at " << v);
         ++compared;
     }
-    int boundaries = 0;
+    int boundaries = 0, sharedBuckets = 0;
+    uint32_t lastBucket = ~0u;
     for (uint32_t b = 1; b < 0x3f800000u;) {  // walk the boundaries: the first float of each code
         float v;
         std::memcpy(&v, &b, 4);
@@ -368,9 +369,17 @@ TEST_CASE("the 8-bit sRGB encode by thresholds gives the codes of the formula, a
             CHECK(texbake::srgbEncode8(m) == texbake::srgbEncode8Exact(m));
         }
         ++boundaries;
+        // The encoder's buckets (2^14 floats from 2^-13 on, bake.cpp) hold at
+        // most one boundary each, so its one unconditional step suffices.
+        if (lo >= 0x39000000u) {
+            const uint32_t bucket = (lo - 0x39000000u) >> 14;
+            sharedBuckets += bucket == lastBucket;
+            lastBucket = bucket;
+        }
         b = lo;
     }
     CHECK(boundaries == 255);  // codes 1..255 each begin somewhere in (0, 1]
+    CHECK(sharedBuckets == 0);
     for (float v : {0.0f, -0.0f, -1.0f, 1.0f, 2.0f, 1e30f, INFINITY, -INFINITY, NAN})
         CHECK(texbake::srgbEncode8(v) == texbake::srgbEncode8Exact(v));
     CHECK(texbake::srgbEncode8Exact(1.0f) == 255);

@@ -74,6 +74,11 @@ struct Srgb8Table {
         uint32_t bits;
         std::memcpy(&bits, &v, 4);
         int code = base[(bits - kLow) >> kShift];
+        // A bucket spans at most one code boundary (its width is under a
+        // code's in linear everywhere): one step without a branch, which the
+        // values' noise would mispredict; the loop after it keeps the answer
+        // exact if a bucket ever held two.
+        code += t[code + 1] <= v;
         while (t[code + 1] <= v) ++code;
         return uint8_t(code);
     }
