@@ -466,7 +466,7 @@ TEST_CASE("closedform solid checkerboard: the cell's parity inside one cell, the
     CHECK(across > 300);
 }
 
-TEST_CASE("trapezoidOddFraction: the square wave's mean over a parallelogram footprint, against brute force") {
+TEST_CASE("trapezoidOddFraction: the square wave's mean over a parallelogram footprint, against brute force; stripeOddFraction equals it") {
     // Independent of the closed form: the mean of oddAt(x + a·ξ + b·η) over a
     // 1000 × 1000 midpoint grid of (ξ, η) in [−½, ½]² (10⁶ points). The grid
     // misplaces each edge by at most half a cell of the grid, so it is within
@@ -509,7 +509,27 @@ TEST_CASE("trapezoidOddFraction: the square wave's mean over a parallelogram foo
                 CHECK(std::isfinite(f));
                 CHECK(f >= 0);
                 CHECK(f <= 1);
+                CHECK(stripeOddFraction(x, a, b) == float(f));
             }
+    // stripeOddFraction (the stripes', rings' and wood's closed form): where
+    // the box [x − e, x + e] lies in one cell (equal floors at both ends, by
+    // std::floor) the cell's parity, elsewhere trapezoidOddFraction's float.
+    std::uniform_real_distribution<double> unit(0, 1);
+    int inside = 0;
+    for (int k = 0; k < 20000; ++k) {
+        double x = pos(rng);
+        if (k % 4 == 0) x = std::round(x);  // on an edge
+        if (k % 97 == 0) x = (k % 2 ? 1 : -1) * (0x1p30 - unit(rng));  // near the inline test's range
+        const double a = std::pow(10, -6 + 6 * unit(rng)) * (unit(rng) - 0.5), b = a * (unit(rng) - 0.5);
+        const double e = 0.5 * (std::abs(a) + std::abs(b));
+        const bool one = std::floor(x - e) == std::floor(x + e);
+        inside += one;
+        const float want = one ? float(std::fmod(std::abs(std::floor(x)), 2.0)) : float(trapezoidOddFraction(x, a, b));
+        INFO("x = " << x << ", a = " << a << ", b = " << b);
+        CHECK(stripeOddFraction(x, a, b) == want);
+    }
+    CHECK(inside > 5000);
+    CHECK(inside < 19000);
 }
 
 TEST_CASE("aamode none picks tex1 on even cells and tex2 on odd cells") {

@@ -144,6 +144,19 @@ double filteredOddFraction(double x, double w, int64_t period);
 /// and |b| convolved). Exact for that density, finite for every input.
 double trapezoidOddFraction(double x, double a, double b);
 
+/// trapezoidOddFraction's answer where the footprint's box [x − e, x + e],
+/// e = (|a| + |b|)/2, lies inside one cell: the pattern is constant over it,
+/// so the mean is the cell's parity, found inline (most footprints of a bake
+/// are inside one stripe); elsewhere trapezoidOddFraction itself.
+inline float stripeOddFraction(double x, double a, double b) {
+    const double e = 0.5 * (std::abs(a) + std::abs(b)), lo = x - e, hi = x + e;
+    if (std::abs(lo) < 0x1p30 && std::abs(hi) < 0x1p30) {  // so the conversions are defined
+        const int32_t i = int32_t(lo) - (double(int32_t(lo)) > lo), j = int32_t(hi) - (double(int32_t(hi)) > hi);
+        if (i == j) return float(i & 1);
+    }
+    return float(trapezoidOddFraction(x, a, b));
+}
+
 /// The odd-cell share along one axis of the footprint whose changes one pixel
 /// over are a and b: the trapezoid's exact mean, or with an odd `period` the
 /// box over the footprint's extent ½(|a| + |b|) each side (filteredOddFraction).

@@ -31,7 +31,7 @@ class Stripes final : public PatternNode {
         // Exact over the pixel's parallelogram: the trapezoid its two
         // derivatives along the coordinate make.
         Coordinate(ctx, *this, b,
-                   [&](size_t i, double c, double dx, double dy) { w[i] = float(trapezoidOddFraction(c, dx, dy)); });
+                   [&](size_t i, double c, double dx, double dy) { w[i] = stripeOddFraction(c, dx, dy); });
     }
 
   private:
@@ -96,8 +96,7 @@ class Rings final : public PatternNode {
                 };
                 // The coordinate's changes one pixel over in x and in y make a
                 // trapezoid over the parallelogram footprint.
-                w[i] = float(trapezoidOddFraction(r, along(tc->dpdx.x[i], tc->dpdx.y[i]),
-                                                  along(tc->dpdy.x[i], tc->dpdy.y[i])));
+                w[i] = stripeOddFraction(r, along(tc->dpdx.x[i], tc->dpdx.y[i]), along(tc->dpdy.x[i], tc->dpdy.y[i]));
             }
             return;
         }
@@ -125,7 +124,7 @@ class Rings final : public PatternNode {
             ringCoordinates(px, py, pz, kPts * m, c);
             for (size_t i = 0; i < m; ++i) {
                 const double ddx = std::abs(c[1 * m + i] - c[2 * m + i]), ddy = std::abs(c[3 * m + i] - c[4 * m + i]);
-                w[base + i] = float(trapezoidOddFraction(c[i], ddx, ddy));
+                w[base + i] = stripeOddFraction(c[i], ddx, ddy);
             }
         }
     }
