@@ -97,6 +97,8 @@ target_compile_options(texbake PRIVATE -ffp-contract=off)
 # same correctly rounded result), so they vectorise; Surface::at (scene.cpp)
 # shares their sin, cos and atan2 (src/core/trig.h), so the same flag there.
 set_source_files_properties(src/geometry/camera_sse2.cpp src/geometry/scene.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+# EWA's axes for a batch (mipmap.cpp) likewise: a loop of square roots.
+set_source_files_properties(src/image/mipmap.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
 set_source_files_properties(src/geometry/camera_avx2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-mavx2;-mfma;-mbmi2")
 set_source_files_properties(src/geometry/camera_avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-fno-math-errno;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")

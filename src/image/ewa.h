@@ -63,6 +63,7 @@ struct EwaResult {
 
 /// MipMap::ewaBatch's temporaries, kept from batch to batch by its caller.
 struct EwaScratch {
+    std::vector<EwaAxes> axes;
     std::vector<MipMap::EwaPlan> plans;
     std::vector<EwaJob> jobs;
     std::vector<EwaResult> results;

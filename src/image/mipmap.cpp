@@ -230,47 +230,69 @@ int MipMap::ewaLevel(int level, float s, float t, const float axis0[2], const fl
     return r.visited;
 }
 
+namespace {
+
+/// The singular vectors of the footprint's J = [(dsdx, dtdx) (dsdy, dtdy)],
+/// from the eigen-decomposition of M = J Jᵀ (pbrt takes the shorter of the
+/// two differentials as the minor axis, which over-blurs by levels when
+/// they are nearly parallel), scaled by kEwaFootprintScale, the minor axis
+/// widened to major / maxAniso. Branch-free (selects only), so ewaBatch's
+/// loop over a batch vectorises; the same operations as one lookup's.
+inline EwaAxes ewaAxes(float dsdx, float dtdx, float dsdy, float dtdy, float maxAniso) {
+    const double m00 = double(dsdx) * dsdx + double(dsdy) * dsdy;
+    const double m01 = double(dsdx) * dtdx + double(dsdy) * dtdy;
+    const double m11 = double(dtdx) * dtdx + double(dtdy) * dtdy;
+    const double tr = m00 + m11, diff = m00 - m11;
+    const double root = std::sqrt(diff * diff + 4 * m01 * m01);
+    const double l1 = 0.5 * (tr + root), l2 = std::max(0.0, 0.5 * (tr - root));
+    const double major = std::sqrt(l1) * kEwaFootprintScale;
+    double minor = std::sqrt(l2) * kEwaFootprintScale;
+    // Major axis direction: the eigenvector of l1, (m01, l1 − m00); when that
+    // vanishes (M diagonal) the larger diagonal entry's axis.
+    double ex = m01, ey = l1 - m00;
+    const bool diagonal = std::abs(ex) + std::abs(ey) < 1e-300 * (1 + l1);
+    ex = diagonal ? (m00 >= m11 ? 1 : 0) : ex;
+    ey = diagonal ? (m00 >= m11 ? 0 : 1) : ey;
+    const double big = std::max(std::abs(ex), std::abs(ey));  // scaled so the squares cannot under- or overflow
+    ex /= big;
+    ey /= big;
+    const double el = std::sqrt(ex * ex + ey * ey);
+    ex /= el;
+    ey /= el;
+    // Clamp the eccentricity: widen the minor axis to major / maxAnisotropy.
+    minor = minor * maxAniso < major ? major / maxAniso : minor;
+    return {major, minor, ex, ey};
+}
+
+/// ewaAxes of n lookups (a loop the compiler vectorises).
+void ewaAxesBatch(const float* __restrict dsdx, const float* __restrict dtdx, const float* __restrict dsdy,
+                  const float* __restrict dtdy, size_t n, float maxAniso, EwaAxes* __restrict out) {
+    for (size_t i = 0; i < n; ++i) out[i] = ewaAxes(dsdx[i], dtdx[i], dsdy[i], dtdy[i], maxAniso);
+}
+
+}  // namespace
+
 bool MipMap::ewaPlan(float s, float t, float dsdx, float dtdx, float dsdy, float dtdy, float maxAniso, Wrap wrap,
                      EwaPlan& plan, float* out) const {
+    return ewaPlanFrom(ewaAxes(dsdx, dtdx, dsdy, dtdy, maxAniso), s, t, dsdx, dtdx, dsdy, dtdy, wrap, plan, out);
+}
+
+bool MipMap::ewaPlanFrom(const EwaAxes& axes, float s, float t, float dsdx, float dtdx, float dsdy, float dtdy,
+                         Wrap wrap, EwaPlan& plan, float* out) const {
     const int top = levels() - 1;
     float d[4] = {dsdx, dtdx, dsdy, dtdy};
     for (float& v : d) {
         if (v != v) return bilinear(0, s, t, wrap, out), false;  // NaN: no footprint known, read the point
         if (std::isinf(v)) return bilinear(top, s, t, wrap, out), false;
     }
-    // The footprint's true axes: the singular vectors of J = [(dsdx, dtdx) (dsdy, dtdy)],
-    // from the eigen-decomposition of M = J Jᵀ. (pbrt takes the shorter of the
-    // two differentials as the minor axis, which over-blurs by levels when
-    // they are nearly parallel.)
-    double m00 = double(dsdx) * dsdx + double(dsdy) * dsdy;
-    double m01 = double(dsdx) * dtdx + double(dsdy) * dtdy;
-    double m11 = double(dtdx) * dtdx + double(dtdy) * dtdy;
-    double tr = m00 + m11, diff = m00 - m11;
-    double root = std::sqrt(diff * diff + 4 * m01 * m01);
-    double l1 = 0.5 * (tr + root), l2 = std::max(0.0, 0.5 * (tr - root));
-    double major = std::sqrt(l1) * kEwaFootprintScale, minor = std::sqrt(l2) * kEwaFootprintScale;
+    const double major = axes.major, minor = axes.minor, ex = axes.ex, ey = axes.ey;
     if (!(major > 0)) return bilinear(0, s, t, wrap, out), false;  // a point
-    // Major axis direction: the eigenvector of l1, (m01, l1 − m00); when that
-    // vanishes (M diagonal) the larger diagonal entry's axis.
-    double ex = m01, ey = l1 - m00;
-    if (std::abs(ex) + std::abs(ey) < 1e-300 * (1 + l1)) {
-        ex = m00 >= m11 ? 1 : 0;
-        ey = m00 >= m11 ? 0 : 1;
-    }
-    double big = std::max(std::abs(ex), std::abs(ey));  // scaled so the squares cannot under- or overflow
-    ex /= big;
-    ey /= big;
-    double el = std::sqrt(ex * ex + ey * ey);
-    ex /= el;
-    ey /= el;
-    // Clamp the eccentricity: widen the minor axis to major / maxAnisotropy.
-    if (minor * maxAniso < major) minor = major / maxAniso;
     // Level from the minor axis (in texels of level 0's larger side).
     int maxDim = std::max(levels_[0].width, levels_[0].height);
     double lod = std::log2(minor * maxDim);
     if (!(lod > 0)) lod = 0;
     if (lod >= top) return bilinear(top, s, t, wrap, out), false;  // beyond the pyramid: its top
-    plan.level = int(std::floor(lod));
+    plan.level = floorSmall(lod);  // 0 ≤ lod < top
     plan.f = float(lod - plan.level);
     for (int k = 0; k < 2; ++k) {
         const ImageLevel& l = levels_[plan.level + k];
@@ -308,8 +330,14 @@ void MipMap::ewaBatch(const float* s, const float* t, const float* dsdx, const f
     direct.resize(2 * n * 4);
     jobs.clear();
     planned.assign(n, 0);
+    // The axes of every lookup in one loop the compiler vectorises, then
+    // each lookup's checks and levels.
+    auto& axes = scratch.axes;
+    axes.resize(n);
+    ewaAxesBatch(dsdx, dtdx, dsdy, dtdy, n, maxAniso, axes.data());
     for (size_t i = 0; i < n; ++i)
-        planned[i] = ewaPlan(s[i], t[i], dsdx[i], dtdx[i], dsdy[i], dtdy[i], maxAniso, wrap, plans[i], &out[i * nc]);
+        planned[i] = ewaPlanFrom(axes[i], s[i], t[i], dsdx[i], dtdx[i], dsdy[i], dtdy[i], wrap, plans[i],
+                                 &out[i * nc]);
     // The finer level's jobs first, then the coarser: jobs that run side by
     // side in the vector lanes are then of about the same size.
     for (int k = 0; k < 2; ++k)

@@ -21,6 +21,13 @@ struct ImageLevel {
     std::vector<float> texels;  ///< row-major from the top row, channels interleaved
 };
 
+/// An EWA footprint's ellipse before levels: its semi-axes' lengths and the
+/// major axis's unit direction (meaningless where a differential is not
+/// finite or the footprint is a point; MipMap's plan checks those).
+struct EwaAxes {
+    double major, minor, ex, ey;
+};
+
 class MipMap {
   public:
     /// Builds the pyramid from level 0 (`channels` interleaved floats). Each
@@ -75,6 +82,9 @@ class MipMap {
     /// The footprint's axes and levels; false when `out` got the answer directly.
     bool ewaPlan(float s, float t, float dsdx, float dtdx, float dsdy, float dtdy, float maxAniso, Wrap wrap,
                  EwaPlan& plan, float* out) const;
+    /// ewaPlan given the axes ewaAxes() computed from the same differentials.
+    bool ewaPlanFrom(const EwaAxes& axes, float s, float t, float dsdx, float dtdx, float dsdy, float dtdy,
+                     Wrap wrap, EwaPlan& plan, float* out) const;
     /// One level's ellipse as a job; false when it cannot be one (then read bilinearly).
     bool ewaJob(int level, float s, float t, const float axis0[2], const float axis1[2], Wrap wrap,
                 EwaJob& job) const;
