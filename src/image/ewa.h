@@ -64,6 +64,7 @@ struct EwaResult {
 /// MipMap::ewaBatch's temporaries, kept from batch to batch by its caller.
 struct EwaScratch {
     std::vector<EwaAxes> axes;
+    std::vector<EwaEllipse> ellipses;  ///< per level k and lookup i at k·n + i
     std::vector<MipMap::EwaPlan> plans;
     std::vector<EwaJob> jobs;
     std::vector<EwaResult> results;

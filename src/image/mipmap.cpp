@@ -161,8 +161,33 @@ void MipMap::trilinear(float s, float t, float width, Wrap wrap, float* out) con
     for (int k = 0; k < channels_; ++k) out[k] = lerp(f, a[k], b[k]);
 }
 
+namespace {
+
+/// pbrt's implicit ellipse A x² + B x y + C y² = F from one level's two axes
+/// (texels), with a one-texel blur (+1) so it always covers a texel, scaled
+/// to F = 1; and its vertical extent (per row the job solves for the
+/// horizontal span, so only texels inside are visited). Straight-line code,
+/// so ewaBatch's loop over a batch vectorises.
+inline EwaEllipse ewaEllipse(const float axis0[2], const float axis1[2]) {
+    double A = double(axis0[1]) * axis0[1] + double(axis1[1]) * axis1[1] + 1;
+    double B = -2 * (double(axis0[0]) * axis0[1] + double(axis1[0]) * axis1[1]);
+    double C = double(axis0[0]) * axis0[0] + double(axis1[0]) * axis1[0] + 1;
+    const double invF = 1 / (A * C - B * B * 0.25);
+    A *= invF;
+    B *= invF;
+    C *= invF;
+    const double det = 4 * A * C - B * B;
+    return {A, B, C, 0.5 / A, std::sqrt(4 * A / det)};
+}
+
+}  // namespace
+
 bool MipMap::ewaJob(int level, float s, float t, const float axis0[2], const float axis1[2], Wrap wrap,
                     EwaJob& job) const {
+    return ewaJobFrom(ewaEllipse(axis0, axis1), level, s, t, wrap, job);
+}
+
+bool MipMap::ewaJobFrom(const EwaEllipse& e, int level, float s, float t, Wrap wrap, EwaJob& job) const {
     const ImageLevel& l = levels_[level];
     double x, y;
     toTexel(l, s, t, x, y);
@@ -180,19 +205,7 @@ bool MipMap::ewaJob(int level, float s, float t, const float axis0[2], const flo
     };
     x = nearImage(x, l.width) - 0.5;
     y = nearImage(y, l.height) - 0.5;
-    // pbrt's implicit ellipse A x² + B x y + C y² = F from the two axes, with
-    // a one-texel blur (+1) so it always covers a texel.
-    double A = double(axis0[1]) * axis0[1] + double(axis1[1]) * axis1[1] + 1;
-    double B = -2 * (double(axis0[0]) * axis0[1] + double(axis1[0]) * axis1[1]);
-    double C = double(axis0[0]) * axis0[0] + double(axis1[0]) * axis1[0] + 1;
-    double invF = 1 / (A * C - B * B * 0.25);
-    A *= invF;
-    B *= invF;
-    C *= invF;
-    // The ellipse's vertical extent; per row the job solves for the
-    // horizontal span, so only texels inside are visited.
-    double det = 4 * A * C - B * B;
-    double tHalf = std::sqrt(4 * A / det);
+    const double A = e.A, B = e.B, C = e.C, tHalf = e.tHalf;
     if (!(tHalf < 1e5)) return false;  // never for finite axes (A, C ≥ 1 before scaling); a guard for the int casts
     job.texels = l.texels.data();
     job.w = l.width;
@@ -204,11 +217,16 @@ bool MipMap::ewaJob(int level, float s, float t, const float axis0[2], const flo
     job.A = A;
     job.B = B;
     job.C = C;
-    job.inv2A = 0.5 / A;
+    job.inv2A = e.inv2A;
     job.t0 = ceilSmall(y - tHalf);
     job.t1 = floorSmall(y + tHalf);
     texel(level, floorToInt(x + 0.5, l.width), floorToInt(y + 0.5, l.height), wrap, job.ref);
     return true;
+}
+
+void MipMap::ewaEllipseBatch(const EwaPlan* __restrict plans, size_t n, EwaEllipse* __restrict out) {
+    for (int k = 0; k < 2; ++k)
+        for (size_t i = 0; i < n; ++i) out[k * n + i] = ewaEllipse(plans[i].axis0[k], plans[i].axis1[k]);
 }
 
 void MipMap::ewaFinish(int level, float s, float t, Wrap wrap, const EwaJob& job, const EwaResult& r,
@@ -325,7 +343,7 @@ void MipMap::ewaBatch(const float* s, const float* t, const float* dsdx, const f
     auto& jobOf = scratch.jobOf;  // per lookup and level: index into jobs, −1 = done directly
     auto& direct = scratch.direct;
     auto& planned = scratch.planned;
-    plans.resize(n);
+    plans.assign(n, EwaPlan{});
     jobOf.assign(2 * n, -1);
     direct.resize(2 * n * 4);
     jobs.clear();
@@ -338,6 +356,11 @@ void MipMap::ewaBatch(const float* s, const float* t, const float* dsdx, const f
     for (size_t i = 0; i < n; ++i)
         planned[i] = ewaPlanFrom(axes[i], s[i], t[i], dsdx[i], dtdx[i], dsdy[i], dtdy[i], wrap, plans[i],
                                  &out[i * nc]);
+    // Both levels' ellipses of every lookup in one loop (vectorised; the
+    // lookups without a plan have zero axes, their ellipses unused).
+    auto& ellipses = scratch.ellipses;
+    ellipses.resize(2 * n);
+    ewaEllipseBatch(plans.data(), n, ellipses.data());
     // The finer level's jobs first, then the coarser: jobs that run side by
     // side in the vector lanes are then of about the same size.
     for (int k = 0; k < 2; ++k)
@@ -345,7 +368,7 @@ void MipMap::ewaBatch(const float* s, const float* t, const float* dsdx, const f
             if (!planned[i]) continue;
             EwaJob job;
             int level = plans[i].level + k;
-            if (ewaJob(level, s[i], t[i], plans[i].axis0[k], plans[i].axis1[k], wrap, job)) {
+            if (ewaJobFrom(ellipses[k * n + i], level, s[i], t[i], wrap, job)) {
                 jobOf[2 * i + k] = int(jobs.size());
                 jobs.push_back(job);
             } else {

@@ -28,6 +28,12 @@ struct EwaAxes {
     double major, minor, ex, ey;
 };
 
+/// One level's EWA ellipse A x² + B x y + C y² < 1 (texels), 1/(2A), and its
+/// half-height.
+struct EwaEllipse {
+    double A, B, C, inv2A, tHalf;
+};
+
 class MipMap {
   public:
     /// Builds the pyramid from level 0 (`channels` interleaved floats). Each
@@ -77,7 +83,7 @@ class MipMap {
     struct EwaPlan {
         int level = 0;
         float f = 0;  ///< weight of level + 1
-        float axis0[2][2], axis1[2][2];
+        float axis0[2][2] = {}, axis1[2][2] = {};
     };
     /// The footprint's axes and levels; false when `out` got the answer directly.
     bool ewaPlan(float s, float t, float dsdx, float dtdx, float dsdy, float dtdy, float maxAniso, Wrap wrap,
@@ -88,6 +94,10 @@ class MipMap {
     /// One level's ellipse as a job; false when it cannot be one (then read bilinearly).
     bool ewaJob(int level, float s, float t, const float axis0[2], const float axis1[2], Wrap wrap,
                 EwaJob& job) const;
+    /// Both levels' ellipses of n plans: out[k·n + i] for level k of plan i.
+    static void ewaEllipseBatch(const EwaPlan* plans, size_t n, EwaEllipse* out);
+    /// ewaJob given the ellipse ewaEllipse() computed from the same axes.
+    bool ewaJobFrom(const EwaEllipse& e, int level, float s, float t, Wrap wrap, EwaJob& job) const;
     void ewaFinish(int level, float s, float t, Wrap wrap, const EwaJob& job, const struct EwaResult& r,
                    float* out) const;
 
