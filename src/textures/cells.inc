@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "textures/cell_span.h"
 #include "textures/cells.h"
 
 namespace texbake {
@@ -18,29 +19,12 @@ namespace {
 // is constant over the footprint's box, so the exact mean is the cell's
 // parity, and only the rest need the general code.
 
-/// One axis of a footprint's box: the coordinate ± (|∂/∂x| + |∂/∂y|)/2.
-struct Span {
-    double lo, hi;
-};
-inline Span spanOf(double x, float dx, float dy) {
-    const double e = 0.5 * (std::abs(double(dx)) + std::abs(double(dy)));
-    return {x - e, x + e};
-}
-/// Within ±2³⁰, so the conversions below are defined (NaN fails too).
-inline bool inRange(Span a) { return std::abs(a.lo) < 0x1p30 && std::abs(a.hi) < 0x1p30; }
-/// ⌊x⌋ where `ok`, 0 elsewhere (without converting an out-of-range value).
-inline int32_t floorIf(double x, bool ok) {
-    const double y = ok ? x : 0;
-    const int32_t k = int32_t(y);
-    return k - int32_t(double(k) > y);
-}
-
 void inside2D(const float* __restrict s, const float* __restrict t, const float* __restrict dsdx,
               const float* __restrict dsdy, const float* __restrict dtdx, const float* __restrict dtdy, size_t n,
               float* __restrict w, unsigned char* __restrict general) {
     for (size_t i = 0; i < n; ++i) {
-        const Span a = spanOf(s[i], dsdx[i], dsdy[i]), c = spanOf(t[i], dtdx[i], dtdy[i]);
-        const bool ok = inRange(a) && inRange(c);
+        const CellSpan a = cellSpan(s[i], dsdx[i], dsdy[i]), c = cellSpan(t[i], dtdx[i], dtdy[i]);
+        const bool ok = inCellRange(a) && inCellRange(c);
         const int32_t a0 = floorIf(a.lo, ok), a1 = floorIf(a.hi, ok), c0 = floorIf(c.lo, ok), c1 = floorIf(c.hi, ok);
         general[i] = !ok || ((a0 ^ a1) | (c0 ^ c1)) != 0;
         w[i] = float((a0 ^ c0) & 1);
@@ -57,8 +41,9 @@ void inside3D(const double* const p[3], const float* const dpdx[3], const float*
     // (the cost model declines this loop; vectorised it measured faster)
 #pragma clang loop vectorize(enable)
     for (size_t i = 0; i < n; ++i) {
-        const Span a = spanOf(x[i], xx[i], yx[i]), b = spanOf(y[i], xy[i], yy[i]), c = spanOf(z[i], xz[i], yz[i]);
-        const bool ok = inRange(a) && inRange(b) && inRange(c);
+        const CellSpan a = cellSpan(x[i], xx[i], yx[i]), b = cellSpan(y[i], xy[i], yy[i]);
+        const CellSpan c = cellSpan(z[i], xz[i], yz[i]);
+        const bool ok = inCellRange(a) && inCellRange(b) && inCellRange(c);
         const int32_t a0 = floorIf(a.lo, ok), a1 = floorIf(a.hi, ok), b0 = floorIf(b.lo, ok), b1 = floorIf(b.hi, ok);
         const int32_t c0 = floorIf(c.lo, ok), c1 = floorIf(c.hi, ok);
         flag[i] = !ok || ((a0 ^ a1) | (b0 ^ b1) | (c0 ^ c1)) != 0;

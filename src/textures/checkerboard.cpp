@@ -14,6 +14,22 @@ namespace texbake {
 
 namespace {
 
+/// A checkerboard's closed form over n samples: `first(base, m, w, general)`
+/// (the per-ISA pass of cells.h) writes the cell's parity, exact where a
+/// footprint lies inside one cell, and flags the rest, which `general(i)`
+/// answers; in runs of 64.
+template <typename First, typename General>
+void insideCellFirst(size_t n, float* w, First first, General general) {
+    constexpr size_t kRun = 64;
+    for (size_t base = 0; base < n; base += kRun) {
+        const size_t m = std::min(kRun, n - base);
+        unsigned char flagged[kRun];
+        first(base, m, w + base, flagged);
+        for (size_t j = 0; j < m; ++j)
+            if (flagged[j]) w[base + j] = general(base + j);
+    }
+}
+
 /// tex1 where ⌊s⌋ + ⌊t⌋ is even, tex2 where it is odd.
 class Checkerboard2D final : public PatternNode {
   public:
@@ -38,17 +54,14 @@ class Checkerboard2D final : public PatternNode {
             for (size_t i = 0; i < b.n; ++i) w[i] = generalWeight(*tc, i, true);
             return;
         }
-        constexpr size_t kChunk = 64;
-        for (size_t base = 0; base < b.n; base += kChunk) {
-            const size_t m = std::min(kChunk, b.n - base);
-            unsigned char general[kChunk];
-            // Footprints inside one cell: the cell's parity, exactly (cells.h).
-            cellKernels().inside2D(tc->s.data() + base, tc->t.data() + base, tc->dsdx.data() + base,
-                                   tc->dsdy.data() + base, tc->dtdx.data() + base, tc->dtdy.data() + base, m,
-                                   w + base, general);
-            for (size_t j = 0; j < m; ++j)
-                if (general[j]) w[base + j] = generalWeight(*tc, base + j, false);
-        }
+        insideCellFirst(
+            b.n, w,
+            [&](size_t base, size_t m, float* out, unsigned char* general) {
+                cellKernels().inside2D(tc->s.data() + base, tc->t.data() + base, tc->dsdx.data() + base,
+                                       tc->dsdy.data() + base, tc->dtdx.data() + base, tc->dtdy.data() + base, m,
+                                       out, general);
+            },
+            [&](size_t i) { return generalWeight(*tc, i, false); });
     }
 
   private:
@@ -103,17 +116,17 @@ class Checkerboard3D final : public PatternNode {
             for (size_t i = 0; i < b.n; ++i) w[i] = generalWeight(*tc, i);
             return;
         }
-        constexpr size_t kChunk = 64;
-        for (size_t base = 0; base < b.n; base += kChunk) {
-            const size_t m = std::min(kChunk, b.n - base);
-            unsigned char general[kChunk];
-            const double* const pos[3] = {tc->p.x.data() + base, tc->p.y.data() + base, tc->p.z.data() + base};
-            const float* const dx[3] = {tc->dpdx.x.data() + base, tc->dpdx.y.data() + base, tc->dpdx.z.data() + base};
-            const float* const dy[3] = {tc->dpdy.x.data() + base, tc->dpdy.y.data() + base, tc->dpdy.z.data() + base};
-            cellKernels().inside3D(pos, dx, dy, m, w + base, general);  // as in 2D
-            for (size_t j = 0; j < m; ++j)
-                if (general[j]) w[base + j] = generalWeight(*tc, base + j);
-        }
+        insideCellFirst(
+            b.n, w,
+            [&](size_t base, size_t m, float* out, unsigned char* general) {
+                const double* const pos[3] = {tc->p.x.data() + base, tc->p.y.data() + base, tc->p.z.data() + base};
+                const float* const dx[3] = {tc->dpdx.x.data() + base, tc->dpdx.y.data() + base,
+                                            tc->dpdx.z.data() + base};
+                const float* const dy[3] = {tc->dpdy.x.data() + base, tc->dpdy.y.data() + base,
+                                            tc->dpdy.z.data() + base};
+                cellKernels().inside3D(pos, dx, dy, m, out, general);
+            },
+            [&](size_t i) { return generalWeight(*tc, i); });
     }
 
   private:

@@ -12,6 +12,7 @@
 
 #include "graph/builder.h"
 #include "core/program.h"
+#include "textures/cell_span.h"  // stripeOddFraction
 #include "textures/gaussian.h"  // gaussianExp
 #include "textures/shared_params.h"
 
@@ -148,14 +149,16 @@ double trapezoidOddFraction(double x, double a, double b);
 /// e = (|a| + |b|)/2, lies inside one cell: the pattern is constant over it,
 /// so the mean is the cell's parity, found inline (most footprints of a bake
 /// are inside one stripe); elsewhere trapezoidOddFraction itself.
+namespace {  // internal linkage, as the cell_span.h helpers it calls
 inline float stripeOddFraction(double x, double a, double b) {
-    const double e = 0.5 * (std::abs(a) + std::abs(b)), lo = x - e, hi = x + e;
-    if (std::abs(lo) < 0x1p30 && std::abs(hi) < 0x1p30) {  // so the conversions are defined
-        const int32_t i = int32_t(lo) - (double(int32_t(lo)) > lo), j = int32_t(hi) - (double(int32_t(hi)) > hi);
+    const CellSpan span = cellSpan(x, a, b);
+    if (inCellRange(span)) {
+        const int32_t i = floorIf(span.lo, true), j = floorIf(span.hi, true);
         if (i == j) return float(i & 1);
     }
     return float(trapezoidOddFraction(x, a, b));
 }
+}  // namespace
 
 /// The odd-cell share along one axis of the footprint whose changes one pixel
 /// over are a and b: the trapezoid's exact mean, or with an odd `period` the

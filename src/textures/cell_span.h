@@ -1,0 +1,32 @@
+#pragma once
+// Whether a footprint's box lies inside one cell of the unit grid, per axis:
+// shared by the checkerboards' per-ISA first pass (cells.inc) and the
+// stripes' inline test (pattern.h). Internal linkage, so a per-ISA object's
+// copy is never linked in place of the baseline's (tests/check_isa_objects.sh).
+
+#include <cmath>
+#include <cstdint>
+
+namespace texbake {
+namespace {
+
+/// One axis of a footprint's box: the coordinate ± (|∂/∂x| + |∂/∂y|)/2, in
+/// double as the general code computes it.
+struct CellSpan {
+    double lo, hi;
+};
+inline CellSpan cellSpan(double x, double dx, double dy) {
+    const double e = 0.5 * (std::abs(dx) + std::abs(dy));
+    return {x - e, x + e};
+}
+/// Within ±2³⁰, so the conversions below are defined (NaN fails too).
+inline bool inCellRange(CellSpan a) { return std::abs(a.lo) < 0x1p30 && std::abs(a.hi) < 0x1p30; }
+/// ⌊x⌋ where `ok`, 0 elsewhere (without converting an out-of-range value).
+inline int32_t floorIf(double x, bool ok) {
+    const double y = ok ? x : 0;
+    const int32_t k = int32_t(y);
+    return k - int32_t(double(k) > y);
+}
+
+}  // namespace
+}  // namespace texbake
