@@ -43,6 +43,7 @@ struct Srgb8Table {
     static constexpr int kShift = 14;
     float t[257];
     uint8_t base[(kOne - kLow) >> kShift];
+    float next[(kOne - kLow) >> kShift];  ///< t[base[b] + 1]: read beside base, not after it
 
     Srgb8Table() {
         t[0] = 0;
@@ -61,6 +62,7 @@ struct Srgb8Table {
             const float v = floatOf(kLow + (b << kShift));
             while (t[code + 1] <= v) ++code;
             base[b] = uint8_t(code);
+            next[b] = t[code + 1];
         }
     }
     static float floatOf(uint32_t bits) {
@@ -73,12 +75,12 @@ struct Srgb8Table {
         if (!(v < 1.0f)) return 255;          // t[255] < 1, +inf
         uint32_t bits;
         std::memcpy(&bits, &v, 4);
-        int code = base[(bits - kLow) >> kShift];
+        const uint32_t b = (bits - kLow) >> kShift;
         // A bucket spans at most one code boundary (its width is under a
         // code's in linear everywhere): one step without a branch, which the
         // values' noise would mispredict; the loop after it keeps the answer
         // exact if a bucket ever held two.
-        code += t[code + 1] <= v;
+        int code = base[b] + (next[b] <= v);
         while (t[code + 1] <= v) ++code;
         return uint8_t(code);
     }
