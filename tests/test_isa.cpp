@@ -10,9 +10,11 @@
 #include <string>
 #include <type_traits>
 
+#include "bake/encode.h"
 #include "core/random.h"
 #include "core/sample_batch.h"
 #include "noise/kernels.h"
+#include "texbake/bake.h"
 #include "textures/cells.h"
 #include "textures/subsample.h"
 
@@ -399,4 +401,56 @@ TEST_CASE("the checkerboards' inside-one-cell loops agree with floor on every in
         ++compared;
     }
     CHECK(compared >= 1);
+}
+
+TEST_CASE("the 8-bit sRGB encode loops give srgbEncode8Exact's codes on every instruction set") {
+    // Expected: srgbEncode8Exact (the formula, rounded), independent of the
+    // table the loops read. Values: every 997th bit pattern of [0, 2], the
+    // two floats each side of every code's first float, negatives,
+    // subnormals, NaN and infinities, and the background where hit is 0.
+    std::vector<float> x;
+    for (uint32_t b = 0; b <= 0x40000000u; b += 997) {
+        float v;
+        std::memcpy(&v, &b, 4);
+        x.push_back(v);
+    }
+    for (uint32_t b = 1; b < 0x3f800000u;) {  // each code's first float, by bisection on the formula
+        float v;
+        std::memcpy(&v, &b, 4);
+        const int code = srgbEncode8Exact(v);
+        if (code == 255) break;
+        uint32_t lo = b, hi = 0x3f800001u;
+        while (lo < hi) {
+            const uint32_t mid = lo + (hi - lo) / 2;
+            float m;
+            std::memcpy(&m, &mid, 4);
+            if (srgbEncode8Exact(m) > code) hi = mid;
+            else lo = mid + 1;
+        }
+        for (uint32_t d = lo - 2; d <= lo + 2; ++d) {
+            float m;
+            std::memcpy(&m, &d, 4);
+            x.push_back(m);
+        }
+        b = lo;
+    }
+    for (float v : {-0.0f, -1.0f, -1e30f, 1e-40f, 1e-30f, 1.0f, 0.99999994f, 3.0f, INFINITY, -INFINITY, NAN})
+        x.push_back(v);
+    std::vector<uint8_t> hit(x.size());
+    for (size_t i = 0; i < x.size(); ++i) hit[i] = i % 13 != 0;
+    const float bg = 0.25f;
+    int compared = 0;
+    for (const char* isa : {"sse2", "avx2", "avx512"}) {
+        const EncodeKernels* k = encodeKernelsFor(isa);
+        if (!k) continue;
+        INFO(isa);
+        std::vector<uint8_t> codes(x.size());
+        k->srgb8(x.data(), bg, hit.data(), x.size(), srgb8Buckets(), codes.data());
+        size_t wrong = 0;
+        for (size_t i = 0; i < x.size(); ++i) wrong += codes[i] != srgbEncode8Exact(hit[i] ? x[i] : bg);
+        CHECK(wrong == 0);
+        ++compared;
+    }
+    CHECK(compared >= 1);
+    MESSAGE(x.size() << " values on " << compared << " instruction sets");
 }

@@ -14,7 +14,9 @@
 #include "texbake/error.h"
 #include "core/coverage.h"
 #include "core/random.h"
+#include "bake/encode.h"
 #include "io/formats.h"
+#include "noise/kernels.h"
 
 namespace texbake {
 
@@ -38,12 +40,16 @@ using io::dtypeBytes;
 /// float; a bucket holds at most a threshold or so (at most ~0.11 codes per
 /// bucket, near 1), and encode steps over any it holds.
 struct Srgb8Table {
-    static constexpr uint32_t kLow = 0x39000000u;  // 2^-13: every code below is 0 (t[1] ≈ 1.5e-4)
+    static constexpr uint32_t kLow = Srgb8Buckets::kLow;  // 2^-13: every code below is 0 (t[1] ≈ 1.5e-4)
     static constexpr uint32_t kOne = 0x3f800000u;  // 1.0f: code 255 from here on
-    static constexpr int kShift = 14;
+    static constexpr int kShift = Srgb8Buckets::kShift;
+    static constexpr uint32_t kBuckets = (kOne - kLow) >> kShift;
     float t[257];
-    uint8_t base[(kOne - kLow) >> kShift];
-    float next[(kOne - kLow) >> kShift];  ///< t[base[b] + 1]: read beside base, not after it
+    uint8_t base[kBuckets];
+    float next[kBuckets];     ///< t[base[b] + 1]: read beside base, not after it
+    uint32_t base32[kBuckets];  ///< base widened, for the encode loops' gathers
+    bool oneStep = true;        ///< no bucket holds two thresholds (so the loops need no search)
+    Srgb8Buckets buckets{base32, next};
 
     Srgb8Table() {
         t[0] = 0;
@@ -62,8 +68,13 @@ struct Srgb8Table {
             const float v = floatOf(kLow + (b << kShift));
             while (t[code + 1] <= v) ++code;
             base[b] = uint8_t(code);
+            base32[b] = uint32_t(code);
             next[b] = t[code + 1];
         }
+        // The encode loops take one step from a bucket's code: true if the
+        // code two above each bucket's starts after the bucket's last float.
+        for (uint32_t b = 0; b < kBuckets; ++b)
+            oneStep = oneStep && !(t[std::min(base[b] + 2, 256)] <= floatOf(kLow + (b << kShift) + ((1u << kShift) - 1)));
     }
     static float floatOf(uint32_t bits) {
         float v;
@@ -135,6 +146,18 @@ struct Gathered {
 template <DType D, bool SRGB, bool HALF>
 void encodeChannel(const float* x, float bg, const uint8_t* hit, size_t n, uint8_t* dst, size_t stride,
                    const Srgb8Table& srgb8) {
+    if constexpr (D == DType::UInt8 && SRGB && !HALF) {
+        if (srgb8.oneStep) {  // the per-ISA loop (bake/encode.h), then the codes to their places
+            constexpr size_t kRun = 64;
+            uint8_t codes[kRun];
+            for (size_t i0 = 0; i0 < n; i0 += kRun) {
+                const size_t m = std::min(kRun, n - i0);
+                encodeKernels().srgb8(x + i0, bg, hit + i0, m, srgb8.buckets, codes);
+                for (size_t j = 0; j < m; ++j) dst[(i0 + j) * stride] = codes[j];
+            }
+            return;
+        }
+    }
     for (size_t i = 0; i < n; ++i, dst += stride) {
         const float v = hit[i] ? x[i] : bg;
         if constexpr (HALF)  // the value the file's half channel will hold
@@ -281,6 +304,17 @@ uint8_t srgbEncode8Exact(float v) {
 }
 
 uint8_t srgbEncode8(float v) { return srgb8Table().encode(v); }
+
+const Srgb8Buckets& srgb8Buckets() { return srgb8Table().buckets; }
+
+const EncodeKernels* encodeKernelsFor(const char* isa) {
+    return kernelsFor(isa, sse2::kEncodeKernels, avx2::kEncodeKernels, avx512::kEncodeKernels);
+}
+
+const EncodeKernels& encodeKernels() {
+    static const EncodeKernels* k = encodeKernelsFor(noiseKernels().isa);
+    return *k;
+}
 
 float srgbDecode(float x) {
     if (x <= 0.04045f) return x / 12.92f;

@@ -1,0 +1,40 @@
+#pragma once
+// The 8-bit sRGB encode of a run of values (bake.cpp's table, see
+// Srgb8Table there), built once per instruction set (src/bake/encode.inc)
+// and chosen with the noise kernels: on AVX2 and AVX-512 its table lookups
+// are gathers. The same comparisons on every build, so the same codes.
+
+#include <cstddef>
+#include <cstdint>
+
+namespace texbake {
+
+/// What the loop reads of the table: for bucket b (the floats of [2^-13, 1)
+/// in runs of 2^14 bit patterns), the code at its first float and the next
+/// code's threshold, with at most one threshold inside any bucket.
+struct Srgb8Buckets {
+    static constexpr uint32_t kLow = 0x39000000u;  ///< 2^-13: every code below is 0
+    static constexpr int kShift = 14;
+    const uint32_t* code;  ///< the code at bucket b's first float
+    const float* next;     ///< the threshold of code[b] + 1
+};
+
+struct EncodeKernels {
+    const char* isa;
+    /// codes[i] = the 8-bit sRGB code of (hit[i] ? x[i] : bg), i < n.
+    void (*srgb8)(const float* x, float bg, const uint8_t* hit, size_t n, const Srgb8Buckets& table,
+                  uint8_t* codes);
+};
+
+/// The kernels of the instruction set the noise kernels use.
+const EncodeKernels& encodeKernels();
+/// Kernels of one instruction set; null when this build or CPU lacks it.
+const EncodeKernels* encodeKernelsFor(const char* isa);
+/// bake.cpp's table as the loops read it.
+const Srgb8Buckets& srgb8Buckets();
+
+namespace sse2 { extern const EncodeKernels kEncodeKernels; }
+namespace avx2 { extern const EncodeKernels kEncodeKernels; }
+namespace avx512 { extern const EncodeKernels kEncodeKernels; }
+
+}  // namespace texbake
