@@ -12,7 +12,9 @@
 
 #include "bake/encode.h"
 #include "core/random.h"
+#include "core/finite.h"
 #include "core/sample_batch.h"
+#include "mappings/affine.h"
 #include "noise/kernels.h"
 #include "texbake/bake.h"
 #include "textures/cells.h"
@@ -453,4 +455,44 @@ TEST_CASE("the 8-bit sRGB encode loops give srgbEncode8Exact's codes on every in
     }
     CHECK(compared >= 1);
     MESSAGE(x.size() << " values on " << compared << " instruction sets");
+}
+
+TEST_CASE("the solid mapping's transform loops give Transform's bits on every instruction set") {
+    // Expected: Transform::applyPoint / applyVector (and finiteOr0 for the
+    // differentials), element by element, with a rotated, scaled and
+    // translated matrix; points from 1e-300 to 1e300 (products overflow to
+    // ±inf, which the differentials turn into 0), NaN, negative zeros.
+    const Transform m = Transform::translate({0.25, -3, 7}) * Transform::rotate(30, {1, 1, 0.5}) *
+                        Transform::scale({3, 0.5, 1e-3});
+    std::mt19937_64 rng(9);
+    std::uniform_real_distribution<double> unit(-1, 1), expo(-300, 300);
+    const size_t n = 1031;
+    std::vector<double> x(n), y(n), z(n);
+    std::vector<float> dx(n), dy(n), dz(n);
+    for (size_t i = 0; i < n; ++i) {
+        const double s = i % 5 == 0 ? std::pow(10.0, expo(rng)) : 10;
+        x[i] = unit(rng) * s, y[i] = unit(rng) * s, z[i] = unit(rng) * s;
+        dx[i] = float(unit(rng) * (i % 7 == 0 ? 3e38 : 1)), dy[i] = float(unit(rng)), dz[i] = float(unit(rng));
+    }
+    x[3] = NAN, y[4] = -0.0, z[5] = INFINITY, dx[6] = NAN, dy[7] = -0.0f;
+    int compared = 0;
+    for (const char* isa : {"sse2", "avx2", "avx512"}) {
+        const AffineKernels* k = affineKernelsFor(isa);
+        if (!k) continue;
+        INFO(isa);
+        std::vector<double> qx(n), qy(n), qz(n);
+        std::vector<float> ox(n), oy(n), oz(n);
+        k->points(m.m.data(), x.data(), y.data(), z.data(), n, qx.data(), qy.data(), qz.data());
+        k->vectors(m.m.data(), dx.data(), dy.data(), dz.data(), n, ox.data(), oy.data(), oz.data());
+        size_t wrong = 0;
+        auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+        for (size_t i = 0; i < n; ++i) {
+            const Vec3 q = m.applyPoint({x[i], y[i], z[i]}), v = m.applyVector({dx[i], dy[i], dz[i]});
+            wrong += !same(q.x, qx[i]) || !same(q.y, qy[i]) || !same(q.z, qz[i]);
+            wrong += !same(finiteOr0(v.x), ox[i]) || !same(finiteOr0(v.y), oy[i]) || !same(finiteOr0(v.z), oz[i]);
+        }
+        CHECK(wrong == 0);
+        ++compared;
+    }
+    CHECK(compared >= 1);
 }

@@ -7,7 +7,9 @@
 
 #include "core/finite.h"
 #include "graph/builder.h"
+#include "mappings/affine.h"
 #include "mappings/mapping.h"
+#include "noise/kernels.h"
 
 namespace texbake {
 
@@ -171,31 +173,16 @@ class SolidMapping final : public Mapping {
     const Transform* affine3D() const override { return &textureFromSurface_; }
     void map3D(const SampleBatch& b, TexCoord3D& tc) const override {
         tc.resize(b.n);
-        // applyTransform, one array at a time (a local copy of the matrix and
-        // restrict pointers: nothing aliases, so the loops vectorise).
-        const Transform m = textureFromSurface_;
-        const size_t n = b.n;
-        const double *__restrict x = b.p.x.data(), *__restrict y = b.p.y.data(), *__restrict z = b.p.z.data();
-        double *__restrict qx = tc.p.x.data(), *__restrict qy = tc.p.y.data(), *__restrict qz = tc.p.z.data();
-        // Points stay double: far from the origin the lattice split needs it.
-        for (size_t i = 0; i < n; ++i) {
-            Vec3 q = m.applyPoint({x[i], y[i], z[i]});
-            qx[i] = q.x;
-            qy[i] = q.y;
-            qz[i] = q.z;
-        }
-        auto vectors = [&](const Vec3Array<float>& d, Vec3Array<float>& out) {
-            const float *__restrict dx = d.x.data(), *__restrict dy = d.y.data(), *__restrict dz = d.z.data();
-            float *__restrict ox = out.x.data(), *__restrict oy = out.y.data(), *__restrict oz = out.z.data();
-            for (size_t i = 0; i < n; ++i) {
-                Vec3 v = m.applyVector({dx[i], dy[i], dz[i]});
-                ox[i] = finiteOr0(v.x);
-                oy[i] = finiteOr0(v.y);
-                oz[i] = finiteOr0(v.z);
-            }
-        };
-        vectors(b.dpdx, tc.dpdx);
-        vectors(b.dpdy, tc.dpdy);
+        // applyTransform, one array at a time, in loops built per instruction
+        // set (mappings/affine.h). Points stay double: far from the origin the
+        // lattice split needs it.
+        const AffineKernels& k = affineKernels();
+        const double* m = textureFromSurface_.m.data();
+        k.points(m, b.p.x.data(), b.p.y.data(), b.p.z.data(), b.n, tc.p.x.data(), tc.p.y.data(), tc.p.z.data());
+        k.vectors(m, b.dpdx.x.data(), b.dpdx.y.data(), b.dpdx.z.data(), b.n, tc.dpdx.x.data(), tc.dpdx.y.data(),
+                  tc.dpdx.z.data());
+        k.vectors(m, b.dpdy.x.data(), b.dpdy.y.data(), b.dpdy.z.data(), b.n, tc.dpdy.x.data(), tc.dpdy.y.data(),
+                  tc.dpdy.z.data());
     }
 
   private:
@@ -208,6 +195,15 @@ ParamSpec transformParam() {
 }
 
 }  // namespace
+
+const AffineKernels* affineKernelsFor(const char* isa) {
+    return kernelsFor(isa, sse2::kAffineKernels, avx2::kAffineKernels, avx512::kAffineKernels);
+}
+
+const AffineKernels& affineKernels() {
+    static const AffineKernels* k = affineKernelsFor(noiseKernels().isa);
+    return *k;
+}
 
 void registerMappings(Registry& r) {
     using K = ParamKind;
