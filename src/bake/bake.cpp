@@ -45,11 +45,10 @@ struct Srgb8Table {
     static constexpr int kShift = Srgb8Buckets::kShift;
     static constexpr uint32_t kBuckets = (kOne - kLow) >> kShift;
     float t[257];
-    uint8_t base[kBuckets];
+    uint32_t base[kBuckets];  ///< the code at bucket b's first float (32 bits: the encode loops gather it)
     float next[kBuckets];     ///< t[base[b] + 1]: read beside base, not after it
-    uint32_t base32[kBuckets];  ///< base widened, for the encode loops' gathers
     bool oneStep = true;        ///< no bucket holds two thresholds (so the loops need no search)
-    Srgb8Buckets buckets{base32, next};
+    Srgb8Buckets buckets{base, next};
 
     Srgb8Table() {
         t[0] = 0;
@@ -64,17 +63,18 @@ struct Srgb8Table {
         }
         t[256] = INFINITY;
         int code = 0;  // non-decreasing with the bucket: carried from one to the next
-        for (uint32_t b = 0; b < sizeof(base); ++b) {
+        for (uint32_t b = 0; b < kBuckets; ++b) {
             const float v = floatOf(kLow + (b << kShift));
             while (t[code + 1] <= v) ++code;
-            base[b] = uint8_t(code);
-            base32[b] = uint32_t(code);
+            base[b] = uint32_t(code);
             next[b] = t[code + 1];
         }
         // The encode loops take one step from a bucket's code: true if the
         // code two above each bucket's starts after the bucket's last float.
-        for (uint32_t b = 0; b < kBuckets; ++b)
-            oneStep = oneStep && !(t[std::min(base[b] + 2, 256)] <= floatOf(kLow + (b << kShift) + ((1u << kShift) - 1)));
+        for (uint32_t b = 0; b < kBuckets; ++b) {
+            const float last = floatOf(kLow + (b << kShift) + ((1u << kShift) - 1));
+            oneStep = oneStep && !(t[std::min(base[b] + 2, 256u)] <= last);
+        }
     }
     static float floatOf(uint32_t bits) {
         float v;
@@ -311,10 +311,7 @@ const EncodeKernels* encodeKernelsFor(const char* isa) {
     return kernelsFor(isa, sse2::kEncodeKernels, avx2::kEncodeKernels, avx512::kEncodeKernels);
 }
 
-const EncodeKernels& encodeKernels() {
-    static const EncodeKernels* k = encodeKernelsFor(noiseKernels().isa);
-    return *k;
-}
+const EncodeKernels& encodeKernels() { return chosenKernels(encodeKernelsFor); }
 
 float srgbDecode(float x) {
     if (x <= 0.04045f) return x / 12.92f;

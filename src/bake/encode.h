@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "core/isa_tables.h"
+
 namespace texbake {
 
 /// What the loop reads of the table: for bucket b (the floats of [2^-13, 1)
@@ -33,8 +35,6 @@ const EncodeKernels* encodeKernelsFor(const char* isa);
 /// bake.cpp's table as the loops read it.
 const Srgb8Buckets& srgb8Buckets();
 
-namespace sse2 { extern const EncodeKernels kEncodeKernels; }
-namespace avx2 { extern const EncodeKernels kEncodeKernels; }
-namespace avx512 { extern const EncodeKernels kEncodeKernels; }
+TEXBAKE_PER_ISA_TABLES(EncodeKernels, kEncodeKernels)
 
 }  // namespace texbake

@@ -26,9 +26,6 @@ const CameraKernels* cameraKernelsFor(const char* isa) {
     return kernelsFor(isa, sse2::kCameraKernels, avx2::kCameraKernels, avx512::kCameraKernels);
 }
 
-const CameraKernels& cameraKernels() {
-    static const CameraKernels* k = cameraKernelsFor(noiseKernels().isa);
-    return *k;
-}
+const CameraKernels& cameraKernels() { return chosenKernels(cameraKernelsFor); }
 
 }  // namespace texbake

@@ -12,6 +12,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "core/isa_tables.h"
 #include "texbake/scene.h"
 #include "core/sample_batch.h"
 
@@ -48,8 +49,6 @@ const CameraKernels& cameraKernels();
 /// Kernels of one instruction set; null when this build or CPU lacks it.
 const CameraKernels* cameraKernelsFor(const char* isa);
 
-namespace sse2 { extern const CameraKernels kCameraKernels; }
-namespace avx2 { extern const CameraKernels kCameraKernels; }
-namespace avx512 { extern const CameraKernels kCameraKernels; }
+TEXBAKE_PER_ISA_TABLES(CameraKernels, kCameraKernels)
 
 }  // namespace texbake

@@ -6,6 +6,8 @@
 
 #include <cstddef>
 
+#include "core/isa_tables.h"
+
 namespace texbake {
 
 struct AffineKernels {
@@ -25,8 +27,6 @@ const AffineKernels& affineKernels();
 /// Kernels of one instruction set; null when this build or CPU lacks it.
 const AffineKernels* affineKernelsFor(const char* isa);
 
-namespace sse2 { extern const AffineKernels kAffineKernels; }
-namespace avx2 { extern const AffineKernels kAffineKernels; }
-namespace avx512 { extern const AffineKernels kAffineKernels; }
+TEXBAKE_PER_ISA_TABLES(AffineKernels, kAffineKernels)
 
 }  // namespace texbake

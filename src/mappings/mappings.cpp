@@ -200,10 +200,7 @@ const AffineKernels* affineKernelsFor(const char* isa) {
     return kernelsFor(isa, sse2::kAffineKernels, avx2::kAffineKernels, avx512::kAffineKernels);
 }
 
-const AffineKernels& affineKernels() {
-    static const AffineKernels* k = affineKernelsFor(noiseKernels().isa);
-    return *k;
-}
+const AffineKernels& affineKernels() { return chosenKernels(affineKernelsFor); }
 
 void registerMappings(Registry& r) {
     using K = ParamKind;

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstring>
 
+#include "core/isa_tables.h"
 #include "noise/fbm.h"
 #include "noise/noise.h"
 
@@ -52,8 +53,14 @@ const Kernels* kernelsFor(const char* isa, const Kernels& sse2, const Kernels& a
     return nullptr;
 }
 
-namespace sse2 { extern const NoiseKernels kNoiseKernels; }
-namespace avx2 { extern const NoiseKernels kNoiseKernels; }
-namespace avx512 { extern const NoiseKernels kNoiseKernels; }
+/// A family's table for the instruction set the noise kernels use, looked
+/// up once (forIsa: the family's kernelsFor wrapper).
+template <typename Kernels>
+const Kernels& chosenKernels(const Kernels* (*forIsa)(const char*)) {
+    static const Kernels* k = forIsa(noiseKernels().isa);
+    return *k;
+}
+
+TEXBAKE_PER_ISA_TABLES(NoiseKernels, kNoiseKernels)
 
 }  // namespace texbake

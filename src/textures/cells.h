@@ -6,6 +6,8 @@
 
 #include <cstddef>
 
+#include "core/isa_tables.h"
+
 namespace texbake {
 
 struct CellKernels {
@@ -27,8 +29,6 @@ const CellKernels& cellKernels();
 /// Kernels of one instruction set; null when this build or CPU lacks it.
 const CellKernels* cellKernelsFor(const char* isa);
 
-namespace sse2 { extern const CellKernels kCellKernels; }
-namespace avx2 { extern const CellKernels kCellKernels; }
-namespace avx512 { extern const CellKernels kCellKernels; }
+TEXBAKE_PER_ISA_TABLES(CellKernels, kCellKernels)
 
 }  // namespace texbake

@@ -317,10 +317,7 @@ const CellKernels* cellKernelsFor(const char* isa) {
     return kernelsFor(isa, sse2::kCellKernels, avx2::kCellKernels, avx512::kCellKernels);
 }
 
-const CellKernels& cellKernels() {
-    static const CellKernels* k = cellKernelsFor(noiseKernels().isa);
-    return *k;
-}
+const CellKernels& cellKernels() { return chosenKernels(cellKernelsFor); }
 
 void registerPatternTextures(Registry& r) {
     using K = ParamKind;

@@ -139,10 +139,7 @@ const SubsampleKernels* subsampleKernelsFor(const char* isa) {
     return kernelsFor(isa, sse2::kSubsampleKernels, avx2::kSubsampleKernels, avx512::kSubsampleKernels);
 }
 
-const SubsampleKernels& subsampleKernels() {
-    static const SubsampleKernels* k = subsampleKernelsFor(noiseKernels().isa);
-    return *k;
-}
+const SubsampleKernels& subsampleKernels() { return chosenKernels(subsampleKernelsFor); }
 
 uint32_t jitterSalt(const std::string& pointer) {
     uint32_t h = 0x811c9dc5u;  // FNV-1a of the node's pointer

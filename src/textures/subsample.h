@@ -8,6 +8,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "core/isa_tables.h"
+
 namespace texbake {
 
 struct SampleBatch;
@@ -29,8 +31,6 @@ const SubsampleKernels& subsampleKernels();
 /// Kernels of one instruction set; null when this build or CPU lacks it.
 const SubsampleKernels* subsampleKernelsFor(const char* isa);
 
-namespace sse2 { extern const SubsampleKernels kSubsampleKernels; }
-namespace avx2 { extern const SubsampleKernels kSubsampleKernels; }
-namespace avx512 { extern const SubsampleKernels kSubsampleKernels; }
+TEXBAKE_PER_ISA_TABLES(SubsampleKernels, kSubsampleKernels)
 
 }  // namespace texbake
