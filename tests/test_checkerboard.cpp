@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include <limits>
 #include <random>
 #include <vector>
 
 #include "helpers.h"
+#include "noise/noise.h"
 #include "texbake/probe.h"
 #include "textures/pattern.h"
 
@@ -42,11 +44,11 @@ double oddAreaFraction(double s0, double s1, double t0, double t1) {
 /// Evaluates a compiled float checkerboard (tex1 = 0, tex2 = 1: the value is
 /// the weight of tex2) at samples with the given (u, v) and differentials.
 std::vector<float> evalCheckerboard(const std::string& aamode, const std::vector<std::array<double, 6>>& samples,
-                                    const std::string& type = "checkerboard") {
+                                    const std::string& type = "checkerboard", const std::string& extra = "") {
     const bool dots = type == "dots";
     auto cg = compile(testing::graphFromText(
         R"({"version": 1, "nodes": {"c": {"type": ")" + type + (dots ? R"(", "outside": 0, "inside": 1)" : R"(", "tex1": 0, "tex2": 1)") +
-        R"(, "aamode": ")" + aamode + R"("}}, "outputs": [{"node": "c", "file": "c.exr"}]})"));
+        R"(, "aamode": ")" + aamode + "\"" + extra + R"(}}, "outputs": [{"node": "c", "file": "c.exr"}]})"));
     SampleBatch b;
     b.resize(samples.size());
     for (size_t i = 0; i < samples.size(); ++i) {
@@ -674,6 +676,66 @@ TEST_CASE("dots closedform over footprints from a quarter of a cell to two cells
                                                                      << "; the pattern's mean alone: " << meanOfMean);
         CHECK(mean < (r ? meanOfMean / 2 : 0.01));
     }
+}
+
+TEST_CASE("dots closedform: the batch's table of dotted cells gives the per-piece search's bits") {
+    // The closed form answers a batch from a table of which cells hold a
+    // dot, kept where both periods are at most 256; without it (a longer
+    // period) each piece searches its cells one by one. A period of 512
+    // cells draws exactly the default pattern (the noise sees a cell c as
+    // (c mod 512) & 255 and its neighbour ((c mod 512) + 1) & 255, which is
+    // c & 255 and (c + 1) & 255, as with no period), so the two routes must
+    // give the same bits over every kind of footprint: inside a cell,
+    // across 2 and 3 cells, cut into pieces, blended into the mean.
+    std::mt19937 rng(41);
+    std::uniform_real_distribution<double> pos(-700, 700), unit(-1, 1), expo(-4, 1.3);
+    std::vector<std::array<double, 6>> samples;
+    for (int k = 0; k < 20000; ++k) {
+        const double w = std::pow(10.0, expo(rng));
+        std::array<double, 6> f = {pos(rng), pos(rng), w * unit(rng), w * unit(rng), w * unit(rng), w * unit(rng)};
+        if (k % 10 == 1) f[3] = f[5] = 0;  // one axis zero
+        if (k % 10 == 2) f[0] = std::round(f[0]) + 0.5, f[1] = std::round(f[1]) - 0.5;  // centred on a cell corner
+        samples.push_back(f);
+    }
+    const auto table = evalCheckerboard("closedform", samples, "dots");
+    const auto search = evalCheckerboard("closedform", samples, "dots", R"(, "period": [512, 512, 0])");
+    size_t differ = 0, partial = 0;
+    for (size_t i = 0; i < samples.size(); ++i) {
+        differ += std::memcmp(&table[i], &search[i], sizeof(float)) != 0;
+        partial += table[i] > 0 && table[i] < 1;
+    }
+    CHECK(differ == 0);
+    CHECK(partial > 2000);  // edges, pieces and blends, not only whole cells
+}
+
+TEST_CASE("dots: the pattern's mean over any period, from a count of its cells; a period of 10^12 cells does not hang") {
+    // A footprint over very many cells sees the mean: the share of cells
+    // holding a dot (the noise at the cell's centre > 0) times the dot's
+    // area, π·0.35². Expected from counting every cell of a 1000 × 700
+    // period directly. A period of 10¹² × 10¹² cells (the largest allowed)
+    // differs from the lattice's own 256 only in one cell in 10¹² per axis,
+    // so its mean is the 256 period's to ~10⁻¹²; counting its cells one by
+    // one would take forever.
+    const auto& lattice = noiseLattice(0, NoiseVariant::Perlin);
+    auto counted = [&](int64_t ps, int64_t pt) {
+        NoisePeriod period;
+        period.x = ps;
+        period.y = pt;
+        int64_t dotted = 0;
+        for (int64_t j = 0; j < pt; ++j)
+            for (int64_t i = 0; i < ps; ++i) dotted += noise(lattice, i + .5, j + .5, .5, period) > 0;
+        return double(dotted) / double(ps * pt) * M_PI * 0.35 * 0.35;
+    };
+    const std::vector<std::array<double, 6>> huge = {{3.5, -2.25, 400, 30, -20, 500}};  // ~450 cells across
+    auto meanOf = [&](const std::string& period) {
+        return evalCheckerboard("closedform", huge, "dots", R"(, "period": )" + period)[0];
+    };
+    const float m1000 = meanOf("[1000, 700, 0]"), m256 = meanOf("[0, 0, 0]"), m12 = meanOf("[1e12, 1e12, 0]");
+    MESSAGE("dots' mean: period 256 " << m256 << ", 1000 x 700 " << m1000 << ", 1e12 " << m12);
+    CHECK(m1000 == doctest::Approx(counted(1000, 700)).epsilon(1e-6));
+    CHECK(m256 == doctest::Approx(counted(256, 256)).epsilon(1e-6));
+    CHECK(m12 == doctest::Approx(m256).epsilon(1e-6));
+    CHECK(m1000 != m256);  // the periods do draw different patterns
 }
 
 TEST_CASE("dots closedform against brute-force coverage of the footprint, degenerate footprints included") {

@@ -405,6 +405,86 @@ TEST_CASE("the checkerboards' inside-one-cell loops agree with floor on every in
     CHECK(compared >= 1);
 }
 
+TEST_CASE("the dots' cell loops agree with floor and the period's table on every instruction set") {
+    // Expected from std::floor and int64 arithmetic directly: the box
+    // [x − e + ½, x + e + ½] (e = (|dx| + |dy|)/2) floored at both ends on
+    // each axis; more than two cells on an axis, or an end at or past ±2³⁰,
+    // or not finite: whole. Else each of the 2 × 2 cells from (r0, c0) is
+    // kept if the box reaches it and its place in the period, (r mod ps,
+    // c mod pt), has its bit set. Two periods: the lattice's 256 × 256 (the
+    // loops' mask) and 7 × 13 (their division), each with a random table.
+    std::mt19937_64 rng(23);
+    std::uniform_real_distribution<double> pos(-300, 300), unit(0, 1);
+    const size_t n = 2053;  // not a multiple of any vector width
+    std::vector<double> x[2], d[4];
+    for (auto& v : x) v.resize(n);
+    for (auto& v : d) v.resize(n);
+    const double special[] = {0x1p30 - 0.75, -0x1p30 + 0.25, 0x1p30, -3e9, NAN, INFINITY, -0.0, 0.5, -0.5};
+    for (size_t i = 0; i < n; ++i) {
+        for (int k = 0; k < 2; ++k) {
+            x[k][i] = i % 37 == k ? special[(i / 37) % 9] : pos(rng);
+            if (i % 5 == 0) x[k][i] = std::round(x[k][i]) + 0.5;  // a box end on a cell's edge
+        }
+        const double w = std::pow(10.0, -4 + 4.5 * unit(rng));  // up to ~3 cells across
+        for (auto& v : d) v[i] = w * (unit(rng) - 0.5);
+    }
+    int compared = 0;
+    for (const int32_t period : {256, 0}) {
+        const int32_t ps = period ? period : 7, pt = period ? period : 13;
+        std::vector<uint32_t> bits(size_t(ps * pt + 31) / 32);
+        for (auto& b : bits) b = uint32_t(rng());
+        auto dotted = [&](int64_t r, int64_t c) {
+            const int64_t i = ((r % ps) + ps) % ps, j = ((c % pt) + pt) % pt, k = j * ps + i;
+            return (bits[size_t(k) / 32] >> (k % 32)) & 1;
+        };
+        for (const char* isa : {"sse2", "avx2", "avx512"}) {
+            const CellKernels* k = cellKernelsFor(isa);
+            if (!k) continue;
+            INFO(isa << ", period " << ps << " x " << pt);
+            std::vector<int32_t> r0(n), c0(n);
+            std::vector<unsigned char> keep(n), whole(n);
+            k->dotCells(x[0].data(), x[1].data(), d[0].data(), d[1].data(), d[2].data(), d[3].data(), n, bits.data(),
+                        ps, pt, r0.data(), c0.data(), keep.data(), whole.data());
+            size_t wrong = 0, wholes = 0, kept = 0, two = 0;
+            for (size_t i = 0; i < n; ++i) {
+                int64_t lo[2], hi[2];
+                bool w = false;
+                for (int a = 0; a < 2; ++a) {
+                    const double e = 0.5 * (std::abs(d[2 * a][i]) + std::abs(d[2 * a + 1][i]));
+                    const double l = x[a][i] - e + .5, h = x[a][i] + e + .5;
+                    if (!(std::abs(l) < 0x1p30 && std::abs(h) < 0x1p30)) {
+                        w = true;
+                        continue;
+                    }
+                    lo[a] = int64_t(std::floor(l));
+                    hi[a] = int64_t(std::floor(h));
+                    w = w || hi[a] - lo[a] > 1;
+                }
+                wholes += w;
+                if (whole[i] != w) {
+                    ++wrong;
+                    continue;
+                }
+                if (w) continue;
+                int m = 0;
+                for (int q = 0; q < 4; ++q) {
+                    const int64_t r = lo[0] + (q & 1), c = lo[1] + (q >> 1);
+                    if (r <= hi[0] && c <= hi[1] && dotted(r, c)) m |= 1 << q;
+                }
+                two += hi[0] > lo[0] || hi[1] > lo[1];
+                kept += m != 0;
+                wrong += r0[i] != lo[0] || c0[i] != lo[1] || keep[i] != m;
+            }
+            CHECK(wrong == 0);
+            CHECK(wholes > 50);  // every outcome occurs
+            CHECK(kept > n / 4);
+            CHECK(two > n / 4);
+            ++compared;
+        }
+    }
+    CHECK(compared >= 2);
+}
+
 TEST_CASE("the 8-bit sRGB encode loops give srgbEncode8Exact's codes on every instruction set") {
     // Expected: srgbEncode8Exact (the formula, rounded), independent of the
     // table the loops read. Values: every 997th bit pattern of [0, 2], the

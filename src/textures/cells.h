@@ -5,6 +5,7 @@
 // comparisons and a parity, so every build gives the same answers.
 
 #include <cstddef>
+#include <cstdint>
 
 #include "core/isa_tables.h"
 
@@ -22,6 +23,17 @@ struct CellKernels {
     /// The same over a solid grid: (x, y, z) and the two differentials' components.
     void (*inside3D)(const double* const p[3], const float* const dpdx[3], const float* const dpdy[3], size_t n,
                      float* w, unsigned char* general);
+    /// The dots' cells (Dots in checkerboard.cpp; a dot's cell is centred on
+    /// the integers, so the box shifted by ½ is floored): for the
+    /// parallelogram of centre (s, t) and axes (sx, tx), (sy, ty), the
+    /// lowest cell (r0, c0) its box touches; whole = 1 where the box spans
+    /// more than two cells on an axis or reaches beyond ±2³⁰; else keep's
+    /// bits 0–3 say which of the cells (r0, c0), (r0 + 1, c0), (r0, c0 + 1),
+    /// (r0 + 1, c0 + 1) the box touches and `dotted` marks, bit j·ps + i
+    /// for the cell at (i, j) of the ps × pt period (ps, pt ≤ 256).
+    void (*dotCells)(const double* s, const double* t, const double* sx, const double* sy, const double* tx,
+                     const double* ty, size_t n, const uint32_t* dotted, int32_t ps, int32_t pt, int32_t* r0,
+                     int32_t* c0, unsigned char* keep, unsigned char* whole);
 };
 
 /// The kernels of the instruction set the noise kernels use.

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "core/coverage.h"
 #include "mappings/mapping.h"
@@ -158,6 +159,30 @@ class Checkerboard3D final : public PatternNode {
     NoisePeriod period_;
 };
 
+/// A cell of one lattice period and how many cells of the period have the
+/// same noise at their centres.
+struct CellKind {
+    int64_t cell, count;
+};
+
+/// The cells of one period of p cells (0: the lattice's 256) that the noise
+/// can tell apart at a cell's centre, with how many cells each stands for.
+/// The noise sees a cell c only as (c mod p) & 255 and its neighbour
+/// ((c + 1) mod p) & 255 (split, noise/lattice.h), so past 256 cells a cell
+/// c < p − 1 looks like cell c & 255, and only the last, p − 1 (whose
+/// neighbour wraps to 0), is a kind of its own.
+std::vector<CellKind> cellKinds(int64_t p) {
+    if (p <= 0) p = 256;
+    std::vector<CellKind> kinds;
+    if (p <= 256) {
+        for (int64_t c = 0; c < p; ++c) kinds.push_back({c, 1});
+        return kinds;
+    }
+    for (int64_t c = 0; c < 256; ++c) kinds.push_back({c, (p - 2 - c) / 256 + 1});  // c, c + 256, ... up to p − 2
+    kinds.push_back({p - 1, 1});
+    return kinds;
+}
+
 /// pbrt's random polka dots: a dot in about 39% of the unit cells, radius .35,
 /// its centre shifted by up to .15. tex1 is outside, tex2 inside — unlike
 /// pbrt-v2..v4, which swap them (they pass `inside` as `outside`).
@@ -166,14 +191,26 @@ class Dots final : public PatternNode {
     Dots(Setup s, std::shared_ptr<const Mapping> m, const NoiseLattice& l, NoisePeriod period)
         : PatternNode(std::move(s)), mapping_(std::move(m)), lattice_(l), period_(period) {
         // The pattern's mean, what a footprint over many cells sees: the
-        // share of cells with a dot times the dot's area. The pattern repeats
-        // after the lattice's period (256 cells, or `period`), so counting
-        // one period of cells gives the share exactly (~2 ms at 256²).
+        // share of cells with a dot times the dot's area, counted over one
+        // period of cells (256, or `period`) through the cells the noise
+        // tells apart (cellKinds: at most 257 per axis, so a period of 10¹²
+        // cells costs what 257 do). Where both periods are at most 256 the
+        // same loop fills hasDot_.
         const int64_t ps = period_.x > 0 ? period_.x : 256, pt = period_.y > 0 ? period_.y : 256;
-        int64_t withDot = 0;
-        for (int64_t j = 0; j < pt; ++j)
-            for (int64_t i = 0; i < ps; ++i) withDot += noise(lattice_, i + .5, j + .5, .5, period_) > 0;
-        mean_ = double(withDot) / double(ps * pt) * M_PI * kRadius * kRadius;
+        const bool table = ps <= 256 && pt <= 256;
+        if (table) {
+            ps_ = ps;
+            pt_ = pt;
+            hasDot_.assign(size_t(ps * pt + 31) / 32, 0);
+        }
+        double withDot = 0;
+        for (const CellKind& j : cellKinds(pt))
+            for (const CellKind& i : cellKinds(ps)) {
+                if (!(noise(lattice_, double(i.cell) + .5, double(j.cell) + .5, .5, period_) > 0)) continue;
+                withDot += double(i.count) * double(j.count);
+                if (table) hasDot_[size_t(j.cell * ps + i.cell) >> 5] |= uint32_t(1) << ((j.cell * ps + i.cell) & 31);
+            }
+        mean_ = withDot / (double(ps) * double(pt)) * M_PI * kRadius * kRadius;
     }
 
   protected:
@@ -213,33 +250,61 @@ class Dots final : public PatternNode {
         return cache.has[k];
     }
 
-    /// The share of the parallelogram centred at (s, t) and spanned by
-    /// (sx, tx), (sy, ty) that the dots cover: each dot near it contributes
-    /// the box filter of its edge taken as straight there (the trapezoid of
-    /// halfPlaneCoverage, exact for a straight edge), nearly exact while the
-    /// parallelogram is small against a dot.
+    /// Where a dot centred at (cs, ct) stands against the parallelogram
+    /// centred at (s, t) and spanned by (sx, tx), (sy, ty): kOutside or
+    /// kInside where edgeShare would give exactly 0 or 1 — the edge lies
+    /// beyond the box's reach along the radius, or inside it even after
+    /// edgeShare's tangential shift (e bounds that reach: each projection
+    /// |n·∂| ≤ |∂s| + |∂t|; the margins of 10⁻⁹ cover the rounding) — else
+    /// kEdge. Non-short-circuit logic, so a batch's loop over it has no
+    /// branch to mispredict.
+    enum DotSide { kOutside = 0, kInside = 1, kEdge = 2 };
+    static int dotSide(double s, double t, double sx, double sy, double tx, double ty, double cs, double ct) {
+        const double vs = s - cs, vt = t - ct, rho2 = vs * vs + vt * vt;
+        const double ex = std::abs(sx) + std::abs(tx), ey = std::abs(sy) + std::abs(ty), e = 0.5 * (ex + ey);
+        const bool outside = rho2 > (kRadius + e) * (kRadius + e) * (1 + 1e-9);
+        const bool inside = (e < 0.5 * kRadius) & (rho2 + (ex * ex + ey * ey) / 12 <= (kRadius - e) * (kRadius - e) * (1 - 1e-9));
+        return int(inside) + 2 * int(!outside & !inside);
+    }
+
+    /// The share of that parallelogram the dot covers: the box filter of its
+    /// edge taken as straight there (the trapezoid of halfPlaneCoverage,
+    /// exact for a straight edge), nearly exact while the parallelogram is
+    /// small against a dot.
+    static double edgeShare(double s, double t, double sx, double sy, double tx, double ty, double cs, double ct) {
+        const double vs = s - cs, vt = t - ct, rho = std::sqrt(vs * vs + vt * vt);
+        const double ns = rho > 0 ? vs / rho : 1, nt = rho > 0 ? vt / rho : 0;
+        // The pixel's box seen along the radius: the sum of two uniform steps
+        // of widths |n·∂/∂x| and |n·∂/∂y|. The circle bends away along the
+        // tangent m: a point moved by τ along it is √(ρ² + τ²) from the
+        // centre; the box's tangential spread (τ² averaged: (|m·∂/∂x|² +
+        // |m·∂/∂y|²)/12) moves the edge by that much.
+        const double ms = -nt, mt = ns;
+        const double mx = ms * sx + mt * tx, my = ms * sy + mt * ty;
+        const double tau2 = (mx * mx + my * my) / 12;
+        return halfPlaneCoverage(kRadius - std::sqrt(rho * rho + tau2), std::abs(ns * sx + nt * tx),
+                                 std::abs(ns * sy + nt * ty));
+    }
+
+    static double dotShare(double s, double t, double sx, double sy, double tx, double ty, double cs, double ct) {
+        const int side = dotSide(s, t, sx, sy, tx, ty, cs, ct);
+        return side == kEdge ? edgeShare(s, t, sx, sy, tx, ty, cs, ct) : double(side);
+    }
+
+    /// The share of that parallelogram all dots cover: the sum of each
+    /// near dot's dotShare.
     double coverage(double s, double t, double sx, double sy, double tx, double ty, DotCache& cache) const {
         const double ds = 0.5 * (std::abs(sx) + std::abs(sy)), dt = 0.5 * (std::abs(tx) + std::abs(ty));
-        double covered = 0;
         // Dots stay inside their cells (radius + shift = ½): the cells the
         // footprint's box touches are all that can reach it.
-        for (double c = std::floor(t - dt + .5); c <= std::floor(t + dt + .5); ++c)
-            for (double r = std::floor(s - ds + .5); r <= std::floor(s + ds + .5); ++r) {
+        const double r0 = std::floor(s - ds + .5), r1 = std::floor(s + ds + .5);
+        const double c0 = std::floor(t - dt + .5), c1 = std::floor(t + dt + .5);
+        double covered = 0;
+        for (double c = c0; c <= c1; ++c)
+            for (double r = r0; r <= r1; ++r) {
                 double cs, ct;
                 if (!dotOf(r, c, cs, ct, cache)) continue;
-                const double vs = s - cs, vt = t - ct, rho = std::sqrt(vs * vs + vt * vt);
-                const double ns = rho > 0 ? vs / rho : 1, nt = rho > 0 ? vt / rho : 0;
-                // The pixel's box seen along the radius: the sum of two
-                // uniform steps of widths |n·∂/∂x| and |n·∂/∂y|. The
-                // circle bends away along the tangent m: a point moved by
-                // τ along it is √(ρ² + τ²) from the centre; the box's
-                // tangential spread (τ² averaged: (|m·∂/∂x|² +
-                // |m·∂/∂y|²)/12) moves the edge by that much.
-                const double ms = -nt, mt = ns;
-                const double mx = ms * sx + mt * tx, my = ms * sy + mt * ty;
-                const double tau2 = (mx * mx + my * my) / 12;
-                covered += halfPlaneCoverage(kRadius - std::sqrt(rho * rho + tau2), std::abs(ns * sx + nt * tx),
-                                        std::abs(ns * sy + nt * ty));
+                covered += dotShare(s, t, sx, sy, tx, ty, cs, ct);
             }
         return std::min(covered, 1.0);
     }
@@ -249,15 +314,31 @@ class Dots final : public PatternNode {
     /// is exactly the mean of theirs, and coverage's straight edges fit the
     /// small pieces), n ≤ kMaxPieces; from kSplitMax cells on it blends into
     /// the pattern's mean, reached at twice that.
+    ///
+    /// coverage() for a whole batch, in stages over arrays so that the
+    /// per-cell and per-dot decisions (which cells hold a dot, which dots
+    /// reach the piece) are not branches, which mispredicted about as often
+    /// as not: the pieces first, then the dotted cells each piece's box
+    /// touches (from hasDot_, kept where a cell qualifies), then each such
+    /// dot's side, then the edges' shares. Each piece's shares are summed in
+    /// coverage()'s order, so the weights are coverage()'s to the bit; a
+    /// piece whose cells hasDot_ cannot answer (a period over 256, a box
+    /// reaching ±2³⁰) or whose box spans three cells goes to coverage() itself.
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
         DotCache cache;
+        DotsWork& k = ctx.workspace<DotsWork>();
+        k.reserve(b.n);
+        // The pieces, kMaxPieces² of them or one per sample that needs them.
+        size_t np = 0;
         for (size_t i = 0; i < b.n; ++i) {
+            k.first[i] = uint32_t(np);
             const double s = tc->s[i], t = tc->t[i];
             const double sx = tc->dsdx[i], sy = tc->dsdy[i], tx = tc->dtdx[i], ty = tc->dtdy[i];
             const double ds = 0.5 * (std::abs(sx) + std::abs(sy)), dt = 0.5 * (std::abs(tx) + std::abs(ty));
             const double extent = std::max(ds, dt);  // half the bounding box's larger side
+            k.extent[i] = extent;
             if (!std::isfinite(s) || !std::isfinite(t) || !(extent < 2 * kSplitMax)) {
                 w[i] = float(std::isfinite(s) && std::isfinite(t) ? mean_ : 0);
                 continue;
@@ -265,24 +346,117 @@ class Dots final : public PatternNode {
             // Pieces up to a quarter cell while kMaxPieces² of them do, then up
             // to half a cell (coverage's straight edges are rougher there).
             const double piece = extent <= kPiece * kMaxPieces ? kPiece : 2 * kPiece;
-            const int n = std::clamp(int(std::ceil(extent / piece)), 1, kMaxPieces);
-            double covered = 0;
+            // (piece is a power of 2, so extent ≤ piece is extent / piece ≤ 1)
+            const int n = extent <= piece ? 1 : std::min(int(std::ceil(extent / piece)), kMaxPieces);
+            k.pieces[i] = uint8_t(n);
             if (n == 1) {
-                covered = coverage(s, t, sx, sy, tx, ty, cache);
+                k.piece(np++, s, t, sx, sy, tx, ty);
+                continue;
+            }
+            const double inv = 1.0 / n;
+            for (int j = 0; j < n; ++j)
+                for (int q = 0; q < n; ++q) {
+                    const double fx = (q + 0.5) * inv - 0.5, fy = (j + 0.5) * inv - 0.5;
+                    k.piece(np++, s + fx * sx + fy * sy, t + fx * tx + fy * ty, sx * inv, sy * inv, tx * inv, ty * inv);
+                }
+        }
+        k.first[b.n] = uint32_t(np);
+        // The dotted cells each piece's box touches, in coverage()'s order
+        // (rows of t, then s); every cell of a 2 × 2 block is written and
+        // kept (the count advanced) only if inside the box and dotted.
+        size_t nc = 0;
+        if (hasDot_.empty()) {
+            std::fill(k.whole.begin(), k.whole.begin() + ptrdiff_t(np), uint8_t(1));
+        } else {
+            cellKernels().dotCells(k.s.data(), k.t.data(), k.sx.data(), k.sy.data(), k.tx.data(), k.ty.data(), np,
+                                   hasDot_.data(), int32_t(ps_), int32_t(pt_), k.r0.data(), k.c0.data(),
+                                   k.keep.data(), k.whole.data());
+            // The dotted cells listed in coverage()'s order (rows of t, then
+            // s): each of a piece's four is written, and kept (the count
+            // advanced) if keep says so.
+            for (size_t p = 0; p < np; ++p) {
+                const int m = k.keep[p];
+                const double r = k.r0[p], c = k.c0[p];
+                for (int q = 0; q < 4; ++q) {
+                    k.cellPiece[nc] = uint32_t(p);
+                    k.cellR[nc] = r + (q & 1);
+                    k.cellC[nc] = c + (q >> 1);
+                    nc += size_t((m >> q) & 1);
+                }
+            }
+        }
+        // Each dot's side of its piece; the edges listed the same way.
+        size_t ne = 0;
+        for (size_t c = 0; c < nc; ++c) {
+            const uint32_t p = k.cellPiece[c];
+            double cs, ct;
+            const bool has = dotOf(k.cellR[c], k.cellC[c], cs, ct, cache);  // true: hasDot_ said so
+            const int side = has ? dotSide(k.s[p], k.t[p], k.sx[p], k.sy[p], k.tx[p], k.ty[p], cs, ct) : kOutside;
+            k.share[c] = double(side == kInside);
+            k.dotS[c] = cs;
+            k.dotT[c] = ct;
+            k.edges[ne] = uint32_t(c);
+            ne += size_t(side == kEdge);
+        }
+        for (size_t e = 0; e < ne; ++e) {
+            const uint32_t c = k.edges[e], p = k.cellPiece[c];
+            k.share[c] = edgeShare(k.s[p], k.t[p], k.sx[p], k.sy[p], k.tx[p], k.ty[p], k.dotS[c], k.dotT[c]);
+        }
+        std::fill(k.covered.begin(), k.covered.begin() + ptrdiff_t(np), 0.0);
+        for (size_t c = 0; c < nc; ++c) k.covered[k.cellPiece[c]] += k.share[c];
+        for (size_t p = 0; p < np; ++p)
+            k.covered[p] = k.whole[p] ? coverage(k.s[p], k.t[p], k.sx[p], k.sy[p], k.tx[p], k.ty[p], cache)
+                                      : std::min(k.covered[p], 1.0);
+        // The samples: their pieces' mean, blended into the pattern's mean.
+        for (size_t i = 0; i < b.n; ++i) {
+            const uint32_t p0 = k.first[i], p1 = k.first[i + 1];
+            if (p0 == p1) continue;  // answered above
+            double covered = 0;
+            if (p1 - p0 == 1) {
+                covered = k.covered[p0];
             } else {
-                const double inv = 1.0 / n;
-                for (int j = 0; j < n; ++j)
-                    for (int k = 0; k < n; ++k) {
-                        const double fx = (k + 0.5) * inv - 0.5, fy = (j + 0.5) * inv - 0.5;
-                        covered += coverage(s + fx * sx + fy * sy, t + fx * tx + fy * ty, sx * inv, sy * inv,
-                                            tx * inv, ty * inv, cache);
-                    }
+                for (uint32_t p = p0; p < p1; ++p) covered += k.covered[p];
+                const double inv = 1.0 / k.pieces[i];
                 covered *= inv * inv;
             }
+            const double extent = k.extent[i];
             const double a = std::clamp((extent - kSplitMax) / kSplitMax, 0.0, 1.0), blend = a * a * (3 - 2 * a);
             w[i] = float((1 - blend) * covered + blend * mean_);
         }
     }
+    /// filteredWeights' arrays, per thread: per sample, per piece (the
+    /// parallelograms coverage() is asked about) and per dotted cell a piece
+    /// touches. reserve() sizes them for a batch; they only grow.
+    struct DotsWork {
+        std::vector<uint32_t> first;  ///< per sample: its first piece; first[n] = the pieces' count
+        std::vector<double> extent;   ///< per sample: half its box's larger side
+        std::vector<uint8_t> pieces;  ///< per sample: n, where it is cut into n × n pieces
+        std::vector<double> s, t, sx, sy, tx, ty, covered;  ///< per piece
+        std::vector<uint8_t> whole, keep;                   ///< per piece: coverage() answers it; its dotted cells (4 bits)
+        std::vector<int32_t> r0, c0;                        ///< per piece: the lowest cell its box touches
+        std::vector<uint32_t> cellPiece, edges;             ///< per dotted cell: its piece; the cells on an edge
+        std::vector<double> cellR, cellC, dotS, dotT, share;  ///< per dotted cell: cell, dot centre, share
+        void reserve(size_t n) {
+            if (first.size() > n) return;
+            const size_t most = n * kMaxPieces * kMaxPieces, cells = 4 * most;
+            first.resize(n + 1);
+            extent.resize(n);
+            pieces.resize(n);
+            for (auto* v : {&s, &t, &sx, &sy, &tx, &ty, &covered}) v->resize(most);
+            for (auto* v : {&whole, &keep}) v->resize(most);
+            for (auto* v : {&r0, &c0}) v->resize(most);
+            for (auto* v : {&cellPiece, &edges}) v->resize(cells);
+            for (auto* v : {&cellR, &cellC, &dotS, &dotT, &share}) v->resize(cells);
+        }
+        void piece(size_t p, double ps, double pt, double psx, double psy, double ptx, double pty) {
+            s[p] = ps;
+            t[p] = pt;
+            sx[p] = psx;
+            sy[p] = psy;
+            tx[p] = ptx;
+            ty[p] = pty;
+        }
+    };
     static constexpr double kPiece = 0.25;  ///< largest half-extent coverage is given whole
     static constexpr int kMaxPieces = 2;
     static constexpr double kSplitMax = 2 * kPiece * kMaxPieces;  ///< the largest pieces: half a cell
@@ -309,6 +483,8 @@ class Dots final : public PatternNode {
     const NoiseLattice& lattice_;
     NoisePeriod period_;
     double mean_ = 0;  ///< the pattern's mean weight of tex2 (inside)
+    std::vector<uint32_t> hasDot_;  ///< bit j·ps_ + i: cell (i, j) of the period holds a dot (empty: not kept)
+    int64_t ps_ = 1, pt_ = 1;       ///< the periods hasDot_ covers
 };
 
 }  // namespace
