@@ -408,11 +408,12 @@ TEST_CASE("the checkerboards' inside-one-cell loops agree with floor on every in
 TEST_CASE("the dots' cell loops agree with floor and the period's table on every instruction set") {
     // Expected from std::floor and int64 arithmetic directly: the box
     // [x − e + ½, x + e + ½] (e = (|dx| + |dy|)/2) floored at both ends on
-    // each axis; more than two cells on an axis, or an end at or past ±2³⁰,
-    // or not finite: whole. Else each of the 2 × 2 cells from (r0, c0) is
-    // kept if the box reaches it and its place in the period, (r mod ps,
-    // c mod pt), has its bit set. Two periods: the lattice's 256 × 256 (the
-    // loops' mask) and 7 × 13 (their division), each with a random table.
+    // each axis; more than three cells on an axis, or an end at or past
+    // ±2³⁰, or not finite: whole 1. Three cells on an axis: whole 2 and the
+    // spans in keep. Else each of the 2 × 2 cells from (r0, c0) is kept if
+    // the box reaches it and its place in the period, (r mod ps, c mod pt),
+    // has its bit set. Two periods: the lattice's 256 × 256 (the loops'
+    // mask) and 7 × 13 (their division), each with a random table.
     std::mt19937_64 rng(23);
     std::uniform_real_distribution<double> pos(-300, 300), unit(0, 1);
     const size_t n = 2053;  // not a multiple of any vector width
@@ -425,7 +426,7 @@ TEST_CASE("the dots' cell loops agree with floor and the period's table on every
             x[k][i] = i % 37 == k ? special[(i / 37) % 9] : pos(rng);
             if (i % 5 == 0) x[k][i] = std::round(x[k][i]) + 0.5;  // a box end on a cell's edge
         }
-        const double w = std::pow(10.0, -4 + 4.5 * unit(rng));  // up to ~3 cells across
+        const double w = std::pow(10.0, -4 + 4.8 * unit(rng));  // up to ~6 cells across
         for (auto& v : d) v[i] = w * (unit(rng) - 0.5);
     }
     int compared = 0;
@@ -440,12 +441,12 @@ TEST_CASE("the dots' cell loops agree with floor and the period's table on every
         for (const char* isa : {"sse2", "avx2", "avx512"}) {
             const CellKernels* k = cellKernelsFor(isa);
             if (!k) continue;
-            INFO(isa << ", period " << ps << " x " << pt);
+            INFO(std::string(isa) << ", period " << ps << " x " << pt);
             std::vector<int32_t> r0(n), c0(n);
             std::vector<unsigned char> keep(n), whole(n);
             k->dotCells(x[0].data(), x[1].data(), d[0].data(), d[1].data(), d[2].data(), d[3].data(), n, bits.data(),
                         ps, pt, r0.data(), c0.data(), keep.data(), whole.data());
-            size_t wrong = 0, wholes = 0, kept = 0, two = 0;
+            size_t wrong = 0, wholes = 0, threes = 0, kept = 0, two = 0;
             for (size_t i = 0; i < n; ++i) {
                 int64_t lo[2], hi[2];
                 bool w = false;
@@ -458,14 +459,21 @@ TEST_CASE("the dots' cell loops agree with floor and the period's table on every
                     }
                     lo[a] = int64_t(std::floor(l));
                     hi[a] = int64_t(std::floor(h));
-                    w = w || hi[a] - lo[a] > 1;
+                    w = w || hi[a] - lo[a] > 2;
                 }
+                const bool three = !w && (hi[0] - lo[0] == 2 || hi[1] - lo[1] == 2);
                 wholes += w;
-                if (whole[i] != w) {
+                threes += three;
+                const int expectedWhole = w ? 1 : three ? 2 : 0;
+                if (whole[i] != expectedWhole) {
                     ++wrong;
                     continue;
                 }
                 if (w) continue;
+                if (three) {
+                    wrong += r0[i] != lo[0] || c0[i] != lo[1] || keep[i] != ((hi[0] - lo[0]) | (hi[1] - lo[1]) << 2);
+                    continue;
+                }
                 int m = 0;
                 for (int q = 0; q < 4; ++q) {
                     const int64_t r = lo[0] + (q & 1), c = lo[1] + (q >> 1);
@@ -477,6 +485,7 @@ TEST_CASE("the dots' cell loops agree with floor and the period's table on every
             }
             CHECK(wrong == 0);
             CHECK(wholes > 50);  // every outcome occurs
+            CHECK(threes > 50);
             CHECK(kept > n / 4);
             CHECK(two > n / 4);
             ++compared;

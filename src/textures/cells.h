@@ -26,11 +26,14 @@ struct CellKernels {
     /// The dots' cells (Dots in checkerboard.cpp; a dot's cell is centred on
     /// the integers, so the box shifted by ½ is floored): for the
     /// parallelogram of centre (s, t) and axes (sx, tx), (sy, ty), the
-    /// lowest cell (r0, c0) its box touches; whole = 1 where the box spans
-    /// more than two cells on an axis or reaches beyond ±2³⁰; else keep's
-    /// bits 0–3 say which of the cells (r0, c0), (r0 + 1, c0), (r0, c0 + 1),
-    /// (r0 + 1, c0 + 1) the box touches and `dotted` marks, bit j·ps + i
-    /// for the cell at (i, j) of the ps × pt period (ps, pt ≤ 256).
+    /// lowest cell (r0, c0) its box touches, and
+    ///  - whole = 0 where the box spans at most two cells on each axis: keep's
+    ///    bits 0–3 say which of the cells (r0, c0), (r0 + 1, c0), (r0, c0 + 1),
+    ///    (r0 + 1, c0 + 1) it touches and `dotted` marks, bit j·ps + i for the
+    ///    cell at place (i, j) of the ps × pt period (ps, pt ≤ 256);
+    ///  - whole = 2 where it spans three on an axis (and at most three on
+    ///    both): keep = (r1 − r0) | (c1 − c0) << 2, r1, c1 its highest cells;
+    ///  - whole = 1 where it spans more or reaches beyond ±2³⁰ (keep 0).
     void (*dotCells)(const double* s, const double* t, const double* sx, const double* sy, const double* tx,
                      const double* ty, size_t n, const uint32_t* dotted, int32_t ps, int32_t pt, int32_t* r0,
                      int32_t* c0, unsigned char* keep, unsigned char* whole);

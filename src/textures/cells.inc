@@ -55,39 +55,29 @@ void inside3D(const double* const p[3], const float* const dpdx[3], const float*
 // up to 2 × 2 cells its box touches hold a dot: a table lookup per cell,
 // whose answer mispredicted as a branch about as often as not. Here it is
 // a bit mask, computed without branches. Mask: the period is the lattice's
-// own 256 × 256, so a cell's place is its index's low 8 bits (no division).
+// own 256 × 256 (periodPlace's mask, not a division).
 template <bool Mask>
 void dotCellsLoop(const double* __restrict s, const double* __restrict t, const double* __restrict sx,
                   const double* __restrict sy, const double* __restrict tx, const double* __restrict ty, size_t n,
                   const uint32_t* __restrict dotted, int32_t ps, int32_t pt, int32_t* __restrict r0out,
                   int32_t* __restrict c0out, unsigned char* __restrict keep, unsigned char* __restrict whole) {
+    if (Mask) ps = pt = 256;
     for (size_t i = 0; i < n; ++i) {
         const CellSpan a0 = cellSpan(s[i], sx[i], sy[i]), b0 = cellSpan(t[i], tx[i], ty[i]);
         const CellSpan a = {a0.lo + .5, a0.hi + .5}, b = {b0.lo + .5, b0.hi + .5};
         const bool ok = inCellRange(a) && inCellRange(b);
         const int32_t r0 = floorIf(a.lo, ok), r1 = floorIf(a.hi, ok), c0 = floorIf(b.lo, ok), c1 = floorIf(b.hi, ok);
-        const int32_t w = int32_t(!ok) | int32_t(r1 - r0 > 1) | int32_t(c1 - c0 > 1);
-        // The cells' places in the period (r0 + 1 and c0 + 1 wrap).
-        int32_t i0, j0;
-        if (Mask) {
-            i0 = r0 & 255;
-            j0 = c0 & 255;
-        } else {
-            i0 = r0 % ps;
-            j0 = c0 % pt;
-            i0 += i0 < 0 ? ps : 0;
-            j0 += j0 < 0 ? pt : 0;
-        }
-        const int32_t i1 = i0 + 1 == ps ? 0 : i0 + 1, j1 = j0 + 1 == pt ? 0 : j0 + 1;
+        const int32_t sr = r1 - r0, sc = c1 - c0;  // 0, 1 or 2 more cells on each axis
+        const int32_t far = int32_t(!ok) | int32_t(sr > 2) | int32_t(sc > 2), three = int32_t(sr > 1) | int32_t(sc > 1);
+        const int32_t i0 = periodPlace(r0, ps), j0 = periodPlace(c0, pt), i1 = nextPlace(i0, ps), j1 = nextPlace(j0, pt);
         const int32_t k00 = j0 * ps + i0, k01 = j0 * ps + i1, k10 = j1 * ps + i0, k11 = j1 * ps + i1;
-        const int32_t d00 = int32_t(dotted[k00 >> 5] >> (k00 & 31)) & 1, d01 = int32_t(dotted[k01 >> 5] >> (k01 & 31)) & 1;
-        const int32_t d10 = int32_t(dotted[k10 >> 5] >> (k10 & 31)) & 1, d11 = int32_t(dotted[k11 >> 5] >> (k11 & 31)) & 1;
-        const int32_t wr = int32_t(r1 > r0), wc = int32_t(c1 > c0);
-        const int32_t m = d00 | (d01 & wr) << 1 | (d10 & wc) << 2 | (d11 & wr & wc) << 3;
+        const int32_t wr = int32_t(sr > 0), wc = int32_t(sc > 0);
+        const int32_t m = tableBit(dotted, k00) | (tableBit(dotted, k01) & wr) << 1 |
+                          (tableBit(dotted, k10) & wc) << 2 | (tableBit(dotted, k11) & wr & wc) << 3;
         r0out[i] = r0;
         c0out[i] = c0;
-        whole[i] = (unsigned char)w;
-        keep[i] = (unsigned char)(w ? 0 : m);
+        whole[i] = (unsigned char)(far ? 1 : three ? 2 : 0);
+        keep[i] = (unsigned char)(far ? 0 : three ? sr | sc << 2 : m);
     }
 }
 

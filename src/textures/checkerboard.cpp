@@ -8,6 +8,7 @@
 #include "mappings/mapping.h"
 #include "noise/kernels.h"
 #include "noise/noise.h"
+#include "textures/cell_span.h"
 #include "textures/cells.h"
 #include "textures/pattern.h"
 
@@ -323,7 +324,7 @@ class Dots final : public PatternNode {
     /// dot's side, then the edges' shares. Each piece's shares are summed in
     /// coverage()'s order, so the weights are coverage()'s to the bit; a
     /// piece whose cells hasDot_ cannot answer (a period over 256, a box
-    /// reaching ±2³⁰) or whose box spans three cells goes to coverage() itself.
+    /// reaching ±2³⁰ or over more than three cells) goes to coverage() itself.
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
@@ -361,27 +362,39 @@ class Dots final : public PatternNode {
                 }
         }
         k.first[b.n] = uint32_t(np);
-        // The dotted cells each piece's box touches, in coverage()'s order
-        // (rows of t, then s); every cell of a 2 × 2 block is written and
-        // kept (the count advanced) only if inside the box and dotted.
+        // The dotted cells each piece's box touches (dotCells, cells.h).
         size_t nc = 0;
         if (hasDot_.empty()) {
-            std::fill(k.whole.begin(), k.whole.begin() + ptrdiff_t(np), uint8_t(1));
+            std::fill(k.whole.begin(), k.whole.begin() + ptrdiff_t(np), uint8_t(1));  // coverage() answers
         } else {
             cellKernels().dotCells(k.s.data(), k.t.data(), k.sx.data(), k.sy.data(), k.tx.data(), k.ty.data(), np,
                                    hasDot_.data(), int32_t(ps_), int32_t(pt_), k.r0.data(), k.c0.data(),
                                    k.keep.data(), k.whole.data());
             // The dotted cells listed in coverage()'s order (rows of t, then
             // s): each of a piece's four is written, and kept (the count
-            // advanced) if keep says so.
+            // advanced) if keep says so; a box over three cells (whole 2,
+            // a few in a hundred) looks its nine up here.
+            const int32_t ps = int32_t(ps_), pt = int32_t(pt_);
             for (size_t p = 0; p < np; ++p) {
                 const int m = k.keep[p];
                 const double r = k.r0[p], c = k.c0[p];
-                for (int q = 0; q < 4; ++q) {
-                    k.cellPiece[nc] = uint32_t(p);
-                    k.cellR[nc] = r + (q & 1);
-                    k.cellC[nc] = c + (q >> 1);
-                    nc += size_t((m >> q) & 1);
+                if (k.whole[p] == 0) {
+                    for (int q = 0; q < 4; ++q) {
+                        k.cellPiece[nc] = uint32_t(p);
+                        k.cellR[nc] = r + (q & 1);
+                        k.cellC[nc] = c + (q >> 1);
+                        nc += size_t((m >> q) & 1);
+                    }
+                } else if (k.whole[p] == 2) {
+                    const int sr = m & 3, sc = m >> 2;
+                    for (int dc = 0; dc <= sc; ++dc)
+                        for (int dr = 0; dr <= sr; ++dr) {
+                            const int32_t i = periodPlace(k.r0[p] + dr, ps), j = periodPlace(k.c0[p] + dc, pt);
+                            k.cellPiece[nc] = uint32_t(p);
+                            k.cellR[nc] = r + dr;
+                            k.cellC[nc] = c + dc;
+                            nc += size_t(tableBit(hasDot_.data(), j * ps + i));
+                        }
                 }
             }
         }
@@ -405,7 +418,7 @@ class Dots final : public PatternNode {
         std::fill(k.covered.begin(), k.covered.begin() + ptrdiff_t(np), 0.0);
         for (size_t c = 0; c < nc; ++c) k.covered[k.cellPiece[c]] += k.share[c];
         for (size_t p = 0; p < np; ++p)
-            k.covered[p] = k.whole[p] ? coverage(k.s[p], k.t[p], k.sx[p], k.sy[p], k.tx[p], k.ty[p], cache)
+            k.covered[p] = k.whole[p] == 1 ? coverage(k.s[p], k.t[p], k.sx[p], k.sy[p], k.tx[p], k.ty[p], cache)
                                       : std::min(k.covered[p], 1.0);
         // The samples: their pieces' mean, blended into the pattern's mean.
         for (size_t i = 0; i < b.n; ++i) {
@@ -432,20 +445,20 @@ class Dots final : public PatternNode {
         std::vector<double> extent;   ///< per sample: half its box's larger side
         std::vector<uint8_t> pieces;  ///< per sample: n, where it is cut into n × n pieces
         std::vector<double> s, t, sx, sy, tx, ty, covered;  ///< per piece
-        std::vector<uint8_t> whole, keep;                   ///< per piece: coverage() answers it; its dotted cells (4 bits)
+        std::vector<uint8_t> whole, keep;                   ///< per piece: dotCells' answers (cells.h)
         std::vector<int32_t> r0, c0;                        ///< per piece: the lowest cell its box touches
         std::vector<uint32_t> cellPiece, edges;             ///< per dotted cell: its piece; the cells on an edge
         std::vector<double> cellR, cellC, dotS, dotT, share;  ///< per dotted cell: cell, dot centre, share
         void reserve(size_t n) {
             if (first.size() > n) return;
-            const size_t most = n * kMaxPieces * kMaxPieces, cells = 4 * most;
+            const size_t most = n * kMaxPieces * kMaxPieces, cells = 9 * most;
             first.resize(n + 1);
             extent.resize(n);
             pieces.resize(n);
             for (auto* v : {&s, &t, &sx, &sy, &tx, &ty, &covered}) v->resize(most);
             for (auto* v : {&whole, &keep}) v->resize(most);
             for (auto* v : {&r0, &c0}) v->resize(most);
-            for (auto* v : {&cellPiece, &edges}) v->resize(cells);
+            for (auto* v : {&cellPiece, &edges}) v->resize(cells);  // (a box over three cells: nine of them)
             for (auto* v : {&cellR, &cellC, &dotS, &dotT, &share}) v->resize(cells);
         }
         void piece(size_t p, double ps, double pt, double psx, double psy, double ptx, double pty) {
