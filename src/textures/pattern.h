@@ -113,7 +113,7 @@ double filteredOddFraction(double x, double w);
 inline double fastFloor(double x) {
     if (!(std::abs(x) < 4.6e18)) return std::floor(x);
     const double f = double(int64_t(x));  // truncation towards 0
-    return f > x ? f - 1 : f;
+    return f - double(f > x);  // arithmetic: as a branch it mispredicted (f − 0 is f, −0 too)
 }
 
 
