@@ -18,6 +18,7 @@
 #include "noise/kernels.h"
 #include "texbake/bake.h"
 #include "textures/cells.h"
+#include "textures/dot_share.h"
 #include "textures/subsample.h"
 
 using namespace texbake;
@@ -492,6 +493,78 @@ TEST_CASE("the dots' cell loops agree with floor and the period's table on every
         }
     }
     CHECK(compared >= 2);
+}
+
+TEST_CASE("the dots' share loops give dotShare's bits on every instruction set; halfPlaneCoverage is the trapezoid's CDF") {
+    // halfPlaneCoverage, written as selects so the loops vectorise, against
+    // the trapezoid's distribution written out case by case: the sum of two
+    // uniform variables of widths p ≥ q is 0 below −(p + q)/2, rises as a
+    // parabola to −(p − q)/2, linearly to (p − q)/2, as a parabola to 1 at
+    // (p + q)/2; a box under 10⁻¹² is a step at 0. The same operations, so
+    // equal to the bit.
+    auto trapezoid = [](double d, double p, double q) {
+        if (p < q) std::swap(p, q);
+        if (!(p > 1e-12)) return d > 0 ? 1.0 : 0.0;
+        const double a1 = 0.5 * (p - q), a2 = 0.5 * (p + q);
+        if (d >= a2) return 1.0;
+        if (d <= -a2) return 0.0;
+        if (std::abs(d) <= a1) return 0.5 + d / p;
+        return d > 0 ? 1 - (a2 - d) * (a2 - d) / (2 * p * q) : (d + a2) * (d + a2) / (2 * p * q);
+    };
+    std::mt19937_64 rng(31);
+    std::uniform_real_distribution<double> unit(0, 1), sym(-1, 1);
+    size_t differ = 0;
+    for (int k = 0; k < 200000; ++k) {
+        const double p = k % 7 == 0 ? 0.0 : std::pow(10.0, -14 + 14 * unit(rng)), q = k % 5 == 0 ? 0.0 : unit(rng) * p * 2;
+        const double d = k % 11 == 0 ? 0.5 * (p + q) * (k % 2 ? 1 : -1) : 1.2 * (p + q) * sym(rng);
+        const double a = halfPlaneCoverage(d, p, q), b = trapezoid(d, p, q);
+        differ += std::memcmp(&a, &b, sizeof a) != 0;
+    }
+    CHECK(differ == 0);
+    // The loops against dotShare called here, over pieces of 10⁻⁴ to 1 cell
+    // and dots at up to 0.8 cells (outside, inside and on the edge all occur),
+    // degenerate pieces (an axis zero, both parallel, a point) and dots
+    // centred on the piece's centre.
+    const size_t pieces = 997, n = 4099;
+    std::vector<double> ps(pieces), pt(pieces), psx(pieces), psy(pieces), ptx(pieces), pty(pieces);
+    for (size_t j = 0; j < pieces; ++j) {
+        const double w = std::pow(10.0, -4 + 4 * unit(rng));
+        ps[j] = 200 * sym(rng), pt[j] = 200 * sym(rng);
+        psx[j] = w * sym(rng), psy[j] = w * sym(rng), ptx[j] = w * sym(rng), pty[j] = w * sym(rng);
+        if (j % 9 == 1) psy[j] = pty[j] = 0;
+        if (j % 9 == 2) psy[j] = 0.5 * psx[j], pty[j] = 0.5 * ptx[j];
+        if (j % 9 == 3) psx[j] = psy[j] = ptx[j] = pty[j] = 0;
+    }
+    std::vector<uint32_t> piece(n);
+    std::vector<double> cs(n), ct(n);
+    for (size_t i = 0; i < n; ++i) {
+        piece[i] = uint32_t(rng() % pieces);
+        const double r = i % 13 == 0 ? 0.0 : 0.8 * unit(rng), a = 6.283185307179586 * unit(rng);
+        cs[i] = ps[piece[i]] + r * std::cos(a);
+        ct[i] = pt[piece[i]] + r * std::sin(a);
+    }
+    int compared = 0;
+    for (const char* isa : {"sse2", "avx2", "avx512"}) {
+        const CellKernels* k = cellKernelsFor(isa);
+        if (!k) continue;
+        INFO(std::string(isa));
+        std::vector<double> share(n);
+        k->dotShares(ps.data(), pt.data(), psx.data(), psy.data(), ptx.data(), pty.data(), piece.data(), cs.data(),
+                     ct.data(), n, share.data());
+        size_t wrong = 0, sides[3] = {0, 0, 0};
+        for (size_t i = 0; i < n; ++i) {
+            const uint32_t j = piece[i];
+            const double e = dotShare(ps[j], pt[j], psx[j], psy[j], ptx[j], pty[j], cs[i], ct[i]);
+            wrong += std::memcmp(&e, &share[i], sizeof e) != 0;
+            ++sides[dotSide(ps[j], pt[j], psx[j], psy[j], ptx[j], pty[j], cs[i], ct[i])];
+        }
+        CHECK(wrong == 0);
+        CHECK(sides[kOutside] > 200);
+        CHECK(sides[kInside] > 200);
+        CHECK(sides[kEdge] > 200);
+        ++compared;
+    }
+    CHECK(compared >= 1);
 }
 
 TEST_CASE("the 8-bit sRGB encode loops give srgbEncode8Exact's codes on every instruction set") {

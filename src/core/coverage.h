@@ -14,15 +14,20 @@ namespace texbake {
 /// edge's normal (a parallelogram's two edges projected on it): the
 /// distribution of the sum of two uniform variables of those widths, a
 /// trapezoid, up to d. Exact for a straight edge.
+/// Written as selects (every case computed, one kept), so that a loop over
+/// it vectorises (the dots' edges, cells.inc); internal linkage, so a
+/// per-ISA object's copy is never linked in place of the baseline's.
+namespace {
 inline double halfPlaneCoverage(double d, double p, double q) {
-    if (p < q) std::swap(p, q);
-    if (!(p > 1e-12)) return d > 0 ? 1 : 0;
-    const double a1 = 0.5 * (p - q), a2 = 0.5 * (p + q);
-    if (d >= a2) return 1;
-    if (d <= -a2) return 0;
-    if (std::abs(d) <= a1) return 0.5 + d / p;
-    return d > 0 ? 1 - (a2 - d) * (a2 - d) / (2 * p * q) : (d + a2) * (d + a2) / (2 * p * q);
+    const double hi = p < q ? q : p, lo = p < q ? p : q;
+    const double a1 = 0.5 * (hi - lo), a2 = 0.5 * (hi + lo);
+    const double ramp = 0.5 + d / hi;  // the trapezoid's straight part, |d| ≤ a1
+    const double tail = (d > 0 ? (a2 - d) * (a2 - d) : (d + a2) * (d + a2)) / (2 * hi * lo);
+    const double curve = d > 0 ? 1 - tail : tail;  // its quadratic ends
+    const double inside = d > 0 ? 1.0 : 0.0;
+    return !(hi > 1e-12) ? inside : d >= a2 ? 1.0 : d <= -a2 ? 0.0 : std::abs(d) <= a1 ? ramp : curve;
 }
+}  // namespace
 
 /// a and b in the shares 1 − w and w, exactly a at w ≤ 0 and exactly b at
 /// w ≥ 1, so an infinite value in the unselected one never turns into

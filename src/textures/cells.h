@@ -37,6 +37,12 @@ struct CellKernels {
     void (*dotCells)(const double* s, const double* t, const double* sx, const double* sy, const double* tx,
                      const double* ty, size_t n, const uint32_t* dotted, int32_t ps, int32_t pt, int32_t* r0,
                      int32_t* c0, unsigned char* keep, unsigned char* whole);
+    /// share[i] = dotShare (textures/dot_share.h) of the dot centred at
+    /// (cs[i], ct[i]) over piece[i]'s parallelogram (s, t, sx, sy, tx, ty
+    /// indexed by piece).
+    void (*dotShares)(const double* s, const double* t, const double* sx, const double* sy, const double* tx,
+                      const double* ty, const uint32_t* piece, const double* cs, const double* ct, size_t n,
+                      double* share);
 };
 
 /// The kernels of the instruction set the noise kernels use.

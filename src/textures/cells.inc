@@ -9,6 +9,7 @@
 
 #include "textures/cell_span.h"
 #include "textures/cells.h"
+#include "textures/dot_share.h"
 
 namespace texbake {
 namespace TEXBAKE_KERNEL_NS {
@@ -90,9 +91,25 @@ void dotCells(const double* s, const double* t, const double* sx, const double* 
         dotCellsLoop<false>(s, t, sx, sy, tx, ty, n, dotted, ps, pt, r0, c0, keep, whole);
 }
 
+// Each dotted cell's share of its piece: the side and the edge's share both
+// computed, one kept (as branches they mispredicted), gathers by piece.
+void dotShares(const double* __restrict s, const double* __restrict t, const double* __restrict sx,
+               const double* __restrict sy, const double* __restrict tx, const double* __restrict ty,
+               const uint32_t* __restrict piece, const double* __restrict cs, const double* __restrict ct, size_t n,
+               double* __restrict share) {
+    // At most 4 lanes: with AVX-512's 8 (its divisions and square roots on
+    // 512-bit registers) whole dots_horizon bakes ran 42 or 51-54 ns/sample
+    // from one run to the next, with 4 42-45.
+#pragma clang loop vectorize_width(4)
+    for (size_t i = 0; i < n; ++i) {
+        const uint32_t p = piece[i];
+        share[i] = dotShare(s[p], t[p], sx[p], sy[p], tx[p], ty[p], cs[i], ct[i]);
+    }
+}
+
 }  // namespace
 
-extern const CellKernels kCellKernels = {TEXBAKE_KERNEL_ISA, inside2D, inside3D, dotCells};
+extern const CellKernels kCellKernels = {TEXBAKE_KERNEL_ISA, inside2D, inside3D, dotCells, dotShares};
 
 }  // namespace TEXBAKE_KERNEL_NS
 }  // namespace texbake

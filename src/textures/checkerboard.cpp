@@ -10,6 +10,7 @@
 #include "noise/noise.h"
 #include "textures/cell_span.h"
 #include "textures/cells.h"
+#include "textures/dot_share.h"
 #include "textures/pattern.h"
 
 namespace texbake {
@@ -215,7 +216,7 @@ class Dots final : public PatternNode {
     }
 
   protected:
-    static constexpr double kRadius = .35, kMaxShift = .5 - kRadius;
+    static constexpr double kRadius = kDotRadius, kMaxShift = .5 - kRadius;
 
     /// The dot of cell (sc, tc) (its centre), if the cell has one.
     bool dotOf(double sc, double tc, double& cs, double& ct) const {
@@ -251,49 +252,9 @@ class Dots final : public PatternNode {
         return cache.has[k];
     }
 
-    /// Where a dot centred at (cs, ct) stands against the parallelogram
-    /// centred at (s, t) and spanned by (sx, tx), (sy, ty): kOutside or
-    /// kInside where edgeShare would give exactly 0 or 1 — the edge lies
-    /// beyond the box's reach along the radius, or inside it even after
-    /// edgeShare's tangential shift (e bounds that reach: each projection
-    /// |n·∂| ≤ |∂s| + |∂t|; the margins of 10⁻⁹ cover the rounding) — else
-    /// kEdge. Non-short-circuit logic, so a batch's loop over it has no
-    /// branch to mispredict.
-    enum DotSide { kOutside = 0, kInside = 1, kEdge = 2 };
-    static int dotSide(double s, double t, double sx, double sy, double tx, double ty, double cs, double ct) {
-        const double vs = s - cs, vt = t - ct, rho2 = vs * vs + vt * vt;
-        const double ex = std::abs(sx) + std::abs(tx), ey = std::abs(sy) + std::abs(ty), e = 0.5 * (ex + ey);
-        const bool outside = rho2 > (kRadius + e) * (kRadius + e) * (1 + 1e-9);
-        const bool inside = (e < 0.5 * kRadius) & (rho2 + (ex * ex + ey * ey) / 12 <= (kRadius - e) * (kRadius - e) * (1 - 1e-9));
-        return int(inside) + 2 * int(!outside & !inside);
-    }
-
-    /// The share of that parallelogram the dot covers: the box filter of its
-    /// edge taken as straight there (the trapezoid of halfPlaneCoverage,
-    /// exact for a straight edge), nearly exact while the parallelogram is
-    /// small against a dot.
-    static double edgeShare(double s, double t, double sx, double sy, double tx, double ty, double cs, double ct) {
-        const double vs = s - cs, vt = t - ct, rho = std::sqrt(vs * vs + vt * vt);
-        const double ns = rho > 0 ? vs / rho : 1, nt = rho > 0 ? vt / rho : 0;
-        // The pixel's box seen along the radius: the sum of two uniform steps
-        // of widths |n·∂/∂x| and |n·∂/∂y|. The circle bends away along the
-        // tangent m: a point moved by τ along it is √(ρ² + τ²) from the
-        // centre; the box's tangential spread (τ² averaged: (|m·∂/∂x|² +
-        // |m·∂/∂y|²)/12) moves the edge by that much.
-        const double ms = -nt, mt = ns;
-        const double mx = ms * sx + mt * tx, my = ms * sy + mt * ty;
-        const double tau2 = (mx * mx + my * my) / 12;
-        return halfPlaneCoverage(kRadius - std::sqrt(rho * rho + tau2), std::abs(ns * sx + nt * tx),
-                                 std::abs(ns * sy + nt * ty));
-    }
-
-    static double dotShare(double s, double t, double sx, double sy, double tx, double ty, double cs, double ct) {
-        const int side = dotSide(s, t, sx, sy, tx, ty, cs, ct);
-        return side == kEdge ? edgeShare(s, t, sx, sy, tx, ty, cs, ct) : double(side);
-    }
-
-    /// The share of that parallelogram all dots cover: the sum of each
-    /// near dot's dotShare.
+    /// The share of the parallelogram centred at (s, t) and spanned by
+    /// (sx, tx), (sy, ty) that the dots cover: the sum of each near dot's
+    /// dotShare (textures/dot_share.h).
     double coverage(double s, double t, double sx, double sy, double tx, double ty, DotCache& cache) const {
         const double ds = 0.5 * (std::abs(sx) + std::abs(sy)), dt = 0.5 * (std::abs(tx) + std::abs(ty));
         // Dots stay inside their cells (radius + shift = ½): the cells the
@@ -321,7 +282,8 @@ class Dots final : public PatternNode {
     /// reach the piece) are not branches, which mispredicted about as often
     /// as not: the pieces first, then the dotted cells each piece's box
     /// touches (from hasDot_, kept where a cell qualifies), then each such
-    /// dot's side, then the edges' shares. Each piece's shares are summed in
+    /// dot's share in one loop (its side, outside, inside or on the edge,
+    /// and the edge's share, selected). Each piece's shares are summed in
     /// coverage()'s order, so the weights are coverage()'s to the bit; a
     /// piece whose cells hasDot_ cannot answer (a period over 256, a box
     /// reaching ±2³⁰ or over more than three cells) goes to coverage() itself.
@@ -398,23 +360,16 @@ class Dots final : public PatternNode {
                 }
             }
         }
-        // Each dot's side of its piece; the edges listed the same way.
-        size_t ne = 0;
+        // The dots' centres (dotOf, through the batch's cache), then their
+        // shares (dotShares, cells.h).
         for (size_t c = 0; c < nc; ++c) {
-            const uint32_t p = k.cellPiece[c];
-            double cs, ct;
-            const bool has = dotOf(k.cellR[c], k.cellC[c], cs, ct, cache);  // true: hasDot_ said so
-            const int side = has ? dotSide(k.s[p], k.t[p], k.sx[p], k.sy[p], k.tx[p], k.ty[p], cs, ct) : kOutside;
-            k.share[c] = double(side == kInside);
+            double cs = 0, ct = 0;
+            dotOf(k.cellR[c], k.cellC[c], cs, ct, cache);  // a dot: hasDot_ said so
             k.dotS[c] = cs;
             k.dotT[c] = ct;
-            k.edges[ne] = uint32_t(c);
-            ne += size_t(side == kEdge);
         }
-        for (size_t e = 0; e < ne; ++e) {
-            const uint32_t c = k.edges[e], p = k.cellPiece[c];
-            k.share[c] = edgeShare(k.s[p], k.t[p], k.sx[p], k.sy[p], k.tx[p], k.ty[p], k.dotS[c], k.dotT[c]);
-        }
+        cellKernels().dotShares(k.s.data(), k.t.data(), k.sx.data(), k.sy.data(), k.tx.data(), k.ty.data(),
+                                k.cellPiece.data(), k.dotS.data(), k.dotT.data(), nc, k.share.data());
         std::fill(k.covered.begin(), k.covered.begin() + ptrdiff_t(np), 0.0);
         for (size_t c = 0; c < nc; ++c) k.covered[k.cellPiece[c]] += k.share[c];
         for (size_t p = 0; p < np; ++p)
@@ -447,7 +402,7 @@ class Dots final : public PatternNode {
         std::vector<double> s, t, sx, sy, tx, ty, covered;  ///< per piece
         std::vector<uint8_t> whole, keep;                   ///< per piece: dotCells' answers (cells.h)
         std::vector<int32_t> r0, c0;                        ///< per piece: the lowest cell its box touches
-        std::vector<uint32_t> cellPiece, edges;             ///< per dotted cell: its piece; the cells on an edge
+        std::vector<uint32_t> cellPiece;                    ///< per dotted cell: its piece
         std::vector<double> cellR, cellC, dotS, dotT, share;  ///< per dotted cell: cell, dot centre, share
         void reserve(size_t n) {
             if (first.size() > n) return;
@@ -458,7 +413,7 @@ class Dots final : public PatternNode {
             for (auto* v : {&s, &t, &sx, &sy, &tx, &ty, &covered}) v->resize(most);
             for (auto* v : {&whole, &keep}) v->resize(most);
             for (auto* v : {&r0, &c0}) v->resize(most);
-            for (auto* v : {&cellPiece, &edges}) v->resize(cells);  // (a box over three cells: nine of them)
+            cellPiece.resize(cells);  // (a box over three cells: nine of them)
             for (auto* v : {&cellR, &cellC, &dotS, &dotT, &share}) v->resize(cells);
         }
         void piece(size_t p, double ps, double pt, double psx, double psy, double ptx, double pty) {
