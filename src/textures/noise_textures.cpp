@@ -114,7 +114,9 @@ inline void marbleColour(double m, float rgb[3]) {
     const int nSeg = 9 - 3;
     float t = float(0.5 + 0.5 * std::sin(m));
     if (!(t == t)) t = 0.5f;
-    int first = std::clamp(int(std::floor(t * nSeg)), 0, nSeg - 1);
+    // t ≥ 0 (sin ≥ −1), so the conversion's truncation is ⌊t·nSeg⌋ (std::floor
+    // is a libm call on the baseline instruction set).
+    int first = std::clamp(int(t * nSeg), 0, nSeg - 1);
     float u = t * nSeg - first;
     for (int k = 0; k < 3; ++k) {
         // de Casteljau on the four control points of the segment.
@@ -164,6 +166,9 @@ class MarbleNode final : public OctaveNode {
         sub->resize(total);
         for (size_t i = 0, o = 0; i < b.n; ++i) {
             const int nx = int((*grid)[2 * i]), ny = int((*grid)[2 * i + 1]);
+            // Every point's footprint: the pixel's edges over the grid's sides.
+            const float ax = tc->dpdx.x[i] / float(nx), ay = tc->dpdx.y[i] / float(nx), az = tc->dpdx.z[i] / float(nx);
+            const float bx = tc->dpdy.x[i] / float(ny), by = tc->dpdy.y[i] / float(ny), bz = tc->dpdy.z[i] / float(ny);
             for (int y = 0; y < ny; ++y)
                 for (int x = 0; x < nx; ++x, ++o) {
                     // A one-point axis adds nothing (not 0 × a non-finite edge).
@@ -171,12 +176,12 @@ class MarbleNode final : public OctaveNode {
                     sub->p.x[o] = tc->p.x[i] + (nx > 1 ? sx * tc->dpdx.x[i] : 0.0) + (ny > 1 ? sy * tc->dpdy.x[i] : 0.0);
                     sub->p.y[o] = tc->p.y[i] + (nx > 1 ? sx * tc->dpdx.y[i] : 0.0) + (ny > 1 ? sy * tc->dpdy.y[i] : 0.0);
                     sub->p.z[o] = tc->p.z[i] + (nx > 1 ? sx * tc->dpdx.z[i] : 0.0) + (ny > 1 ? sy * tc->dpdy.z[i] : 0.0);
-                    sub->dpdx.x[o] = tc->dpdx.x[i] / float(nx);
-                    sub->dpdx.y[o] = tc->dpdx.y[i] / float(nx);
-                    sub->dpdx.z[o] = tc->dpdx.z[i] / float(nx);
-                    sub->dpdy.x[o] = tc->dpdy.x[i] / float(ny);
-                    sub->dpdy.y[o] = tc->dpdy.y[i] / float(ny);
-                    sub->dpdy.z[o] = tc->dpdy.z[i] / float(ny);
+                    sub->dpdx.x[o] = ax;
+                    sub->dpdx.y[o] = ay;
+                    sub->dpdx.z[o] = az;
+                    sub->dpdy.x[o] = bx;
+                    sub->dpdy.y[o] = by;
+                    sub->dpdy.z[o] = bz;
                 }
         }
         f->resize(total);
