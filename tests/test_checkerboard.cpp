@@ -708,7 +708,7 @@ TEST_CASE("dots closedform: the batch's table of dotted cells gives the per-piec
     CHECK(partial > 2000);  // edges, pieces and blends, not only whole cells
 }
 
-TEST_CASE("dots: the pattern's mean over any period, from a count of its cells; a period of 10^12 cells does not hang") {
+TEST_CASE("dots: the pattern's mean over any period, from a count of its cells; a 10^12-cell period does not hang") {
     // A footprint over very many cells sees the mean: the share of cells
     // holding a dot (the noise at the cell's centre > 0) times the dot's
     // area, π·0.35². Expected from counting every cell of a 1000 × 700

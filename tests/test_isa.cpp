@@ -495,7 +495,7 @@ TEST_CASE("the dots' cell loops agree with floor and the period's table on every
     CHECK(compared >= 2);
 }
 
-TEST_CASE("the dots' share loops give dotShare's bits on every instruction set; halfPlaneCoverage is the trapezoid's CDF") {
+TEST_CASE("the dots' share loops give dotShare's bits on every ISA; halfPlaneCoverage is the trapezoid's CDF") {
     // halfPlaneCoverage, written as selects so the loops vectorise, against
     // the trapezoid's distribution written out case by case: the sum of two
     // uniform variables of widths p ≥ q is 0 below −(p + q)/2, rises as a
@@ -515,7 +515,8 @@ TEST_CASE("the dots' share loops give dotShare's bits on every instruction set; 
     std::uniform_real_distribution<double> unit(0, 1), sym(-1, 1);
     size_t differ = 0;
     for (int k = 0; k < 200000; ++k) {
-        const double p = k % 7 == 0 ? 0.0 : std::pow(10.0, -14 + 14 * unit(rng)), q = k % 5 == 0 ? 0.0 : unit(rng) * p * 2;
+        const double p = k % 7 == 0 ? 0.0 : std::pow(10.0, -14 + 14 * unit(rng));
+        const double q = k % 5 == 0 ? 0.0 : unit(rng) * p * 2;
         const double d = k % 11 == 0 ? 0.5 * (p + q) * (k % 2 ? 1 : -1) : 1.2 * (p + q) * sym(rng);
         const double a = halfPlaneCoverage(d, p, q), b = trapezoid(d, p, q);
         differ += std::memcmp(&a, &b, sizeof a) != 0;

@@ -1,8 +1,10 @@
 #pragma once
-// The checkerboards' first pass (textures/checkerboard.cpp): which
-// footprints lie inside one cell, built once per instruction set like the
+// The cell loops of the checkerboards and the dots (textures/checkerboard.cpp):
+// which footprints lie inside one cell, which cells of a footprint hold a
+// dot and each dot's share, built once per instruction set like the
 // sub-sampling loops (src/textures/cells.inc) and chosen with them. Integer
-// comparisons and a parity, so every build gives the same answers.
+// comparisons, and the same operations as the scalar formulas (selects for
+// branches), so every build gives the same answers.
 
 #include <cstddef>
 #include <cstdint>

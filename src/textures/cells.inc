@@ -1,8 +1,9 @@
-// The checkerboards' inside-one-cell loops (textures/cells.h), included by
-// cells_<isa>.cpp with TEXBAKE_KERNEL_NS and TEXBAKE_KERNEL_ISA defined
-// (flags in CMakeLists.txt). One plain loop the compiler vectorises for the
-// build's instruction set; no library calls and nothing that is not
-// inlined, so no function of another build's flags can stand in for it.
+// The checkerboards' inside-one-cell loops and the dots' cell and share loops
+// (textures/cells.h), included by cells_<isa>.cpp with TEXBAKE_KERNEL_NS and
+// TEXBAKE_KERNEL_ISA defined (flags in CMakeLists.txt). Plain loops the
+// compiler vectorises for the build's instruction set; no library calls and
+// nothing that is not inlined, so no function of another build's flags can
+// stand in for them.
 
 #include <cmath>
 #include <cstdint>
@@ -70,7 +71,8 @@ void dotCellsLoop(const double* __restrict s, const double* __restrict t, const 
         const int32_t r0 = floorIf(a.lo, ok), r1 = floorIf(a.hi, ok), c0 = floorIf(b.lo, ok), c1 = floorIf(b.hi, ok);
         const int32_t sr = r1 - r0, sc = c1 - c0;  // 0, 1 or 2 more cells on each axis
         const int32_t far = int32_t(!ok) | int32_t(sr > 2) | int32_t(sc > 2), three = int32_t(sr > 1) | int32_t(sc > 1);
-        const int32_t i0 = periodPlace(r0, ps), j0 = periodPlace(c0, pt), i1 = nextPlace(i0, ps), j1 = nextPlace(j0, pt);
+        const int32_t i0 = periodPlace(r0, ps), j0 = periodPlace(c0, pt);
+        const int32_t i1 = nextPlace(i0, ps), j1 = nextPlace(j0, pt);
         const int32_t k00 = j0 * ps + i0, k01 = j0 * ps + i1, k10 = j1 * ps + i0, k11 = j1 * ps + i1;
         const int32_t wr = int32_t(sr > 0), wc = int32_t(sc > 0);
         const int32_t m = tableBit(dotted, k00) | (tableBit(dotted, k01) & wr) << 1 |

@@ -336,6 +336,9 @@ class Dots final : public PatternNode {
             // s): each of a piece's four is written, and kept (the count
             // advanced) if keep says so; a box over three cells (whole 2,
             // a few in a hundred) looks its nine up here.
+            size_t threes = 0;
+            for (size_t p = 0; p < np; ++p) threes += k.whole[p] == 2;
+            k.reserveCells(4 * np + 5 * threes);
             const int32_t ps = int32_t(ps_), pt = int32_t(pt_);
             for (size_t p = 0; p < np; ++p) {
                 const int m = k.keep[p];
@@ -394,7 +397,8 @@ class Dots final : public PatternNode {
     }
     /// filteredWeights' arrays, per thread: per sample, per piece (the
     /// parallelograms coverage() is asked about) and per dotted cell a piece
-    /// touches. reserve() sizes them for a batch; they only grow.
+    /// touches. reserve() sizes them for a batch, reserveCells() the cells
+    /// for its pieces; they only grow.
     struct DotsWork {
         std::vector<uint32_t> first;  ///< per sample: its first piece; first[n] = the pieces' count
         std::vector<double> extent;   ///< per sample: half its box's larger side
@@ -406,14 +410,17 @@ class Dots final : public PatternNode {
         std::vector<double> cellR, cellC, dotS, dotT, share;  ///< per dotted cell: cell, dot centre, share
         void reserve(size_t n) {
             if (first.size() > n) return;
-            const size_t most = n * kMaxPieces * kMaxPieces, cells = 9 * most;
+            const size_t most = n * kMaxPieces * kMaxPieces;
             first.resize(n + 1);
             extent.resize(n);
             pieces.resize(n);
             for (auto* v : {&s, &t, &sx, &sy, &tx, &ty, &covered}) v->resize(most);
             for (auto* v : {&whole, &keep}) v->resize(most);
             for (auto* v : {&r0, &c0}) v->resize(most);
-            cellPiece.resize(cells);  // (a box over three cells: nine of them)
+        }
+        void reserveCells(size_t cells) {
+            if (cellPiece.size() >= cells) return;
+            cellPiece.resize(cells);
             for (auto* v : {&cellR, &cellC, &dotS, &dotT, &share}) v->resize(cells);
         }
         void piece(size_t p, double ps, double pt, double psx, double psy, double ptx, double pty) {
