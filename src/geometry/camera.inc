@@ -266,8 +266,8 @@ size_t cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, 
                 const double t = -c.ez / dz;
                 const double px = c.ex + dx * t, py = c.ey + dy * t, pz = c.ez + dz * t;
                 s.hit[i] = dz != 0 && t > 0 && finite(t) && finite(px) && finite(py) && finite(pz);
-                s.u[i] = s.px[i] = px;
-                s.v[i] = s.py[i] = py;
+                s.px[i] = px;  // (u, v) = (x, y): the stores copy them
+                s.py[i] = py;
                 s.pz[i] = 0;
                 h[i] = -c.ez * dz;
             }
@@ -308,11 +308,19 @@ size_t cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, 
     const uint8_t* hit = s.hit;
     std::copy_n(pixel, m, b.pixel.data() + o);
     std::copy_n(s.hit, m, b.hit.data() + o);
-    storeOr(b.p.x.data() + o, s.px, hit, m, 0.0);
-    storeOr(b.p.y.data() + o, s.py, hit, m, 0.0);
-    storeOr(b.p.z.data() + o, s.pz, hit, m, 0.0);
-    storeOr(b.u.data() + o, s.u, hit, m, 0.0);
-    storeOr(b.v.data() + o, s.v, hit, m, 0.0);
+    if (kPlane) {  // u, v are the hit's x, y; z is 0 hit or miss
+        storeOr(b.p.x.data() + o, s.px, hit, m, 0.0);
+        storeOr(b.p.y.data() + o, s.py, hit, m, 0.0);
+        std::copy_n(b.p.x.data() + o, m, b.u.data() + o);
+        std::copy_n(b.p.y.data() + o, m, b.v.data() + o);
+        std::fill_n(b.p.z.data() + o, m, 0.0);
+    } else {
+        storeOr(b.p.x.data() + o, s.px, hit, m, 0.0);
+        storeOr(b.p.y.data() + o, s.py, hit, m, 0.0);
+        storeOr(b.p.z.data() + o, s.pz, hit, m, 0.0);
+        storeOr(b.u.data() + o, s.u, hit, m, 0.0);
+        storeOr(b.v.data() + o, s.v, hit, m, 0.0);
+    }
     auto store3 = [&](Vec3Array<float>& dst, const double* x, const double* y, const double* z, float missZ) {
         storeOr(dst.x.data() + o, x, hit, m, 0.0f);
         storeOr(dst.y.data() + o, y, hit, m, 0.0f);
@@ -324,11 +332,18 @@ size_t cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, 
         storeConstOr(dst.z.data() + o, z, hit, m, missZ);
     };
     if (kPlane) {
-        const3(b.nrm, 0, 0, 1, 1);
+        // What const3 would store: the normal (0, 0, 1) and zero normal
+        // derivatives hit or miss, so plain fills; the partials differ.
+        auto fill3 = [&](Vec3Array<float>& dst, float x, float y, float z) {
+            std::fill_n(dst.x.data() + o, m, x);
+            std::fill_n(dst.y.data() + o, m, y);
+            std::fill_n(dst.z.data() + o, m, z);
+        };
+        fill3(b.nrm, 0, 0, 1);
         const3(b.dpdu, 1, 0, 0, 0);
         const3(b.dpdv, 0, 1, 0, 0);
-        const3(b.dndu, 0, 0, 0, 0);
-        const3(b.dndv, 0, 0, 0, 0);
+        fill3(b.dndu, 0, 0, 0);
+        fill3(b.dndv, 0, 0, 0);
     } else {
         store3(b.nrm, s.nx, s.ny, s.nz, 1.0f);
         store3(b.dpdu, s.pux, s.puy, s.puz, 0.0f);
