@@ -189,6 +189,12 @@ void storeOr(T* dst, const double* src, const uint8_t* hit, size_t m, T miss) {
 inline void storeConstOr(float* dst, float value, const uint8_t* hit, size_t m, float miss) {
     for (size_t i = 0; i < m; ++i) dst[i] = hit[i] ? value : miss;
 }
+/// Entries o to o + m of a vector array set to (x, y, z).
+inline void fill3(Vec3Array<float>& dst, size_t o, size_t m, float x, float y, float z) {
+    std::fill_n(dst.x.data() + o, m, x);
+    std::fill_n(dst.y.data() + o, m, y);
+    std::fill_n(dst.z.data() + o, m, z);
+}
 
 /// The plane's horizon across each sample's footprint square. The ray from
 /// raster (x, y) meets the plane z = 0 in front of the eye where h = −ez·dz
@@ -334,16 +340,11 @@ size_t cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, 
     if (kPlane) {
         // What const3 would store: the normal (0, 0, 1) and zero normal
         // derivatives hit or miss, so plain fills; the partials differ.
-        auto fill3 = [&](Vec3Array<float>& dst, float x, float y, float z) {
-            std::fill_n(dst.x.data() + o, m, x);
-            std::fill_n(dst.y.data() + o, m, y);
-            std::fill_n(dst.z.data() + o, m, z);
-        };
-        fill3(b.nrm, 0, 0, 1);
+        fill3(b.nrm, o, m, 0, 0, 1);
         const3(b.dpdu, 1, 0, 0, 0);
         const3(b.dpdv, 0, 1, 0, 0);
-        fill3(b.dndu, 0, 0, 0);
-        fill3(b.dndv, 0, 0, 0);
+        fill3(b.dndu, o, m, 0, 0, 0);
+        fill3(b.dndv, o, m, 0, 0, 0);
     } else {
         store3(b.nrm, s.nx, s.ny, s.nz, 1.0f);
         store3(b.dpdu, s.pux, s.puy, s.puz, 0.0f);
@@ -397,18 +398,13 @@ void grid(const double* rx, const double* ry, const uint32_t* pixel, size_t n, d
         std::copy_n(u, m, b.u.data() + o);
         std::copy_n(v, m, b.v.data() + o);
     }
-    auto fill3 = [n](Vec3Array<float>& a, float x, float y, float z) {
-        std::fill_n(a.x.data(), n, x);
-        std::fill_n(a.y.data(), n, y);
-        std::fill_n(a.z.data(), n, z);
-    };
-    fill3(b.nrm, 0, 0, 1);
-    fill3(b.dpdu, 1, 0, 0);
-    fill3(b.dpdv, 0, 1, 0);
-    fill3(b.dndu, 0, 0, 0);
-    fill3(b.dndv, 0, 0, 0);
-    fill3(b.dpdx, dudx, zx, zx);
-    fill3(b.dpdy, zy, dvdy, zy);
+    fill3(b.nrm, 0, n, 0, 0, 1);
+    fill3(b.dpdu, 0, n, 1, 0, 0);
+    fill3(b.dpdv, 0, n, 0, 1, 0);
+    fill3(b.dndu, 0, n, 0, 0, 0);
+    fill3(b.dndv, 0, n, 0, 0, 0);
+    fill3(b.dpdx, 0, n, dudx, zx, zx);
+    fill3(b.dpdy, 0, n, zy, dvdy, zy);
     std::fill_n(b.dudx.data(), n, dudx);
     std::fill_n(b.dudy.data(), n, 0.0f);
     std::fill_n(b.dvdx.data(), n, 0.0f);

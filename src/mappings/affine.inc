@@ -3,10 +3,12 @@
 // (flags in CMakeLists.txt). Plain loops the compiler vectorises for the
 // build's instruction set; the arithmetic is written out here rather than
 // calling Transform's inline members, so no out-of-line copy built with
-// this file's flags can stand in for the baseline's.
+// this file's flags can stand in for the baseline's (finiteOr0 has internal
+// linkage).
 
 #include <cmath>
 
+#include "core/finite.h"
 #include "mappings/affine.h"
 
 namespace texbake {
@@ -29,16 +31,11 @@ void vectors(const double* m, const float* __restrict x, const float* __restrict
              size_t n, float* __restrict ox, float* __restrict oy, float* __restrict oz) {
     const double m0 = m[0], m1 = m[1], m2 = m[2], m4 = m[4], m5 = m[5], m6 = m[6];
     const double m8 = m[8], m9 = m[9], m10 = m[10];
-    // finiteOr0: the float, or 0 where it is not finite.
-    auto finite = [](double v) {
-        const float f = float(v);
-        return std::abs(f) <= 3.40282347e38f ? f : 0.0f;
-    };
     for (size_t i = 0; i < n; ++i) {
         const double vx = x[i], vy = y[i], vz = z[i];
-        ox[i] = finite(m0 * vx + m1 * vy + m2 * vz);
-        oy[i] = finite(m4 * vx + m5 * vy + m6 * vz);
-        oz[i] = finite(m8 * vx + m9 * vy + m10 * vz);
+        ox[i] = finiteOr0(m0 * vx + m1 * vy + m2 * vz);
+        oy[i] = finiteOr0(m4 * vx + m5 * vy + m6 * vz);
+        oz[i] = finiteOr0(m8 * vx + m9 * vy + m10 * vz);
     }
 }
 

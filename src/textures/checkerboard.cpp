@@ -167,14 +167,13 @@ struct CellKind {
     int64_t cell, count;
 };
 
-/// The cells of one period of p cells (0: the lattice's 256) that the noise
-/// can tell apart at a cell's centre, with how many cells each stands for.
-/// The noise sees a cell c only as (c mod p) & 255 and its neighbour
-/// ((c + 1) mod p) & 255 (split, noise/lattice.h), so past 256 cells a cell
-/// c < p − 1 looks like cell c & 255, and only the last, p − 1 (whose
-/// neighbour wraps to 0), is a kind of its own.
+/// The cells of one period of p > 0 cells that the noise can tell apart at a
+/// cell's centre, with how many cells each stands for. The noise sees a cell
+/// c only as (c mod p) & 255 and its neighbour ((c + 1) mod p) & 255 (split,
+/// noise/lattice.h), so past 256 cells a cell c < p − 1 looks like cell
+/// c & 255, and only the last, p − 1 (whose neighbour wraps to 0), is a kind
+/// of its own.
 std::vector<CellKind> cellKinds(int64_t p) {
-    if (p <= 0) p = 256;
     std::vector<CellKind> kinds;
     if (p <= 256) {
         for (int64_t c = 0; c < p; ++c) kinds.push_back({c, 1});
@@ -206,11 +205,13 @@ class Dots final : public PatternNode {
             hasDot_.assign(size_t(ps * pt + 31) / 32, 0);
         }
         double withDot = 0;
+        const std::vector<CellKind> kindsS = cellKinds(ps);
         for (const CellKind& j : cellKinds(pt))
-            for (const CellKind& i : cellKinds(ps)) {
+            for (const CellKind& i : kindsS) {
                 if (!(noise(lattice_, double(i.cell) + .5, double(j.cell) + .5, .5, period_) > 0)) continue;
                 withDot += double(i.count) * double(j.count);
-                if (table) hasDot_[size_t(j.cell * ps + i.cell) >> 5] |= uint32_t(1) << ((j.cell * ps + i.cell) & 31);
+                const int64_t k = j.cell * ps + i.cell;  // the bit tableBit reads
+                if (table) hasDot_[size_t(k) >> 5] |= uint32_t(1) << (k & 31);
             }
         mean_ = withDot / (double(ps) * double(pt)) * M_PI * kRadius * kRadius;
     }
