@@ -210,8 +210,10 @@ class Dots final : public PatternNode {
             for (const CellKind& i : kindsS) {
                 if (!(noise(lattice_, double(i.cell) + .5, double(j.cell) + .5, .5, period_) > 0)) continue;
                 withDot += double(i.count) * double(j.count);
-                const int64_t k = j.cell * ps + i.cell;  // the bit tableBit reads
-                if (table) hasDot_[size_t(k) >> 5] |= uint32_t(1) << (k & 31);
+                if (table) {  // (only then is j·ps + i small)
+                    const int64_t k = j.cell * ps + i.cell;  // the bit tableBit reads
+                    hasDot_[size_t(k) >> 5] |= uint32_t(1) << (k & 31);
+                }
             }
         mean_ = withDot / (double(ps) * double(pt)) * M_PI * kRadius * kRadius;
     }
