@@ -108,12 +108,16 @@ set_source_files_properties(src/image/mipmap.cpp PROPERTIES COMPILE_OPTIONS "-fn
 set_source_files_properties(src/geometry/camera_avx2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-mavx2;-mfma;-mbmi2")
 set_source_files_properties(src/geometry/camera_avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-fno-math-errno;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
-set_source_files_properties(src/textures/subsample_avx2.cpp src/bake/encode_avx2.cpp
-  src/mappings/affine_avx2.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(src/textures/subsample_avx2.cpp src/bake/encode_avx2.cpp PROPERTIES COMPILE_OPTIONS
   "-mavx2;-mfma;-mbmi2")
 set_source_files_properties(src/textures/subsample_avx512.cpp
-  src/bake/encode_avx512.cpp src/mappings/affine_avx512.cpp PROPERTIES COMPILE_OPTIONS
+  src/bake/encode_avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
+# The spherical mapping's loop (affine.inc) takes square roots, likewise.
+set_source_files_properties(src/mappings/affine_sse2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+set_source_files_properties(src/mappings/affine_avx2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-mavx2;-mfma;-mbmi2")
+set_source_files_properties(src/mappings/affine_avx512.cpp PROPERTIES COMPILE_OPTIONS
+  "-fno-math-errno;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
 # The dots' shares (cells.inc) take square roots, likewise.
 set_source_files_properties(src/textures/cells_sse2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
 set_source_files_properties(src/textures/cells_avx2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-mavx2;-mfma;-mbmi2")

@@ -1,8 +1,10 @@
 #pragma once
-// The solid mapping's affine transform of a batch's points and differentials
-// (mappings.cpp), built once per instruction set (src/mappings/affine.inc)
+// The mappings' loops (mappings.cpp): the solid mapping's affine transform of
+// a batch's points and differentials, and the spherical and cylindrical
+// mappings whole, built once per instruction set (src/mappings/affine.inc)
 // and chosen with the noise kernels. The same products and sums in the same
-// order as Transform::applyPoint/applyVector, so the same bits on every build.
+// order as Transform::applyPoint/applyVector, the angles by core/trig.h's
+// atan2, so the same bits on every build.
 
 #include <cstddef>
 
@@ -20,6 +22,19 @@ struct AffineKernels {
     /// 0 where that is not finite (finiteOr0).
     void (*vectors)(const double* m, const float* x, const float* y, const float* z, size_t n, float* ox,
                     float* oy, float* oz);
+    /// The spherical mapping of n samples (points p, differentials dpdx as
+    /// x*, dpdy as y*) under m: (s, t) and their derivatives, pbrt's layout
+    /// or (latlong ≠ 0) latlong's. Where sample i is not finite or on the
+    /// axis (ρ = 0) s[i] is NaN and the rest not meaningful: the caller
+    /// computes those samples one at a time (s is finite everywhere else).
+    void (*spherical)(const double* m, const double* px, const double* py, const double* pz, const float* xx,
+                      const float* xy, const float* xz, const float* yx, const float* yy, const float* yz,
+                      size_t n, int latlong, float* s, float* t, float* dsdx, float* dsdy, float* dtdx,
+                      float* dtdy);
+    /// The cylindrical mapping of n samples, every case (not finite: zeros).
+    void (*cylindrical)(const double* m, const double* px, const double* py, const double* pz, const float* xx,
+                        const float* xy, const float* xz, const float* yx, const float* yy, const float* yz,
+                        size_t n, float* s, float* t, float* dsdx, float* dsdy, float* dtdx, float* dtdy);
 };
 
 /// The kernels of the instruction set the noise kernels use.

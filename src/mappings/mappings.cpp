@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/finite.h"
+#include "core/trig.h"
 #include "graph/builder.h"
 #include "mappings/affine.h"
 #include "mappings/mapping.h"
@@ -74,38 +75,50 @@ class SphericalMapping final : public Mapping {
     bool is3D() const override { return false; }
     void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
         tc.resize(b.n);
-        for (size_t i = 0; i < b.n; ++i) {
-            Mapped m = applyTransform(textureFromSurface_, b, i);
-            const Vec3& q = m.q;
-            double rho2 = q.x * q.x + q.y * q.y, r2 = rho2 + q.z * q.z, rho = std::sqrt(rho2);
-            if (!(r2 > 0) || !std::isfinite(r2) || !isFinite(m.dx) || !isFinite(m.dy)) {
-                tc.s[i] = tc.t[i] = tc.dsdx[i] = tc.dsdy[i] = tc.dtdx[i] = tc.dtdy[i] = 0;
-                continue;
-            }
-            double theta = std::atan2(rho, q.z), phi = std::atan2(q.y, q.x);
-            if (phi < 0) phi += 2 * kPi;
-            tc.s[i] = float(theta * kInvPi);
-            tc.t[i] = float(phi * kInv2Pi);
-            // θ = atan2(ρ, z): dθ = (z dρ − ρ dz) / r², dρ = (x dx + y dy) / ρ.
-            // On the axis (ρ = 0) dρ is the length of the xy step.
-            auto dTheta = [&](const Vec3& d) {
-                double drho = rho > 0 ? (q.x * d.x + q.y * d.y) / rho : std::hypot(d.x, d.y);
-                return (q.z * drho - rho * d.z) / r2 * kInvPi;
-            };
-            tc.dsdx[i] = finiteOr0(dTheta(m.dx));
-            tc.dsdy[i] = finiteOr0(dTheta(m.dy));
-            tc.dtdx[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dx));
-            tc.dtdy[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dy));
-            if (latlong_) {
-                // (s, t) = (φ/2π, 1 − θ/π): pbrt's t, and 1 − pbrt's s.
-                const float s = tc.s[i], dsdx = tc.dsdx[i], dsdy = tc.dsdy[i];
-                tc.s[i] = tc.t[i];
-                tc.dsdx[i] = tc.dtdx[i];
-                tc.dsdy[i] = tc.dtdy[i];
-                tc.t[i] = float(1 - double(s));
-                tc.dtdx[i] = -dsdx;
-                tc.dtdy[i] = -dsdy;
-            }
+        // Every sample in one loop built per instruction set (affine.inc);
+        // the few it leaves (not finite, or on the axis: s is NaN) one at a time here,
+        // from the same formulas.
+        affineKernels().spherical(textureFromSurface_.m.data(), b.p.x.data(), b.p.y.data(), b.p.z.data(),
+                                  b.dpdx.x.data(), b.dpdx.y.data(), b.dpdx.z.data(), b.dpdy.x.data(),
+                                  b.dpdy.y.data(), b.dpdy.z.data(), b.n, latlong_ ? 1 : 0, tc.s.data(), tc.t.data(),
+                                  tc.dsdx.data(), tc.dsdy.data(), tc.dtdx.data(), tc.dtdy.data());
+        for (size_t i = 0; i < b.n; ++i)
+            if (tc.s[i] != tc.s[i]) mapOne(b, i, tc);  // NaN: a sample the loop leaves
+    }
+
+  private:
+    /// Sample i alone: zeros where it is not finite; on the axis (ρ = 0) dρ
+    /// is the length of the xy step. Elsewhere the same formulas as the loop.
+    void mapOne(const SampleBatch& b, size_t i, TexCoord2D& tc) const {
+        Mapped m = applyTransform(textureFromSurface_, b, i);
+        const Vec3& q = m.q;
+        double rho2 = q.x * q.x + q.y * q.y, r2 = rho2 + q.z * q.z, rho = std::sqrt(rho2);
+        if (!(r2 > 0) || !std::isfinite(r2) || !isFinite(m.dx) || !isFinite(m.dy)) {
+            tc.s[i] = tc.t[i] = tc.dsdx[i] = tc.dsdy[i] = tc.dtdx[i] = tc.dtdy[i] = 0;
+            return;
+        }
+        double theta = trig::atan2D(rho, q.z), phi = trig::atan2D(q.y, q.x);
+        if (phi < 0) phi += 2 * kPi;
+        tc.s[i] = float(theta * kInvPi);
+        tc.t[i] = float(phi * kInv2Pi);
+        // θ = atan2(ρ, z): dθ = (z dρ − ρ dz) / r², dρ = (x dx + y dy) / ρ.
+        auto dTheta = [&](const Vec3& d) {
+            double drho = rho > 0 ? (q.x * d.x + q.y * d.y) / rho : std::hypot(d.x, d.y);
+            return (q.z * drho - rho * d.z) / r2 * kInvPi;
+        };
+        tc.dsdx[i] = finiteOr0(dTheta(m.dx));
+        tc.dsdy[i] = finiteOr0(dTheta(m.dy));
+        tc.dtdx[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dx));
+        tc.dtdy[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dy));
+        if (latlong_) {
+            // (s, t) = (φ/2π, 1 − θ/π): pbrt's t, and 1 − pbrt's s.
+            const float s = tc.s[i], dsdx = tc.dsdx[i], dsdy = tc.dsdy[i];
+            tc.s[i] = tc.t[i];
+            tc.dsdx[i] = tc.dtdx[i];
+            tc.dsdy[i] = tc.dtdy[i];
+            tc.t[i] = float(1 - double(s));
+            tc.dtdx[i] = -dsdx;
+            tc.dtdy[i] = -dsdy;
         }
     }
 
@@ -121,21 +134,13 @@ class CylindricalMapping final : public Mapping {
     bool is3D() const override { return false; }
     void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
         tc.resize(b.n);
-        for (size_t i = 0; i < b.n; ++i) {
-            Mapped m = applyTransform(textureFromSurface_, b, i);
-            const Vec3& q = m.q;
-            double rho2 = q.x * q.x + q.y * q.y;
-            if (!isFinite(q) || !isFinite(m.dx) || !isFinite(m.dy)) {
-                tc.s[i] = tc.t[i] = tc.dsdx[i] = tc.dsdy[i] = tc.dtdx[i] = tc.dtdy[i] = 0;
-                continue;
-            }
-            tc.s[i] = float((kPi + std::atan2(q.y, q.x)) * kInv2Pi);
-            tc.t[i] = float(q.z);
-            tc.dsdx[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dx));
-            tc.dsdy[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dy));
-            tc.dtdx[i] = float(m.dx.z);
-            tc.dtdy[i] = float(m.dy.z);
-        }
+        // s = (π + atan2(y, x))/2π, t = z, in one loop built per instruction
+        // set (affine.inc): zeros where not finite, the angle's derivative
+        // clamped to one period (and one period on the axis).
+        affineKernels().cylindrical(textureFromSurface_.m.data(), b.p.x.data(), b.p.y.data(), b.p.z.data(),
+                                    b.dpdx.x.data(), b.dpdx.y.data(), b.dpdx.z.data(), b.dpdy.x.data(),
+                                    b.dpdy.y.data(), b.dpdy.z.data(), b.n, tc.s.data(), tc.t.data(), tc.dsdx.data(),
+                                    tc.dsdy.data(), tc.dtdx.data(), tc.dtdy.data());
     }
 
   private:
