@@ -9,6 +9,7 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdint>
 
 #include "image/ewa.h"
@@ -54,45 +55,38 @@ struct Group {
     __m256 sum[NC], wsum;
 
     Group(const EwaJob* jobs, int count) : m(count) {
-        alignas(64) double x[8], y[8], A[8], B[8], C[8], inv2A[8];
-        alignas(64) int64_t base[8], rowBytes[8];
-        alignas(32) int32_t t0[8], t1[8], w[8], h[8];
-        alignas(32) float ref[4][8];
-        for (int l = 0; l < 8; ++l) {
-            const EwaJob& j = jobs[std::min(l, m - 1)];  // idle lanes repeat the last job, masked off
-            x[l] = j.x;
-            y[l] = j.y;
-            A[l] = j.A;
-            B[l] = j.B;
-            C[l] = j.C;
-            inv2A[l] = j.inv2A;
-            base[l] = int64_t(reinterpret_cast<uintptr_t>(j.texels));
-            rowBytes[l] = int64_t(j.w) * NC * int64_t(sizeof(float));
-            t0[l] = j.t0;
-            t1[l] = j.t1;
-            w[l] = j.w;
-            h[l] = j.h;
-            for (int k = 0; k < 4; ++k) ref[k][l] = j.ref[k];
-        }
+        // Each field of the eight jobs gathered straight into its register
+        // (idle lanes repeat the last job, masked off): writing the lanes one
+        // at a time and loading them whole would stall on the stores.
+        const __m256i lane = _mm256_min_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(m - 1));
+        const __m256i vOff = _mm256_mullo_epi32(lane, _mm256_set1_epi32(int(sizeof(EwaJob))));
+        const char* base = reinterpret_cast<const char*>(jobs);
+        auto doubles = [&](size_t field) { return _mm512_i32gather_pd(vOff, base + field, 1); };
+        auto ints = [&](size_t field) {
+            return _mm256_i32gather_epi32(reinterpret_cast<const int*>(base + field), vOff, 1);
+        };
+        vx = doubles(offsetof(EwaJob, x));
+        vy = doubles(offsetof(EwaJob, y));
+        vA = doubles(offsetof(EwaJob, A));
+        vB = doubles(offsetof(EwaJob, B));
+        vC = doubles(offsetof(EwaJob, C));
+        vInv2A = doubles(offsetof(EwaJob, inv2A));
+        vBase = _mm512_i32gather_epi64(vOff, base + offsetof(EwaJob, texels), 1);
+        vT1 = ints(offsetof(EwaJob, t1));
+        vW = ints(offsetof(EwaJob, w));
+        vH = ints(offsetof(EwaJob, h));
+        // w · NC · sizeof(float): below 2³¹ (a level's row), so in 32 bits.
+        vRowBytes = _mm512_cvtepi32_epi64(_mm256_mullo_epi32(vW, _mm256_set1_epi32(NC * int(sizeof(float)))));
+        for (int k = 0; k < NC; ++k)
+            vref[k] = _mm256_i32gather_ps(
+                reinterpret_cast<const float*>(base + offsetof(EwaJob, ref) + k * sizeof(float)), vOff, 1);
         wrap = jobs[0].wrap;
-        vx = _mm512_load_pd(x);
-        vy = _mm512_load_pd(y);
-        vA = _mm512_load_pd(A);
-        vB = _mm512_load_pd(B);
-        vC = _mm512_load_pd(C);
-        vInv2A = _mm512_load_pd(inv2A);
         fourA = _mm512_mul_pd(_mm512_set1_pd(4), vA);
         ddr = _mm512_mul_pd(_mm512_set1_pd(2), vA);
-        vBase = _mm512_load_si512(base);
-        vRowBytes = _mm512_load_si512(rowBytes);
-        vT1 = _mm256_load_si256(reinterpret_cast<const __m256i*>(t1));
-        vW = _mm256_load_si256(reinterpret_cast<const __m256i*>(w));
-        vH = _mm256_load_si256(reinterpret_cast<const __m256i*>(h));
-        for (int k = 0; k < NC; ++k) vref[k] = _mm256_load_ps(ref[k]);
         table = ewaWeightTable();
         const __m256i zeroI = _mm256_setzero_si256();
         alive = __mmask8((1u << m) - 1);
-        it = _mm256_sub_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(t0)), _mm256_set1_epi32(1));
+        it = _mm256_sub_epi32(ints(offsetof(EwaJob, t0)), _mm256_set1_epi32(1));
         is = s1 = xi = visited = nS0 = nS1 = nX0 = zeroI;
         rowStart = addr = nStart = nAddr = vBase;
         q = dq = nQ = nDq = _mm512_setzero_pd();

@@ -366,12 +366,14 @@ void MipMap::ewaBatch(const float* s, const float* t, const float* dsdx, const f
     for (int k = 0; k < 2; ++k)
         for (size_t i = 0; i < n; ++i) {
             if (!planned[i]) continue;
-            EwaJob job;
-            int level = plans[i].level + k;
-            if (ewaJobFrom(ellipses[k * n + i], level, s[i], t[i], wrap, job)) {
-                jobOf[2 * i + k] = int(jobs.size());
-                jobs.push_back(job);
+            // Set up in place: a copy of the job just written (its
+            // reference texel stored a float at a time) would stall on it.
+            const int level = plans[i].level + k;
+            jobs.emplace_back();
+            if (ewaJobFrom(ellipses[k * n + i], level, s[i], t[i], wrap, jobs.back())) {
+                jobOf[2 * i + k] = int(jobs.size()) - 1;
             } else {
+                jobs.pop_back();
                 bilinear(level, s[i], t[i], wrap, &direct[(2 * i + k) * 4]);
             }
         }
