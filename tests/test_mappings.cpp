@@ -510,3 +510,36 @@ TEST_CASE("a bake across the horizon: each pixel the mean of plane and backgroun
             CHECK(((p.coverage > 0 && p.coverage < 1) == (v > 0.2f + 1e-6f && v < 0.9f - 1e-6f)));
         }
 }
+
+TEST_CASE("a bake evaluates the rays that hit only: each hit pixel is its probe's value, each miss the background") {
+    // Expected values: probe --pixel, which evaluates the graph on that
+    // pixel's sample alone (no batch to leave misses out of), bit for bit at
+    // every pixel the sphere covers; the background, exactly, at the others.
+    // The sphere covers about half the frame, so most batches mix hits and
+    // misses; a value put back at the wrong sample fails here.
+    const std::string graph = R"({"version": 1, "resolution": [160, 120], "surface": {"shape": "sphere"},
+        "camera": {"type": "perspective", "eye": [2.2, 0.4, 2.2], "look_at": [0.3, 0, 0], "up": [0, 0, 1], "fov": 45},
+        "background": [0.25, 0.5, 0.75],
+        "nodes": {"m": {"type": "mapping", "kind": "spherical"}, "t": {"type": "uv", "mapping": "m"},
+                  "n": {"type": "fbm", "octaves": 4, "mapping": {"type": "mapping", "kind": "solid"}},
+                  "c": {"type": "mix", "tex1": "t", "tex2": [1, 0, 0], "amount": "n"}},
+        "outputs": [{"node": "c", "file": "c.exr"}]})";
+    int channels = 0;
+    const std::vector<float> got = testing::bakeFloat(graph, false, 64, 1, &channels);
+    REQUIRE(channels == 3);
+    REQUIRE(got.size() == size_t(160 * 120 * 3));
+    auto cg = texbake::compile(testing::graphFromText(graph));
+    size_t hits = 0, misses = 0, wrong = 0;
+    const float bg[3] = {0.25f, 0.5f, 0.75f};
+    for (int y = 0; y < 120; ++y)
+        for (int x = 0; x < 160; ++x) {
+            const texbake::ProbeSample p = texbake::probePixel(*cg, x, y);
+            const float* v = &got[(size_t(y) * 160 + x) * 3];
+            (p.hit ? hits : misses)++;
+            for (int c = 0; c < 3; ++c) wrong += v[c] != (p.hit ? float(p.value[c]) : bg[c]);
+        }
+    MESSAGE(hits << " hits, " << misses << " misses");
+    CHECK(hits > 4000);
+    CHECK(misses > 4000);
+    CHECK(wrong == 0);
+}

@@ -229,6 +229,47 @@ struct Tile {
     int x0, y0, x1, y1;
 };
 
+/// The samples of `in` whose camera ray hit the surface, in order, into
+/// `out`; false (and `out` untouched) when every one hit. A missed pixel
+/// gets the background whatever the nodes give there, so they are not
+/// evaluated: every node's value at a sample depends on that sample alone
+/// (as tiles, regions and threads already require), so the hits' values are
+/// the same bits either way.
+bool compactHits(const SampleBatch& in, SampleBatch& out) {
+    size_t count = 0;
+    for (size_t i = 0; i < in.n; ++i) count += in.hit[i];
+    if (count == in.n) return false;
+    out.resize(count);
+    auto copy = [&](const auto& from, auto& to) {
+        for (size_t i = 0, k = 0; i < in.n; ++i)
+            if (in.hit[i]) to[k++] = from[i];
+    };
+    auto copy3 = [&](const auto& from, auto& to) {
+        copy(from.x, to.x);
+        copy(from.y, to.y);
+        copy(from.z, to.z);
+    };
+    if (count > 0) {
+        copy3(in.p, out.p);
+        copy3(in.nrm, out.nrm);
+        copy3(in.dpdu, out.dpdu);
+        copy3(in.dpdv, out.dpdv);
+        copy3(in.dndu, out.dndu);
+        copy3(in.dndv, out.dndv);
+        copy3(in.dpdx, out.dpdx);
+        copy3(in.dpdy, out.dpdy);
+        copy(in.u, out.u);
+        copy(in.v, out.v);
+        copy(in.dudx, out.dudx);
+        copy(in.dudy, out.dudy);
+        copy(in.dvdx, out.dvdx);
+        copy(in.dvdy, out.dvdy);
+        copy(in.pixel, out.pixel);
+    }
+    std::fill(out.hit.begin(), out.hit.end(), uint8_t(1));
+    return true;
+}
+
 /// Per-thread state: reused across tiles, never shared.
 struct alignas(64) Worker {  // its own cache lines: no false sharing between threads
     ProgramScratch scratch;
@@ -238,6 +279,9 @@ struct alignas(64) Worker {  // its own cache lines: no false sharing between th
     std::vector<float> coverage;  ///< each pixel's share on the surface (the plane's horizon crosses some)
     size_t across = 0;            ///< how many pixels of the batch the horizon crosses
     std::vector<float> blended[io::kMaxFileChannels];  ///< a batch's values blended with the background by coverage
+    SampleBatch hits;                  ///< the batch's samples whose ray hit the surface, when some missed
+    bool compacted = false;            ///< the program ran on `hits`, not on `batch`
+    std::vector<float> expanded[io::kMaxFileChannels];  ///< an output's values back at the batch's positions
     std::vector<double> sums;  ///< reference: per-pixel channel sums of a tile
     std::vector<ValueRange> ranges;  ///< per output
     double encodeSeconds = 0;
@@ -480,7 +524,9 @@ class TileBaker {
             w.across = g_.scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, footprint, w.batch,
                                          opt_.reference ? nullptr : w.coverage.data());
             w.geometrySeconds += seconds(g0, Clock::now());
-            g_.program->eval(w.batch, w.scratch);
+            w.compacted = compactHits(w.batch, w.hits);
+            if (!w.compacted) g_.program->eval(w.batch, w.scratch);
+            else if (w.hits.n > 0) g_.program->eval(w.hits, w.scratch);
             const auto e0 = Clock::now();
             for (size_t o = 0; o < g_.outputs.size(); ++o) {
                 if (opt_.reference) accumulate(w, o, start, n);
@@ -492,12 +538,31 @@ class TileBaker {
     }
 
   private:
-    /// Where output o's channels are in this batch's results.
-    Gathered gather(const ProgramScratch& scratch, size_t o) const {
+    /// Where output o's channels are in this batch's results (n samples):
+    /// the program's arrays, or, where it ran on the hits only, its values
+    /// put back at their samples' positions (0 at the misses, which the
+    /// stores replace by the background).
+    Gathered gather(Worker& w, size_t o, size_t n) const {
         Gathered out = layout_[o];
         for (int c = 0; c < out.count; ++c) {
+            if (w.compacted && w.hits.n == 0) {  // every ray missed: nothing ran
+                w.expanded[c].assign(n, 0.0f);
+                out.c[c] = w.expanded[c].data();
+                continue;
+            }
             const OutputChannel& ch = g_.outputs[o].channelMap[size_t(c)];
-            out.c[c] = g_.program->output(scratch, ch.root).c[ch.component];
+            const float* v = g_.program->output(w.scratch, ch.root).c[ch.component];
+            if (w.compacted) {
+                std::vector<float>& e = w.expanded[c];
+                e.resize(n);
+                const uint8_t* hit = w.batch.hit.data();
+                for (size_t i = 0, k = 0; i < n; ++i) {
+                    e[i] = hit[i] ? v[k] : 0.0f;
+                    k += hit[i];
+                }
+                v = e.data();
+            }
+            out.c[c] = v;
         }
         return out;
     }
@@ -524,7 +589,7 @@ class TileBaker {
     /// the plane's horizon crosses is its value and the background in the
     /// shares of its area (the values blended in linear, before encoding).
     void storeBatch(Worker& w, size_t o, const Tile& t, size_t start, size_t n) const {
-        Gathered out = gather(w.scratch, o);
+        Gathered out = gather(w, o, n);
         const uint8_t* hit = w.batch.hit.data();
         const float* cov = w.coverage.data();
         if (w.across)
@@ -549,7 +614,7 @@ class TileBaker {
 
     /// The reference: one batch's samples added to their pixels' sums.
     void accumulate(Worker& w, size_t o, size_t start, size_t n) const {
-        const Gathered out = gather(w.scratch, o);
+        const Gathered out = gather(w, o, n);
         for (size_t i = 0; i < n; ++i) {
             const size_t local = (start + i) / spp_;
             double* s = &w.sums[local * sumChannels_ + sumBase_[o]];
