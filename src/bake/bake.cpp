@@ -235,38 +235,19 @@ struct Tile {
 /// evaluated: every node's value at a sample depends on that sample alone
 /// (as tiles, regions and threads already require), so the hits' values are
 /// the same bits either way.
-bool compactHits(const SampleBatch& in, SampleBatch& out) {
+bool compactHits(const SampleBatch& in, SampleBatch& out, std::vector<uint32_t>& index) {
+    index.resize(in.n);
     size_t count = 0;
-    for (size_t i = 0; i < in.n; ++i) count += in.hit[i];
+    for (size_t i = 0; i < in.n; ++i) {
+        index[count] = uint32_t(i);
+        count += in.hit[i];
+    }
     if (count == in.n) return false;
     out.resize(count);
-    auto copy = [&](const auto& from, auto& to) {
-        for (size_t i = 0, k = 0; i < in.n; ++i)
-            if (in.hit[i]) to[k++] = from[i];
-    };
-    auto copy3 = [&](const auto& from, auto& to) {
-        copy(from.x, to.x);
-        copy(from.y, to.y);
-        copy(from.z, to.z);
-    };
-    if (count > 0) {
-        copy3(in.p, out.p);
-        copy3(in.nrm, out.nrm);
-        copy3(in.dpdu, out.dpdu);
-        copy3(in.dpdv, out.dpdv);
-        copy3(in.dndu, out.dndu);
-        copy3(in.dndv, out.dndv);
-        copy3(in.dpdx, out.dpdx);
-        copy3(in.dpdy, out.dpdy);
-        copy(in.u, out.u);
-        copy(in.v, out.v);
-        copy(in.dudx, out.dudx);
-        copy(in.dudy, out.dudy);
-        copy(in.dvdx, out.dvdx);
-        copy(in.dvdy, out.dvdy);
-        copy(in.pixel, out.pixel);
-    }
-    std::fill(out.hit.begin(), out.hit.end(), uint8_t(1));
+    const uint32_t* at = index.data();
+    forEachArray(in, out, [&](const auto& from, auto& to) {
+        for (size_t k = 0; k < count; ++k) to[k] = from[at[k]];
+    });
     return true;
 }
 
@@ -280,6 +261,7 @@ struct alignas(64) Worker {  // its own cache lines: no false sharing between th
     size_t across = 0;            ///< how many pixels of the batch the horizon crosses
     std::vector<float> blended[io::kMaxFileChannels];  ///< a batch's values blended with the background by coverage
     SampleBatch hits;                  ///< the batch's samples whose ray hit the surface, when some missed
+    std::vector<uint32_t> hitIndex;    ///< where each of `hits` is in `batch`
     bool compacted = false;            ///< the program ran on `hits`, not on `batch`
     std::vector<float> expanded[io::kMaxFileChannels];  ///< an output's values back at the batch's positions
     std::vector<double> sums;  ///< reference: per-pixel channel sums of a tile
@@ -524,7 +506,7 @@ class TileBaker {
             w.across = g_.scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, footprint, w.batch,
                                          opt_.reference ? nullptr : w.coverage.data());
             w.geometrySeconds += seconds(g0, Clock::now());
-            w.compacted = compactHits(w.batch, w.hits);
+            w.compacted = compactHits(w.batch, w.hits, w.hitIndex);
             if (!w.compacted) g_.program->eval(w.batch, w.scratch);
             else if (w.hits.n > 0) g_.program->eval(w.hits, w.scratch);
             const auto e0 = Clock::now();

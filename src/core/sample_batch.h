@@ -38,6 +38,34 @@ struct SampleBatch {
     void resize(size_t count);
 };
 
+/// Calls f(a's array, b's array) for every per-sample array of two batches
+/// (each component of the 3-vector ones on its own): the one list of a
+/// batch's fields, for the code that copies samples between batches.
+template <typename A, typename B, typename F>
+void forEachArray(A& a, B& b, F&& f) {
+    auto f3 = [&](auto& x, auto& y) {
+        f(x.x, y.x);
+        f(x.y, y.y);
+        f(x.z, y.z);
+    };
+    f3(a.p, b.p);
+    f3(a.nrm, b.nrm);
+    f3(a.dpdu, b.dpdu);
+    f3(a.dpdv, b.dpdv);
+    f3(a.dndu, b.dndu);
+    f3(a.dndv, b.dndv);
+    f3(a.dpdx, b.dpdx);
+    f3(a.dpdy, b.dpdy);
+    f(a.u, b.u);
+    f(a.v, b.v);
+    f(a.dudx, b.dudx);
+    f(a.dudy, b.dudy);
+    f(a.dvdx, b.dvdx);
+    f(a.dvdy, b.dvdy);
+    f(a.pixel, b.pixel);
+    f(a.hit, b.hit);
+}
+
 /// Output of a 2D mapping: (s, t) and the four screen-space derivatives.
 struct TexCoord2D {
     std::vector<float> s, t, dsdx, dsdy, dtdx, dtdy;

@@ -25,22 +25,7 @@ void store(Vec3Array<float>& a, size_t i, const Vec3& v) {
 
 void SampleBatch::resize(size_t count) {
     n = count;
-    p.resize(count);
-    nrm.resize(count);
-    dpdu.resize(count);
-    dpdv.resize(count);
-    dndu.resize(count);
-    dndv.resize(count);
-    dpdx.resize(count);
-    dpdy.resize(count);
-    u.resize(count);
-    v.resize(count);
-    dudx.resize(count);
-    dudy.resize(count);
-    dvdx.resize(count);
-    dvdy.resize(count);
-    pixel.resize(count);
-    hit.resize(count);
+    forEachArray(*this, *this, [count](auto&, auto& v) { v.resize(count); });
 }
 
 SurfacePoint Surface::at(double u, double v) const {

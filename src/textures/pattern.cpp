@@ -59,28 +59,9 @@ void PatternNode::evalSupersampled(EvalContext& ctx, const SampleBatch& batch, C
 
 void sliceBatch(const SampleBatch& in, size_t start, size_t n, SampleBatch& out) {
     out.resize(n);
-    auto copy = [&](const auto& src, auto& dst) { std::copy(src.begin() + start, src.begin() + start + n, dst.begin()); };
-    auto copy3 = [&](const auto& src, auto& dst) {
-        copy(src.x, dst.x);
-        copy(src.y, dst.y);
-        copy(src.z, dst.z);
-    };
-    copy3(in.p, out.p);
-    copy3(in.nrm, out.nrm);
-    copy3(in.dpdu, out.dpdu);
-    copy3(in.dpdv, out.dpdv);
-    copy3(in.dndu, out.dndu);
-    copy3(in.dndv, out.dndv);
-    copy3(in.dpdx, out.dpdx);
-    copy3(in.dpdy, out.dpdy);
-    copy(in.u, out.u);
-    copy(in.v, out.v);
-    copy(in.dudx, out.dudx);
-    copy(in.dudy, out.dudy);
-    copy(in.dvdx, out.dvdx);
-    copy(in.dvdy, out.dvdy);
-    copy(in.pixel, out.pixel);
-    copy(in.hit, out.hit);
+    forEachArray(in, out, [&](const auto& src, auto& dst) {
+        std::copy(src.begin() + start, src.begin() + start + n, dst.begin());
+    });
 }
 
 PatternNode::Setup patternSetup(NodeBuilder& b, const char* key1, const char* key2) {
@@ -148,27 +129,7 @@ uint32_t jitterSalt(const std::string& pointer) {
 }
 
 void copySample(const SampleBatch& in, size_t i, SampleBatch& out, size_t o) {
-    auto c3 = [&](const auto& a, auto& b) {
-        b.x[o] = a.x[i];
-        b.y[o] = a.y[i];
-        b.z[o] = a.z[i];
-    };
-    c3(in.p, out.p);
-    c3(in.nrm, out.nrm);
-    c3(in.dpdu, out.dpdu);
-    c3(in.dpdv, out.dpdv);
-    c3(in.dndu, out.dndu);
-    c3(in.dndv, out.dndv);
-    c3(in.dpdx, out.dpdx);
-    c3(in.dpdy, out.dpdy);
-    out.u[o] = in.u[i];
-    out.v[o] = in.v[i];
-    out.dudx[o] = in.dudx[i];
-    out.dudy[o] = in.dudy[i];
-    out.dvdx[o] = in.dvdx[i];
-    out.dvdy[o] = in.dvdy[i];
-    out.pixel[o] = in.pixel[i];
-    out.hit[o] = in.hit[i];
+    forEachArray(in, out, [&](const auto& src, auto& dst) { dst[o] = src[i]; });
 }
 
 void alongSurface(const SampleBatch& b, SampleBatch& unit) {
