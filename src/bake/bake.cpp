@@ -236,13 +236,14 @@ struct Tile {
 /// (as tiles, regions and threads already require), so the hits' values are
 /// the same bits either way.
 bool compactHits(const SampleBatch& in, SampleBatch& out, std::vector<uint32_t>& index) {
-    index.resize(in.n);
     size_t count = 0;
-    for (size_t i = 0; i < in.n; ++i) {
-        index[count] = uint32_t(i);
-        count += in.hit[i];
+    for (size_t i = 0; i < in.n; ++i) count += in.hit[i];
+    if (count == in.n) return false;  // the usual case, in one pass that vectorises
+    index.resize(in.n);
+    for (size_t i = 0, k = 0; i < in.n; ++i) {
+        index[k] = uint32_t(i);
+        k += in.hit[i];
     }
-    if (count == in.n) return false;
     out.resize(count);
     const uint32_t* at = index.data();
     forEachArray(in, out, [&](const auto& from, auto& to) {
