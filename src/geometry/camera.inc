@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "core/coverage.h"
+#include "core/finite.h"
 #include "geometry/curved.h"
 #include "geometry/camera.h"
 
@@ -29,11 +30,8 @@ constexpr size_t kChunk = 64;
 // plane: the image-plane x and y, the hit, and one 1/(n·d) for both
 // derivatives), and the plane's constant partials fold at compile time.
 
-/// std::isfinite as arithmetic (x − x is 0 exactly for finite x, NaN
-/// otherwise), which vectorises.
-inline bool finite(double x) { return x - x == 0; }
 inline double clampLimit(double x) { return x < -1e8 ? -1e8 : (1e8 < x ? 1e8 : x); }  // std::clamp(x, -1e8, 1e8)
-inline double cleanLimit(double x) { return finite(x) ? clampLimit(x) : 0.0; }
+inline double cleanLimit(double x) { return finiteD(x) ? clampLimit(x) : 0.0; }
 
 /// leastSquaresUV with its branches as selects.
 inline void leastSquares(double pux, double puy, double puz, double pvx, double pvy, double pvz, double dx, double dy,
@@ -42,7 +40,7 @@ inline void leastSquares(double pux, double puy, double puz, double pvx, double 
                  c = pvx * pvx + pvy * pvy + pvz * pvz;
     const double ru = pux * dx + puy * dy + puz * dz, rv = pvx * dx + pvy * dy + pvz * dz;
     const double det = a * c - b * b;
-    const bool full = finite(det) && det > 1e-12 * a * c && det > 0;
+    const bool full = finiteD(det) && det > 1e-12 * a * c && det > 0;
     const bool alongU = !full && a >= c && a > 0, alongV = !full && !alongU && c > 0;
     // full: (c·ru − b·rv)/det and (a·rv − b·ru)/det; along u: ru/a and 0;
     // along v: 0 and rv/c; neither: 0 and 0.
@@ -60,7 +58,7 @@ inline void tangentStep(double t, double inv, double nx, double ny, double nz, d
                         double ax, double ay, double az, double& ox, double& oy, double& oz) {
     const double k = (nx * ax + ny * ay + nz * az) * inv;
     const double qx = (ax - dx * k) * t, qy = (ay - dy * k) * t, qz = (az - dz * k) * t;
-    const bool ok = finite(t) && finite(qx) && finite(qy) && finite(qz);
+    const bool ok = finiteD(t) && finiteD(qx) && finiteD(qy) && finiteD(qz);
     ox = ok ? qx : 0.0;
     oy = ok ? qy : 0.0;
     oz = ok ? qz : 0.0;
@@ -114,11 +112,11 @@ void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, s
         bool ok;
         if (sphere) {
             t = lo > 0 ? lo : hi;
-            ok = t > 0 && finite(t);
+            ok = t > 0 && finiteD(t);
         } else {
             const double zl = c.ez + dz * lo, zh = c.ez + dz * hi;
-            const bool okLo = lo > 0 && finite(lo) && !(zl < zlo) && !(zl > zhi);
-            const bool okHi = hi > 0 && finite(hi) && !(zh < zlo) && !(zh > zhi);
+            const bool okLo = lo > 0 && finiteD(lo) && !(zl < zlo) && !(zl > zhi);
+            const bool okHi = hi > 0 && finiteD(hi) && !(zh < zlo) && !(zh > zhi);
             t = okLo ? lo : hi;
             ok = okLo || okHi;
         }
@@ -144,7 +142,7 @@ void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, s
     uint8_t good[kChunk];
     bool anyInfinite = false;
     for (size_t i = 0; i < m; ++i) {
-        good[i] = s.hit[i] && finite(s.px[i]) && finite(s.py[i]) && finite(s.pz[i]);
+        good[i] = s.hit[i] && finiteD(s.px[i]) && finiteD(s.py[i]) && finiteD(s.pz[i]);
         anyInfinite |= s.hit[i] && !good[i];
         qx[i] = s.px[i], qy[i] = s.py[i], qz[i] = s.pz[i];
     }
@@ -173,7 +171,7 @@ void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, s
     }
     if (!anyInfinite) return;
     for (size_t i = 0; i < m; ++i) {
-        if (!s.hit[i] || (finite(qx[i]) && finite(qy[i]) && finite(qz[i]))) continue;
+        if (!s.hit[i] || (finiteD(qx[i]) && finiteD(qy[i]) && finiteD(qz[i]))) continue;
         const double u = curved::uFrom(qx[i], qy[i]);
         const double v = sphere ? curved::sphereV(qz[i], rad) : curved::cylinderV(qz[i], zmin, zmax);
         store(i, u, v, surf.at(u, v));
@@ -271,7 +269,7 @@ size_t cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, 
                 direction(c, r.sx0[i], r.sy0[i], dx, dy, dz);
                 const double t = -c.ez / dz;
                 const double px = c.ex + dx * t, py = c.ey + dy * t, pz = c.ez + dz * t;
-                s.hit[i] = dz != 0 && t > 0 && finite(t) && finite(px) && finite(py) && finite(pz);
+                s.hit[i] = dz != 0 && t > 0 && finiteD(t) && finiteD(px) && finiteD(py) && finiteD(pz);
                 s.px[i] = px;  // (u, v) = (x, y): the stores copy them
                 s.py[i] = py;
                 s.pz[i] = 0;
@@ -314,15 +312,13 @@ size_t cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, 
     const uint8_t* hit = s.hit;
     std::copy_n(pixel, m, b.pixel.data() + o);
     std::copy_n(s.hit, m, b.hit.data() + o);
+    storeOr(b.p.x.data() + o, s.px, hit, m, 0.0);
+    storeOr(b.p.y.data() + o, s.py, hit, m, 0.0);
     if (kPlane) {  // u, v are the hit's x, y; z is 0 hit or miss
-        storeOr(b.p.x.data() + o, s.px, hit, m, 0.0);
-        storeOr(b.p.y.data() + o, s.py, hit, m, 0.0);
         std::copy_n(b.p.x.data() + o, m, b.u.data() + o);
         std::copy_n(b.p.y.data() + o, m, b.v.data() + o);
         std::fill_n(b.p.z.data() + o, m, 0.0);
     } else {
-        storeOr(b.p.x.data() + o, s.px, hit, m, 0.0);
-        storeOr(b.p.y.data() + o, s.py, hit, m, 0.0);
         storeOr(b.p.z.data() + o, s.pz, hit, m, 0.0);
         storeOr(b.u.data() + o, s.u, hit, m, 0.0);
         storeOr(b.v.data() + o, s.v, hit, m, 0.0);

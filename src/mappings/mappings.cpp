@@ -9,6 +9,7 @@
 #include "core/trig.h"
 #include "graph/builder.h"
 #include "mappings/affine.h"
+#include "mappings/angles.h"
 #include "mappings/mapping.h"
 #include "noise/kernels.h"
 
@@ -17,9 +18,6 @@ namespace texbake {
 Transform parseTransform(const nlohmann::json& steps);
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kInvPi = 1 / kPi, kInv2Pi = 1 / (2 * kPi);
 
 class UVMapping final : public Mapping {
   public:
@@ -50,17 +48,6 @@ inline Mapped applyTransform(const Transform& m, const SampleBatch& b, size_t i)
     Vec3 dx{b.dpdx.x[i], b.dpdx.y[i], b.dpdx.z[i]};
     Vec3 dy{b.dpdy.x[i], b.dpdy.y[i], b.dpdy.z[i]};
     return {m.applyPoint(p), m.applyVector(dx), m.applyVector(dy)};
-}
-
-// A footprint wider than a whole period of the angle covers all of it: the
-// angle derivatives are clamped to one period. That is also the finite value
-// at the poles and on the axis, where the angle is undefined.
-float clampPeriod(double d) { return std::isfinite(d) ? float(std::clamp(d, -1.0, 1.0)) : 1.0f; }
-
-/// d(atan2(y, x)) / (2π) for the step (dx, dy): the angle's analytic derivative,
-/// continuous across the ±π seam.
-double dAngle(double x, double y, double rho2, const Vec3& d) {
-    return rho2 > 0 ? (x * d.y - y * d.x) / rho2 * kInv2Pi : HUGE_VAL;
 }
 
 enum class SphericalLayout { Pbrt, LatLong };
@@ -108,8 +95,8 @@ class SphericalMapping final : public Mapping {
         };
         tc.dsdx[i] = finiteOr0(dTheta(m.dx));
         tc.dsdy[i] = finiteOr0(dTheta(m.dy));
-        tc.dtdx[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dx));
-        tc.dtdy[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dy));
+        tc.dtdx[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dx.x, m.dx.y));
+        tc.dtdy[i] = clampPeriod(dAngle(q.x, q.y, rho2, m.dy.x, m.dy.y));
         if (latlong_) {
             // (s, t) = (φ/2π, 1 − θ/π): pbrt's t, and 1 − pbrt's s.
             const float s = tc.s[i], dsdx = tc.dsdx[i], dsdy = tc.dsdy[i];

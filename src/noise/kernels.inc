@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/finite.h"
 #include "noise/kernels.h"
 #include "noise/lattice.h"
 
@@ -23,7 +24,7 @@ void splitAxis(const double* in, size_t m, int64_t period, int32_t* cell, int32_
     bool slow = false;
     for (size_t i = 0; i < m; ++i) {
         double v = in[i];
-        bool finite = std::abs(v) <= 1.7976931348623157e308;
+        const bool finite = finiteD(v);
         v = finite ? v : 0.0;
         slow |= std::abs(v) >= 4503599627370496.0;  // 2^52: the product below is no longer exact
         double fl = std::floor(v);

@@ -215,11 +215,11 @@ class Dots final : public PatternNode {
                     hasDot_[size_t(k) >> 5] |= uint32_t(1) << (k & 31);
                 }
             }
-        mean_ = withDot / (double(ps) * double(pt)) * M_PI * kRadius * kRadius;
+        mean_ = withDot / (double(ps) * double(pt)) * M_PI * kDotRadius * kDotRadius;
     }
 
   protected:
-    static constexpr double kRadius = kDotRadius, kMaxShift = .5 - kRadius;
+    static constexpr double kMaxShift = .5 - kDotRadius;
 
     /// The dot of cell (sc, tc) (its centre), if the cell has one.
     bool dotOf(double sc, double tc, double& cs, double& ct) const {
@@ -451,7 +451,7 @@ class Dots final : public PatternNode {
             w[i] = 0;
             if (dotOf(std::floor(s + .5), std::floor(t + .5), cs, ct, cache)) {
                 const double ds = s - cs, dt = t - ct;
-                if (ds * ds + dt * dt < kRadius * kRadius) w[i] = 1;
+                if (ds * ds + dt * dt < kDotRadius * kDotRadius) w[i] = 1;
             }
         }
     }
