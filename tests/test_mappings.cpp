@@ -13,6 +13,7 @@
 #include "mappings/mapping.h"
 #include "texbake/probe.h"
 #include "texbake/scene.h"
+#include "core/program.h"
 #include "geometry/camera.h"
 #include "reference/camera_scalar.h"
 
@@ -321,7 +322,7 @@ TEST_CASE("the camera loops give the bits of the per-sample formulation, on ever
                     } else if (kern && s.shape == texbake::Shape::Plane) {  // the bake grid's own loop
                         got.resize(n);
                         kern->grid(rx.data() + start, ry.data() + start, pix.data() + start, n, footprint,
-                                   scene.width, scene.height, got);
+                                   scene.width, scene.height, got, texbake::kAllFields);
                         ++kernelRuns;
                     } else {
                         continue;
@@ -542,4 +543,94 @@ TEST_CASE("a bake evaluates the rays that hit only: each hit pixel is its probe'
     CHECK(hits > 4000);
     CHECK(misses > 4000);
     CHECK(wrong == 0);
+}
+
+namespace {
+
+/// Bakes the centre quarter of `cg` (every output as float), with the batch
+/// fields its program does not read poisoned or not.
+std::vector<std::vector<uint8_t>> bakeCentre(texbake::CompiledGraph& cg, bool poison) {
+    for (auto& o : cg.outputs) {
+        o.dtype = texbake::DType::Float;
+        o.srgb = false;
+    }
+    texbake::BakeOptions bo;
+    bo.threads = 1;
+    bo.x0 = cg.scene.width / 4;
+    bo.x1 = cg.scene.width * 3 / 4;
+    bo.y0 = cg.scene.height / 4;
+    bo.y1 = cg.scene.height * 3 / 4;
+    texbake::setPoisonUnreadFields(poison);
+    std::vector<std::vector<uint8_t>> bytes;
+    try {
+        for (auto& im : texbake::bake(cg, bo)) bytes.push_back(im.bytes);
+    } catch (...) {
+        texbake::setPoisonUnreadFields(false);
+        throw;
+    }
+    texbake::setPoisonUnreadFields(false);
+    return bytes;
+}
+
+/// Reads b.u but says it reads nothing: what the check must catch.
+class UndeclaredRead final : public texbake::TextureNode {
+  public:
+    explicit UndeclaredRead(unsigned says) : says_(says) {}
+    unsigned reads() const override { return says_; }
+    void eval(texbake::EvalContext&, const texbake::SampleBatch& b, texbake::Channels out) const override {
+        for (size_t i = 0; i < b.n; ++i) out.c[0][i] = float(b.u[i]);
+    }
+
+  private:
+    unsigned says_;
+};
+
+}  // namespace
+
+TEST_CASE("every example and bench graph reads only the batch fields its nodes declare") {
+    // The bake fills only the fields the program's nodes say they read
+    // (TextureNode::reads); the others are left as they were. A node that
+    // reads a field it did not declare would see stale values there. The
+    // check: every graph of data/examples and data/bench baked (its centre
+    // quarter, float) with the undeclared fields filled with NaN gives the
+    // same bytes as the bake that skips them. A node that reads an
+    // undeclared field gets NaN in the first and some other value in the
+    // second — the control below shows the check catches it.
+    size_t graphs = 0, narrowed = 0;
+    for (const char* folder : {"data/examples", "data/bench"})
+        for (const auto& entry : std::filesystem::directory_iterator(testing::sourcePath(folder))) {
+            if (entry.path().extension() != ".json") continue;
+            CAPTURE(entry.path().string());
+            const texbake::Graph g =
+                texbake::Graph::parse(testing::slurp(entry.path()), entry.path().string(), entry.path().parent_path());
+            auto skip = texbake::compile(g), poisoned = texbake::compile(g);
+            CHECK(bakeCentre(*skip, false) == bakeCentre(*poisoned, true));
+            ++graphs;
+            narrowed += skip->program->reads() != texbake::kAllFields;
+        }
+    MESSAGE(graphs << " graphs, " << narrowed << " of them read fewer than all fields");
+    CHECK(graphs >= 30);
+    CHECK(narrowed >= 10);
+
+    // What a solid-mapped fbm reads: the point and its differentials only.
+    auto fbm = texbake::compile(testing::graphFromText(
+        R"({"version": 1, "resolution": [64, 48], "nodes": {"f": {"type": "fbm",
+            "mapping": {"type": "mapping", "kind": "solid"}}}, "outputs": [{"node": "f", "file": "f.exr"}]})"));
+    CHECK(fbm->program->reads() == (texbake::kFieldP | texbake::kFieldDpdxy));
+
+    // The control: a node reading u while it declares nothing differs from
+    // the same node declaring u (here under both the skipping bake and the
+    // poisoned one), so a wrong declaration fails the check above.
+    auto withNode = [&](unsigned says) {
+        auto cg = texbake::compile(testing::graphFromText(
+            R"({"version": 1, "resolution": [64, 48], "nodes": {"c": {"type": "constant", "value": 0.5}}, "outputs": [{"node": "c", "file": "f.exr"}]})"));
+        cg->program = std::make_unique<texbake::Program>();
+        cg->program->addRoot(cg->program->addStep(std::make_unique<UndeclaredRead>(says), "/nodes/u"));
+        return cg;
+    };
+    auto honest = withNode(texbake::kFieldUV), lying = withNode(0);
+    const auto want = bakeCentre(*honest, false);
+    CHECK(bakeCentre(*honest, true) == want);
+    CHECK(bakeCentre(*lying, true) != want);
+    CHECK(bakeCentre(*lying, false) != want);
 }

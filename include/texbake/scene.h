@@ -49,9 +49,11 @@ struct Scene {
     /// but whose square does not is moved onto the plane (half-way to the
     /// square's farthest covered corner, in h = −eye.z·dir.z); elsewhere 1
     /// for a hit and 0 for a miss. Returns how many samples the horizon
-    /// crosses (0 without `coverage`).
+    /// crosses (0 without `coverage`). `fields`: the batch fields its readers
+    /// need (the library's SampleField bits; all by default) — the bake grid
+    /// on the plane fills only those, the other paths every field.
     size_t generate(const double* rx, const double* ry, const uint32_t* pixel, size_t n,
-                    double footprint, SampleBatch& batch, float* coverage = nullptr) const;
+                    double footprint, SampleBatch& batch, float* coverage = nullptr, unsigned fields = ~0u) const;
 
     /// Baking only: the sample at surface point (u, v) with the bake grid's
     /// differentials for this resolution.

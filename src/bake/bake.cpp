@@ -483,7 +483,7 @@ class TileBaker {
     TileBaker(const CompiledGraph& g, const BakeOptions& opt, const Window& win, std::vector<BakedImage>& images,
               const std::vector<Gathered>& layout)
         : g_(g), opt_(opt), win_(win), images_(images), layout_(layout),
-          spp_(opt.reference ? std::max(1, opt.spp) : 1) {
+          spp_(opt.reference ? std::max(1, opt.spp) : 1), poison_(poisonUnreadFieldsOn()) {
         stratumCounts(spp_, nx_, ny_);
         for (auto& im : images_) {  // reference: every output's channels, side by side
             sumBase_.push_back(sumChannels_);
@@ -504,8 +504,12 @@ class TileBaker {
             // Coverage for pixel centres only: the reference's point samples
             // hit or miss.
             w.coverage.resize(n);
+            // Only the fields the program reads (or, checking that, all and
+            // the others poisoned).
+            const unsigned reads = g_.program->reads();
             w.across = g_.scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, footprint, w.batch,
-                                         opt_.reference ? nullptr : w.coverage.data());
+                                         opt_.reference ? nullptr : w.coverage.data(), poison_ ? kAllFields : reads);
+            if (poison_) poisonUnreadFields(w.batch, reads);
             w.geometrySeconds += seconds(g0, Clock::now());
             w.compacted = compactHits(w.batch, w.hits, w.hitIndex);
             if (!w.compacted) g_.program->eval(w.batch, w.scratch);
@@ -632,6 +636,7 @@ class TileBaker {
     std::vector<BakedImage>& images_;
     const std::vector<Gathered>& layout_;
     const int spp_;
+    const bool poison_;  ///< poisonUnreadFieldsOn() when the bake began
     int nx_ = 1, ny_ = 1;
     size_t sumChannels_ = 0;
     std::vector<size_t> sumBase_;

@@ -38,6 +38,7 @@ Pool<SampleBatch>& EvalContext::batches() { return scratch_.batches; }
 
 Input Program::addStep(std::unique_ptr<TextureNode> node, std::string pointer) {
     Input in{int(steps_.size()), node->channels()};
+    reads_ |= node->reads();
     steps_.push_back({std::move(node), std::move(pointer)});
     return in;
 }

@@ -99,6 +99,13 @@ class TextureNode {
     virtual void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const = 0;
     int channels() const { return channels_; }
     void setChannels(int c) { channels_ = c; }
+    /// The batch fields eval() reads (SampleField bits; pixel and hit are
+    /// always there): every field unless a node says less. A node says less
+    /// only where its whole eval was checked — one that builds derived
+    /// batches (supersampling, gradients along the surface) keeps them all.
+    /// Geometry fills only the union (Program::reads); the tests bake every
+    /// example with the other fields poisoned (poisonUnreadFields).
+    virtual unsigned reads() const { return kAllFields; }
     /// True for nodes whose output never varies (constants): evaluated once per
     /// scratch, not once per batch.
     virtual bool isConstant() const { return false; }
@@ -161,6 +168,8 @@ class Program {
     size_t stepCount() const { return steps_.size(); }
     const Step& step(size_t i) const { return steps_[i]; }
     Input root(size_t i) const { return roots_[i]; }
+    /// The batch fields its steps read (the union of TextureNode::reads).
+    unsigned reads() const { return reads_; }
     /// The node writing `in`'s slot.
     const TextureNode& nodeOf(Input in) const { return *steps_[size_t(in.slot)].node; }
 
@@ -172,6 +181,7 @@ class Program {
     void ensureCapacity(ProgramScratch& s, size_t n) const;
     std::vector<Step> steps_;  ///< slot i is written by step i
     std::vector<Input> roots_;
+    unsigned reads_ = 0;
 };
 
 }  // namespace texbake

@@ -38,6 +38,30 @@ struct SampleBatch {
     void resize(size_t count);
 };
 
+/// The fields of a batch a node reads, as bits (TextureNode::reads,
+/// Mapping::reads): geometry fills only what the program's nodes read
+/// (Program::reads). `n`, `pixel` and `hit` are always filled.
+enum SampleField : unsigned {
+    kFieldP = 1u << 0,       ///< p
+    kFieldNormal = 1u << 1,  ///< nrm
+    kFieldDpduv = 1u << 2,   ///< dpdu, dpdv
+    kFieldDnduv = 1u << 3,   ///< dndu, dndv
+    kFieldDpdxy = 1u << 4,   ///< dpdx, dpdy
+    kFieldUV = 1u << 5,      ///< u, v
+    kFieldDuvdxy = 1u << 6,  ///< dudx, dudy, dvdx, dvdy
+    kAllFields = (1u << 7) - 1,
+};
+
+/// Fills every field of `b` outside `reads` with NaN (0xFFFFFFFF for none:
+/// pixel and hit are always read), so a node that reads a field it did not
+/// declare gives different values: the check of the declarations (tests bake
+/// with it on, see setPoisonUnreadFields).
+void poisonUnreadFields(SampleBatch& b, unsigned reads);
+/// Process-wide, off by default: the bake poisons what its program does not
+/// read (poisonUnreadFields) after generating each batch. For tests.
+void setPoisonUnreadFields(bool on);
+bool poisonUnreadFieldsOn();
+
 /// Calls f(a's array, b's array) for every per-sample array of two batches
 /// (each component of the 3-vector ones on its own): the one list of a
 /// batch's fields, for the code that copies samples between batches.

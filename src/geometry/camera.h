@@ -38,9 +38,10 @@ struct CameraKernels {
     size_t (*run)(const CameraFrame& c, const Surface& s, const double* rx, const double* ry, const uint32_t* pixel,
                 size_t n, double footprint, SampleBatch& b, float* coverage);
     /// The same without a camera on the plane z = 0: the bake grid, raster
-    /// (rx, ry) of a W × H image at (u, v) = (rx/W, 1 − ry/H).
+    /// (rx, ry) of a W × H image at (u, v) = (rx/W, 1 − ry/H). Fills pixel,
+    /// hit and the `fields` (SampleField bits) only.
     void (*grid)(const double* rx, const double* ry, const uint32_t* pixel, size_t n, double footprint, double W,
-                 double H, SampleBatch& b);
+                 double H, SampleBatch& b, unsigned fields);
 };
 
 /// The kernels of the instruction set the noise kernels use (TEXBAKE_ISA or

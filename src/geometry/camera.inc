@@ -376,9 +376,10 @@ size_t run(const CameraFrame& c, const Surface& s, const double* rx, const doubl
 /// The bake grid on the plane z = 0 (no camera): Surface::at(u, v) =
 /// (u, v, 0) with its constant partials, u = rx/W and v = 1 − ry/H.
 void grid(const double* rx, const double* ry, const uint32_t* pixel, size_t n, double footprint, double W, double H,
-          SampleBatch& b) {
+          SampleBatch& b, unsigned fields) {
     const double du = footprint / W, dv = -footprint / H;
     const float dudx = float(du), dvdy = float(dv), zx = float(0.0 * du), zy = float(0.0 * dv);  // −0 as dpdv·dvdy gives
+    const bool wantP = fields & kFieldP, wantUV = fields & kFieldUV;
     for (size_t o = 0; o < n; o += kChunk) {
         const size_t m = std::min(kChunk, n - o);
         double u[kChunk], v[kChunk];
@@ -388,23 +389,37 @@ void grid(const double* rx, const double* ry, const uint32_t* pixel, size_t n, d
         }
         std::copy_n(pixel + o, m, b.pixel.data() + o);
         std::fill_n(b.hit.data() + o, m, uint8_t(1));
-        std::copy_n(u, m, b.p.x.data() + o);
-        std::copy_n(v, m, b.p.y.data() + o);
-        std::fill_n(b.p.z.data() + o, m, 0.0);
-        std::copy_n(u, m, b.u.data() + o);
-        std::copy_n(v, m, b.v.data() + o);
+        if (wantP) {
+            std::copy_n(u, m, b.p.x.data() + o);
+            std::copy_n(v, m, b.p.y.data() + o);
+            std::fill_n(b.p.z.data() + o, m, 0.0);
+        }
+        if (wantUV) {
+            std::copy_n(u, m, b.u.data() + o);
+            std::copy_n(v, m, b.v.data() + o);
+        }
     }
-    fill3(b.nrm, 0, n, 0, 0, 1);
-    fill3(b.dpdu, 0, n, 1, 0, 0);
-    fill3(b.dpdv, 0, n, 0, 1, 0);
-    fill3(b.dndu, 0, n, 0, 0, 0);
-    fill3(b.dndv, 0, n, 0, 0, 0);
-    fill3(b.dpdx, 0, n, dudx, zx, zx);
-    fill3(b.dpdy, 0, n, zy, dvdy, zy);
-    std::fill_n(b.dudx.data(), n, dudx);
-    std::fill_n(b.dudy.data(), n, 0.0f);
-    std::fill_n(b.dvdx.data(), n, 0.0f);
-    std::fill_n(b.dvdy.data(), n, dvdy);
+    // The rest are constants: written only where read (a noise bake reads p
+    // and its differentials only; these stores were most of its geometry).
+    if (fields & kFieldNormal) fill3(b.nrm, 0, n, 0, 0, 1);
+    if (fields & kFieldDpduv) {
+        fill3(b.dpdu, 0, n, 1, 0, 0);
+        fill3(b.dpdv, 0, n, 0, 1, 0);
+    }
+    if (fields & kFieldDnduv) {
+        fill3(b.dndu, 0, n, 0, 0, 0);
+        fill3(b.dndv, 0, n, 0, 0, 0);
+    }
+    if (fields & kFieldDpdxy) {
+        fill3(b.dpdx, 0, n, dudx, zx, zx);
+        fill3(b.dpdy, 0, n, zy, dvdy, zy);
+    }
+    if (fields & kFieldDuvdxy) {
+        std::fill_n(b.dudx.data(), n, dudx);
+        std::fill_n(b.dudy.data(), n, 0.0f);
+        std::fill_n(b.dvdx.data(), n, 0.0f);
+        std::fill_n(b.dvdy.data(), n, dvdy);
+    }
 }
 
 }  // namespace

@@ -9,7 +9,10 @@
 #include "geometry/camera.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <limits>
+#include <type_traits>
 
 namespace texbake {
 
@@ -26,6 +29,32 @@ void store(Vec3Array<float>& a, size_t i, const Vec3& v) {
 void SampleBatch::resize(size_t count) {
     n = count;
     forEachArray(*this, *this, [count](auto&, auto& v) { v.resize(count); });
+}
+
+namespace {
+std::atomic<bool> gPoisonUnread{false};
+}  // namespace
+
+void setPoisonUnreadFields(bool on) { gPoisonUnread = on; }
+bool poisonUnreadFieldsOn() { return gPoisonUnread; }
+
+void poisonUnreadFields(SampleBatch& b, unsigned reads) {
+    auto nan = [&](auto& array) {
+        using T = typename std::decay_t<decltype(array)>::value_type;
+        std::fill_n(array.data(), b.n, std::numeric_limits<T>::quiet_NaN());
+    };
+    auto nan3 = [&](auto& a) {
+        nan(a.x);
+        nan(a.y);
+        nan(a.z);
+    };
+    if (!(reads & kFieldP)) nan3(b.p);
+    if (!(reads & kFieldNormal)) nan3(b.nrm);
+    if (!(reads & kFieldDpduv)) nan3(b.dpdu), nan3(b.dpdv);
+    if (!(reads & kFieldDnduv)) nan3(b.dndu), nan3(b.dndv);
+    if (!(reads & kFieldDpdxy)) nan3(b.dpdx), nan3(b.dpdy);
+    if (!(reads & kFieldUV)) nan(b.u), nan(b.v);
+    if (!(reads & kFieldDuvdxy)) nan(b.dudx), nan(b.dudy), nan(b.dvdx), nan(b.dvdy);
 }
 
 SurfacePoint Surface::at(double u, double v) const {
@@ -77,14 +106,14 @@ void bakeGridOnSurface(const Surface& surface, const double* rx, const double* r
 }  // namespace
 
 size_t Scene::generate(const double* rx, const double* ry, const uint32_t* pixel, size_t n, double footprint,
-                       SampleBatch& b, float* coverage) const {
+                       SampleBatch& b, float* coverage, unsigned fields) const {
     b.resize(n);
     const double W = width, H = height;
     if (!camera) {
         if (surface.shape == Shape::Plane)
             // The bake grid on the plane: the general loop below with at(u, v)
             // = (u, v, 0) substituted, per instruction set. Same values.
-            cameraKernels().grid(rx, ry, pixel, n, footprint, W, H, b);
+            cameraKernels().grid(rx, ry, pixel, n, footprint, W, H, b, fields);
         else
             bakeGridOnSurface(surface, rx, ry, pixel, n, footprint, W, H, b);
         if (coverage) std::fill_n(coverage, n, 1.0f);  // every sample on the surface

@@ -134,6 +134,7 @@ class ConstantNode final : public TextureNode {
             for (size_t i = 0; i < b.n; ++i) out.c[c][i] = value_[c];
     }
     bool isConstant() const override { return true; }
+    unsigned reads() const override { return 0; }
     bool hasSurfaceGradient(const Program&) const override { return value_.size() == 1; }
     void evalSurfaceGradient(EvalContext&, const Program&, const SampleBatch& b, float* value, float* ddu,
                              float* ddv) const override {

@@ -13,6 +13,8 @@ class Mapping {
   public:
     virtual ~Mapping() = default;
     virtual bool is3D() const = 0;
+    /// The batch fields map2D / map3D read (SampleField bits).
+    virtual unsigned reads() const = 0;
     /// 2D mappings: fills s, t and ds/dx, ds/dy, dt/dx, dt/dy for every sample.
     virtual void map2D(const SampleBatch&, TexCoord2D&) const {}
     /// 3D mappings: fills the texture-space point and its differentials.

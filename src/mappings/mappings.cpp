@@ -23,6 +23,7 @@ class UVMapping final : public Mapping {
   public:
     UVMapping(double su, double sv, double du, double dv) : su_(su), sv_(sv), du_(du), dv_(dv) {}
     bool is3D() const override { return false; }
+    unsigned reads() const override { return kFieldUV | kFieldDuvdxy; }
     void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
         tc.resize(b.n);
         for (size_t i = 0; i < b.n; ++i) {
@@ -60,6 +61,7 @@ class SphericalMapping final : public Mapping {
     /// pbrt's (θ/π, φ/2π).
     SphericalMapping(Transform t, bool latlong) : textureFromSurface_(t), latlong_(latlong) {}
     bool is3D() const override { return false; }
+    unsigned reads() const override { return kFieldP | kFieldDpdxy; }
     void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
         tc.resize(b.n);
         // Every sample in one loop built per instruction set (affine.inc);
@@ -119,6 +121,7 @@ class CylindricalMapping final : public Mapping {
     bool differentialsLinear() const override { return false; }
     explicit CylindricalMapping(Transform t) : textureFromSurface_(t) {}
     bool is3D() const override { return false; }
+    unsigned reads() const override { return kFieldP | kFieldDpdxy; }
     void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
         tc.resize(b.n);
         // s = (π + atan2(y, x))/2π, t = z, in one loop built per instruction
@@ -138,6 +141,7 @@ class PlanarMapping final : public Mapping {
   public:
     PlanarMapping(Vec3 v1, Vec3 v2, double du, double dv) : v1_(v1), v2_(v2), du_(du), dv_(dv) {}
     bool is3D() const override { return false; }
+    unsigned reads() const override { return kFieldP | kFieldDpdxy; }
     void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
         tc.resize(b.n);
         for (size_t i = 0; i < b.n; ++i) {
@@ -162,6 +166,7 @@ class SolidMapping final : public Mapping {
   public:
     explicit SolidMapping(Transform t) : textureFromSurface_(t) {}
     bool is3D() const override { return true; }
+    unsigned reads() const override { return kFieldP | kFieldDpdxy; }
     const Transform* affine3D() const override { return &textureFromSurface_; }
     void map3D(const SampleBatch& b, TexCoord3D& tc) const override {
         tc.resize(b.n);

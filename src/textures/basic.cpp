@@ -23,6 +23,7 @@ inline const float* chan(const ConstChannels& v, int c) { return v.c[v.count == 
 class ScaleNode final : public TextureNode {
   public:
     ScaleNode(Input a, Input b) : a_(a), b_(b) { setChannels(maxChannels({a, b})); }
+    unsigned reads() const override { return 0; }  // its inputs only
     void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
         ConstChannels a = ctx.in(a_), b = ctx.in(b_);
         for (int c = 0; c < out.count; ++c) {
@@ -52,6 +53,7 @@ class ScaleNode final : public TextureNode {
 class MixNode final : public TextureNode {
   public:
     MixNode(Input a, Input b, Input amount) : a_(a), b_(b), amount_(amount) { setChannels(maxChannels({a, b})); }
+    unsigned reads() const override { return 0; }  // its inputs only
     void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
         ConstChannels a = ctx.in(a_), b = ctx.in(b_);
         const float* t = ctx.scalar(amount_);
@@ -89,6 +91,7 @@ class BilerpNode final : public TextureNode {
         : mapping_(std::move(m)), v_{v00, v01, v10, v11} {
         setChannels(maxChannels({v00, v01, v10, v11}));
     }
+    unsigned reads() const override { return mapping_->reads(); }
     void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(batch, *tc);

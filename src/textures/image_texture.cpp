@@ -24,6 +24,7 @@ class ImageNode final : public TextureNode {
           wrap_(wrap), scale_(scale), invert_(invert) {
         setChannels(image_->info().channels);
     }
+    unsigned reads() const override { return mapping_->reads(); }
 
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
         const MipMap& mip = image_->mipmap(where_);

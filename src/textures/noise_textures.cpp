@@ -61,6 +61,7 @@ class OctaveNode : public TextureNode {
 class FBmNode final : public OctaveNode {
   public:
     using OctaveNode::OctaveNode;
+    unsigned reads() const override { return mapping_->reads(); }
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
         mappedOctaveSums(ctx, b, {{&s_, 1.0, out.c[0]}});
     }
@@ -92,6 +93,7 @@ class WindyNode final : public OctaveNode {
         wind_.period = {s_.period.x / 10, s_.period.y / 10, s_.period.z / 10};
         s_.maxOctaves = 6;
     }
+    unsigned reads() const override { return mapping_->reads(); }
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
         Pool<std::vector<float>>::Lease strength(ctx.floats());
         strength->resize(b.n);
