@@ -22,7 +22,11 @@ namespace texbake {
 
 namespace {
 
-constexpr size_t kBatch = 256;
+/// Samples per batch (a quarter of a 64×64 tile). 1024 measured ~1% faster
+/// than 256 over the whole example suite at 2048², 1 thread (4943 → 4878 ms,
+/// 5018 → 4978 in a second pair; ~3% on a noise bake: fewer batches' fixed
+/// costs); the 4×4-supersampled checkerboard ~1% slower.
+constexpr size_t kBatch = 1024;
 
 using Clock = std::chrono::steady_clock;
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
