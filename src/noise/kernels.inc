@@ -225,11 +225,14 @@ void octaveSums(const OctaveSettings& j, double scale, double lacunarity, const 
         }
         const float* nk = count + base;
         float* o = out + base;
-        int needed = 0;
+        int needed = 0, whole = j.maxOctaves;
         for (size_t i = 0; i < m; ++i) {
             needed = std::max(needed, std::min(j.maxOctaves, int(std::ceil(nk[i]))));
             o[i] = 0;
         }
+        // The octaves every sample has whole (a NaN count has none).
+        const float maxF = float(j.maxOctaves);
+        for (size_t i = 0; i < m; ++i) whole = std::min(whole, int(nk[i] >= 0 ? (nk[i] < maxF ? nk[i] : maxF) : 0.0f));
         double lambda = scale;
         float amp = 1;
         NoisePeriod per = j.period;
@@ -238,24 +241,33 @@ void octaveSums(const OctaveSettings& j, double scale, double lacunarity, const 
                 octave(*j.lattice, px, py, pz, lambda, m, per, v);
             else
                 std::fill(v, v + m, 0.0f);
-            for (size_t i = 0; i < m; ++i) {
-                float fl = std::floor(nk[i]);
-                float full = float(k) < fl ? 1.0f : 0.0f;
-                bool partial = k == int(fl) && k < j.maxOctaves;
-                if (!j.turbulence) {
-                    // pbrt's FBm: whole octaves, then the next one faded in.
-                    float weight = full + (partial ? smoothStep(0.3f, 0.7f, nk[i] - fl) : 0.0f);
-                    o[i] += weight != 0 ? amp * weight * v[i] : 0.0f;
-                } else if (full != 0) {
-                    o[i] += amp * std::abs(v[i]);
-                } else if (partial) {
-                    float t = smoothStep(0.3f, 0.7f, nk[i] - fl);
-                    o[i] += amp * (j.absMean + t * (std::abs(v[i]) - j.absMean));
-                } else {
-                    // Octaves finer than the filter add their mean. pbrt starts this
-                    // loop at the partial octave again, counting it twice, so its
-                    // value jumps where n crosses a whole number.
-                    o[i] += amp * j.absMean;
+            if (k < whole) {
+                // Every sample's weight is 1 (whole, not the partial one): the
+                // general loop's amp·weight·v is amp·v, to the bit.
+                if (!j.turbulence)
+                    for (size_t i = 0; i < m; ++i) o[i] += amp * v[i];
+                else
+                    for (size_t i = 0; i < m; ++i) o[i] += amp * std::abs(v[i]);
+            } else {
+                for (size_t i = 0; i < m; ++i) {
+                    float fl = std::floor(nk[i]);
+                    float full = float(k) < fl ? 1.0f : 0.0f;
+                    bool partial = k == int(fl) && k < j.maxOctaves;
+                    if (!j.turbulence) {
+                        // pbrt's FBm: whole octaves, then the next one faded in.
+                        float weight = full + (partial ? smoothStep(0.3f, 0.7f, nk[i] - fl) : 0.0f);
+                        o[i] += weight != 0 ? amp * weight * v[i] : 0.0f;
+                    } else if (full != 0) {
+                        o[i] += amp * std::abs(v[i]);
+                    } else if (partial) {
+                        float t = smoothStep(0.3f, 0.7f, nk[i] - fl);
+                        o[i] += amp * (j.absMean + t * (std::abs(v[i]) - j.absMean));
+                    } else {
+                        // Octaves finer than the filter add their mean. pbrt starts this
+                        // loop at the partial octave again, counting it twice, so its
+                        // value jumps where n crosses a whole number.
+                        o[i] += amp * j.absMean;
+                    }
                 }
             }
             lambda *= lacunarity;
