@@ -243,6 +243,90 @@ TEST_CASE("the octave kernels equal pbrt's FBm summed from scalar noise, on ever
     }
 }
 
+// The octave kernels' shortcuts, each against the path it stands for: a
+// chunk whose y and z (or any axis) are one value (a tile row of the bake
+// grid, z on the plane) is split once per octave on AVX-512 — against SSE2,
+// which splits every lane, bit for bit; a chunk inside the split's range for
+// the low octaves only switches to the checked path as λ grows; an octave
+// every sample of a chunk has whole is summed without the per-sample weight
+// — against the same samples when one of the chunk's counts is lowered, so
+// that octave goes through the general weights. And every result within
+// float rounding of pbrt's FBm summed from scalar noise (written out here).
+TEST_CASE("the octave kernels' shortcuts (uniform axes, the range bound, whole octaves) keep their bits") {
+    std::mt19937_64 rng(21);
+    std::uniform_real_distribution<double> pos(-40, 40);
+    const size_t kChunk = 64;
+    // Chunk c's layout: which axes are uniform, and the scale of y.
+    struct Layout {
+        unsigned uniform;  ///< bits 0, 1, 2: x, y, z the same over the chunk
+        double yValue;     ///< the uniform y (bit 1), else the centre of y's spread
+    };
+    const Layout layouts[] = {
+        {6, 0.37},                  // a tile row on the plane: y and z uniform
+        {7, -3.25},                 // all three
+        {1, 0},                     // x only
+        {2, -0.0},                  // y = −0
+        {6, 2147483647.0 / 6.0},    // in the split's range for λ ≤ ~6 only (λ grows by 1.99)
+        {4, 2147483647.0 / 6.0},    // the same with y varying: the vector split's range test
+        {4, -2147483647.0 / 3.0},
+        {6, 1e9},                   // outside it from the first octave on
+        {6, 12.0},                  // on lattice lines
+        {2, NAN},                   // a NaN axis: the general path
+    };
+    const size_t chunks = std::size(layouts), n = chunks * kChunk + 5;  // and a short tail
+    std::vector<double> x(n), y(n), z(n);
+    for (size_t c = 0; c * kChunk < n; ++c) {
+        const Layout& L = layouts[c % chunks];
+        const double ux = pos(rng), uz = pos(rng);
+        for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+            x[i] = L.uniform & 1 ? ux : pos(rng);
+            y[i] = L.uniform & 2 ? L.yValue : L.yValue + pos(rng);
+            z[i] = L.uniform & 4 ? uz : pos(rng);
+        }
+    }
+    for (bool turbulence : {false, true})
+        for (const NoisePeriod& per : {NoisePeriod{}, NoisePeriod{8, 16, 4}}) {
+            const NoiseLattice& l = noiseLattice(3, NoiseVariant::Perlin);
+            OctaveSettings job;
+            job.lattice = &l;
+            job.turbulence = turbulence;
+            job.period = per;
+            const double scale = 1.0;
+            std::vector<float> all8(n, 8.0f), lowered = all8;
+            for (size_t c = 0; c * kChunk < n; ++c) lowered[c * kChunk] = 6.5f;  // one sample per chunk
+            std::vector<float> sse2;
+            for (const char* isa : {"sse2", "avx2", "avx512"}) {
+                const NoiseKernels* k = noiseKernelsFor(isa);
+                if (!k) continue;
+                INFO(isa << (turbulence ? " turbulence" : " fbm") << (per.any() ? ", periodic" : ""));
+                std::vector<float> out(n), outLowered(n);
+                k->octaves(job, scale, job.lacunarity(), x.data(), y.data(), z.data(), nullptr, all8.data(),
+                           out.data(), n);
+                k->octaves(job, scale, job.lacunarity(), x.data(), y.data(), z.data(), nullptr, lowered.data(),
+                           outLowered.data(), n);
+                size_t wrongWhole = 0;
+                double worst = 0;
+                for (size_t i = 0; i < n; ++i) {
+                    if (i % kChunk != 0) wrongWhole += std::memcmp(&out[i], &outLowered[i], sizeof(float)) != 0;
+                    double sum = 0, lambda = scale, o = 1;
+                    NoisePeriod p = per;
+                    for (int oct = 0; oct < 8; ++oct, lambda *= job.lacunarity(), o *= 0.5) {
+                        const double v = noise(l, x[i] * lambda, y[i] * lambda, z[i] * lambda, p);
+                        sum += o * (turbulence ? std::abs(v) : v);
+                        if (p.any()) p = {2 * p.x, 2 * p.y, 2 * p.z};
+                    }
+                    worst = std::max(worst, std::abs(out[i] - sum));
+                }
+                CHECK(wrongWhole == 0);
+                CHECK(worst < 1e-5);
+                if (sse2.empty())
+                    sse2 = out;
+                else
+                    CHECK(std::memcmp(out.data(), sse2.data(), n * sizeof(float)) == 0);
+            }
+        }
+}
+
 // The sub-sampling loops (textures/subsample.inc, one build per ISA) against
 // each other, every output array byte for byte, for uniform strata with
 // jitter and weights and for per-sample strata with and without jitter; and

@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "core/finite.h"
 #include "noise/kernels.h"
@@ -183,11 +185,63 @@ void gradientBatch(const NoiseLattice& l, const double* x, const double* y, cons
 }
 
 
-/// One octave with the fastest means this instruction set has.
-inline void octave(const NoiseLattice& l, const double* x, const double* y, const double* z, double lambda,
-                   size_t m, const NoisePeriod& per, float* v) {
+/// The largest |x[i]| of m values, as its bit pattern: comparing the bits of
+/// non-negative doubles as integers orders them (a reduction that
+/// vectorises without fast-math), and a NaN's bits exceed infinity's.
+inline uint64_t maxAbsBits(const double* x, size_t m) {
+    uint64_t big = 0;
+    for (size_t i = 0; i < m; ++i) {
+        uint64_t b;
+        std::memcpy(&b, &x[i], sizeof b);
+        big = std::max<uint64_t>(big, b & 0x7fffffffffffffffull);
+    }
+    return big;
+}
+
+/// Whether the m values are all the same (bit for bit).
+inline bool allSame(const double* x, size_t m) {
+    uint64_t first, diff = 0;
+    std::memcpy(&first, x, sizeof first);
+    for (size_t i = 1; i < m; ++i) {
+        uint64_t b;
+        std::memcpy(&b, &x[i], sizeof b);
+        diff |= b ^ first;
+    }
+    return diff == 0;
+}
+
+/// The bound of an octave's split: every |λ·x| < 2³¹ − 1 (so ⌊λ·x⌋ fits an
+/// int32) when λ·max|x| is below it and the values are all finite.
+/// Only the VBMI path uses it; elsewhere it is not computed (and promises
+/// nothing).
+/// `uniform`: bits 0, 1, 2 for the axes whose m values are all the same (in
+/// a tile row y is, and z on the plane): the VBMI split does those once.
+struct SplitRange {
+    double maxAbs = 0;
+    bool finite = false;
+    unsigned uniform = 0;
+    SplitRange(const double* x, const double* y, const double* z, size_t m) {
 #if TEXBAKE_KERNEL_VBMI
-    if (vbmi::octave(l, x, y, z, lambda, m, per, v)) return;
+        const uint64_t big = std::max(maxAbsBits(x, m), std::max(maxAbsBits(y, m), maxAbsBits(z, m)));
+        finite = big < 0x7ff0000000000000ull;
+        std::memcpy(&maxAbs, &big, sizeof big);
+        uniform = (allSame(x, m) ? 1u : 0u) | (allSame(y, m) ? 2u : 0u) | (allSame(z, m) ? 4u : 0u);
+#else
+        (void)x, (void)y, (void)z, (void)m;
+#endif
+    }
+    bool inRange(double lambda) const { return finite && std::abs(lambda) * maxAbs < 2147483647.0; }
+};
+
+/// One octave with the fastest means this instruction set has; `inRange`
+/// and `uniform`: SplitRange's for this λ (the fast path then skips its
+/// tests, and splits a uniform axis once).
+inline void octave(const NoiseLattice& l, const double* x, const double* y, const double* z, double lambda,
+                   size_t m, const NoisePeriod& per, float* v, bool inRange = false, unsigned uniform = 0) {
+#if TEXBAKE_KERNEL_VBMI
+    if (vbmi::octave(l, x, y, z, lambda, m, per, v, inRange, uniform)) return;
+#else
+    (void)inRange, (void)uniform;
 #endif
     octaveGeneric(l, x, y, z, lambda, m, per, v);
 }
@@ -236,9 +290,10 @@ void octaveSums(const OctaveSettings& j, double scale, double lacunarity, const 
         double lambda = scale;
         float amp = 1;
         NoisePeriod per = j.period;
+        const SplitRange range(px, py, pz, m);  // once for all octaves
         for (int k = 0; k < j.maxOctaves; ++k) {
             if (k < needed)
-                octave(*j.lattice, px, py, pz, lambda, m, per, v);
+                octave(*j.lattice, px, py, pz, lambda, m, per, v, range.inRange(lambda), range.uniform);
             else
                 std::fill(v, v + m, 0.0f);
             if (k < whole) {

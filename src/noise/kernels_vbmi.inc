@@ -56,8 +56,9 @@ inline __m512i packBytes(const __m512i c[4]) {
 
 /// Splits λ·in[0..m) into fractions (4 groups of 16 floats), cells and next
 /// cells (mod `period`, then mod 256) packed as bytes. False when some lane
-/// is not finite or |⌊λ·x⌋| ≥ 2³¹.
-template <bool kFull>
+/// is not finite or |⌊λ·x⌋| ≥ 2³¹; kInRange: the caller knows every lane is
+/// finite with |λ·x| < 2³¹ − 1 (inRange), and the test is left out.
+template <bool kFull, bool kInRange = false>
 inline bool split(const double* in, double lambda, size_t m, int64_t period, __m512 frac[4], __m512i& cells,
                   __m512i& next) {
     const __m512d lam = _mm512_set1_pd(lambda), lim = _mm512_set1_pd(2147483648.0);
@@ -80,7 +81,7 @@ inline bool split(const double* in, double lambda, size_t m, int64_t period, __m
                 d = _mm512_mul_pd(_mm512_maskz_loadu_pd(lm, in + off), lam);
             }
             __m512d fl = _mm512_roundscale_pd(d, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
-            good &= _mm512_cmp_pd_mask(_mm512_abs_pd(fl), lim, _CMP_LT_OQ);  // false for NaN too
+            if (!kInRange) good &= _mm512_cmp_pd_mask(_mm512_abs_pd(fl), lim, _CMP_LT_OQ);  // false for NaN too
             f[h] = _mm512_cvtpd_ps(_mm512_sub_pd(d, fl));
             if (period > 0) {  // splitAxis's q and q1, operation for operation
                 __m512d q = _mm512_sub_pd(
@@ -107,6 +108,33 @@ inline bool split(const double* in, double lambda, size_t m, int64_t period, __m
     return true;
 }
 
+/// split for an axis whose m values are all `v` (a tile row's y; z on the
+/// plane): the same operations on the one value, broadcast — the lanes
+/// split would give, each equal.
+inline bool splitUniform(double v, double lambda, int64_t period, __m512 frac[4], __m512i& cells,
+                         __m512i& next) {
+    const double d = v * lambda, fl = std::floor(d);
+    if (!(std::abs(fl) < 2147483648.0)) return false;  // false for NaN too
+    const float f = std::min(float(d - fl), 0x1.fffffep-1f);
+    int32_t c, c1;
+    if (period > 0) {
+        const double pd = double(period), invP = 1.0 / pd;
+        double q = fl - pd * std::floor(fl * invP);
+        q = q < 0 ? q + pd : q;
+        q = q >= pd ? q - pd : q;
+        const double q1 = q + 1 == pd ? 0.0 : q + 1;
+        c = int32_t(q);
+        c1 = int32_t(q1);
+    } else {
+        c = int32_t(fl);
+        c1 = c + 1;
+    }
+    for (int g = 0; g < 4; ++g) frac[g] = _mm512_set1_ps(f);
+    cells = _mm512_set1_epi8(char(c & 0xff));  // the packed bytes: each cell's low byte
+    next = _mm512_set1_epi8(char(c1 & 0xff));
+    return true;
+}
+
 inline __m512 fade(__m512 t) {  // t·t·t·(t·(t·6 − 15) + 10), in that order
     __m512 a = _mm512_mul_ps(_mm512_mul_ps(t, t), t);
     __m512 b = _mm512_sub_ps(_mm512_mul_ps(t, _mm512_set1_ps(6)), _mm512_set1_ps(15));
@@ -122,14 +150,18 @@ inline __m512 grad(const Tables& t, __m512i h, __m512 x, __m512 y, __m512 z) {
     return _mm512_fmadd_ps(_mm512_permutexvar_ps(h, t.gz), z, r);
 }
 
-/// The 64-sample body; kFull: m = 64, no masks, no tests.
-template <bool kFull>
+/// The 64-sample body; kFull: m = 64, no masks; kInRange: split's;
+/// `uniform`: bits 0, 1, 2 for the axes (x, y, z) whose values are all the same.
+template <bool kFull, bool kInRange>
 inline bool octaveN(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
-                    size_t m, const NoisePeriod& per, float* out) {
+                    size_t m, const NoisePeriod& per, float* out, unsigned uniform) {
     __m512 fx[4], fy[4], fz[4];
     __m512i X, Y, Z, X1, Y1, Z1;
-    if (!split<kFull>(px, lambda, m, per.x, fx, X, X1) || !split<kFull>(py, lambda, m, per.y, fy, Y, Y1) ||
-        !split<kFull>(pz, lambda, m, per.z, fz, Z, Z1))
+    auto axis = [&](unsigned bit, const double* p, int64_t period, __m512* f, __m512i& c, __m512i& c1) {
+        return uniform & bit ? splitUniform(p[0], lambda, period, f, c, c1)
+                             : split<kFull, kInRange>(p, lambda, m, period, f, c, c1);
+    };
+    if (!axis(1, px, per.x, fx, X, X1) || !axis(2, py, per.y, fy, Y, Y1) || !axis(4, pz, per.z, fz, Z, Z1))
         return false;
     const Tables t(l);
     const __m512i dz = _mm512_sub_epi8(Z1, Z);  // 1, or 1 − p at the wrap
@@ -260,9 +292,12 @@ inline bool gradient(const NoiseLattice& l, const double* px, const double* py, 
 }
 
 inline bool octave(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
-                   size_t m, const NoisePeriod& per, float* out) {
-    return m == 64 ? octaveN<true>(l, px, py, pz, lambda, m, per, out)
-                   : octaveN<false>(l, px, py, pz, lambda, m, per, out);
+                   size_t m, const NoisePeriod& per, float* out, bool inRange, unsigned uniform) {
+    if (inRange)
+        return m == 64 ? octaveN<true, true>(l, px, py, pz, lambda, m, per, out, uniform)
+                       : octaveN<false, true>(l, px, py, pz, lambda, m, per, out, uniform);
+    return m == 64 ? octaveN<true, false>(l, px, py, pz, lambda, m, per, out, uniform)
+                   : octaveN<false, false>(l, px, py, pz, lambda, m, per, out, uniform);
 }
 
 }  // namespace vbmi
