@@ -105,6 +105,8 @@ class TextureNode {
     /// batches (supersampling, gradients along the surface) keeps them all.
     /// Geometry fills only the union (Program::reads); the tests bake every
     /// example with the other fields poisoned (poisonUnreadFields).
+    /// evalSurfaceGradient is not covered: only nodes that read every field
+    /// (normalmap) call it.
     virtual unsigned reads() const { return kAllFields; }
     /// True for nodes whose output never varies (constants): evaluated once per
     /// scratch, not once per batch.

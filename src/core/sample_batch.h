@@ -52,10 +52,10 @@ enum SampleField : unsigned {
     kAllFields = (1u << 7) - 1,
 };
 
-/// Fills every field of `b` outside `reads` with NaN (0xFFFFFFFF for none:
-/// pixel and hit are always read), so a node that reads a field it did not
-/// declare gives different values: the check of the declarations (tests bake
-/// with it on, see setPoisonUnreadFields).
+/// Fills every field of `b` outside `reads` with quiet NaN (pixel and hit,
+/// which every bake fills, are left alone), so a node that reads a field it
+/// did not declare gives different values: the check of the declarations
+/// (tests bake with it on, see setPoisonUnreadFields).
 void poisonUnreadFields(SampleBatch& b, unsigned reads);
 /// Process-wide, off by default: the bake poisons what its program does not
 /// read (poisonUnreadFields) after generating each batch. For tests.

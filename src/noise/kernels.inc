@@ -286,7 +286,8 @@ void octaveSums(const OctaveSettings& j, double scale, double lacunarity, const 
         }
         // The octaves every sample has whole (a NaN count has none).
         const float maxF = float(j.maxOctaves);
-        for (size_t i = 0; i < m; ++i) whole = std::min(whole, int(nk[i] >= 0 ? (nk[i] < maxF ? nk[i] : maxF) : 0.0f));
+        for (size_t i = 0; i < m; ++i)
+            whole = std::min(whole, int(nk[i] >= 0 ? (nk[i] < maxF ? nk[i] : maxF) : 0.0f));
         double lambda = scale;
         float amp = 1;
         NoisePeriod per = j.period;
