@@ -10,6 +10,7 @@
 #include "core/program.h"
 #include "mappings/mapping.h"
 #include "noise/fbm.h"
+#include "noise/kernels.h"
 #include "noise/noise.h"
 
 using namespace texbake;
@@ -147,6 +148,67 @@ TEST_CASE("the octave count follows the filter width: all at zero, pbrt's count 
     double direct = 0;
     for (int i = 0; i < 8; ++i) direct += std::pow(0.5, i) * noise(noiseLattice(0, NoiseVariant::Perlin), 0.37 * std::pow(1.99, i), 1.91 * std::pow(1.99, i), 2.53 * std::pow(1.99, i));
     CHECK(all == doctest::Approx(direct).epsilon(1e-5));
+}
+
+// The counts the octave clamp decides by comparison (every octave below
+// len² = 2^−2(max+1), none from ¼ up) skip octaveCount's log2; the expected
+// values here are the octave kernels summed with octaveCount's own counts,
+// per sample, on footprints at, just inside and just outside both bounds,
+// at random widths between them, and at zero, NaN and infinity — through
+// octaveSum and the fused octaveSumAffine, at scales 1 and 2.
+TEST_CASE("octave counts decided by the clamp alone are octaveCount's, at and beside its bounds") {
+    std::mt19937_64 rng(17);
+    std::uniform_real_distribution<double> pos(-30, 30), logw(-26, 2);
+    for (int maxOctaves : {1, 3, 8, 20}) {
+        std::vector<float> widths;
+        for (float bound : {std::ldexp(1.0f, -(maxOctaves + 1)), 0.5f})  // len = √(len²) at each bound
+            for (float w : {bound, std::nextafter(bound, 0.0f), std::nextafter(bound, 1.0f), bound * 0.999f,
+                            bound * 1.001f})
+                widths.push_back(w);
+        for (int i = 0; i < 120; ++i) widths.push_back(float(std::exp2(logw(rng))));
+        widths.insert(widths.end(), {0.0f, NAN, HUGE_VALF, 1e-30f, 1e30f});
+        for (double scale : {1.0, 2.0}) {
+            OctaveSettings s;
+            s.lattice = &noiseLattice(0, NoiseVariant::Perlin);
+            s.maxOctaves = maxOctaves;
+            s.clamp = true;
+            const size_t n = widths.size();
+            TexCoord3D tc;
+            tc.resize(n);
+            SampleBatch b;
+            b.resize(n);
+            std::vector<float> counts(n), countsFused(n);
+            const float sc2 = float(scale * scale);
+            for (size_t i = 0; i < n; ++i) {
+                tc.p.x[i] = b.p.x[i] = pos(rng);
+                tc.p.y[i] = b.p.y[i] = pos(rng);
+                tc.p.z[i] = b.p.z[i] = pos(rng);
+                // dpdx along x, dpdy a third as long along y: the longer decides.
+                const float w = widths[i], w3 = w / 3;
+                tc.dpdx.x[i] = b.dpdx.x[i] = w;
+                tc.dpdx.y[i] = tc.dpdx.z[i] = b.dpdx.y[i] = b.dpdx.z[i] = 0;
+                tc.dpdy.y[i] = b.dpdy.y[i] = w3;
+                tc.dpdy.x[i] = tc.dpdy.z[i] = b.dpdy.x[i] = b.dpdy.z[i] = 0;
+                counts[i] = octaveCount((w * w + 0 * 0 + 0 * 0) * sc2, (0 * 0 + w3 * w3 + 0 * 0) * sc2, maxOctaves);
+                // The fused path takes non-finite differentials as 0, as
+                // SolidMapping::map3D does.
+                const float fw = std::isfinite(w) ? w : 0.0f, fw3 = std::isfinite(w3) ? w3 : 0.0f;
+                countsFused[i] = octaveCount((fw * fw + 0 * 0 + 0 * 0) * sc2, (0 * 0 + fw3 * fw3 + 0 * 0) * sc2,
+                                             maxOctaves);
+            }
+            std::vector<float> want(n), wantFused(n), got(n), fused(n);
+            noiseKernels().octaves(s, scale, s.lacunarity(), tc.p.x.data(), tc.p.y.data(), tc.p.z.data(), nullptr,
+                                   counts.data(), want.data(), n);
+            noiseKernels().octaves(s, scale, s.lacunarity(), tc.p.x.data(), tc.p.y.data(), tc.p.z.data(), nullptr,
+                                   countsFused.data(), wantFused.data(), n);
+            OctaveScratch w;
+            octaveSum(s, tc, scale, got.data(), n, w);
+            octaveSumAffine(s, Transform(), b, scale, fused.data(), w);
+            INFO("max octaves " << maxOctaves << ", scale " << scale);
+            CHECK(std::memcmp(got.data(), want.data(), n * sizeof(float)) == 0);
+            CHECK(std::memcmp(fused.data(), wantFused.data(), n * sizeof(float)) == 0);
+        }
+    }
 }
 
 // The fused path (octaveSumAffine: the solid mapping applied inside the

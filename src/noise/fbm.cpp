@@ -35,15 +35,33 @@ inline float octavesAt(const OctaveSettings& s, const TexCoord3D& tc, size_t i, 
     return octavesFor(s, tc.dpdx.x[i], tc.dpdx.y[i], tc.dpdx.z[i], tc.dpdy.x[i], tc.dpdy.y[i], tc.dpdy.z[i], sc2);
 }
 
+/// octavesFor without its log2 where the clamp decides: a footprint with
+/// len² ≤ `every` = 2^−2(maxOctaves+1) has every octave, one with len² ≥ ¼
+/// none. Those are octaveCount's values there: log2 is exact at powers of
+/// two and within half an ulp elsewhere, so −1 − ½·log2(len²) is at least
+/// maxOctaves below the first bound and at most 0 above the second, and the
+/// clamp gives exactly those. NaN: the count needs log2 (octavesFor then).
+/// Branch-free, so its loops vectorise; `every` from everyOctaveBound.
+inline float octavesQuick(const OctaveSettings& s, float ax, float ay, float az, float bx, float by, float bz,
+                          float sc2, float every) {
+    const float dx2 = (ax * ax + ay * ay + az * az) * sc2, dy2 = (bx * bx + by * by + bz * bz) * sc2;
+    const float len2 = std::max(dx2, dy2);  // octaveCount's max, its NaN case included
+    const float quick = !(len2 == len2) ? 0.0f : len2 <= every ? float(s.maxOctaves) : len2 >= 0.25f ? 0.0f : NAN;
+    return s.clamp ? quick : float(s.maxOctaves);
+}
+inline float everyOctaveBound(int maxOctaves) { return std::ldexp(1.0f, -2 * (maxOctaves + 1)); }
+
 }  // namespace
 
 void octaveSum(const OctaveSettings& s, const TexCoord3D& tc, double scale, float* out, size_t n, OctaveScratch& w) {
     if (s.filter) return octaveSumFiltered(s, tc, scale, out, n);
     w.n.resize(n);
-    const float sc2 = float(scale * scale);
-    for (size_t i = 0; i < n; ++i) {
-        w.n[i] = octavesAt(s, tc, i, sc2);
-    }
+    const float sc2 = float(scale * scale), every = everyOctaveBound(s.maxOctaves);
+    for (size_t i = 0; i < n; ++i)
+        w.n[i] = octavesQuick(s, tc.dpdx.x[i], tc.dpdx.y[i], tc.dpdx.z[i], tc.dpdy.x[i], tc.dpdy.y[i], tc.dpdy.z[i],
+                              sc2, every);
+    for (size_t i = 0; i < n; ++i)
+        if (w.n[i] != w.n[i]) w.n[i] = octavesAt(s, tc, i, sc2);
     noiseKernels().octaves(s, scale, s.lacunarity(), tc.p.x.data(), tc.p.y.data(), tc.p.z.data(), nullptr,
                            w.n.data(), out, n);
 }
@@ -52,14 +70,23 @@ void octaveSumAffine(const OctaveSettings& s, const Transform& m, const SampleBa
                      OctaveScratch& w) {
     const size_t n = b.n;
     w.n.resize(n);
-    const float sc2 = float(scale * scale);
-    // octavesAt over SolidMapping::map3D's differentials, computed in place.
-    for (size_t i = 0; i < n; ++i) {
+    const float sc2 = float(scale * scale), every = everyOctaveBound(s.maxOctaves);
+    // octavesAt over SolidMapping::map3D's differentials, computed in place:
+    // first where the clamp decides, then the rest with log2.
+    auto count = [&](size_t i, auto f) {
         const Vec3 a = m.applyVector({b.dpdx.x[i], b.dpdx.y[i], b.dpdx.z[i]});
         const Vec3 c = m.applyVector({b.dpdy.x[i], b.dpdy.y[i], b.dpdy.z[i]});
-        w.n[i] = octavesFor(s, finiteOr0(a.x), finiteOr0(a.y), finiteOr0(a.z), finiteOr0(c.x), finiteOr0(c.y),
-                            finiteOr0(c.z), sc2);
-    }
+        return f(finiteOr0(a.x), finiteOr0(a.y), finiteOr0(a.z), finiteOr0(c.x), finiteOr0(c.y), finiteOr0(c.z));
+    };
+    for (size_t i = 0; i < n; ++i)
+        w.n[i] = count(i, [&](float ax, float ay, float az, float bx, float by, float bz) {
+            return octavesQuick(s, ax, ay, az, bx, by, bz, sc2, every);
+        });
+    for (size_t i = 0; i < n; ++i)
+        if (w.n[i] != w.n[i])
+            w.n[i] = count(i, [&](float ax, float ay, float az, float bx, float by, float bz) {
+                return octavesFor(s, ax, ay, az, bx, by, bz, sc2);
+            });
     noiseKernels().octaves(s, scale, s.lacunarity(), b.p.x.data(), b.p.y.data(), b.p.z.data(), m.m.data(),
                            w.n.data(), out, n);
 }
