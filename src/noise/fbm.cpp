@@ -38,9 +38,10 @@ inline float octavesAt(const OctaveSettings& s, const TexCoord3D& tc, size_t i, 
 /// octavesFor without its log2 where the clamp decides: a footprint with
 /// len² ≤ `every` = 2^−2(maxOctaves+1) has every octave, one with len² ≥ ¼
 /// none. Those are octaveCount's values there: log2 is exact at powers of
-/// two and within half an ulp elsewhere, so −1 − ½·log2(len²) is at least
-/// maxOctaves below the first bound and at most 0 above the second, and the
-/// clamp gives exactly those. NaN: the count needs log2 (octavesFor then).
+/// two and faithfully rounded elsewhere (glibc's log2f: under 0.76 ulp), so
+/// below the first bound it returns at most the bound's exponent and above
+/// the second at least −2; −1 − ½·log2(len²) is then at least maxOctaves,
+/// or at most 0, and the clamp gives exactly those. NaN: the count needs log2 (octavesFor then).
 /// Branch-free, so its loops vectorise; `every` from everyOctaveBound.
 inline float octavesQuick(const OctaveSettings& s, float ax, float ay, float az, float bx, float by, float bz,
                           float sc2, float every) {
