@@ -704,6 +704,70 @@ TEST_CASE("the 8-bit sRGB encode loops give srgbEncode8Exact's codes on every in
     MESSAGE(x.size() << " values on " << compared << " instruction sets");
 }
 
+// The range loop behind --stats and the clipping warning: the smallest and
+// largest finite value (−0 below +0, so the result does not depend on the
+// order the values come in) and the counts, against that definition written
+// out here one value at a time; a run split into pieces (as row runs are)
+// gives the whole run's result; and the order keys order every float class.
+TEST_CASE("the value-range loops give the one-value-at-a-time range on every instruction set, -0 below +0") {
+    std::mt19937_64 rng(31);
+    std::uniform_real_distribution<float> unit(-2, 3);
+    std::vector<float> x;
+    for (int i = 0; i < 3000; ++i) x.push_back(i % 7 == 0 ? unit(rng) * 1e-39f : unit(rng));
+    for (float v : {-0.0f, 0.0f, -0.0f, 1.0f, 0.0f, -1e-45f, 1e-45f, 3.4e38f, -3.4e38f, INFINITY, -INFINITY, NAN,
+                    -NAN, 1.0000001f, -1e-30f})
+        x.push_back(v);
+    std::shuffle(x.begin(), x.end(), rng);
+    std::vector<uint8_t> hit(x.size());
+    for (size_t i = 0; i < x.size(); ++i) hit[i] = i % 11 != 0;
+    auto less = [](float a, float b) { return a < b || (a == b && std::signbit(a) && !std::signbit(b)); };
+    int compared = 0;
+    for (float bg : {0.25f, -0.0f, NAN, 7.0f})
+        for (const char* isa : {"sse2", "avx2", "avx512"}) {
+            const EncodeKernels* k = encodeKernelsFor(isa);
+            if (!k) continue;
+            INFO(isa << ", background " << bg);
+            for (size_t piece : {x.size(), size_t(64), size_t(7)}) {
+                RangeKeys r;
+                for (size_t i0 = 0; i0 < x.size(); i0 += piece)
+                    k->range(x.data() + i0, bg, hit.data() + i0, std::min(piece, x.size() - i0), r);
+                bool any = false;
+                float lo = 0, hi = 0;
+                uint64_t below = 0, above = 0, bad = 0;
+                for (size_t i = 0; i < x.size(); ++i) {
+                    const float v = hit[i] ? x[i] : bg;
+                    if (!std::isfinite(v)) {
+                        ++bad;
+                        continue;
+                    }
+                    below += v < 0;
+                    above += v > 1;
+                    if (!any || less(v, lo)) lo = v;
+                    if (!any || less(hi, v)) hi = v;
+                    any = true;
+                }
+                REQUIRE(any);
+                REQUIRE(r.lo <= r.hi);
+                const float gotLo = fromOrderKey(r.lo), gotHi = fromOrderKey(r.hi);
+                CHECK(std::memcmp(&gotLo, &lo, 4) == 0);
+                CHECK(std::memcmp(&gotHi, &hi, 4) == 0);
+                CHECK(r.below == below);
+                CHECK(r.above == above);
+                CHECK(r.nonFinite == bad);
+            }
+            ++compared;
+        }
+    CHECK(compared >= 4);
+    // The keys order the float classes as the numbers are ordered, −0 before +0.
+    const float ordered[] = {-INFINITY, -3.4e38f, -1.0f, -1e-30f, -1e-45f, -0.0f, 0.0f, 1e-45f, 1e-30f, 1.0f,
+                             3.4e38f, INFINITY};
+    for (size_t i = 0; i + 1 < std::size(ordered); ++i) CHECK(orderKey(ordered[i]) < orderKey(ordered[i + 1]));
+    for (float v : ordered) {
+        const float back = fromOrderKey(orderKey(v));
+        CHECK(std::memcmp(&back, &v, 4) == 0);
+    }
+}
+
 TEST_CASE("the solid mapping's transform loops give Transform's bits on every instruction set") {
     // Expected: Transform::applyPoint / applyVector (and finiteOr0 for the
     // differentials), element by element, with a rotated, scaled and

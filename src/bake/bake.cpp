@@ -196,35 +196,22 @@ void encodeRun(const Gathered& out, size_t i0, size_t n, const uint8_t* hit, uin
 /// The range of n pixels' values about to be stored (the same values as
 /// encodeRun's), for clipping warnings and --stats.
 void accumulateRange(const Gathered& out, size_t i0, size_t n, const uint8_t* hit, ValueRange& r) {
-    float lo = r.any ? r.lo : INFINITY, hi = r.any ? r.hi : -INFINITY;
-    uint64_t below = 0, above = 0, bad = 0;
-    for (int c = 0; c < out.count; ++c) {
-        const float* x = out.c[c];
-        const float bg = out.bg[c];
-        float l = lo, h = hi;
-        uint32_t b = 0, a = 0, nf = 0;
-        for (size_t i = i0; i < i0 + n; ++i) {
-            const float v = hit[i] ? x[i] : bg;
-            const bool fin = v - v == 0.0f;  // false for NaN and ±inf
-            l = fin && v < l ? v : l;
-            h = fin && v > h ? v : h;
-            b += fin & (v < 0.0f);
-            a += fin & (v > 1.0f);
-            nf += !fin;
-        }
-        lo = l;
-        hi = h;
-        below += b;
-        above += a;
-        bad += nf;
+    // The per-ISA loop over order keys (bake/encode.h), so the extremes do
+    // not depend on the order values come in (−0 below +0).
+    RangeKeys k;
+    if (r.any) {
+        k.lo = orderKey(r.lo);
+        k.hi = orderKey(r.hi);
     }
+    const EncodeKernels& kernels = encodeKernels();
+    for (int c = 0; c < out.count; ++c) kernels.range(out.c[c] + i0, out.bg[c], hit + i0, n, k);
     r.values += uint64_t(n) * out.count;
-    r.below += below;
-    r.above += above;
-    r.nonFinite += bad;
-    if (lo <= hi) {
-        r.lo = lo;
-        r.hi = hi;
+    r.below += k.below;
+    r.above += k.above;
+    r.nonFinite += k.nonFinite;
+    if (k.lo <= k.hi) {
+        r.lo = fromOrderKey(k.lo);
+        r.hi = fromOrderKey(k.hi);
         r.any = true;
     }
 }
@@ -350,9 +337,9 @@ float srgbDecode(float x) {
 }
 
 void ValueRange::merge(const ValueRange& o) {
-    if (o.any) {
-        lo = any ? std::min(lo, o.lo) : o.lo;
-        hi = any ? std::max(hi, o.hi) : o.hi;
+    if (o.any) {  // by order key: the same extremes whatever order threads merge in (−0 below +0)
+        lo = !any || orderKey(o.lo) < orderKey(lo) ? o.lo : lo;
+        hi = !any || orderKey(o.hi) > orderKey(hi) ? o.hi : hi;
         any = true;
     }
     values += o.values;

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "core/isa_tables.h"
 
@@ -21,11 +22,36 @@ struct Srgb8Buckets {
     const float* next;     ///< the threshold of code[b] + 1
 };
 
+/// A float's place in the order of all floats as a signed integer: its bits,
+/// a negative one's magnitude bits flipped — so −0 < +0 and the finite
+/// floats keep their order; the minimum of keys is then one value whatever
+/// order the values come in.
+inline int32_t orderKey(float v) {
+    int32_t k;
+    std::memcpy(&k, &v, 4);
+    return k < 0 ? k ^ 0x7fffffff : k;
+}
+inline float fromOrderKey(int32_t k) {
+    const int32_t b = k < 0 ? k ^ 0x7fffffff : k;
+    float v;
+    std::memcpy(&v, &b, 4);
+    return v;
+}
+
+/// What the range loop gathers: the order keys of the smallest and largest
+/// finite value (INT32_MAX and INT32_MIN while there is none) and counts.
+struct RangeKeys {
+    int32_t lo = INT32_MAX, hi = INT32_MIN;
+    uint64_t below = 0, above = 0, nonFinite = 0;  ///< finite < 0, finite > 1, NaN or ±inf
+};
+
 struct EncodeKernels {
     const char* isa;
     /// codes[i] = the 8-bit sRGB code of (hit[i] ? x[i] : bg), i < n.
     void (*srgb8)(const float* x, float bg, const uint8_t* hit, size_t n, const Srgb8Buckets& table,
                   uint8_t* codes);
+    /// The values (hit[i] ? x[i] : bg), i < n, folded into r.
+    void (*range)(const float* x, float bg, const uint8_t* hit, size_t n, RangeKeys& r);
 };
 
 /// The kernels of the instruction set the noise kernels use.

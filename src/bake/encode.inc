@@ -5,6 +5,8 @@
 // nothing that is not inlined, so no function of another build's flags can
 // stand in for it.
 
+#include <algorithm>
+#include <climits>
 #include <cstring>
 
 #include "bake/encode.h"
@@ -34,9 +36,31 @@ void srgb8(const float* __restrict x, float bg, const uint8_t* __restrict hit, s
     }
 }
 
+void range(const float* __restrict x, float bg, const uint8_t* __restrict hit, size_t n, RangeKeys& r) {
+    int32_t lo = r.lo, hi = r.hi;
+    uint32_t below = 0, above = 0, bad = 0;  // a run is at most a tile row
+    for (size_t i = 0; i < n; ++i) {
+        const float v = hit[i] ? x[i] : bg;
+        int32_t bits;
+        std::memcpy(&bits, &v, 4);
+        const bool finite = (bits & 0x7f800000) != 0x7f800000;
+        const int32_t key = bits < 0 ? bits ^ 0x7fffffff : bits;  // orderKey, inlined
+        lo = std::min(lo, finite ? key : INT32_MAX);  // min/max reductions: they vectorise
+        hi = std::max(hi, finite ? key : INT32_MIN);
+        below += finite & (v < 0.0f);
+        above += finite & (v > 1.0f);
+        bad += !finite;
+    }
+    r.lo = lo;
+    r.hi = hi;
+    r.below += below;
+    r.above += above;
+    r.nonFinite += bad;
+}
+
 }  // namespace
 
-extern const EncodeKernels kEncodeKernels = {TEXBAKE_KERNEL_ISA, srgb8};
+extern const EncodeKernels kEncodeKernels = {TEXBAKE_KERNEL_ISA, srgb8, range};
 
 }  // namespace TEXBAKE_KERNEL_NS
 }  // namespace texbake
