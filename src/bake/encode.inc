@@ -44,7 +44,9 @@ void range(const float* __restrict x, float bg, const uint8_t* __restrict hit, s
         int32_t bits;
         std::memcpy(&bits, &v, 4);
         const bool finite = (bits & 0x7f800000) != 0x7f800000;
-        const int32_t key = bits < 0 ? bits ^ 0x7fffffff : bits;  // orderKey, inlined
+        // orderKey's formula, written out: the header's inline function would
+        // be a weak symbol of this per-ISA object (tests/check_isa_objects.sh).
+        const int32_t key = bits < 0 ? bits ^ 0x7fffffff : bits;
         lo = std::min(lo, finite ? key : INT32_MAX);  // min/max reductions: they vectorise
         hi = std::max(hi, finite ? key : INT32_MIN);
         below += finite & (v < 0.0f);
