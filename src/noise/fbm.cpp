@@ -26,10 +26,17 @@ inline NoisePeriod doubled(NoisePeriod p) { return p.any() ? NoisePeriod{2 * p.x
 /// The (fractional) octave count of sample i: clamped by its footprint
 /// (scaled by √sc2), or every octave without the clamp.
 /// The same from the footprint's two vectors (ax, ay, az), (bx, by, bz).
+/// The footprint's two squared lengths, scaled.
+inline void lengths2(float ax, float ay, float az, float bx, float by, float bz, float sc2, float& dx2, float& dy2) {
+    dx2 = (ax * ax + ay * ay + az * az) * sc2;
+    dy2 = (bx * bx + by * by + bz * bz) * sc2;
+}
 inline float octavesFor(const OctaveSettings& s, float ax, float ay, float az, float bx, float by, float bz,
                         float sc2) {
     if (!s.clamp) return float(s.maxOctaves);
-    return octaveCount((ax * ax + ay * ay + az * az) * sc2, (bx * bx + by * by + bz * bz) * sc2, s.maxOctaves);
+    float dx2, dy2;
+    lengths2(ax, ay, az, bx, by, bz, sc2, dx2, dy2);
+    return octaveCount(dx2, dy2, s.maxOctaves);
 }
 inline float octavesAt(const OctaveSettings& s, const TexCoord3D& tc, size_t i, float sc2) {
     return octavesFor(s, tc.dpdx.x[i], tc.dpdx.y[i], tc.dpdx.z[i], tc.dpdy.x[i], tc.dpdy.y[i], tc.dpdy.z[i], sc2);
@@ -45,7 +52,8 @@ inline float octavesAt(const OctaveSettings& s, const TexCoord3D& tc, size_t i, 
 /// Branch-free, so its loops vectorise; `every` from everyOctaveBound.
 inline float octavesQuick(const OctaveSettings& s, float ax, float ay, float az, float bx, float by, float bz,
                           float sc2, float every) {
-    const float dx2 = (ax * ax + ay * ay + az * az) * sc2, dy2 = (bx * bx + by * by + bz * bz) * sc2;
+    float dx2, dy2;
+    lengths2(ax, ay, az, bx, by, bz, sc2, dx2, dy2);
     const float len2 = std::max(dx2, dy2);  // octaveCount's max, its NaN case included
     const float quick = !(len2 == len2) ? 0.0f : len2 <= every ? float(s.maxOctaves) : len2 >= 0.25f ? 0.0f : NAN;
     return s.clamp ? quick : float(s.maxOctaves);

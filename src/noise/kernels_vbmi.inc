@@ -110,7 +110,9 @@ inline bool split(const double* in, double lambda, size_t m, int64_t period, __m
 
 /// split for an axis whose m values are all `v` (a tile row's y; z on the
 /// plane): the same operations on the one value, broadcast — the lanes
-/// split would give, each equal.
+/// split would give, each equal. The period's reduction is splitAxis's,
+/// written out: calling splitAxis here (one value) measured the kernel
+/// 10.6 → 13.9 ns, the octave's vector state spilled around the call.
 inline bool splitUniform(double v, double lambda, int64_t period, __m512 frac[4], __m512i& cells,
                          __m512i& next) {
     const double d = v * lambda, fl = std::floor(d);
