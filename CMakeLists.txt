@@ -88,6 +88,9 @@ add_library(texbake STATIC
   src/bake/compare.cpp
   src/io/formats.cpp
   src/io/read.cpp
+  src/io/write.cpp
+  src/io/sha1.cpp
+  src/io/contact_sheet.cpp
   src/evaluation/speed_error.cpp
   src/pbrt/import.cpp
 )
@@ -146,7 +149,7 @@ add_library(texbake_cli STATIC
   src/cli/import_pbrt.cpp
 )
 target_include_directories(texbake_cli PUBLIC src)
-target_link_libraries(texbake_cli PUBLIC texbake CLI11::CLI11 PRIVATE OpenImageIO::OpenImageIO texbake_warnings)
+target_link_libraries(texbake_cli PUBLIC texbake CLI11::CLI11 PRIVATE texbake_warnings)
 # The built-in bench suite; TEXBAKE_BENCH_DIR overrides it at run time.
 target_compile_definitions(texbake_cli PRIVATE TEXBAKE_BENCH_DIR="${PROJECT_SOURCE_DIR}/data/bench")
 

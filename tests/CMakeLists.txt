@@ -115,6 +115,11 @@ set_tests_properties("docs: every shell block of README.md runs" "docs: every sh
 add_test(NAME "docs: format.md's node tables are the registry's"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_node_tables.sh $<TARGET_FILE:texbake_app>
                  ${PROJECT_SOURCE_DIR}/docs/format.md)
+# The image library is behind src/io (read.h, write.h, contact_sheet.h):
+# nothing else in the library or the command line includes it.
+add_test(NAME "library: only src/io includes OpenImageIO"
+         COMMAND bash -c "! grep -rlnE '#include <OpenImageIO/' src include | grep -v '^src/io/'"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 add_test(NAME "docs: no file refers outside the repository"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/self_contained.sh ${PROJECT_SOURCE_DIR})
 

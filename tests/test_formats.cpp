@@ -2,6 +2,7 @@
 // graph format allows (dtype, encoding, compression), for every format and
 // extension, in lower and upper case, read back with OpenImageIO.
 
+#include <OpenImageIO/hash.h>
 #include <OpenImageIO/imageio.h>
 
 #include <cctype>
@@ -12,6 +13,7 @@
 #include "helpers.h"
 #include "io/formats.h"
 #include "io/oiio_types.h"
+#include "io/sha1.h"
 #include "texbake/bake.h"
 #include "texbake/graph.h"
 
@@ -150,5 +152,29 @@ TEST_CASE("files say their colour space where readers look: oiio:ColorSpace, and
                    uint32_t(uint8_t(g[3]))) == 100000u);
             CHECK(chunks.count("sRGB") == 0);
         }
+    }
+}
+
+// The graph hash every file records (texbake:graph_sha1). Expected digests:
+// FIPS 180-2's appendix A examples ("abc", the 448-bit two-block message, a
+// million "a"), the empty string's well-known digest, and OpenImageIO's
+// SHA1 (which texbake used before it had its own) on lengths either side of
+// the block and padding boundaries (55/56 bytes: one padded block or two).
+TEST_CASE("sha1Hex: FIPS 180 test vectors, and OpenImageIO's SHA-1 across the padding boundaries") {
+    auto hex = [](const std::string& s) { return io::sha1Hex(s.data(), s.size()); };
+    CHECK(hex("") == "DA39A3EE5E6B4B0D3255BFEF95601890AFD80709");
+    CHECK(hex("abc") == "A9993E364706816ABA3E25717850C26C9CD0D89D");
+    CHECK(hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq") == "84983E441C3BD26EBAAE4AA1F95129E5E54670F1");
+    CHECK(hex(std::string(1000000, 'a')) == "34AA973CD4C4DAA4F61EEB2BDBAD27316534016F");
+    std::string bytes;
+    uint32_t state = 12345;
+    for (int i = 0; i < 300; ++i) {
+        state = state * 1664525u + 1013904223u;
+        bytes += char(state >> 24);
+    }
+    for (size_t n : {size_t(1), size_t(54), size_t(55), size_t(56), size_t(57), size_t(63), size_t(64), size_t(65),
+                     size_t(119), size_t(120), size_t(128), size_t(200), size_t(300)}) {
+        CAPTURE(n);
+        CHECK(io::sha1Hex(bytes.data(), n) == OIIO::SHA1::digest(bytes.data(), n));
     }
 }

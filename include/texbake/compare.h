@@ -15,7 +15,7 @@ struct FloatImage {
     std::vector<std::string> channelNames;
 };
 
-/// Reads any image OpenImageIO can; throws Error naming the file on failure.
+/// Reads any image texbake can (docs/format.md lists the formats); throws Error naming the file on failure.
 FloatImage readFloatImage(const std::string& path);
 
 struct CompareThresholds {

@@ -1,7 +1,5 @@
 #include "texbake/compare.h"
 
-#include <OpenImageIO/imageio.h>
-
 #include <cmath>
 #include <filesystem>
 
@@ -13,16 +11,16 @@ namespace texbake {
 FloatImage readFloatImage(const std::string& path) {
     std::error_code ec;
     if (std::filesystem::is_directory(path, ec)) throw Error(path, "is a directory, not an image");
-    auto in = io::openForReading(path, path, "cannot read image");
-    const OIIO::ImageSpec& spec = in->spec();
+    io::ImageReader in(path, path, "cannot read image");
+    const io::ImageHeader& h = in.header();
     FloatImage img;
-    img.width = spec.width;
-    img.height = spec.height;
-    img.channels = spec.nchannels;
-    img.channelNames = spec.channelnames;
+    img.width = h.width;
+    img.height = h.height;
+    img.channels = h.channels;
+    img.channelNames = h.channelNames;
     if (double(img.width) * img.height * img.channels > 4e9) throw Error(path, "image too large to compare");
     img.values.resize(size_t(img.width) * img.height * img.channels);
-    io::readPixels(*in, img.channels, OIIO::TypeDesc::FLOAT, img.values.data(), path, "cannot read image");
+    in.read(img.channels, DType::Float, img.values.data());
     return img;
 }
 

@@ -14,7 +14,7 @@ namespace texbake {
 void installInterruptCleanup();
 
 /// Writes every file of `paths`, or (on any failure) none: `write(i, temp)`
-/// fills a temporary beside paths[i] (same extension, so OpenImageIO picks
+/// fills a temporary beside paths[i] (same extension, so the writer picks
 /// the same format); when all are written they are renamed into place.
 /// Missing folders are made, parents first, and removed again on failure;
 /// SIGINT/SIGTERM remove the temporaries (installInterruptCleanup). The one

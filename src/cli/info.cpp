@@ -1,7 +1,5 @@
 // texbake info: an image's size, type and the provenance texbake wrote.
 
-#include <OpenImageIO/imageio.h>
-
 #include <iostream>
 
 #include "cli/cli.h"
@@ -20,51 +18,40 @@ void addInfo(CLI::App& app, int& status) {
     c->callback([files, json, &status] {
         nlohmann::ordered_json all = nlohmann::ordered_json::array();
         for (const std::string& f : *files) {
-            auto in = io::openForReading(f, f, "cannot read image");
-            const OIIO::ImageSpec& spec = in->spec();
-            nlohmann::ordered_json j = {{"file", f}, {"width", spec.width}, {"height", spec.height},
-                                        {"channels", spec.nchannels}, {"dtype", spec.format.c_str()}};
+            io::ImageReader in(f, f, "cannot read image");
+            const io::ImageHeader& h = in.header();
+            nlohmann::ordered_json j = {{"file", f}, {"width", h.width}, {"height", h.height},
+                                        {"channels", h.channels}, {"dtype", h.typeName}};
             // Names and, where they differ, each channel's type (a layered EXR).
-            std::vector<std::string> names, types;
             std::string described;
-            for (int c = 0; c < spec.nchannels; ++c) {
-                names.push_back(spec.channel_name(c));
-                types.push_back(spec.channelformat(c).c_str());
-                described += (c ? ", " : "") + names.back() + (spec.channelformats.empty() ? "" : " " + types.back());
-            }
-            j["channel_names"] = names;
-            j["channel_types"] = types;
-            // MIP levels: OpenEXR's of subimage 0, or TIFF's subimages as maketx writes them.
-            int levels = 1;
-            if (spec.tile_width > 0) {
-                while (in->seek_subimage(0, levels)) ++levels;
-                if (levels == 1)
-                    while (in->seek_subimage(levels, 0)) ++levels;
-                in->seek_subimage(0, 0);
-            }
-            j["tile"] = {spec.tile_width, spec.tile_height};
+            for (int c = 0; c < h.channels; ++c)
+                described += (c ? ", " : "") + h.channelNames[size_t(c)] +
+                             (h.channelTypes.empty() ? "" : " " + h.channelTypeNames[size_t(c)]);
+            j["channel_names"] = h.channelNames;
+            j["channel_types"] = h.channelTypeNames;
+            const int levels = in.mipLevels();
+            j["tile"] = {h.tileWidth, h.tileHeight};
             j["mip_levels"] = levels;
-            std::string layout = spec.tile_width > 0 ? ", tiles " + std::to_string(spec.tile_width) + "x" +
-                                                           std::to_string(spec.tile_height) +
-                                                           (levels > 1 ? ", " + std::to_string(levels) + " MIP levels" : "")
-                                                     : "";
+            std::string layout = h.tileWidth > 0 ? ", tiles " + std::to_string(h.tileWidth) + "x" +
+                                                       std::to_string(h.tileHeight) +
+                                                       (levels > 1 ? ", " + std::to_string(levels) + " MIP levels" : "")
+                                                 : "";
             nlohmann::ordered_json prov = nlohmann::ordered_json::object();
-            for (const auto& p : spec.extra_attribs) {
-                std::string name = p.name().string();
+            for (const auto& [name, value] : h.attributes) {
                 if (name.rfind("texbake:", 0) != 0) continue;
                 // overrides are stored as JSON text: give them as JSON, not a string of it.
                 if (name == "texbake:overrides") {
-                    auto parsed = nlohmann::ordered_json::parse(p.get_string(), nullptr, false);
-                    prov["overrides"] = parsed.is_discarded() ? nlohmann::ordered_json(p.get_string()) : parsed;
+                    auto parsed = nlohmann::ordered_json::parse(value, nullptr, false);
+                    prov["overrides"] = parsed.is_discarded() ? nlohmann::ordered_json(value) : parsed;
                 } else {
-                    prov[name.substr(8)] = p.get_string();
+                    prov[name.substr(8)] = value;
                 }
             }
             j["texbake"] = prov;
             all.push_back(j);
             if (!*json) {
-                std::cout << f << ": " << spec.width << "x" << spec.height << ", " << spec.nchannels << " channel"
-                          << (spec.nchannels == 1 ? "" : "s") << " (" << described << "), " << spec.format.c_str()
+                std::cout << f << ": " << h.width << "x" << h.height << ", " << h.channels << " channel"
+                          << (h.channels == 1 ? "" : "s") << " (" << described << "), " << h.typeName
                           << layout << "\n";
                 if (prov.empty()) std::cout << "  (no texbake provenance)\n";
                 for (auto it = prov.begin(); it != prov.end(); ++it)

@@ -10,14 +10,13 @@
 #include <map>
 #include <mutex>
 
-#include <OpenImageIO/hash.h>
-
 #include "cli/cli.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
 #include "core/limits.h"
 #include "texbake/version.h"
 #include "io/formats.h"
+#include "io/sha1.h"
 
 namespace texbake::cli {
 
@@ -45,7 +44,7 @@ Metadata provenance(const Graph& g, const CompiledGraph& cg, const BakeOptions& 
     Metadata md = {{"Software", std::string("texbake ") + version()},
                    {"texbake:version", version()},
                    {"texbake:graph", g.name()},
-                   {"texbake:graph_sha1", OIIO::SHA1::digest(g.text().data(), g.text().size())},
+                   {"texbake:graph_sha1", io::sha1Hex(g.text().data(), g.text().size())},
                    {"texbake:overrides", nlohmann::json(g.overrides()).dump()},
                    {"texbake:full_size", std::to_string(cg.scene.width) + "x" + std::to_string(cg.scene.height)}};
     if (bo.reference) md.push_back({"texbake:reference_spp", std::to_string(bo.spp)});

@@ -1,9 +1,6 @@
 // texbake sheet: many swatches laid out in one contact sheet, a caption
 // under each, for reviewing a batch at a glance.
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-
 #include <cmath>
 #include <cstdio>
 #include <unistd.h>
@@ -12,6 +9,7 @@
 #include "bake/write.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
+#include "io/contact_sheet.h"
 #include "io/read.h"
 
 namespace texbake::cli {
@@ -27,11 +25,11 @@ struct SheetArgs {
 
 /// A caption for a file: the variant name, else its texbake overrides, else
 /// its name. The first read of a file given on the command line, so the one
-/// that checks its structure (the variants are texbake's own bakes).
+/// that checks its structure and says what is wrong with a file that is not
+/// an image (the variants are texbake's own bakes).
 std::string captionFor(const std::string& file) {
-    io::checkStructure(file, file, "cannot read image");
-    OIIO::ImageBuf in(file);
-    std::string o = in.spec().get_string_attribute("texbake:overrides");
+    const io::ImageReader in(file, file, "cannot read image");
+    std::string o = in.header().attribute("texbake:overrides");
     std::string base = std::filesystem::path(file).stem().string();
     return o.empty() || o == "[]" ? base : base + " " + o;
 }
@@ -56,27 +54,17 @@ int run(const SheetArgs& a) {
     const int pad = 8, captionH = a.noCaptions ? 0 : 18;
     const int W = cols * (cw + pad) + pad, H = rows * (ch + captionH + pad) + pad;
     if (double(W) * H > 1e9) throw Error("sheet", "the sheet would be " + std::to_string(W) + "x" + std::to_string(H));
-    OIIO::ImageBuf sheet(OIIO::ImageSpec(W, H, 3, OIIO::TypeDesc::UINT8));
-    const float grey[3] = {0.12f, 0.12f, 0.13f}, white[3] = {0.92f, 0.92f, 0.92f};
-    OIIO::ImageBufAlgo::fill(sheet, grey);
+    std::vector<io::SheetCell> cells;
     for (int i = 0; i < n; ++i) {
-        OIIO::ImageBuf img(items[i].file.string());
-        if (!img.read(0, 0, true, OIIO::TypeDesc::FLOAT))
-            throw Error(items[i].file.string(), "cannot read image: " + io::oneLine(img.geterror()));
-        // Grey images show as grey; four or more channels keep RGB.
-        OIIO::ImageBuf rgb = img.nchannels() >= 3 ? OIIO::ImageBufAlgo::channels(img, 3, {})
-                                                  : OIIO::ImageBufAlgo::channels(img, 3, {0, 0, 0});
-        OIIO::ImageBuf fit = OIIO::ImageBufAlgo::fit(rgb, "", 0, true, OIIO::ROI(0, cw, 0, ch, 0, 1, 0, 3));
-        int x = pad + (i % cols) * (cw + pad), y = pad + (i / cols) * (ch + captionH + pad);
-        OIIO::ImageBufAlgo::paste(sheet, x, y, 0, 0, fit);
+        io::SheetCell cell{items[i].file, pad + (i % cols) * (cw + pad), pad + (i / cols) * (ch + captionH + pad), ""};
         if (!a.noCaptions) {
-            std::string text = items[i].caption;
-            if (text.size() > size_t(cw / 7)) text = text.substr(0, size_t(cw / 7) - 1) + "…";
-            OIIO::ImageBufAlgo::render_text(sheet, x, y + ch + 14, text, 12, "DejaVuSans", white);
+            cell.caption = items[i].caption;
+            if (cell.caption.size() > size_t(cw / 7)) cell.caption = cell.caption.substr(0, size_t(cw / 7) - 1) + "…";
         }
+        cells.push_back(std::move(cell));
     }
     writeFilesAtomic({a.output}, [&](size_t, const std::filesystem::path& temp) {
-        if (!sheet.write(temp.string())) throw Error(a.output, "cannot write: " + io::oneLine(sheet.geterror()));
+        io::writeContactSheet(temp, a.output, W, H, cw, ch, cells);
     });
     if (!temp.empty()) std::filesystem::remove_all(temp);
     std::fprintf(stderr, "%d swatches in a %dx%d sheet: %s\n", n, cols, rows, a.output.c_str());

@@ -1,31 +1,24 @@
 // texbake stitch: reassembles region renders (--region, --tile) into the full
 // image, from the window each part records in its metadata.
 
-#include <OpenImageIO/imageio.h>
-
 #include <cstdio>
 #include <cstring>
 
 #include "cli/cli.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
-#include "io/oiio_types.h"
 #include "io/read.h"
 
 namespace texbake::cli {
 
 namespace {
 
-using io::dtypeOf;
-
 /// The provenance a part carries (texbake:* but its own region), in the
 /// order the file has it.
-Metadata provenanceOf(const OIIO::ImageSpec& spec) {
+Metadata provenanceOf(const io::ImageHeader& header) {
     Metadata md;
-    for (const auto& p : spec.extra_attribs) {
-        const std::string name = p.name().string();
-        if (name.rfind("texbake:", 0) == 0 && name != "texbake:region") md.push_back({name, p.get_string()});
-    }
+    for (const auto& [name, value] : header.attributes)
+        if (name.rfind("texbake:", 0) == 0 && name != "texbake:region") md.push_back({name, value});
     return md;
 }
 
@@ -42,8 +35,8 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
     Metadata provenance;  // the first part's; every other part must agree
     std::string first;
     for (const std::string& f : parts) {
-        auto in = io::openForReading(f, f, "cannot read image");
-        const OIIO::ImageSpec& spec = in->spec();
+        io::ImageReader in(f, f, "cannot read image");
+        const io::ImageHeader& spec = in.header();
         const Metadata md = provenanceOf(spec);
         if (first.empty()) {
             first = f;
@@ -61,8 +54,8 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
                                        (a.empty() ? "(none)" : a));
             }
         }
-        std::string region = spec.get_string_attribute("texbake:region");
-        std::string size = spec.get_string_attribute("texbake:full_size");
+        std::string region = spec.attribute("texbake:region");
+        std::string size = spec.attribute("texbake:full_size");
         int x0, y0, x1, y1, W, H;
         if (region.empty() || std::sscanf(region.c_str(), "%d,%d,%d,%d", &x0, &y0, &x1, &y1) != 4 ||
             std::sscanf(size.c_str(), "%dx%d", &W, &H) != 2)
@@ -73,23 +66,22 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
             fullSize = size;
             full.width = W;
             full.height = H;
-            full.channels = spec.nchannels;
+            full.channels = spec.channels;
             // Per-channel types (a layered EXR of half and float layers):
             // read as float, each channel rounded to its type already.
-            full.dtype = spec.channelformats.empty() ? dtypeOf(spec.format) : DType::Float;
-            for (const OIIO::TypeDesc& t : spec.channelformats) full.channelTypes.push_back(dtypeOf(t));
-            full.channelNames = spec.channelnames;  // R, G, B, A; normal.R, …
-            full.colorSpace = spec.get_string_attribute("oiio:ColorSpace");  // as the parts were baked
+            full.dtype = spec.channelTypes.empty() ? spec.dtype : DType::Float;
+            full.channelTypes = spec.channelTypes;
+            full.channelNames = spec.channelNames;  // R, G, B, A; normal.R, …
+            full.colorSpace = spec.attribute("oiio:ColorSpace");  // as the parts were baked
             full.bytes.assign(size_t(W) * H * full.channels * full.bytesPerValue(), 0);
             covered.assign(size_t(W) * H, false);
-        } else if (size != fullSize || spec.nchannels != full.channels || spec.channelnames != full.channelNames ||
-                   (spec.channelformats.empty() ? dtypeOf(spec.format) : DType::Float) != full.dtype) {
-            throw Error(f, "belongs to another image (" + size + ", " + std::to_string(spec.nchannels) +
+        } else if (size != fullSize || spec.channels != full.channels || spec.channelNames != full.channelNames ||
+                   (spec.channelTypes.empty() ? spec.dtype : DType::Float) != full.dtype) {
+            throw Error(f, "belongs to another image (" + size + ", " + std::to_string(spec.channels) +
                                " channels) than the first part (" + fullSize + ")");
         }
         std::vector<uint8_t> data(size_t(spec.width) * spec.height * full.channels * full.bytesPerValue());
-        const OIIO::TypeDesc t = io::oiioType(full.dtype);
-        io::readPixels(*in, full.channels, t, data.data(), f, "cannot read image");
+        in.read(full.channels, full.dtype, data.data());
         const size_t row = size_t(spec.width) * full.channels * full.bytesPerValue();
         for (int y = y0; y < y1; ++y) {
             std::memcpy(&full.bytes[(size_t(y) * W + x0) * full.channels * full.bytesPerValue()],

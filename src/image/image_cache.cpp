@@ -1,7 +1,5 @@
 #include "image/image_cache.h"
 
-#include <OpenImageIO/imageio.h>
-
 #include <cmath>
 #include <map>
 
@@ -35,15 +33,15 @@ const MipMap& CachedImage::mipmap(const std::string& where) const {
     std::call_once(once_, [this] {
         const std::string what = "cannot read image " + info_.path;
         try {
-            auto in = io::openForReading(info_.path, "", what);
+            io::ImageReader in(info_.path, "", what);
             const int nc = info_.fileChannels, w = info_.width, h = info_.height;
-            if (in->spec().width != w || in->spec().height != h || in->spec().nchannels != nc)
+            if (in.header().width != w || in.header().height != h || in.header().channels != nc)
                 throw Error("", "image " + info_.path + " changed while the graph was being baked");
             // 1 channel: float; 2: grey + alpha, the grey; 3: RGB; 4+: the
             // first three. Only those are read (a file may have many more).
             const int out = info_.channels;
             std::vector<float> texels(size_t(w) * h * out);
-            io::readPixels(*in, out, OIIO::TypeDesc::FLOAT, texels.data(), "", what);
+            in.read(out, DType::Float, texels.data());
             for (size_t i = 0; i < size_t(w) * h; ++i)
                 for (int c = 0; c < out; ++c) {
                     float v = texels[i * out + c];
@@ -73,14 +71,14 @@ ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& 
     if (!std::filesystem::exists(path, ec)) throw Error(where, "no image file " + p);
     if (std::filesystem::is_regular_file(path, ec) && std::filesystem::file_size(path, ec) == 0)
         throw Error(where, "image " + p + " is an empty file");
-    auto in = io::openForReading(p, where, "cannot read image " + p);
-    const OIIO::ImageSpec& spec = in->spec();
+    const io::ImageReader in(p, where, "cannot read image " + p);
+    const io::ImageHeader& spec = in.header();
     ImageInfo info;
     info.path = p;
     info.width = spec.width;
     info.height = spec.height;
-    info.fileChannels = spec.nchannels;
-    info.eightBit = spec.format == OIIO::TypeDesc::UINT8;
+    info.fileChannels = spec.channels;
+    info.eightBit = spec.typeName == "uint8";
     if (info.width <= 0 || info.height <= 0 || info.fileChannels <= 0)
         throw Error(where, "image " + p + " is empty (" + std::to_string(info.width) + "x" +
                                std::to_string(info.height) + ", " + std::to_string(info.fileChannels) + " channels)");
@@ -90,7 +88,6 @@ ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& 
                                ", larger than the limit of " + std::to_string(limits().imageTexels) +
                                " texels (--limit image-texels=N)");
     info.channels = info.fileChannels >= 3 ? 3 : 1;
-    in->close();
     return info;
 }
 

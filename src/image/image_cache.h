@@ -1,5 +1,5 @@
 #pragma once
-// One copy of every image: read through OpenImageIO, decoded to linear float,
+// One copy of every image: read through io::ImageReader, decoded to linear float,
 // its pyramid built once — on first use, under a once-flag, so nothing is
 // read for `validate` and unreached images are never touched. Lookups into a
 // built pyramid take no lock.

@@ -9,7 +9,10 @@
 #include <cstring>
 #include <mutex>
 
+#include <OpenImageIO/imageio.h>
+
 #include "texbake/error.h"
+#include "io/oiio_types.h"
 
 namespace texbake::io {
 
@@ -167,10 +170,19 @@ void checkStructure(const std::string& path, const std::string& where, const std
     if (!problem.empty()) throw Error(where, what + ": " + problem);
 }
 
-std::unique_ptr<OIIO::ImageInput> openForReading(const std::string& path, const std::string& where,
-                                                 const std::string& what) {
-    checkStructure(path, where, what);
+std::string ImageHeader::attribute(const std::string& name) const {
+    for (const auto& [k, v] : attributes)
+        if (k == name) return v;
+    return "";
+}
+
+struct ImageReader::File {
     std::unique_ptr<OIIO::ImageInput> in;
+};
+
+ImageReader::ImageReader(const std::string& path, const std::string& where, const std::string& what)
+    : file_(std::make_unique<File>()), where_(where), what_(what) {
+    checkStructure(path, where, what);
     std::string error;
     {
         LibraryOutputQuiet quiet;
@@ -178,26 +190,54 @@ std::unique_ptr<OIIO::ImageInput> openForReading(const std::string& path, const 
         // coverage to multiply the others by (OIIO premultiplies by default).
         OIIO::ImageSpec config;
         config.attribute("oiio:UnassociatedAlpha", 1);
-        in = OIIO::ImageInput::open(path, &config);
-        if (!in) error = OIIO::geterror();
+        file_->in = OIIO::ImageInput::open(path, &config);
+        if (!file_->in) error = OIIO::geterror();
     }
-    if (!in) throw Error(where, what + ": " + reason(error));
-    return in;
+    if (!file_->in) throw Error(where, what + ": " + reason(error));
+    OIIO::ImageInput& in = *file_->in;
+    const OIIO::ImageSpec& spec = in.spec();
+    ImageHeader& h = header_;
+    h.width = spec.width;
+    h.height = spec.height;
+    h.channels = spec.nchannels;
+    h.typeName = spec.format.c_str();
+    h.dtype = dtypeOf(spec.format);
+    for (int c = 0; c < spec.nchannels; ++c) {
+        h.channelNames.push_back(spec.channel_name(c));
+        h.channelTypeNames.push_back(spec.channelformat(c).c_str());
+    }
+    for (const OIIO::TypeDesc& t : spec.channelformats) h.channelTypes.push_back(dtypeOf(t));
+    h.tileWidth = spec.tile_width;
+    h.tileHeight = spec.tile_height;
+    for (const auto& p : spec.extra_attribs) h.attributes.emplace_back(p.name().string(), p.get_string());
 }
 
-void readPixels(OIIO::ImageInput& in, int channels, OIIO::TypeDesc type, void* data, const std::string& where,
-                const std::string& what) {
+ImageReader::~ImageReader() = default;
+
+int ImageReader::mipLevels() {
+    if (header_.tileWidth <= 0) return 1;
+    OIIO::ImageInput& in = *file_->in;
+    int levels = 1;
+    while (in.seek_subimage(0, levels)) ++levels;
+    if (levels == 1)
+        while (in.seek_subimage(levels, 0)) ++levels;
+    in.seek_subimage(0, 0);
+    return levels;
+}
+
+void ImageReader::read(int channels, DType type, void* data) {
     bool ok;
     std::string error;
+    OIIO::ImageInput& in = *file_->in;
     {
         LibraryOutputQuiet quiet;
         // OIIO 2.4 can return true and still record an error (a TIFF whose
         // strips are cut short reads "successfully", the missing rows as
         // zeros): an error recorded is a failed read.
-        ok = in.read_image(0, 0, 0, channels, type, data) && !in.has_error();
+        ok = in.read_image(0, 0, 0, channels, oiioType(type), data) && !in.has_error();
         if (!ok) error = in.geterror();
     }
-    if (!ok) throw Error(where, what + ": " + reason(error));
+    if (!ok) throw Error(where_, what_ + ": " + reason(error));
 }
 
 }  // namespace texbake::io
