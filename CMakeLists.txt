@@ -24,6 +24,7 @@ include(GNUInstallDirs)
 find_package(Threads REQUIRED)
 find_package(Imath CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
+find_package(PNG REQUIRED)
 include(cmake/texbakeOpenImageIOFix.cmake)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
@@ -33,7 +34,7 @@ add_library(texbake_warnings INTERFACE)
 # their defaults on purpose; -Wmissing-field-initializers would flag each.
 target_compile_options(texbake_warnings INTERFACE -Wall -Wextra -Wno-missing-field-initializers)
 
-add_library(texbake STATIC
+add_library(texbake_core_objects OBJECT
   src/core/version.cpp
   src/core/error.cpp
   src/core/program.cpp
@@ -89,19 +90,19 @@ add_library(texbake STATIC
   src/io/formats.cpp
   src/io/read.cpp
   src/io/write.cpp
+  src/io/png.cpp
   src/io/sha1.cpp
   src/io/contact_sheet.cpp
   src/evaluation/speed_error.cpp
   src/pbrt/import.cpp
 )
-add_library(texbake::texbake ALIAS texbake)
 # The hot loops are built once per instruction set and chosen at run time, so
 # one binary runs on any x86-64 and uses AVX2/AVX-512 where present. No FMA
 # contraction anywhere: every variant then computes the same bits.
 set_source_files_properties(src/noise/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mbmi2")
 set_source_files_properties(src/noise/kernels_avx512.cpp src/image/ewa_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx512vbmi;-mavx2;-mfma;-mbmi2")
-target_compile_options(texbake PRIVATE -ffp-contract=off)
+target_compile_options(texbake_core_objects PRIVATE -ffp-contract=off)
 # The camera loops call sqrt: without errno it is the vector instruction (the
 # same correctly rounded result), so they vectorise; Surface::at (scene.cpp)
 # shares their sin, cos and atan2 (src/core/trig.h), so the same flag there.
@@ -127,11 +128,37 @@ set_source_files_properties(src/textures/cells_avx2.cpp PROPERTIES COMPILE_OPTIO
 set_source_files_properties(src/textures/cells_avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-fno-math-errno;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
 set_source_files_properties(src/core/version.cpp PROPERTIES COMPILE_DEFINITIONS TEXBAKE_VERSION="${PROJECT_VERSION}")
-target_include_directories(texbake PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
-                                          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE src)
-target_link_libraries(texbake
-  PUBLIC nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE OpenImageIO::OpenImageIO Imath::Imath texbake_warnings)
+target_include_directories(texbake_core_objects PRIVATE include src)
+target_link_libraries(texbake_core_objects PRIVATE nlohmann_json::nlohmann_json PNG::PNG Imath::Imath texbake_warnings)
+
+# OpenImageIO, for the formats texbake does not read and write itself
+# (src/io/image_library.h): linked into texbake::texbake, the library other
+# programs use; loaded on first use by the texbake program, as the module
+# texbake-openimageio.so, so that a command needing no such file does not
+# pay the ~0.4 s Debian's OpenImageIO takes to load.
+add_library(texbake_openimageio OBJECT src/io/oiio_read.cpp src/io/oiio_write.cpp src/io/oiio_sheet.cpp)
+set_target_properties(texbake_openimageio PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(texbake_openimageio PRIVATE src include)
+target_link_libraries(texbake_openimageio PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json texbake_warnings)
+
+# The library with OpenImageIO linked in (texbake::texbake, installed), and
+# the same without it (texbake_core, for the program).
+add_library(texbake STATIC src/io/oiio_linked.cpp $<TARGET_OBJECTS:texbake_core_objects>
+                           $<TARGET_OBJECTS:texbake_openimageio>)
+add_library(texbake::texbake ALIAS texbake)
+add_library(texbake_core STATIC $<TARGET_OBJECTS:texbake_core_objects>)
+foreach(lib texbake texbake_core)
+  target_include_directories(${lib} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                           $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE src)
+  target_link_libraries(${lib} PUBLIC nlohmann_json::nlohmann_json Threads::Threads PRIVATE PNG::PNG Imath::Imath
+                        texbake_warnings)
+endforeach()
+target_link_libraries(texbake PRIVATE OpenImageIO::OpenImageIO)
+
+add_library(texbake-openimageio MODULE src/io/oiio_module.cpp $<TARGET_OBJECTS:texbake_openimageio>)
+set_target_properties(texbake-openimageio PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_include_directories(texbake-openimageio PRIVATE src include)
+target_link_libraries(texbake-openimageio PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json texbake_warnings)
 
 add_library(texbake_cli STATIC
   src/cli/main.cpp
@@ -149,13 +176,23 @@ add_library(texbake_cli STATIC
   src/cli/import_pbrt.cpp
 )
 target_include_directories(texbake_cli PUBLIC src)
-target_link_libraries(texbake_cli PUBLIC texbake CLI11::CLI11 PRIVATE texbake_warnings)
+# The subcommands; a program links them with texbake (the tests) or
+# texbake_core (the texbake program).
+target_include_directories(texbake_cli PUBLIC include)
+target_link_libraries(texbake_cli PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json PRIVATE texbake_warnings)
 # The built-in bench suite; TEXBAKE_BENCH_DIR overrides it at run time.
 target_compile_definitions(texbake_cli PRIVATE TEXBAKE_BENCH_DIR="${PROJECT_SOURCE_DIR}/data/bench")
 
-add_executable(texbake_app apps/texbake.cpp)
-set_target_properties(texbake_app PROPERTIES OUTPUT_NAME texbake)
-target_link_libraries(texbake_app PRIVATE texbake_cli texbake_warnings)
+add_executable(texbake_app apps/texbake.cpp src/io/oiio_loaded.cpp)
+# The module resolves texbake's own functions (Error, the formats table)
+# from the program: every one exported, and the whole core linked in.
+set_target_properties(texbake_app PROPERTIES OUTPUT_NAME texbake ENABLE_EXPORTS ON)
+target_include_directories(texbake_app PRIVATE src)
+file(RELATIVE_PATH TEXBAKE_MODULE_RELDIR ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/texbake)
+target_compile_definitions(texbake_app PRIVATE TEXBAKE_MODULE_RELDIR="${TEXBAKE_MODULE_RELDIR}")
+target_link_libraries(texbake_app PRIVATE texbake_cli texbake_core ${CMAKE_DL_LIBS} texbake_warnings)
+target_link_options(texbake_app PRIVATE "LINKER:--whole-archive" "$<TARGET_FILE:texbake_core>" "LINKER:--no-whole-archive")
+add_dependencies(texbake_app texbake-openimageio)
 
 if(TEXBAKE_BUILD_TESTS)
   enable_testing()
@@ -178,6 +215,7 @@ endif()
 # and installs the library as a CMake package: find_package(texbake) then
 # target_link_libraries(app texbake::texbake).
 install(TARGETS texbake_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS texbake-openimageio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/texbake)
 install(DIRECTORY data/bench/ DESTINATION ${CMAKE_INSTALL_DATADIR}/texbake/bench FILES_MATCHING PATTERN "*.json")
 # The bench's image scene reads ../images/checker.png.
 install(FILES data/images/checker.png DESTINATION ${CMAKE_INSTALL_DATADIR}/texbake/images)

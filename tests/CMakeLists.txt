@@ -19,10 +19,11 @@ add_executable(texbake_tests
   test_golden.cpp
   test_antialias.cpp
   test_trig.cpp
+  test_png.cpp
   in_process.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(texbake_tests PRIVATE texbake texbake_cli doctest::doctest OpenImageIO::OpenImageIO texbake_warnings)
+target_link_libraries(texbake_tests PRIVATE texbake_cli texbake doctest::doctest OpenImageIO::OpenImageIO PNG::PNG texbake_warnings)
 target_compile_definitions(texbake_tests PRIVATE
   TEXBAKE_EXE="$<TARGET_FILE:texbake_app>"
   TEXBAKE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -95,7 +96,7 @@ add_test(NAME "every doctest case is in a CTest entry"
 # checks, not for other CPUs).
 if(NOT TEXBAKE_SANITIZE AND NOT TEXBAKE_FUZZ AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
   add_test(NAME "library: the per-ISA loops define no weak functions"
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_isa_objects.sh "$<TARGET_OBJECTS:texbake>")
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_isa_objects.sh "$<TARGET_OBJECTS:texbake_core_objects>")
 endif()
 
 # The documentation as a user meets it: every shell block of README.md and

@@ -1,5 +1,6 @@
 #pragma once
-// DType <-> OpenImageIO's TypeDesc, for the files texbake writes and reads.
+// Inside the OpenImageIO part of src/io only: DType <-> TypeDesc, and the
+// writer and contact sheet behind openImageIO().
 
 #include <OpenImageIO/typedesc.h>
 
@@ -25,5 +26,23 @@ inline DType dtypeOf(OIIO::TypeDesc t) {
     if (t == OIIO::TypeDesc::HALF) return DType::Half;
     return DType::Float;
 }
+
+}  // namespace texbake::io
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "texbake/bake.h"
+#include "io/contact_sheet.h"
+
+namespace texbake::io {
+
+/// OpenImageIO's writer and contact sheet (oiio_write.cpp, oiio_sheet.cpp),
+/// behind openImageIO().
+void oiioWrite(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,
+               const std::string& label);
+void oiioContactSheet(const std::filesystem::path& file, const std::string& label, int width, int height, int cellW,
+                      int cellH, const std::vector<SheetCell>& cells);
 
 }  // namespace texbake::io

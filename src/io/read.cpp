@@ -1,66 +1,17 @@
 #include "io/read.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
-#include <mutex>
-
-#include <OpenImageIO/imageio.h>
 
 #include "texbake/error.h"
-#include "io/oiio_types.h"
+#include "io/image_library.h"
+#include "io/png.h"
 
 namespace texbake::io {
 
 namespace {
-
-/// While alive, what libraries write straight to file descriptor 2 is
-/// discarded (libpng's default error handler prints what OIIO then returns
-/// through geterror(), which goes into texbake's own message). Nested and
-/// concurrent readers share one redirection; texbake itself prints nothing
-/// while an image is being read.
-class LibraryOutputQuiet {
-  public:
-    LibraryOutputQuiet() {
-        std::lock_guard<std::mutex> lock(mutex());
-        if (depth()++ > 0) return;
-        std::fflush(stderr);
-        saved() = ::dup(2);
-        const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
-        if (saved() >= 0 && null >= 0) ::dup2(null, 2);
-        if (null >= 0) ::close(null);
-    }
-    ~LibraryOutputQuiet() {
-        std::lock_guard<std::mutex> lock(mutex());
-        if (--depth() > 0) return;
-        std::fflush(stderr);
-        if (saved() >= 0) {
-            ::dup2(saved(), 2);
-            ::close(saved());
-        }
-        saved() = -1;
-    }
-    LibraryOutputQuiet(const LibraryOutputQuiet&) = delete;
-    LibraryOutputQuiet& operator=(const LibraryOutputQuiet&) = delete;
-
-  private:
-    static std::mutex& mutex() {
-        static std::mutex m;
-        return m;
-    }
-    static int& depth() {
-        static int d = 0;
-        return d;
-    }
-    static int& saved() {
-        static int fd = -1;
-        return fd;
-    }
-};
 
 /// A PNG's chunk lengths against the file's size. libpng allocates (and
 /// clears) an ancillary chunk's whole declared length before it reads it, so
@@ -132,11 +83,6 @@ std::string jpegIptcProblem(std::FILE* f, uint64_t size) {
     return "";
 }
 
-std::string reason(const std::string& oiioText) {
-    std::string r = oneLine(oiioText);
-    return r.empty() ? "the file is not a readable image" : r;
-}
-
 }  // namespace
 
 std::string oneLine(const std::string& text) {
@@ -177,67 +123,36 @@ std::string ImageHeader::attribute(const std::string& name) const {
 }
 
 struct ImageReader::File {
-    std::unique_ptr<OIIO::ImageInput> in;
+    std::unique_ptr<PngFile> png;      // PNG: read here
+    std::unique_ptr<LibraryFile> lib;  // any other format: the image library's
 };
 
 ImageReader::ImageReader(const std::string& path, const std::string& where, const std::string& what)
     : file_(std::make_unique<File>()), where_(where), what_(what) {
     checkStructure(path, where, what);
-    std::string error;
-    {
-        LibraryOutputQuiet quiet;
-        // Values as stored: a fourth channel is data (a packed mask), not a
-        // coverage to multiply the others by (OIIO premultiplies by default).
-        OIIO::ImageSpec config;
-        config.attribute("oiio:UnassociatedAlpha", 1);
-        file_->in = OIIO::ImageInput::open(path, &config);
-        if (!file_->in) error = OIIO::geterror();
+    // The file's own signature decides, not its name (OpenImageIO, too,
+    // reads a JPEG named .png as the JPEG it is).
+    unsigned char head[8] = {};
+    size_t got = 0;
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+        got = std::fread(head, 1, sizeof head, f);
+        std::fclose(f);
     }
-    if (!file_->in) throw Error(where, what + ": " + reason(error));
-    OIIO::ImageInput& in = *file_->in;
-    const OIIO::ImageSpec& spec = in.spec();
-    ImageHeader& h = header_;
-    h.width = spec.width;
-    h.height = spec.height;
-    h.channels = spec.nchannels;
-    h.typeName = spec.format.c_str();
-    h.dtype = dtypeOf(spec.format);
-    for (int c = 0; c < spec.nchannels; ++c) {
-        h.channelNames.push_back(spec.channel_name(c));
-        h.channelTypeNames.push_back(spec.channelformat(c).c_str());
+    if (isPng(head, got)) {
+        file_->png = std::make_unique<PngFile>(path, where, what);
+        header_ = file_->png->header();
+    } else {
+        file_->lib = imageLibrary().open(path, where, what, header_);
     }
-    for (const OIIO::TypeDesc& t : spec.channelformats) h.channelTypes.push_back(dtypeOf(t));
-    h.tileWidth = spec.tile_width;
-    h.tileHeight = spec.tile_height;
-    for (const auto& p : spec.extra_attribs) h.attributes.emplace_back(p.name().string(), p.get_string());
 }
 
 ImageReader::~ImageReader() = default;
 
-int ImageReader::mipLevels() {
-    if (header_.tileWidth <= 0) return 1;
-    OIIO::ImageInput& in = *file_->in;
-    int levels = 1;
-    while (in.seek_subimage(0, levels)) ++levels;
-    if (levels == 1)
-        while (in.seek_subimage(levels, 0)) ++levels;
-    in.seek_subimage(0, 0);
-    return levels;
+void ImageReader::read(int channels, DType type, void* data) {
+    if (file_->png) file_->png->read(channels, type, data);
+    else file_->lib->read(channels, type, data);
 }
 
-void ImageReader::read(int channels, DType type, void* data) {
-    bool ok;
-    std::string error;
-    OIIO::ImageInput& in = *file_->in;
-    {
-        LibraryOutputQuiet quiet;
-        // OIIO 2.4 can return true and still record an error (a TIFF whose
-        // strips are cut short reads "successfully", the missing rows as
-        // zeros): an error recorded is a failed read.
-        ok = in.read_image(0, 0, 0, channels, oiioType(type), data) && !in.has_error();
-        if (!ok) error = in.geterror();
-    }
-    if (!ok) throw Error(where_, what_ + ": " + reason(error));
-}
+int ImageReader::mipLevels() { return file_->png ? 1 : file_->lib->mipLevels(); }
 
 }  // namespace texbake::io
