@@ -25,6 +25,7 @@ find_package(Threads REQUIRED)
 find_package(Imath CONFIG REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
 find_package(PNG REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
 include(cmake/texbakeOpenImageIOFix.cmake)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
@@ -91,6 +92,7 @@ add_library(texbake_core_objects OBJECT
   src/io/read.cpp
   src/io/write.cpp
   src/io/png.cpp
+  src/io/exr.cpp
   src/io/sha1.cpp
   src/io/contact_sheet.cpp
   src/evaluation/speed_error.cpp
@@ -129,7 +131,7 @@ set_source_files_properties(src/textures/cells_avx512.cpp PROPERTIES COMPILE_OPT
   "-fno-math-errno;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
 set_source_files_properties(src/core/version.cpp PROPERTIES COMPILE_DEFINITIONS TEXBAKE_VERSION="${PROJECT_VERSION}")
 target_include_directories(texbake_core_objects PRIVATE include src)
-target_link_libraries(texbake_core_objects PRIVATE nlohmann_json::nlohmann_json PNG::PNG Imath::Imath texbake_warnings)
+target_link_libraries(texbake_core_objects PRIVATE nlohmann_json::nlohmann_json PNG::PNG OpenEXR::OpenEXR Imath::Imath texbake_warnings)
 
 # OpenImageIO, for the formats texbake does not read and write itself
 # (src/io/image_library.h): linked into texbake::texbake, the library other
@@ -150,8 +152,8 @@ add_library(texbake_core STATIC $<TARGET_OBJECTS:texbake_core_objects>)
 foreach(lib texbake texbake_core)
   target_include_directories(${lib} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE src)
-  target_link_libraries(${lib} PUBLIC nlohmann_json::nlohmann_json Threads::Threads PRIVATE PNG::PNG Imath::Imath
-                        texbake_warnings)
+  target_link_libraries(${lib} PUBLIC nlohmann_json::nlohmann_json Threads::Threads PRIVATE PNG::PNG OpenEXR::OpenEXR
+                        Imath::Imath texbake_warnings)
 endforeach()
 target_link_libraries(texbake PRIVATE OpenImageIO::OpenImageIO)
 

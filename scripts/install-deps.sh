@@ -7,6 +7,7 @@ set -euo pipefail
 packages=(cmake ninja-build g++ clang pkg-config
           libopenimageio-dev libcli11-dev nlohmann-json3-dev doctest-dev
           libpng-dev           # PNG read and written directly (src/io/png.cpp)
+          libopenexr-dev       # OpenEXR likewise (src/io/exr.cpp)
           # Debian 12's OpenImageIOTargets.cmake checks that /usr/bin/iconvert,
           # oiiotool, maketx, ... exist, and libopenimageio-dev does not pull in
           # the package that has them: without it find_package(OpenImageIO) fails.

@@ -20,6 +20,7 @@ add_executable(texbake_tests
   test_antialias.cpp
   test_trig.cpp
   test_png.cpp
+  test_exr.cpp
   in_process.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

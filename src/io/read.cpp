@@ -7,6 +7,7 @@
 
 #include "texbake/error.h"
 #include "io/image_library.h"
+#include "io/exr.h"
 #include "io/png.h"
 
 namespace texbake::io {
@@ -124,7 +125,8 @@ std::string ImageHeader::attribute(const std::string& name) const {
 
 struct ImageReader::File {
     std::unique_ptr<PngFile> png;      // PNG: read here
-    std::unique_ptr<LibraryFile> lib;  // any other format: the image library's
+    std::unique_ptr<ExrFile> exr;      // OpenEXR of the usual kinds: read here
+    std::unique_ptr<LibraryFile> lib;  // anything else: the image library's
 };
 
 ImageReader::ImageReader(const std::string& path, const std::string& where, const std::string& what)
@@ -141,18 +143,29 @@ ImageReader::ImageReader(const std::string& path, const std::string& where, cons
     if (isPng(head, got)) {
         file_->png = std::make_unique<PngFile>(path, where, what);
         header_ = file_->png->header();
-    } else {
-        file_->lib = imageLibrary().open(path, where, what, header_);
+        return;
     }
+    if (isExr(head, got)) {
+        file_->exr = std::make_unique<ExrFile>(path, where, what);
+        if (file_->exr->handles()) {
+            header_ = file_->exr->header();
+            return;
+        }
+        file_->exr.reset();
+    }
+    file_->lib = imageLibrary().open(path, where, what, header_);
 }
 
 ImageReader::~ImageReader() = default;
 
 void ImageReader::read(int channels, DType type, void* data) {
     if (file_->png) file_->png->read(channels, type, data);
+    else if (file_->exr) file_->exr->read(channels, type, data);
     else file_->lib->read(channels, type, data);
 }
 
-int ImageReader::mipLevels() { return file_->png ? 1 : file_->lib->mipLevels(); }
+int ImageReader::mipLevels() {
+    return file_->png ? 1 : file_->exr ? file_->exr->mipLevels() : file_->lib->mipLevels();
+}
 
 }  // namespace texbake::io

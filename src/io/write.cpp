@@ -2,6 +2,7 @@
 
 #include "io/formats.h"
 #include "io/image_library.h"
+#include "io/exr.h"
 #include "io/png.h"
 
 namespace texbake::io {
@@ -10,6 +11,7 @@ void writeImage(const std::filesystem::path& file, const BakedImage& img, const 
                 const std::string& label) {
     const ImageFormat* fmt = formatForPath(file);
     if (fmt && std::string(fmt->name) == "PNG" && !img.mipmap) return writePng(file, img, metadata, label);
+    if (fmt && std::string(fmt->name) == "OpenEXR" && exrWritesNatively(img)) return writeExr(file, img, metadata, label);
     imageLibrary().write(file, img, metadata, label);
 }
 
