@@ -8,6 +8,7 @@
 
 #include <OpenImageIO/imageio.h>
 #include <png.h>
+#include <zlib.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -207,7 +208,10 @@ TEST_CASE("PNG reader: a damaged PNG is one error line naming the file, nothing 
         CAPTURE(name);
         testing::writeFile(dir / name, content);
         try {
+            // The header may read well (the damage is in the pixels): the read fails.
             io::ImageReader r((dir / name).string(), "where", "cannot read image");
+            std::vector<float> px(size_t(r.header().width) * r.header().height * r.header().channels);
+            r.read(r.header().channels, DType::Float, px.data());
             FAIL("read without an error");
         } catch (const Error& e) {
             const std::string m = e.what();
@@ -218,4 +222,31 @@ TEST_CASE("PNG reader: a damaged PNG is one error line naming the file, nothing 
             CHECK(m.find('\n') == std::string::npos);
         }
     }
+}
+
+// The image node refuses an image over --limit image-texels from its header,
+// before any pixel is decoded (docs/limits.md): a 64×64 PNG whose IHDR says
+// 60000×60000 (CRC recomputed, so libpng takes it) must fail with the
+// limit's message, not with a 10 GB allocation or a decode error.
+TEST_CASE("PNG reader: a header over the texel limit is refused before anything is decoded") {
+    const fs::path dir = testing::scratchDir("png_limit");
+    BakedImage img = randomImage(64, 64, 3, DType::UInt8, 3);
+    const fs::path small = dir / "small.png";
+    io::writePng(small, img, {}, "test");
+    std::string bytes = testing::slurp(small);
+    REQUIRE(bytes.substr(12, 4) == "IHDR");
+    auto put32 = [&](size_t at, uint32_t v) {
+        for (int k = 0; k < 4; ++k) bytes[at + size_t(k)] = char(v >> (24 - 8 * k));
+    };
+    put32(16, 60000);
+    put32(20, 60000);
+    put32(29, uint32_t(crc32(0, reinterpret_cast<const Bytef*>(bytes.data() + 12), 17)));  // type + 13 data bytes
+    testing::writeFile(dir / "huge.png", bytes);
+    io::ImageReader header((dir / "huge.png").string(), "w", "cannot read image");
+    CHECK(header.header().width == 60000);
+    testing::writeFile(dir / "g.json", R"({"version":1,"resolution":[8,8],"nodes":{"i":{"type":"image","filename":"huge.png"}},"outputs":[{"node":"i","file":"o.png"}]})");
+    auto r = testing::runInProcess("render " + (dir / "g.json").string());
+    CHECK(r.status == 1);
+    CHECK(r.err.find("is 60000x60000, larger than the limit of") != std::string::npos);
+    CHECK(!fs::exists(dir / "o.png"));
 }

@@ -100,14 +100,16 @@ bool writeRaw(const WriteJob& job, PngErrors& errors) {
 
 struct ReadJob {
     std::FILE* file;
-    ImageHeader* header;
-    std::vector<uint8_t>* pixels;
+    ImageHeader* header;             ///< filled when `pixels` is null
+    std::vector<uint8_t>* pixels;    ///< null: the header only, nothing decoded
     int* bytesPerSample;
 };
 
-/// Reads the whole PNG (see writeRaw for why a function of its own). The
-/// header's strings and vectors are filled after the last libpng call that
-/// can fail, so an error leaves nothing half-built to be skipped.
+/// Reads a PNG's header (the chunks before its pixels, as OpenImageIO's
+/// header held) or decodes the whole image (see writeRaw for why a function
+/// of its own). The header's strings and vectors are filled after the last
+/// libpng call that can fail, so an error leaves nothing half-built to be
+/// skipped.
 bool readRaw(const ReadJob& job, PngErrors& errors, png_bytep* rows) {
     png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &errors, onError, onWarning);
     if (!png) return false;
@@ -133,14 +135,23 @@ bool readRaw(const ReadJob& job, PngErrors& errors, png_bytep* rows) {
     const int bytes = png_get_bit_depth(png, info) == 16 ? 2 : 1;
     const size_t rowBytes = png_get_rowbytes(png, info);
     if (size_t(w) * channels * bytes != rowBytes) png_error(png, "unexpected row size");
-    *rows = static_cast<png_bytep>(std::malloc(rowBytes * h ? rowBytes * h : 1));
-    if (!*rows) png_error(png, "out of memory");
-    png_bytep* pointers = static_cast<png_bytep*>(png_malloc(png, sizeof(png_bytep) * (h ? h : 1)));
-    for (png_uint_32 y = 0; y < h; ++y) pointers[y] = *rows + rowBytes * y;
-    png_read_image(png, pointers);
-    png_free(png, pointers);
-    png_read_end(png, info);
-    // Everything that can fail is done: now the C++ side.
+    *job.bytesPerSample = bytes;
+    if (job.pixels) {
+        // The caller has checked the size the header gave against its limits.
+        *rows = static_cast<png_bytep>(std::malloc(rowBytes * h ? rowBytes * h : 1));
+        if (!*rows) png_error(png, "out of memory");
+        png_bytep* pointers = static_cast<png_bytep*>(png_malloc(png, sizeof(png_bytep) * (h ? h : 1)));
+        for (png_uint_32 y = 0; y < h; ++y) pointers[y] = *rows + rowBytes * y;
+        png_read_image(png, pointers);
+        png_free(png, pointers);
+        png_read_end(png, nullptr);
+        png_destroy_read_struct(&png, &info, nullptr);
+        job.pixels->assign(*rows, *rows + rowBytes * h);
+        std::free(*rows);
+        *rows = nullptr;
+        return true;
+    }
+    // Only the header: everything that can fail is done, now the C++ side.
     ImageHeader& hd = *job.header;
     hd.width = int(w);
     hd.height = int(h);
@@ -174,10 +185,6 @@ bool readRaw(const ReadJob& job, PngErrors& errors, png_bytep* rows) {
         hd.attributes.emplace_back(std::move(key), std::move(value));
     }
     png_destroy_read_struct(&png, &info, nullptr);
-    *job.bytesPerSample = bytes;
-    job.pixels->assign(*rows, *rows + rowBytes * h);
-    std::free(*rows);
-    *rows = nullptr;
     return true;
 }
 
@@ -218,10 +225,11 @@ void writePng(const std::filesystem::path& file, const BakedImage& img, const Me
     if (!closed) throw Error(label, "write failed: " + std::string(std::strerror(errno)));
 }
 
-PngFile::PngFile(const std::string& path, const std::string& where, const std::string& what) {
+PngFile::PngFile(const std::string& path, const std::string& where, const std::string& what)
+    : path_(path), where_(where), what_(what) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) throw Error(where, what + ": " + std::strerror(errno));
-    ReadJob job{f, &header_, &pixels_, &bytesPerSample_};
+    ReadJob job{f, &header_, nullptr, &bytesPerSample_};
     PngErrors errors;
     png_bytep rows = nullptr;
     const bool ok = readRaw(job, errors, &rows);
@@ -232,7 +240,26 @@ PngFile::PngFile(const std::string& path, const std::string& where, const std::s
     }
 }
 
-void PngFile::read(int channels, DType type, void* data) const {
+void PngFile::read(int channels, DType type, void* data) {
+    if (pixels_.empty()) {
+        // Decoded now, after the caller has seen the header (and refused an
+        // image over its limits): the file again, this time all of it.
+        std::FILE* f = std::fopen(path_.c_str(), "rb");
+        if (!f) throw Error(where_, what_ + ": " + std::strerror(errno));
+        ImageHeader unused;
+        int bytes = 0;
+        ReadJob job{f, &unused, &pixels_, &bytes};
+        PngErrors errors;
+        png_bytep rows = nullptr;
+        const bool ok = readRaw(job, errors, &rows);
+        std::fclose(f);
+        if (!ok || bytes != bytesPerSample_ ||
+            pixels_.size() != size_t(header_.width) * header_.height * header_.channels * size_t(bytes)) {
+            pixels_.clear();
+            throw Error(where_, what_ + ": PNG read error: " +
+                                    (!ok && *errors.message ? errors.message : "the file changed while it was read"));
+        }
+    }
     const int nc = header_.channels;
     const size_t pixels = size_t(header_.width) * header_.height;
     channels = std::min(channels, nc);

@@ -27,19 +27,22 @@ bool isPng(const unsigned char* head, size_t size);
 void writePng(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,
               const std::string& label);
 
-/// A PNG, decoded whole on open (8 or 16 bits per sample, 1–4 channels).
+/// A PNG (8 or 16 bits per sample, 1–4 channels): its header read on open,
+/// its pixels decoded by the first read, so that a caller can refuse an
+/// image over its limits before anything is decoded.
 class PngFile {
   public:
     /// Throws Error(where, what + ": " + libpng's reason).
     PngFile(const std::string& path, const std::string& where, const std::string& what);
     const ImageHeader& header() const { return header_; }
     /// The first CHANNELS channels as TYPE.
-    void read(int channels, DType type, void* data) const;
+    void read(int channels, DType type, void* data);
 
   private:
     ImageHeader header_;
     std::vector<uint8_t> pixels_;  ///< rows top down, samples interleaved, native byte order
     int bytesPerSample_ = 1;
+    std::string path_, where_, what_;
 };
 
 }  // namespace texbake::io
