@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "doctest/doctest.h"
 #include "texbake/bake.h"
 #include "texbake/graph.h"
 
@@ -109,6 +110,28 @@ inline void writeFile(const std::filesystem::path& p, const std::string& text) {
 }
 
 inline std::string sourcePath(const std::string& rel) { return std::string(TEXBAKE_SOURCE_DIR) + "/" + rel; }
+
+/// Whether two writers of one image give the same bytes: `mine` and
+/// `theirs` each write DIR/NAME.mine / .theirs (keeping NAME's extension),
+/// with SOURCE_DATE_EPOCH unset and then set (1700000000, a date the files
+/// then record), which is left unset afterwards. Returns how many pairs
+/// were compared; each pair is one CHECK.
+template <class Mine, class Theirs>
+int sameBytesWithAndWithoutDate(const std::filesystem::path& dir, const std::string& ext, Mine mine, Theirs theirs) {
+    int compared = 0;
+    for (const char* epoch : {"", "1700000000"}) {
+        if (*epoch) setenv("SOURCE_DATE_EPOCH", epoch, 1);
+        else unsetenv("SOURCE_DATE_EPOCH");
+        const std::filesystem::path a = dir / ("mine" + ext), b = dir / ("theirs" + ext);
+        mine(a);
+        theirs(b);
+        CAPTURE(epoch);
+        CHECK(slurp(a) == slurp(b));
+        ++compared;
+    }
+    unsetenv("SOURCE_DATE_EPOCH");
+    return compared;
+}
 
 /// The receding-plane checkerboard at a small size, with the given aamode.
 inline std::string recedingPlane(const std::string& aamode, int w = 160, int h = 120, int strata = 4) {

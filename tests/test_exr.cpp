@@ -119,24 +119,16 @@ TEST_CASE("OpenEXR writer: the same bytes as OpenImageIO's for half, float and m
     };
     const Metadata md = {{"Software", "texbake test"}, {"texbake:graph_sha1", "ABC"}, {"texbake:node", "n"}};
     int compared = 0;
-    for (const char* epoch : {"", "1700000000"}) {
-        if (*epoch) setenv("SOURCE_DATE_EPOCH", epoch, 1);
-        else unsetenv("SOURCE_DATE_EPOCH");
-        for (size_t k = 0; k < cases.size(); ++k)
-            for (const auto& size : {std::pair<int, int>{1, 1}, {37, 19}, {64, 40}}) {
-                const int w = size.first, h = size.second;
-                BakedImage img = randomExr(w, h, cases[k].names, cases[k].dtype, cases[k].types, uint32_t(k * 7 + w));
-                const fs::path a = dir / "native.exr", b = dir / "oiio.exr";
-                io::writeExr(a, img, md, "native");
-                io::openImageIO().write(b, img, md, "oiio");
-                CAPTURE(k);
-                CAPTURE(w);
-                CAPTURE(epoch);
-                CHECK(testing::slurp(a) == testing::slurp(b));
-                ++compared;
-            }
-    }
-    unsetenv("SOURCE_DATE_EPOCH");
+    for (size_t k = 0; k < cases.size(); ++k)
+        for (const auto& size : {std::pair<int, int>{1, 1}, {37, 19}, {64, 40}}) {
+            const int w = size.first, h = size.second;
+            const BakedImage img = randomExr(w, h, cases[k].names, cases[k].dtype, cases[k].types, uint32_t(k * 7 + w));
+            CAPTURE(k);
+            CAPTURE(w);
+            compared += testing::sameBytesWithAndWithoutDate(
+                dir, ".exr", [&](const fs::path& f) { io::writeExr(f, img, md, "native"); },
+                [&](const fs::path& f) { io::openImageIO().write(f, img, md, "oiio"); });
+        }
     MESSAGE(compared << " OpenEXR files compared byte for byte");
 }
 

@@ -107,32 +107,24 @@ TEST_CASE("PNG writer: the same bytes as OpenImageIO's for every dtype, channel 
     const fs::path dir = testing::scratchDir("png_writer");
     const Metadata md = {{"Software", "texbake test"}, {"texbake:graph_sha1", "ABC"}, {"texbake:overrides", "[\"a=1\"]"}};
     int compared = 0;
-    for (const char* epoch : {"", "1700000000"}) {
-        if (*epoch) setenv("SOURCE_DATE_EPOCH", epoch, 1);
-        else unsetenv("SOURCE_DATE_EPOCH");
-        for (DType d : {DType::UInt8, DType::UInt16})
-            for (int c = 1; c <= 4; ++c)
-                for (const char* cs : {"sRGB", "Linear", ""})
-                    for (int level : {-1, 0, 9}) {
-                        for (bool withMd : {false, true}) {
-                            BakedImage img = randomImage(37 + c, 23, c, d, uint32_t(c * 100 + level));
-                            img.colorSpace = cs;
-                            img.compression = level;
-                            if (c == 4) img.channelNames = {"R", "G", "B", "A"};
-                            if (c == 2) img.channelNames = {"Y", "A"};
-                            const fs::path a = dir / "native.png", b = dir / "oiio.png";
-                            io::writePng(a, img, withMd ? md : Metadata{}, "native");
-                            io::openImageIO().write(b, img, withMd ? md : Metadata{}, "oiio");
-                            CAPTURE(c);
-                            CAPTURE(level);
-                            CAPTURE(cs);
-                            CAPTURE(epoch);
-                            CHECK(testing::slurp(a) == testing::slurp(b));
-                            ++compared;
-                        }
+    for (DType d : {DType::UInt8, DType::UInt16})
+        for (int c = 1; c <= 4; ++c)
+            for (const char* cs : {"sRGB", "Linear", ""})
+                for (int level : {-1, 0, 9})
+                    for (bool withMd : {false, true}) {
+                        BakedImage img = randomImage(37 + c, 23, c, d, uint32_t(c * 100 + level));
+                        img.colorSpace = cs;
+                        img.compression = level;
+                        if (c == 4) img.channelNames = {"R", "G", "B", "A"};
+                        if (c == 2) img.channelNames = {"Y", "A"};
+                        const Metadata& m = withMd ? md : Metadata{};
+                        CAPTURE(c);
+                        CAPTURE(level);
+                        CAPTURE(cs);
+                        compared += testing::sameBytesWithAndWithoutDate(
+                            dir, ".png", [&](const fs::path& f) { io::writePng(f, img, m, "native"); },
+                            [&](const fs::path& f) { io::openImageIO().write(f, img, m, "oiio"); });
                     }
-    }
-    unsetenv("SOURCE_DATE_EPOCH");
     MESSAGE(compared << " PNGs compared byte for byte");
 }
 

@@ -11,33 +11,16 @@
 #include <Imath/half.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <cstring>
-#include <ctime>
 #include <fstream>
 #include <vector>
 
 #include "texbake/error.h"
+#include "io/write.h"
 
 namespace texbake::io {
 
 namespace {
-
-/// What OpenImageIO wrote as capDate: SOURCE_DATE_EPOCH as
-/// "YYYY:MM:DD HH:MM:SS" (UTC), else empty.
-std::string capDate() {
-    const char* epoch = std::getenv("SOURCE_DATE_EPOCH");
-    if (!epoch || !*epoch) return "";
-    char* end = nullptr;
-    const long long t = std::strtoll(epoch, &end, 10);
-    if (*end) return "";
-    const std::time_t tt = std::time_t(t);
-    std::tm tm{};
-    gmtime_r(&tt, &tm);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &tm);
-    return buf;
-}
 
 /// OpenImageIO's order of the channels it hands on: by layer (the name up to
 /// its last dot), then the reserved names in this order (any case), then
@@ -85,7 +68,7 @@ void writeExr(const std::filesystem::path& file, const BakedImage& img, const Me
         Imf::Header header(img.width, img.height);
         header.compression() = Imf::ZIP_COMPRESSION;
         for (const auto& [k, v] : metadata) header.insert(k, Imf::StringAttribute(v));
-        header.insert("capDate", Imf::StringAttribute(capDate()));
+        header.insert("capDate", Imf::StringAttribute(sourceDateText()));  // as OpenImageIO wrote it, "" without a date
         const bool mixed = !img.channelTypes.empty();
         const size_t bpv = mixed ? 4 : img.bytesPerValue();
         const Imf::PixelType memory = mixed || img.dtype == DType::Float ? Imf::FLOAT : Imf::HALF;

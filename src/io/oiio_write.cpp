@@ -13,28 +13,12 @@
 #include "io/formats.h"
 #include "io/oiio_types.h"
 #include "io/read.h"
+#include "io/write.h"
 #include "io/image_library.h"
 
 namespace texbake::io {
 
 namespace {
-
-/// Files carry no wall-clock time, so the same graph gives the same file
-/// bytes; SOURCE_DATE_EPOCH (the reproducible-builds convention) sets one.
-/// OpenImageIO omits an empty DateTime instead of stamping the current time.
-std::string reproducibleDateTime() {
-    const char* epoch = std::getenv("SOURCE_DATE_EPOCH");
-    if (!epoch || !*epoch) return "";
-    char* end = nullptr;
-    long long t = std::strtoll(epoch, &end, 10);
-    if (*end) return "";
-    std::time_t tt = std::time_t(t);
-    std::tm tm{};
-    gmtime_r(&tt, &tm);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &tm);
-    return buf;
-}
 
 /// A tiled, MIP-mapped texture laid out as maketx writes one: 64×64 tiles,
 /// every level down to 1×1 (each side halved, rounded down, as maketx and
@@ -157,7 +141,7 @@ void oiioWrite(const std::filesystem::path& file, const BakedImage& img, const M
     for (auto& [k, v] : metadata) spec.attribute(k, v);
     // OpenImageIO writes PNG's sRGB chunk for "sRGB" and gAMA 1.0 for "Linear".
     if (!img.colorSpace.empty()) spec.attribute("oiio:ColorSpace", img.colorSpace);
-    spec.attribute("DateTime", reproducibleDateTime());
+    spec.attribute("DateTime", sourceDateText());  // OpenImageIO omits an empty DateTime
     if (fmt->compressionLevel)
         spec.attribute("png:compressionLevel", img.compression >= 0 ? img.compression : kDefaultPngLevel);
     if (*fmt->fileCompression) spec.attribute("compression", fmt->fileCompression);

@@ -12,6 +12,7 @@
 #include <ctime>
 
 #include "texbake/error.h"
+#include "io/write.h"
 
 namespace texbake::io {
 
@@ -34,17 +35,10 @@ void onError(png_structp png, png_const_charp text) {
 
 void onWarning(png_structp, png_const_charp) {}
 
-/// SOURCE_DATE_EPOCH (the reproducible-builds convention) as a PNG time, as
-/// the writer records it; false when it is unset or not a whole number.
+/// SOURCE_DATE_EPOCH as the PNG time the writer records (sourceDate).
 bool reproducibleTime(png_time& t) {
-    const char* epoch = std::getenv("SOURCE_DATE_EPOCH");
-    if (!epoch || !*epoch) return false;
-    char* end = nullptr;
-    const long long s = std::strtoll(epoch, &end, 10);
-    if (*end) return false;
-    const std::time_t tt = std::time_t(s);
     std::tm tm{};
-    gmtime_r(&tt, &tm);
+    if (!sourceDate(tm)) return false;
     t.year = png_uint_16(tm.tm_year + 1900);
     t.month = png_byte(tm.tm_mon + 1);
     t.day = png_byte(tm.tm_mday);

@@ -1,11 +1,32 @@
 #include "io/write.h"
 
+#include <cstdlib>
+
 #include "io/formats.h"
 #include "io/image_library.h"
 #include "io/exr.h"
 #include "io/png.h"
 
 namespace texbake::io {
+
+bool sourceDate(std::tm& utc) {
+    const char* epoch = std::getenv("SOURCE_DATE_EPOCH");
+    if (!epoch || !*epoch) return false;
+    char* end = nullptr;
+    const long long t = std::strtoll(epoch, &end, 10);
+    if (*end) return false;
+    const std::time_t tt = std::time_t(t);
+    utc = std::tm{};
+    return gmtime_r(&tt, &utc) != nullptr;
+}
+
+std::string sourceDateText() {
+    std::tm tm{};
+    if (!sourceDate(tm)) return "";
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y:%m:%d %H:%M:%S", &tm);
+    return buf;
+}
 
 void writeImage(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,
                 const std::string& label) {

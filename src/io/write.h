@@ -2,6 +2,7 @@
 // Writing one image file (io/write.cpp). Callers go through
 // writeFilesAtomic (bake/write.h), which hands this a temporary path.
 
+#include <ctime>
 #include <filesystem>
 #include <string>
 
@@ -15,5 +16,13 @@ namespace texbake::io {
 /// MIP levels). Failures throw Error(label, …).
 void writeImage(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,
                 const std::string& label);
+
+/// Files carry no wall-clock time, so the same graph gives the same bytes;
+/// SOURCE_DATE_EPOCH (the reproducible-builds convention: seconds since
+/// 1970) sets one. The time it names in UTC, or false when it is unset or
+/// not a whole number.
+bool sourceDate(std::tm& utc);
+/// That time as "YYYY:MM:DD HH:MM:SS" (TIFF's and EXR's capDate form), or "".
+std::string sourceDateText();
 
 }  // namespace texbake::io
