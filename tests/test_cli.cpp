@@ -296,6 +296,26 @@ TEST_CASE("a PNG chunk longer than the file is an error before the image library
                                " claims 1073741824 bytes, but the file ends 7 bytes after its header");
 }
 
+// Found by the image fuzzer: OpenEXR allocates an attribute's declared size
+// before reading it (1.3 GB and 3.6 s for a 720-byte file). texbake checks
+// the sizes first. Expected: the attribute, where it starts and the lengths,
+// worked out from the bytes written here (a valid EXR whose first
+// attribute's size field is set to 2^30).
+TEST_CASE("an OpenEXR attribute longer than the file is an error before the image library sees it") {
+    fs::path dir = testing::scratchDir("exr_attribute");
+    std::string bytes = validImageBytes(dir / "valid.exr", OIIO::TypeDesc::HALF);
+    REQUIRE(bytes.size() > 40);
+    const size_t nameEnd = bytes.find('\0', 8), typeEnd = bytes.find('\0', nameEnd + 1);
+    REQUIRE(typeEnd != std::string::npos);
+    const std::string name = bytes.substr(8, nameEnd - 8);
+    const size_t sizeField = typeEnd + 1;
+    bytes.replace(sizeField, 4, std::string("\x00\x00\x00\x40", 4));  // 2^30, little-endian
+    const fs::path img = dir / "long_attribute.exr";
+    testing::writeFile(img, bytes);
+    refusedEverywhere(img, "OpenEXR attribute " + name + " at byte 8 claims 1073741824 bytes, but the file ends " +
+                               std::to_string(bytes.size() - sizeField - 4) + " bytes after its size field");
+}
+
 // Found by the image fuzzer: OpenImageIO 2.4 reads a JPEG's Photoshop IPTC
 // block (APP13) for as many bytes as the block declares, past the segment's
 // end (AddressSanitizer: a heap over-read in decode_iptc_iim). texbake checks

@@ -5,6 +5,7 @@
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
 #include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfStdIO.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfTileDescription.h>
 #include <OpenEXR/ImfVersion.h>
@@ -12,7 +13,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <fstream>
 #include <vector>
 
 #include "texbake/error.h"
@@ -44,8 +44,8 @@ const char* typeName(Imf::PixelType t) { return t == Imf::HALF ? "half" : t == I
 }  // namespace
 
 struct ExrFile::Impl {
-    std::unique_ptr<Imf::InputFile> in;
-    std::vector<Channel> channels;  // in OpenImageIO's order
+    std::unique_ptr<Imf::InputFile> in;  // opened by the first read
+    std::vector<Channel> channels;       // in OpenImageIO's order
     Imath::Box2i window;
 };
 
@@ -106,19 +106,24 @@ void writeExr(const std::filesystem::path& file, const BakedImage& img, const Me
 ExrFile::ExrFile(const std::string& path, const std::string& where, const std::string& what)
     : path_(path), where_(where), what_(what) {
     try {
-        {
-            // The version field first: multi-part and deep files are the
-            // image library's.
-            std::ifstream f(path, std::ios::binary);
-            unsigned char head[8] = {};
-            f.read(reinterpret_cast<char*>(head), 8);
-            if (f.gcount() < 8) throw Error(where, what + ": not an OpenEXR file (it ends inside its header)");
-            const int version = int(head[4]) | int(head[5]) << 8 | int(head[6]) << 16 | int(head[7]) << 24;
-            if (Imf::isMultiPart(version) || Imf::isNonImage(version)) return;
-        }
+        // Only the header here, read with OpenEXR's own parser and checked
+        // as InputFile checks it: InputFile would also read (and first
+        // allocate) the table of every block's offset, as large as the
+        // header's height says, before the caller has compared that
+        // height with its limits. The version field first: multi-part and
+        // deep files are the image library's.
+        Imf::StdIFStream stream(path.c_str());
+        char head[8] = {};
+        stream.read(head, 8);
+        const int version = int(uint8_t(head[4])) | int(uint8_t(head[5])) << 8 | int(uint8_t(head[6])) << 16 |
+                            int(uint8_t(head[7])) << 24;
+        if (Imf::isMultiPart(version) || Imf::isNonImage(version) || !Imf::supportsFlags(Imf::getFlags(version)))
+            return;
+        Imf::Header h;
+        int v = version;
+        h.readFrom(stream, v);
+        h.sanityCheck(Imf::isTiled(version));
         auto impl = std::make_unique<Impl>();
-        impl->in = std::make_unique<Imf::InputFile>(path.c_str());
-        const Imf::Header& h = impl->in->header();
         for (auto i = h.channels().begin(); i != h.channels().end(); ++i) {
             const Imf::Channel& ch = i.channel();
             if (ch.type == Imf::UINT || ch.xSampling != 1 || ch.ySampling != 1) return;
@@ -191,6 +196,15 @@ ExrFile::~ExrFile() { delete impl_; }
 
 void ExrFile::read(int channels, DType type, void* data) {
     if (!impl_) throw Error(where_, what_ + ": internal: the file is not open");
+    try {
+        if (!impl_->in) impl_->in = std::make_unique<Imf::InputFile>(path_.c_str());
+        if (impl_->in->header().dataWindow() != impl_->window)
+            throw Error(where_, what_ + ": the file changed while it was read");
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        throw Error(where_, what_ + ": " + oneLine(e.what()));
+    }
     channels = std::min(channels, header_.channels);
     const size_t bpv = type == DType::Half ? 2 : 4;
     if (type != DType::Half && type != DType::Float) throw Error(where_, what_ + ": internal: an OpenEXR read as integers");

@@ -84,6 +84,37 @@ std::string jpegIptcProblem(std::FILE* f, uint64_t size) {
     return "";
 }
 
+/// An OpenEXR header's attribute sizes against the file's size. OpenEXR
+/// allocates an attribute's whole declared size before it reads it, so a
+/// damaged size field costs gigabytes and seconds (the fuzzer found 1.3 GB
+/// and 3.6 s for a 720-byte file). Walking the attributes (name, type, a
+/// 32-bit size, the value) of the first header finds that first; "" when
+/// they fit. `f`: the file, `size` bytes long, past its magic number.
+std::string exrAttributeProblem(std::FILE* f, uint64_t size) {
+    uint64_t pos = 8;  // magic number and version field
+    for (int attribute = 0; attribute < 100000; ++attribute) {
+        if (std::fseek(f, long(pos), SEEK_SET) != 0) return "";
+        // name\0 type\0 (each at most 255 bytes with long names), then the size
+        std::string text[2];
+        for (std::string& t : text) {
+            int c;
+            while ((c = std::fgetc(f)) != EOF && c != 0 && t.size() < 256) t += char(c);
+            if (c != 0) return "";  // the library's own error (end of file, a name too long)
+            if (text[0].empty()) return "";  // the end of the header
+        }
+        unsigned char b[4];
+        if (std::fread(b, 1, 4, f) != 4) return "";
+        const int64_t length = int32_t(uint32_t(b[0]) | uint32_t(b[1]) << 8 | uint32_t(b[2]) << 16 | uint32_t(b[3]) << 24);
+        const uint64_t value = pos + text[0].size() + text[1].size() + 2 + 4;
+        if (length < 0 || value + uint64_t(length) > size)
+            return "OpenEXR attribute " + text[0] + " at byte " + std::to_string(pos) + " claims " +
+                   std::to_string(length) + " bytes, but the file ends " + std::to_string(size - value) +
+                   " bytes after its size field";
+        pos = value + uint64_t(length);
+    }
+    return "";
+}
+
 }  // namespace
 
 std::string oneLine(const std::string& text) {
@@ -99,7 +130,7 @@ std::string oneLine(const std::string& text) {
 }
 
 void checkStructure(const std::string& path, const std::string& where, const std::string& what) {
-    // One open for both checks: the signature says which applies (any other
+    // One open for all the checks: the signature says which applies (any other
     // file is OIIO's to judge).
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) return;
@@ -112,6 +143,8 @@ void checkStructure(const std::string& path, const std::string& where, const std
         const uint64_t size = end > 0 ? uint64_t(end) : 0;
         if (got == 8 && std::memcmp(head, kPng, 8) == 0) problem = pngChunkProblem(f, size);
         else if (head[0] == 0xFF && head[1] == 0xD8) problem = jpegIptcProblem(f, size);
+        else if (got >= 4 && head[0] == 0x76 && head[1] == 0x2f && head[2] == 0x31 && head[3] == 0x01)
+            problem = exrAttributeProblem(f, size);
     }
     std::fclose(f);
     if (!problem.empty()) throw Error(where, what + ": " + problem);
