@@ -59,6 +59,9 @@ run texbake_fuzz_pbrt build-asan/corpus-pbrt build-asan/pbrt-seeds
 # not be told from one of texbake's), then replays everything it kept with
 # full stacks and the suppressions of tests/fuzz/lsan_image.supp: any other
 # leak fails.
+# tests/fuzz/image-regressions: inputs that once failed (each file's name says
+# how), replayed with the seeds.
+cp tests/fuzz/image-regressions/* "$seeds"/
 ASAN_OPTIONS=detect_leaks=0 run texbake_fuzz_image build-asan/corpus-image "$seeds"
 ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0 \
 LSAN_OPTIONS=suppressions=tests/fuzz/lsan_image.supp:print_suppressions=0 \

@@ -111,7 +111,9 @@ foreach(page ${PROJECT_SOURCE_DIR}/README.md ${TEXBAKE_DOC_PAGES})
                    ${PROJECT_SOURCE_DIR}/README.md ${TEXBAKE_DOC_PAGES})
 endforeach()
 # The two longest entries start first even in a fresh build tree (ctest
-# orders by the last run's times, which a fresh clone has not got).
+# orders by the last run's times, which a fresh clone has not got, and which
+# it cannot read back for names with spaces: CTestCostData.txt splits at the
+# first one, so every entry here costs 0 there).
 set_tests_properties("docs: every shell block of README.md runs" "docs: every shell block of docs/workflows.md runs"
                      PROPERTIES COST 1000)
 add_test(NAME "docs: format.md's node tables are the registry's"
@@ -137,3 +139,7 @@ endif()
 add_test(NAME "library: a consumer project builds against the installed package and bakes"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CXX_COMPILER} "${TEXBAKE_CONSUMER_FLAGS}")
+# The third longest (~8 s: a CMake configure and build): declared last, it
+# would otherwise start last and finish alone (suite 30.4 s; started third,
+# 27 s).
+set_tests_properties("library: a consumer project builds against the installed package and bakes" PROPERTIES COST 900)

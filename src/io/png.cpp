@@ -104,15 +104,24 @@ struct ReadJob {
 /// of its own). The header's strings and vectors are filled after the last
 /// libpng call that can fail, so an error leaves nothing half-built to be
 /// skipped.
-bool readRaw(const ReadJob& job, PngErrors& errors, png_bytep* rows) {
+/// The decode's buffers, owned by the caller's frame so that the error path
+/// (a longjmp back into readRaw) can free what was allocated before it.
+struct DecodeBuffers {
+    png_bytep rows = nullptr;       ///< the pixels
+    png_bytep* pointers = nullptr;  ///< one per row, into `rows`
+    ~DecodeBuffers() {
+        std::free(rows);
+        std::free(pointers);
+    }
+};
+
+bool readRaw(const ReadJob& job, PngErrors& errors, DecodeBuffers& buffers) {
     png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &errors, onError, onWarning);
     if (!png) return false;
     png_infop info = png_create_info_struct(png);
     if (!info || setjmp(png_jmpbuf(png))) {
         png_destroy_read_struct(&png, info ? &info : nullptr, nullptr);
-        std::free(rows ? *rows : nullptr);
-        if (rows) *rows = nullptr;
-        return false;
+        return false;  // `buffers` frees what was allocated
     }
     png_init_io(png, job.file);
     png_read_info(png, info);
@@ -132,17 +141,14 @@ bool readRaw(const ReadJob& job, PngErrors& errors, png_bytep* rows) {
     *job.bytesPerSample = bytes;
     if (job.pixels) {
         // The caller has checked the size the header gave against its limits.
-        *rows = static_cast<png_bytep>(std::malloc(rowBytes * h ? rowBytes * h : 1));
-        if (!*rows) png_error(png, "out of memory");
-        png_bytep* pointers = static_cast<png_bytep*>(png_malloc(png, sizeof(png_bytep) * (h ? h : 1)));
-        for (png_uint_32 y = 0; y < h; ++y) pointers[y] = *rows + rowBytes * y;
-        png_read_image(png, pointers);
-        png_free(png, pointers);
+        buffers.rows = static_cast<png_bytep>(std::malloc(rowBytes * h ? rowBytes * h : 1));
+        buffers.pointers = static_cast<png_bytep*>(std::malloc(sizeof(png_bytep) * (h ? h : 1)));
+        if (!buffers.rows || !buffers.pointers) png_error(png, "out of memory");
+        for (png_uint_32 y = 0; y < h; ++y) buffers.pointers[y] = buffers.rows + rowBytes * y;
+        png_read_image(png, buffers.pointers);
         png_read_end(png, nullptr);
         png_destroy_read_struct(&png, &info, nullptr);
-        job.pixels->assign(*rows, *rows + rowBytes * h);
-        std::free(*rows);
-        *rows = nullptr;
+        job.pixels->assign(buffers.rows, buffers.rows + rowBytes * h);
         return true;
     }
     // Only the header: everything that can fail is done, now the C++ side.
@@ -225,8 +231,8 @@ PngFile::PngFile(const std::string& path, const std::string& where, const std::s
     if (!f) throw Error(where, what + ": " + std::strerror(errno));
     ReadJob job{f, &header_, nullptr, &bytesPerSample_};
     PngErrors errors;
-    png_bytep rows = nullptr;
-    const bool ok = readRaw(job, errors, &rows);
+    DecodeBuffers buffers;
+    const bool ok = readRaw(job, errors, buffers);
     std::fclose(f);
     if (!ok) {
         header_ = ImageHeader{};
@@ -244,8 +250,8 @@ void PngFile::read(int channels, DType type, void* data) {
         int bytes = 0;
         ReadJob job{f, &unused, &pixels_, &bytes};
         PngErrors errors;
-        png_bytep rows = nullptr;
-        const bool ok = readRaw(job, errors, &rows);
+        DecodeBuffers buffers;
+        const bool ok = readRaw(job, errors, buffers);
         std::fclose(f);
         if (!ok || bytes != bytesPerSample_ ||
             pixels_.size() != size_t(header_.width) * header_.height * header_.channels * size_t(bytes)) {
