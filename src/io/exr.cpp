@@ -183,8 +183,7 @@ ExrFile::ExrFile(const std::string& path, const std::string& where, const std::s
             if (auto* s = dynamic_cast<const Imf::StringAttribute*>(&i.attribute()))
                 header_.attributes.emplace_back(i.name(), s->value());
         header_.attributes.emplace_back("oiio:ColorSpace", "Linear");
-        impl_ = impl.release();
-        handles_ = true;
+        impl_ = std::move(impl);
     } catch (const Error&) {
         throw;
     } catch (const std::exception& e) {
@@ -192,7 +191,7 @@ ExrFile::ExrFile(const std::string& path, const std::string& where, const std::s
     }
 }
 
-ExrFile::~ExrFile() { delete impl_; }
+ExrFile::~ExrFile() = default;
 
 void ExrFile::read(int channels, DType type, void* data) {
     if (!impl_) throw Error(where_, what_ + ": internal: the file is not open");

@@ -9,6 +9,7 @@
 // channels, ripmaps) goes to the image library.
 
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "texbake/bake.h"  // BakedImage, Metadata
@@ -35,15 +36,14 @@ class ExrFile {
     ~ExrFile();
     ExrFile(const ExrFile&) = delete;
     ExrFile& operator=(const ExrFile&) = delete;
-    bool handles() const { return handles_; }
+    bool handles() const { return impl_ != nullptr; }
     const ImageHeader& header() const { return header_; }
     int mipLevels() const { return levels_; }
     void read(int channels, DType type, void* data);
 
   private:
     struct Impl;
-    Impl* impl_ = nullptr;
-    bool handles_ = false;
+    std::unique_ptr<Impl> impl_;  ///< null: the image library's file
     int levels_ = 1;
     ImageHeader header_;
     std::string path_, where_, what_;

@@ -78,7 +78,6 @@ class OiioFile final : public LibraryFile {
   private:
     std::unique_ptr<OIIO::ImageInput> in_;
     std::string where_, what_;
-    int tileWidth_ = 0;
 };
 
 OiioFile::OiioFile(const std::string& path, const std::string& where, const std::string& what, ImageHeader& h)
@@ -107,12 +106,11 @@ OiioFile::OiioFile(const std::string& path, const std::string& where, const std:
     for (const OIIO::TypeDesc& t : spec.channelformats) h.channelTypes.push_back(dtypeOf(t));
     h.tileWidth = spec.tile_width;
     h.tileHeight = spec.tile_height;
-    tileWidth_ = spec.tile_width;
     for (const auto& p : spec.extra_attribs) h.attributes.emplace_back(p.name().string(), p.get_string());
 }
 
 int OiioFile::mipLevels() {
-    if (tileWidth_ <= 0) return 1;
+    if (in_->spec().tile_width <= 0) return 1;
     OIIO::ImageInput& in = *in_;
     int levels = 1;
     while (in.seek_subimage(0, levels)) ++levels;

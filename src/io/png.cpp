@@ -229,7 +229,8 @@ PngFile::PngFile(const std::string& path, const std::string& where, const std::s
     : path_(path), where_(where), what_(what) {
     std::FILE* f = std::fopen(path.c_str(), "rb");
     if (!f) throw Error(where, what + ": " + std::strerror(errno));
-    ReadJob job{f, &header_, nullptr, &bytesPerSample_};
+    int bytes = 0;
+    ReadJob job{f, &header_, nullptr, &bytes};
     PngErrors errors;
     DecodeBuffers buffers;
     const bool ok = readRaw(job, errors, buffers);
@@ -253,49 +254,35 @@ void PngFile::read(int channels, DType type, void* data) {
         DecodeBuffers buffers;
         const bool ok = readRaw(job, errors, buffers);
         std::fclose(f);
-        if (!ok || bytes != bytesPerSample_ ||
+        if (!ok || (bytes == 2) != (header_.dtype == DType::UInt16) ||
             pixels_.size() != size_t(header_.width) * header_.height * header_.channels * size_t(bytes)) {
             pixels_.clear();
             throw Error(where_, what_ + ": PNG read error: " +
                                     (!ok && *errors.message ? errors.message : "the file changed while it was read"));
         }
     }
-    const int nc = header_.channels;
-    const size_t pixels = size_t(header_.width) * header_.height;
-    channels = std::min(channels, nc);
-    const auto* p8 = pixels_.data();
-    const auto sample = [&](size_t i) -> uint32_t {
-        if (bytesPerSample_ == 1) return p8[i];
-        uint16_t v;
-        std::memcpy(&v, p8 + 2 * i, 2);
-        return v;
+    const size_t nc = size_t(header_.channels), pixels = size_t(header_.width) * header_.height;
+    const size_t out = size_t(std::min(channels, header_.channels)), bytes = header_.dtype == DType::UInt16 ? 2 : 1;
+    if (type == header_.dtype) {  // as stored (stitch): the first `out` samples of each pixel
+        for (size_t p = 0; p < pixels; ++p)
+            std::memcpy(static_cast<uint8_t*>(data) + p * out * bytes, pixels_.data() + p * nc * bytes, out * bytes);
+        return;
+    }
+    if (type != DType::Float) throw Error(where_, what_ + ": internal: a PNG is read as float or as stored");
+    // To float as OpenImageIO converts: v · (1/255), v · (1/65535).
+    const auto toFloat = [&](auto sample, float scale) {
+        float* dst = static_cast<float*>(data);
+        for (size_t p = 0; p < pixels; ++p)
+            for (size_t c = 0; c < out; ++c) dst[p * out + c] = float(sample(p * nc + c)) * scale;
     };
-    const float scale = bytesPerSample_ == 1 ? 1.0f / 255.0f : 1.0f / 65535.0f;
-    for (size_t p = 0; p < pixels; ++p)
-        for (int c = 0; c < channels; ++c) {
-            const size_t i = p * size_t(nc) + size_t(c), o = p * size_t(channels) + size_t(c);
-            const uint32_t v = sample(i);
-            switch (type) {
-                case DType::Float: {
-                    const float f = float(v) * scale;
-                    std::memcpy(static_cast<char*>(data) + 4 * o, &f, 4);
-                    break;
-                }
-                case DType::UInt8: {
-                    // 16 → 8 bits as OpenImageIO rounds: v · 255 / 65535, to nearest.
-                    const uint8_t b = bytesPerSample_ == 1 ? uint8_t(v) : uint8_t((v * 255u + 32767u) / 65535u);
-                    static_cast<uint8_t*>(data)[o] = b;
-                    break;
-                }
-                case DType::UInt16: {
-                    const uint16_t s = bytesPerSample_ == 2 ? uint16_t(v) : uint16_t(v * 257u);
-                    std::memcpy(static_cast<char*>(data) + 2 * o, &s, 2);
-                    break;
-                }
-                case DType::Half:
-                    throw Error("", "internal: a PNG is not read as half");
-            }
-        }
+    const uint8_t* src = pixels_.data();
+    if (bytes == 1) toFloat([src](size_t i) { return src[i]; }, 1.0f / 255.0f);
+    else
+        toFloat([src](size_t i) {
+            uint16_t v;
+            std::memcpy(&v, src + 2 * i, 2);
+            return v;
+        }, 1.0f / 65535.0f);
 }
 
 }  // namespace texbake::io

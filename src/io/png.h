@@ -35,13 +35,12 @@ class PngFile {
     /// Throws Error(where, what + ": " + libpng's reason).
     PngFile(const std::string& path, const std::string& where, const std::string& what);
     const ImageHeader& header() const { return header_; }
-    /// The first CHANNELS channels as TYPE.
+    /// The first CHANNELS channels as TYPE: float, or the file's own type.
     void read(int channels, DType type, void* data);
 
   private:
     ImageHeader header_;
-    std::vector<uint8_t> pixels_;  ///< rows top down, samples interleaved, native byte order
-    int bytesPerSample_ = 1;
+    std::vector<uint8_t> pixels_;  ///< rows top down, samples interleaved, native byte order (header_.dtype)
     std::string path_, where_, what_;
 };
 

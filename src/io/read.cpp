@@ -115,6 +115,33 @@ std::string exrAttributeProblem(std::FILE* f, uint64_t size) {
     return "";
 }
 
+/// What a file's signature says it is, for the reader to pick.
+enum class Signature { Png, Exr, Other };
+
+/// What texbake checks of a file before any library reads it: a PNG's chunk
+/// lengths against the file's size, which libpng would allocate; a JPEG's
+/// IPTC block against its segment; an OpenEXR header's attribute sizes.
+/// Throws Error(where, what + ": " + the problem). One open for all the
+/// checks, and the signature it read is the reader's choice.
+Signature checkStructure(const std::string& path, const std::string& where, const std::string& what) {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f) return Signature::Other;  // the library's to say why
+    std::string problem;
+    unsigned char head[8] = {};
+    const size_t got = std::fread(head, 1, 8, f);
+    const Signature kind = isPng(head, got) ? Signature::Png : isExr(head, got) ? Signature::Exr : Signature::Other;
+    if (got >= 2 && std::fseek(f, 0, SEEK_END) == 0) {
+        const long end = std::ftell(f);
+        const uint64_t size = end > 0 ? uint64_t(end) : 0;
+        if (kind == Signature::Png) problem = pngChunkProblem(f, size);
+        else if (kind == Signature::Exr) problem = exrAttributeProblem(f, size);
+        else if (head[0] == 0xFF && head[1] == 0xD8) problem = jpegIptcProblem(f, size);
+    }
+    std::fclose(f);
+    if (!problem.empty()) throw Error(where, what + ": " + problem);
+    return kind;
+}
+
 }  // namespace
 
 std::string oneLine(const std::string& text) {
@@ -127,27 +154,6 @@ std::string oneLine(const std::string& text) {
         start = end + 1;
     }
     return "";
-}
-
-void checkStructure(const std::string& path, const std::string& where, const std::string& what) {
-    // One open for all the checks: the signature says which applies (any other
-    // file is OIIO's to judge).
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f) return;
-    std::string problem;
-    unsigned char head[8];
-    static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    const size_t got = std::fread(head, 1, 8, f);
-    if (got >= 2 && std::fseek(f, 0, SEEK_END) == 0) {
-        const long end = std::ftell(f);
-        const uint64_t size = end > 0 ? uint64_t(end) : 0;
-        if (got == 8 && std::memcmp(head, kPng, 8) == 0) problem = pngChunkProblem(f, size);
-        else if (head[0] == 0xFF && head[1] == 0xD8) problem = jpegIptcProblem(f, size);
-        else if (got >= 4 && head[0] == 0x76 && head[1] == 0x2f && head[2] == 0x31 && head[3] == 0x01)
-            problem = exrAttributeProblem(f, size);
-    }
-    std::fclose(f);
-    if (!problem.empty()) throw Error(where, what + ": " + problem);
 }
 
 std::string ImageHeader::attribute(const std::string& name) const {
@@ -164,21 +170,15 @@ struct ImageReader::File {
 
 ImageReader::ImageReader(const std::string& path, const std::string& where, const std::string& what)
     : file_(std::make_unique<File>()), where_(where), what_(what) {
-    checkStructure(path, where, what);
     // The file's own signature decides, not its name (OpenImageIO, too,
     // reads a JPEG named .png as the JPEG it is).
-    unsigned char head[8] = {};
-    size_t got = 0;
-    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
-        got = std::fread(head, 1, sizeof head, f);
-        std::fclose(f);
-    }
-    if (isPng(head, got)) {
+    const Signature kind = checkStructure(path, where, what);
+    if (kind == Signature::Png) {
         file_->png = std::make_unique<PngFile>(path, where, what);
         header_ = file_->png->header();
         return;
     }
-    if (isExr(head, got)) {
+    if (kind == Signature::Exr) {
         file_->exr = std::make_unique<ExrFile>(path, where, what);
         if (file_->exr->handles()) {
             header_ = file_->exr->header();

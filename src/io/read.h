@@ -42,14 +42,11 @@ struct ImageHeader {
 /// The first non-empty line of an image library's error text, trimmed ("" if none).
 std::string oneLine(const std::string& text);
 
-/// What texbake checks of a file before the image library reads it (so far:
-/// a PNG's chunk lengths against the file's size, which libpng would
-/// allocate; a JPEG's IPTC block against its segment). Throws Error(where,
-/// what + ": " + the problem). ImageReader calls it.
-void checkStructure(const std::string& path, const std::string& where, const std::string& what);
-
-/// One image file, open for reading. Failures throw Error(where, what + ": "
-/// + the reason), e.g. "/nodes/img/filename: cannot read image a.png: Not a
+/// One image file, open for reading: first checked where a library would
+/// trust a damaged file (PNG chunk lengths, a JPEG's IPTC block, OpenEXR
+/// attribute sizes, each against the file's size), then read by texbake
+/// (PNG, OpenEXR) or the image library. Failures throw Error(where, what +
+/// ": " + the reason), e.g. "/nodes/img/filename: cannot read image a.png: Not a
 /// PNG file".
 class ImageReader {
   public:
