@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -64,5 +65,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         }
     } catch (const texbake::Error&) {
     }
+    std::remove(path.c_str());  // each run of the fuzzer left up to five of these in /tmp
     return 0;
 }
