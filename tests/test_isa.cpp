@@ -285,8 +285,9 @@ TEST_CASE("the octave kernels' shortcuts (uniform axes, the range bound, whole o
         }
     }
     for (bool turbulence : {false, true})
-        for (const NoisePeriod& per : {NoisePeriod{}, NoisePeriod{8, 16, 4}}) {
-            const NoiseLattice& l = noiseLattice(3, NoiseVariant::Perlin);
+        for (const NoisePeriod& per : {NoisePeriod{}, NoisePeriod{8, 16, 4}})
+        for (NoiseVariant variant : {NoiseVariant::Perlin, NoiseVariant::Pbrt}) {
+            const NoiseLattice& l = noiseLattice(3, variant);
             OctaveSettings job;
             job.lattice = &l;
             job.turbulence = turbulence;
@@ -298,7 +299,8 @@ TEST_CASE("the octave kernels' shortcuts (uniform axes, the range bound, whole o
             for (const char* isa : {"sse2", "avx2", "avx512"}) {
                 const NoiseKernels* k = noiseKernelsFor(isa);
                 if (!k) continue;
-                INFO(isa << (turbulence ? " turbulence" : " fbm") << (per.any() ? ", periodic" : ""));
+                INFO(isa << (turbulence ? " turbulence" : " fbm") << (per.any() ? ", periodic" : "")
+                         << (variant == NoiseVariant::Pbrt ? ", pbrt's gradients" : ""));
                 std::vector<float> out(n), outLowered(n);
                 k->octaves(job, scale, job.lacunarity(), x.data(), y.data(), z.data(), nullptr, all8.data(),
                            out.data(), n);

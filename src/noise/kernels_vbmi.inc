@@ -152,6 +152,62 @@ inline __m512 grad(const Tables& t, __m512i h, __m512 x, __m512 y, __m512 z) {
     return _mm512_fmadd_ps(_mm512_permutexvar_ps(h, t.gz), z, r);
 }
 
+/// The corners' gradients and Perlin's blend for the four groups of 16
+/// samples; h: the eight corners' hashes (000, 100, 010, 110, 001, 101, 011,
+/// 111 as xyz), packed as split packs. kUniform: 0 general; 1 z the same for
+/// every sample; 2 y and z. Each gradient has exactly two non-zero entries,
+/// both ±1 (Perlin's and pbrt's rules alike), so gx·x + gy·y + gz·z is one
+/// rounding of the sum of its two non-zero products in whatever order it is
+/// added, up to the sign of a zero, which the final "+ 0" removes: a
+/// uniform axis's terms can be tabled once per octave (16 lanes, one per
+/// hash) and picked with the x term's VPERMPS — 2 permutes and an FMA a
+/// corner with y and z uniform instead of 3 permutes, a product and 2 FMAs.
+template <bool kFull, int kUniform>
+inline void blendGroups(const Tables& t, const __m512i h[8], const __m512 fx[4], const __m512 fy[4],
+                        const __m512 fz[4], size_t m, float* out) {
+    const __m512 k1 = _mm512_set1_ps(1), zero = _mm512_setzero_ps();
+    // Corner c's uniform part, c = 4·cz + 2·cy + cx as in h: by (y_c, z_c) for
+    // kUniform 2 (table c >> 1), by z_c for 1 (table c >> 2).
+    __m512 T[4];
+    if (kUniform == 2) {
+        const __m512 y = fy[0], z = fz[0], y1 = _mm512_sub_ps(y, k1), z1 = _mm512_sub_ps(z, k1);
+        const __m512 ys[2] = {y, y1}, zs[2] = {z, z1};
+        for (int c = 0; c < 4; ++c) T[c] = _mm512_fmadd_ps(t.gz, zs[c >> 1], _mm512_mul_ps(t.gy, ys[c & 1]));
+    } else if (kUniform == 1) {
+        T[0] = _mm512_mul_ps(t.gz, fz[0]);
+        T[1] = _mm512_mul_ps(t.gz, _mm512_sub_ps(fz[0], k1));
+    }
+    for (int g = 0; g < 4; ++g) {
+        if (!kFull && size_t(16 * g) >= m) break;
+        const unsigned sh = unsigned(8 * g);
+        __m512 x = fx[g], y = fy[g], z = fz[g];
+        __m512 x1 = _mm512_sub_ps(x, k1), y1 = _mm512_sub_ps(y, k1), z1 = _mm512_sub_ps(z, k1);
+        __m512 u = fade(x), v = fade(y), w = fade(z);
+        __m512 gr[8];
+        for (int c = 0; c < 8; ++c) {
+            const __m512i hc = _mm512_srli_epi32(h[c], sh);  // VPERMPS reads bits 0–3 only
+            const __m512 xo = c & 1 ? x1 : x, yo = c & 2 ? y1 : y, zo = c & 4 ? z1 : z;
+            if (kUniform == 2)
+                gr[c] = _mm512_fmadd_ps(_mm512_permutexvar_ps(hc, t.gx), xo, _mm512_permutexvar_ps(hc, T[c >> 1]));
+            else if (kUniform == 1)
+                gr[c] = _mm512_fmadd_ps(_mm512_permutexvar_ps(hc, t.gx), xo,
+                                        _mm512_fmadd_ps(_mm512_permutexvar_ps(hc, t.gy), yo,
+                                                        _mm512_permutexvar_ps(hc, T[c >> 2])));
+            else
+                gr[c] = grad(t, hc, xo, yo, zo);
+        }
+        __m512 r = lerp(w, lerp(v, lerp(u, gr[0], gr[1]), lerp(u, gr[2], gr[3])),
+                        lerp(v, lerp(u, gr[4], gr[5]), lerp(u, gr[6], gr[7])));
+        r = _mm512_add_ps(r, zero);
+        if (kFull) {
+            _mm512_storeu_ps(out + 16 * g, r);
+        } else {
+            size_t left = m - size_t(16 * g);
+            _mm512_mask_storeu_ps(out + 16 * g, left >= 16 ? 0xFFFF : __mmask16((1u << left) - 1), r);
+        }
+    }
+}
+
 /// The 64-sample body; kFull: m = 64, no masks; kInRange: split's;
 /// `uniform`: bits 0, 1, 2 for the axes (x, y, z) whose values are all the same.
 template <bool kFull, bool kInRange>
@@ -176,27 +232,13 @@ inline bool octaveN(const NoiseLattice& l, const double* px, const double* py, c
     __m512i h000 = lookup(t, AA), h100 = lookup(t, BA), h010 = lookup(t, AB), h110 = lookup(t, BB);
     __m512i h001 = lookup(t, _mm512_add_epi8(AA, dz)), h101 = lookup(t, _mm512_add_epi8(BA, dz));
     __m512i h011 = lookup(t, _mm512_add_epi8(AB, dz)), h111 = lookup(t, _mm512_add_epi8(BB, dz));
-    const __m512 k1 = _mm512_set1_ps(1), zero = _mm512_setzero_ps();
-    for (int g = 0; g < 4; ++g) {
-        if (!kFull && size_t(16 * g) >= m) break;
-        const unsigned sh = unsigned(8 * g);
-        auto at = [&](__m512i h) { return _mm512_srli_epi32(h, sh); };  // VPERMPS reads bits 0–3 only
-        __m512 x = fx[g], y = fy[g], z = fz[g];
-        __m512 x1 = _mm512_sub_ps(x, k1), y1 = _mm512_sub_ps(y, k1), z1 = _mm512_sub_ps(z, k1);
-        __m512 u = fade(x), v = fade(y), w = fade(z);
-        __m512 r = lerp(w,
-                        lerp(v, lerp(u, grad(t, at(h000), x, y, z), grad(t, at(h100), x1, y, z)),
-                             lerp(u, grad(t, at(h010), x, y1, z), grad(t, at(h110), x1, y1, z))),
-                        lerp(v, lerp(u, grad(t, at(h001), x, y, z1), grad(t, at(h101), x1, y, z1)),
-                             lerp(u, grad(t, at(h011), x, y1, z1), grad(t, at(h111), x1, y1, z1))));
-        r = _mm512_add_ps(r, zero);
-        if (kFull) {
-            _mm512_storeu_ps(out + 16 * g, r);
-        } else {
-            size_t left = m - size_t(16 * g);
-            _mm512_mask_storeu_ps(out + 16 * g, left >= 16 ? 0xFFFF : __mmask16((1u << left) - 1), r);
-        }
-    }
+    const __m512i h[8] = {h000, h100, h010, h110, h001, h101, h011, h111};
+    if ((uniform & 6) == 6)
+        blendGroups<kFull, 2>(t, h, fx, fy, fz, m, out);
+    else if (uniform & 4)
+        blendGroups<kFull, 1>(t, h, fx, fy, fz, m, out);
+    else
+        blendGroups<kFull, 0>(t, h, fx, fy, fz, m, out);
     return true;
 }
 
