@@ -65,6 +65,11 @@ inline float everyOctaveBound(int maxOctaves) { return std::ldexp(1.0f, -2 * (ma
 void octaveSum(const OctaveSettings& s, const TexCoord3D& tc, double scale, float* out, size_t n, OctaveScratch& w) {
     if (s.filter) return octaveSumFiltered(s, tc, scale, out, n);
     w.n.resize(n);
+    if (!s.clamp) {  // octavesQuick's value without the clamp, and the footprint not read
+        std::fill(w.n.begin(), w.n.end(), float(s.maxOctaves));
+        return noiseKernels().octaves(s, scale, s.lacunarity(), tc.p.x.data(), tc.p.y.data(), tc.p.z.data(),
+                                      nullptr, w.n.data(), out, n);
+    }
     const float sc2 = float(scale * scale), every = everyOctaveBound(s.maxOctaves);
     for (size_t i = 0; i < n; ++i)
         w.n[i] = octavesQuick(s, tc.dpdx.x[i], tc.dpdx.y[i], tc.dpdx.z[i], tc.dpdy.x[i], tc.dpdy.y[i], tc.dpdy.z[i],
@@ -79,6 +84,11 @@ void octaveSumAffine(const OctaveSettings& s, const Transform& m, const SampleBa
                      OctaveScratch& w) {
     const size_t n = b.n;
     w.n.resize(n);
+    if (!s.clamp) {  // as octaveSum
+        std::fill(w.n.begin(), w.n.end(), float(s.maxOctaves));
+        return noiseKernels().octaves(s, scale, s.lacunarity(), b.p.x.data(), b.p.y.data(), b.p.z.data(),
+                                      m.m.data(), w.n.data(), out, n);
+    }
     const float sc2 = float(scale * scale), every = everyOctaveBound(s.maxOctaves);
     // octavesAt over SolidMapping::map3D's differentials, computed in place:
     // first where the clamp decides, then the rest with log2.
