@@ -18,7 +18,7 @@ struct BakeOptions {
     int threads = 0;          ///< 0: all cores
     bool reference = false;   ///< mean of `spp` stratified point samples per pixel
     int spp = 64;
-    int tileSize = 64;
+    int tileSize = 64;        ///< tiles of about tileSize² pixels: squares, or on the plane bands the width across
     /// Window [x0, x1) × [y0, y1) of the full image; all zero = the whole image.
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
     /// Called after each tile with (tiles done, tiles in all), from any thread.

@@ -225,8 +225,9 @@ struct Tile {
 /// gets the background whatever the nodes give there, so they are not
 /// evaluated: every node's value at a sample depends on that sample alone
 /// (as tiles, regions and threads already require), so the hits' values are
-/// the same bits either way.
-bool compactHits(const SampleBatch& in, SampleBatch& out, std::vector<uint32_t>& index) {
+/// the same bits either way. Only the arrays of `fields` are copied (the
+/// program's reads): the others in `out` keep whatever they held.
+bool compactHits(const SampleBatch& in, SampleBatch& out, std::vector<uint32_t>& index, unsigned fields) {
     size_t count = 0;
     for (size_t i = 0; i < in.n; ++i) count += in.hit[i];
     if (count == in.n) return false;  // the usual case, in one pass that vectorises
@@ -237,9 +238,11 @@ bool compactHits(const SampleBatch& in, SampleBatch& out, std::vector<uint32_t>&
     }
     out.resize(count);
     const uint32_t* at = index.data();
-    forEachArray(in, out, [&](const auto& from, auto& to) {
-        for (size_t k = 0; k < count; ++k) to[k] = from[at[k]];
-    });
+    forEachArray(
+        in, out, [&](const auto& from, auto& to) {
+            for (size_t k = 0; k < count; ++k) to[k] = from[at[k]];
+        },
+        fields);
     return true;
 }
 
@@ -457,12 +460,18 @@ void prepareImages(const CompiledGraph& g, const Window& win, std::vector<BakedI
     }
 }
 
-std::vector<Tile> tilesOf(const Window& win, int tileSize) {
+/// The bake's tiles, in the order they are handed out, each of about
+/// tileSize² pixels. `bands`: the window's width across and
+/// ⌊tileSize²/width⌋ rows (at least one), so each output row is written in
+/// one run per tile; else tileSize squares.
+std::vector<Tile> tilesOf(const Window& win, int tileSize, bool bands) {
     std::vector<Tile> tiles;
     const int ts = std::max(8, tileSize);
-    for (int ty = win.y0; ty < win.y1; ty += ts)
-        for (int tx = win.x0; tx < win.x1; tx += ts)
-            tiles.push_back({tx, ty, std::min(tx + ts, win.x1), std::min(ty + ts, win.y1)});
+    const int tw = bands ? win.width() : ts;
+    const int th = bands ? std::max(1, ts * ts / tw) : ts;
+    for (int ty = win.y0; ty < win.y1; ty += th)
+        for (int tx = win.x0; tx < win.x1; tx += tw)
+            tiles.push_back({tx, ty, std::min(tx + tw, win.x1), std::min(ty + th, win.y1)});
     return tiles;
 }
 
@@ -502,7 +511,7 @@ class TileBaker {
                                          opt_.reference ? nullptr : w.coverage.data(), poison_ ? kAllFields : reads);
             if (poison_) poisonUnreadFields(w.batch, reads);
             w.geometrySeconds += seconds(g0, Clock::now());
-            w.compacted = compactHits(w.batch, w.hits, w.hitIndex);
+            w.compacted = compactHits(w.batch, w.hits, w.hitIndex, poison_ ? kAllFields : reads);
             if (!w.compacted) g_.program->eval(w.batch, w.scratch);
             else if (w.hits.n > 0) g_.program->eval(w.hits, w.scratch);
             const auto e0 = Clock::now();
@@ -667,7 +676,13 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
     std::vector<BakedImage> images;
     std::vector<Gathered> layout;
     prepareImages(g, win, images, layout);
-    const std::vector<Tile> tiles = tilesOf(win, opt.tileSize);
+    // The plane in bands: 64-pixel row runs of squares measured slower to
+    // store (2048² bilerp, PNG + EXR: 2 threads 0.037 → 0.032 s, the stores'
+    // thread-seconds 0.047 → 0.035, one thread 0.061 → 0.057). The sphere and
+    // cylinder in squares: most lie wholly on or off the surface, where a
+    // band crosses the silhouette in every row and compactHits copies nearly
+    // every batch (their bakes 10–20% slower in bands).
+    const std::vector<Tile> tiles = tilesOf(win, opt.tileSize, g.scene.surface.shape == Shape::Plane);
     int threads = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
     threads = std::max(1, std::min<int>(threads, int(tiles.size())));
     const TileBaker baker(g, opt, win, images, layout);

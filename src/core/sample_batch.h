@@ -65,27 +65,38 @@ bool poisonUnreadFieldsOn();
 /// Calls f(a's array, b's array) for every per-sample array of two batches
 /// (each component of the 3-vector ones on its own): the one list of a
 /// batch's fields, for the code that copies samples between batches.
+/// `fields`: only the arrays of these SampleField bits (pixel and hit always).
 template <typename A, typename B, typename F>
-void forEachArray(A& a, B& b, F&& f) {
+void forEachArray(A& a, B& b, F&& f, unsigned fields = kAllFields) {
     auto f3 = [&](auto& x, auto& y) {
         f(x.x, y.x);
         f(x.y, y.y);
         f(x.z, y.z);
     };
-    f3(a.p, b.p);
-    f3(a.nrm, b.nrm);
-    f3(a.dpdu, b.dpdu);
-    f3(a.dpdv, b.dpdv);
-    f3(a.dndu, b.dndu);
-    f3(a.dndv, b.dndv);
-    f3(a.dpdx, b.dpdx);
-    f3(a.dpdy, b.dpdy);
-    f(a.u, b.u);
-    f(a.v, b.v);
-    f(a.dudx, b.dudx);
-    f(a.dudy, b.dudy);
-    f(a.dvdx, b.dvdx);
-    f(a.dvdy, b.dvdy);
+    if (fields & kFieldP) f3(a.p, b.p);
+    if (fields & kFieldNormal) f3(a.nrm, b.nrm);
+    if (fields & kFieldDpduv) {
+        f3(a.dpdu, b.dpdu);
+        f3(a.dpdv, b.dpdv);
+    }
+    if (fields & kFieldDnduv) {
+        f3(a.dndu, b.dndu);
+        f3(a.dndv, b.dndv);
+    }
+    if (fields & kFieldDpdxy) {
+        f3(a.dpdx, b.dpdx);
+        f3(a.dpdy, b.dpdy);
+    }
+    if (fields & kFieldUV) {
+        f(a.u, b.u);
+        f(a.v, b.v);
+    }
+    if (fields & kFieldDuvdxy) {
+        f(a.dudx, b.dudx);
+        f(a.dudy, b.dudy);
+        f(a.dvdx, b.dvdx);
+        f(a.dvdy, b.dvdy);
+    }
     f(a.pixel, b.pixel);
     f(a.hit, b.hit);
 }
