@@ -112,6 +112,15 @@ TEST_CASE("bake output is bit-identical for any thread count and tile size") {
     auto c = testing::bakeFloat(g, false, 1, 3, nullptr, 128);
     CHECK(a == b);
     CHECK(a == c);
+    // The plane is baked in full-width bands (of 64²/width rows, at least
+    // one): band heights 8, 1 and 19 here (the last band short), the
+    // horizon crossing some.
+    std::string plane = testing::slurp(testing::sourcePath("data/examples/windy_plane.json"));
+    auto pa = testing::bakeFloat(plane, false, 1, 1, nullptr, 64);
+    auto pb = testing::bakeFloat(plane, false, 1, 2, nullptr, 17);
+    auto pc = testing::bakeFloat(plane, false, 1, 3, nullptr, 100);
+    CHECK(pa == pb);
+    CHECK(pa == pc);
     auto ra = testing::bakeFloat(testing::recedingPlane("none", 64, 48), true, 16, 1, nullptr, 64);
     auto rb = testing::bakeFloat(testing::recedingPlane("none", 64, 48), true, 16, 2, nullptr, 9);
     CHECK(ra == rb);
