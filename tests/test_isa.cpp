@@ -273,16 +273,44 @@ TEST_CASE("the octave kernels' shortcuts (uniform axes, the range bound, whole o
         {6, 12.0},                  // on lattice lines
         {2, NAN},                   // a NaN axis: the general path
     };
-    const size_t chunks = std::size(layouts), n = chunks * kChunk + 5;  // and a short tail
+    // Then rows: runs of chunks with the same y and z (a row of the plane),
+    // whose hashes the AVX-512 path tables from a row's second chunk on —
+    // runs of 4 and 3, one whose z changes in its third chunk, one whose y
+    // changes in its second, and one that is the chunk before the tail.
+    struct Row {
+        size_t chunks;
+        double y, z;
+        size_t changeAt;  ///< from this chunk of the run on, y or z is another
+        bool changeY;
+    };
+    const Row rows[] = {{4, 0.37, 5.5, 99, false}, {3, -7.1, -2.2, 99, false}, {4, 3.3, 0.75, 2, false},
+                        {3, 12.0, -4.0, 1, true},  {2, 1e9 / 3, 2.5, 99, false}, {1, -0.3, 0.3, 99, false}};
+    size_t rowChunks = 0;
+    for (const Row& r : rows) rowChunks += r.chunks;
+    const size_t chunks = std::size(layouts), n = (chunks + rowChunks) * kChunk + 5;  // and a short tail
     std::vector<double> x(n), y(n), z(n);
-    for (size_t c = 0; c * kChunk < n; ++c) {
-        const Layout& L = layouts[c % chunks];
+    for (size_t c = 0; c < chunks; ++c) {
+        const Layout& L = layouts[c];
         const double ux = pos(rng), uz = pos(rng);
-        for (size_t i = c * kChunk; i < std::min(n, (c + 1) * kChunk); ++i) {
+        for (size_t i = c * kChunk; i < (c + 1) * kChunk; ++i) {
             x[i] = L.uniform & 1 ? ux : pos(rng);
             y[i] = L.uniform & 2 ? L.yValue : L.yValue + pos(rng);
             z[i] = L.uniform & 4 ? uz : pos(rng);
         }
+    }
+    size_t at = chunks * kChunk;
+    for (const Row& r : rows)
+        for (size_t c = 0; c < r.chunks; ++c)
+            for (size_t i = 0; i < kChunk; ++i, ++at) {
+                const bool changed = c >= r.changeAt;
+                x[at] = pos(rng);
+                y[at] = changed && r.changeY ? r.y + 1.5 : r.y;
+                z[at] = changed && !r.changeY ? r.z - 0.5 : r.z;
+            }
+    for (; at < n; ++at) {  // the tail continues the last row
+        x[at] = pos(rng);
+        y[at] = rows[std::size(rows) - 1].y;
+        z[at] = rows[std::size(rows) - 1].z;
     }
     for (bool turbulence : {false, true})
         for (const NoisePeriod& per : {NoisePeriod{}, NoisePeriod{8, 16, 4}})

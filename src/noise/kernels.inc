@@ -185,31 +185,6 @@ void gradientBatch(const NoiseLattice& l, const double* x, const double* y, cons
 }
 
 
-/// The largest |x[i]| of m values, as its bit pattern: comparing the bits of
-/// non-negative doubles as integers orders them (a reduction that
-/// vectorises without fast-math), and a NaN's bits exceed infinity's.
-inline uint64_t maxAbsBits(const double* x, size_t m) {
-    uint64_t big = 0;
-    for (size_t i = 0; i < m; ++i) {
-        uint64_t b;
-        std::memcpy(&b, &x[i], sizeof b);
-        big = std::max<uint64_t>(big, b & 0x7fffffffffffffffull);
-    }
-    return big;
-}
-
-/// Whether the m values are all the same (bit for bit).
-inline bool allSame(const double* x, size_t m) {
-    uint64_t first, diff = 0;
-    std::memcpy(&first, x, sizeof first);
-    for (size_t i = 1; i < m; ++i) {
-        uint64_t b;
-        std::memcpy(&b, &x[i], sizeof b);
-        diff |= b ^ first;
-    }
-    return diff == 0;
-}
-
 /// The bound of an octave's split: every |λ·x| < 2³¹ − 1 (so ⌊λ·x⌋ fits an
 /// int32) when λ·max|x| is below it and the values are all finite.
 /// Only the VBMI path uses it; elsewhere it is not computed (and promises
@@ -222,10 +197,15 @@ struct SplitRange {
     unsigned uniform = 0;
     SplitRange(const double* x, const double* y, const double* z, size_t m) {
 #if TEXBAKE_KERNEL_VBMI
-        const uint64_t big = std::max(maxAbsBits(x, m), std::max(maxAbsBits(y, m), maxAbsBits(z, m)));
+        uint64_t bx, by, bz;
+        bool sx, sy, sz;
+        vbmi::axisBounds(x, m, bx, sx);
+        vbmi::axisBounds(y, m, by, sy);
+        vbmi::axisBounds(z, m, bz, sz);
+        const uint64_t big = std::max(bx, std::max(by, bz));
         finite = big < 0x7ff0000000000000ull;
         std::memcpy(&maxAbs, &big, sizeof big);
-        uniform = (allSame(x, m) ? 1u : 0u) | (allSame(y, m) ? 2u : 0u) | (allSame(z, m) ? 4u : 0u);
+        uniform = (sx ? 1u : 0u) | (sy ? 2u : 0u) | (sz ? 4u : 0u);
 #else
         (void)x, (void)y, (void)z, (void)m;
 #endif
@@ -233,17 +213,48 @@ struct SplitRange {
     bool inRange(double lambda) const { return finite && std::abs(lambda) * maxAbs < 2147483647.0; }
 };
 
+#if TEXBAKE_KERNEL_VBMI
+using RowHashes = vbmi::RowHashes;
+using RowCache = vbmi::RowCache;
+#else
+struct RowHashes {};
+struct RowCache {
+    static constexpr int kSlots = 0;
+    RowHashes* slot = nullptr;
+};
+#endif
+
 /// One octave with the fastest means this instruction set has; `inRange`
 /// and `uniform`: SplitRange's for this λ (the fast path then skips its
-/// tests, and splits a uniform axis once).
+/// tests, and splits a uniform axis once); `row`: this octave's tables of a
+/// row's hashes (vbmi::RowHashes), or none.
 inline void octave(const NoiseLattice& l, const double* x, const double* y, const double* z, double lambda,
-                   size_t m, const NoisePeriod& per, float* v, bool inRange = false, unsigned uniform = 0) {
+                   size_t m, const NoisePeriod& per, float* v, bool inRange = false, unsigned uniform = 0,
+                   RowHashes* row = nullptr) {
 #if TEXBAKE_KERNEL_VBMI
-    if (vbmi::octave(l, x, y, z, lambda, m, per, v, inRange, uniform)) return;
+    if (vbmi::octaveFast(l, x, y, z, lambda, m, per, {v}, inRange, uniform, row)) return;
 #else
-    (void)inRange, (void)uniform;
+    (void)inRange, (void)uniform, (void)row;
 #endif
     octaveGeneric(l, x, y, z, lambda, m, per, v);
+}
+
+/// An octave every sample has whole, added to the sum o as o + amp·v (fbm)
+/// or o + amp·|v| (turbulence); v: scratch for the paths that store values.
+inline void wholeOctave(const NoiseLattice& l, const double* x, const double* y, const double* z, double lambda,
+                        size_t m, const NoisePeriod& per, float* v, float* o, float amp, bool turbulence,
+                        bool inRange, unsigned uniform, RowHashes* row) {
+#if TEXBAKE_KERNEL_VBMI
+    vbmi::OctaveOut sum{o, true, turbulence, amp};
+    if (vbmi::octaveFast(l, x, y, z, lambda, m, per, sum, inRange, uniform, row)) return;
+#else
+    (void)inRange, (void)uniform, (void)row;
+#endif
+    octaveGeneric(l, x, y, z, lambda, m, per, v);
+    if (!turbulence)
+        for (size_t i = 0; i < m; ++i) o[i] += amp * v[i];
+    else
+        for (size_t i = 0; i < m; ++i) o[i] += amp * std::abs(v[i]);
 }
 
 void noiseBatch(const NoiseLattice& l, const double* x, const double* y, const double* z, float* out, size_t n,
@@ -262,6 +273,7 @@ void octaveSums(const OctaveSettings& j, double scale, double lacunarity, const 
                 const double* z, const double* affine, const float* count, float* out, size_t n) {
     alignas(64) float v[kChunk];
     alignas(64) double qx[kChunk], qy[kChunk], qz[kChunk];
+    RowCache rows;  // kept from chunk to chunk: a row's y and z repeat
     for (size_t base = 0; base < n; base += kChunk) {
         const size_t m = std::min(kChunk, n - base);
         const double *px = x + base, *py = y + base, *pz = z + base;
@@ -293,18 +305,17 @@ void octaveSums(const OctaveSettings& j, double scale, double lacunarity, const 
         NoisePeriod per = j.period;
         const SplitRange range(px, py, pz, m);  // once for all octaves
         for (int k = 0; k < j.maxOctaves; ++k) {
-            if (k < needed)
-                octave(*j.lattice, px, py, pz, lambda, m, per, v, range.inRange(lambda), range.uniform);
-            else
-                std::fill(v, v + m, 0.0f);
+            RowHashes* row = k < RowCache::kSlots ? &rows.slot[k] : nullptr;
             if (k < whole) {
                 // Every sample's weight is 1 (whole, not the partial one): the
                 // general loop's amp·weight·v is amp·v, to the bit.
-                if (!j.turbulence)
-                    for (size_t i = 0; i < m; ++i) o[i] += amp * v[i];
-                else
-                    for (size_t i = 0; i < m; ++i) o[i] += amp * std::abs(v[i]);
+                wholeOctave(*j.lattice, px, py, pz, lambda, m, per, v, o, amp, j.turbulence, range.inRange(lambda),
+                            range.uniform, row);  // whole ≤ needed
             } else {
+                if (k < needed)
+                    octave(*j.lattice, px, py, pz, lambda, m, per, v, range.inRange(lambda), range.uniform, row);
+                else
+                    std::fill(v, v + m, 0.0f);
                 for (size_t i = 0; i < m; ++i) {
                     float fl = std::floor(nk[i]);
                     float full = float(k) < fl ? 1.0f : 0.0f;

@@ -152,6 +152,16 @@ inline __m512 grad(const Tables& t, __m512i h, __m512 x, __m512 y, __m512 z) {
     return _mm512_fmadd_ps(_mm512_permutexvar_ps(h, t.gz), z, r);
 }
 
+/// Where an octave's 64 values go: stored to `out`, or (`sum`) added to
+/// it as amp·v (fbm) or amp·|v| (turbulence) — octaveSums' own operations
+/// for an octave every sample has whole, without the values' round trip
+/// through memory.
+struct OctaveOut {
+    float* out;
+    bool sum = false, absolute = false;
+    float amp = 0;
+};
+
 /// The corners' gradients and Perlin's blend for the four groups of 16
 /// samples; h: the eight corners' hashes (000, 100, 010, 110, 001, 101, 011,
 /// 111 as xyz), packed as split packs. kUniform: 0 general; 1 z the same for
@@ -164,7 +174,7 @@ inline __m512 grad(const Tables& t, __m512i h, __m512 x, __m512 y, __m512 z) {
 /// corner with y and z uniform instead of 3 permutes, a product and 2 FMAs.
 template <bool kFull, int kUniform>
 inline void blendGroups(const Tables& t, const __m512i h[8], const __m512 fx[4], const __m512 fy[4],
-                        const __m512 fz[4], size_t m, float* out) {
+                        const __m512 fz[4], size_t m, const OctaveOut& o) {
     const __m512 k1 = _mm512_set1_ps(1), zero = _mm512_setzero_ps();
     // Corner c's uniform part, c = 4·cz + 2·cy + cx as in h: by (y_c, z_c) for
     // kUniform 2 (table c >> 1), by z_c for 1 (table c >> 2).
@@ -199,20 +209,84 @@ inline void blendGroups(const Tables& t, const __m512i h[8], const __m512 fx[4],
         __m512 r = lerp(w, lerp(v, lerp(u, gr[0], gr[1]), lerp(u, gr[2], gr[3])),
                         lerp(v, lerp(u, gr[4], gr[5]), lerp(u, gr[6], gr[7])));
         r = _mm512_add_ps(r, zero);
-        if (kFull) {
-            _mm512_storeu_ps(out + 16 * g, r);
-        } else {
-            size_t left = m - size_t(16 * g);
-            _mm512_mask_storeu_ps(out + 16 * g, left >= 16 ? 0xFFFF : __mmask16((1u << left) - 1), r);
+        float* at = o.out + 16 * g;
+        const size_t left = m - size_t(16 * g);
+        const __mmask16 keep = kFull || left >= 16 ? 0xFFFF : __mmask16((1u << left) - 1);
+        if (o.sum) {
+            const __m512 a = _mm512_mul_ps(_mm512_set1_ps(o.amp), o.absolute ? _mm512_abs_ps(r) : r);
+            r = _mm512_add_ps(kFull ? _mm512_loadu_ps(at) : _mm512_maskz_loadu_ps(keep, at), a);
         }
+        if (kFull)
+            _mm512_storeu_ps(at, r);
+        else
+            _mm512_mask_storeu_ps(at, keep, r);
     }
+}
+
+/// For m ≤ 64 values: the largest |x[i]| as its bit pattern (comparing the
+/// bits of non-negative doubles as integers orders them, and a NaN's exceed
+/// infinity's), and whether all m are the same, bit for bit. One pass of
+/// masked loads (a plain loop here compiled to scalar code for the
+/// comparison, 5% of the kernel's time).
+inline void axisBounds(const double* x, size_t m, uint64_t& big, bool& same) {
+    const __m512i absMask = _mm512_set1_epi64(0x7fffffffffffffffll);
+    const __m512i first = _mm512_set1_epi64(_mm_cvtsi128_si64(_mm_castpd_si128(_mm_load_sd(x))));
+    __m512i mx = _mm512_setzero_si512(), diff = _mm512_setzero_si512();
+    for (size_t i = 0; i < m; i += 8) {
+        const __mmask8 k = m - i >= 8 ? 0xFF : __mmask8((1u << (m - i)) - 1);
+        const __m512i b = _mm512_maskz_loadu_epi64(k, x + i);
+        mx = _mm512_max_epu64(mx, _mm512_and_si512(b, absMask));
+        diff = _mm512_or_si512(diff, _mm512_maskz_xor_epi64(k, b, first));
+    }
+    big = uint64_t(_mm512_reduce_max_epu64(mx));
+    same = _mm512_test_epi64_mask(diff, diff) == 0;
+}
+
+/// Perlin's hash chain where y and z are the same over many chunks (a row
+/// of the plane): each corner's hash P[P[P[x] + y'] + z'] then depends on x
+/// alone, for y' = Y or Y1 and z' = Z or Z1, so it is tabled over all 256
+/// cells once and each corner is one lookup of X or X1 — 8 lookups a chunk
+/// instead of 14 and 12 byte additions. A slot keeps one octave's tables;
+/// they are built on the second chunk in a row with the same cells (a
+/// chunk whose y or z differs from its predecessor's takes the chain).
+struct RowHashes {
+    alignas(64) uint8_t s[4][256];  ///< by corner (y', z'): (Y, Z), (Y1, Z), (Y, Z1), (Y1, Z1)
+    uint32_t key = 0;               ///< the bytes Y, Y1, Z, Z1 the tables are for
+    uint32_t lastKey = 0;           ///< the previous chunk's
+    bool built = false, seen = false;
+};
+
+/// One slot per octave of an octave sum (octaves past kSlots take the chain).
+struct RowCache {
+    static constexpr int kSlots = 8;
+    RowHashes slot[kSlots];
+};
+
+/// The tables of `r` for the cells Y, Y1, Z and Z1 = Z + dz (bytes).
+inline void buildRowHashes(const Tables& t, __m512i Y, __m512i Y1, __m512i Z, __m512i dz, RowHashes& r) {
+    const __m512i perm[4] = {t.p0, t.p1, t.p2, t.p3};  // P[x] for x = 64·k + byte
+    for (int k = 0; k < 4; ++k) {
+        const __m512i A = _mm512_add_epi8(lookup(t, _mm512_add_epi8(perm[k], Y)), Z);
+        const __m512i B = _mm512_add_epi8(lookup(t, _mm512_add_epi8(perm[k], Y1)), Z);
+        _mm512_store_si512(r.s[0] + 64 * k, lookup(t, A));
+        _mm512_store_si512(r.s[1] + 64 * k, lookup(t, B));
+        _mm512_store_si512(r.s[2] + 64 * k, lookup(t, _mm512_add_epi8(A, dz)));
+        _mm512_store_si512(r.s[3] + 64 * k, lookup(t, _mm512_add_epi8(B, dz)));
+    }
+}
+
+/// table[i] for 64 byte indices, the table 256 bytes in memory.
+inline __m512i lookupIn(const uint8_t* table, __m512i i) {
+    __m512i lo = _mm512_permutex2var_epi8(_mm512_load_si512(table), i, _mm512_load_si512(table + 64));
+    __m512i hi = _mm512_permutex2var_epi8(_mm512_load_si512(table + 128), i, _mm512_load_si512(table + 192));
+    return _mm512_mask_blend_epi8(_mm512_movepi8_mask(i), lo, hi);
 }
 
 /// The 64-sample body; kFull: m = 64, no masks; kInRange: split's;
 /// `uniform`: bits 0, 1, 2 for the axes (x, y, z) whose values are all the same.
 template <bool kFull, bool kInRange>
 inline bool octaveN(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
-                    size_t m, const NoisePeriod& per, float* out, unsigned uniform) {
+                    size_t m, const NoisePeriod& per, const OctaveOut& out, unsigned uniform, RowHashes* row) {
     __m512 fx[4], fy[4], fz[4];
     __m512i X, Y, Z, X1, Y1, Z1;
     auto axis = [&](unsigned bit, const double* p, int64_t period, __m512* f, __m512i& c, __m512i& c1) {
@@ -223,6 +297,27 @@ inline bool octaveN(const NoiseLattice& l, const double* px, const double* py, c
         return false;
     const Tables t(l);
     const __m512i dz = _mm512_sub_epi8(Z1, Z);  // 1, or 1 − p at the wrap
+    if ((uniform & 6) == 6 && row) {
+        // Every byte of Y (Y1, Z, Z1) is the same: the key is their first bytes.
+        const uint32_t key = uint32_t(_mm_extract_epi8(_mm512_castsi512_si128(Y), 0)) |
+                             uint32_t(_mm_extract_epi8(_mm512_castsi512_si128(Y1), 0)) << 8 |
+                             uint32_t(_mm_extract_epi8(_mm512_castsi512_si128(Z), 0)) << 16 |
+                             uint32_t(_mm_extract_epi8(_mm512_castsi512_si128(Z1), 0)) << 24;
+        if (!(row->built && row->key == key) && row->seen && row->lastKey == key) {
+            buildRowHashes(t, Y, Y1, Z, dz, *row);
+            row->key = key;
+            row->built = true;
+        }
+        row->seen = true;
+        row->lastKey = key;
+        if (row->built && row->key == key) {
+            const __m512i h[8] = {lookupIn(row->s[0], X), lookupIn(row->s[0], X1), lookupIn(row->s[1], X),
+                                  lookupIn(row->s[1], X1), lookupIn(row->s[2], X), lookupIn(row->s[2], X1),
+                                  lookupIn(row->s[3], X), lookupIn(row->s[3], X1)};
+            blendGroups<kFull, 2>(t, h, fx, fy, fz, m, out);
+            return true;
+        }
+    }
     // Perlin's hash chain P[P[P[X] + Y] + Z] for the eight corners, mod 256.
     __m512i PX = lookup(t, X), PX1 = lookup(t, X1);
     __m512i AA = _mm512_add_epi8(lookup(t, _mm512_add_epi8(PX, Y)), Z);
@@ -335,13 +430,14 @@ inline bool gradient(const NoiseLattice& l, const double* px, const double* py, 
     return true;
 }
 
-inline bool octave(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
-                   size_t m, const NoisePeriod& per, float* out, bool inRange, unsigned uniform) {
+inline bool octaveFast(const NoiseLattice& l, const double* px, const double* py, const double* pz, double lambda,
+                   size_t m, const NoisePeriod& per, const OctaveOut& out, bool inRange, unsigned uniform,
+                       RowHashes* row) {
     if (inRange)
-        return m == 64 ? octaveN<true, true>(l, px, py, pz, lambda, m, per, out, uniform)
-                       : octaveN<false, true>(l, px, py, pz, lambda, m, per, out, uniform);
-    return m == 64 ? octaveN<true, false>(l, px, py, pz, lambda, m, per, out, uniform)
-                   : octaveN<false, false>(l, px, py, pz, lambda, m, per, out, uniform);
+        return m == 64 ? octaveN<true, true>(l, px, py, pz, lambda, m, per, out, uniform, row)
+                       : octaveN<false, true>(l, px, py, pz, lambda, m, per, out, uniform, row);
+    return m == 64 ? octaveN<true, false>(l, px, py, pz, lambda, m, per, out, uniform, row)
+                   : octaveN<false, false>(l, px, py, pz, lambda, m, per, out, uniform, row);
 }
 
 }  // namespace vbmi
