@@ -549,13 +549,15 @@ namespace {
 
 /// Bakes the centre quarter of `cg` (every output as float), with the batch
 /// fields its program does not read poisoned or not.
-std::vector<std::vector<uint8_t>> bakeCentre(texbake::CompiledGraph& cg, bool poison) {
+std::vector<std::vector<uint8_t>> bakeCentre(texbake::CompiledGraph& cg, bool poison, bool reference = false) {
     for (auto& o : cg.outputs) {
         o.dtype = texbake::DType::Float;
         o.srgb = false;
     }
     texbake::BakeOptions bo;
     bo.threads = 1;
+    bo.reference = reference;
+    bo.spp = 4;
     bo.x0 = cg.scene.width / 4;
     bo.x1 = cg.scene.width * 3 / 4;
     bo.y0 = cg.scene.height / 4;
@@ -617,6 +619,32 @@ TEST_CASE("every example and bench graph reads only the batch fields its nodes d
         R"({"version": 1, "resolution": [64, 48], "nodes": {"f": {"type": "fbm",
             "mapping": {"type": "mapping", "kind": "solid"}}}, "outputs": [{"node": "f", "file": "f.exr"}]})"));
     CHECK(fbm->program->reads() == (texbake::kFieldP | texbake::kFieldDpdxy));
+
+    // Without the octave clamp (aamode none, and every --reference bake) a
+    // noise node reads the point only: every sample has every octave. The
+    // same check on such graphs — noise on the plane's grid, and through a
+    // camera onto the sphere — and on the noise examples' reference bakes.
+    for (const char* nodes :
+         {R"("f": {"type": "fbm", "aamode": "none", "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": 3}]}})",
+          R"("f": {"type": "windy", "aamode": "none", "mapping": {"type": "mapping", "kind": "solid"}})",
+          R"("f": {"type": "wrinkled", "aamode": "none", "octaves": 5, "mapping": {"type": "mapping", "kind": "solid", "transform": [{"rotate": {"angle": 30, "axis": [1, 1, 0]}}]}})"})
+        for (const char* scene : {"", R"("surface": {"shape": "sphere"}, "camera": {"type": "perspective", "eye": [2.2, 0.4, 2.2], "look_at": [0, 0, 0], "up": [0, 0, 1], "fov": 45},)"}) {
+            const std::string text = std::string(R"({"version": 1, "resolution": [64, 48], )") + scene +
+                                     R"("nodes": {)" + nodes + R"(}, "outputs": [{"node": "f", "file": "f.exr"}]})";
+            CAPTURE(text);
+            auto skip = texbake::compile(testing::graphFromText(text)), poisoned = texbake::compile(testing::graphFromText(text));
+            CHECK(skip->program->reads() == texbake::kFieldP);
+            CHECK(bakeCentre(*skip, false) == bakeCentre(*poisoned, true));
+        }
+    for (const char* example : {"fbm_seeds", "windy_plane", "wrinkled_swatch"}) {
+        CAPTURE(example);
+        const std::filesystem::path path = testing::sourcePath(std::string("data/examples/") + example + ".json");
+        const texbake::Graph g = texbake::Graph::parse(testing::slurp(path), path.string(), path.parent_path());
+        texbake::CompileOptions co;
+        co.reference = true;
+        auto skip = texbake::compile(g, co), poisoned = texbake::compile(g, co);
+        CHECK(bakeCentre(*skip, false, true) == bakeCentre(*poisoned, true, true));
+    }
 
     // The control: a node reading u while it declares nothing differs from
     // the same node declaring u (here under both the skipping bake and the

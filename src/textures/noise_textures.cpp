@@ -53,6 +53,15 @@ class OctaveNode : public TextureNode {
         for (const SumJob& j : jobs) octaveSum(*j.s, *tc, j.scale, j.out, b.n, w);
     }
 
+    /// The mapping's fields, less its differentials' when the octave count
+    /// is not clamped by the footprint (aamode none, --reference): every
+    /// sample then has every octave and the point alone is used (a mapped
+    /// point reads none of the differentials in any mapping).
+    unsigned mappingReads() const {
+        const unsigned all = mapping_->reads();
+        return s_.clamp || s_.filter ? all : all & ~unsigned(kFieldDpdxy | kFieldDuvdxy);
+    }
+
     std::shared_ptr<const Mapping> mapping_;
     OctaveSettings s_;
 };
@@ -61,7 +70,7 @@ class OctaveNode : public TextureNode {
 class FBmNode final : public OctaveNode {
   public:
     using OctaveNode::OctaveNode;
-    unsigned reads() const override { return mapping_->reads(); }
+    unsigned reads() const override { return mappingReads(); }
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
         mappedOctaveSums(ctx, b, {{&s_, 1.0, out.c[0]}});
     }
@@ -93,7 +102,7 @@ class WindyNode final : public OctaveNode {
         wind_.period = {s_.period.x / 10, s_.period.y / 10, s_.period.z / 10};
         s_.maxOctaves = 6;
     }
-    unsigned reads() const override { return mapping_->reads(); }
+    unsigned reads() const override { return mappingReads(); }
     void eval(EvalContext& ctx, const SampleBatch& b, Channels out) const override {
         Pool<std::vector<float>>::Lease strength(ctx.floats());
         strength->resize(b.n);
