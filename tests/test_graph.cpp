@@ -106,21 +106,18 @@ TEST_CASE("noise matches Perlin's reference values and pbrt's variant") {
 }
 
 TEST_CASE("bake output is bit-identical for any thread count and tile size") {
-    std::string g = testing::slurp(testing::sourcePath("data/examples/sphere_swatch.json"));
-    auto a = testing::bakeFloat(g, false, 1, 1, nullptr, 64);
-    auto b = testing::bakeFloat(g, false, 1, 2, nullptr, 17);
-    auto c = testing::bakeFloat(g, false, 1, 3, nullptr, 128);
-    CHECK(a == b);
-    CHECK(a == c);
-    // The plane is baked in full-width bands (of 64²/width rows, at least
-    // one): band heights 8, 1 and 19 here (the last band short), the
-    // horizon crossing some.
-    std::string plane = testing::slurp(testing::sourcePath("data/examples/windy_plane.json"));
-    auto pa = testing::bakeFloat(plane, false, 1, 1, nullptr, 64);
-    auto pb = testing::bakeFloat(plane, false, 1, 2, nullptr, 17);
-    auto pc = testing::bakeFloat(plane, false, 1, 3, nullptr, 100);
-    CHECK(pa == pb);
-    CHECK(pa == pc);
+    // The sphere in tileSize squares (64, 17, 128); the plane in full-width
+    // bands of 64²/width rows, at least one (at 512 wide: 8, 1 and 32 rows,
+    // and 19 for tile size 100, whose last band is short), the horizon
+    // crossing some.
+    for (const char* example : {"sphere_swatch", "windy_plane"}) {
+        CAPTURE(example);
+        std::string g = testing::slurp(testing::sourcePath(std::string("data/examples/") + example + ".json"));
+        auto a = testing::bakeFloat(g, false, 1, 1, nullptr, 64);
+        CHECK(a == testing::bakeFloat(g, false, 1, 2, nullptr, 17));
+        CHECK(a == testing::bakeFloat(g, false, 1, 3, nullptr, 128));
+        CHECK(a == testing::bakeFloat(g, false, 1, 2, nullptr, 100));
+    }
     auto ra = testing::bakeFloat(testing::recedingPlane("none", 64, 48), true, 16, 1, nullptr, 64);
     auto rb = testing::bakeFloat(testing::recedingPlane("none", 64, 48), true, 16, 2, nullptr, 9);
     CHECK(ra == rb);
