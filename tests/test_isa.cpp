@@ -3,6 +3,8 @@
 
 #include <doctest/doctest.h>
 
+#include <Imath/half.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -727,6 +729,64 @@ TEST_CASE("the 8-bit sRGB encode loops give srgbEncode8Exact's codes on every in
         k->srgb8(x.data(), bg, hit.data(), x.size(), srgb8Buckets(), codes.data());
         size_t wrong = 0;
         for (size_t i = 0; i < x.size(); ++i) wrong += codes[i] != srgbEncode8Exact(hit[i] ? x[i] : bg);
+        CHECK(wrong == 0);
+        ++compared;
+    }
+    CHECK(compared >= 1);
+    MESSAGE(x.size() << " values on " << compared << " instruction sets");
+}
+
+// The half encode loop (half files: EXR, TIFF) against Imath's own
+// conversion, an independent implementation and the one every half output
+// went through until now. This file, like bake.cpp, is built without F16C,
+// so Imath takes its software path (round to nearest even; a NaN keeps its
+// top mantissa bits, at least one set). Values: every half as a float and
+// the two floats either side of it, every midpoint between neighbouring
+// halves (ties to even) and the floats either side of it, both signs, NaNs
+// with high, low and no payload bits, the overflow and denormal bounds,
+// 2^22 random bit patterns, and the background where hit is 0.
+TEST_CASE("the half encode loops give Imath's half bits on every instruction set") {
+    auto fromBits = [](uint32_t b) {
+        float v;
+        std::memcpy(&v, &b, 4);
+        return v;
+    };
+    auto bitsOf = [](float v) {
+        uint32_t b;
+        std::memcpy(&b, &v, 4);
+        return b;
+    };
+    std::vector<float> x;
+    for (uint32_t h = 0; h < 0x10000u; ++h) {
+        Imath::half a;
+        a.setBits(uint16_t(h));
+        const uint32_t b = bitsOf(float(a));
+        for (uint32_t d = b - 2; d != b + 3; ++d) x.push_back(fromBits(d));
+        if ((h & 0x7fffu) < 0x7bffu) {  // finite and not the largest: the midpoint to the next
+            Imath::half next;
+            next.setBits(uint16_t(h + 1));
+            const uint32_t mid = bitsOf((float(a) + float(next)) / 2);  // exact: 11 bits of 24
+            for (uint32_t d = mid - 1; d != mid + 2; ++d) x.push_back(fromBits(d));
+        }
+    }
+    for (uint32_t b : {0x7f800000u, 0x7f800001u, 0x7f801fffu, 0x7f802000u, 0x7fc00000u, 0x7fffffffu, 0xff800001u,
+                       0xffc00000u, 0x477fefffu, 0x477ff000u, 0x477fffffu, 0x33000000u, 0x33000001u, 0xb3000001u,
+                       0x387fffffu, 0x38800000u, 0x00000001u, 0x80000000u})
+        x.push_back(fromBits(b));
+    std::mt19937 rng(41);
+    for (int i = 0; i < (1 << 22); ++i) x.push_back(fromBits(uint32_t(rng())));
+    std::vector<uint8_t> hit(x.size());
+    for (size_t i = 0; i < x.size(); ++i) hit[i] = i % 17 != 0;
+    const float bg = 0.3f;
+    int compared = 0;
+    for (const char* isa : {"sse2", "avx2", "avx512"}) {
+        const EncodeKernels* k = encodeKernelsFor(isa);
+        if (!k) continue;
+        INFO(isa);
+        std::vector<uint16_t> got(x.size());
+        k->half(x.data(), bg, hit.data(), x.size(), got.data());
+        size_t wrong = 0;
+        for (size_t i = 0; i < x.size(); ++i) wrong += got[i] != Imath::half(hit[i] ? x[i] : bg).bits();
         CHECK(wrong == 0);
         ++compared;
     }

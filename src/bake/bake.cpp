@@ -162,6 +162,16 @@ void encodeChannel(const float* x, float bg, const uint8_t* hit, size_t n, uint8
             return;
         }
     }
+    if constexpr (D == DType::Half && !SRGB && !HALF) {  // the per-ISA loop, then the bits to their places
+        constexpr size_t kRun = 64;
+        uint16_t bits[kRun];
+        for (size_t i0 = 0; i0 < n; i0 += kRun) {
+            const size_t m = std::min(kRun, n - i0);
+            encodeKernels().half(x + i0, bg, hit + i0, m, bits);
+            for (size_t j = 0; j < m; ++j) std::memcpy(dst + (i0 + j) * stride, &bits[j], 2);
+        }
+        return;
+    }
     for (size_t i = 0; i < n; ++i, dst += stride) {
         const float v = hit[i] ? x[i] : bg;
         if constexpr (HALF)  // the value the file's half channel will hold

@@ -1,4 +1,4 @@
-// The 8-bit sRGB encode loop (bake/encode.h), included by encode_<isa>.cpp
+// The encode loops (bake/encode.h), included by encode_<isa>.cpp
 // with TEXBAKE_KERNEL_NS and TEXBAKE_KERNEL_ISA defined (flags in
 // CMakeLists.txt). One plain loop the compiler vectorises for the build's
 // instruction set (gathers on AVX2 and AVX-512); no library calls and
@@ -60,9 +60,42 @@ void range(const float* __restrict x, float bg, const uint8_t* __restrict hit, s
     r.nonFinite += bad;
 }
 
+/// Imath's float → half conversion without F16C (imath_float_to_half, the
+/// one bake.cpp's baseline build uses), branch-free so that it vectorises:
+/// round to nearest even, overflow to infinity, a NaN's top ten mantissa
+/// bits kept (at least one set), below half the smallest denormal a signed
+/// zero.
+void halfBits(const float* __restrict x, float bg, const uint8_t* __restrict hit, size_t n,
+              uint16_t* __restrict bits) {
+    for (size_t i = 0; i < n; ++i) {
+        const float v = hit[i] ? x[i] : bg;
+        uint32_t u;
+        std::memcpy(&u, &v, 4);
+        const uint32_t ui = u & 0x7fffffffu, sign = (u >> 16) & 0x8000u;
+        const uint32_t t = ui - 0x38000000u;
+        const uint32_t normal = (t + 0x00000fffu + ((t >> 13) & 1u)) >> 13;
+        const uint32_t mant = (ui & 0x7fffffu) >> 13;
+        const uint32_t special = 0x7c00u | (ui == 0x7f800000u ? 0u : mant | (mant == 0u ? 1u : 0u));
+        // A denormal half: the exponent is 0x66 to 0x70 there, the shift 14 to
+        // 24 (any in-range shift elsewhere: those lanes are not selected).
+        const uint32_t e = ui >> 23;
+        const uint32_t shift = e >= 0x66u && e <= 0x70u ? 0x7eu - e : 24u;
+        const uint32_t m = 0x800000u | (ui & 0x7fffffu);
+        const uint32_t r = m << (32u - shift);
+        uint32_t d = m >> shift;
+        d += r > 0x80000000u || (r == 0x80000000u && (d & 1u)) ? 1u : 0u;
+        const uint32_t h = ui >= 0x7f800000u ? special
+                           : ui > 0x477fefffu ? 0x7c00u
+                           : ui >= 0x38800000u ? normal
+                           : ui < 0x33000001u ? 0u
+                                              : d;
+        bits[i] = uint16_t(sign | h);
+    }
+}
+
 }  // namespace
 
-extern const EncodeKernels kEncodeKernels = {TEXBAKE_KERNEL_ISA, srgb8, range};
+extern const EncodeKernels kEncodeKernels = {TEXBAKE_KERNEL_ISA, srgb8, range, halfBits};
 
 }  // namespace TEXBAKE_KERNEL_NS
 }  // namespace texbake
