@@ -22,6 +22,25 @@ constexpr size_t kChunk = 64;
 /// Splits m coordinates into cell and next cell (mod `period`, then mod
 /// 256 for the table) and fraction; clears ok[i] for non-finite input.
 void splitAxis(const double* in, size_t m, int64_t period, int32_t* cell, int32_t* next, float* frac, int32_t* ok) {
+    if (period <= 0) {
+        // Without a period the cell is ⌊v⌋ mod 256, the low byte of ⌊v⌋ as an
+        // int32 where |v| < 2³¹ (two's complement: negatives too), and the
+        // next cell the low byte of ⌊v⌋ + 1: the loop below's values, without
+        // its double arithmetic (the most of this function's time on AVX2).
+        bool small = true;
+        for (size_t i = 0; i < m; ++i) small &= std::abs(in[i]) < 2147483648.0;  // false for NaN
+        if (small) {
+            for (size_t i = 0; i < m; ++i) {
+                const double fl = std::floor(in[i]);
+                const uint32_t c = uint32_t(int32_t(fl));
+                cell[i] = int32_t(c & 255u);
+                next[i] = int32_t((c + 1u) & 255u);
+                const float f = float(in[i] - fl);
+                frac[i] = f >= 1.0f ? 0x1.fffffep-1f : f;
+            }
+            return;
+        }
+    }
     const double p = period > 0 ? double(period) : 256.0, invP = 1.0 / p;
     bool slow = false;
     for (size_t i = 0; i < m; ++i) {
