@@ -1,8 +1,9 @@
 #pragma once
-// The 8-bit sRGB encode of a run of values (bake.cpp's table, see
-// Srgb8Table there), built once per instruction set (src/bake/encode.inc)
-// and chosen with the noise kernels: on AVX2 and AVX-512 its table lookups
-// are gathers. The same comparisons on every build, so the same codes.
+// The encode loops over a run of values, built once per instruction set
+// (src/bake/encode.inc) and chosen with the noise kernels: the 8-bit sRGB
+// codes (bake.cpp's table, see Srgb8Table there; on AVX2 and AVX-512 its
+// lookups are gathers), the value range, and the half bits. The same
+// operations on every build, so the same results.
 
 #include <cstddef>
 #include <cstdint>
