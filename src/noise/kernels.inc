@@ -128,6 +128,82 @@ void octaveGeneric(const NoiseLattice& l, const double* x, const double* y, cons
         blendCorners<true>(l.perm32, X, Y, Z, X1, Y1, Z1, fx, fy, fz, ok, v, m);
 }
 
+#if !TEXBAKE_KERNEL_VBMI
+/// The corners' hashes of a row — y and z the same chunk after chunk —
+/// tabled over all 256 x cells for one octave: P[P[P[x] + y'] + z'] for
+/// y' = Y or Y1 and z' = Z or Z1 (as the AVX-512 path's vbmi::RowHashes).
+/// Built on a row's second chunk with the same cells.
+struct RowHashes {
+    alignas(64) int32_t s[4][256];  ///< by corner (y', z'): (Y, Z), (Y1, Z), (Y, Z1), (Y1, Z1)
+    uint32_t key = 0;               ///< the cells Y, Y1, Z, Z1 (bytes) the tables are for
+    uint32_t lastKey = 0;           ///< the previous chunk's
+    bool built = false, seen = false;
+};
+struct RowCache {
+    static constexpr int kSlots = 8;
+    RowHashes slot[kSlots];
+};
+
+template <bool kPbrt>
+void blendRow(const RowHashes& row, const int32_t* X, const int32_t* X1, const float* fx, float y, float z,
+              const int32_t* ok, float* out, size_t m) {
+    const int32_t *S0 = row.s[0], *S1 = row.s[1], *S2 = row.s[2], *S3 = row.s[3];
+    const float v = fade(y), w = fade(z), y1 = y - 1, z1 = z - 1;
+    for (size_t i = 0; i < m; ++i) {
+        const float x = fx[i], x1 = x - 1, u = fade(x);
+        const int32_t a = X[i], b = X1[i];
+        const float g000 = gradSel<kPbrt>(S0[a], x, y, z), g100 = gradSel<kPbrt>(S0[b], x1, y, z);
+        const float g010 = gradSel<kPbrt>(S1[a], x, y1, z), g110 = gradSel<kPbrt>(S1[b], x1, y1, z);
+        const float g001 = gradSel<kPbrt>(S2[a], x, y, z1), g101 = gradSel<kPbrt>(S2[b], x1, y, z1);
+        const float g011 = gradSel<kPbrt>(S3[a], x, y1, z1), g111 = gradSel<kPbrt>(S3[b], x1, y1, z1);
+        const float r = lerp(w, lerp(v, lerp(u, g000, g100), lerp(u, g010, g110)),
+                             lerp(v, lerp(u, g001, g101), lerp(u, g011, g111)));
+        out[i] = ok[i] ? r + 0.0f : 0.0f;
+    }
+}
+
+/// octaveGeneric for a chunk whose y and z are each one value, its hashes
+/// from the row's tables: the same values. False (nothing written) where
+/// the tables are not (yet) for these cells, or y or z is not finite.
+bool octaveRow(const NoiseLattice& l, const double* x, const double* y, const double* z, double lambda, size_t m,
+               const NoisePeriod& per, float* v, RowHashes& row) {
+    const double vy = y[0] * lambda, vz = z[0] * lambda;
+    int32_t Yc, Y1c, Zc, Z1c, good = 1;
+    float fy, fz;
+    splitAxis(&vy, 1, per.y, &Yc, &Y1c, &fy, &good);
+    splitAxis(&vz, 1, per.z, &Zc, &Z1c, &fz, &good);
+    if (!good) return false;
+    const uint32_t key = uint32_t(Yc) | uint32_t(Y1c) << 8 | uint32_t(Zc) << 16 | uint32_t(Z1c) << 24;
+    if (!(row.built && row.key == key) && row.seen && row.lastKey == key) {
+        const int32_t* P = l.perm32;
+        const int32_t dz = Z1c - Zc;
+        for (int c = 0; c < 256; ++c) {
+            const int32_t A = P[P[c] + Yc] + Zc, B = P[P[c] + Y1c] + Zc;
+            row.s[0][c] = P[A];
+            row.s[1][c] = P[B];
+            row.s[2][c] = P[A + dz];
+            row.s[3][c] = P[B + dz];
+        }
+        row.key = key;
+        row.built = true;
+    }
+    row.seen = true;
+    row.lastKey = key;
+    if (!(row.built && row.key == key)) return false;
+    alignas(64) int32_t X[kChunk], X1[kChunk], ok[kChunk];
+    alignas(64) float fx[kChunk];
+    alignas(64) double s[kChunk];
+    for (size_t i = 0; i < m; ++i) ok[i] = 1;
+    for (size_t i = 0; i < m; ++i) s[i] = x[i] * lambda;
+    splitAxis(s, m, per.x, X, X1, fx, ok);
+    if (l.variant == NoiseVariant::Perlin)
+        blendRow<false>(row, X, X1, fx, fy, fz, ok, v, m);
+    else
+        blendRow<true>(row, X, X1, fx, fy, fz, ok, v, m);
+    return true;
+}
+#endif
+
 /// noiseGradient (perlin.cpp's gradientAt) for m ≤ kChunk split samples:
 /// the same expressions in the same order, per sample in double; (0, 0, 0)
 /// where a coordinate was not finite.
@@ -204,6 +280,20 @@ void gradientBatch(const NoiseLattice& l, const double* x, const double* y, cons
 }
 
 
+#if !TEXBAKE_KERNEL_VBMI
+/// Whether the m ≥ 1 values are all the same, bit for bit.
+inline bool sameBits(const double* x, size_t m) {
+    uint64_t first, diff = 0;
+    std::memcpy(&first, x, sizeof first);
+    for (size_t i = 0; i < m; ++i) {
+        uint64_t b;
+        std::memcpy(&b, &x[i], sizeof b);
+        diff |= b ^ first;
+    }
+    return diff == 0;
+}
+#endif
+
 /// The bound of an octave's split: every |λ·x| < 2³¹ − 1 (so ⌊λ·x⌋ fits an
 /// int32) when λ·max|x| is below it and the values are all finite.
 /// Only the VBMI path uses it; elsewhere it is not computed (and promises
@@ -226,7 +316,10 @@ struct SplitRange {
         std::memcpy(&maxAbs, &big, sizeof big);
         uniform = (sx ? 1u : 0u) | (sy ? 2u : 0u) | (sz ? 4u : 0u);
 #else
-        (void)x, (void)y, (void)z, (void)m;
+        // The generic path's row tables need y and z only (once a chunk, for
+        // all its octaves).
+        (void)x;
+        uniform = (sameBits(y, m) ? 2u : 0u) | (sameBits(z, m) ? 4u : 0u);
 #endif
     }
     bool inRange(double lambda) const { return finite && std::abs(lambda) * maxAbs < 2147483647.0; }
@@ -235,12 +328,6 @@ struct SplitRange {
 #if TEXBAKE_KERNEL_VBMI
 using RowHashes = vbmi::RowHashes;
 using RowCache = vbmi::RowCache;
-#else
-struct RowHashes {};
-struct RowCache {
-    static constexpr int kSlots = 0;
-    RowHashes* slot = nullptr;
-};
 #endif
 
 /// One octave with the fastest means this instruction set has; `inRange`
@@ -253,7 +340,8 @@ inline void octave(const NoiseLattice& l, const double* x, const double* y, cons
 #if TEXBAKE_KERNEL_VBMI
     if (vbmi::octaveFast(l, x, y, z, lambda, m, per, {v}, inRange, uniform, row)) return;
 #else
-    (void)inRange, (void)uniform, (void)row;
+    (void)inRange;
+    if (row && (uniform & 6) == 6 && octaveRow(l, x, y, z, lambda, m, per, v, *row)) return;
 #endif
     octaveGeneric(l, x, y, z, lambda, m, per, v);
 }
@@ -266,10 +354,12 @@ inline void wholeOctave(const NoiseLattice& l, const double* x, const double* y,
 #if TEXBAKE_KERNEL_VBMI
     vbmi::OctaveOut sum{o, true, turbulence, amp};
     if (vbmi::octaveFast(l, x, y, z, lambda, m, per, sum, inRange, uniform, row)) return;
-#else
-    (void)inRange, (void)uniform, (void)row;
-#endif
     octaveGeneric(l, x, y, z, lambda, m, per, v);
+#else
+    (void)inRange;
+    if (!(row && (uniform & 6) == 6 && octaveRow(l, x, y, z, lambda, m, per, v, *row)))
+        octaveGeneric(l, x, y, z, lambda, m, per, v);
+#endif
     if (!turbulence)
         for (size_t i = 0; i < m; ++i) o[i] += amp * v[i];
     else
