@@ -19,6 +19,29 @@ namespace {
 
 constexpr size_t kChunk = 64;
 
+/// When one octave's row tables (RowHashes, on every path) serve a chunk
+/// whose cells are `key` (the bytes Y, Y1, Z, Z1): they are built on a
+/// row's second chunk with the same cells and kept while the cells repeat,
+/// so a chunk whose y or z differs from its predecessor's costs a compare.
+struct RowTables {
+    uint32_t key = 0;      ///< the cells the tables are for
+    uint32_t lastKey = 0;  ///< the previous chunk's
+    bool built = false, seen = false;
+    /// Whether the tables are for `k`, calling build() first where a row's
+    /// second chunk asks for them.
+    template <typename Build>
+    bool ready(uint32_t k, Build&& build) {
+        if (!(built && key == k) && seen && lastKey == k) {
+            build();
+            key = k;
+            built = true;
+        }
+        seen = true;
+        lastKey = k;
+        return built && key == k;
+    }
+};
+
 /// Splits m coordinates into cell and next cell (mod `period`, then mod
 /// 256 for the table) and fraction; clears ok[i] for non-finite input.
 void splitAxis(const double* in, size_t m, int64_t period, int32_t* cell, int32_t* next, float* frac, int32_t* ok) {
@@ -132,12 +155,9 @@ void octaveGeneric(const NoiseLattice& l, const double* x, const double* y, cons
 /// The corners' hashes of a row — y and z the same chunk after chunk —
 /// tabled over all 256 x cells for one octave: P[P[P[x] + y'] + z'] for
 /// y' = Y or Y1 and z' = Z or Z1 (as the AVX-512 path's vbmi::RowHashes).
-/// Built on a row's second chunk with the same cells.
 struct RowHashes {
     alignas(64) int32_t s[4][256];  ///< by corner (y', z'): (Y, Z), (Y1, Z), (Y, Z1), (Y1, Z1)
-    uint32_t key = 0;               ///< the cells Y, Y1, Z, Z1 (bytes) the tables are for
-    uint32_t lastKey = 0;           ///< the previous chunk's
-    bool built = false, seen = false;
+    RowTables state;
 };
 struct RowCache {
     static constexpr int kSlots = 8;
@@ -174,7 +194,7 @@ bool octaveRow(const NoiseLattice& l, const double* x, const double* y, const do
     splitAxis(&vz, 1, per.z, &Zc, &Z1c, &fz, &good);
     if (!good) return false;
     const uint32_t key = uint32_t(Yc) | uint32_t(Y1c) << 8 | uint32_t(Zc) << 16 | uint32_t(Z1c) << 24;
-    if (!(row.built && row.key == key) && row.seen && row.lastKey == key) {
+    const bool ready = row.state.ready(key, [&] {
         const int32_t* P = l.perm32;
         const int32_t dz = Z1c - Zc;
         for (int c = 0; c < 256; ++c) {
@@ -184,12 +204,8 @@ bool octaveRow(const NoiseLattice& l, const double* x, const double* y, const do
             row.s[2][c] = P[A + dz];
             row.s[3][c] = P[B + dz];
         }
-        row.key = key;
-        row.built = true;
-    }
-    row.seen = true;
-    row.lastKey = key;
-    if (!(row.built && row.key == key)) return false;
+    });
+    if (!ready) return false;
     alignas(64) int32_t X[kChunk], X1[kChunk], ok[kChunk];
     alignas(64) float fx[kChunk];
     alignas(64) double s[kChunk];

@@ -246,14 +246,12 @@ inline void axisBounds(const double* x, size_t m, uint64_t& big, bool& same) {
 /// of the plane): each corner's hash P[P[P[x] + y'] + z'] then depends on x
 /// alone, for y' = Y or Y1 and z' = Z or Z1, so it is tabled over all 256
 /// cells once and each corner is one lookup of X or X1 — 8 lookups a chunk
-/// instead of 14 and 12 byte additions. A slot keeps one octave's tables;
-/// they are built on the second chunk in a row with the same cells (a
-/// chunk whose y or z differs from its predecessor's takes the chain).
+/// instead of 14 and 12 byte additions. A slot keeps one octave's tables,
+/// built and kept as RowTables says (a chunk whose cells differ from its
+/// predecessor's takes the chain).
 struct RowHashes {
     alignas(64) uint8_t s[4][256];  ///< by corner (y', z'): (Y, Z), (Y1, Z), (Y, Z1), (Y1, Z1)
-    uint32_t key = 0;               ///< the bytes Y, Y1, Z, Z1 the tables are for
-    uint32_t lastKey = 0;           ///< the previous chunk's
-    bool built = false, seen = false;
+    RowTables state;
 };
 
 /// One slot per octave of an octave sum (octaves past kSlots take the chain).
@@ -303,14 +301,7 @@ inline bool octaveN(const NoiseLattice& l, const double* px, const double* py, c
                              uint32_t(_mm_extract_epi8(_mm512_castsi512_si128(Y1), 0)) << 8 |
                              uint32_t(_mm_extract_epi8(_mm512_castsi512_si128(Z), 0)) << 16 |
                              uint32_t(_mm_extract_epi8(_mm512_castsi512_si128(Z1), 0)) << 24;
-        if (!(row->built && row->key == key) && row->seen && row->lastKey == key) {
-            buildRowHashes(t, Y, Y1, Z, dz, *row);
-            row->key = key;
-            row->built = true;
-        }
-        row->seen = true;
-        row->lastKey = key;
-        if (row->built && row->key == key) {
+        if (row->state.ready(key, [&] { buildRowHashes(t, Y, Y1, Z, dz, *row); })) {
             const __m512i h[8] = {lookupIn(row->s[0], X), lookupIn(row->s[0], X1), lookupIn(row->s[1], X),
                                   lookupIn(row->s[1], X1), lookupIn(row->s[2], X), lookupIn(row->s[2], X1),
                                   lookupIn(row->s[3], X), lookupIn(row->s[3], X1)};
