@@ -1,6 +1,7 @@
 // constant, scale, mix, bilerp, uv: the textures that need no antialiasing
 // of their own (pbrt leaves the product and the blend to their inputs).
 
+#include "core/finite.h"
 #include "graph/builder.h"
 #include "graph/compiler.h"
 #include "textures/pattern.h"
@@ -85,6 +86,25 @@ class MixNode final : public TextureNode {
     Input a_, b_, amount_;
 };
 
+/// pbrt's bilerp, v00 at (0,0), v10 at (1,0), v01 at (0,1), v11 at (1,1),
+/// written as the corner, the two edge slopes and the twist, in double: the
+/// same polynomial as pbrt's (1−s)(1−t)·v00 + …, but equal corners give that
+/// value at any (s, t) (pbrt's form cancels huge terms: inf − inf = NaN from
+/// |s| ≈ 10¹⁹ in float), and no term can overflow (floats' (s, t) and corners
+/// bound every product by about 10¹¹⁶). The extrapolated value saturates at
+/// ±float's largest, as an integer output saturates at its ends.
+inline float bilerpValue(double s, double t, double v00, double v01, double v10, double v11) {
+    return saturateToFloat(v00 + s * (v10 - v00) + t * (v01 - v00) + s * t * ((v11 - v10) - (v01 - v00)));
+}
+
+/// Its derivatives along s and t (the slopes of the same polynomial), saturated likewise.
+inline void bilerpSlopes(double s, double t, double v00, double v01, double v10, double v11, double& ds,
+                         double& dt) {
+    const double twist = (v11 - v10) - (v01 - v00);
+    ds = std::clamp((v10 - v00) + t * twist, -kFloatMax, kFloatMax);
+    dt = std::clamp((v01 - v00) + s * twist, -kFloatMax, kFloatMax);
+}
+
 class BilerpNode final : public TextureNode {
   public:
     BilerpNode(std::shared_ptr<const Mapping> m, Input v00, Input v01, Input v10, Input v11)
@@ -100,9 +120,7 @@ class BilerpNode final : public TextureNode {
             const float *p00 = chan(v[0], c), *p01 = chan(v[1], c), *p10 = chan(v[2], c), *p11 = chan(v[3], c);
             float* o = out.c[c];
             for (size_t i = 0; i < batch.n; ++i) {
-                // pbrt's bilerp: v00 at (0,0), v10 at (1,0), v01 at (0,1), v11 at (1,1).
-                float s = tc->s[i], t = tc->t[i];
-                o[i] = (1 - s) * (1 - t) * p00[i] + (1 - s) * t * p01[i] + s * (1 - t) * p10[i] + s * t * p11[i];
+                o[i] = bilerpValue(tc->s[i], tc->t[i], p00[i], p01[i], p10[i], p11[i]);
             }
         }
     }
@@ -122,21 +140,18 @@ class BilerpNode final : public TextureNode {
         SurfaceGradient c[4] = {{ctx, p, v_[0], batch}, {ctx, p, v_[1], batch}, {ctx, p, v_[2], batch},
                                 {ctx, p, v_[3], batch}};
         for (size_t i = 0; i < batch.n; ++i) {
-            const float s = tc->s[i], t = tc->t[i];
-            const float w[4] = {(1 - s) * (1 - t), (1 - s) * t, s * (1 - t), s * t};  // v00, v01, v10, v11
-            const float ws[4] = {-(1 - t), -t, 1 - t, t}, wt[4] = {-(1 - s), 1 - s, -s, s};  // ∂w/∂s, ∂w/∂t
-            const float su = along->dsdx[i], sv = along->dsdy[i], tu = along->dtdx[i], tv = along->dtdy[i];
-            float du = 0, dv = 0;
-            for (int k = 0; k < 4; ++k) {
-                const float x = (*c[k].value)[i];
-                du += (ws[k] * su + wt[k] * tu) * x + w[k] * (*c[k].ddu)[i];
-                dv += (ws[k] * sv + wt[k] * tv) * x + w[k] * (*c[k].ddv)[i];
-            }
-            // The value exactly as eval forms it.
-            value[i] = w[0] * (*c[0].value)[i] + w[1] * (*c[1].value)[i] + w[2] * (*c[2].value)[i] +
-                       w[3] * (*c[3].value)[i];
-            ddu[i] = du;
-            ddv[i] = dv;
+            const double s = tc->s[i], t = tc->t[i];
+            const double x[4] = {(*c[0].value)[i], (*c[1].value)[i], (*c[2].value)[i], (*c[3].value)[i]};
+            // The surface's slopes: the pattern's own (through the mapping's
+            // ∂s/∂u, …) plus the corners' slopes, each through the bilerp.
+            double gs, gt;
+            bilerpSlopes(s, t, x[0], x[1], x[2], x[3], gs, gt);
+            const double su = along->dsdx[i], sv = along->dsdy[i], tu = along->dtdx[i], tv = along->dtdy[i];
+            const float cu = bilerpValue(s, t, (*c[0].ddu)[i], (*c[1].ddu)[i], (*c[2].ddu)[i], (*c[3].ddu)[i]);
+            const float cv = bilerpValue(s, t, (*c[0].ddv)[i], (*c[1].ddv)[i], (*c[2].ddv)[i], (*c[3].ddv)[i]);
+            value[i] = bilerpValue(s, t, x[0], x[1], x[2], x[3]);  // exactly as eval forms it
+            ddu[i] = saturateToFloat(gs * su + gt * tu + cu);
+            ddv[i] = saturateToFloat(gs * sv + gt * tv + cv);
         }
     }
 
