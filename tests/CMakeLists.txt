@@ -10,6 +10,7 @@ add_executable(texbake_tests
   test_workflows.cpp
   test_bench.cpp
   test_stability.cpp
+  test_sweep.cpp
   test_formats.cpp
   test_engine.cpp
   test_normalmap.cpp

@@ -75,10 +75,14 @@ TEST_CASE("stability: huge finite positions (a camera 1e15 away, translations of
 TEST_CASE("stability: non-finite numbers in the graph are errors, not NaN images") {
     CHECK_THROWS_WITH_AS(testing::graphFromText(R"({"version": 1, "nodes": {"a": {"type": "constant", "value": 1e400}}})"),
                          "test.json: JSON error: number overflow parsing '1e400' (numbers must be finite)", Error);
-    // A product that overflows to infinity is computed, not rejected: it stays
-    // infinite in float files and clamps to 1 in integer ones.
+    // A product beyond float's range is computed, not rejected: it saturates
+    // at float's largest (3.4028235e38, std::numeric_limits<float>::max()) in
+    // float files, as it clamps to 1 in integer ones (docs/format.md,
+    // numerical behaviour).
     auto v = testing::bakeFloat(plane(R"({"a": {"type": "scale", "tex1": 1e30, "tex2": 1e30}})", "a"));
-    CHECK(std::isinf(v[0]));
+    CHECK(v[0] == std::numeric_limits<float>::max());
+    v = testing::bakeFloat(plane(R"({"a": {"type": "scale", "tex1": -1e30, "tex2": 1e30}})", "a"));
+    CHECK(v[0] == -std::numeric_limits<float>::max());
 }
 
 TEST_CASE("stability: NaN and infinite texels read as 0") {

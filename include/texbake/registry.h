@@ -50,6 +50,13 @@ struct ParamSpec {
 using TextureFactory = std::function<std::unique_ptr<TextureNode>(NodeBuilder&)>;
 using MappingFactory = std::function<std::shared_ptr<const Mapping>(NodeBuilder&)>;
 
+/// [lo, hi]: where a node's values lie (NodeType::range).
+struct NodeRange {
+    double lo = -std::numeric_limits<double>::infinity();
+    double hi = std::numeric_limits<double>::infinity();
+    bool bounded() const { return lo > -std::numeric_limits<double>::infinity() || hi < std::numeric_limits<double>::infinity(); }
+};
+
 struct NodeType {
     /// The "type" string; for mappings the "kind" string (type is "mapping").
     std::string name;
@@ -68,6 +75,12 @@ struct NodeType {
     /// Parameters other nodes of its family take that this one cannot,
     /// with why (rings and wood are centred: no `period`), for the error.
     std::vector<std::pair<std::string, std::string>> refusedParams;
+    /// Where every value lies with the node's parameters at their defaults,
+    /// under any mapping, choice (enum, small integer), surface and magnitude:
+    /// printed by `texbake nodes`, checked by the magnitude sweep
+    /// (tests/test_sweep.cpp). Unbounded where the node states none; set
+    /// with Registry::setRange beside the node's registration.
+    NodeRange range;
 
     const ParamSpec* param(const std::string& key) const;
 };
@@ -75,6 +88,8 @@ struct NodeType {
 class Registry {
   public:
     void add(NodeType type);
+    /// Sets a registered texture's documented range (NodeType::range).
+    void setRange(const std::string& name, double lo, double hi);
     const NodeType* texture(const std::string& name) const;
     const NodeType* mapping(const std::string& kind) const;
     const std::vector<NodeType>& textures() const { return textures_; }

@@ -19,6 +19,23 @@ std::string defaultText(const ParamSpec& p) {
     return p.def.dump();
 }
 
+/// [lo, hi], an unbounded end as null.
+nlohmann::json rangeJson(const NodeRange& r) {
+    auto end = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    return {end(r.lo), end(r.hi)};
+}
+
+/// "[0, 1]", "≥ 0": NodeType::range in words.
+std::string rangeText(const NodeRange& r) {
+    auto num = [](double v) {  // whole numbers without ".0"
+        return v == std::floor(v) && std::abs(v) < 1e15 ? std::to_string(int64_t(v)) : nlohmann::json(v).dump();
+    };
+    if (std::isfinite(r.lo) && std::isfinite(r.hi)) return "[" + num(r.lo) + ", " + num(r.hi) + "]";
+    return std::isfinite(r.lo) ? "≥ " + num(r.lo) : "≤ " + num(r.hi);
+}
+
+const char* kRangeLead = "values, with its parameters at their defaults (any mapping, choice, surface and magnitude): ";
+
 nlohmann::json typeJson(const NodeType& t) {
     nlohmann::json j = {{"name", t.name}, {"doc", t.doc}, {"output", t.output}};
     if (t.isMapping) j["type"] = "mapping";
@@ -32,12 +49,14 @@ nlohmann::json typeJson(const NodeType& t) {
         ps.push_back(q);
     }
     j["params"] = ps;
+    if (t.range.bounded()) j["range"] = rangeJson(t.range);
     return j;
 }
 
 void printType(const NodeType& t) {
     if (t.isMapping) std::cout << "mapping kind=" << t.name << "  (" << t.output << ")\n  " << t.doc << "\n";
     else std::cout << t.name << "  -> " << t.output << "\n  " << t.doc << "\n";
+    if (t.range.bounded()) std::cout << "  " << kRangeLead << rangeText(t.range) << "\n";
     for (auto& p : t.params) {
         std::string kind = paramKindName(p.kind);
         if (!p.choices.empty()) {
@@ -66,6 +85,7 @@ void printMarkdown(const std::vector<const NodeType*>& list) {
         if (t->isMapping) std::cout << "#### mapping `" << t->name << "` → " << t->output << "\n\n";
         else std::cout << "#### `" << t->name << "` → " << t->output << "\n\n";
         std::cout << cell(t->doc) << "\n\n";
+        if (t->range.bounded()) std::cout << "Its " << kRangeLead << rangeText(t->range) << ".\n\n";
         if (t->params.empty()) {
             std::cout << "No parameters.\n\n";
             continue;

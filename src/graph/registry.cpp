@@ -36,6 +36,15 @@ void Registry::add(NodeType type) {
     list.push_back(std::move(type));
 }
 
+void Registry::setRange(const std::string& name, double lo, double hi) {
+    for (auto& t : textures_)
+        if (t.name == name) {
+            t.range = {lo, hi};
+            return;
+        }
+    throw std::logic_error("range for an unregistered node type: " + name);
+}
+
 const NodeType* Registry::texture(const std::string& name) const {
     for (auto& t : textures_)
         if (t.name == name) return &t;

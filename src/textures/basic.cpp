@@ -18,6 +18,12 @@ int maxChannels(std::initializer_list<Input> ins) {
     return c;
 }
 
+/// v where it is finite; else exact() (the same expression in double), saturated.
+template <class F>
+inline float orSaturated(float v, F exact) {
+    return finiteF(v) ? v : saturateToFloat(exact());
+}
+
 /// The input's channel c, broadcasting a float input.
 inline const float* chan(const ConstChannels& v, int c) { return v.c[v.count == 1 ? 0 : c]; }
 
@@ -30,7 +36,9 @@ class ScaleNode final : public TextureNode {
         for (int c = 0; c < out.count; ++c) {
             const float *pa = chan(a, c), *pb = chan(b, c);
             float* o = out.c[c];
-            for (size_t i = 0; i < batch.n; ++i) o[i] = pa[i] * pb[i];
+            // A float product is exact in double, so this is the float
+            // product, saturated (numerical behaviour, docs/format.md).
+            for (size_t i = 0; i < batch.n; ++i) o[i] = saturateToFloat(double(pa[i]) * pb[i]);
         }
     }
     bool hasSurfaceGradient(const Program& p) const override {
@@ -41,9 +49,9 @@ class ScaleNode final : public TextureNode {
         SurfaceGradient a(ctx, p, a_, batch), b(ctx, p, b_, batch);
         for (size_t i = 0; i < batch.n; ++i) {  // the product rule
             const float va = (*a.value)[i], vb = (*b.value)[i];
-            value[i] = va * vb;
-            ddu[i] = (*a.ddu)[i] * vb + va * (*b.ddu)[i];
-            ddv[i] = (*a.ddv)[i] * vb + va * (*b.ddv)[i];
+            value[i] = saturateToFloat(double(va) * vb);
+            ddu[i] = orSaturated((*a.ddu)[i] * vb + va * (*b.ddu)[i], [&] { return double((*a.ddu)[i]) * vb + double(va) * (*b.ddu)[i]; });
+            ddv[i] = orSaturated((*a.ddv)[i] * vb + va * (*b.ddv)[i], [&] { return double((*a.ddv)[i]) * vb + double(va) * (*b.ddv)[i]; });
         }
     }
 
@@ -63,7 +71,9 @@ class MixNode final : public TextureNode {
             float* o = out.c[c];
             // (1 − t)·a + t·b as pbrt writes it; amounts outside [0, 1]
             // extrapolate, as there.
-            for (size_t i = 0; i < batch.n; ++i) o[i] = (1 - t[i]) * pa[i] + t[i] * pb[i];
+            for (size_t i = 0; i < batch.n; ++i)
+                o[i] = orSaturated((1 - t[i]) * pa[i] + t[i] * pb[i],
+                                   [&] { return (1 - double(t[i])) * pa[i] + double(t[i]) * pb[i]; });
         }
     }
     bool hasSurfaceGradient(const Program& p) const override {
@@ -76,9 +86,12 @@ class MixNode final : public TextureNode {
         for (size_t i = 0; i < batch.n; ++i) {
             // d[(1 − t)a + t b] = (1 − t) da + t db + (b − a) dt
             const float va = (*a.value)[i], vb = (*b.value)[i], vt = (*t.value)[i];
-            value[i] = (1 - vt) * va + vt * vb;
-            ddu[i] = (1 - vt) * (*a.ddu)[i] + vt * (*b.ddu)[i] + (vb - va) * (*t.ddu)[i];
-            ddv[i] = (1 - vt) * (*a.ddv)[i] + vt * (*b.ddv)[i] + (vb - va) * (*t.ddv)[i];
+            const double wt = vt, wa = 1 - wt, dab = double(vb) - va;
+            value[i] = orSaturated((1 - vt) * va + vt * vb, [&] { return wa * va + wt * vb; });
+            ddu[i] = orSaturated((1 - vt) * (*a.ddu)[i] + vt * (*b.ddu)[i] + (vb - va) * (*t.ddu)[i],
+                                 [&] { return wa * (*a.ddu)[i] + wt * (*b.ddu)[i] + dab * (*t.ddu)[i]; });
+            ddv[i] = orSaturated((1 - vt) * (*a.ddv)[i] + vt * (*b.ddv)[i] + (vb - va) * (*t.ddv)[i],
+                                 [&] { return wa * (*a.ddv)[i] + wt * (*b.ddv)[i] + dab * (*t.ddv)[i]; });
         }
     }
 
@@ -257,6 +270,7 @@ void registerBasicTextures(Registry& r) {
     r.add({"uv", false, "(s − ⌊s⌋, t − ⌊t⌋, 0): the texture coordinates as a colour", "rgb",
            {mapping2D},
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> { return std::make_unique<UVNode>(b.mapping2D()); }});
+    r.setRange("uv", 0, 1);  // fractional parts, and 0
 }
 
 }  // namespace texbake

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/coverage.h"
+#include "core/spacing.h"
 #include "mappings/mapping.h"
 #include "noise/kernels.h"
 #include "noise/noise.h"
@@ -52,6 +53,7 @@ class Checkerboard2D final : public PatternNode {
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
+        footprintsAtLeastSpacing(*tc, b.n);
         const bool oddPeriod = period_.x % 2 != 0 || period_.y % 2 != 0;
         if (oddPeriod) {
             for (size_t i = 0; i < b.n; ++i) w[i] = generalWeight(*tc, i, true);
@@ -114,6 +116,7 @@ class Checkerboard3D final : public PatternNode {
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
         mapping_->map3D(b, *tc);
+        footprintsAtLeastSpacing(*tc, b.n);
         const bool oddPeriod = period_.x % 2 != 0 || period_.y % 2 != 0 || period_.z % 2 != 0;
         if (oddPeriod) {
             for (size_t i = 0; i < b.n; ++i) w[i] = generalWeight(*tc, i);
@@ -221,6 +224,7 @@ class Dots final : public PatternNode {
   protected:
     static constexpr double kMaxShift = .5 - kDotRadius;
 
+
     /// The dot of cell (sc, tc) (its centre), if the cell has one.
     bool dotOf(double sc, double tc, double& cs, double& ct) const {
         // Strictly positive: many cell centres give exactly 0.
@@ -264,9 +268,13 @@ class Dots final : public PatternNode {
         // footprint's box touches are all that can reach it.
         const double r0 = std::floor(s - ds + .5), r1 = std::floor(s + ds + .5);
         const double c0 = std::floor(t - dt + .5), c1 = std::floor(t + dt + .5);
+        // Counted loops: a cell index steps by 1 only where doubles resolve
+        // it (the caller sees to that), and a count cannot fail to end.
+        const int nr = int(r1 - r0), nc = int(c1 - c0);
         double covered = 0;
-        for (double c = c0; c <= c1; ++c)
-            for (double r = r0; r <= r1; ++r) {
+        for (int j = 0; j <= nc; ++j)
+            for (int q = 0; q <= nr; ++q) {
+                const double r = r0 + q, c = c0 + j;
                 double cs, ct;
                 if (!dotOf(r, c, cs, ct, cache)) continue;
                 covered += dotShare(s, t, sx, sy, tx, ty, cs, ct);
@@ -293,6 +301,11 @@ class Dots final : public PatternNode {
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
+        // Footprints at least the coordinates' spacing (core/spacing.h): from
+        // |s| or |t| = 2²⁴ on that is 2 cells, where the blend below reaches
+        // the pattern's mean. (The cell loops of coverage() ran forever from
+        // 2⁵³ on, where a double cell index + 1 rounds back to itself.)
+        footprintsAtLeastSpacing(*tc, b.n);
         DotCache cache;
         DotsWork& k = ctx.workspace<DotsWork>();
         k.reserve(b.n);
@@ -519,6 +532,9 @@ void registerPatternTextures(Registry& r) {
                auto s = patternSetup(b, "outside", "inside");
                return std::make_unique<Dots>(std::move(s), m, latticeOf(b), periodOf(b));
            }});
+    // Both are blends of tex1 and tex2 (outside and inside) with weights in [0, 1].
+    r.setRange("checkerboard", 0, 1);
+    r.setRange("dots", 0, 1);
 }
 
 }  // namespace texbake

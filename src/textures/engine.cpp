@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/finite.h"
 #include "graph/builder.h"
 
 namespace texbake {
@@ -20,12 +21,23 @@ class RemapNode final : public TextureNode {
         // out = outLo + (x − inLo)·k, k = (outHi − outLo)/(inHi − inLo), in double, once.
         k_ = float((outHi - outLo) / (inHi - inLo));
         offset_ = float(outLo - inLo * ((outHi - outLo) / (inHi - inLo)));
-        lo_ = float(std::min(outLo, outHi));
-        hi_ = float(std::max(outLo, outHi));
+        lo_ = saturateToFloat(std::min(outLo, outHi));
+        hi_ = saturateToFloat(std::max(outLo, outHi));
         inLo_ = float(inLo);
         inHi_ = float(inHi);
-        outLo_ = float(outLo);
-        outHi_ = float(outHi);
+        outLo_ = saturateToFloat(outLo);
+        outHi_ = saturateToFloat(outHi);
+        // Where k·x + b leaves float's range (or k or b does: an input range
+        // 10⁻⁴⁵ wide), the same line in double, its slope held below 10³⁰⁰
+        // so that no product overflows, saturated.
+        inLoD_ = inLo;
+        outLoD_ = outLo;
+        kD_ = std::clamp((outHi - outLo) / (inHi - inLo), -1e300, 1e300);
+    }
+    /// k·x + b, or where that is not finite the line in double, saturated.
+    float line(float x) const {
+        const float v = k_ * x + offset_;
+        return finiteF(v) ? v : saturateToFloat(outLoD_ + (double(x) - inLoD_) * kD_);
     }
     void eval(EvalContext& ctx, const SampleBatch& batch, Channels out) const override {
         ConstChannels x = ctx.in(in_);
@@ -34,7 +46,7 @@ class RemapNode final : public TextureNode {
             float* o = out.c[c];
             for (size_t i = 0; i < batch.n; ++i) {
                 // The ends map exactly onto the ends (no rounding of k·x + b).
-                float v = px[i] == inLo_ ? outLo_ : px[i] == inHi_ ? outHi_ : k_ * px[i] + offset_;
+                float v = px[i] == inLo_ ? outLo_ : px[i] == inHi_ ? outHi_ : line(px[i]);
                 if (clamp_) v = std::isnan(v) ? lo_ : std::min(std::max(v, lo_), hi_);
                 o[i] = v;
             }
@@ -48,15 +60,15 @@ class RemapNode final : public TextureNode {
         p.nodeOf(in_).evalSurfaceGradient(ctx, p, batch, value, ddu, ddv);
         for (size_t i = 0; i < batch.n; ++i) {
             const float x = value[i];
-            float v = x == inLo_ ? outLo_ : x == inHi_ ? outHi_ : k_ * x + offset_;
-            float d = k_;  // the slope; 0 where the clamp holds the value
+            float v = x == inLo_ ? outLo_ : x == inHi_ ? outHi_ : line(x);
+            float d = saturateToFloat(kD_);  // the slope; 0 where the clamp holds the value
             if (clamp_ && !(v >= lo_ && v <= hi_)) {
                 v = std::isnan(v) ? lo_ : std::min(std::max(v, lo_), hi_);
                 d = 0;
             }
             value[i] = v;
-            ddu[i] *= d;
-            ddv[i] *= d;
+            ddu[i] = orSaturated(ddu[i] * d, double(ddu[i]) * d);
+            ddv[i] = orSaturated(ddv[i] * d, double(ddv[i]) * d);
         }
     }
 
@@ -64,6 +76,8 @@ class RemapNode final : public TextureNode {
     Input in_;
     bool clamp_;
     float k_, offset_, lo_, hi_, inLo_, inHi_, outLo_, outHi_;
+    double inLoD_, outLoD_, kD_;
+    static float orSaturated(float v, double exact) { return finiteF(v) ? v : saturateToFloat(exact); }
 };
 
 enum class RampInterpolation { Linear, Smooth, Constant };
@@ -89,10 +103,15 @@ class RampNode final : public TextureNode {
                 continue;
             }
             float f = (p - positions_[k]) / (positions_[k + 1] - positions_[k]);
+            // Stops ±3·10³⁸ apart overflow the float differences (∞/∞): the
+            // same share in double (in [0, 1], as p lies between the stops).
+            if (!(f >= 0 && f <= 1))
+                f = float(std::clamp((double(p) - positions_[k]) / (double(positions_[k + 1]) - positions_[k]), 0.0, 1.0));
             if (mode_ == RampInterpolation::Smooth) f = f * f * (3 - 2 * f);
             for (int c = 0; c < nc; ++c) {
                 const float a = values_[k * nc + c], b = values_[(k + 1) * nc + c];
-                out.c[c][i] = a + f * (b - a);
+                const float v = a + f * (b - a);
+                out.c[c][i] = finiteF(v) ? v : saturateToFloat(a + double(f) * (double(b) - a));
             }
         }
     }

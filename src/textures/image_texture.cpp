@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "core/spacing.h"
 #include "graph/builder.h"
 #include "textures/pattern.h"
 #include "image/ewa.h"
@@ -30,6 +31,9 @@ class ImageNode final : public TextureNode {
         const MipMap& mip = image_->mipmap(where_);
         Pool<TexCoord2D>::Lease tc(ctx.coords2D());
         mapping_->map2D(b, *tc);
+        // EWA's and trilinear's footprints at least the coordinates' spacing
+        // (core/spacing.h): far out they reach the coarsest level, the mean.
+        if (filter_ == Filter::EWA || filter_ == Filter::Trilinear) footprintsAtLeastSpacing(*tc, b.n);
         const int nc = out.count;
         float v[4];
         Pool<std::vector<float>>::Lease ewaLease(ctx.floats());

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <initializer_list>
 
+#include "core/spacing.h"
 #include "graph/builder.h"
 #include "noise/fbm.h"
 #include "textures/pattern.h"
@@ -50,6 +51,7 @@ class OctaveNode : public TextureNode {
         }
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
         mapping_->map3D(b, *tc);
+        if (s_.filter) footprintsAtLeastSpacing(*tc, b.n);  // the filter's footprints (core/spacing.h)
         for (const SumJob& j : jobs) octaveSum(*j.s, *tc, j.scale, j.out, b.n, w);
     }
 
@@ -325,6 +327,10 @@ void registerNoiseTextures(Registry& r) {
                                                    b.choiceAs<OctaveAA>("aamode") == OctaveAA::Adaptive &&
                                                        !b.reference());
            }});
+    // A sum of |noise| with a positive ω; marble's cubic Bézier stays inside
+    // its control points' hull, [0.2, 0.6], times 1.5.
+    r.setRange("wrinkled", 0, HUGE_VAL);
+    r.setRange("marble", 0.3, 0.9);
 }
 
 }  // namespace texbake

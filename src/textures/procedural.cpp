@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/spacing.h"
 #include "core/trig.h"
 #include "mappings/mapping.h"
 #include "noise/noise.h"
@@ -25,22 +26,24 @@ class Stripes final : public PatternNode {
 
   protected:
     void pointWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
-        Coordinate(ctx, *this, b, [&](size_t i, double c, double, double) { w[i] = oddAt(c); });
+        Coordinate(ctx, *this, b, false, [&](size_t i, double c, double, double) { w[i] = oddAt(c); });
     }
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         // Exact over the pixel's parallelogram: the trapezoid its two
         // derivatives along the coordinate make.
-        Coordinate(ctx, *this, b,
+        Coordinate(ctx, *this, b, true,
                    [&](size_t i, double c, double dx, double dy) { w[i] = stripeOddFraction(c, dx, dy); });
     }
 
   private:
-    /// Calls f(i, coordinate, its change one pixel over in x, in y) for every sample.
+    /// Calls f(i, coordinate, its change one pixel over in x, in y) for every
+    /// sample; `filtered`: with footprints at least the coordinates' spacing.
     template <typename F>
-    static void Coordinate(EvalContext& ctx, const Stripes& self, const SampleBatch& b, F f) {
+    static void Coordinate(EvalContext& ctx, const Stripes& self, const SampleBatch& b, bool filtered, F f) {
         if (!self.mapping_->is3D()) {
             Pool<TexCoord2D>::Lease tc(ctx.coords2D());
             self.mapping_->map2D(b, *tc);
+            if (filtered) footprintsAtLeastSpacing(*tc, b.n);
             const auto& c = self.axis_ == 0 ? tc->s : tc->t;
             const auto& dx = self.axis_ == 0 ? tc->dsdx : tc->dtdx;
             const auto& dy = self.axis_ == 0 ? tc->dsdy : tc->dtdy;
@@ -48,6 +51,7 @@ class Stripes final : public PatternNode {
         } else {
             Pool<TexCoord3D>::Lease tc(ctx.coords3D());
             self.mapping_->map3D(b, *tc);
+            if (filtered) footprintsAtLeastSpacing(*tc, b.n);
             int a = self.axis_ - 2;
             const auto& c = a == 0 ? tc->p.x : a == 1 ? tc->p.y : tc->p.z;
             const auto& dx = a == 0 ? tc->dpdx.x : a == 1 ? tc->dpdx.y : tc->dpdx.z;
@@ -85,6 +89,7 @@ class Rings final : public PatternNode {
     void filteredWeights(EvalContext& ctx, const SampleBatch& b, float* w) const override {
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
         mapping_->map3D(b, *tc);
+        footprintsAtLeastSpacing(*tc, b.n);
         if (!wood_.lattice) {
             for (size_t i = 0; i < b.n; ++i) {
                 const double x = tc->p.x[i], y = tc->p.y[i];
@@ -123,7 +128,15 @@ class Rings final : public PatternNode {
             }
             ringCoordinates(px, py, pz, kPts * m, c);
             for (size_t i = 0; i < m; ++i) {
-                const double ddx = std::abs(c[1 * m + i] - c[2 * m + i]), ddy = std::abs(c[3 * m + i] - c[4 * m + i]);
+                double ddx = std::abs(c[1 * m + i] - c[2 * m + i]), ddy = std::abs(c[3 * m + i] - c[4 * m + i]);
+                // Far out the differences round to 0 (a ring coordinate of
+                // 4·10³⁸ is spaced 2⁷⁶ apart): where the footprint moves, they
+                // are at least the coordinate's spacing (core/spacing.h).
+                const size_t j = base + i;
+                const bool moves = tc->dpdx.x[j] != 0 || tc->dpdx.y[j] != 0 || tc->dpdx.z[j] != 0 ||
+                                   tc->dpdy.x[j] != 0 || tc->dpdy.y[j] != 0 || tc->dpdy.z[j] != 0;
+                const double g = spacingOf(c[i]);
+                if (moves && 0.5 * (ddx + ddy) < g) ddx = ddy = g;
                 w[base + i] = stripeOddFraction(c[i], ddx, ddy);
             }
         }
@@ -237,6 +250,11 @@ void registerProceduralTextures(Registry& r) {
            }};
     wood.refusedParams = {{"period", centred}};
     r.add(std::move(wood));
+    // The blends of tex1 and tex2 stay between them: [0, 1] for the defaults,
+    // wood's two colours' channels for wood.
+    r.setRange("stripes", 0, 1);
+    r.setRange("rings", 0, 1);
+    r.setRange("wood", 0.1, 0.72);
 }
 
 }  // namespace texbake
