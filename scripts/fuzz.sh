@@ -2,15 +2,19 @@
 # Builds the libFuzzer targets (clang, with ASan + UBSan) in build-asan/ (as
 # scripts/sanitize.sh configures it) and runs each for SECONDS (default 60):
 #   texbake_fuzz_graph  graph parsing, validation and a tiny render, from the
-#                       example graphs and the bad-input seeds;
+#                       example graphs and the bad-input seeds, with the
+#                       dictionary tests/fuzz/graph.dict (numbers at float's
+#                       and double's edges); a non-finite value in any output
+#                       fails it, and so does an input that takes 2 s (the
+#                       slowest seed takes about 0.1 s under the sanitizers);
 #   texbake_fuzz_image  image files (PNG, JPEG, TIFF, EXR, HDR) through the
 #                       image node's reading, pyramid and lookups, from small
 #                       valid files of each format (baked here by texbake) and
 #                       their truncations;
 #   texbake_fuzz_pbrt   pbrt scene text through import-pbrt, compile and a
 #                       tiny bake, from data/pbrt and tests/fuzz/pbrt-seeds.
-# Any crash, hang (10 s per input) or sanitizer report fails; the input is
-# left as build-asan/crash-*/timeout-*.
+# Any crash, hang (10 s per input; 2 s for graphs) or sanitizer report
+# fails; the input is left as build-asan/crash-*/timeout-*.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -45,12 +49,12 @@ for f in "$seeds"/files/*.png "$seeds"/files/*.jpg "$seeds"/files/*.tif "$seeds"
 done
 mkdir -p build-asan/corpus build-asan/corpus-image
 
-run() {  # TARGET CORPUS SEEDS...
+run() {  # TARGET [LIBFUZZER-FLAGS...] CORPUS SEEDS...
   local target=$1; shift
   ./build-asan/tests/fuzz/"$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 \
     -artifact_prefix=build-asan/ -print_final_stats=1 "$@"
 }
-run texbake_fuzz_graph build-asan/corpus tests/fuzz/seeds data/examples data/bench
+run texbake_fuzz_graph -timeout=2 -dict=tests/fuzz/graph.dict build-asan/corpus tests/fuzz/seeds data/examples data/bench
 mkdir -p build-asan/corpus-pbrt build-asan/pbrt-seeds
 cp data/pbrt/*.pbrt tests/fuzz/pbrt-seeds/*.pbrt build-asan/pbrt-seeds/
 run texbake_fuzz_pbrt build-asan/corpus-pbrt build-asan/pbrt-seeds

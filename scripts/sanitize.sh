@@ -20,4 +20,7 @@ export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktra
 # minutes and reach no code the in-process CLI tests and the golden images
 # do not reach here.
 ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" -E '^docs: every shell block'
+# The whole magnitude sweep (the suite bakes a sample of it): 34,368 bakes,
+# about 30 s in Release, 2 minutes here.
+TEXBAKE_SWEEP=full ./build-asan/tests/texbake_tests -tc='sweep: every node with a mapping*' --no-version
 

@@ -744,8 +744,10 @@ TEST_CASE("the 8-bit sRGB encode loops give srgbEncode8Exact's codes on every in
 // the two floats either side of it, every midpoint between neighbouring
 // halves (ties to even) and the floats either side of it, both signs, NaNs
 // with high, low and no payload bits, the overflow and denormal bounds,
-// 2^22 random bit patterns, and the background where hit is 0.
-TEST_CASE("the half encode loops give Imath's half bits on every instruction set") {
+// 2^22 random bit patterns, and the background where hit is 0. texbake
+// saturates where Imath overflows: a finite value beyond ±65504 is clamped
+// to it before Imath converts it here (written out, not bake.cpp's).
+TEST_CASE("the half encode loops give Imath's half bits on every instruction set, saturated at ±65504") {
     auto fromBits = [](uint32_t b) {
         float v;
         std::memcpy(&v, &b, 4);
@@ -786,7 +788,8 @@ TEST_CASE("the half encode loops give Imath's half bits on every instruction set
         std::vector<uint16_t> got(x.size());
         k->half(x.data(), bg, hit.data(), x.size(), got.data());
         size_t wrong = 0;
-        for (size_t i = 0; i < x.size(); ++i) wrong += got[i] != Imath::half(hit[i] ? x[i] : bg).bits();
+        auto saturated = [](float v) { return std::isfinite(v) ? std::min(std::max(v, -65504.0f), 65504.0f) : v; };
+        for (size_t i = 0; i < x.size(); ++i) wrong += got[i] != Imath::half(saturated(hit[i] ? x[i] : bg)).bits();
         CHECK(wrong == 0);
         ++compared;
     }

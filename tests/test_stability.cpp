@@ -83,6 +83,22 @@ TEST_CASE("stability: non-finite numbers in the graph are errors, not NaN images
     CHECK(v[0] == std::numeric_limits<float>::max());
     v = testing::bakeFloat(plane(R"({"a": {"type": "scale", "tex1": -1e30, "tex2": 1e30}})", "a"));
     CHECK(v[0] == -std::numeric_limits<float>::max());
+    // In a half file (EXR's default dtype) it saturates at half's largest,
+    // 65504, where Imath's conversion would write infinity: read back by
+    // OpenImageIO.
+    const fs::path dir = testing::scratchDir("halfsat");
+    const fs::path graph = dir / "g.json";
+    std::ofstream(graph) << R"({"version": 1, "resolution": [4, 2], "nodes": {"a": {"type": "scale", "tex1": 1e30, "tex2": 1e30}, "b": {"type": "scale", "tex1": -1e30, "tex2": 1e30}, "c": {"type": "constant", "value": 70000}}, "outputs": [{"node": "a", "file": "a.exr"}, {"node": "b", "file": "b.exr"}, {"node": "c", "file": "c.exr"}]})";
+    auto r = testing::runInProcess("render " + graph.string() + " --outdir " + dir.string() + " --quiet");
+    REQUIRE_MESSAGE(r.status == 0, r.err);
+    for (auto [file, want] : {std::pair{"a.exr", 65504.0f}, {"b.exr", -65504.0f}, {"c.exr", 65504.0f}}) {
+        auto in = OIIO::ImageInput::open((dir / file).string());
+        REQUIRE(in);
+        CHECK(in->spec().format == OIIO::TypeDesc::HALF);
+        std::vector<float> px(8);
+        REQUIRE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, px.data()));
+        for (float x : px) CHECK(x == want);
+    }
 }
 
 TEST_CASE("stability: NaN and infinite texels read as 0") {

@@ -106,6 +106,12 @@ const Srgb8Table& srgb8Table() {
     return table;
 }
 
+/// A finite value clamped to half's range, ±65504: a half file holds no
+/// value beyond it, and texbake saturates there (as integer files clip to
+/// [0, 1]) rather than write ±∞ as Imath's conversion would; ±∞ and NaN are
+/// left (nodes give neither: docs/format.md, numerical behaviour).
+inline float halfSaturated(float v) { return std::abs(v) <= 3.40282347e38f ? std::clamp(v, -65504.0f, 65504.0f) : v; }
+
 /// Converts one float to the output dtype D and stores it (8-bit sRGB codes
 /// by the table).
 template <DType D>
@@ -125,7 +131,7 @@ inline void encodeAs(bool srgb, float v, uint8_t* dst, const Srgb8Table& srgb8) 
         std::memcpy(dst, &q, 2);
     } else if constexpr (D == DType::Half) {
         if (srgb) v = srgbEncode(v);
-        Imath::half h(v);
+        Imath::half h(halfSaturated(v));
         uint16_t bits = h.bits();
         std::memcpy(dst, &bits, 2);
     } else {
@@ -175,7 +181,7 @@ void encodeChannel(const float* x, float bg, const uint8_t* hit, size_t n, uint8
     for (size_t i = 0; i < n; ++i, dst += stride) {
         const float v = hit[i] ? x[i] : bg;
         if constexpr (HALF)  // the value the file's half channel will hold
-            encodeAs<D>(false, float(Imath::half(SRGB ? srgbEncode(v) : v)), dst, srgb8);
+            encodeAs<D>(false, float(Imath::half(halfSaturated(SRGB ? srgbEncode(v) : v))), dst, srgb8);
         else
             encodeAs<D>(SRGB, v, dst, srgb8);
     }

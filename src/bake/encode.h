@@ -53,7 +53,7 @@ struct EncodeKernels {
                   uint8_t* codes);
     /// The values (hit[i] ? x[i] : bg), i < n, folded into r.
     void (*range)(const float* x, float bg, const uint8_t* hit, size_t n, RangeKeys& r);
-    /// bits[i] = Imath::half(hit[i] ? x[i] : bg).bits() as Imath converts
+    /// bits[i] = Imath::half(halfSaturated(hit[i] ? x[i] : bg)).bits() (bake.cpp)
     /// without F16C, i < n.
     void (*half)(const float* x, float bg, const uint8_t* hit, size_t n, uint16_t* bits);
 };

@@ -62,9 +62,10 @@ void range(const float* __restrict x, float bg, const uint8_t* __restrict hit, s
 
 /// Imath's float → half conversion without F16C (imath_float_to_half, the
 /// one bake.cpp's baseline build uses), branch-free so that it vectorises:
-/// round to nearest even, overflow to infinity, a NaN's top ten mantissa
-/// bits kept (at least one set), below half the smallest denormal a signed
-/// zero.
+/// round to nearest even, a NaN's top ten mantissa bits kept (at least one
+/// set), below half the smallest denormal a signed zero — except that a
+/// finite value beyond half's range saturates at ±65504 (Imath: ±∞; see
+/// halfSaturated in bake.cpp), and only ±∞ stays infinite.
 void halfBits(const float* __restrict x, float bg, const uint8_t* __restrict hit, size_t n,
               uint16_t* __restrict bits) {
     for (size_t i = 0; i < n; ++i) {
@@ -85,7 +86,7 @@ void halfBits(const float* __restrict x, float bg, const uint8_t* __restrict hit
         uint32_t d = m >> shift;
         d += r > 0x80000000u || (r == 0x80000000u && (d & 1u)) ? 1u : 0u;
         const uint32_t h = ui >= 0x7f800000u ? special
-                           : ui > 0x477fefffu ? 0x7c00u
+                           : ui > 0x477fefffu ? 0x7bffu
                            : ui >= 0x38800000u ? normal
                            : ui < 0x33000001u ? 0u
                                               : d;
