@@ -54,7 +54,7 @@ run() {  # TARGET [LIBFUZZER-FLAGS...] CORPUS SEEDS...
   ./build-asan/tests/fuzz/"$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 \
     -artifact_prefix=build-asan/ -print_final_stats=1 "$@"
 }
-run texbake_fuzz_graph -timeout=2 -dict=tests/fuzz/graph.dict build-asan/corpus tests/fuzz/seeds data/examples data/bench
+run texbake_fuzz_graph -timeout=2 -dict=tests/fuzz/graph.dict build-asan/corpus tests/fuzz/seeds tests/fuzz/regressions data/examples data/bench
 mkdir -p build-asan/corpus-pbrt build-asan/pbrt-seeds
 cp data/pbrt/*.pbrt tests/fuzz/pbrt-seeds/*.pbrt build-asan/pbrt-seeds/
 run texbake_fuzz_pbrt build-asan/corpus-pbrt build-asan/pbrt-seeds

@@ -225,7 +225,7 @@ TEST_CASE("stability: 0 and very large octave counts, negative roughness") {
 TEST_CASE("stability: inputs the fuzzer found render to finite images") {
     // tests/fuzz/regressions/: each once reached undefined behaviour. Read as the
     // fuzzer reads them (relative to data/examples/) and baked small.
-    for (const char* file : {"camera_1e103_infinite_s.json"}) {
+    for (const char* file : {"camera_1e103_infinite_s.json", "constant_1e199_was_inf.json"}) {
         INFO(std::string(file));
         Graph g = Graph::parse(testing::slurp(testing::sourcePath(std::string("tests/fuzz/regressions/") + file)), file,
                                testing::sourcePath("data/examples"));

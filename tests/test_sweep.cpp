@@ -407,6 +407,42 @@ TEST_CASE("sweep: every node without a mapping, each parameter and each pair of 
     CHECK(tally.bakes > 100);
 }
 
+TEST_CASE("sweep: every number parameter of every node beyond float's range (1e39, 1e300) and at its edges") {
+    // Graph numbers are doubles; a float parameter given 1e199 reached the
+    // bake as +inf (the graph fuzzer's find: a constant of 1e199). Every
+    // parameter taking a number, a value or a texture literal, of every
+    // node, alone at each of these, on the grid and a camera view.
+    const Registry& reg = builtinRegistry();
+    Watchdog dog;
+    Tally tally;
+    const double nums[] = {1e39, -1e39, 1e300, -1e300, 3.4e38, -3.4e38, 1e-300, 1e-45};
+    for (const NodeType& t : reg.textures())
+        for (const ParamSpec& p : t.params) {
+            if (p.kind != ParamKind::Float && p.kind != ParamKind::Value && p.kind != ParamKind::Texture &&
+                p.kind != ParamKind::FloatTexture)
+                continue;
+            for (double x : nums)
+                for (int sf = 0; sf < 2; ++sf) {
+                    json node = nodeWithRequired(t);
+                    node[p.name] = x;
+                    const std::string text = graphText(node, kSurfaces[sf], 0);
+                    try {
+                        (void)compile(testing::graphFromText(text));
+                    } catch (const Error&) {
+                        ++tally.skipped;  // out of the parameter's range: refused with an error
+                        continue;
+                    }
+                    char what[160];
+                    std::snprintf(what, sizeof what, "%s with %s = %g on %s", t.name.c_str(), p.name.c_str(), x,
+                                  kSurfaceNames[sf]);
+                    check(dog, tally, what, text, 0.05, -HUGE_VAL, HUGE_VAL);
+                }
+        }
+    MESSAGE("number sweep: " << tally.bakes << " bakes in " << tally.seconds << " s; " << tally.skipped
+                             << " values refused as errors");
+    CHECK(tally.bakes > 100);
+}
+
 TEST_CASE("sweep: dots far out give the pattern's mean; bilerp of equal corners is that value at any (s, t)") {
     // Dots: from |s| = 2²⁴ on a float texture coordinate steps by 2 cells, so
     // no dot can be told apart; the closed form gives the pattern's mean, the

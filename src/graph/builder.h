@@ -29,6 +29,8 @@ class NodeBuilder {
     bool has(const std::string& key) const;
 
     double number(const std::string& key) const;
+    /// number(key) as a float, saturated at ±float's largest (core/finite.h).
+    float floatNumber(const std::string& key) const;
     int integer(const std::string& key) const;
     bool boolean(const std::string& key) const;
     std::string choice(const std::string& key) const;

@@ -1,6 +1,7 @@
 // Compiling graph nodes: name resolution, inline nodes, float/RGB typing,
 // cycle detection, sharing and constant folding.
 
+#include "core/finite.h"
 #include "graph/compiler.h"
 
 #include "texbake/error.h"
@@ -173,8 +174,10 @@ Input Compiler::constant(std::vector<float> value, const std::string& pointer) {
 }
 
 Input Compiler::texture(const json& v, const std::string& pointer) {
-    if (v.is_number()) return constant({v.get<float>()}, pointer);
-    if (v.is_array()) return constant({v[0].get<float>(), v[1].get<float>(), v[2].get<float>()}, pointer);
+    // A literal beyond float's range saturates there (1e199 was +inf).
+    auto f = [](const json& x) { return saturateToFloat(x.get<double>()); };
+    if (v.is_number()) return constant({f(v)}, pointer);
+    if (v.is_array()) return constant({f(v[0]), f(v[1]), f(v[2])}, pointer);
     if (v.is_string()) {
         const std::string name = v.get<std::string>();
         auto it = nodesOf(*shared_.graph).find(name);

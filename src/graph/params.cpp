@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/finite.h"
 #include "graph/builder.h"
 #include "texbake/error.h"
 
@@ -224,10 +225,13 @@ Vec3 NodeBuilder::vec3(const std::string& key) const {
     const json& v = valueOrDefault(get(key), spec(key));
     return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
 }
+float NodeBuilder::floatNumber(const std::string& key) const { return saturateToFloat(number(key)); }
+
 std::vector<float> NodeBuilder::value(const std::string& key) const {
     const json& v = valueOrDefault(get(key), spec(key));
-    if (v.is_number()) return {v.get<float>()};
-    return {v[0].get<float>(), v[1].get<float>(), v[2].get<float>()};
+    auto f = [](const json& x) { return saturateToFloat(x.get<double>()); };  // beyond float's range: saturated
+    if (v.is_number()) return {f(v)};
+    return {f(v[0]), f(v[1]), f(v[2])};
 }
 
 Transform parseTransform(const json& steps) {

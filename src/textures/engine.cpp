@@ -161,10 +161,10 @@ void registerEngineTextures(Registry& r) {
                       std::vector<float> positions, values;
                       const int channels = stops[0][1].is_array() ? 3 : 1;
                       for (const auto& s : stops) {
-                          positions.push_back(s[0].get<float>());
-                          if (channels == 1) values.push_back(s[1].get<float>());
+                          positions.push_back(saturateToFloat(s[0].get<double>()));
+                          if (channels == 1) values.push_back(saturateToFloat(s[1].get<double>()));
                           else
-                              for (int c = 0; c < 3; ++c) values.push_back(s[1][c].get<float>());
+                              for (int c = 0; c < 3; ++c) values.push_back(saturateToFloat(s[1][c].get<double>()));
                       }
                       Input x = b.floatTexture("tex");
                       return std::make_unique<RampNode>(x, std::move(positions), std::move(values), channels,

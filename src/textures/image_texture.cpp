@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "core/finite.h"
 #include "core/spacing.h"
 #include "graph/builder.h"
 #include "textures/pattern.h"
@@ -61,7 +62,7 @@ class ImageNode final : public TextureNode {
             }
             for (int c = 0; c < nc; ++c) {
                 // pbrt-v4: scale, then invert, then clamp at zero.
-                float x = scale_ * v[c];
+                float x = saturateToFloat(double(scale_) * v[c]);  // the float product, saturated (exact in double)
                 if (invert_) x = 1 - x;
                 out.c[c][i] = std::max(0.0f, x);
             }
@@ -83,12 +84,15 @@ class ImageNode final : public TextureNode {
         for (size_t i = 0; i < b.n; ++i) {
             float v, ds, dt;
             mip.bilinearGradient(0, tc->s[i], tc->t[i], wrap_, &v, &ds, &dt);
-            float x = scale_ * v, k = scale_;
+            float x = saturateToFloat(double(scale_) * v), k = scale_;
             if (invert_) x = 1 - x, k = -k;
             value[i] = std::max(0.0f, x);  // as eval: scale, invert, clamp at zero
             if (!(x > 0)) k = 0;
-            ddu[i] = k * (ds * along->dsdx[i] + dt * along->dtdx[i]);
-            ddv[i] = k * (ds * along->dsdy[i] + dt * along->dtdy[i]);
+            const float du = k * (ds * along->dsdx[i] + dt * along->dtdx[i]);
+            const float dv = k * (ds * along->dsdy[i] + dt * along->dtdy[i]);
+            // Where a huge scale leaves float's range, the same in double, saturated.
+            ddu[i] = finiteF(du) ? du : saturateToFloat(double(k) * (double(ds) * along->dsdx[i] + double(dt) * along->dtdx[i]));
+            ddv[i] = finiteF(dv) ? dv : saturateToFloat(double(k) * (double(ds) * along->dsdy[i] + double(dt) * along->dtdy[i]));
         }
     }
 
@@ -139,8 +143,8 @@ void registerImageTextures(Registry& r) {
                // The reference reads the finest level with bilinear reconstruction.
                if (b.reference()) filter = Filter::Bilinear;
                const Wrap wrap = b.choiceAs<Wrap>("wrap");
-               return std::make_unique<ImageNode>(m, img, b.location("filename"), filter, float(b.number("maxanisotropy")), wrap,
-                                                  float(b.number("scale")), b.boolean("invert"));
+               return std::make_unique<ImageNode>(m, img, b.location("filename"), filter, b.floatNumber("maxanisotropy"), wrap,
+                                                  b.floatNumber("scale"), b.boolean("invert"));
            }});
 }
 

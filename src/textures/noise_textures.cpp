@@ -289,7 +289,7 @@ void registerNoiseTextures(Registry& r) {
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                OctaveSettings s = octaveSettings(b);
                s.maxOctaves = b.integer("octaves");
-               s.omega = float(b.number("roughness"));
+               s.omega = b.floatNumber("roughness");
                return std::make_unique<FBmNode>(b.mapping3D(), s);
            }});
     r.add({"wrinkled", false, "turbulence: Σ ωⁱ |noise(1.99ⁱ p)|, clamped octaves replaced by their mean", "float",
@@ -297,7 +297,7 @@ void registerNoiseTextures(Registry& r) {
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                OctaveSettings s = octaveSettings(b);
                s.maxOctaves = b.integer("octaves");
-               s.omega = float(b.number("roughness"));
+               s.omega = b.floatNumber("roughness");
                s.turbulence = true;
                return std::make_unique<FBmNode>(b.mapping3D(), s);
            }});
@@ -322,7 +322,7 @@ void registerNoiseTextures(Registry& r) {
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                OctaveSettings s = octaveSettings(b);
                s.maxOctaves = b.integer("octaves");
-               s.omega = float(b.number("roughness"));
+               s.omega = b.floatNumber("roughness");
                return std::make_unique<MarbleNode>(b.mapping3D(), s, b.number("scale"), b.number("variation"),
                                                    b.choiceAs<OctaveAA>("aamode") == OctaveAA::Adaptive &&
                                                        !b.reference());

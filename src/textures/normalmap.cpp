@@ -151,7 +151,7 @@ void registerNormalMap(Registry& r) {
                    // Evaluated at five points per sample.
                    auto h = b.subprogram("height", kPoints);
                    if (h->rootChannels(0) != 1) b.fail("height", "the height must be a float texture, not RGB");
-                   return std::make_unique<NormalMapNode>(h, float(b.number("strength")),
+                   return std::make_unique<NormalMapNode>(h, b.floatNumber("strength"),
                                                           b.choiceAs<Convention>("convention"),
                                                           b.choiceAs<NormalSpace>("space"),
                                                           b.choiceAs<Derivatives>("derivatives"));
