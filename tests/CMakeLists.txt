@@ -11,6 +11,7 @@ add_executable(texbake_tests
   test_bench.cpp
   test_stability.cpp
   test_sweep.cpp
+  test_cli_edges.cpp
   test_formats.cpp
   test_engine.cpp
   test_normalmap.cpp

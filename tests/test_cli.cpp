@@ -402,8 +402,9 @@ TEST_CASE("an unwritable output folder fails the run and leaves an earlier file 
     testing::writeFile(dir / "missing", "a file where the folder would go");
     auto r = runTexbake("render " + g.string());
     CHECK(r.status == 1);
-    CHECK(r.err == "texbake: error: " + (dir / "missing/dir/bad.png").string() + ": cannot create the folder " +
-                       (dir / "missing/dir").string() + ": Not a directory\n");
+    // Found before the bake (checkWritable): the folder to make would go where a file is.
+    CHECK(r.err == "texbake: error: " + (dir / "missing/dir/bad.png").string() + ": cannot be written: " +
+                       (dir / "missing").string() + " is not a folder\n");
     CHECK(testing::slurp(dir / "good.png") == "earlier content");
     size_t files = 0;
     for (auto it = fs::directory_iterator(dir); it != fs::directory_iterator(); ++it) ++files;

@@ -45,12 +45,18 @@ TEST_CASE("diff: exit codes and metrics on image pairs whose differences are kno
     CHECK(r.out.find("FAILURE") != std::string::npos);
     CHECK(r.out.find("Max error  = 0.5 @ (3, 4, G)") != std::string::npos);
     CHECK(r.out.find("10 pixels (10%) over 1e-06 (fail)") != std::string::npos);
-    CHECK(runTexbake("diff " + ab + " --fail 0.6 --warn 0.005").status == 1);  // ten warn, none fail
+    // The verdicts are idiff 2.4's (test_cli_edges.cpp holds texbake to the
+    // installed idiff): with no pixel over --fail the comparison passes and
+    // the warning and hard tests are not made.
+    CHECK(runTexbake("diff " + ab + " --fail 0.6 --warn 0.005").status == 0);  // ten warn, none fail: idiff passes
     CHECK(runTexbake("diff " + ab + " --fail 0.6 --warn 0.6").status == 0);
     CHECK(runTexbake("diff " + ab + " --fail 0.001 --failpercent 20").status == 1);  // 10% ≤ 20%; warnings remain
     CHECK(runTexbake("diff " + ab + " --fail 0.001 --failpercent 20 --warnpercent 20").status == 0);
-    CHECK(runTexbake("diff " + ab + " --fail 1 --warn 1 --hardfail 0.4").status == 2);
-    CHECK(runTexbake("diff " + ab + " --fail 1 --warn 1 --hardwarn 0.4").status == 1);
+    CHECK(runTexbake("diff " + ab + " --fail 0.001 --failpercent 20 --warnpercent 20 --hardfail 0.4").status == 2);
+    CHECK(runTexbake("diff " + ab + " --fail 0.001 --failpercent 20 --warnpercent 20 --hardwarn 0.4").status == 1);
+    CHECK(runTexbake("diff " + ab + " --fail 1 --warn 1 --hardfail 0.4").status == 0);  // none fails: no hard test
+    CHECK(runTexbake("diff " + ab + " --fail 0.001 --allowfailures 10").status == 0);  // ten fail, ten allowed
+    CHECK(runTexbake("diff " + ab + " --fail 0.001 --allowfailures 9").status == 2);
     CHECK(runTexbake("diff " + (dir / "a.exr").string() + " " + (dir / "small.exr").string()).status == 3);
     CHECK(runTexbake("diff " + (dir / "a.exr").string() + " " + (dir / "nope.exr").string()).status == 4);
     CHECK(runTexbake("diff " + (dir / "a.exr").string() + " " + (dir / "a.exr").string()).status == 0);
@@ -89,9 +95,10 @@ TEST_CASE("diff: an idiff command line from a CI script works with only the prog
     auto d = texbake::readFloatImage(D);
     CHECK(d.values[(4 * w + 3) * 3 + 1] == doctest::Approx(1.0));  // |−0.5|·2: -abs and -scale took effect
     // Each single-dash threshold means what its double-dash twin does.
-    CHECK(runTexbake("diff -fail 1 -warn 1 -hardfail 0.4 " + A + " " + B).status == 2);
-    CHECK(runTexbake("diff -fail 1 -warn 1 -hardwarn 0.4 " + A + " " + B).status == 1);
-    CHECK(runTexbake("diff -fail 0.6 -warn 0.005 " + A + " " + B).status == 1);
+    CHECK(runTexbake("diff -fail 0.001 -failpercent 20 -warnpercent 20 -hardfail 0.4 " + A + " " + B).status == 2);
+    CHECK(runTexbake("diff -fail 0.001 -failpercent 20 -warnpercent 20 -hardwarn 0.4 " + A + " " + B).status == 1);
+    CHECK(runTexbake("diff -fail 0.6 -warn 0.005 " + A + " " + B).status == 0);
+    CHECK(runTexbake("diff -fail 0.001 -allowfailures 10 " + A + " " + B).status == 0);
     // idiff options texbake does not implement are refused by name, exit 2.
     for (const char* opt : {"-p", "-perceptual", "-a", "-od"}) {
         r = runTexbake(std::string("diff ") + opt + " " + A + " " + B);
@@ -128,8 +135,8 @@ TEST_CASE("several graphs in one process: each bakes or fails alone, a summary, 
 
     r = runTexbake("validate " + A + " " + B + " " + C);
     CHECK(r.status == 1);
-    CHECK(r.out == A + ": ok (1 output, 1 node in the main program, 16x8)\n" + C +
-                       ": ok (1 output, 1 node in the main program, 16x8)\n");
+    CHECK(r.out == A + ": ok (1 output, 1 node to evaluate, 16x8)\n" + C +
+                       ": ok (1 output, 1 node to evaluate, 16x8)\n");
     CHECK(r.err.find("2 graphs valid, 1 failed\n") != std::string::npos);
     CHECK(runTexbake("validate " + A + " " + C).status == 0);
 
@@ -155,7 +162,7 @@ TEST_CASE("several graphs in one process: each bakes or fails alone, a summary, 
     CHECK(piped(C, "render -") == 0);
     CHECK(texbake::readFloatImage((dir / "c.exr").string()).values == fileC.values);  // provenance says <stdin>
     CHECK(piped(C, "validate -") == 0);
-    CHECK(testing::slurp(dir / "out.txt") == "<stdin>: ok (1 output, 1 node in the main program, 16x8)\n");
+    CHECK(testing::slurp(dir / "out.txt") == "<stdin>: ok (1 output, 1 node to evaluate, 16x8)\n");
     CHECK(piped(B, "validate -") == 1);
     CHECK(testing::slurp(dir / "err.txt").rfind("texbake: error: <stdin>: /nodes/a/type: unknown node type", 0) == 0);
     CHECK(piped(C, "render - -") == 1);

@@ -21,6 +21,7 @@ FloatImage readFloatImage(const std::string& path);
 struct CompareThresholds {
     double fail = 1e-6, failPercent = 0, hardFail = HUGE_VAL;
     double warn = 1e-6, warnPercent = 0, hardWarn = HUGE_VAL;
+    long long allowFailures = 0;  ///< idiff's -allowfailures: this many failing pixels pass
 };
 
 struct CompareResult {
@@ -31,9 +32,13 @@ struct CompareResult {
 };
 
 /// Compares two images of equal size and channel count. A pixel fails (or
-/// warns) when any channel differs by more than the threshold; the result
-/// fails when more than failPercent of the pixels fail or the largest error
-/// exceeds hardFail, else warns likewise, else passes.
+/// warns) when any channel differs by more than the threshold. The verdict
+/// is idiff's (OpenImageIO 2.4, Debian 12's, checked against it by
+/// test_cli.cpp): PASS when at most allowFailures pixels fail — so with no
+/// failing pixel the warning tests are not made, as idiff does; else
+/// FAILURE when more than failPercent of the pixels fail or the largest
+/// error exceeds hardFail; else WARNING when more than warnPercent warn or
+/// the largest error exceeds hardWarn; else PASS.
 CompareResult compareImages(const FloatImage& a, const FloatImage& b, const CompareThresholds& t);
 
 }  // namespace texbake

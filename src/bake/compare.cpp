@@ -57,7 +57,8 @@ CompareResult compareImages(const FloatImage& a, const FloatImage& b, const Comp
     r.rmsError = n > 0 ? std::sqrt(sum2 / n) : 0;
     r.psnr = r.rmsError > 0 ? 20 * std::log10(1 / r.rmsError) : HUGE_VAL;
     auto over = [&](long long count, double percent) { return double(count) > percent / 100.0 * double(pixels); };
-    if (over(r.failPixels, t.failPercent) || r.maxError > t.hardFail) r.verdict = CompareResult::Fail;
+    if (r.failPixels <= t.allowFailures) r.verdict = CompareResult::Pass;
+    else if (over(r.failPixels, t.failPercent) || r.maxError > t.hardFail) r.verdict = CompareResult::Fail;
     else if (over(r.warnPixels, t.warnPercent) || r.maxError > t.hardWarn) r.verdict = CompareResult::Warn;
     else r.verdict = CompareResult::Pass;
     return r;

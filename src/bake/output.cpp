@@ -1,9 +1,11 @@
 // Writing files atomically: temporary, then rename (the image itself is
 // io::writeImage's).
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <functional>
 #include <csignal>
 #include <cstdio>
@@ -114,6 +116,39 @@ void writeFilesAtomic(const std::vector<std::filesystem::path>& paths,
     } catch (...) {
         cleanup();
         throw;
+    }
+}
+
+void checkWritable(const std::vector<std::filesystem::path>& paths) {
+    namespace fs = std::filesystem;
+    std::vector<fs::path> probed;
+    for (const fs::path& p : paths) {
+        std::error_code ec;
+        if (fs::is_directory(p, ec)) throw Error(p.string(), "is a directory");
+        fs::path dir = p.parent_path();
+        if (dir.empty()) dir = ".";
+        // The nearest folder that exists: the file, or the folders to make, go there.
+        fs::path at = dir;
+        while (!fs::exists(at, ec)) {
+            if (!at.has_parent_path() || at == at.parent_path()) {  // "out": made in the current folder
+                at = at.is_absolute() ? at.root_path() : fs::path(".");
+                break;
+            }
+            at = at.parent_path();
+        }
+        if (!fs::is_directory(at, ec))
+            throw Error(p.string(), "cannot be written: " + at.string() + " is not a folder");
+        if (std::find(probed.begin(), probed.end(), at) != probed.end()) continue;
+        const fs::path probe = at / (".texbake-probe-" + std::to_string(::getpid()));
+        const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+        if (fd < 0) {
+            const int err = errno;
+            throw Error(p.string(), "cannot be written: the folder " + at.string() + (at == dir ? "" : ", where its folders would be made,") +
+                                        " does not take new files (" + std::strerror(err) + ")");
+        }
+        ::close(fd);
+        ::unlink(probe.c_str());
+        probed.push_back(at);
     }
 }
 

@@ -22,4 +22,13 @@ void installInterruptCleanup();
 void writeFilesAtomic(const std::vector<std::filesystem::path>& paths,
                       const std::function<void(size_t, const std::filesystem::path&)>& write);
 
+/// Throws Error (naming the file) unless every path can be written: not a
+/// folder itself, and its folder either exists and takes a new file or can
+/// be made (its nearest existing ancestor is a folder that takes one).
+/// Checked by making and removing an empty probe file there, since
+/// permissions alone do not say (root, read-only file systems). For
+/// commands to call before the work, so that an unwritable destination
+/// fails in a second, not after the bake.
+void checkWritable(const std::vector<std::filesystem::path>& paths);
+
 }  // namespace texbake

@@ -52,6 +52,14 @@ CLI::Validator regionCheck();
 /// K/N with 0 <= K < N.
 CLI::Validator tileCheck();
 
+/// Everything `render GRAPH` checks before it bakes (compile, output paths,
+/// files written twice, sizes, formats' limits, writable folders), for
+/// `validate`: the same function, so the two cannot disagree.
+std::unique_ptr<CompiledGraph> checkRender(const Graph& g);
+
+/// "1 file", "2 files": a count and its noun, in the plural where it is not 1.
+std::string counted(size_t n, const std::string& noun);
+
 /// Loads GRAPH ("-": standard input) and applies every --set, in order.
 Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets);
 /// Standard input holds one graph: "-" at most once among GRAPHS.

@@ -21,8 +21,8 @@ CLI::Validator resolutionCheck() {
             int w = 0, h = 0;
             try {
                 parseResolution(text, w, h);
-            } catch (const Error&) {
-                return text + " is not WxH with positive integers, e.g. 512x512";
+            } catch (const Error& e) {
+                return e.message();  // the number as given: "each side must be at most 1048576 pixels (...)"
             }
             return "";
         },
@@ -52,6 +52,10 @@ CLI::Validator tileCheck() {
             return "";
         },
         "K/N");
+}
+
+std::string counted(size_t n, const std::string& noun) {
+    return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
 }
 
 void checkStdinOnce(const std::vector<std::string>& graphs) {

@@ -1,5 +1,6 @@
-// texbake diff: idiff's comparison, metrics and exit codes (0 match,
-// 1 warning, 2 failure, 3 size mismatch, 4 cannot read).
+// texbake diff: idiff's comparison, metrics, verdict and exit codes (0
+// match, 1 warning, 2 failure or a malformed command line, 3 size mismatch,
+// 4 a file that cannot be read or written).
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <iostream>
 
 #include "cli/cli.h"
+#include "bake/write.h"
 #include "io/formats.h"
 #include "texbake/bake.h"
 #include "texbake/compare.h"
@@ -47,6 +49,22 @@ void writeDiffImage(const std::string& path, const BakedImage& d) {
 }
 
 int run(const DiffArgs& a) {
+    // -o is checked first: a format texbake writes and a folder that takes
+    // the file, else a usage error (2) before anything is compared — a
+    // comparison's verdict must never be followed by a weaker exit code.
+    if (!a.output.empty()) {
+        if (!io::formatForPath(a.output)) {
+            std::fprintf(stderr, "texbake: error: diff -o %s: unknown image format \"%s\" (texbake writes %s)\n",
+                         a.output.c_str(), io::lowerExtension(a.output).c_str(), io::extensionList().c_str());
+            return 2;
+        }
+        try {
+            checkWritable({a.output});
+        } catch (const Error& e) {
+            std::fprintf(stderr, "texbake: error: diff -o %s\n", e.what());
+            return 2;
+        }
+    }
     FloatImage ia, ib;
     try {
         ia = readFloatImage(a.a);
@@ -108,7 +126,14 @@ int run(const DiffArgs& a) {
             std::memcpy(&d.bytes[i * 4], &v, 4);
         }
         // Integer files hold [0, 1]: write the values as they are (linear).
-        writeDiffImage(a.output, d);
+        // A write that fails all the same (a full disk) keeps a failure's
+        // code and turns a pass or a warning into 4, never into 1 or 0.
+        try {
+            writeDiffImage(a.output, d);
+        } catch (const Error& e) {
+            std::fprintf(stderr, "texbake: error: %s\n", e.what());
+            return r.verdict == CompareResult::Fail ? 2 : 4;
+        }
     }
     return int(r.verdict);
 }
@@ -119,11 +144,11 @@ std::string idiffSpellings(std::vector<std::string>& args) {
     // idiff spells its long options with one dash. These are idiff's (as its
     // --help lists them) that texbake diff implements, by the same meaning.
     static const char* const same[] = {"fail", "failpercent", "hardfail", "warn", "warnpercent", "hardwarn",
-                                       "abs", "scale"};
+                                       "allowfailures", "abs", "scale"};
     // idiff options texbake diff does not implement: refused by name rather
     // than read as a file or silently ignored.
     static const char* const unsupported[] = {"p", "perceptual", "a", "v", "od", "failrelative", "warnrelative",
-                                              "allowfailures", "fovcutoff", "luminance", "threads"};
+                                              "fovcutoff", "luminance", "threads"};
     for (size_t i = 2; i < args.size(); ++i) {
         const std::string& s = args[i];
         if (s.size() < 2 || s[0] != '-' || s[1] == '-') continue;
@@ -133,20 +158,31 @@ std::string idiffSpellings(std::vector<std::string>& args) {
         for (const char* n : unsupported)
             if (name == n)
                 return "diff: idiff's option " + s + " is not supported by texbake diff (supported: -fail, "
-                       "-failpercent, -hardfail, -warn, -warnpercent, -hardwarn, -abs, -scale, -o, -q)";
+                       "-failpercent, -hardfail, -allowfailures, -warn, -warnpercent, -hardwarn, -abs, -scale, -o, -q)";
     }
     return {};
 }
 
 void addDiff(CLI::App& app, int& status) {
     auto a = std::make_shared<DiffArgs>();
-    CLI::App* c = app.add_subcommand("diff", "compare two images the way idiff does (exit 0 match, 1 warn, 2 fail, "
-                                            "3 size mismatch, 4 cannot read)");
+    CLI::App* c = app.add_subcommand("diff", "compare two images the way idiff does");
+    c->footer(
+        "Verdict (idiff 2.4's): PASS when at most --allowfailures pixels fail (with none failing, the warning tests\n"
+        "are not made); else FAILURE when more than --failpercent % fail or an error exceeds --hardfail; else WARNING\n"
+        "when more than --warnpercent % warn or an error exceeds --hardwarn; else PASS.\n"
+        "Exit status:\n"
+        "  0  PASS\n"
+        "  1  WARNING\n"
+        "  2  FAILURE, or a malformed command line (an unknown option, -o in a format or folder texbake cannot write)\n"
+        "  3  the images differ in size or channel count\n"
+        "  4  an image cannot be read, or -o cannot be written after a PASS or WARNING");
     c->add_option("a", a->a, "first image")->required();
     c->add_option("b", a->b, "second image")->required();
     c->add_option("--fail", a->t.fail, "a pixel fails when a channel differs by more than this (default 1e-6)");
     c->add_option("--failpercent", a->t.failPercent, "fail only when more than this % of pixels fail (default 0)");
     c->add_option("--hardfail", a->t.hardFail, "fail when any channel differs by more than this");
+    c->add_option("--allowfailures", a->t.allowFailures, "pass when at most this many pixels fail (default 0)")
+        ->check(CLI::NonNegativeNumber);
     c->add_option("--warn", a->t.warn, "a pixel warns when a channel differs by more than this (default 1e-6)");
     c->add_option("--warnpercent", a->t.warnPercent, "warn only when more than this % of pixels warn (default 0)");
     c->add_option("--hardwarn", a->t.hardWarn, "warn when any channel differs by more than this");

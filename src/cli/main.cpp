@@ -19,6 +19,12 @@ int main(int argc, char** argv) {
     limits() = Limits{};  // each run starts from the defaults (--limit changes them)
     CLI::App app{"texbake: bake JSON texture graphs to images"};
     app.require_subcommand(1);
+    app.footer(
+        "Exit status (every command but diff; texbake diff --help has diff's, as idiff's):\n"
+        "  0  success\n"
+        "  1  the work failed: an error in the input (graph, files, values), before anything is written\n"
+        "  2  a malformed command line (unknown option or command, missing or malformed value)\n"
+        "Every error is one line on stderr: texbake: error: <where>: <what>");
     app.set_version_flag("--version", [] {
         return std::string("texbake ") + texbake::version() + " (" + texbake::isaName() +
                "; TEXBAKE_ISA=sse2|avx2|avx512 forces one)";

@@ -11,6 +11,7 @@
 #include <mutex>
 
 #include "cli/cli.h"
+#include "bake/write.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
 #include "core/limits.h"
@@ -233,6 +234,19 @@ void checkOutputs(const RenderArgs& a, const Graph& g, const CompiledGraph& cg,
     }
 }
 
+/// Each file's format takes an image of the size it will get (PNG at most
+/// 10⁶ pixels a side, JPEG 65500), said before the bake.
+void checkFormatSizes(const Graph& g, const CompiledGraph& cg, const BakeOptions& bo,
+                      const std::vector<std::filesystem::path>& paths, bool fromCommandLine) {
+    const int w = bo.x1 > bo.x0 ? bo.x1 - bo.x0 : cg.scene.width, h = bo.y1 > bo.y0 ? bo.y1 - bo.y0 : cg.scene.height;
+    for (size_t i = 0; i < paths.size(); ++i) {
+        const std::string problem = io::sizeProblem(paths[i], w, h);
+        if (!problem.empty())
+            throw Error(fromCommandLine ? "-o " + paths[i].string() : g.name() + ": " + cg.outputs[i].pointer + "/file",
+                        problem);
+    }
+}
+
 /// Refuses bakes whose images would not fit before anything is allocated.
 void checkSize(const RenderArgs& a, const CompiledGraph& cg) {
     const double pixels = double(cg.scene.width) * cg.scene.height;
@@ -369,13 +383,19 @@ int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co
     // anything is written. Lines that fail here fail again, reported, below.
     {
         std::map<std::string, std::string> claimed;  // file -> the line that writes it
-        size_t clashes = 0;
+        size_t clashes = 0, unwritable = 0;
         for (const Line& l : lines) {
             std::vector<std::filesystem::path> paths;
             try {
                 paths = planVariant(a, base, co, l.text, l.line, l.index, l.where).paths;
             } catch (const Error&) {
                 continue;
+            }
+            try {
+                checkWritable(paths);
+            } catch (const Error& e) {
+                std::fprintf(stderr, "texbake: error: %s: %s\n", l.where.c_str(), e.what());
+                ++unwritable;
             }
             for (auto& p : paths) {
                 auto [it, fresh] = claimed.emplace(fileKey(p), l.where);
@@ -386,8 +406,11 @@ int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co
                 }
             }
         }
-        if (clashes) {
-            if (!a.quiet) std::fprintf(stderr, "0 variants baked: %zu files named twice\n", clashes);
+        if (clashes || unwritable) {
+            if (!a.quiet)
+                std::fprintf(stderr, "0 variants baked: %s\n",
+                             clashes ? (counted(clashes, "file") + " named twice").c_str()
+                                     : (counted(unwritable, "line") + " with a file that cannot be written").c_str());
             return 1;
         }
     }
@@ -400,6 +423,7 @@ int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co
             const nlohmann::json& v = pv.v;
             checkOutputs(a, pv.g, *pv.cg, pv.paths, false);
             checkSize(a, *pv.cg);
+            checkFormatSizes(pv.g, *pv.cg, bakeOptions(a, *pv.cg), pv.paths, false);
             bakeAndWrite(a, pv.g, *pv.cg, bakeOptions(a, *pv.cg), pv.paths, t0, l.index);
             if (produced)
                 for (auto& p : pv.paths) {
@@ -417,7 +441,7 @@ int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co
             ++failed;
         }
     }
-    if (!a.quiet) std::fprintf(stderr, "%zu variants baked, %zu failed\n", done, failed);
+    if (!a.quiet) std::fprintf(stderr, "%s baked, %zu failed\n", counted(done, "variant").c_str(), failed);
     return failed ? 1 : 0;
 }
 
@@ -461,6 +485,8 @@ std::unique_ptr<PlannedGraph> planGraph(const RenderArgs& a, Graph graph, Clock:
                         "\"" + cg.outputs[i].file + "\" is also written by " + cg.outputs[it->second].pointer);
     }
     checkSize(a, cg);
+    checkFormatSizes(g, cg, p->bo, p->paths, fileFromCommandLine);
+    checkWritable(p->paths);  // an unwritable folder fails now, not after the bake
     return p;
 }
 
@@ -510,7 +536,7 @@ int runMany(RenderArgs a) {
             }
         }
     if (clashes) {
-        if (!a.quiet) std::fprintf(stderr, "0 graphs baked: %zu files named twice\n", clashes);
+        if (!a.quiet) std::fprintf(stderr, "0 graphs baked: %s named twice\n", counted(clashes, "file").c_str());
         return 1;
     }
     size_t done = 0;
@@ -524,11 +550,18 @@ int runMany(RenderArgs a) {
         }
         p.reset();  // the compiled graph is not needed any more
     }
-    if (!a.quiet) std::fprintf(stderr, "%zu graphs baked, %zu failed\n", done, failed);
+    if (!a.quiet) std::fprintf(stderr, "%s baked, %zu failed\n", counted(done, "graph").c_str(), failed);
     return failed ? 1 : 0;
 }
 
 }  // namespace
+
+std::unique_ptr<CompiledGraph> checkRender(const Graph& g) {
+    RenderArgs a;
+    a.graph = g.name();
+    a.graphs = {a.graph};
+    return std::move(planGraph(a, g, Clock::now())->cg);
+}
 
 int bakeVariants(const std::string& graph, const std::string& variants, const std::string& outdir,
                  const std::string& res, std::vector<BakedVariant>& produced) {

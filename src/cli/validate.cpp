@@ -15,7 +15,7 @@ void addValidate(CLI::App& app, int& status) {
     auto sets = std::make_shared<std::vector<std::string>>();
     auto lims = std::make_shared<std::vector<std::string>>();
     auto quiet = std::make_shared<bool>(false);
-    CLI::App* c = app.add_subcommand("validate", "check graphs without evaluating them");
+    CLI::App* c = app.add_subcommand("validate", "check graphs without evaluating them: everything render checks before it bakes");
     c->add_option("graphs", *graphs, "graph files (JSON); several are checked in one process, - reads standard input")
         ->required();
     c->add_option("--set", *sets, "override a parameter: NODE.PARAM=JSON (repeatable)");
@@ -29,19 +29,18 @@ void addValidate(CLI::App& app, int& status) {
         for (const std::string& file : *graphs) {
             try {
                 Graph g = loadWithOverrides(file, *sets);
-                auto cg = compile(g);
+                auto cg = checkRender(g);  // everything render checks before baking
                 if (!*quiet)
-                    std::cout << g.name() << ": ok (" << cg->outputs.size() << " output"
-                              << (cg->outputs.size() == 1 ? "" : "s") << ", " << cg->program->stepCount()
-                              << (cg->program->stepCount() == 1 ? " node" : " nodes") << " in the main program, "
-                              << cg->scene.width << "x" << cg->scene.height << ")" << std::endl;
+                    std::cout << g.name() << ": ok (" << counted(cg->outputs.size(), "output") << ", "
+                              << counted(cg->program->stepCount(), "node") << " to evaluate, " << cg->scene.width
+                              << "x" << cg->scene.height << ")" << std::endl;
             } catch (const Error& e) {
                 std::fprintf(stderr, "texbake: error: %s\n", e.what());
                 ++failed;
             }
         }
         if (graphs->size() > 1 && !*quiet)
-            std::fprintf(stderr, "%zu graphs valid, %zu failed\n", graphs->size() - failed, failed);
+            std::fprintf(stderr, "%s valid, %zu failed\n", counted(graphs->size() - failed, "graph").c_str(), failed);
         status = failed ? 1 : 0;
     });
 }

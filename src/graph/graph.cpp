@@ -9,6 +9,7 @@
 #include <map>
 #include <fstream>
 
+#include "core/finite.h"
 #include "graph/compiler.h"
 #include "io/formats.h"
 #include "texbake/error.h"
@@ -433,10 +434,23 @@ void Graph::set(const std::string& assignment) {
 }
 
 void parseResolution(const std::string& text, int& width, int& height) {
+    // Digits, x, digits; each side read whole (no wrap-around: 99999999999
+    // is too large, not 1215752191) and held to /resolution's bound.
+    const size_t x = text.find_first_of("xX");
+    auto side = [&](const std::string& digits, int& out) {
+        if (digits.empty() || digits.size() > 18 || digits.find_first_not_of("0123456789") != std::string::npos)
+            return false;
+        const long long v = std::stoll(digits);
+        if (v <= 0) return false;
+        if (v > 1 << 20)
+            throw Error("--res " + text, "each side must be at most 1048576 pixels, as in /resolution (" + digits +
+                                             " is larger)");
+        out = int(v);
+        return true;
+    };
     int w = 0, h = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w <= 0 || h <= 0)
-        throw Error("--res " + text, "expected WxH with positive integers, e.g. 512x512");
+    if (x == std::string::npos || !side(text.substr(0, x), w) || !side(text.substr(x + 1), h))
+        throw Error("--res " + text, text + " is not WxH with positive integers, e.g. 512x512");
     width = w;
     height = h;
 }
@@ -473,13 +487,13 @@ static void parseScene(const json& doc, CompiledGraph& out) {
     if (doc.contains("background")) {
         const json& b = doc["background"];
         if (b.is_number()) {
-            float v = float(finiteNumber(b, "/background"));
+            float v = saturateToFloat(finiteNumber(b, "/background"));  // beyond float's range: saturated
             out.background[0] = out.background[1] = out.background[2] = v;
         } else {
             Vec3 v = vec3(b, "/background");
-            out.background[0] = float(v.x);
-            out.background[1] = float(v.y);
-            out.background[2] = float(v.z);
+            out.background[0] = saturateToFloat(v.x);
+            out.background[1] = saturateToFloat(v.y);
+            out.background[2] = saturateToFloat(v.z);
         }
     }
 }

@@ -6,7 +6,8 @@ namespace texbake::io {
 
 const std::vector<ImageFormat>& imageFormats() {
     using D = DType;
-    static const std::vector<ImageFormat> formats = {
+    static const std::vector<ImageFormat> formats = [] {
+      std::vector<ImageFormat> f = {
         {"PNG", "png", {".png"}, {D::UInt8, D::UInt16}, true},
         {"JPEG", "jpeg", {".jpg", ".jpeg"}, {D::UInt8}, false, "", false, false, 0, 3, false},
         // Debian 12's OpenImageIO writes a TIFF asked for half as 32-bit
@@ -17,7 +18,11 @@ const std::vector<ImageFormat>& imageFormats() {
         {"HDR", "hdr", {".hdr"}, {D::Float}, false, "", false, false, 3, 3, false},
         // A tiled, MIP-mapped TIFF as maketx writes it, for renderers' texture systems.
         {"TX", "tiff", {".tx"}, {D::UInt8, D::UInt16, D::Float}, false, "", false, true, 0, 4, true, true},
-    };
+      };
+      f[0].maxSide = 1000000;  // libpng's default user limit (PNG_USER_WIDTH_MAX, PNG_USER_HEIGHT_MAX)
+      f[1].maxSide = 65500;    // libjpeg's JPEG_MAX_DIMENSION (the format's 16-bit fields would allow 65535)
+      return f;
+    }();
     return formats;
 }
 
@@ -41,6 +46,16 @@ std::string lowerExtension(const std::filesystem::path& file) {
     std::string ext = file.extension().string();
     for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
     return ext;
+}
+
+std::string sizeProblem(const std::filesystem::path& file, int width, int height) {
+    const ImageFormat* f = formatForPath(file);
+    if (!f || (width <= f->maxSide && height <= f->maxSide)) return {};
+    const bool wide = width > f->maxSide;
+    const char* why = std::string(f->name) == "PNG" ? " (libpng's limit)" : std::string(f->name) == "JPEG" ? " (libjpeg's limit)" : "";
+    return std::string(f->name) + " files are at most " + std::to_string(f->maxSide) + " pixels " +
+           (wide ? "wide" : "tall") + why + "; this one would be " + std::to_string(width) + "x" +
+           std::to_string(height) + " (use .exr or .tif)";
 }
 
 bool holds(const ImageFormat& f, DType d) {

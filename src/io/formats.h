@@ -28,6 +28,7 @@ struct ImageFormat {
     int maxChannels = 4;                  ///< the most channels a file holds
     bool alpha = true;                    ///< holds a fourth (alpha) channel
     bool alwaysMipmap = false;            ///< always written tiled and MIP-mapped (.tx)
+    int maxSide = 1 << 20;                ///< the widest and tallest image its writer takes (texbake's own bound: 2²⁰)
 };
 
 /// Every format texbake writes, in the order the docs list them.
@@ -43,6 +44,10 @@ std::string extensionList();
 std::string lowerExtension(const std::filesystem::path& file);
 
 bool holds(const ImageFormat& f, DType d);
+/// Empty if a width × height image fits the format of `file`, else why not
+/// ("PNG files are at most 1000000 pixels wide (libpng's limit); 1048576 asked"),
+/// so that a command says so before the bake.
+std::string sizeProblem(const std::filesystem::path& file, int width, int height);
 /// "uint8, uint16" — what a format can hold, for messages.
 std::string dtypeList(const ImageFormat& f);
 

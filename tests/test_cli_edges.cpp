@@ -1,0 +1,218 @@
+// What a new user trips on at the command line: exit codes, options that take
+// one value, numbers as given, failing before the work. Each case was seen
+// failing before its fix (the issue's commands); the expected codes come
+// from the documented exit-status tables (texbake --help, docs/format.md)
+// and, for diff, from the installed idiff itself.
+
+#include <doctest/doctest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <thread>
+
+#include "helpers.h"
+
+namespace fs = std::filesystem;
+using testing::runInProcess;
+
+namespace {
+
+void writeFloatImage(const fs::path& p, int w, int h, int c, const std::vector<float>& px) {
+    auto out = OIIO::ImageOutput::create(p.string());
+    REQUIRE(out);
+    OIIO::ImageSpec spec(w, h, c, p.extension() == ".png" ? OIIO::TypeDesc::UINT8 : OIIO::TypeDesc::FLOAT);
+    REQUIRE(out->open(p.string(), spec));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, px.data()));
+    out->close();
+}
+
+/// `idiff ARGS` through the shell: its exit status.
+int idiffStatus(const std::string& args) {
+    const int rc = std::system(("idiff " + args + " >/dev/null 2>&1").c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+}  // namespace
+
+TEST_CASE("diff gives idiff's verdict and exit code: image pairs x threshold sets against the installed idiff") {
+    // The verdict rule is idiff 2.4's (Debian 12's OpenImageIO 2.4.7): with
+    // no pixel over -fail (or at most -allowfailures) it passes without the
+    // warning tests; else FAILURE over -failpercent or -hardfail, else
+    // WARNING over -warnpercent or -hardwarn. The expected codes are idiff's
+    // own, run here on the same files with the same arguments.
+    REQUIRE_MESSAGE(std::system("command -v idiff >/dev/null 2>&1") == 0, "idiff (openimageio-tools) is installed by scripts/install-deps.sh");
+    const fs::path dir = testing::scratchDir("idiff_pairs");
+    const int w = 16, h = 16;
+    std::vector<float> base(w * h);
+    for (int i = 0; i < w * h; ++i) base[size_t(i)] = 0.25f + 0.5f * float(i % 7) / 7.0f;
+    std::vector<float> base3(size_t(w * h * 3));
+    for (size_t i = 0; i < base3.size(); ++i) base3[i] = 0.1f + 0.8f * float(i % 11) / 11.0f;
+    struct Pair {
+        std::string name;
+        int channels;
+        std::string ext;
+        std::function<void(std::vector<float>&)> change;
+    };
+    const std::vector<Pair> pairs = {
+        {"same", 1, ".exr", [](std::vector<float>&) {}},
+        {"one_small", 1, ".exr", [](std::vector<float>& v) { v[3] += 0.01f; }},
+        {"one_large", 1, ".exr", [](std::vector<float>& v) { v[3] += 0.03f; }},
+        {"one_large_five_small", 1, ".exr",
+         [](std::vector<float>& v) {
+             v[3] += 0.03f;
+             for (int i : {10, 20, 30, 40, 50}) v[size_t(i)] += 0.01f;
+         }},
+        {"rgb_some", 3, ".exr",
+         [](std::vector<float>& v) {
+             for (int i = 0; i < 4; ++i) v[size_t(i * 31 * 3 + 1)] += 0.05f;
+             for (int i = 0; i < 10; ++i) v[size_t(i * 17 * 3 + 2)] -= 0.003f;
+         }},
+        {"all_offset", 1, ".exr", [](std::vector<float>& v) { for (float& x : v) x += 0.002f; }},
+        {"png_one_code", 3, ".png", [](std::vector<float>& v) { for (size_t i = 0; i < v.size(); i += 7) v[i] += 1.0f / 255; }},
+    };
+    const std::vector<std::string> sets = {
+        "",
+        "-warn 0.004 -fail 0.02",
+        "-warn 0.004 -fail 0.02 -failpercent 0.5",
+        "-warn 0.004 -fail 0.02 -failpercent 2",
+        "-warn 0.004 -fail 0.02 -failpercent 2 -warnpercent 10",
+        "-warn 0.004 -fail 0.02 -failpercent 2 -warnpercent 3",
+        "-fail 0.005 -hardfail 0.02",
+        "-fail 0.005 -failpercent 50 -hardfail 0.02",
+        "-fail 0.001 -failpercent 50 -hardwarn 0.02",
+        "-warn 0.001 -fail 0.1 -hardwarn 0.005",
+        "-allowfailures 1",
+        "-allowfailures 6 -warn 0.004 -fail 0.005",
+        "-warn 0.004 -fail 0.008 -failpercent 0.1 -hardfail 0.5 -abs -scale 10 -o " + (dir / "d.exr").string(),
+    };
+    std::vector<std::pair<fs::path, fs::path>> files;
+    for (const Pair& p : pairs) {
+        std::vector<float> a = p.channels == 3 ? base3 : base, b = a;
+        p.change(b);
+        const fs::path fa = dir / (p.name + "_a" + p.ext), fb = dir / (p.name + "_b" + p.ext);
+        writeFloatImage(fa, w, h, p.channels, a);
+        writeFloatImage(fb, w, h, p.channels, b);
+        files.push_back({fa, fb});
+    }
+    // idiff's answers, three processes at a time (each start ~0.3 s).
+    std::vector<int> want(pairs.size() * sets.size());
+    std::vector<std::thread> pool;
+    std::atomic<size_t> next{0};
+    for (int t = 0; t < 3; ++t)
+        pool.emplace_back([&] {
+            for (size_t k; (k = next++) < want.size();) {
+                const auto& f = files[k / sets.size()];
+                want[k] = idiffStatus(sets[k % sets.size()] + " " + f.first.string() + " " + f.second.string());
+            }
+        });
+    for (auto& t : pool) t.join();
+    int verdicts[3] = {0, 0, 0};
+    for (size_t k = 0; k < want.size(); ++k) {
+        const auto& f = files[k / sets.size()];
+        const std::string args = sets[k % sets.size()] + " " + f.first.string() + " " + f.second.string();
+        INFO("diff " << args);
+        auto r = runInProcess("diff -q " + args);
+        CHECK(r.status == want[k]);
+        if (want[k] >= 0 && want[k] <= 2) ++verdicts[want[k]];
+    }
+    MESSAGE(pairs.size() << " image pairs x " << sets.size() << " threshold sets = " << want.size()
+                         << " comparisons: idiff said PASS " << verdicts[0] << ", WARNING " << verdicts[1]
+                         << ", FAILURE " << verdicts[2] << " times");
+    // The set must tell the rules apart: every verdict occurs.
+    CHECK(verdicts[0] > 0);
+    CHECK(verdicts[1] > 0);
+    CHECK(verdicts[2] > 0);
+}
+
+TEST_CASE("diff checks -o before comparing: an unknown format or an unwritable folder is a usage error (2)") {
+    const fs::path dir = testing::scratchDir("diff_o");
+    std::vector<float> a(64, 0.5f), b = a;
+    for (size_t i = 0; i < 16; ++i) b[i] = 0.9f;  // 25% of the pixels: a FAILURE
+    writeFloatImage(dir / "a.exr", 8, 8, 1, a);
+    writeFloatImage(dir / "b.exr", 8, 8, 1, b);
+    const std::string ab = (dir / "a.exr").string() + " " + (dir / "b.exr").string();
+    const std::string aa = (dir / "a.exr").string() + " " + (dir / "a.exr").string();
+    // A failing comparison with a diff image texbake cannot write: 2, never the warning code 1.
+    auto r = runInProcess("diff " + ab + " -o " + (dir / "diff.webp").string());
+    CHECK(r.status == 2);
+    CHECK(r.err.find("unknown image format \".webp\"") != std::string::npos);
+    CHECK(r.out.find("FAILURE") == std::string::npos);  // refused before comparing
+    // Identical images and an unwritable folder: 2 as well (a file as the folder; /proc/sys takes no files).
+    testing::writeFile(dir / "plain", "x");
+    for (const std::string& o : {(dir / "plain" / "d.exr").string(), std::string("/proc/sys/texbake_d.exr")}) {
+        INFO(o);
+        r = runInProcess("diff " + aa + " -o " + o);
+        CHECK(r.status == 2);
+        CHECK(r.err.find("cannot be written") != std::string::npos);
+    }
+    CHECK(!fs::exists(dir / "diff.webp"));
+    // Through the executable, as a CI gate sees it.
+    auto e = testing::runExecutable("diff " + ab + " -o " + (dir / "diff.webp").string());
+    CHECK(e.status == 2);
+    // The exit-status table is in diff's help.
+    auto help = runInProcess("diff --help");
+    CHECK(help.out.find("Exit status:") != std::string::npos);
+    CHECK(help.out.find("4  an image cannot be read") != std::string::npos);
+}
+
+TEST_CASE("render finds an unwritable destination and a format's size limit before the bake") {
+    const fs::path dir = testing::scratchDir("early");
+    testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [64, 64], "nodes": {"n": {"type": "fbm"}},
+        "outputs": [{"node": "n", "file": "n.png"}]})");
+    testing::writeFile(dir / "plain", "x");
+    const std::string g = (dir / "g.json").string();
+    // A --reference bake of 4096² at 1024 spp would take minutes: the
+    // refusal must come from the check before it (its message, at once).
+    for (const std::string& o : {(dir / "plain" / "sub" / "x.png").string(), std::string("/proc/sys/texbake_x.png")}) {
+        INFO(o);
+        const auto t0 = std::chrono::steady_clock::now();
+        auto r = runInProcess("render " + g + " --reference --spp 1024 --res 4096x4096 -o " + o + " --quiet");
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        CHECK(r.status == 1);
+        CHECK(r.err.find("cannot be written") != std::string::npos);
+        CHECK(s < 5);
+    }
+    // PNG's and JPEG's own limits, in words, before the bake (libpng: 10⁶ a side, libjpeg: 65500).
+    auto r = runInProcess("render " + g + " --res 1048576x1 -o " + (dir / "wide.png").string() + " --quiet");
+    CHECK(r.status == 1);
+    CHECK(r.err.find("PNG files are at most 1000000 pixels wide") != std::string::npos);
+    r = runInProcess("render " + g + " --res 65501x2 -o " + (dir / "wide.jpg").string() + " --quiet");
+    CHECK(r.status == 1);
+    CHECK(r.err.find("JPEG files are at most 65500 pixels wide") != std::string::npos);
+    CHECK(!fs::exists(dir / "wide.png"));
+    // --res is held to /resolution's bound (an EXR 1048577 wide was accepted) and read whole (no wrap-around).
+    r = runInProcess("render " + g + " --res 1048577x1 -o " + (dir / "wide.exr").string());
+    CHECK(r.status == 2);
+    CHECK(r.err.find("each side must be at most 1048576 pixels") != std::string::npos);
+    r = runInProcess("render " + g + " --res 99999999999x2 -o " + (dir / "x.exr").string());
+    CHECK(r.status == 2);
+    CHECK(r.err.find("99999999999") != std::string::npos);
+    CHECK(r.err.find("1215752191") == std::string::npos);
+}
+
+TEST_CASE("validate runs every check render makes before baking") {
+    const fs::path dir = testing::scratchDir("validate_all");
+    // Two outputs to one file: render refused it, validate said ok.
+    testing::writeFile(dir / "twice.json", R"({"version": 1, "resolution": [8, 8], "nodes": {"n": {"type": "fbm"}},
+        "outputs": [{"node": "n", "file": "o.png"}, {"node": "n", "file": "o.png"}]})");
+    auto v = runInProcess("validate " + (dir / "twice.json").string());
+    auto r = runInProcess("render " + (dir / "twice.json").string() + " --quiet");
+    CHECK(v.status == 1);
+    CHECK(r.status == 1);
+    CHECK(v.err == r.err);  // the same function, the same words
+    CHECK(v.err.find("is also written by /outputs/0") != std::string::npos);
+    // An output outside the graph's folder, likewise.
+    testing::writeFile(dir / "escape.json", R"({"version": 1, "resolution": [8, 8], "nodes": {"n": {"type": "fbm"}},
+        "outputs": [{"node": "n", "file": "../escape.png"}]})");
+    v = runInProcess("validate " + (dir / "escape.json").string());
+    CHECK(v.status == 1);
+    CHECK(v.err.find("outside the graph's folder") != std::string::npos);
+    // And the wording: "1 output, 1 node to evaluate".
+    testing::writeFile(dir / "ok.json", R"({"version": 1, "resolution": [8, 8], "nodes": {"n": {"type": "fbm"}},
+        "outputs": [{"node": "n", "file": "o.png"}]})");
+    v = runInProcess("validate " + (dir / "ok.json").string());
+    CHECK(v.status == 0);
+    CHECK(v.out.find("ok (1 output, 1 node to evaluate, 8x8)") != std::string::npos);
+}
