@@ -357,7 +357,7 @@ TEST_CASE("a missing graph file, a folder as the graph, and bad command lines ar
     CHECK(r.err.rfind("texbake: error: graphs is required", 0) == 0);
     r = runTexbake("render " + testing::sourcePath("data/examples/bilerp.json") + " --res 12by4 --outdir " + dir.string());
     CHECK(r.status == 2);  // malformed by itself: a bad command line, like an unknown option
-    CHECK(r.err == "texbake: error: --res: 12by4 is not WxH with positive integers, e.g. 512x512 (see texbake --help)\n");
+    CHECK(r.err == "texbake: error: --res: 12by4 is not WxH with positive integers, e.g. 512x512 (see texbake render --help)\n");
     CHECK(fs::is_empty(dir));
 }
 
@@ -657,7 +657,7 @@ TEST_CASE("a misspelt command names the nearest one, options that would do nothi
         INFO(c.first);
         r = runTexbake("render " + g + " --outdir " + dir.string() + " " + c.first);
         CHECK(r.status == 2);
-        CHECK(r.err == "texbake: error: " + c.second + " (see texbake --help)\n");
+        CHECK(r.err == "texbake: error: " + c.second + " (see texbake render --help)\n");
     }
     // Values malformed by themselves are bad command lines too (exit 2),
     // refused before the graph is read; --threads 0 means every core.
@@ -689,9 +689,9 @@ TEST_CASE("a misspelt command names the nearest one, options that would do nothi
 TEST_CASE("--set: a value that starts like JSON but is not says so and shows it, bare words stay strings") {
     const std::string g = testing::sourcePath("data/examples/checker_plane_none.json");
     auto r = runTexbake("validate " + g + " --set checks.tex1=[1,0");
-    CHECK(r.status == 1);
+    CHECK(r.status == 2);  // malformed by itself: a bad command line, found before the graph is read
     // Before: "/nodes/checks/tex1: no node named "[1,0"" (the text was taken as a node name).
-    CHECK(r.err.rfind("texbake: error: --set checks.tex1=[1,0: the value [1,0 is not valid JSON: syntax error", 0) == 0);
+    CHECK(r.err.rfind("texbake: error: --set: checks.tex1=[1,0: the value [1,0 is not valid JSON: syntax error", 0) == 0);
     CHECK(runTexbake("validate " + g + " --set checks.aamode=closedform").status == 0);
     CHECK(runTexbake("validate " + g + " --set checks.tex1=[1,0,0]").status == 0);
 }

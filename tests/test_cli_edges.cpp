@@ -216,3 +216,101 @@ TEST_CASE("validate runs every check render makes before baking") {
     CHECK(v.status == 0);
     CHECK(v.out.find("ok (1 output, 1 node to evaluate, 8x8)") != std::string::npos);
 }
+
+TEST_CASE("--set and --limit take one value per occurrence; a malformed one is exit 2 before the graph is read") {
+    const fs::path dir = testing::scratchDir("set_one");
+    testing::writeFile(dir / "base.json", R"({"version": 1, "resolution": [8, 8], "nodes": {"checks": {"type": "checkerboard"}},
+        "outputs": [{"node": "checks", "file": "c.png"}]})");
+    const std::string g = (dir / "base.json").string();
+    // The graph after --set is the graph (was: "graphs is required").
+    auto r = runInProcess("render --set checks.tex1=1 " + g + " -o " + (dir / "x.png").string() + " --quiet");
+    CHECK_MESSAGE(r.status == 0, r.err);
+    CHECK(fs::exists(dir / "x.png"));
+    r = runInProcess("validate --limit nodes=100 --set checks.tex2=0.5 " + g + " -q");
+    CHECK_MESSAGE(r.status == 0, r.err);
+    // Malformed by themselves: exit 2, naming the value (was exit 1 after reading the graph).
+    for (const auto& c : {std::pair<std::string, std::string>{"--set X", "--set: X: expected NODE.PARAM=JSON"},
+                          {"--set checks.tex1=1e999", "the value 1e999 is not a finite number"},
+                          {"--set checks.tex1=.5", "is not valid JSON; did you mean 0.5?"},
+                          {"--set checks.tex1=+2", "is not valid JSON; did you mean 2?"},
+                          {"--limit nodes", "--limit: nodes: expected NAME=N"},
+                          {"--limit nodez=3", "unknown limit \"nodez\"; did you mean \"nodes\"?"}}) {
+        INFO(c.first);
+        r = runInProcess("render " + g + " " + c.first + " -o " + (dir / "y.png").string());
+        CHECK(r.status == 2);
+        CHECK(r.err.find(c.second) != std::string::npos);
+        CHECK(r.err.find("(see texbake render --help)") != std::string::npos);
+    }
+    CHECK(!fs::exists(dir / "y.png"));
+}
+
+TEST_CASE("unknown options and commands get suggestions and the command's own help; help and version work") {
+    const fs::path dir = testing::scratchDir("suggest");
+    testing::writeFile(dir / "base.json", R"({"version": 1, "resolution": [8, 8], "nodes": {"checks": {"type": "checkerboard"}},
+        "outputs": [{"node": "checks", "file": "c.png"}]})");
+    const std::string g = (dir / "base.json").string();
+    for (const auto& c : {std::pair<std::string, std::string>{"--out x.png", "unknown option --out; did you mean \"-o\"?"},
+                          {"--resolution 4x4", "unknown option --resolution; did you mean \"--res\"?"},
+                          {"--thread 2", "unknown option --thread; did you mean \"--threads\"?"},
+                          {"--outdri d", "unknown option --outdri; did you mean \"--outdir\"?"}}) {
+        INFO(c.first);
+        auto r = runInProcess("render " + g + " " + c.first);
+        CHECK(r.status == 2);
+        CHECK(r.err == "texbake: error: render: " + c.second + " (see texbake render --help)\n");
+    }
+    auto r = runInProcess("bake " + g);
+    CHECK(r.status == 2);
+    CHECK(r.err.find("unknown command \"bake\"; did you mean \"render\"?") != std::string::npos);
+    r = runInProcess("help render");
+    CHECK(r.status == 0);
+    CHECK(r.out.find("--variants") != std::string::npos);
+    r = runInProcess("help");
+    CHECK(r.status == 0);
+    CHECK(r.out.find("Exit status") != std::string::npos);
+    r = runInProcess("help rendr");
+    CHECK(r.status == 2);
+    CHECK(r.err.find("did you mean \"render\"?") != std::string::npos);
+    r = runInProcess("version");
+    CHECK(r.status == 0);
+    CHECK(r.out.rfind("texbake ", 0) == 0);
+}
+
+TEST_CASE("every malformed command line exits 2, failed work 1") {
+    const fs::path dir = testing::scratchDir("exit2");
+    testing::writeFile(dir / "base.json", R"({"version": 1, "resolution": [8, 8], "nodes": {"checks": {"type": "checkerboard"}},
+        "outputs": [{"node": "checks", "file": "c.png"}]})");
+    const std::string g = (dir / "base.json").string();
+    auto r = runInProcess("render " + g + " --region 0,0,4,4 --tile 0/2 -o " + (dir / "x.png").string());
+    CHECK(r.status == 2);
+    CHECK(r.err.find("--region excludes --tile") != std::string::npos);
+    r = runInProcess("sheet -o " + (dir / "s.png").string() + " --graph " + g);
+    CHECK(r.status == 2);
+    CHECK(r.err.find("--graph requires --variants") != std::string::npos);
+    // Work that fails is 1: a graph that does not exist.
+    r = runInProcess("render " + (dir / "nope.json").string());
+    CHECK(r.status == 1);
+}
+
+TEST_CASE("probe: a fractional pixel is named as such; a one-output graph needs no --node") {
+    const fs::path dir = testing::scratchDir("probe_px");
+    testing::writeFile(dir / "one.json", R"({"version": 1, "resolution": [400, 300], "nodes": {"checks": {"type": "checkerboard"}},
+        "outputs": [{"node": "checks", "file": "c.png"}]})");
+    const std::string g = (dir / "one.json").string();
+    auto r = runInProcess("probe " + g + " --pixel 200.5,150");
+    CHECK(r.status == 1);
+    CHECK(r.err.find("200.5 is not a whole pixel number") != std::string::npos);
+    r = runInProcess("probe " + g + " --pixel 400,150");
+    CHECK(r.status == 1);
+    CHECK(r.err.find("is outside the 400x300 image (X from 0 to 399") != std::string::npos);
+    // No --node: the one output's node; the sample as with --node (the same JSON).
+    r = runInProcess("probe " + g + " --pixel 200,150");
+    CHECK_MESSAGE(r.status == 0, r.err);
+    auto named = runInProcess("probe " + g + " --pixel 200,150 --node checks");
+    CHECK(r.out == named.out);
+    CHECK(nlohmann::json::parse(r.out)["node"] == "checks");
+    testing::writeFile(dir / "two.json", R"({"version": 1, "resolution": [8, 8], "nodes": {"a": {"type": "checkerboard"}, "b": {"type": "fbm"}},
+        "outputs": [{"node": "a", "file": "a.png"}, {"node": "b", "file": "b.png"}]})");
+    r = runInProcess("probe " + (dir / "two.json").string() + " --pixel 1,1");
+    CHECK(r.status == 1);
+    CHECK(r.err.find("the graph has 2 outputs; name the node to evaluate with --node NAME") != std::string::npos);
+}

@@ -28,6 +28,11 @@ class Graph {
     /// Applies `NODE.PARAM=JSON` (PARAM may be a dotted path into inline nodes,
     /// e.g. `checks.tex1.value=[1,0,0]`).
     void set(const std::string& assignment);
+    /// The parts of `NODE.PARAM=JSON` that need no graph — the =, a dotted
+    /// path of at least two names, a value that is JSON or a bare word —
+    /// parsed, or Error: the command line checks them before any file is
+    /// read (a malformed --set is exit 2). Returns the value.
+    static nlohmann::json parseAssignment(const std::string& assignment, std::vector<std::string>& path);
 
     const nlohmann::json& doc() const { return doc_; }
     nlohmann::json& doc() { return doc_; }

@@ -57,6 +57,12 @@ CLI::Validator tileCheck();
 /// `validate`: the same function, so the two cannot disagree.
 std::unique_ptr<CompiledGraph> checkRender(const Graph& g);
 
+/// --set NODE.PARAM=JSON and --limit NAME=N, as every command takes them:
+/// one value per occurrence (a graph after --set X is the graph, not a
+/// second assignment), each checked as the command line is read (exit 2).
+CLI::Option* addSetOption(CLI::App* c, std::vector<std::string>& sets);
+CLI::Option* addLimitOption(CLI::App* c, std::vector<std::string>& limits);
+
 /// "1 file", "2 files": a count and its noun, in the plural where it is not 1.
 std::string counted(size_t n, const std::string& noun);
 

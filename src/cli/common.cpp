@@ -54,6 +54,44 @@ CLI::Validator tileCheck() {
         "K/N");
 }
 
+CLI::Option* addSetOption(CLI::App* c, std::vector<std::string>& sets) {
+    return c
+        ->add_option("--set", sets, "override a parameter: NODE.PARAM=JSON (repeatable, one assignment per --set)")
+        ->allow_extra_args(false)
+        ->check(CLI::Validator(
+            [](std::string& text) -> std::string {
+                try {
+                    std::vector<std::string> path;
+                    Graph::parseAssignment(text, path);
+                } catch (const Error& e) {
+                    return text + ": " + e.message();
+                }
+                return "";
+            },
+            "NODE.PARAM=JSON"));
+}
+
+CLI::Option* addLimitOption(CLI::App* c, std::vector<std::string>& lims) {
+    return c
+        ->add_option("--limit", lims,
+                     "raise or lower a limit: NAME=N (image-texels, samples-per-pixel, nodes, depth, graph-bytes; "
+                     "one per --limit)")
+        ->allow_extra_args(false)
+        ->check(CLI::Validator(
+            [](std::string& text) -> std::string {
+                const Limits saved = limits();  // checked on the defaults, applied when the command runs
+                std::string problem;
+                try {
+                    setLimit(text);
+                } catch (const Error& e) {
+                    problem = text + ": " + e.message();
+                }
+                limits() = saved;
+                return problem;
+            },
+            "NAME=N"));
+}
+
 std::string counted(size_t n, const std::string& noun) {
     return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
 }

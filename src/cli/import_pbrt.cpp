@@ -29,7 +29,7 @@ void addImportPbrt(CLI::App& app, int& status) {
     c->add_option("--res", a->res, "the bake's resolution WxH (default 512x512)")->check(resolutionCheck());
     c->add_option("--pbrt-version", a->version, "3 or 4: whose semantics (default: 3 if the scene has WorldEnd, else 4)")
         ->check(CLI::IsMember({3, 4}));
-    c->add_option("--limit", a->limits, "raise or lower a limit: NAME=N");
+    addLimitOption(c, a->limits);
     c->callback([a, &status] {
         for (auto& l : a->limits) setLimit(l);
         PbrtImportOptions o;

@@ -3,6 +3,7 @@
 // function; the tests call it in-process too (the same messages and codes).
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <iostream>
 
@@ -14,6 +15,44 @@
 #include "texbake/version.h"
 
 namespace texbake::cli {
+
+namespace {
+
+/// The option name of ARG if it looks like an option `sub` does not take
+/// ("--out", "--thread=2" → "--thread"); empty otherwise (values, numbers, "-").
+std::string unknownOption(const CLI::App& sub, const std::string& arg) {
+    if (arg.size() < 2 || arg[0] != '-' || arg == "--") return {};
+    if (std::isdigit(static_cast<unsigned char>(arg[1])) || arg[1] == '.') return {};  // -1, -.5: a value
+    const std::string name = arg.substr(0, arg.find('='));
+    for (const CLI::Option* o : sub.get_options()) {
+        for (const std::string& l : o->get_lnames())
+            if (name == "--" + l) return {};
+        for (const std::string& s : o->get_snames())
+            if (name == "-" + s) return {};
+    }
+    if (name == "-h" || name == "--help") return {};
+    return name;
+}
+
+/// "; did you mean -o?" for an option `sub` does not take: words other
+/// tools use first (--out, --resolution), else the nearest name.
+std::string nearestOption(const CLI::App& sub, const std::string& name) {
+    std::vector<std::string> all;
+    for (const CLI::Option* o : sub.get_options()) {
+        for (const std::string& l : o->get_lnames()) all.push_back("--" + l);
+        for (const std::string& s : o->get_snames()) all.push_back("-" + s);
+    }
+    static const std::pair<const char*, const char*> synonyms[] = {
+        {"--out", "-o"}, {"--output-file", "-o"}, {"--resolution", "--res"}, {"--size", "--res"},
+        {"--thread", "--threads"}, {"--jobs", "--threads"}, {"-j", "--threads"}, {"--samples", "--spp"},
+        {"--quiet", "-q"}, {"--verbose", "--stats"}};
+    for (auto [word, option] : synonyms)
+        if (name == word && std::find(all.begin(), all.end(), option) != all.end()) return didYouMean(option);
+    const std::string near = closestMatch(name, all);
+    return near.empty() ? "" : didYouMean(near);
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
     limits() = Limits{};  // each run starts from the defaults (--limit changes them)
@@ -42,13 +81,37 @@ int main(int argc, char** argv) {
     texbake::cli::addSheet(app, status);
     texbake::cli::addBench(app, status);
     texbake::cli::addImportPbrt(app, status);
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    // `texbake help [COMMAND]` and `texbake version`, as git and cargo take them.
+    if (argc > 1 && std::string(argv[1]) == "help") {
+        if (argc == 2) {
+            std::cout << app.help();
+            return 0;
+        }
+        if (CLI::App* sub = std::find(names.begin(), names.end(), argv[2]) != names.end() ? app.get_subcommand(argv[2]) : nullptr) {
+            std::cout << sub->help();
+            return 0;
+        }
+        const std::string near = texbake::closestMatch(argv[2], names);
+        std::fprintf(stderr, "texbake: error: help %s: unknown command%s\n", argv[2],
+                     near.empty() ? " (see texbake --help)" : texbake::didYouMean(near).c_str());
+        return 2;
+    }
+    if (argc == 2 && std::string(argv[1]) == "version") {
+        std::cout << "texbake " << texbake::version() << " (" << texbake::isaName() << ")\n";
+        return 0;
+    }
     // A misspelt command: name it and the nearest one (CLI11 would only say
-    // that a subcommand is required).
+    // that a subcommand is required); words other tools use name ours.
     if (argc > 1 && argv[1][0] != '-') {
-        std::vector<std::string> names;
-        for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
         if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
-            const std::string near = texbake::closestMatch(argv[1], names);
+            static const std::pair<const char*, const char*> synonyms[] = {
+                {"bake", "render"}, {"compare", "diff"}, {"idiff", "diff"}, {"check", "validate"},
+                {"list", "nodes"}, {"import", "import-pbrt"}, {"contact-sheet", "sheet"}};
+            std::string near = texbake::closestMatch(argv[1], names);
+            for (auto [word, command] : synonyms)
+                if (std::string(argv[1]) == word) near = command;
             std::fprintf(stderr, "texbake: error: unknown command \"%s\"%s\n", argv[1],
                          near.empty() ? " (see texbake --help)" : texbake::didYouMean(near).c_str());
             return 2;
@@ -68,7 +131,21 @@ int main(int argc, char** argv) {
         app.parse(int(argp.size()), argp.data());
     } catch (const CLI::ParseError& e) {
         if (e.get_exit_code() == 0) return app.exit(e);
-        std::fprintf(stderr, "texbake: error: %s (see texbake --help)\n", e.what());
+        // Point to the command's own help; an option it does not know gets
+        // the nearest one it does, as commands, nodes and parameters do.
+        const CLI::App* sub = argc > 1 && std::find(names.begin(), names.end(), argv[1]) != names.end()
+                                  ? app.get_subcommand(argv[1])
+                                  : nullptr;
+        const std::string help = sub ? "texbake " + sub->get_name() + " --help" : "texbake --help";
+        if (sub)
+            for (int i = 2; i < argc; ++i) {
+                const std::string unknown = unknownOption(*sub, argv[i]);
+                if (unknown.empty()) continue;
+                std::fprintf(stderr, "texbake: error: %s: unknown option %s%s (see %s)\n", sub->get_name().c_str(),
+                             unknown.c_str(), nearestOption(*sub, unknown).c_str(), help.c_str());
+                return 2;
+            }
+        std::fprintf(stderr, "texbake: error: %s (see %s)\n", e.what(), help.c_str());
         return 2;
     } catch (const texbake::Error& e) {
         std::fprintf(stderr, "texbake: error: %s\n", e.what());

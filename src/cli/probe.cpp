@@ -22,23 +22,54 @@ nlohmann::ordered_json num(double x) { return std::isfinite(x) ? nlohmann::order
 
 nlohmann::ordered_json vec(const Vec3& a) { return {num(a.x), num(a.y), num(a.z)}; }
 
+/// X,Y as whole pixel numbers, or why not ("200.5 is not a whole pixel").
+void parsePixel(const std::string& text, int& x, int& y) {
+    const size_t comma = text.find(',');
+    auto whole = [&](const std::string& part, int& out) {
+        char* end = nullptr;
+        const double d = std::strtod(part.c_str(), &end);
+        if (part.empty() || !end || *end != '\0' || !std::isfinite(d))
+            throw Error("--pixel " + text, "expected X,Y, two whole pixel numbers (from 0, y down)");
+        if (d != std::floor(d))
+            throw Error("--pixel " + text, part + " is not a whole pixel number: pixels are X,Y integers (from 0; "
+                                           "the pixel's centre is sampled), e.g. " +
+                                               std::to_string((long long)std::floor(d)));
+        if (std::abs(d) > 1e9) throw Error("--pixel " + text, part + " is outside any image");
+        out = int(d);
+    };
+    if (comma == std::string::npos) throw Error("--pixel " + text, "expected X,Y, two whole pixel numbers (from 0, y down)");
+    whole(text.substr(0, comma), x);
+    whole(text.substr(comma + 1), y);
+}
+
 int run(const ProbeArgs& a) {
     Graph g = loadWithOverrides(a.graph, a.sets);
     CompileOptions co;
     co.onlyNode = a.node;
+    if (co.onlyNode.empty()) {
+        // One output of one node: that node, as the user means it.
+        auto all = compile(g);
+        if (all->outputs.size() == 1 && all->outputs[0].kind == OutputSpec::Kind::Node)
+            co.onlyNode = all->outputs[0].node;
+        else
+            throw Error("probe", "the graph has " + counted(all->outputs.size(), "output") +
+                                     (all->outputs.size() == 1 ? " of several channels" : "") +
+                                     "; name the node to evaluate with --node NAME");
+    }
     auto cg = compile(g, co);
     if (!a.res.empty()) parseResolution(a.res, cg->scene.width, cg->scene.height);
     const Scene& scene = cg->scene;
     nlohmann::ordered_json out;
-    out["node"] = a.node;
+    out["node"] = co.onlyNode;
     ProbeSample s;
     if (!a.pixel.empty()) {
         int x, y;
-        char extra;
-        if (std::sscanf(a.pixel.c_str(), "%d,%d%c", &x, &y, &extra) != 2 || x < 0 || y < 0 || x >= scene.width ||
-            y >= scene.height)
-            throw Error("--pixel " + a.pixel, "expected X,Y inside the " + std::to_string(scene.width) + "x" +
-                                                  std::to_string(scene.height) + " image");
+        parsePixel(a.pixel, x, y);
+        if (x < 0 || y < 0 || x >= scene.width || y >= scene.height)
+            throw Error("--pixel " + a.pixel, "is outside the " + std::to_string(scene.width) + "x" +
+                                                  std::to_string(scene.height) + " image (X from 0 to " +
+                                                  std::to_string(scene.width - 1) + ", Y from 0 to " +
+                                                  std::to_string(scene.height - 1) + ")");
         s = probePixel(*cg, x, y);
         out["pixel"] = {x, y};
     } else {
@@ -84,12 +115,12 @@ void addProbe(CLI::App& app, int& status) {
     auto a = std::make_shared<ProbeArgs>();
     CLI::App* c = app.add_subcommand("probe", "evaluate one sample and print it with its differential geometry");
     c->add_option("graph", a->graph, "graph file (JSON)")->required();
-    c->add_option("--node", a->node, "the node to evaluate")->required();
+    c->add_option("--node", a->node, "the node to evaluate (default: the node of a graph's one output)");
     auto uv = c->add_option("--uv", a->uv, "surface point U,V (baking only)");
     auto px = c->add_option("--pixel", a->pixel, "pixel X,Y, exactly as render evaluates it");
     uv->excludes(px);
     c->add_option("--res", a->res, "resolution WxH, overriding the graph's")->check(resolutionCheck());
-    c->add_option("--set", a->sets, "override a parameter: NODE.PARAM=JSON (repeatable)");
+    addSetOption(c, a->sets);
     c->callback([a, &status] {
         if (a->uv.empty() && a->pixel.empty()) throw Error("probe", "give --uv U,V or --pixel X,Y");
         status = run(*a);

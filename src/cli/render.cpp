@@ -584,7 +584,7 @@ void addRender(CLI::App& app, int& status) {
     c->add_option("-o,--output", a->output, "output file (relative to the current folder)");
     c->add_option("--node", a->node, "bake only this node");
     c->add_option("--res", a->res, "resolution WxH, overriding the graph's")->check(resolutionCheck());
-    c->add_option("--set", a->sets, "override a parameter: NODE.PARAM=JSON (repeatable)");
+    addSetOption(c, a->sets);
     c->add_option("--outdir", a->outdir, "folder for the graph's output files");
     c->add_option("--dtype", a->dtype, "sample type of every output of this run: uint8, uint16, half or float");
     c->add_option("--encoding", a->encoding, "encoding of every output of this run: srgb or linear");
@@ -595,13 +595,15 @@ void addRender(CLI::App& app, int& status) {
     auto ref = c->add_flag("--reference", a->reference, "bake the ground truth: mean of --spp point samples, no antialiasing");
     // Options that would do nothing alone are errors, not silently ignored.
     c->add_option("--spp", a->spp, "samples per pixel for --reference (default 64)")->check(CLI::Range(1, 65536))->needs(ref);
-    c->add_option("--region", a->region, "bake only the window X0,Y0,X1,Y1 of the full image (X1, Y1 exclusive)")->check(regionCheck());
-    c->add_option("--tile", a->tile, "bake only band K of N horizontal bands (K/N, K from 0), for render farms")->check(tileCheck());
+    auto region = c->add_option("--region", a->region, "bake only the window X0,Y0,X1,Y1 of the full image (X1, Y1 exclusive)")->check(regionCheck());
+    c->add_option("--tile", a->tile, "bake only band K of N horizontal bands (K/N, K from 0), for render farms")
+        ->check(tileCheck())
+        ->excludes(region);  // both at once: a malformed command line (exit 2)
     auto stats = c->add_flag("--stats", a->stats, "print where the time went and the peak memory");
     c->add_flag("--json", a->json, "with --stats: one JSON object per bake on stdout")->needs(stats);
     auto variants = c->add_option("--variants", a->variants, "JSON Lines: one object of NODE.PARAM overrides per line (and an optional \"name\")");
     c->add_option("--name", a->name, "variant file names, e.g. \"{graph}_{index}.png\" ({graph} {index} {line} {output} {node} {ext} {name} or any variant key)")->needs(variants);
-    c->add_option("--limit", a->limits, "raise or lower a limit: NAME=N (image-texels, samples-per-pixel, nodes, depth, graph-bytes)");
+    addLimitOption(c, a->limits);
     c->add_flag("--allow-any-path", a->allowAnyPath, "let the graph's outputs leave its folder (absolute paths, ..)");
     c->add_option("--max-pixels", a->maxPixels, "refuse larger images (default 268435456 = 16384²; at most 2³²−1)")
         ->check(CLI::Range(1LL, 4294967295LL));

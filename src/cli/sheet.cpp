@@ -78,8 +78,10 @@ void addSheet(CLI::App& app, int& status) {
     CLI::App* c = app.add_subcommand("sheet", "lay swatches out in one contact sheet with captions");
     c->add_option("-o,--output", a->output, "the sheet image")->required();
     c->add_option("files", a->files, "swatch images");
-    c->add_option("--graph", a->graph, "bake this graph's variants on the fly (with --variants)");
-    c->add_option("--variants", a->variants, "JSON Lines of overrides, as for render --variants");
+    auto graph = c->add_option("--graph", a->graph, "bake this graph's variants on the fly (with --variants)");
+    auto variants = c->add_option("--variants", a->variants, "JSON Lines of overrides, as for render --variants");
+    graph->needs(variants);  // --graph alone is a malformed command line (exit 2)
+    variants->needs(graph);
     c->add_option("--res", a->res, "resolution of swatches baked on the fly (default 192x192)")->check(resolutionCheck());
     c->add_option("--cell", a->cell, "size of each cell, WxH (default 192x192)")->check(resolutionCheck());
     c->add_option("--columns", a->columns, "columns (default: as square as possible)");

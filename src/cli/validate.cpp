@@ -18,8 +18,8 @@ void addValidate(CLI::App& app, int& status) {
     CLI::App* c = app.add_subcommand("validate", "check graphs without evaluating them: everything render checks before it bakes");
     c->add_option("graphs", *graphs, "graph files (JSON); several are checked in one process, - reads standard input")
         ->required();
-    c->add_option("--set", *sets, "override a parameter: NODE.PARAM=JSON (repeatable)");
-    c->add_option("--limit", *lims, "raise or lower a limit: NAME=N");
+    addSetOption(c, *sets);
+    addLimitOption(c, *lims);
     c->add_flag("-q,--quiet", *quiet, "print only errors");
     c->callback([graphs, sets, lims, quiet, &status] {
         for (auto& l : *lims) setLimit(l);

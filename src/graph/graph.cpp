@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 #include <map>
 #include <fstream>
@@ -372,7 +373,7 @@ Graph Graph::load(const std::filesystem::path& file) {
     return parse(readLimited(in, file.string(), "graph file"), file.string(), file.parent_path());
 }
 
-void Graph::set(const std::string& assignment) {
+json Graph::parseAssignment(const std::string& assignment, std::vector<std::string>& parts) {
     const std::string where = "--set " + assignment;
     auto eq = assignment.find('=');
     if (eq == std::string::npos || eq == 0) throw Error(where, "expected NODE.PARAM=JSON");
@@ -385,19 +386,37 @@ void Graph::set(const std::string& assignment) {
         // that starts like JSON but is not is an error, shown as given.
         const char c = valueText.empty() ? '\0' : valueText[0];
         if (valueText.empty() || std::strchr("[{\"-+.0123456789", c)) {
+            // A number JSON does not spell (.5, +2, 5.): name the JSON spelling.
+            char* end = nullptr;
+            const double d = std::strtod(valueText.c_str(), &end);
+            if (!valueText.empty() && end && *end == '\0' && std::isfinite(d) &&
+                valueText.find_first_of("xXnN") == std::string::npos) {
+                const json spelled = d == std::floor(d) && std::abs(d) < 1e15 ? json(int64_t(d)) : json(d);
+                throw Error(where, "the value " + valueText + " is not valid JSON; did you mean " + spelled.dump() + "?");
+            }
             std::string why = e.what();
             if (auto p = why.find("syntax error"); p != std::string::npos) why = why.substr(p);
             throw Error(where, "the value " + (valueText.empty() ? std::string("(empty)") : valueText) +
                                    " is not valid JSON: " + why);
         }
         value = valueText;
+    } catch (const json::exception&) {
+        // 1e999: JSON syntax, but beyond a double (numbers must be finite).
+        throw Error(where, "the value " + valueText + " is not a finite number (numbers must be finite)");
     }
-    std::vector<std::string> parts;
+    parts.clear();
     size_t start = 0;
     for (size_t dot; (dot = path.find('.', start)) != std::string::npos; start = dot + 1)
         parts.push_back(path.substr(start, dot - start));
     parts.push_back(path.substr(start));
     if (parts.size() < 2) throw Error(where, "expected NODE.PARAM=JSON (a node name, a dot, a parameter)");
+    return value;
+}
+
+void Graph::set(const std::string& assignment) {
+    const std::string where = "--set " + assignment;
+    std::vector<std::string> parts;
+    const json value = parseAssignment(assignment, parts);
     // outputs.N.KEY: a key of the N-th output (from 0), e.g. outputs.0.dtype.
     // (Parameter names are never numbers, so a node called "outputs" is not
     // shadowed for its own parameters.)
