@@ -54,6 +54,8 @@ TEST_CASE("every format, extension (any case), dtype and encoding the graph allo
             for (const std::string& ext : {std::string(e), upper(e)}) {
                 for (DType d : f.dtypes) {
                     for (const char* enc : {"sRGB", "linear"}) {
+                        // JPEG holds sRGB only: linear values are refused (the next case).
+                        if (std::string(f.name) == "JPEG" && std::string(enc) == "linear") continue;
                         std::string name = std::string("x_") + io::dtypeName(d) + "_" + enc + ext;
                         fs::path p = bakeWith(dir, name, std::string(R"(, "dtype": ")") + io::dtypeName(d) +
                                                              R"(", "encoding": ")" + enc + "\"");
@@ -79,7 +81,66 @@ TEST_CASE("every format, extension (any case), dtype and encoding the graph allo
             }
         }
     }
-    CHECK(files == 2 * 2 * (2 + 1 + 1 + 3 + 3 + 2 + 1 + 3));  // two cases × two encodings × (dtypes per extension)
+    // Two cases × two encodings × (dtypes per extension), less JPEG's linear (2 extensions × 2 cases).
+    CHECK(files == 2 * 2 * (2 + 1 + 1 + 3 + 3 + 2 + 1 + 3) - 4);
+}
+
+TEST_CASE("a JPEG of linear values is refused with the reason (it was tagged sRGB); sRGB and encoding names in any case") {
+    // Before: -o lin.jpg --encoding linear wrote a file OpenImageIO reads
+    // back as oiio:ColorSpace "sRGB" (Exif:ColorSpace 1).
+    fs::path dir = testing::scratchDir("formats_jpeg");
+    testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [8, 8], "nodes": {"c": {"type": "constant", "value": 0.5},
+        "h": {"type": "fbm"}, "n": {"type": "normalmap", "height": "h"}},
+        "outputs": [{"node": "c", "file": "c.png"}]})");
+    const std::string g = (dir / "g.json").string();
+    for (const std::string& args : {" -o " + (dir / "lin.jpg").string() + " --encoding linear",
+                                    " --node n -o " + (dir / "normal.jpg").string()}) {
+        INFO(args);
+        auto r = testing::runInProcess("render " + g + args);
+        CHECK(r.status == 1);
+        CHECK(r.err.find("JPEG files hold sRGB colour") != std::string::npos);
+    }
+    CHECK(!fs::exists(dir / "lin.jpg"));
+    CHECK(!fs::exists(dir / "normal.jpg"));
+    // Encoding names in any case, in the graph and on the command line (graph "srgb" and --encoding SRGB were refused).
+    auto r = testing::runInProcess("render " + g + " -o " + (dir / "a.png").string() + " --encoding SRGB --quiet");
+    CHECK_MESSAGE(r.status == 0, r.err);
+    r = testing::runInProcess("render " + g + " -o " + (dir / "b.png").string() + " --set outputs.0.encoding=srgb --quiet");
+    CHECK_MESSAGE(r.status == 0, r.err);
+    testing::writeFile(dir / "img.json", std::string(R"({"version": 1, "resolution": [4, 4], "nodes": {"i": {"type": "image", "filename": ")") +
+                                             (dir / "a.png").string() + R"(", "encoding": "SRGB"}}, "outputs": [{"node": "i", "file": "i.exr"}]})");
+    r = testing::runInProcess("render " + (dir / "img.json").string() + " --quiet");
+    CHECK_MESSAGE(r.status == 0, r.err);
+}
+
+TEST_CASE("an image node without an encoding reads a file tagged linear as linear (texbake's own linear PNGs)") {
+    // A normal map written as an 8-bit PNG tagged linear (gAMA 1.0) was
+    // decoded as sRGB (RMS 0.227 off). The file's tag decides where the graph
+    // says nothing; untagged 8-bit files stay sRGB. Expected values: the
+    // written file's own 8-bit codes read back by OpenImageIO, as linear.
+    fs::path dir = testing::scratchDir("formats_tag");
+    testing::writeFile(dir / "w.json", R"({"version": 1, "resolution": [16, 16], "nodes": {"u": {"type": "uv"}},
+        "outputs": [{"node": "u", "file": "lin.png", "encoding": "linear"}, {"node": "u", "file": "srgb.png"}]})");
+    REQUIRE(testing::runInProcess("render " + (dir / "w.json").string() + " --quiet").status == 0);
+    for (const char* file : {"lin.png", "srgb.png"}) {
+        INFO(file);
+        auto in = OIIO::ImageInput::open((dir / file).string());
+        REQUIRE(in);
+        std::vector<float> codes(16 * 16 * 3);
+        REQUIRE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, codes.data()));  // code / 255
+        testing::writeFile(dir / "r.json", std::string(R"({"version": 1, "resolution": [16, 16], "nodes": {"i": {"type": "image", "filter": "point", "filename": ")") +
+                                               (dir / file).string() + R"("}}, "outputs": [{"node": "i", "file": "r.exr", "dtype": "float"}]})");
+        auto v = testing::bakeFloat(testing::slurp(dir / "r.json"));
+        REQUIRE(v.size() == codes.size());
+        const bool linear = std::string(file) == "lin.png";
+        double worst = 0;
+        for (size_t k = 0; k < v.size(); ++k) {
+            const double c = codes[k];
+            const double want = linear ? c : (c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4));  // IEC 61966-2-1
+            worst = std::max(worst, std::abs(v[k] - want));
+        }
+        CHECK(worst < 1e-5);
+    }
 }
 
 TEST_CASE("PNG compression is honoured for .png and .PNG alike (UPPER.PNG was written at the default level)") {

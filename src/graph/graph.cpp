@@ -18,6 +18,14 @@
 
 namespace texbake {
 
+namespace {
+std::string lowerCase(std::string s) {
+    for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+}
+}  // namespace
+
+
 using nlohmann::json;
 
 namespace {
@@ -147,8 +155,9 @@ json withOverrides(json o, const CompileOptions& options) {
                 if (l.is_object()) l.erase("dtype");
     }
     if (!options.encoding.empty()) {
-        if (options.encoding == "srgb" || options.encoding == "sRGB") o["encoding"] = "sRGB";
-        else if (options.encoding == "linear") o["encoding"] = "linear";
+        const std::string e = lowerCase(options.encoding);  // any case
+        if (e == "srgb") o["encoding"] = "sRGB";
+        else if (e == "linear") o["encoding"] = "linear";
         else throw Error("--encoding " + options.encoding, "expected srgb or linear");
     }
     return o;
@@ -223,8 +232,9 @@ OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequi
     out.srgb = io::isInteger(out.dtype) && out.kind == OutputSpec::Kind::Node;
     if (o.contains("encoding")) {
         out.encodingGiven = true;
-        if (o["encoding"] == "sRGB") out.srgb = true;
-        else if (o["encoding"] == "linear") out.srgb = false;
+        const std::string e = o["encoding"].is_string() ? lowerCase(o["encoding"].get<std::string>()) : "";
+        if (e == "srgb") out.srgb = true;  // names in any case, as --encoding
+        else if (e == "linear") out.srgb = false;
         else throw Error(pointer + "/encoding", "expected \"sRGB\" or \"linear\", got " + describeJson(o["encoding"]));
     }
     if (o.contains("compression")) {
@@ -644,8 +654,19 @@ static void compileOutputs(const Graph& graph, const Registry& registry, const C
         o.channelMap = std::move(resolved);
         o.channels = int(o.channelMap.size());
     }
-    for (OutputSpec& o : outputs)
+    for (OutputSpec& o : outputs) {
         if (o.mipmap && !o.wrapGiven) o.wrap = shared.tileable ? "periodic" : "clamp";
+        // A JPEG is sRGB colour to every reader, and OpenImageIO's writer tags
+        // every one sRGB (Exif ColorSpace 1): linear values (a normal map,
+        // packed data, "encoding": "linear") would be mislabelled, so they
+        // are refused with where they can go.
+        const io::ImageFormat* f = io::formatForPath(o.file);
+        if (f && std::string(f->name) == "JPEG" && !o.srgb)
+            throw Error(o.pointer + (o.encodingGiven ? "/encoding" : "/file"),
+                        "JPEG files hold sRGB colour (every reader takes them so, and the writer tags them sRGB); " +
+                            std::string(o.kind == OutputSpec::Kind::Node ? "this output is linear data" : "packed channels are linear data") +
+                            ": write it as .png, .tif or .exr");
+    }
     out.tileable = shared.tileable;
 }
 

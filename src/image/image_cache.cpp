@@ -1,5 +1,6 @@
 #include "image/image_cache.h"
 
+#include <cctype>
 #include <cmath>
 #include <map>
 
@@ -10,10 +11,21 @@
 
 namespace texbake {
 
-Decoding parseDecoding(const std::string& e, bool eightBit, const std::string& where) {
+namespace {
+std::string lower(std::string s) {
+    for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+}
+}  // namespace
+
+Decoding parseDecoding(const std::string& given, bool eightBit, bool taggedLinear, const std::string& where) {
     Decoding d;
-    if (e.empty()) d.kind = eightBit ? Decoding::SRGB : Decoding::Linear;
-    else if (e == "sRGB") d.kind = Decoding::SRGB;
+    const std::string e = lower(given);  // names in any case: sRGB, srgb, SRGB, Linear, ...
+    // Where the graph says nothing, a file tagged linear (a PNG's gAMA of 1,
+    // oiio:ColorSpace "Linear") is read as linear; otherwise 8-bit files are
+    // sRGB and the rest linear, as pbrt reads them.
+    if (e.empty()) d.kind = taggedLinear ? Decoding::Linear : eightBit ? Decoding::SRGB : Decoding::Linear;
+    else if (e == "srgb") d.kind = Decoding::SRGB;
     else if (e == "linear") d.kind = Decoding::Linear;
     else if (e.rfind("gamma ", 0) == 0) {
         char* end = nullptr;
@@ -79,6 +91,8 @@ ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& 
     info.height = spec.height;
     info.fileChannels = spec.channels;
     info.eightBit = spec.typeName == "uint8";
+    const std::string space = lower(spec.attribute("oiio:ColorSpace"));
+    info.taggedLinear = space == "linear" || space == "lin_srgb" || space == "scene_linear" || space == "lin_rec709";
     if (info.width <= 0 || info.height <= 0 || info.fileChannels <= 0)
         throw Error(where, "image " + p + " is empty (" + std::to_string(info.width) + "x" +
                                std::to_string(info.height) + ", " + std::to_string(info.fileChannels) + " channels)");
@@ -94,7 +108,7 @@ ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& 
 std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,
                                        const std::string& where, const std::string& encodingWhere) {
     const ImageInfo info = readImageHeader(path, where);
-    Decoding d = parseDecoding(encoding, info.eightBit, encodingWhere);
+    Decoding d = parseDecoding(encoding, info.eightBit, info.taggedLinear, encodingWhere);
     std::error_code ec;
 
     // Entries live as long as the process: a batch of variants reads each

@@ -19,6 +19,7 @@ struct ImageInfo {
     int fileChannels = 0;   ///< in the file
     int channels = 1;       ///< as a texture: 1 (float) or 3 (RGB)
     bool eightBit = false;  ///< 8-bit integer data (sRGB by default)
+    bool taggedLinear = false;  ///< the file says it holds linear values (oiio:ColorSpace; a PNG's gAMA of 1)
 };
 
 /// How file values become linear values.
@@ -56,6 +57,6 @@ std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const 
                                        const std::string& where, const std::string& encodingWhere);
 
 /// Parses an encoding parameter; throws Error at `where` on anything else.
-Decoding parseDecoding(const std::string& encoding, bool eightBit, const std::string& where);
+Decoding parseDecoding(const std::string& encoding, bool eightBit, bool taggedLinear, const std::string& where);
 
 }  // namespace texbake

@@ -130,7 +130,7 @@ void registerImageTextures(Registry& r) {
             {"scale", K::Float, 1, "multiplies the texel values"},
             {"invert", K::Bool, false, "1 − value (after scale), as pbrt"},
             {"encoding", K::String, nullptr,
-             "sRGB (default for 8-bit files), linear (default otherwise), or \"gamma <g>\""}},
+             "sRGB, linear or \"gamma <g>\", in any case; without it, a file tagged linear is linear, other 8-bit files sRGB, the rest linear"}},
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                auto m = b.mapping2D();
                std::string file = b.string("filename");

@@ -42,8 +42,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
     try {
         const texbake::ImageInfo info = texbake::readImageHeader(path, "fuzz");
-        texbake::Decoding d = texbake::parseDecoding("", info.eightBit, "fuzz");
-        if (data[0] & 8) d = texbake::parseDecoding("gamma 2.2", info.eightBit, "fuzz");
+        texbake::Decoding d = texbake::parseDecoding("", info.eightBit, info.taggedLinear, "fuzz");
+        if (data[0] & 8) d = texbake::parseDecoding("gamma 2.2", info.eightBit, false, "fuzz");
         texbake::CachedImage image(info, d);  // not the shared cache: every input is read afresh
         const texbake::MipMap& mip = image.mipmap("fuzz");
         float v[4];
