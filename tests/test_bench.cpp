@@ -94,3 +94,30 @@ TEST_CASE("bench: on a hard-edged ramp of noise, point samples inside antialias 
     const double point = errorOf(s, "antialias point 4x4");
     for (const char* m : {"octave clamp", "octave filter", "no clamp", "antialias filter 4x4"}) CHECK(point < 0.5 * errorOf(s, m));
 }
+
+TEST_CASE("docs/format.md's antialias figures are docs/bench.json's (they were typed by hand and went stale)") {
+    // The committed bench output (texbake bench's --json, docs/accuracy.md)
+    // is the source; the page quotes three RMSEs of ramp_fbm_plane to 3 decimals.
+    const auto bench = nlohmann::json::parse(testing::slurp(testing::sourcePath("docs/bench.json")));
+    std::map<std::string, double> rmse;
+    for (const auto& sc : bench["scenes"])
+        if (sc["scene"] == "ramp_fbm_plane")
+            for (const auto& m : sc["methods"]) rmse[m["method"].get<std::string>()] = m["rmse"].get<double>();
+    REQUIRE(rmse.count("octave clamp"));
+    REQUIRE(rmse.count("octave filter"));
+    REQUIRE(rmse.count("antialias point 4x4"));
+    auto fixed3 = [](double v) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%.3f", v);
+        return std::string(b);
+    };
+    std::string page = testing::slurp(testing::sourcePath("docs/format.md"));
+    for (char& c : page)
+        if (c == '\n') c = ' ';
+    const std::string sentence = "the octave clamp is " + fixed3(rmse["octave clamp"]) +
+                                 " RMSE from the reference and the octave filter " + fixed3(rmse["octave filter"]) +
+                                 "; `antialias` with point samples inside reaches " + fixed3(rmse["antialias point 4x4"]) +
+                                 " at 4×4";
+    INFO(sentence);
+    CHECK(page.find(sentence) != std::string::npos);
+}

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <thread>
 
+#include "cli/cli.h"
 #include "helpers.h"
 
 namespace fs = std::filesystem;
@@ -313,4 +314,55 @@ TEST_CASE("probe: a fractional pixel is named as such; a one-output graph needs 
     r = runInProcess("probe " + (dir / "two.json").string() + " --pixel 1,1");
     CHECK(r.status == 1);
     CHECK(r.err.find("the graph has 2 outputs; name the node to evaluate with --node NAME") != std::string::npos);
+}
+
+TEST_CASE("contact-sheet captions: short key=value pairs, cut at a character with an ellipsis, never mid-character") {
+    // Before: `dots_seed0 ["dots.inside=[&` — raw JSON cut inside a byte sequence.
+    using texbake::cli::ellipsized;
+    using texbake::cli::shortOverrides;
+    CHECK(shortOverrides(R"(["dots.inside=[1,0,0]","dots.seed=3","f.aamode=\"clamp\"","g.kind=solid"])") ==
+          "dots.inside=[1,0,0] dots.seed=3 f.aamode=clamp g.kind=solid");
+    CHECK(shortOverrides("[]").empty());
+    CHECK(ellipsized("short", 10) == "short");
+    CHECK(ellipsized("abcdefghij", 10) == "abcdefghij");
+    CHECK(ellipsized("abcdefghijk", 10) == "abcdefghi…");
+    // Multi-byte characters count as one and are never split: 12 × "θ" (2 bytes each).
+    std::string thetas;
+    for (int i = 0; i < 12; ++i) thetas += "θ";
+    const std::string cut = ellipsized(thetas, 5);
+    CHECK(cut == "θθθθ…");
+    // The sheet itself takes the captions from the files' provenance (a render with --set).
+    const fs::path dir = testing::scratchDir("sheet_captions");
+    testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [16, 16], "nodes": {"dots": {"type": "dots"}},
+        "outputs": [{"node": "dots", "file": "d.png"}]})");
+    REQUIRE(runInProcess("render " + (dir / "g.json").string() + " --set dots.inside=[1,0,0] -o " + (dir / "d.png").string() + " --quiet").status == 0);
+    CHECK(texbake::cli::shortOverrides(R"(["dots.inside=[1,0,0]"])") == "dots.inside=[1,0,0]");
+    auto r = runInProcess("sheet -o " + (dir / "s.png").string() + " " + (dir / "d.png").string() + " --cell 64x64");
+    CHECK_MESSAGE(r.status == 0, r.err);
+}
+
+TEST_CASE("pbrt's uscale on a texture names the mapping with the fix; a 2D period takes two numbers") {
+    const fs::path dir = testing::scratchDir("uscale_hint");
+    for (const char* key : {"uscale", "vscale", "udelta", "vdelta", "v1", "v2"}) {
+        INFO(key);
+        const std::string value = std::string(key)[0] == 'v' && std::string(key).size() == 2 ? "[1, 0, 0]" : "4";
+        testing::writeFile(dir / "g.json", std::string(R"({"version": 1, "nodes": {"c": {"type": "checkerboard", ")") + key +
+                                               "\": " + value + R"(}}, "outputs": [{"node": "c", "file": "c.png"}]})");
+        auto r = runInProcess("validate " + (dir / "g.json").string());
+        CHECK(r.status == 1);
+        CHECK(r.err.find(std::string("\"") + key + "\" is a parameter of the") != std::string::npos);
+        CHECK(r.err.find("\"mapping\": {\"type\": \"mapping\", \"kind\": ") != std::string::npos);
+    }
+    // "period": [4, 4] on dots (was: expected [x, y, z]); it means [4, 4, 0]: the same image.
+    testing::writeFile(dir / "p2.json", R"({"version": 1, "resolution": [32, 32], "nodes": {"d": {"type": "dots", "period": [4, 4],
+        "mapping": {"type": "mapping", "kind": "uv", "uscale": 8, "vscale": 8}}}, "outputs": [{"node": "d", "file": "d.exr", "dtype": "float"}]})");
+    testing::writeFile(dir / "p3.json", R"({"version": 1, "resolution": [32, 32], "nodes": {"d": {"type": "dots", "period": [4, 4, 0],
+        "mapping": {"type": "mapping", "kind": "uv", "uscale": 8, "vscale": 8}}}, "outputs": [{"node": "d", "file": "d.exr", "dtype": "float"}]})");
+    auto two = testing::bakeFloat(testing::slurp(dir / "p2.json"));
+    auto three = testing::bakeFloat(testing::slurp(dir / "p3.json"));
+    CHECK(two == three);
+    testing::writeFile(dir / "p1.json", R"({"version": 1, "nodes": {"d": {"type": "dots", "period": [4]}}, "outputs": [{"node": "d", "file": "d.png"}]})");
+    auto r = runInProcess("validate " + (dir / "p1.json").string());
+    CHECK(r.status == 1);
+    CHECK(r.err.find("expected [x, y] or [x, y, z]") != std::string::npos);
 }

@@ -28,8 +28,11 @@ TEST_CASE("golden images: every example's every output matches tests/golden with
         const std::string name = g.stem().string();
         INFO("example: " << name);
         const fs::path out = work / name;
-        auto r = testing::runInProcess("render " + g.string() + " --outdir " + out.string() + " --quiet");
+        // Without --quiet: a shipped example bakes without a warning (fbm_seeds
+        // and windy_plane printed clipping warnings on a newcomer's first run).
+        auto r = testing::runInProcess("render " + g.string() + " --outdir " + out.string());
         REQUIRE_MESSAGE(r.status == 0, r.err);
+        CHECK_MESSAGE(r.err.empty(), r.err);
         std::vector<fs::path> files;
         for (auto& e : fs::directory_iterator(out)) files.push_back(e.path());
         std::sort(files.begin(), files.end());

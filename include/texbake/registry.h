@@ -45,6 +45,7 @@ struct ParamSpec {
     double lo = -std::numeric_limits<double>::infinity();
     double hi = std::numeric_limits<double>::infinity();
     bool required = false;
+    bool pairAllowed = false;  ///< Vec3: [x, y] is taken as [x, y, 0] (a 2D pattern's period)
 };
 
 using TextureFactory = std::function<std::unique_ptr<TextureNode>(NodeBuilder&)>;

@@ -40,6 +40,11 @@ int bakeVariants(const std::string& graph, const std::string& variants, const st
                  const std::string& res, std::vector<BakedVariant>& produced);
 
 void addSheet(CLI::App& app, int& status);
+/// A contact sheet's caption parts: the provenance's overrides (a JSON array
+/// of NODE.PARAM=JSON) as short key=value pairs, and a caption cut to
+/// `chars` characters (never inside a UTF-8 sequence) with "…".
+std::string shortOverrides(const std::string& overridesJson);
+std::string ellipsized(const std::string& s, size_t chars);
 void addBench(CLI::App& app, int& status);
 void addImportPbrt(CLI::App& app, int& status);
 

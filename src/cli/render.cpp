@@ -428,11 +428,12 @@ int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co
             if (produced)
                 for (auto& p : pv.paths) {
                     std::string caption = v.contains("name") && v["name"].is_string() ? v["name"].get<std::string>() : "";
-                    if (caption.empty()) {
-                        nlohmann::json sets = v;
-                        sets.erase("name");
-                        caption = sets.dump();
-                    }
+                    if (caption.empty())  // short key=value pairs, not raw JSON
+                        for (auto it = v.begin(); it != v.end(); ++it) {
+                            if (it.key() == "name") continue;
+                            caption += (caption.empty() ? "" : " ") + it.key() + "=" +
+                                       (it.value().is_string() ? it.value().get<std::string>() : it.value().dump());
+                        }
                     produced->push_back({p, caption});
                 }
             ++done;
@@ -607,7 +608,7 @@ void addRender(CLI::App& app, int& status) {
     c->add_flag("--allow-any-path", a->allowAnyPath, "let the graph's outputs leave its folder (absolute paths, ..)");
     c->add_option("--max-pixels", a->maxPixels, "refuse larger images (default 268435456 = 16384²; at most 2³²−1)")
         ->check(CLI::Range(1LL, 4294967295LL));
-    auto q = c->add_flag("-q,--quiet", a->quiet, "no progress bar");
+    auto q = c->add_flag("-q,--quiet", a->quiet, "print only errors: no progress bar, no clipping warnings, no batch summary");
     c->add_flag("--progress", a->progress, "a progress bar even when stderr is not a terminal")->excludes(q);
     c->callback([a, &status] {
         for (auto& l : a->limits) setLimit(l);

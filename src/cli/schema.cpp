@@ -23,7 +23,10 @@ ordered_json paramSchema(const ParamSpec& p) {
         case ParamKind::Bool: s = {{"type", "boolean"}}; break;
         case ParamKind::Enum: s = {{"enum", p.choices}}; break;
         case ParamKind::String: s = {{"type", "string"}}; break;
-        case ParamKind::Vec3: s = ref("vec3"); break;
+        case ParamKind::Vec3:
+            s = p.pairAllowed ? ordered_json{{"type", "array"}, {"items", {{"type", "number"}}}, {"minItems", 2}, {"maxItems", 3}}
+                              : ref("vec3");
+            break;
         case ParamKind::Transform: s = ref("transform"); break;
         case ParamKind::Value: s = ref("value"); break;
         case ParamKind::Texture:

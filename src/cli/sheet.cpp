@@ -14,6 +14,44 @@
 
 namespace texbake::cli {
 
+/// "dots.inside=[1,0,0] seed=3": overrides as short key=value pairs (a
+/// string value bare), from the provenance's JSON array of NODE.PARAM=JSON.
+std::string shortOverrides(const std::string& overridesJson) {
+    nlohmann::json list;
+    try {
+        list = nlohmann::json::parse(overridesJson);
+    } catch (const nlohmann::json::exception&) {
+        return overridesJson;
+    }
+    if (!list.is_array()) return {};
+    std::string out;
+    for (const auto& item : list) {
+        if (!item.is_string()) continue;
+        const std::string a = item.get<std::string>();
+        const size_t eq = a.find('=');
+        std::string value = eq == std::string::npos ? "" : a.substr(eq + 1);
+        try {
+            const nlohmann::json v = nlohmann::json::parse(value);
+            value = v.is_string() ? v.get<std::string>() : v.dump();
+        } catch (const nlohmann::json::exception&) {  // a bare word
+        }
+        out += (out.empty() ? "" : " ") + a.substr(0, eq) + (eq == std::string::npos ? "" : "=" + value);
+    }
+    return out;
+}
+
+/// The caption cut to `chars` characters (code points, never inside one)
+/// with "…" where it was cut.
+std::string ellipsized(const std::string& s, size_t chars) {
+    size_t count = 0, i = 0, cut = std::string::npos;
+    for (; i < s.size(); ++i) {
+        if ((static_cast<unsigned char>(s[i]) & 0xC0) == 0x80) continue;  // a continuation byte
+        if (count == chars - 1) cut = i;  // where "…" would start
+        if (++count > chars) return s.substr(0, cut) + "…";
+    }
+    return s;
+}
+
 namespace {
 
 struct SheetArgs {
@@ -29,9 +67,9 @@ struct SheetArgs {
 /// an image (the variants are texbake's own bakes).
 std::string captionFor(const std::string& file) {
     const io::ImageReader in(file, file, "cannot read image");
-    std::string o = in.header().attribute("texbake:overrides");
-    std::string base = std::filesystem::path(file).stem().string();
-    return o.empty() || o == "[]" ? base : base + " " + o;
+    const std::string o = shortOverrides(in.header().attribute("texbake:overrides"));
+    const std::string base = std::filesystem::path(file).stem().string();
+    return o.empty() ? base : base + " " + o;
 }
 
 int run(const SheetArgs& a) {
@@ -58,8 +96,7 @@ int run(const SheetArgs& a) {
     for (int i = 0; i < n; ++i) {
         io::SheetCell cell{items[i].file, pad + (i % cols) * (cw + pad), pad + (i / cols) * (ch + captionH + pad), ""};
         if (!a.noCaptions) {
-            cell.caption = items[i].caption;
-            if (cell.caption.size() > size_t(cw / 7)) cell.caption = cell.caption.substr(0, size_t(cw / 7) - 1) + "…";
+            cell.caption = ellipsized(items[i].caption, size_t(std::max(2, cw / 7)));  // ~7 px a character
         }
         cells.push_back(std::move(cell));
     }

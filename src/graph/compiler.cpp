@@ -113,6 +113,15 @@ void checkNode(const Graph& g, const Registry& r, const json& node, const std::s
             std::vector<std::string> names;
             for (auto& p : type.params) names.push_back(p.name);
             std::string what = type.isMapping ? "mapping kind " + type.name : type.name;
+            // pbrt spells uscale, vscale, udelta, vdelta, v1, v2 on the texture;
+            // here they are the mapping's: say so, with the two-line fix.
+            if (!type.isMapping && type.param("mapping"))
+                for (const NodeType& m : r.mappings())
+                    if (m.param(key))
+                        throw Error(kp, "\"" + key + "\" is a parameter of the " + m.name + " mapping, not of " +
+                                            type.name + " (pbrt writes it on the texture): give " + type.name +
+                                            " \"mapping\": {\"type\": \"mapping\", \"kind\": \"" + m.name +
+                                            "\", \"" + key + "\": " + it.value().dump() + "} instead");
             throw Error(kp, "unknown parameter \"" + key + "\" for " + what + didYouMean(closestMatch(key, names)));
         }
         switch (spec->kind) {

@@ -161,7 +161,10 @@ void checkLiteral(const ParamSpec& spec, const json& v, const std::string& ptr) 
         case ParamKind::String:
             if (!v.is_string()) throw Error(ptr, "expected a string, got " + describeJson(v));
             break;
-        case ParamKind::Vec3: checkNumberArray(v, 3, ptr, "[x, y, z]"); break;
+        case ParamKind::Vec3:
+            if (spec.pairAllowed && v.is_array() && v.size() == 2) checkNumberArray(v, 2, ptr, "[x, y] or [x, y, z]");
+            else checkNumberArray(v, 3, ptr, spec.pairAllowed ? "[x, y] or [x, y, z]" : "[x, y, z]");
+            break;
         case ParamKind::Transform: checkTransform(v, ptr); break;
         case ParamKind::Range: checkNumberArray(v, 2, ptr, "[lo, hi]"); break;
         case ParamKind::Stops: checkStops(v, ptr); break;
@@ -223,7 +226,7 @@ std::string NodeBuilder::string(const std::string& key) const {
 }
 Vec3 NodeBuilder::vec3(const std::string& key) const {
     const json& v = valueOrDefault(get(key), spec(key));
-    return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+    return {v[0].get<double>(), v[1].get<double>(), v.size() > 2 ? v[2].get<double>() : 0.0};  // [x, y]: z = 0
 }
 float NodeBuilder::floatNumber(const std::string& key) const { return saturateToFloat(number(key)); }
 

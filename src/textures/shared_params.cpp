@@ -30,7 +30,11 @@ ParamSpec seedParam() {
     return {"seed", ParamKind::Int, 0, "noise permutation table (0: Perlin's; others: shuffles)"};
 }
 
-ParamSpec periodParam(const std::string& doc) { return {"period", ParamKind::Vec3, {0, 0, 0}, doc}; }
+ParamSpec periodParam(const std::string& doc) {
+    ParamSpec p{"period", ParamKind::Vec3, {0, 0, 0}, doc + "; [x, y] means [x, y, 0]"};
+    p.pairAllowed = true;  // a 2D pattern's period is two numbers
+    return p;
+}
 
 NoisePeriod periodOf(const NodeBuilder& b) {
     NoisePeriod period;

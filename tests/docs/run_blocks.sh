@@ -11,7 +11,10 @@
 # Afterwards every image the page shows (![](path)) must exist in the source
 # tree and must have been written by one of the page's blocks, or be shown
 # by another page whose runnable blocks write it (that page's own run then
-# checks that they do).
+# checks that they do). An image a block writes must equal the committed one
+# byte for byte — pixels and metadata; the blocks run without
+# SOURCE_DATE_EPOCH, so texbake writes no time stamp — else the picture is
+# stale: the failure names it and how to regenerate it.
 #
 # usage: run_blocks.sh TEXBAKE_EXE SOURCE_DIR PAGE.md [OTHER_PAGE.md...]
 # (only PAGE's blocks run; the others are read for images made elsewhere).
@@ -74,7 +77,7 @@ for md in "$page"; do
       skipped=$((skipped + 1)); echo "skip $rel:$line (no-run)"; continue
     fi
     t0=$(date +%s.%N)
-    (cd "$scratch" && PATH="$bindir:$PATH" timeout 600 bash -e -o pipefail "$b") > "${b%.sh}.log" 2>&1
+    (cd "$scratch" && env -u SOURCE_DATE_EPOCH PATH="$bindir:$PATH" timeout 600 bash -e -o pipefail "$b") > "${b%.sh}.log" 2>&1
     status=$?
     secs=$(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
     run=$((run + 1))
@@ -93,7 +96,16 @@ for md in "$page"; do
     p=$(realpath -m --relative-to="$src" "$mddir/$img")
     if [ ! -f "$src/$p" ]; then
       echo "FAIL $rel: shows $img, which does not exist"; failed=$((failed + 1))
-    elif [ ! "$scratch/$p" -nt "$stamp" ]; then
+    elif [ "$scratch/$p" -nt "$stamp" ]; then
+      # Made by this page's commands: the committed picture must be what they make.
+      if cmp -s "$src/$p" "$scratch/$p"; then
+        echo "ok   $rel: $img is what its commands make (byte for byte)"
+      else
+        failed=$((failed + 1))
+        echo "FAIL $rel: $img is stale: its commands now make another file (pixels: $("$exe" diff -q --fail 0 --warn 0 "$src/$p" "$scratch/$p" >/dev/null 2>&1 && echo same || echo differ));"
+        echo "     regenerate it: TEXBAKE_DOCS_KEEP=1 bash tests/docs/run_blocks.sh ... then copy it from the scratch copy, or run the page's blocks from the source folder"
+      fi
+    else
       elsewhere=""
       for o in "${others[@]}"; do
         [ "$(readlink -f "$o")" = "$(readlink -f "$md")" ] && continue
