@@ -366,3 +366,42 @@ TEST_CASE("pbrt's uscale on a texture names the mapping with the fix; a 2D perio
     CHECK(r.status == 1);
     CHECK(r.err.find("expected [x, y] or [x, y, z]") != std::string::npos);
 }
+
+TEST_CASE("wording: counts, channels, one prefix, {name} suggestions, psnr null, integer ranges, types once, sheet's formats") {
+    const fs::path dir = testing::scratchDir("wording");
+    std::vector<float> a(16 * 3, 0.5f), b(4 * 3, 0.5f);
+    writeFloatImage(dir / "a.exr", 4, 4, 3, a);
+    writeFloatImage(dir / "b.exr", 2, 2, 3, b);
+    auto r = runInProcess("diff " + (dir / "a.exr").string() + " " + (dir / "b.exr").string());
+    CHECK(r.status == 3);
+    CHECK(r.err.find("is 4x4 with 3 channels, ") != std::string::npos);
+    CHECK(r.err.find("is 2x2 with 3 channels") != std::string::npos);
+    // Identical images: PSNR is infinite, given as null in JSON (was the string "inf").
+    r = runInProcess("diff --json " + (dir / "a.exr").string() + " " + (dir / "a.exr").string());
+    CHECK(r.status == 0);
+    CHECK(nlohmann::json::parse(r.out)["psnr"].is_null());
+    // Variants: one place prefix, {nme} suggests {name}, "1 variant baked".
+    testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [4, 4], "nodes": {"c": {"type": "checkerboard"}},
+        "outputs": [{"node": "c", "file": "c.png"}]})");
+    testing::writeFile(dir / "v.jsonl", "{\"name\": \"one\", \"c.tex1\": 0.5}\n");
+    r = runInProcess("render " + (dir / "g.json").string() + " --variants " + (dir / "v.jsonl").string() + " --name {nme}.png --outdir " + (dir / "o").string());
+    CHECK(r.status == 1);
+    const std::string line = (dir / "v.jsonl").string() + ":1:";
+    CHECK(r.err.find(line + " " + line) == std::string::npos);
+    CHECK(r.err.find("did you mean {name}?") != std::string::npos);
+    r = runInProcess("render " + (dir / "g.json").string() + " --variants " + (dir / "v.jsonl").string() + " --outdir " + (dir / "o").string());
+    CHECK(r.status == 0);
+    CHECK(r.err.find("1 variant baked, 0 failed") != std::string::npos);
+    // Integer bounds as integers; uv listed once among the types.
+    r = runInProcess("nodes fbm --markdown");
+    CHECK(r.out.find("int in [0, 64]") != std::string::npos);
+    r = runInProcess("nodes zzzz");
+    const size_t first = r.err.find(" uv,"), second = r.err.find(" uv,", first + 1);
+    CHECK(first != std::string::npos);
+    CHECK(second == std::string::npos);
+    // sheet writes only what the formats table has (it wrote a .webp that render refuses).
+    r = runInProcess("sheet -o " + (dir / "s.webp").string() + " " + (dir / "a.exr").string());
+    CHECK(r.status != 0);
+    CHECK(r.err.find("unknown image format \".webp\"") != std::string::npos);
+    CHECK(!fs::exists(dir / "s.webp"));
+}

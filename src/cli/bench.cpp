@@ -159,18 +159,22 @@ int run(BenchArgs& a) {
     if (!a.res.empty()) parseResolution(a.res, a.opt.width, a.opt.height);
     a.opt.keepImages = !a.images.empty();
     std::vector<BenchScene> scenes;
-    std::printf("texbake %s bench, %s, %d thread%s, median of %d runs; errors in linear values against "
-                "render --reference\n\n",
-                version(), isaName(), a.opt.threads, a.opt.threads == 1 ? "" : "s", a.opt.runs);
-    std::printf("%-22s %-26s %10s %10s %9s %7s %8s\n", "scene", "method", "ns/sample", "Msample/s", "RMSE", "PSNR",
+    std::printf("texbake %s bench, %s, %s, %s; errors in linear values against render --reference\n\n", version(),
+                isaName(), counted(size_t(a.opt.threads), "thread").c_str(),
+                a.opt.runs == 1 ? "one run" : ("median of " + std::to_string(a.opt.runs) + " runs").c_str());
+    // The scene column as wide as the longest scene name (long names shifted the columns).
+    int nameWidth = 22;
+    for (auto& path : a.graphs)
+        nameWidth = std::max(nameWidth, int(std::filesystem::path(path).stem().string().size()) + 1);
+    std::printf("%-*s %-26s %10s %10s %9s %7s %8s\n", nameWidth, "scene", "method", "ns/sample", "Msample/s", "RMSE", "PSNR",
                 "max err");
     for (auto& path : a.graphs) {
         Graph g = Graph::load(path);
         BenchScene sc = benchScene(g, a.opt);
         for (auto& r : sc.rows)
-            std::printf("%-22s %-26s %10.1f %10.2f %9.5f %7.2f %8.4f\n", sc.name.c_str(), r.method.c_str(),
+            std::printf("%-*s %-26s %10.1f %10.2f %9.5f %7.2f %8.4f\n", nameWidth, sc.name.c_str(), r.method.c_str(),
                         r.nsPerSample, r.samplesPerSecond / 1e6, r.rmse, r.psnr, r.maxError);
-        std::printf("%-22s %-26s %10s %10s %9.5f %7s %8s\n\n", sc.name.c_str(),
+        std::printf("%-*s %-26s %10s %10s %9.5f %7s %8s\n\n", nameWidth, sc.name.c_str(),
                     ("reference " + std::to_string(sc.refSpp / 4) + " vs " + std::to_string(sc.refSpp) + " spp").c_str(),
                     "", "", sc.refSelfRmse, "", "");
         std::fflush(stdout);
@@ -187,7 +191,7 @@ int run(BenchArgs& a) {
             for (auto& r : sc.rows)
                 rows.push_back({{"method", r.method}, {"ns_per_sample", r.nsPerSample},
                                 {"samples_per_second", r.samplesPerSecond}, {"rmse", r.rmse},
-                                {"psnr", std::isfinite(r.psnr) ? nlohmann::ordered_json(r.psnr) : nlohmann::ordered_json("inf")},
+                                {"psnr", std::isfinite(r.psnr) ? nlohmann::ordered_json(r.psnr) : nlohmann::ordered_json(nullptr)},
                                 {"max_error", r.maxError}});
             arr.push_back({{"scene", sc.name}, {"width", sc.width}, {"height", sc.height},
                            {"reference_spp", sc.refSpp}, {"reference_self_rmse", sc.refSelfRmse}, {"methods", rows}});

@@ -74,8 +74,9 @@ int run(const DiffArgs& a) {
         return 4;
     }
     if (ia.width != ib.width || ia.height != ib.height || ia.channels != ib.channels) {
-        std::fprintf(stderr, "texbake: error: images differ in size: %s is %dx%d with %d channels, %s is %dx%d with %d\n",
-                     a.a.c_str(), ia.width, ia.height, ia.channels, a.b.c_str(), ib.width, ib.height, ib.channels);
+        std::fprintf(stderr, "texbake: error: images differ in size: %s is %dx%d with %s, %s is %dx%d with %s\n",
+                     a.a.c_str(), ia.width, ia.height, counted(size_t(ia.channels), "channel").c_str(), a.b.c_str(),
+                     ib.width, ib.height, counted(size_t(ib.channels), "channel").c_str());
         if (a.json)
             std::cout << nlohmann::json{{"a", a.a}, {"b", a.b}, {"result", "size mismatch"}, {"exit", 3}}.dump(2) << "\n";
         return 3;
@@ -89,7 +90,7 @@ int run(const DiffArgs& a) {
         nlohmann::ordered_json j = {
             {"a", a.a}, {"b", a.b}, {"width", ia.width}, {"height", ia.height}, {"channels", ia.channels},
             {"mean_error", r.meanError}, {"rms_error", r.rmsError},
-            {"psnr", std::isfinite(r.psnr) ? nlohmann::ordered_json(r.psnr) : nlohmann::ordered_json("inf")},
+            {"psnr", std::isfinite(r.psnr) ? nlohmann::ordered_json(r.psnr) : nlohmann::ordered_json(nullptr)},  // null: identical
             {"max_error", r.maxError},
             {"max_error_at", {{"x", r.maxX}, {"y", r.maxY}, {"channel", channelName(ia, r.maxChannel)}}},
             {"max_error_values", {{"a", va}, {"b", vb}}},

@@ -1,6 +1,7 @@
 // texbake nodes: the node types and their parameters, read from the same
 // registry that parses graphs.
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -98,7 +99,9 @@ void printMarkdown(const std::vector<const NodeType*>& list) {
                 for (auto& c : p.choices) kind += (kind.empty() ? "" : " | ") + ("`" + c + "`");
             }
             if (std::isfinite(p.lo) || std::isfinite(p.hi)) {
-                auto num = [](double v) { return nlohmann::json(v).dump(); };
+                auto num = [&](double v) {  // an integer parameter's bounds as integers ([0, 64], not [0.0, 64.0])
+                    return p.kind == ParamKind::Int ? std::to_string((long long)v) : nlohmann::json(v).dump();
+                };
                 kind += std::isfinite(p.lo) && std::isfinite(p.hi) ? " in [" + num(p.lo) + ", " + num(p.hi) + "]"
                         : std::isfinite(p.lo)                      ? " ≥ " + num(p.lo)
                                                                    : " ≤ " + num(p.hi);
@@ -135,7 +138,8 @@ void addNodes(CLI::App& app, int& status) {
                 for (auto& t : r.mappings()) list.push_back(&t);
             else {
                 auto names = r.textureNames();
-                for (auto& n : r.mappingNames()) names.push_back(n);
+                for (auto& n : r.mappingNames())  // uv is a texture and a mapping kind: listed once
+                    if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
                 // A misspelling names the nearest type; a type that starts with
                 // the word ("check" → checkerboard) is as good a guess; else
                 // every type, since the user is looking for one.

@@ -294,7 +294,13 @@ std::string expandName(const std::string& tmpl, const Graph& g, const OutputSpec
         else if (key == "node") out += o.kind == OutputSpec::Kind::Node ? o.node : file.stem().string();
         else if (key == "ext") out += file.extension().string().substr(file.extension().string().empty() ? 0 : 1);
         else if (variant.contains(key)) out += variant[key].is_string() ? variant[key].get<std::string>() : variant[key].dump();
-        else throw Error(where, "--name uses {" + key + "}, which this variant does not have");
+        else {
+            std::vector<std::string> known = {"graph", "index", "line", "output", "node", "ext", "name"};
+            for (auto it = variant.begin(); it != variant.end(); ++it) known.push_back(it.key());
+            const std::string near = closestMatch(key, known);
+            throw Error(where, "--name uses {" + key + "}, which this variant does not have" +
+                                   (near.empty() ? "" : "; did you mean {" + near + "}?"));
+        }
         i = close;
     }
     return out;
@@ -438,7 +444,10 @@ int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co
                 }
             ++done;
         } catch (const Error& e) {
-            std::fprintf(stderr, "texbake: error: %s: %s\n", where.c_str(), e.what());
+            // The line's place once: an error that already names it (a --name
+            // template's) is not prefixed again.
+            if (e.where().rfind(where, 0) == 0) std::fprintf(stderr, "texbake: error: %s\n", e.what());
+            else std::fprintf(stderr, "texbake: error: %s: %s\n", where.c_str(), e.what());
             ++failed;
         }
     }

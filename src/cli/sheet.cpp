@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "cli/cli.h"
+#include "io/formats.h"
 #include "bake/write.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
@@ -73,6 +74,10 @@ std::string captionFor(const std::string& file) {
 }
 
 int run(const SheetArgs& a) {
+    // The one formats table decides what sheet writes, as for render (a .webp was accepted here).
+    if (!io::formatForPath(a.output))
+        throw Error("-o " + a.output, "unknown image format \"" + io::lowerExtension(a.output) + "\" (use " +
+                                          io::extensionList() + ")");
     std::vector<BakedVariant> items;
     int status = 0;
     std::filesystem::path temp;
