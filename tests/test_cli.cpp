@@ -653,7 +653,7 @@ TEST_CASE("a misspelt command names the nearest one, options that would do nothi
     fs::path dir = testing::scratchDir("useless_options");
     for (const auto& c : {std::pair<std::string, std::string>{"--spp 4", "--spp requires --reference"},
                           {"--json", "--json requires --stats"},
-                          {"--name x.png", "--name requires --variants"}}) {
+                          {"--name x.png -o y.png", "--output excludes --name"}}) {
         INFO(c.first);
         r = runTexbake("render " + g + " --outdir " + dir.string() + " " + c.first);
         CHECK(r.status == 2);

@@ -405,3 +405,35 @@ TEST_CASE("wording: counts, channels, one prefix, {name} suggestions, psnr null,
     CHECK(r.err.find("unknown image format \".webp\"") != std::string::npos);
     CHECK(!fs::exists(dir / "s.webp"));
 }
+
+TEST_CASE("--name and --format for plain renders; a variant's outputs.N.file names that output, path-safe") {
+    const fs::path dir = testing::scratchDir("names");
+    testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [8, 8], "nodes": {"c": {"type": "checkerboard"}, "n": {"type": "constant", "value": 0.5}},
+        "outputs": [{"node": "c", "file": "maps/c.png"}, {"node": "n", "file": "n.png"}]})");
+    const std::string g = (dir / "g.json").string();
+    // sbsrender's --output-name: the outputs' folders kept.
+    auto r = runInProcess("render " + g + " --name {graph}_{output}.{ext} --outdir " + (dir / "o1").string() + " --quiet");
+    CHECK_MESSAGE(r.status == 0, r.err);
+    CHECK(fs::exists(dir / "o1/maps/g_c.png"));
+    CHECK(fs::exists(dir / "o1/g_n.png"));
+    // maketx's --format: every output in that format, with its dtype (EXR: half).
+    r = runInProcess("render " + g + " --format exr --outdir " + (dir / "o2").string() + " --quiet");
+    CHECK_MESSAGE(r.status == 0, r.err);
+    for (const char* f : {"o2/maps/c.exr", "o2/n.exr"}) {
+        INFO(f);
+        auto in = OIIO::ImageInput::open((dir / f).string());
+        REQUIRE(in);
+        CHECK(in->spec().format == OIIO::TypeDesc::HALF);
+    }
+    r = runInProcess("render " + g + " --format webp --outdir " + (dir / "o4").string());
+    CHECK(r.status == 2);
+    CHECK(!fs::exists(dir / "o4"));
+    // A variant that sets an output's file gets that name (was base_0.exr, only the extension used);
+    // one that escapes --outdir is an error (was silently flattened).
+    testing::writeFile(dir / "v.jsonl", "{\"outputs.0.file\": \"ok.exr\"}\n{\"outputs.1.file\": \"../esc.png\"}\n");
+    r = runInProcess("render " + g + " --variants " + (dir / "v.jsonl").string() + " --outdir " + (dir / "o3").string() + " --quiet");
+    CHECK(r.status == 1);
+    CHECK(fs::exists(dir / "o3/ok.exr"));
+    CHECK(r.err.find("\"../esc.png\" is outside --outdir") != std::string::npos);
+    CHECK(!fs::exists(dir / "esc.png"));
+}

@@ -25,7 +25,7 @@ namespace {
 
 struct RenderArgs {
     std::vector<std::string> graphs;  ///< as given; `graph` is the one being baked
-    std::string graph, output, node, res, outdir, region, tile, variants, name, dtype, encoding;
+    std::string graph, output, node, res, outdir, region, tile, variants, name, format, dtype, encoding;
     std::vector<std::string> sets, limits;
     int threads = 0, spp = 64, compression = -1;
     bool reference = false, stats = false, json = false, quiet = false, progress = false, allowAnyPath = false;
@@ -272,6 +272,59 @@ BakeOptions bakeOptions(const RenderArgs& a, const CompiledGraph& cg) {
     return bo;
 }
 
+std::string expandName(const std::string& tmpl, const Graph& g, const OutputSpec& o, size_t index, size_t line,
+                       const nlohmann::json& variant, const std::string& where);
+
+/// --format EXT: every output's file given that extension, as an override of
+/// outputs.N.file (so the provenance records it and the output is checked in
+/// its new format like any other: a dtype it cannot hold is an error).
+void applyFormat(const RenderArgs& a, Graph& g) {
+    if (a.format.empty()) return;
+    const nlohmann::json& outs = g.doc()["outputs"];
+    if (!outs.is_array()) return;
+    for (size_t i = 0; i < outs.size(); ++i) {
+        if (!outs[i].is_object() || !outs[i].contains("file") || !outs[i]["file"].is_string()) continue;
+        std::filesystem::path f = outs[i]["file"].get<std::string>();
+        f.replace_extension("." + a.format);
+        g.set("outputs." + std::to_string(i) + ".file=" + nlohmann::json(f.string()).dump());
+    }
+}
+
+/// The files the outputs are written to when --name, --format or a variant
+/// names them: TEMPLATE expanded per output (its folder part kept: {output}
+/// of "maps/a.png" under "{output}_x.{ext}" is maps/a_x.png), or the
+/// output's own file where `keep[i]`; --format replaces the extension. A new
+/// extension picks the format, as for any output (its dtype and encoding
+/// re-chosen); packed and layered outputs keep theirs.
+std::vector<std::filesystem::path> nameOutputs(const RenderArgs& a, const Graph& g, const CompileOptions& co,
+                                               CompiledGraph& cg, const std::string& tmpl, size_t index, size_t line,
+                                               const nlohmann::json& v, const std::string& where,
+                                               const std::vector<bool>& keep) {
+    std::vector<std::filesystem::path> paths;
+    for (size_t i = 0; i < cg.outputs.size(); ++i) {
+        OutputSpec& o = cg.outputs[i];
+        std::filesystem::path file = keep[i] ? std::filesystem::path(o.file) : std::filesystem::path(expandName(tmpl, g, o, index, line, v, where));
+        if (!keep[i] && file.parent_path().empty()) file = std::filesystem::path(o.file).parent_path() / file;
+        if (!io::formatForPath(file))
+            throw Error(where, "names " + file.string() + ", whose format texbake does not write (use " +
+                                   io::extensionList() + ")");
+        if (io::lowerExtension(file) != io::lowerExtension(o.file)) {
+            if (o.kind != OutputSpec::Kind::Node)
+                throw Error(where, file.string() + " has another extension than " + o.file +
+                                       "; a packed or layered output keeps its format");
+            CompileOptions one = co;
+            one.onlyNode = o.node;
+            one.onlyFile = file.string();
+            auto re = compile(g, one);
+            o.dtype = re->outputs[0].dtype;
+            o.srgb = re->outputs[0].srgb;
+            o.file = file.string();
+        }
+        paths.push_back(outputPath(g, file.string(), a.outdir, false));
+    }
+    return paths;
+}
+
 /// "{graph}_{index}.png" with {graph} the graph's file stem, {index} the
 /// variant's index (from 0), {line} its line, {output} the output's file stem,
 /// {ext} its extension, {name} and any other key the variant has.
@@ -333,29 +386,19 @@ PlannedVariant planVariant(const RenderArgs& a, const Graph& base, const Compile
         if (it.key().find('.') == std::string::npos) continue;  // name and other fields
         g.set(it.key() + "=" + it.value().dump());
     }
+    applyFormat(a, g);
     pv.cg = compile(g, co);
     if (!a.res.empty()) parseResolution(a.res, pv.cg->scene.width, pv.cg->scene.height);
     const bool one = pv.cg->outputs.size() == 1;
     std::string tmpl = !a.name.empty() ? a.name
                        : v.contains("name") ? (one ? "{name}.{ext}" : "{name}_{output}.{ext}")
                                             : (one ? "{graph}_{index}.{ext}" : "{graph}_{index}_{output}.{ext}");
-    for (auto& o : pv.cg->outputs) {
-        std::string file = expandName(tmpl, g, o, index, line, v, where);
-        std::filesystem::path p = outputPath(g, file, a.outdir, false);
-        // The name's extension picks the format, as for any output.
-        if (std::filesystem::path(file).extension() != std::filesystem::path(o.file).extension()) {
-            if (o.kind != OutputSpec::Kind::Node)
-                throw Error(where, "--name gives " + file + " another extension than " + o.file +
-                                       "; a packed or layered output keeps its format");
-            CompileOptions one = co;
-            one.onlyNode = o.node;
-            one.onlyFile = file;
-            auto re = compile(g, one);
-            o.dtype = re->outputs[0].dtype;
-            o.srgb = re->outputs[0].srgb;
-        }
-        pv.paths.push_back(p);
-    }
+    // An output whose file the variant sets (\"outputs.0.file\": \"ok.exr\") is
+    // named so, unless --name names them all.
+    std::vector<bool> named(pv.cg->outputs.size(), false);
+    if (a.name.empty())
+        for (size_t i = 0; i < named.size(); ++i) named[i] = v.contains("outputs." + std::to_string(i) + ".file");
+    pv.paths = nameOutputs(a, g, co, *pv.cg, tmpl, index, line, v, where, named);
     return pv;
 }
 
@@ -477,6 +520,7 @@ struct PlannedGraph {
 };
 
 std::unique_ptr<PlannedGraph> planGraph(const RenderArgs& a, Graph graph, Clock::time_point t0) {
+    applyFormat(a, graph);
     auto p = std::make_unique<PlannedGraph>(PlannedGraph{std::move(graph), nullptr, {}, {}, t0});
     const Graph& g = p->g;
     p->cg = compile(g, compileOptions(a, g));
@@ -484,7 +528,14 @@ std::unique_ptr<PlannedGraph> planGraph(const RenderArgs& a, Graph graph, Clock:
     if (!a.res.empty()) parseResolution(a.res, cg.scene.width, cg.scene.height);
     p->bo = bakeOptions(a, cg);
     const bool fileFromCommandLine = !a.output.empty();
-    for (auto& o : cg.outputs) p->paths.push_back(outputPath(g, o.file, a.outdir, fileFromCommandLine));
+    if (!fileFromCommandLine && !a.name.empty()) {
+        // --name "{graph}_{output}.{ext}" and --format EXT for a plain render (sbsrender's
+        // --output-name, maketx's --format); the outputs' own names where --name is absent.
+        p->paths = nameOutputs(a, g, compileOptions(a, g), cg, a.name, 0, 0, nlohmann::json::object(), "--name",
+                               std::vector<bool>(cg.outputs.size(), false));
+    } else {
+        for (auto& o : cg.outputs) p->paths.push_back(outputPath(g, o.file, a.outdir, fileFromCommandLine));
+    }
     checkOutputs(a, g, cg, p->paths, fileFromCommandLine);
     // Two outputs to one file: the second would silently replace the first.
     std::map<std::string, size_t> claimed;
@@ -612,7 +663,15 @@ void addRender(CLI::App& app, int& status) {
     auto stats = c->add_flag("--stats", a->stats, "print where the time went and the peak memory");
     c->add_flag("--json", a->json, "with --stats: one JSON object per bake on stdout")->needs(stats);
     auto variants = c->add_option("--variants", a->variants, "JSON Lines: one object of NODE.PARAM overrides per line (and an optional \"name\")");
-    c->add_option("--name", a->name, "variant file names, e.g. \"{graph}_{index}.png\" ({graph} {index} {line} {output} {node} {ext} {name} or any variant key)")->needs(variants);
+    auto name = c->add_option("--name", a->name, "output file names, e.g. \"{graph}_{output}.{ext}\" or for variants \"{graph}_{index}.png\" ({graph} {index} {line} {output} {node} {ext} {name} or any variant key; an output's folder is kept)");
+    auto format = c->add_option("--format", a->format, "write every output in this format: png, jpg, tif, exr, hdr or tx (the extension replaced)")
+        ->check(CLI::Validator([](std::string& f) -> std::string {
+            return io::formatForPath("x." + f) ? "" : f + " is not a format texbake writes (" + io::extensionList() + ")";
+        }, "EXT"));
+    auto out = c->get_option("-o");
+    name->excludes(out);
+    format->excludes(out);
+    (void)variants;
     addLimitOption(c, a->limits);
     c->add_flag("--allow-any-path", a->allowAnyPath, "let the graph's outputs leave its folder (absolute paths, ..)");
     c->add_option("--max-pixels", a->maxPixels, "refuse larger images (default 268435456 = 16384²; at most 2³²−1)")
