@@ -99,6 +99,10 @@ struct CompileOptions {
     /// `render --dtype` / `--encoding` ("srgb" or "linear"): for every
     /// output of the run; empty = as the graph says.
     std::string dtype, encoding;
+    /// `render --format EXT`: every graph output written in that format (the
+    /// file's extension replaced; its dtype and compression give way where
+    /// the format lacks them, as for -o); empty = as the graph says.
+    std::string format;
 };
 
 /// A named or inline mapping reachable from the outputs, kept for `probe`.

@@ -275,20 +275,6 @@ BakeOptions bakeOptions(const RenderArgs& a, const CompiledGraph& cg) {
 std::string expandName(const std::string& tmpl, const Graph& g, const OutputSpec& o, size_t index, size_t line,
                        const nlohmann::json& variant, const std::string& where);
 
-/// --format EXT: every output's file given that extension, as an override of
-/// outputs.N.file (so the provenance records it and the output is checked in
-/// its new format like any other: a dtype it cannot hold is an error).
-void applyFormat(const RenderArgs& a, Graph& g) {
-    if (a.format.empty()) return;
-    const nlohmann::json& outs = g.doc()["outputs"];
-    if (!outs.is_array()) return;
-    for (size_t i = 0; i < outs.size(); ++i) {
-        if (!outs[i].is_object() || !outs[i].contains("file") || !outs[i]["file"].is_string()) continue;
-        std::filesystem::path f = outs[i]["file"].get<std::string>();
-        f.replace_extension("." + a.format);
-        g.set("outputs." + std::to_string(i) + ".file=" + nlohmann::json(f.string()).dump());
-    }
-}
 
 /// The files the outputs are written to when --name, --format or a variant
 /// names them: TEMPLATE expanded per output (its folder part kept: {output}
@@ -386,7 +372,6 @@ PlannedVariant planVariant(const RenderArgs& a, const Graph& base, const Compile
         if (it.key().find('.') == std::string::npos) continue;  // name and other fields
         g.set(it.key() + "=" + it.value().dump());
     }
-    applyFormat(a, g);
     pv.cg = compile(g, co);
     if (!a.res.empty()) parseResolution(a.res, pv.cg->scene.width, pv.cg->scene.height);
     const bool one = pv.cg->outputs.size() == 1;
@@ -505,6 +490,7 @@ CompileOptions compileOptions(const RenderArgs& a, const Graph& g) {
     co.onlyFile = a.output;
     co.dtype = a.dtype;
     co.encoding = a.encoding;
+    co.format = a.format;
     if (!a.node.empty() && a.output.empty()) co.onlyFile = defaultFileFor(g, a.node);
     return co;
 }
@@ -520,7 +506,6 @@ struct PlannedGraph {
 };
 
 std::unique_ptr<PlannedGraph> planGraph(const RenderArgs& a, Graph graph, Clock::time_point t0) {
-    applyFormat(a, graph);
     auto p = std::make_unique<PlannedGraph>(PlannedGraph{std::move(graph), nullptr, {}, {}, t0});
     const Graph& g = p->g;
     p->cg = compile(g, compileOptions(a, g));

@@ -555,6 +555,12 @@ static std::vector<OutputSpec> selectOutputs(const json& doc, const CompileOptio
             if (!options.onlyFile.empty() && outs.size() == 1) {
                 o = parseOutput(withOverrides(retarget(outs[i], options.onlyFile), options), "-o", true);
                 o.pointer = "/outputs/0";
+            } else if (!options.format.empty() && outs[i].is_object() && outs[i].value("file", json()).is_string()) {
+                // render --format: the file in that format, its dtype and
+                // compression giving way where the format lacks them, as for -o.
+                std::filesystem::path f = outs[i]["file"].get<std::string>();
+                f.replace_extension("." + options.format);
+                o = parseOutput(withOverrides(retarget(outs[i], f.string()), options), pointer, true);
             } else if (!options.dtype.empty() || !options.encoding.empty()) {
                 o = parseOutput(withOverrides(outs[i], options), pointer, true);
             }
