@@ -437,3 +437,66 @@ TEST_CASE("--name and --format for plain renders; a variant's outputs.N.file nam
     CHECK(r.err.find("\"../esc.png\" is outside --outdir") != std::string::npos);
     CHECK(!fs::exists(dir / "esc.png"));
 }
+
+TEST_CASE("--shard K/N: all N shards of a variants batch, and of several graphs, equal the unsharded run file for file, byte for byte") {
+    // Line (graph) i goes to shard i mod N: the union of the shards must be
+    // the unsharded batch exactly — every file once (disjoint and complete),
+    // each with the same bytes (names use the batch's own {index}).
+    const fs::path dir = testing::scratchDir("shards");
+    testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [16, 16], "nodes": {"d": {"type": "dots"}, "f": {"type": "fbm"}},
+        "outputs": [{"node": "d", "file": "d.png"}, {"node": "f", "file": "f.exr"}]})");
+    std::string lines;
+    for (int i = 0; i < 7; ++i) lines += "{\"d.seed\": " + std::to_string(i) + ", \"f.seed\": " + std::to_string(10 + i) + "}\n";
+    testing::writeFile(dir / "v.jsonl", lines);
+    auto listing = [](const fs::path& d) {
+        std::map<std::string, std::string> files;
+        if (fs::exists(d))
+            for (auto& e : fs::recursive_directory_iterator(d))
+                if (e.is_regular_file()) files[fs::relative(e.path(), d).string()] = testing::slurp(e.path());
+        return files;
+    };
+    const std::string g = (dir / "g.json").string(), v = (dir / "v.jsonl").string();
+    REQUIRE(runInProcess("render " + g + " --variants " + v + " --outdir " + (dir / "all").string() + " --quiet").status == 0);
+    const auto all = listing(dir / "all");
+    CHECK(all.size() == 14);
+    for (int n : {1, 3, 4}) {
+        INFO(n << " shards");
+        std::map<std::string, std::string> joined;
+        for (int k = 0; k < n; ++k) {
+            const fs::path out = dir / ("s" + std::to_string(n) + "_" + std::to_string(k));
+            auto r = runInProcess("render " + g + " --variants " + v + " --outdir " + out.string() + " --quiet --shard " +
+                                  std::to_string(k) + "/" + std::to_string(n));
+            REQUIRE_MESSAGE(r.status == 0, r.err);
+            for (auto& entry : listing(out)) {
+                const std::string file = entry.first;
+                CHECK_MESSAGE(joined.count(file) == 0, file << " in two shards");
+                joined[file] = entry.second;
+            }
+        }
+        CHECK(joined == all);
+    }
+    // Several graphs: graph i to shard i mod N.
+    std::vector<std::string> graphs;
+    for (int i = 0; i < 5; ++i) {
+        const fs::path p = dir / ("g" + std::to_string(i) + ".json");
+        testing::writeFile(p, std::string(R"({"version": 1, "resolution": [8, 8], "nodes": {"d": {"type": "dots", "seed": )") +
+                                  std::to_string(i) + R"(}}, "outputs": [{"node": "d", "file": "d)" + std::to_string(i) + R"(.png"}]})");
+        graphs.push_back(p.string());
+    }
+    std::string list;
+    for (auto& p : graphs) list += " " + p;
+    REQUIRE(runInProcess("render" + list + " --outdir " + (dir / "gall").string() + " --quiet").status == 0);
+    std::map<std::string, std::string> joined;
+    for (int k = 0; k < 2; ++k) {
+        const fs::path out = dir / ("gs" + std::to_string(k));
+        REQUIRE(runInProcess("render" + list + " --outdir " + out.string() + " --quiet --shard " + std::to_string(k) + "/2").status == 0);
+        for (auto& [name, bytes] : listing(out)) {
+            CHECK(joined.count(name) == 0);
+            joined[name] = bytes;
+        }
+    }
+    CHECK(joined == listing(dir / "gall"));
+    CHECK(listing(dir / "gs0").size() == 3);  // graphs 0, 2, 4
+    auto r = runInProcess("render " + g + " --variants " + v + " --shard 3/3");
+    CHECK(r.status == 2);
+}

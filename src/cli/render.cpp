@@ -25,7 +25,7 @@ namespace {
 
 struct RenderArgs {
     std::vector<std::string> graphs;  ///< as given; `graph` is the one being baked
-    std::string graph, output, node, res, outdir, region, tile, variants, name, format, dtype, encoding;
+    std::string graph, output, node, res, outdir, region, tile, shard, variants, name, format, dtype, encoding;
     std::vector<std::string> sets, limits;
     int threads = 0, spp = 64, compression = -1;
     bool reference = false, stats = false, json = false, quiet = false, progress = false, allowAnyPath = false;
@@ -395,6 +395,14 @@ std::string fileKey(const std::filesystem::path& p) {
 
 }  // namespace
 
+/// --shard K/N as (K, N); (0, 1) without it.
+std::pair<size_t, size_t> shardOf(const RenderArgs& a) {
+    if (a.shard.empty()) return {0, 1};
+    size_t k = 0, n = 1;
+    std::sscanf(a.shard.c_str(), "%zu/%zu", &k, &n);  // checked by tileCheck when the command line was read
+    return {k, n};
+}
+
 int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co, std::vector<BakedVariant>* produced) {
     std::ifstream in(a.variants);
     if (!in) throw Error(a.variants, "cannot open: " + std::string(std::strerror(errno)));
@@ -449,7 +457,9 @@ int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co
         }
     }
     size_t failed = 0, done = 0;
+    const auto [shardK, shardN] = shardOf(a);
     for (const Line& l : lines) {
+        if (l.index % shardN != shardK) continue;  // another shard's line (--shard K/N)
         const std::string& where = l.where;
         try {
             auto t0 = Clock::now();
@@ -559,7 +569,10 @@ int runMany(RenderArgs a) {
     if (!a.variants.empty()) throw Error("--variants", "applies to one graph; run one render per graph");
     std::vector<std::unique_ptr<PlannedGraph>> plans;
     size_t failed = 0;
-    for (const std::string& file : a.graphs) {
+    const auto [shardK, shardN] = shardOf(a);
+    for (size_t i = 0; i < a.graphs.size(); ++i) {
+        if (i % shardN != shardK) continue;  // another shard's graph (--shard K/N)
+        const std::string& file = a.graphs[i];
         a.graph = file;
         try {
             auto t0 = Clock::now();
@@ -645,6 +658,10 @@ void addRender(CLI::App& app, int& status) {
     c->add_option("--tile", a->tile, "bake only band K of N horizontal bands (K/N, K from 0), for render farms")
         ->check(tileCheck())
         ->excludes(region);  // both at once: a malformed command line (exit 2)
+    c->add_option("--shard", a->shard,
+                  "bake only shard K of N (K from 0) of a --variants batch or of several graphs: line (graph) i goes to "
+                  "shard i mod N, for job arrays")
+        ->check(tileCheck());
     auto stats = c->add_flag("--stats", a->stats, "print where the time went and the peak memory");
     c->add_flag("--json", a->json, "with --stats: one JSON object per bake on stdout")->needs(stats);
     auto variants = c->add_option("--variants", a->variants, "JSON Lines: one object of NODE.PARAM overrides per line (and an optional \"name\")");
@@ -666,7 +683,7 @@ void addRender(CLI::App& app, int& status) {
     c->callback([a, &status] {
         for (auto& l : a->limits) setLimit(l);
         checkStdinOnce(a->graphs);
-        if (a->graphs.size() == 1) {
+        if (a->graphs.size() == 1 && (a->shard.empty() || !a->variants.empty())) {  // --shard of graphs: runMany
             a->graph = a->graphs[0];
             status = run(*a);
         } else {
