@@ -500,3 +500,23 @@ TEST_CASE("--shard K/N: all N shards of a variants batch, and of several graphs,
     auto r = runInProcess("render " + g + " --variants " + v + " --shard 3/3");
     CHECK(r.status == 2);
 }
+
+TEST_CASE("provenance in every format: PNG and EXR as attributes, TIFF, .tx and JPEG in ImageDescription, HDR in a header line") {
+    // Before: info said "no texbake provenance" for TIFF, JPEG, HDR and .tx.
+    // Expected values: the overrides given, and OpenImageIO still reads each file.
+    const fs::path dir = testing::scratchDir("provenance");
+    testing::writeFile(dir / "g.json", R"({"version": 1, "resolution": [8, 8], "nodes": {"c": {"type": "checkerboard"}},
+        "outputs": [{"node": "c", "file": "c.png"}, {"node": "c", "file": "c.exr"}, {"node": "c", "file": "c.tif"},
+                    {"node": "c", "file": "c.tx"}, {"node": "c", "file": "c.jpg"}, {"node": "c", "file": "c.hdr"}]})");
+    REQUIRE(runInProcess("render " + (dir / "g.json").string() + " --set c.tex1=0.9 --quiet").status == 0);
+    for (const char* f : {"c.png", "c.exr", "c.tif", "c.tx", "c.jpg", "c.hdr"}) {
+        INFO(f);
+        auto r = runInProcess("info --json " + (dir / f).string());
+        REQUIRE_MESSAGE(r.status == 0, r.err);
+        const auto j = nlohmann::json::parse(r.out)[0];
+        CHECK(j.dump().find("c.tex1=0.9") != std::string::npos);
+        CHECK(j.dump().find("graph_sha1") != std::string::npos);
+        auto in = OIIO::ImageInput::open((dir / f).string());
+        CHECK(in);
+    }
+}

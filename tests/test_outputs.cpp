@@ -266,7 +266,11 @@ TEST_CASE(".tx and mipmap: tiled, every MIP level to 1x1, the wrap recorded, the
     CHECK(mipLevels(dir / "col.tif", tiled, wrap) == chain);
     CHECK(wrap == "periodic,periodic");
     const std::string first = testing::slurp(dir / "ao.tx");
-    render(dir, graphWith(R"([{"node": "ao", "file": "ao.tx", "dtype": "uint16", "encoding": "linear"}])", 48, 40));
+    // The same graph again (its hash is in the file's provenance, so the same graph text).
+    render(dir, graphWith(R"([{"node": "ao", "file": "ao.tx", "dtype": "uint16", "encoding": "linear"},
+                              {"node": "col", "file": "col.exr", "mipmap": true, "wrap": "mirror"},
+                              {"node": "col", "file": "col.tif", "mipmap": true}])",
+                          48, 40));
     CHECK(testing::slurp(dir / "ao.tx") == first);
 
     // No period anywhere: clamp.

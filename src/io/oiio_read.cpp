@@ -9,10 +9,14 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cstdio>
+#include <fstream>
 #include <mutex>
 
 #include "texbake/error.h"
 #include "io/image_library.h"
+#include "io/provenance_text.h"
+
+#include <nlohmann/json.hpp>
 #include "io/oiio_types.h"
 
 namespace texbake::io {
@@ -107,6 +111,27 @@ OiioFile::OiioFile(const std::string& path, const std::string& where, const std:
     h.tileWidth = spec.tile_width;
     h.tileHeight = spec.tile_height;
     for (const auto& p : spec.extra_attribs) h.attributes.emplace_back(p.name().string(), p.get_string());
+    // The provenance a format without arbitrary attributes holds in its
+    // ImageDescription (io/provenance_text.h), as the attributes it stands for.
+    std::string d = spec.get_string_attribute("ImageDescription");
+    if (std::string(in_->format_name()) == "hdr") {
+        // Radiance: the header's TEXBAKE_PROVENANCE line, up to its first blank line.
+        std::ifstream f(path, std::ios::binary);
+        std::string line;
+        for (int n = 0; n < 64 && std::getline(f, line) && !line.empty(); ++n)
+            if (line.rfind(std::string(kHdrProvenanceVariable) + "=", 0) == 0)
+                d = kProvenanceMark + line.substr(std::string(kHdrProvenanceVariable).size() + 1);
+    }
+    if (d.rfind(kProvenanceMark, 0) == 0) {
+        try {
+            const nlohmann::json j = nlohmann::json::parse(d.substr(std::string(kProvenanceMark).size()));
+            if (j.is_object())
+                for (auto it = j.begin(); it != j.end(); ++it)
+                    if (it.key().rfind("texbake:", 0) == 0 && it.value().is_string())
+                        h.attributes.emplace_back(it.key(), it.value().get<std::string>());
+        } catch (const nlohmann::json::exception&) {  // not ours after all: left as text
+        }
+    }
 }
 
 int OiioFile::mipLevels() {

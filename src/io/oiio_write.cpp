@@ -4,6 +4,8 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -15,6 +17,7 @@
 #include "io/read.h"
 #include "io/write.h"
 #include "io/image_library.h"
+#include "io/provenance_text.h"
 
 namespace texbake::io {
 
@@ -139,6 +142,18 @@ void oiioWrite(const std::filesystem::path& file, const BakedImage& img, const M
         spec.format = OIIO::TypeDesc::FLOAT;
     }
     for (auto& [k, v] : metadata) spec.attribute(k, v);
+    // TIFF (.tx), JPEG and HDR keep no arbitrary attributes: the provenance
+    // goes into the one text field each keeps (ImageDescription: a TIFF tag,
+    // JPEG's comment, a Radiance header line), as a marked JSON object that
+    // the reader unpacks (oiio_read.cpp), so `texbake info` finds it there too.
+    {
+        std::string j = "{";
+        for (auto& [k, v] : metadata)
+            if (k.rfind("texbake:", 0) == 0) j += std::string(j.size() > 1 ? "," : "") + jsonString(k) + ":" + jsonString(v);
+        const std::string name = fmt->name;  // PNG and EXR keep the attributes themselves
+        if (j.size() > 1 && (name == "TIFF" || name == "TX" || name == "JPEG"))
+            spec.attribute("ImageDescription", std::string(kProvenanceMark) + j + "}");
+    }
     // OpenImageIO writes PNG's sRGB chunk for "sRGB" and gAMA 1.0 for "Linear".
     if (!img.colorSpace.empty()) spec.attribute("oiio:ColorSpace", img.colorSpace);
     spec.attribute("DateTime", sourceDateText());  // OpenImageIO omits an empty DateTime
@@ -156,6 +171,26 @@ void oiioWrite(const std::filesystem::path& file, const BakedImage& img, const M
         throw Error(label, "write failed: " + e);
     }
     if (!out->close()) throw Error(label, "write failed: " + oneLine(out->geterror()));
+    // Radiance HDR: OpenImageIO's writer keeps no description, but the
+    // format's header takes VARIABLE=value lines (readers skip those they do
+    // not know): the provenance goes in as one, after the magic line.
+    if (std::string(fmt->oiioName) == "hdr") {
+        std::string j = "{";
+        for (auto& [k, v] : metadata)
+            if (k.rfind("texbake:", 0) == 0) j += std::string(j.size() > 1 ? "," : "") + jsonString(k) + ":" + jsonString(v);
+        if (j.size() > 1) {
+            std::ifstream in(file, std::ios::binary);
+            std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+            in.close();
+            const size_t nl = bytes.find('\n');
+            if (nl != std::string::npos) {
+                bytes.insert(nl + 1, std::string(kHdrProvenanceVariable) + "=" + j + "}\n");
+                std::ofstream o(file, std::ios::binary | std::ios::trunc);
+                o.write(bytes.data(), std::streamsize(bytes.size()));
+                if (!o) throw Error(label, "write failed: cannot add the provenance line");
+            }
+        }
+    }
 }
 
 }  // namespace texbake::io
