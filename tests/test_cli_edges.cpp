@@ -520,3 +520,29 @@ TEST_CASE("provenance in every format: PNG and EXR as attributes, TIFF, .tx and 
         CHECK(in);
     }
 }
+
+TEST_CASE("the octave clamp is reported: probe and render --stats give the octaves each noise node evaluated") {
+    // Expected values: pbrt's clamp, n = clamp(−1 − ½·log2(max(|dp/dx|², |dp/dy|²)), 0, octaves),
+    // written out here. On the 64 × 64 bake grid under a solid mapping scaled by k,
+    // dp/dx = (k/64, 0, 0) and dp/dy = (0, −k/64, 0): n = −1 − log2(k/64), the same at every pixel.
+    const fs::path dir = testing::scratchDir("octaves");
+    for (double k : {0.01, 1.0, 4.0, 16.0, 200.0}) {
+        INFO("scale " << k);
+        const double want = std::clamp(-1 - std::log2(k / 64), 0.0, 8.0);
+        testing::writeFile(dir / "g.json", std::string(R"({"version": 1, "resolution": [64, 64], "nodes": {"f": {"type": "fbm", "octaves": 8,
+            "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": )") + std::to_string(k) +
+                                               R"(}]}}}, "outputs": [{"node": "f", "file": "f.exr"}]})");
+        auto r = runInProcess("probe " + (dir / "g.json").string() + " --pixel 10,20");
+        REQUIRE_MESSAGE(r.status == 0, r.err);
+        const auto p = nlohmann::json::parse(r.out);
+        CHECK(p["octaves"]["/nodes/f"]["asked"] == 8);
+        CHECK(p["octaves"]["/nodes/f"]["evaluated"].get<double>() == doctest::Approx(want).epsilon(1e-5));
+        r = runInProcess("render " + (dir / "g.json").string() + " --outdir " + (dir / "o").string() + " --stats --json --quiet");
+        REQUIRE_MESSAGE(r.status == 0, r.err);
+        const auto s = nlohmann::json::parse(r.out)["octaves"]["/nodes/f"];
+        CHECK(s["asked"] == 8);
+        CHECK(s["mean"].get<double>() == doctest::Approx(want).epsilon(1e-5));
+        CHECK(s["min"].get<double>() == doctest::Approx(want).epsilon(1e-5));
+        CHECK(s["max"].get<double>() == doctest::Approx(want).epsilon(1e-5));
+    }
+}

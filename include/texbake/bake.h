@@ -78,6 +78,15 @@ struct BakeStats {
     /// Per output; filled for integer outputs (the values before they were
     /// clipped). Float files hold their values: rangeOf(image) reads them.
     std::vector<ValueRange> ranges;
+    /// Per noise node of the main program (its JSON Pointer): the octaves it
+    /// was asked for and those its sum evaluated over the samples, after the
+    /// footprint clamp (fractional where the clamp blends the last one).
+    struct Octaves {
+        std::string node;
+        int asked = 0;
+        double min = 0, mean = 0, max = 0;
+    };
+    std::vector<Octaves> octaves;
 };
 
 /// Bakes every output of `graph`. `graph` must have been compiled with

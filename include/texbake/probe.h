@@ -32,6 +32,14 @@ struct ProbeSample {
         Vec3 p, dpdx, dpdy;                                              ///< 3D
     };
     std::vector<MappingValue> mappings;
+    /// Every noise node the output reaches, by JSON Pointer: the octaves it
+    /// was asked for and those its sum evaluated here (the footprint clamp).
+    struct OctaveValue {
+        std::string pointer;
+        int asked = 0;
+        double evaluated = 0;
+    };
+    std::vector<OctaveValue> octaves;
 };
 
 /// The graph's first output at pixel (x, y) of its resolution, through the

@@ -721,6 +721,19 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
             for (auto& w : workers) sum += i < w.scratch.stepSeconds.size() ? w.scratch.stepSeconds[i] : 0.0;
             stats->nodeSeconds.emplace_back(g.program->step(i).pointer, sum);
         }
+        stats->octaves.clear();
+        for (size_t i = 0; i < g.program->stepCount(); ++i) {
+            OctaveTally t;
+            for (auto& w : workers)
+                for (const OctaveTally& o : w.scratch.octaves)
+                    if (o.node == g.program->step(i).node.get()) {
+                        t.node = o.node;
+                        t.asked = o.asked;
+                        t.merge(o);
+                    }
+            if (t.samples)
+                stats->octaves.push_back({g.program->step(i).pointer, t.asked, t.min, t.sum / double(t.samples), t.max});
+        }
         stats->samples = uint64_t(win.width()) * win.height() * baker.spp();
         stats->threads = threads;
         stats->ranges.assign(images.size(), ValueRange{});

@@ -19,9 +19,14 @@ Vec3 at(const A& a, size_t i) {
 
 ProbeSample evaluate(const CompiledGraph& cg, const SampleBatch& batch, float coverage = 1) {
     ProgramScratch scratch;
+    scratch.timed = true;  // so the noise nodes tally their octaves
     cg.program->eval(batch, scratch);
     const ConstChannels c = cg.program->output(scratch, 0);
     ProbeSample s;
+    for (size_t i = 0; i < cg.program->stepCount(); ++i)
+        for (const OctaveTally& o : scratch.octaves)
+            if (o.node == cg.program->step(i).node.get())
+                s.octaves.push_back({cg.program->step(i).pointer, o.asked, o.sum / double(std::max<uint64_t>(1, o.samples))});
     s.hit = batch.hit[0];
     s.coverage = s.hit ? coverage : 0;
     s.channels = c.count;

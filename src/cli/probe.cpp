@@ -105,6 +105,9 @@ int run(const ProbeArgs& a) {
                                {"dsdy", num(m.dsdy)}, {"dtdx", num(m.dtdx)}, {"dtdy", num(m.dtdy)}};
     }
     out["mappings"] = maps;
+    nlohmann::ordered_json oct = nlohmann::ordered_json::object();
+    for (const ProbeSample::OctaveValue& o : s.octaves) oct[o.pointer] = {{"asked", o.asked}, {"evaluated", num(o.evaluated)}};
+    out["octaves"] = oct;  // per noise node: asked, and evaluated after the footprint clamp
     std::cout << out.dump(2) << "\n";
     return 0;
 }

@@ -185,6 +185,10 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
         for (auto& p : paths) files.push_back(p.string());
         j["outputs"] = files;
         j["ranges"] = ranges;  // per output: the values before storing (linear), and what an integer file clipped
+        nlohmann::ordered_json oct = nlohmann::ordered_json::object();
+        for (const auto& o : stats.octaves)
+            oct[o.node] = {{"asked", o.asked}, {"min", o.min}, {"mean", o.mean}, {"max", o.max}};
+        j["octaves"] = oct;  // per noise node: octaves asked and evaluated after the footprint clamp
         std::printf("%s\n", j.dump().c_str());
         return;
     }
@@ -200,6 +204,9 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
         std::printf("  node    %9.3f s  %s\n", secs, node.c_str());
     std::printf("  encode  %9.3f s  (thread-seconds converting to the output dtype, inside evaluate)\n",
                 stats.encodeSeconds);
+    for (const auto& o : stats.octaves)
+        std::printf("  octaves %s: %d asked, %.3g evaluated on average (%.3g to %.3g; the footprint clamp)\n",
+                    o.node.c_str(), o.asked, o.mean, o.min, o.max);
     std::printf("write     %9.3f s\n", secondsBetween(t2, t3));
     std::printf("memory    %9.1f MB peak\n", peakMemoryMB());
     for (size_t i = 0; i < paths.size(); ++i)

@@ -84,3 +84,23 @@ ConstChannels Program::output(const ProgramScratch& s, size_t root) const {
 }
 
 }  // namespace texbake
+
+namespace texbake {
+
+void EvalContext::tallyOctaves(const TextureNode* node, int asked, const float* n, size_t count) {
+    if (!scratch_.timed || count == 0) return;
+    OctaveTally t{node, asked, n[0], n[0], 0, count};
+    for (size_t i = 0; i < count; ++i) {
+        t.min = std::min(t.min, double(n[i]));
+        t.max = std::max(t.max, double(n[i]));
+        t.sum += n[i];
+    }
+    for (OctaveTally& o : scratch_.octaves)
+        if (o.node == node) {
+            o.merge(t);
+            return;
+        }
+    scratch_.octaves.push_back(t);
+}
+
+}  // namespace texbake

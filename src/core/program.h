@@ -3,6 +3,7 @@
 // each writing its channels for a whole batch of samples into its own slot.
 // A node that is used by several parents owns one slot and runs once.
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +30,23 @@ struct Channels {
 struct Input {
     int slot = -1;
     int channels = 0;
+};
+
+class TextureNode;
+
+/// A noise node's octave counts over the samples it summed: what it was
+/// asked for and what the footprint clamp left (fractional where it blends).
+struct OctaveTally {
+    const TextureNode* node = nullptr;
+    int asked = 0;
+    double min = 0, max = 0, sum = 0;
+    uint64_t samples = 0;
+    void merge(const OctaveTally& o) {
+        min = samples ? std::min(min, o.min) : o.min;
+        max = samples ? std::max(max, o.max) : o.max;
+        sum += o.sum;
+        samples += o.samples;
+    }
 };
 
 /// Pools of per-thread temporaries, reused from batch to batch so the hot
@@ -87,6 +105,10 @@ class EvalContext {
     template <typename T>
     T& workspace();
 
+    /// Records the octave counts n[0..count) of `node`'s sum (asked: its
+    /// octaves), only when the scratch is timed (render --stats, probe).
+    void tallyOctaves(const TextureNode* node, int asked, const float* n, size_t count);
+
   private:
     ProgramScratch& scratch_;
 };
@@ -143,6 +165,9 @@ struct ProgramScratch {
     /// step that runs it).
     bool timed = false;
     std::vector<double> stepSeconds;
+    /// With `timed`: the octaves each noise node's octave sum evaluated,
+    /// over its samples (EvalContext::tallyOctaves; render --stats, probe).
+    std::vector<OctaveTally> octaves;
 };
 
 template <typename T>

@@ -45,14 +45,27 @@ class OctaveNode : public TextureNode {
     void mappedOctaveSums(EvalContext& ctx, const SampleBatch& b, std::initializer_list<SumJob> jobs) const {
         OctaveScratch& w = ctx.workspace<OctaveScratch>();
         const Transform* m = s_.filter ? nullptr : mapping_->affine3D();  // the filter takes mapped coordinates
+        // The first sum's octave counts are the node's (render --stats, probe);
+        // the filter averages fine octaves instead of counting them.
+        bool first = true;
+        auto tally = [&](const SumJob& j) {
+            if (first && !j.s->filter) ctx.tallyOctaves(this, j.s->maxOctaves, w.n.data(), b.n);
+            first = false;
+        };
         if (m) {
-            for (const SumJob& j : jobs) octaveSumAffine(*j.s, *m, b, j.scale, j.out, w);
+            for (const SumJob& j : jobs) {
+                octaveSumAffine(*j.s, *m, b, j.scale, j.out, w);
+                tally(j);
+            }
             return;
         }
         Pool<TexCoord3D>::Lease tc(ctx.coords3D());
         mapping_->map3D(b, *tc);
         if (s_.filter) footprintsAtLeastSpacing(*tc, b.n);  // the filter's footprints (core/spacing.h)
-        for (const SumJob& j : jobs) octaveSum(*j.s, *tc, j.scale, j.out, b.n, w);
+        for (const SumJob& j : jobs) {
+            octaveSum(*j.s, *tc, j.scale, j.out, b.n, w);
+            tally(j);
+        }
     }
 
     /// The mapping's fields, less its differentials' when the octave count
