@@ -243,6 +243,11 @@ TEST_CASE("--set and --limit take one value per occurrence; a malformed one is e
         CHECK(r.err.find("(see texbake render --help)") != std::string::npos);
     }
     CHECK(!fs::exists(dir / "y.png"));
+    // import-pbrt's --material likewise: the scene after it is the scene.
+    r = runInProcess("import-pbrt --material planks " + testing::sourcePath("data/pbrt/materials.pbrt") + " -o " +
+                     (dir / "planks.json").string());
+    CHECK_MESSAGE(r.status == 0, r.err);
+    CHECK(fs::exists(dir / "planks.json"));
 }
 
 TEST_CASE("unknown options and commands get suggestions and the command's own help; help and version work") {

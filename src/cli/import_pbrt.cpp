@@ -24,7 +24,7 @@ void addImportPbrt(CLI::App& app, int& status) {
         "import-pbrt", "write a graph that bakes the textures a pbrt-v3/v4 scene's materials use");
     c->add_option("scene", a->scene, "the pbrt scene file (its Include/Import files are followed)")->required();
     c->add_option("-o,--output", a->output, "the graph file to write (default: standard output)");
-    c->add_option("--material", a->materials, "only this material's texture slots (repeatable)");
+    c->add_option("--material", a->materials, "only this material's texture slots (repeatable: one name per --material)")->allow_extra_args(false);
     c->add_flag("--all", a->all, "also bake the textures no material uses (texture.NAME.png)");
     c->add_option("--res", a->res, "the bake's resolution WxH (default 512x512)")->check(resolutionCheck());
     c->add_option("--pbrt-version", a->version, "3 or 4: whose semantics (default: 3 if the scene has WorldEnd, else 4)")
