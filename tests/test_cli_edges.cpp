@@ -73,18 +73,19 @@ TEST_CASE("diff gives idiff's verdict and exit code: image pairs x threshold set
         {"all_offset", 1, ".exr", [](std::vector<float>& v) { for (float& x : v) x += 0.002f; }},
         {"png_one_code", 3, ".png", [](std::vector<float>& v) { for (size_t i = 0; i < v.size(); i += 7) v[i] += 1.0f / 255; }},
     };
+    // Each set tells one rule apart (each idiff start costs ~0.25 s of CPU,
+    // so the matrix is kept to what discriminates): the defaults; warnings
+    // without failures (idiff passes); allowed failures with warnings over
+    // 0% and under 10%; -hardfail and -hardwarn once failures exist; a hard
+    // test with no failing pixel (not made); -allowfailures; -abs/-scale/-o.
     const std::vector<std::string> sets = {
         "",
         "-warn 0.004 -fail 0.02",
-        "-warn 0.004 -fail 0.02 -failpercent 0.5",
         "-warn 0.004 -fail 0.02 -failpercent 2",
         "-warn 0.004 -fail 0.02 -failpercent 2 -warnpercent 10",
-        "-warn 0.004 -fail 0.02 -failpercent 2 -warnpercent 3",
-        "-fail 0.005 -hardfail 0.02",
         "-fail 0.005 -failpercent 50 -hardfail 0.02",
         "-fail 0.001 -failpercent 50 -hardwarn 0.02",
         "-warn 0.001 -fail 0.1 -hardwarn 0.005",
-        "-allowfailures 1",
         "-allowfailures 6 -warn 0.004 -fail 0.005",
         "-warn 0.004 -fail 0.008 -failpercent 0.1 -hardfail 0.5 -abs -scale 10 -o " + (dir / "d.exr").string(),
     };
