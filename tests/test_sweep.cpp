@@ -10,9 +10,12 @@
 //
 // Each bake must
 //  - finish: a watchdog ends the program, naming the case, when one bake
-//    takes 10 s; and take at most max(10 × the same bake at the origin, 50 ms)
-//    (a 12 × 8 bake takes about 0.1 ms; the floor keeps a busy machine's
-//    scheduling out of the verdict);
+//    takes 10 s; and take at most max(20 × the same bake at the origin,
+//    0.5 s) (20×: antialias takes up to strata² = 16 sub-samples where the
+//    footprint grows with the magnitude; a 12 × 8 bake takes about 1 ms, up
+//    to 85 ms under the sanitizers, so the floor keeps their and a busy
+//    machine's timing out of the verdict; the hang this bound is for never
+//    finishes at all);
 //  - be finite, every channel of every pixel;
 //  - stay inside the node's documented range (NodeType::range, printed by
 //    `texbake nodes`) where it has one — in the mapping sweep, whose other
@@ -246,7 +249,7 @@ void check(Watchdog& dog, Tally& tally, const std::string& what, const std::stri
     ++tally.bakes;
     tally.seconds += b.seconds;
     if (b.seconds > tally.slowest) tally.slowest = b.seconds, tally.slowestCase = what;
-    const double bound = std::max(10 * originSeconds, 0.05);
+    const double bound = std::max(20 * originSeconds, 0.5);
     size_t bad = 0, outside = 0;
     float worst = 0;
     for (float x : b.values) {
@@ -435,7 +438,7 @@ TEST_CASE("sweep: every number parameter of every node beyond float's range (1e3
                     char what[160];
                     std::snprintf(what, sizeof what, "%s with %s = %g on %s", t.name.c_str(), p.name.c_str(), x,
                                   kSurfaceNames[sf]);
-                    check(dog, tally, what, text, 0.05, -HUGE_VAL, HUGE_VAL);
+                    check(dog, tally, what, text, 0.0, -HUGE_VAL, HUGE_VAL);  // the floor alone
                 }
         }
     MESSAGE("number sweep: " << tally.bakes << " bakes in " << tally.seconds << " s; " << tally.skipped
