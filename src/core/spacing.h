@@ -10,6 +10,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "core/sample_batch.h"
 
@@ -17,14 +19,26 @@ namespace texbake {
 // Internal linkage, as core/finite.h.
 namespace {
 
-/// The gap from x to the next float (double) away from 0.
+/// The gap from x to the next float (double) away from 0: 2^(e − 23)
+/// (2^(e − 52)) for x's exponent e, from the bits, so that the loops over a
+/// batch vectorise (std::nextafter is a call per value: 18% of a closed-form
+/// checkerboard's bake). 0 for zero and denormals (their footprints are not
+/// stretched); at float's largest 2¹⁰⁴, past footprintAtLeast's cap.
 inline double spacingOf(float x) {
-    const float a = std::abs(x);
-    return double(std::nextafter(a, HUGE_VALF)) - double(a);
+    uint32_t u;
+    std::memcpy(&u, &x, 4);
+    u &= 0x7F800000u;  // 2^e, as a float
+    float p;
+    std::memcpy(&p, &u, 4);
+    return double(p) * 0x1p-23;
 }
 inline double spacingOf(double x) {
-    const double a = std::abs(x);
-    return std::nextafter(a, HUGE_VAL) - a;
+    uint64_t u;
+    std::memcpy(&u, &x, 8);
+    u &= 0x7FF0000000000000ull;
+    double p;
+    std::memcpy(&p, &u, 8);
+    return p * 0x1p-52;
 }
 
 /// One axis of a footprint — its changes dx, dy one pixel over — made at
@@ -44,8 +58,23 @@ inline void footprintAtLeast(T& dx, T& dy, double g) {
     dy = T(double(dy) * k);
 }
 
+/// Whether footprintAtLeast would stretch this axis (the same test), as a
+/// select: a batch is scanned for it first, in a loop that vectorises, and
+/// stretched only where some sample needs it (almost never: far out only).
+template <typename T>
+inline bool needsStretch(T dx, T dy, double g) {
+    g = std::min(g, 1e30);
+    const double e = 0.5 * (std::abs(double(dx)) + std::abs(double(dy)));
+    return (e < g) && (e != 0);
+}
+
 /// Every sample's 2D footprint at least the spacing of its (s, t).
 inline void footprintsAtLeastSpacing(TexCoord2D& tc, size_t n) {
+    int any = 0;
+    for (size_t i = 0; i < n; ++i)
+        any |= int(needsStretch(tc.dsdx[i], tc.dsdy[i], spacingOf(tc.s[i]))) |
+               int(needsStretch(tc.dtdx[i], tc.dtdy[i], spacingOf(tc.t[i])));
+    if (!any) return;
     for (size_t i = 0; i < n; ++i) {
         footprintAtLeast(tc.dsdx[i], tc.dsdy[i], spacingOf(tc.s[i]));
         footprintAtLeast(tc.dtdx[i], tc.dtdy[i], spacingOf(tc.t[i]));
@@ -54,6 +83,12 @@ inline void footprintsAtLeastSpacing(TexCoord2D& tc, size_t n) {
 
 /// Every sample's 3D footprint at least the spacing of its point.
 inline void footprintsAtLeastSpacing(TexCoord3D& tc, size_t n) {
+    int any = 0;
+    for (size_t i = 0; i < n; ++i)
+        any |= int(needsStretch(tc.dpdx.x[i], tc.dpdy.x[i], spacingOf(tc.p.x[i]))) |
+               int(needsStretch(tc.dpdx.y[i], tc.dpdy.y[i], spacingOf(tc.p.y[i]))) |
+               int(needsStretch(tc.dpdx.z[i], tc.dpdy.z[i], spacingOf(tc.p.z[i])));
+    if (!any) return;
     for (size_t i = 0; i < n; ++i) {
         footprintAtLeast(tc.dpdx.x[i], tc.dpdy.x[i], spacingOf(tc.p.x[i]));
         footprintAtLeast(tc.dpdx.y[i], tc.dpdy.y[i], spacingOf(tc.p.y[i]));
