@@ -68,12 +68,28 @@ inline bool needsStretch(T dx, T dy, double g) {
     return (e < g) && (e != 0);
 }
 
+/// A float's spacing in float (0 where it underflows: below 2⁻¹⁰³, never a
+/// footprint to stretch), for the scan: 8 or 16 lanes where double has 4.
+inline float spacingF(float x) {
+    uint32_t u;
+    std::memcpy(&u, &x, 4);
+    u &= 0x7F800000u;
+    float p;
+    std::memcpy(&p, &u, 4);
+    return p * 0x1p-23f;
+}
+
 /// Every sample's 2D footprint at least the spacing of its (s, t).
 inline void footprintsAtLeastSpacing(TexCoord2D& tc, size_t n) {
+    // The scan in float, conservatively wide (a 1% margin on the spacing, so
+    // float rounding of the half-width never hides a footprint needsStretch
+    // would stretch); the stretch below decides exactly, in double.
     int any = 0;
-    for (size_t i = 0; i < n; ++i)
-        any |= int(needsStretch(tc.dsdx[i], tc.dsdy[i], spacingOf(tc.s[i]))) |
-               int(needsStretch(tc.dtdx[i], tc.dtdy[i], spacingOf(tc.t[i])));
+    for (size_t i = 0; i < n; ++i) {
+        const float es = 0.5f * (std::abs(tc.dsdx[i]) + std::abs(tc.dsdy[i]));
+        const float et = 0.5f * (std::abs(tc.dtdx[i]) + std::abs(tc.dtdy[i]));
+        any |= int(es < 1.01f * spacingF(tc.s[i])) | int(et < 1.01f * spacingF(tc.t[i]));
+    }
     if (!any) return;
     for (size_t i = 0; i < n; ++i) {
         footprintAtLeast(tc.dsdx[i], tc.dsdy[i], spacingOf(tc.s[i]));
