@@ -105,6 +105,9 @@ set_source_files_properties(src/noise/kernels_avx2.cpp PROPERTIES COMPILE_OPTION
 set_source_files_properties(src/noise/kernels_avx512.cpp src/image/ewa_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx512vbmi;-mavx2;-mfma;-mbmi2")
 target_compile_options(texbake_core_objects PRIVATE -ffp-contract=off)
+# Position-independent, so that the Python module (a shared object) can link
+# the library; the program's code is the same bits (tested byte for byte).
+set_target_properties(texbake_core_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The camera loops call sqrt: without errno it is the vector instruction (the
 # same correctly rounded result), so they vectorise; Surface::at (scene.cpp)
 # shares their sin, cos and atan2 (src/core/trig.h), so the same flag there.
@@ -177,6 +180,7 @@ add_library(texbake_cli STATIC
   src/cli/bench.cpp
   src/cli/import_pbrt.cpp
 )
+set_target_properties(texbake_cli texbake texbake_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(texbake_cli PUBLIC src)
 # The subcommands; a program links them with texbake (the tests) or
 # texbake_core (the texbake program).
@@ -195,6 +199,28 @@ target_compile_definitions(texbake_app PRIVATE TEXBAKE_MODULE_RELDIR="${TEXBAKE_
 target_link_libraries(texbake_app PRIVATE texbake_cli texbake_core ${CMAKE_DL_LIBS} texbake_warnings)
 target_link_options(texbake_app PRIVATE "LINKER:--whole-archive" "$<TARGET_FILE:texbake_core>" "LINKER:--no-whole-archive")
 add_dependencies(texbake_app texbake-openimageio)
+
+# The Python module (docs/python.md): on by default where Python 3 with its
+# headers and pybind11 are found; build/python is importable as it is built.
+option(TEXBAKE_PYTHON "Build the Python module (pybind11)" ON)
+if(TEXBAKE_SANITIZE OR TEXBAKE_FUZZ)
+  # An instrumented module would need the sanitizer runtime preloaded into Python.
+  set(TEXBAKE_PYTHON OFF)
+endif()
+if(TEXBAKE_PYTHON)
+  # Debian's interpreter, the one python3-numpy is for, unless told another.
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3.8 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG)
+  if(Python_FOUND AND pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "texbake: the Python module is not built (Python 3 headers or pybind11 missing: scripts/install-deps.sh installs them)")
+    set(TEXBAKE_PYTHON OFF)
+  endif()
+endif()
 
 if(TEXBAKE_BUILD_TESTS)
   enable_testing()

@@ -145,3 +145,12 @@ add_test(NAME "library: a consumer project builds against the installed package 
 # would otherwise start last and finish alone (suite 30.4 s; started third,
 # 27 s).
 set_tests_properties("library: a consumer project builds against the installed package and bakes" PROPERTIES COST 900)
+
+# The Python module (python/): its unittest suite against the program's own
+# files, probe, nodes and diff, with Debian's python3 and numpy.
+if(TEXBAKE_PYTHON)
+  add_test(NAME "python: test_texbake.py" COMMAND ${Python_EXECUTABLE} -m unittest -v test_texbake
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties("python: test_texbake.py" PROPERTIES
+                       ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TEXBAKE_EXE=$<TARGET_FILE:texbake_app>")
+endif()

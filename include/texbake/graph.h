@@ -3,6 +3,7 @@
 // (docs/format.md). Errors are texbake::Error located by JSON Pointer.
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,6 +16,17 @@ namespace texbake {
 
 class Mapping;
 class Program;  // the compiled nodes (internal)
+
+/// An image held in memory rather than in a file (the Python module's numpy
+/// arrays), read by image nodes whose "array" names it, filtered as a file's.
+struct ArrayImage {
+    int width = 0, height = 0, channels = 0;
+    /// Values of 8-bit integers (v/255): decoded from sRGB unless the node's
+    /// encoding says otherwise, as an 8-bit file; else linear by default.
+    bool eightBit = false;
+    /// Row-major from the top row, channels interleaved: as a file is read.
+    std::vector<float> texels;
+};
 
 /// A parsed graph file: the JSON document and where it came from.
 class Graph {
@@ -43,7 +55,22 @@ class Graph {
     /// The --set assignments applied, in order.
     const std::vector<std::string>& overrides() const { return overrides_; }
 
+    /// Attaches an in-memory image under `name` for image nodes' "array".
+    void attachArray(const std::string& name, std::shared_ptr<const ArrayImage> image) { arrays_[name] = std::move(image); }
+    /// The image attached under `name`, or null.
+    std::shared_ptr<const ArrayImage> array(const std::string& name) const {
+        auto it = arrays_.find(name);
+        return it == arrays_.end() ? nullptr : it->second;
+    }
+    /// The names of the attached images, sorted.
+    std::vector<std::string> arrayNames() const {
+        std::vector<std::string> v;
+        for (auto& [k, a] : arrays_) v.push_back(k);
+        return v;
+    }
+
   private:
+    std::map<std::string, std::shared_ptr<const ArrayImage>> arrays_;
     std::string text_;
     std::vector<std::string> overrides_;
     nlohmann::json doc_;

@@ -45,6 +45,9 @@ struct ParamSpec {
     double lo = -std::numeric_limits<double>::infinity();
     double hi = std::numeric_limits<double>::infinity();
     bool required = false;
+    /// With required: another parameter that may be given instead (image:
+    /// filename, or array); exactly one of the two.
+    std::string alternative;
     bool pairAllowed = false;  ///< Vec3: [x, y] is taken as [x, y, 0] (a 2D pattern's period)
 };
 

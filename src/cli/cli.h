@@ -5,9 +5,12 @@
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "texbake/bake.h"
+#include "texbake/compare.h"
 #include "texbake/graph.h"
 
 namespace texbake::cli {
@@ -61,6 +64,43 @@ CLI::Validator tileCheck();
 /// files written twice, sizes, formats' limits, writable folders), for
 /// `validate`: the same function, so the two cannot disagree.
 std::unique_ptr<CompiledGraph> checkRender(const Graph& g);
+
+/// `render`'s options for a program that calls it (the Python module): each
+/// as the command line's option of the same name, empty or 0 = not given.
+struct RenderRequest {
+    std::string outdir, node, output, res, region, dtype, encoding, format;
+    int threads = 0, spp = 64;
+    bool reference = false;
+    long long maxPixels = 1LL << 28;
+    /// After each tile, from any thread (throw to stop the bake).
+    std::function<void(size_t, size_t)> onTile;
+};
+
+/// `texbake render` of one graph, quietly (no progress, no warnings):
+/// the same checks, the same bytes; returns the files written. Throws Error.
+std::vector<std::filesystem::path> renderFiles(const Graph& g, const RenderRequest& r);
+
+/// One output's linear values before its dtype conversion, as 32-bit floats
+/// (what `render --format exr --dtype float --encoding linear` writes),
+/// keyed by the file the output names (for --node: the file render --node
+/// would write). Same checks as render but nothing is written. Throws Error.
+struct FloatOutput {
+    std::string file;
+    BakedImage image;
+};
+std::vector<FloatOutput> bakeFloat(const Graph& g, const RenderRequest& r, BakeStats* stats = nullptr);
+
+/// What `texbake probe` prints, for NODE (empty: the node of a graph's one
+/// output) at PIXEL "X,Y" or surface point UV "U,V". Throws Error.
+nlohmann::ordered_json probeJson(const Graph& g, const std::string& node, const std::string& pixel,
+                                 const std::string& uv, const std::string& res);
+
+/// What `texbake diff --json A B` prints (its "exit" the exit status; 3 for
+/// images of different sizes). Throws Error for a file that cannot be read.
+nlohmann::ordered_json diffJson(const std::string& a, const std::string& b, const CompareThresholds& t);
+
+/// What `texbake nodes --json` prints: every mapping kind and node type.
+nlohmann::json nodesJson();
 
 /// --set NODE.PARAM=JSON and --limit NAME=N, as every command takes them:
 /// one value per occurrence (a graph after --set X is the graph, not a

@@ -48,6 +48,29 @@ void writeDiffImage(const std::string& path, const BakedImage& d) {
     writeImageAtomic(path, q, {{"Software", "texbake diff"}});
 }
 
+const char* verdictName(const CompareResult& r) {
+    return r.verdict == CompareResult::Pass ? "PASS" : r.verdict == CompareResult::Warn ? "WARNING" : "FAILURE";
+}
+
+nlohmann::ordered_json metricsJson(const std::string& a, const std::string& b, const FloatImage& ia,
+                                   const FloatImage& ib, const CompareThresholds& t, const CompareResult& r) {
+    const size_t at = (size_t(r.maxY) * ia.width + r.maxX) * ia.channels;
+    std::vector<float> va(ia.values.begin() + at, ia.values.begin() + at + ia.channels);
+    std::vector<float> vb(ib.values.begin() + at, ib.values.begin() + at + ib.channels);
+    return {{"a", a}, {"b", b}, {"width", ia.width}, {"height", ia.height}, {"channels", ia.channels},
+            {"mean_error", r.meanError}, {"rms_error", r.rmsError},
+            {"psnr", std::isfinite(r.psnr) ? nlohmann::ordered_json(r.psnr) : nlohmann::ordered_json(nullptr)},  // null: identical
+            {"max_error", r.maxError},
+            {"max_error_at", {{"x", r.maxX}, {"y", r.maxY}, {"channel", channelName(ia, r.maxChannel)}}},
+            {"max_error_values", {{"a", va}, {"b", vb}}},
+            {"pixels", r.pixels}, {"warn_pixels", r.warnPixels}, {"fail_pixels", r.failPixels},
+            {"warn_threshold", t.warn}, {"fail_threshold", t.fail}, {"result", verdictName(r)}, {"exit", int(r.verdict)}};
+}
+
+nlohmann::ordered_json sizeMismatchJson(const std::string& a, const std::string& b) {
+    return {{"a", a}, {"b", b}, {"result", "size mismatch"}, {"exit", 3}};
+}
+
 int run(const DiffArgs& a) {
     // -o is checked first: a format texbake writes and a folder that takes
     // the file, else a usage error (2) before anything is compared — a
@@ -78,25 +101,14 @@ int run(const DiffArgs& a) {
                      a.a.c_str(), ia.width, ia.height, counted(size_t(ia.channels), "channel").c_str(), a.b.c_str(),
                      ib.width, ib.height, counted(size_t(ib.channels), "channel").c_str());
         if (a.json)
-            std::cout << nlohmann::json{{"a", a.a}, {"b", a.b}, {"result", "size mismatch"}, {"exit", 3}}.dump(2) << "\n";
+            std::cout << sizeMismatchJson(a.a, a.b).dump(2) << "\n";
         return 3;
     }
     CompareResult r = compareImages(ia, ib, a.t);
-    const char* verdict = r.verdict == CompareResult::Pass ? "PASS" : r.verdict == CompareResult::Warn ? "WARNING" : "FAILURE";
+    const char* verdict = verdictName(r);
     size_t at = (size_t(r.maxY) * ia.width + r.maxX) * ia.channels;
     if (a.json) {
-        std::vector<float> va(ia.values.begin() + at, ia.values.begin() + at + ia.channels);
-        std::vector<float> vb(ib.values.begin() + at, ib.values.begin() + at + ib.channels);
-        nlohmann::ordered_json j = {
-            {"a", a.a}, {"b", a.b}, {"width", ia.width}, {"height", ia.height}, {"channels", ia.channels},
-            {"mean_error", r.meanError}, {"rms_error", r.rmsError},
-            {"psnr", std::isfinite(r.psnr) ? nlohmann::ordered_json(r.psnr) : nlohmann::ordered_json(nullptr)},  // null: identical
-            {"max_error", r.maxError},
-            {"max_error_at", {{"x", r.maxX}, {"y", r.maxY}, {"channel", channelName(ia, r.maxChannel)}}},
-            {"max_error_values", {{"a", va}, {"b", vb}}},
-            {"pixels", r.pixels}, {"warn_pixels", r.warnPixels}, {"fail_pixels", r.failPixels},
-            {"warn_threshold", a.t.warn}, {"fail_threshold", a.t.fail}, {"result", verdict}, {"exit", int(r.verdict)}};
-        std::cout << j.dump(2) << "\n";
+        std::cout << metricsJson(a.a, a.b, ia, ib, a.t, r).dump(2) << "\n";
     } else if (!a.quiet) {
         std::printf("Comparing \"%s\" and \"%s\"\n", a.a.c_str(), a.b.c_str());
         std::printf("  Mean error = %.6g\n", r.meanError);
@@ -140,6 +152,12 @@ int run(const DiffArgs& a) {
 }
 
 }  // namespace
+
+nlohmann::ordered_json diffJson(const std::string& a, const std::string& b, const CompareThresholds& t) {
+    const FloatImage ia = readFloatImage(a), ib = readFloatImage(b);
+    if (ia.width != ib.width || ia.height != ib.height || ia.channels != ib.channels) return sizeMismatchJson(a, b);
+    return metricsJson(a, b, ia, ib, t, compareImages(ia, ib, t));
+}
 
 std::string idiffSpellings(std::vector<std::string>& args) {
     // idiff spells its long options with one dash. These are idiff's (as its

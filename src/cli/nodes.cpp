@@ -14,7 +14,7 @@ namespace texbake::cli {
 namespace {
 
 std::string defaultText(const ParamSpec& p) {
-    if (p.required) return "(required)";
+    if (p.required) return p.alternative.empty() ? "(required)" : "(required, or " + p.alternative + ")";
     if (p.def.is_null()) return p.kind == ParamKind::Mapping ? "(uv / solid)" : "(none)";
     if (p.def.is_string()) return p.def.get<std::string>();
     return p.def.dump();
@@ -47,6 +47,7 @@ nlohmann::json typeJson(const NodeType& t) {
         if (std::isfinite(p.lo)) q["min"] = p.lo;
         if (std::isfinite(p.hi)) q["max"] = p.hi;
         if (p.required) q["required"] = true;
+        if (!p.alternative.empty()) q["alternative"] = p.alternative;
         ps.push_back(q);
     }
     j["params"] = ps;
@@ -117,6 +118,14 @@ void printMarkdown(const std::vector<const NodeType*>& list) {
 
 }  // namespace
 
+nlohmann::json nodesJson() {
+    const Registry& r = builtinRegistry();
+    nlohmann::json all = nlohmann::json::array();
+    for (auto& t : r.mappings()) all.push_back(typeJson(t));
+    for (auto& t : r.textures()) all.push_back(typeJson(t));
+    return all;
+}
+
 void addNodes(CLI::App& app, int& status) {
     auto type = std::make_shared<std::string>();
     auto json = std::make_shared<bool>(false);
@@ -157,7 +166,7 @@ void addNodes(CLI::App& app, int& status) {
         } else if (*json) {
             nlohmann::json all = nlohmann::json::array();
             for (auto* t : list) all.push_back(typeJson(*t));
-            std::cout << all.dump(2) << "\n";
+            std::cout << all.dump(2) << "\n";  // for all types: nodesJson()
         } else {
             for (auto* t : list) {
                 printType(*t);

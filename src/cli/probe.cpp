@@ -42,10 +42,13 @@ void parsePixel(const std::string& text, int& x, int& y) {
     whole(text.substr(comma + 1), y);
 }
 
-int run(const ProbeArgs& a) {
-    Graph g = loadWithOverrides(a.graph, a.sets);
+}  // namespace
+
+nlohmann::ordered_json probeJson(const Graph& g, const std::string& node, const std::string& pixel,
+                                 const std::string& uvText, const std::string& res) {
+    if (pixel.empty() && uvText.empty()) throw Error("probe", "give --uv U,V or --pixel X,Y");
     CompileOptions co;
-    co.onlyNode = a.node;
+    co.onlyNode = node;
     if (co.onlyNode.empty()) {
         // One output of one node: that node, as the user means it.
         auto all = compile(g);
@@ -57,16 +60,16 @@ int run(const ProbeArgs& a) {
                                      "; name the node to evaluate with --node NAME");
     }
     auto cg = compile(g, co);
-    if (!a.res.empty()) parseResolution(a.res, cg->scene.width, cg->scene.height);
+    if (!res.empty()) parseResolution(res, cg->scene.width, cg->scene.height);
     const Scene& scene = cg->scene;
     nlohmann::ordered_json out;
     out["node"] = co.onlyNode;
     ProbeSample s;
-    if (!a.pixel.empty()) {
+    if (!pixel.empty()) {
         int x, y;
-        parsePixel(a.pixel, x, y);
+        parsePixel(pixel, x, y);
         if (x < 0 || y < 0 || x >= scene.width || y >= scene.height)
-            throw Error("--pixel " + a.pixel, "is outside the " + std::to_string(scene.width) + "x" +
+            throw Error("--pixel " + pixel, "is outside the " + std::to_string(scene.width) + "x" +
                                                   std::to_string(scene.height) + " image (X from 0 to " +
                                                   std::to_string(scene.width - 1) + ", Y from 0 to " +
                                                   std::to_string(scene.height - 1) + ")");
@@ -75,8 +78,8 @@ int run(const ProbeArgs& a) {
     } else {
         double u, v;
         char extra;
-        if (std::sscanf(a.uv.c_str(), "%lf,%lf%c", &u, &v, &extra) != 2 || !std::isfinite(u) || !std::isfinite(v))
-            throw Error("--uv " + a.uv, "expected U,V (two numbers)");
+        if (std::sscanf(uvText.c_str(), "%lf,%lf%c", &u, &v, &extra) != 2 || !std::isfinite(u) || !std::isfinite(v))
+            throw Error("--uv " + uvText, "expected U,V (two numbers)");
         if (scene.camera) throw Error("--uv", "the graph has a camera; use --pixel X,Y");
         s = probeUV(*cg, u, v);
     }
@@ -108,7 +111,14 @@ int run(const ProbeArgs& a) {
     nlohmann::ordered_json oct = nlohmann::ordered_json::object();
     for (const ProbeSample::OctaveValue& o : s.octaves) oct[o.pointer] = {{"asked", o.asked}, {"evaluated", num(o.evaluated)}};
     out["octaves"] = oct;  // per noise node: asked, and evaluated after the footprint clamp
-    std::cout << out.dump(2) << "\n";
+    return out;
+}
+
+namespace {
+
+int run(const ProbeArgs& a) {
+    const Graph g = loadWithOverrides(a.graph, a.sets);
+    std::cout << probeJson(g, a.node, a.pixel, a.uv, a.res).dump(2) << "\n";
     return 0;
 }
 

@@ -30,6 +30,7 @@ struct RenderArgs {
     int threads = 0, spp = 64, compression = -1;
     bool reference = false, stats = false, json = false, quiet = false, progress = false, allowAnyPath = false;
     long long maxPixels = 1LL << 28;
+    std::function<void(size_t, size_t)> onTile;  ///< a caller's, after the progress bar's
 };
 
 void parseRegion(const std::string& text, BakeOptions& o) {
@@ -133,7 +134,10 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
     bool show = !a.quiet && (a.progress || ::isatty(2));
     ProgressBar bar(show);
     BakeOptions bo = base;
-    bo.onTile = [&bar](size_t done, size_t total) { bar.update(done, total); };
+    bo.onTile = [&bar, &a](size_t done, size_t total) {
+        bar.update(done, total);
+        if (a.onTile) a.onTile(done, total);
+    };
     std::vector<BakedImage> images = bake(cg, bo, &stats);
     for (size_t i = 0; i < images.size(); ++i)
         if (a.compression >= 0) images[i].compression = a.compression;  // bake() gave each output its own
@@ -621,6 +625,63 @@ int runMany(RenderArgs a) {
 }
 
 }  // namespace
+
+namespace {
+
+RenderArgs argsOf(const Graph& g, const RenderRequest& r) {
+    RenderArgs a;
+    a.graph = g.name();
+    a.graphs = {a.graph};
+    a.outdir = r.outdir;
+    a.node = r.node;
+    a.output = r.output;
+    a.res = r.res;
+    a.region = r.region;
+    a.dtype = r.dtype;
+    a.encoding = r.encoding;
+    a.format = r.format;
+    a.threads = r.threads;
+    a.spp = r.spp;
+    a.reference = r.reference;
+    a.maxPixels = r.maxPixels;
+    a.onTile = r.onTile;
+    a.quiet = true;
+    return a;
+}
+
+}  // namespace
+
+std::vector<std::filesystem::path> renderFiles(const Graph& g, const RenderRequest& r) {
+    const RenderArgs a = argsOf(g, r);
+    auto p = planGraph(a, g, Clock::now());
+    bakeAndWrite(a, p->g, *p->cg, p->bo, p->paths, p->t0, 0);
+    return p->paths;
+}
+
+std::vector<FloatOutput> bakeFloat(const Graph& g, const RenderRequest& r, BakeStats* stats) {
+    RenderArgs a = argsOf(g, r);
+    a.format = "exr";
+    a.dtype = "float";
+    a.encoding = "linear";
+    CompileOptions co = compileOptions(a, g);
+    std::vector<std::string> keys;
+    if (!a.node.empty()) {
+        keys.push_back(a.output.empty() ? co.onlyFile : a.output);
+        co.onlyFile = std::filesystem::path(keys.back()).replace_extension(".exr").string();
+        co.format.clear();
+    }
+    auto cg = compile(g, co);
+    if (a.node.empty())
+        for (auto& o : g.doc()["outputs"]) keys.push_back(o["file"].get<std::string>());  // compile checked them
+    if (!a.res.empty()) parseResolution(a.res, cg->scene.width, cg->scene.height);
+    checkSize(a, *cg);
+    BakeOptions bo = bakeOptions(a, *cg);
+    bo.onTile = a.onTile;
+    std::vector<BakedImage> images = bake(*cg, bo, stats);
+    std::vector<FloatOutput> out;
+    for (size_t i = 0; i < images.size(); ++i) out.push_back({keys[i], std::move(images[i])});
+    return out;
+}
 
 std::unique_ptr<CompiledGraph> checkRender(const Graph& g) {
     RenderArgs a;

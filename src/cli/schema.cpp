@@ -58,12 +58,17 @@ ordered_json typeSchema(const NodeType& t) {
     } else {
         props["type"] = {{"const", t.name}};
     }
+    ordered_json oneOf = ordered_json::array();
     for (auto& p : t.params) {
         props[p.name] = paramSchema(p);
-        if (p.required) required.push_back(p.name);
+        if (p.required && p.alternative.empty()) required.push_back(p.name);
+        if (p.required && !p.alternative.empty())  // exactly one of the two
+            oneOf = {{{"required", {p.name}}}, {{"required", {p.alternative}}}};
     }
-    return {{"type", "object"}, {"description", t.doc}, {"properties", props}, {"required", required},
-            {"additionalProperties", false}};
+    ordered_json s = {{"type", "object"}, {"description", t.doc}, {"properties", props}, {"required", required},
+                      {"additionalProperties", false}};
+    if (!oneOf.empty()) s["oneOf"] = oneOf;
+    return s;
 }
 
 }  // namespace

@@ -72,6 +72,8 @@ class NodeBuilder {
     /// antialias node's `inside: point`): every antialiasing off.
     bool reference() const;
     const std::filesystem::path& graphDir() const;
+    /// The graph being compiled (its in-memory images: Graph::array).
+    const Graph& graph() const;
     /// The JSON Pointer of the node, or of one of its parameters.
     std::string pointer(const std::string& key = "") const;
     /// "graph.json: /nodes/n/key": where an error found after compiling

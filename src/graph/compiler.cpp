@@ -132,8 +132,12 @@ void checkNode(const Graph& g, const Registry& r, const json& node, const std::s
         }
     }
     for (auto& p : type.params)
-        if (p.required && !node.contains(p.name))
-            throw Error(pointer, type.name + " needs \"" + p.name + "\" (" + p.doc + ")");
+        if (p.required && !node.contains(p.name)) {
+            if (p.alternative.empty() || !node.contains(p.alternative))
+                throw Error(pointer, type.name + " needs \"" + p.name + "\" (" + p.doc + ")");
+        } else if (p.required && !p.alternative.empty() && node.contains(p.alternative)) {
+            throw Error(pointer, type.name + " takes \"" + p.name + "\" or \"" + p.alternative + "\", not both");
+        }
 }
 
 class ConstantNode final : public TextureNode {
@@ -348,6 +352,7 @@ std::shared_ptr<const Mapping> NodeBuilder::mappingAny(const std::string& key) {
 
 bool NodeBuilder::reference() const { return compiler_.pointSampled(); }
 const std::filesystem::path& NodeBuilder::graphDir() const { return compiler_.shared().graph->dir(); }
+const Graph& NodeBuilder::graph() const { return *compiler_.shared().graph; }
 std::string NodeBuilder::location(const std::string& key) const {
     return compiler_.shared().graph->name() + ": " + pointer(key);
 }

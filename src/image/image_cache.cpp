@@ -45,15 +45,20 @@ const MipMap& CachedImage::mipmap(const std::string& where) const {
     std::call_once(once_, [this] {
         const std::string what = "cannot read image " + info_.path;
         try {
-            io::ImageReader in(info_.path, "", what);
             const int nc = info_.fileChannels, w = info_.width, h = info_.height;
-            if (in.header().width != w || in.header().height != h || in.header().channels != nc)
-                throw Error("", "image " + info_.path + " changed while the graph was being baked");
             // 1 channel: float; 2: grey + alpha, the grey; 3: RGB; 4+: the
             // first three. Only those are read (a file may have many more).
             const int out = info_.channels;
             std::vector<float> texels(size_t(w) * h * out);
-            in.read(out, DType::Float, texels.data());
+            if (array_) {
+                for (size_t i = 0; i < size_t(w) * h; ++i)
+                    for (int c = 0; c < out; ++c) texels[i * out + c] = array_->texels[i * nc + c];
+            } else {
+                io::ImageReader in(info_.path, "", what);
+                if (in.header().width != w || in.header().height != h || in.header().channels != nc)
+                    throw Error("", "image " + info_.path + " changed while the graph was being baked");
+                in.read(out, DType::Float, texels.data());
+            }
             for (size_t i = 0; i < size_t(w) * h; ++i)
                 for (int c = 0; c < out; ++c) {
                     float v = texels[i * out + c];
@@ -103,6 +108,28 @@ ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& 
                                " texels (--limit image-texels=N)");
     info.channels = info.fileChannels >= 3 ? 3 : 1;
     return info;
+}
+
+std::shared_ptr<CachedImage> openArrayImage(std::shared_ptr<const ArrayImage> array, const std::string& name,
+                                            const std::string& encoding, const std::string& where,
+                                            const std::string& encodingWhere) {
+    ImageInfo info;
+    info.path = "array \"" + name + "\"";
+    info.width = array->width;
+    info.height = array->height;
+    info.fileChannels = array->channels;
+    info.eightBit = array->eightBit;
+    if (info.width <= 0 || info.height <= 0 || info.fileChannels <= 0 ||
+        array->texels.size() != size_t(info.width) * size_t(info.height) * size_t(info.fileChannels))
+        throw Error(where, "image " + info.path + " is empty or malformed (" + std::to_string(info.width) + "x" +
+                               std::to_string(info.height) + ", " + std::to_string(info.fileChannels) + " channels)");
+    if (double(info.width) * info.height > double(limits().imageTexels))
+        throw Error(where, "image " + info.path + " is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+                               ", larger than the limit of " + std::to_string(limits().imageTexels) +
+                               " texels (--limit image-texels=N)");
+    info.channels = info.fileChannels >= 3 ? 3 : 1;
+    const Decoding d = parseDecoding(encoding, info.eightBit, false, encodingWhere);
+    return std::make_shared<CachedImage>(info, d, std::move(array));
 }
 
 std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,

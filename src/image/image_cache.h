@@ -10,6 +10,7 @@
 #include <string>
 
 #include "image/mipmap.h"
+#include "texbake/graph.h"
 
 namespace texbake {
 
@@ -31,6 +32,9 @@ struct Decoding {
 class CachedImage {
   public:
     CachedImage(ImageInfo info, Decoding decoding) : info_(std::move(info)), decoding_(decoding) {}
+    /// An in-memory image (Graph::array): its texels in place of a file's.
+    CachedImage(ImageInfo info, Decoding decoding, std::shared_ptr<const ArrayImage> array)
+        : info_(std::move(info)), decoding_(decoding), array_(std::move(array)) {}
     const ImageInfo& info() const { return info_; }
     /// The pyramid, read and built on the first call (any thread). If the
     /// pixels cannot be read, every call throws Error at `where` (the caller's
@@ -40,6 +44,7 @@ class CachedImage {
   private:
     ImageInfo info_;
     Decoding decoding_;
+    std::shared_ptr<const ArrayImage> array_;  ///< null: read info_.path
     mutable std::once_flag once_;
     mutable std::unique_ptr<MipMap> mipmap_;
     mutable std::string error_;
@@ -55,6 +60,13 @@ ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& 
 /// Throws Error at `where` if the file is missing, unreadable, empty or too large.
 std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,
                                        const std::string& where, const std::string& encodingWhere);
+
+/// The cache entry of an in-memory image (not shared between graphs: the
+/// array may change from one bake to the next). `name` labels messages.
+/// Throws Error at `where` if it is empty or over the image-texels limit.
+std::shared_ptr<CachedImage> openArrayImage(std::shared_ptr<const ArrayImage> array, const std::string& name,
+                                            const std::string& encoding, const std::string& where,
+                                            const std::string& encodingWhere);
 
 /// Parses an encoding parameter; throws Error at `where` on anything else.
 Decoding parseDecoding(const std::string& encoding, bool eightBit, bool taggedLinear, const std::string& where);

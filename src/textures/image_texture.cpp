@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/finite.h"
+#include "texbake/error.h"
 #include "core/spacing.h"
 #include "graph/builder.h"
 #include "textures/pattern.h"
@@ -113,6 +114,7 @@ void registerImageTextures(Registry& r) {
     using K = ParamKind;
     ParamSpec filename{"filename", K::String, nullptr, "image file, relative to the graph's folder"};
     filename.required = true;
+    filename.alternative = "array";
     ParamSpec aniso{"maxanisotropy", K::Float, 8, "EWA: longest ratio of the ellipse's axes"};
     aniso.lo = 1;
     aniso.hi = 64;
@@ -121,6 +123,8 @@ void registerImageTextures(Registry& r) {
            "float for 1- and 2-channel images, rgb for 3 and more (alpha is dropped)",
            {{"mapping", K::Mapping, nullptr, "2D mapping (default uv); (0, 0) is the image's lower left"},
             filename,
+            {"array", K::String, nullptr,
+             "instead of filename: the name of an image held in memory (the Python module's numpy arrays, docs/python.md)"},
             enumParam<Filter>("filter", "ewa", "reconstruction and prefilter",
                               {{"point", Filter::Point}, {"bilinear", Filter::Bilinear},
                                {"trilinear", Filter::Trilinear}, {"ewa", Filter::EWA}}),
@@ -133,17 +137,33 @@ void registerImageTextures(Registry& r) {
              "sRGB, linear or \"gamma <g>\", in any case; without it, a file tagged linear is linear, other 8-bit files sRGB, the rest linear"}},
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                auto m = b.mapping2D();
-               std::string file = b.string("filename");
-               if (file.empty()) b.fail("filename", "the file name is empty");
-               std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file)
-                                                                                      : b.graphDir() / file;
-               b.addInputFile(path.string());
-               auto img = openImage(path, b.has("encoding") ? b.string("encoding") : "", b.pointer("filename"), b.pointer("encoding"));
+               const std::string encoding = b.has("encoding") ? b.string("encoding") : "";
+               std::shared_ptr<CachedImage> img;
+               std::string where = b.location("filename");
+               if (b.has("array")) {
+                   const std::string name = b.string("array");
+                   auto array = b.graph().array(name);
+                   if (!array) {
+                       const auto names = b.graph().arrayNames();
+                       b.fail("array", "no image \"" + name + "\" is held in memory" +
+                                           (names.empty() ? std::string(" (arrays come from the Python module: texbake.bake with a numpy array)")
+                                                          : didYouMean(closestMatch(name, names))));
+                   }
+                   img = openArrayImage(array, name, encoding, b.pointer("array"), b.pointer("encoding"));
+                   where = b.location("array");
+               } else {
+                   std::string file = b.string("filename");
+                   if (file.empty()) b.fail("filename", "the file name is empty");
+                   std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file)
+                                                                                          : b.graphDir() / file;
+                   b.addInputFile(path.string());
+                   img = openImage(path, encoding, b.pointer("filename"), b.pointer("encoding"));
+               }
                Filter filter = b.choiceAs<Filter>("filter");
                // The reference reads the finest level with bilinear reconstruction.
                if (b.reference()) filter = Filter::Bilinear;
                const Wrap wrap = b.choiceAs<Wrap>("wrap");
-               return std::make_unique<ImageNode>(m, img, b.location("filename"), filter, b.floatNumber("maxanisotropy"), wrap,
+               return std::make_unique<ImageNode>(m, img, where, filter, b.floatNumber("maxanisotropy"), wrap,
                                                   b.floatNumber("scale"), b.boolean("invert"));
            }});
 }
