@@ -21,6 +21,7 @@
 #include "core/limits.h"
 #include "texbake/error.h"
 #include "texbake/graph.h"
+#include "texbake/pbrt.h"
 #include "texbake/version.h"
 
 namespace py = pybind11;
@@ -222,6 +223,19 @@ PYBIND11_MODULE(_texbake, m) {
         const GraphSource s = source(text, path, name, dir, sets, arrays);
         std::atomic<bool> cancel{false};
         return runInterruptible(cancel, [&] { return texbake::cli::probeJson(loadGraph(s), node, pixel, uv, res).dump(); });
+    });
+
+    m.def("import_pbrt", [](const std::string& scene, const std::vector<std::string>& materials, bool all, int width,
+                            int height, int version) {
+        texbake::PbrtImportOptions o;
+        o.materials = materials;
+        o.all = all;
+        o.width = width;
+        o.height = height;
+        o.version = version;
+        o.graphDir = ".";  // image names relative to the current folder, where bake() reads a dict's from
+        std::atomic<bool> cancel{false};
+        return runInterruptible(cancel, [&] { return texbake::importPbrt(scene, o).graph.dump(); });
     });
 
     m.def("nodes", [] { return texbake::cli::nodesJson().dump(); });

@@ -98,6 +98,8 @@ for i in 0 1; do
     [ $missing -eq 0 ] || die "the first command did not bake $missing of the examples' $count outputs"
     say "the first command baked all $count example outputs"
     inroot 'command -v texbake && texbake --version' || die "the first command did not put texbake on PATH"
+    inroot 'cd / && python3 -c "import texbake, numpy; print(texbake.__file__, texbake.__version__)"' ||
+      die "the first command did not install the Python module where python3 imports it"
   fi
 done
 say "passed in $(( $(date +%s) - t_start )) s"

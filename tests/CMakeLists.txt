@@ -118,6 +118,12 @@ endforeach()
 # first one, so every entry here costs 0 there).
 set_tests_properties("docs: every shell block of README.md runs" "docs: every shell block of docs/workflows.md runs"
                      PROPERTIES COST 1000)
+if(TEXBAKE_PYTHON)
+  foreach(page ${PROJECT_SOURCE_DIR}/README.md ${TEXBAKE_DOC_PAGES})
+    file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${page})
+    set_property(TEST "docs: every shell block of ${rel} runs" APPEND PROPERTY ENVIRONMENT "TEXBAKE_PYTHON=${Python_EXECUTABLE}")
+  endforeach()
+endif()
 add_test(NAME "docs: format.md's node tables are the registry's"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_node_tables.sh $<TARGET_FILE:texbake_app>
                  ${PROJECT_SOURCE_DIR}/docs/format.md)

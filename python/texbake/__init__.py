@@ -18,7 +18,8 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 from . import _texbake
 
-__all__ = ["Error", "Outputs", "bake", "render", "probe", "nodes", "diff", "limits", "set_limit", "__version__"]
+__all__ = ["Error", "Outputs", "bake", "render", "probe", "nodes", "diff", "import_pbrt", "limits", "set_limit",
+           "__version__"]
 
 __version__: str = _texbake.version()
 
@@ -261,6 +262,24 @@ def diff(a: Union[str, "_os.PathLike[str]"], b: Union[str, "_os.PathLike[str]"],
         raise ValueError(f"allowfailures: expected a count >= 0, got {allowfailures!r}")
     return _json.loads(_texbake.diff(_os.fspath(a), _os.fspath(b), float(fail), float(failpercent), float(hardfail),
                                      float(warn), float(warnpercent), float(hardwarn), allowfailures))
+
+
+def import_pbrt(scene: Union[str, "_os.PathLike[str]"], *, materials: Optional[Sequence[str]] = None,
+                all: bool = False, res: Optional[Union[str, Tuple[int, int]]] = None,
+                pbrt_version: int = 0) -> Dict[str, Any]:
+    """A pbrt-v3/v4 scene's material textures as a graph dict, as
+    ``texbake import-pbrt SCENE`` prints it (image names relative to the
+    current folder, where :func:`bake` reads a dict's from). ``materials``
+    selects materials, ``all`` adds the textures no material uses,
+    ``pbrt_version`` 3 or 4 forces whose semantics (0: detected)."""
+    if pbrt_version not in (0, 3, 4):
+        raise ValueError(f"pbrt_version: expected 3, 4 or 0 (detect), got {pbrt_version!r}")
+    if isinstance(materials, str):
+        raise TypeError("materials: expected a list of material names, got a str")
+    size = _res(res) or "512x512"
+    w, h = (int(x) for x in size.split("x"))
+    return _json.loads(_texbake.import_pbrt(_os.fspath(scene), list(materials or []), bool(all), w, h, pbrt_version),
+                       object_pairs_hook=dict)
 
 
 def limits() -> Dict[str, int]:

@@ -26,6 +26,10 @@ exe=$(readlink -f "$1"); src=$(readlink -f "$2"); page=$3; shift 3
 others=("$@")
 bindir=$(mktemp -d)
 ln -s "$exe" "$bindir/texbake"
+# The Python module as built beside the program (build/python), and the
+# interpreter it was built for as python3 (TEXBAKE_PYTHON, set by CTest).
+export PYTHONPATH="$(dirname "$exe")/python${PYTHONPATH:+:$PYTHONPATH}"
+[ -n "${TEXBAKE_PYTHON:-}" ] && ln -s "$TEXBAKE_PYTHON" "$bindir/python3"
 run=0 skipped=0 failed=0
 scratches=("$bindir")
 cleanup() { [ "${TEXBAKE_DOCS_KEEP:-0}" = 1 ] || rm -rf "${scratches[@]}"; }

@@ -346,6 +346,19 @@ class Commands(unittest.TestCase):
             with self.assertRaises(texbake.Error):
                 texbake.diff(a, os.path.join(d, "missing.png"))
 
+    def test_import_pbrt_is_the_programs(self):
+        scene = os.path.join(ROOT, "data", "pbrt", "materials.pbrt")
+        for args, kwargs in [((), {}), (("--all", "--res", "64x32"), {"all": True, "res": (64, 32)})]:
+            expected = json.loads(cli("import-pbrt", scene, *args).stdout)
+            graph = texbake.import_pbrt(scene, **kwargs)
+            self.assertEqual(graph, expected)
+        baked = texbake.bake(texbake.import_pbrt(scene, res=(32, 32)))
+        self.assertTrue(all(a.shape[:2] == (32, 32) for a in baked.values()))
+        with self.assertRaises(texbake.Error) as e:
+            texbake.import_pbrt(scene, materials=["no such material"])
+        with self.assertRaises(ValueError):
+            texbake.import_pbrt(scene, pbrt_version=5)
+
     def test_version(self):
         self.assertEqual("texbake " + texbake.__version__, cli("--version").stdout.split(" (")[0])
 
