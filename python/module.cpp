@@ -145,8 +145,13 @@ GraphSource source(const std::string& text, const std::string& path, const std::
     return s;
 }
 
-texbake::cli::RenderRequest request(const py::dict& o) {
+/// render's options from the package's dict; the bake stops at the next
+/// tile once `cancel` is set.
+texbake::cli::RenderRequest request(const py::dict& o, std::atomic<bool>& cancel) {
     texbake::cli::RenderRequest r;
+    r.onTile = [&cancel](size_t, size_t) {
+        if (cancel) throw Interrupted();
+    };
     auto str = [&](const char* k, std::string& out) {
         if (o.contains(k) && !o[k].is_none()) out = py::str(o[k]);
     };
@@ -182,11 +187,8 @@ PYBIND11_MODULE(_texbake, m) {
     m.def("bake", [](const std::string& text, const std::string& path, const std::string& name, const std::string& dir,
                      const std::vector<std::string>& sets, const py::dict& arrays, const py::dict& options) {
         const GraphSource s = source(text, path, name, dir, sets, arrays);
-        texbake::cli::RenderRequest r = request(options);
         std::atomic<bool> cancel{false};
-        r.onTile = [&cancel](size_t, size_t) {
-            if (cancel) throw Interrupted();
-        };
+        const texbake::cli::RenderRequest r = request(options, cancel);
         auto outputs = runInterruptible(cancel, [&] { return texbake::cli::bakeFloat(loadGraph(s), r); });
         py::list result;
         for (auto& o : outputs) {
@@ -206,11 +208,8 @@ PYBIND11_MODULE(_texbake, m) {
                        const std::string& dir, const std::vector<std::string>& sets, const py::dict& arrays,
                        const py::dict& options) {
         const GraphSource s = source(text, path, name, dir, sets, arrays);
-        texbake::cli::RenderRequest r = request(options);
         std::atomic<bool> cancel{false};
-        r.onTile = [&cancel](size_t, size_t) {
-            if (cancel) throw Interrupted();
-        };
+        const texbake::cli::RenderRequest r = request(options, cancel);
         auto paths = runInterruptible(cancel, [&] { return texbake::cli::renderFiles(loadGraph(s), r); });
         std::vector<std::string> out;
         for (auto& p : paths) out.push_back(p.string());

@@ -127,6 +127,17 @@ def _sets(set: Optional[Union[Mapping[str, Any], Sequence[str]]]) -> List[str]:
     return out
 
 
+def _ints(value: Any, count: int, what: str, shape: str) -> Tuple[int, ...]:
+    """`value` as `count` ints (a tuple, list or numpy vector), else TypeError."""
+    try:
+        items = tuple(value)
+    except TypeError:
+        raise TypeError(f"{what}: expected {shape}, got {value!r}") from None
+    if len(items) != count or not all(isinstance(x, int) and not isinstance(x, bool) for x in items):
+        raise TypeError(f"{what}: expected {shape} as {count} ints, got {value!r}")
+    return items
+
+
 def _res(res: Optional[Union[str, Tuple[int, int]]]) -> Optional[str]:
     if res is None:
         return None
@@ -134,12 +145,7 @@ def _res(res: Optional[Union[str, Tuple[int, int]]]) -> Optional[str]:
         if not _re.fullmatch(r"[1-9][0-9]*x[1-9][0-9]*", res):
             raise ValueError(f"res: expected \"WxH\" or (width, height) with positive integers, got {res!r}")
         return res
-    try:
-        w, h = res
-    except (TypeError, ValueError):
-        raise TypeError(f"res: expected \"WxH\" or (width, height), got {res!r}") from None
-    if not all(isinstance(x, int) and not isinstance(x, bool) for x in (w, h)):
-        raise TypeError(f"res: expected integers, got {res!r}")
+    w, h = _ints(res, 2, "res", "\"WxH\" or (width, height)")
     if w <= 0 or h <= 0:
         raise ValueError(f"res: width and height must be positive, got {res!r}")
     return f"{w}x{h}"
@@ -148,12 +154,9 @@ def _res(res: Optional[Union[str, Tuple[int, int]]]) -> Optional[str]:
 def _region(region: Optional[Sequence[int]]) -> Optional[str]:
     if region is None:
         return None
-    try:
-        x0, y0, x1, y1 = region
-    except (TypeError, ValueError):
-        raise TypeError(f"region: expected (x0, y0, x1, y1), got {region!r}") from None
-    if not all(isinstance(x, int) and not isinstance(x, bool) for x in (x0, y0, x1, y1)):
-        raise TypeError(f"region: expected integers, got {region!r}")
+    if isinstance(region, str):
+        raise TypeError(f"region: expected (x0, y0, x1, y1), got a str")
+    x0, y0, x1, y1 = _ints(region, 4, "region", "(x0, y0, x1, y1)")
     if not (0 <= x0 < x1 and 0 <= y0 < y1):
         raise ValueError(f"region: expected 0 <= x0 < x1 and 0 <= y0 < y1, got {region!r}")
     return f"{x0},{y0},{x1},{y1}"
@@ -224,12 +227,7 @@ def probe(graph: GraphLike, node: Optional[str] = None, pixel: Optional[Tuple[in
         raise TypeError("probe: give pixel=(x, y) or uv=(u, v)")
     pixel_text = uv_text = ""
     if pixel is not None:
-        try:
-            x, y = pixel
-        except (TypeError, ValueError):
-            raise TypeError(f"pixel: expected (x, y), got {pixel!r}") from None
-        if not all(isinstance(v, int) and not isinstance(v, bool) for v in (x, y)):
-            raise TypeError(f"pixel: expected two ints, got {pixel!r}")
+        x, y = _ints(pixel, 2, "pixel", "(x, y)")
         pixel_text = f"{x},{y}"
     else:
         try:
