@@ -29,6 +29,10 @@ find_package(OpenEXR CONFIG REQUIRED)
 include(cmake/texbakeOpenImageIOFix.cmake)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
+# cpp-httplib (Debian's libcpp-httplib-dev, a compiled library with its
+# header), for texbake serve.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_library(texbake_warnings INTERFACE)
 # Registry tables use brace initialisation that leaves trailing members at
@@ -179,13 +183,25 @@ add_library(texbake_cli STATIC
   src/cli/sheet.cpp
   src/cli/bench.cpp
   src/cli/import_pbrt.cpp
+  src/cli/serve.cpp
+  src/serve/serve.cpp
+  ${PROJECT_BINARY_DIR}/serve_assets.cpp
 )
+# The page of `texbake serve`, embedded (src/serve/assets.h).
+set(TEXBAKE_PAGE_FILES index.html app.js style.css)
+list(TRANSFORM TEXBAKE_PAGE_FILES PREPEND ${PROJECT_SOURCE_DIR}/src/serve/page/ OUTPUT_VARIABLE TEXBAKE_PAGE_PATHS)
+string(REPLACE ";" "," TEXBAKE_PAGE_LIST "${TEXBAKE_PAGE_FILES}")
+add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/serve_assets.cpp
+                   COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/src/serve/page -DFILES=${TEXBAKE_PAGE_LIST}
+                           -DOUT=${PROJECT_BINARY_DIR}/serve_assets.cpp -P ${PROJECT_SOURCE_DIR}/cmake/embed_assets.cmake
+                   DEPENDS ${TEXBAKE_PAGE_PATHS} ${PROJECT_SOURCE_DIR}/cmake/embed_assets.cmake
+                   COMMENT "embedding the serve page")
 set_target_properties(texbake_cli texbake texbake_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(texbake_cli PUBLIC src)
 # The subcommands; a program links them with texbake (the tests) or
 # texbake_core (the texbake program).
 target_include_directories(texbake_cli PUBLIC include)
-target_link_libraries(texbake_cli PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json PRIVATE texbake_warnings)
+target_link_libraries(texbake_cli PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json PRIVATE PkgConfig::HTTPLIB texbake_warnings)
 # The built-in bench suite; TEXBAKE_BENCH_DIR overrides it at run time.
 target_compile_definitions(texbake_cli PRIVATE TEXBAKE_BENCH_DIR="${PROJECT_SOURCE_DIR}/data/bench")
 

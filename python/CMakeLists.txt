@@ -7,6 +7,8 @@ set_target_properties(texbake_python PROPERTIES OUTPUT_NAME _texbake
                       LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/texbake)
 target_include_directories(texbake_python PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(texbake_python PRIVATE texbake_cli texbake texbake_warnings)
+# The CLI library's HTTP server is not in the module: no dependency on its libraries.
+target_link_options(texbake_python PRIVATE "LINKER:--as-needed")
 
 set(texbake_python_files texbake/__init__.py texbake/_texbake.pyi texbake/py.typed)
 foreach(f ${texbake_python_files})

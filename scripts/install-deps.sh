@@ -15,7 +15,9 @@ packages=(cmake ninja-build g++ clang pkg-config
           fonts-dejavu-core    # the caption font of `texbake sheet`
           libnoise-dev         # the peer of build/bench/texbake_bench_noise only
           python3 python3-dev pybind11-dev python3-numpy  # the Python module (python/)
-          python3-openimageio) # its tests' independent EXR reader only
+          python3-openimageio  # its tests' independent EXR reader only
+          libcpp-httplib-dev   # texbake serve's HTTP server
+          chromium chromium-driver python3-selenium)  # the serve page's browser tests only
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -50,6 +50,7 @@ std::string shortOverrides(const std::string& overridesJson);
 std::string ellipsized(const std::string& s, size_t chars);
 void addBench(CLI::App& app, int& status);
 void addImportPbrt(CLI::App& app, int& status);
+void addServe(CLI::App& app, int& status);
 
 /// WxH with positive integers: a malformed --res or --cell is a bad command
 /// line (exit 2), found before anything is read.

@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
     texbake::cli::addSheet(app, status);
     texbake::cli::addBench(app, status);
     texbake::cli::addImportPbrt(app, status);
+    texbake::cli::addServe(app, status);
     std::vector<std::string> names;
     for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
     // `texbake help [COMMAND]` and `texbake version`, as git and cargo take them.
