@@ -184,8 +184,6 @@ add_library(texbake_cli STATIC
   src/cli/bench.cpp
   src/cli/import_pbrt.cpp
   src/cli/serve.cpp
-  src/serve/serve.cpp
-  ${PROJECT_BINARY_DIR}/serve_assets.cpp
 )
 # The page of `texbake serve`, embedded (src/serve/assets.h).
 set(TEXBAKE_PAGE_FILES index.html app.js style.css)
@@ -201,20 +199,33 @@ target_include_directories(texbake_cli PUBLIC src)
 # The subcommands; a program links them with texbake (the tests) or
 # texbake_core (the texbake program).
 target_include_directories(texbake_cli PUBLIC include)
-target_link_libraries(texbake_cli PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json PRIVATE PkgConfig::HTTPLIB texbake_warnings)
+target_link_libraries(texbake_cli PUBLIC CLI11::CLI11 nlohmann_json::nlohmann_json PRIVATE texbake_warnings)
 # The built-in bench suite; TEXBAKE_BENCH_DIR overrides it at run time.
 target_compile_definitions(texbake_cli PRIVATE TEXBAKE_BENCH_DIR="${PROJECT_SOURCE_DIR}/data/bench")
 
-add_executable(texbake_app apps/texbake.cpp src/io/oiio_loaded.cpp)
+file(RELATIVE_PATH TEXBAKE_MODULE_RELDIR ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/texbake)
+# Where the program finds its modules (for the program and the tests).
+add_library(texbake_module_loader OBJECT src/cli/module_loader.cpp)
+target_include_directories(texbake_module_loader PRIVATE src include)
+target_compile_definitions(texbake_module_loader PRIVATE TEXBAKE_MODULE_RELDIR="${TEXBAKE_MODULE_RELDIR}")
+target_link_libraries(texbake_module_loader PRIVATE texbake_warnings)
+add_executable(texbake_app apps/texbake.cpp src/io/oiio_loaded.cpp $<TARGET_OBJECTS:texbake_module_loader>)
 # The module resolves texbake's own functions (Error, the formats table)
 # from the program: every one exported, and the whole core linked in.
 set_target_properties(texbake_app PROPERTIES OUTPUT_NAME texbake ENABLE_EXPORTS ON)
 target_include_directories(texbake_app PRIVATE src)
-file(RELATIVE_PATH TEXBAKE_MODULE_RELDIR ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/texbake)
-target_compile_definitions(texbake_app PRIVATE TEXBAKE_MODULE_RELDIR="${TEXBAKE_MODULE_RELDIR}")
+
 target_link_libraries(texbake_app PRIVATE texbake_cli texbake_core ${CMAKE_DL_LIBS} texbake_warnings)
 target_link_options(texbake_app PRIVATE "LINKER:--whole-archive" "$<TARGET_FILE:texbake_core>" "LINKER:--no-whole-archive")
-add_dependencies(texbake_app texbake-openimageio)
+add_dependencies(texbake_app texbake-openimageio texbake-serve)
+
+# texbake serve as the module texbake-serve.so, loaded for that command only:
+# cpp-httplib brings OpenSSL, zlib and brotli, ~4 ms more on every start-up
+# (measured: texbake --version 6.7 → 10.7 ms) if the program linked them.
+add_library(texbake-serve MODULE src/serve/serve_module.cpp src/serve/serve.cpp ${PROJECT_BINARY_DIR}/serve_assets.cpp)
+set_target_properties(texbake-serve PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_include_directories(texbake-serve PRIVATE src include)
+target_link_libraries(texbake-serve PRIVATE PkgConfig::HTTPLIB CLI11::CLI11 nlohmann_json::nlohmann_json texbake_warnings)
 
 # The Python module (docs/python.md): on by default where Python 3 with its
 # headers and pybind11 are found; build/python is importable as it is built.
@@ -259,7 +270,7 @@ endif()
 # and installs the library as a CMake package: find_package(texbake) then
 # target_link_libraries(app texbake::texbake).
 install(TARGETS texbake_app RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS texbake-openimageio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/texbake)
+install(TARGETS texbake-openimageio texbake-serve LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/texbake)
 install(DIRECTORY data/bench/ DESTINATION ${CMAKE_INSTALL_DATADIR}/texbake/bench FILES_MATCHING PATTERN "*.json")
 # The bench's image scene reads ../images/checker.png.
 install(FILES data/images/checker.png DESTINATION ${CMAKE_INSTALL_DATADIR}/texbake/images)

@@ -1,4 +1,5 @@
 add_executable(texbake_tests
+  $<TARGET_OBJECTS:texbake_module_loader>
   main.cpp
   test_graph.cpp
   test_mappings.cpp

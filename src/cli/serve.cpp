@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "cli/cli.h"
+#include "cli/module_loader.h"
 #include "core/limits.h"
 #include "serve/serve.h"
 #include "texbake/error.h"
@@ -24,8 +25,10 @@ void addServe(CLI::App& app, int& status) {
         for (auto& l : *limits) setLimit(l);
         if (!a->golden.empty() && !std::filesystem::is_directory(a->golden))
             throw Error("--golden " + a->golden, "is not a folder");
-        status = serve::run(*a, [](const std::string& url) {
-            std::printf("%s\n", url.c_str());
+        using Entry = int (*)(const serve::Options*, void (*)(const char*));
+        auto run = reinterpret_cast<Entry>(moduleEntry("texbake-serve.so", "texbake_serve", "texbake serve"));
+        status = run(a.get(), [](const char* url) {
+            std::printf("%s\n", url);
             std::fflush(stdout);
         });
     });
