@@ -161,3 +161,15 @@ if(TEXBAKE_PYTHON)
   set_tests_properties("python: test_texbake.py" PROPERTIES
                        ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;TEXBAKE_EXE=$<TARGET_FILE:texbake_app>")
 endif()
+
+# texbake serve: its HTTP API and refusals (Python's http.client), and its
+# page in headless Chromium (Debian's chromium, chromium-driver,
+# python3-selenium), each against a server the test starts on port 0.
+if(TEXBAKE_PYTHON)
+  add_test(NAME "serve: test_http.py" COMMAND ${Python_EXECUTABLE} -m unittest -v test_http
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/serve)
+  add_test(NAME "serve: test_page.py (headless Chromium)" COMMAND ${Python_EXECUTABLE} -m unittest -v test_page
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/serve)
+  set_tests_properties("serve: test_http.py" "serve: test_page.py (headless Chromium)" PROPERTIES
+                       ENVIRONMENT "TEXBAKE_EXE=$<TARGET_FILE:texbake_app>" RESOURCE_LOCK serve)
+endif()

@@ -144,7 +144,8 @@ class Session {
         for (auto it = overrides_.begin(); it != overrides_.end(); ++it)
             command += " --set " + shellQuote(it.key() + "=" + it.value().dump());
         json j = {{"file", opt_.graph}, {"graph", doc_}, {"overrides", overrides_}, {"outputs", outs},
-                  {"command", command}, {"generation", wanted_.load()}, {"golden", !opt_.golden.empty()},
+                  {"command", command}, {"generation", wanted_.load()}, {"file_version", fileVersion_},
+                  {"golden", !opt_.golden.empty()},
                   {"version", version()}};
         if (!error_.is_null()) j["error"] = error_;
         if (eventSeq_ > 0) j["last_event"] = lastEvent_;  // the latest bake, as /api/events sent it
@@ -308,6 +309,7 @@ class Session {
         std::lock_guard<std::mutex> lock(m_);
         text_ = text;
         graphStamp_ = stampOf(opt_.graph);
+        ++fileVersion_;
         refreshLocked();
     }
     std::string readLimitedFile() {
@@ -452,7 +454,7 @@ class Session {
         if (error.is_null())
             for (auto& [file, png] : pngs) previews_[file] = std::move(png);
         ++eventSeq_;
-        lastEvent_ = {{"event", eventSeq_}, {"generation", gen}, {"quick", quick}, {"ms", ms}};
+        lastEvent_ = {{"event", eventSeq_}, {"generation", gen}, {"file_version", fileVersion_}, {"quick", quick}, {"ms", ms}};
         if (!error.is_null()) lastEvent_["error"] = error;
         events_.notify_all();
     }
@@ -471,6 +473,7 @@ class Session {
             } catch (const Error& e) {
                 std::lock_guard<std::mutex> lock(m_);
                 graphStamp_ = stampOf(opt_.graph);
+                ++fileVersion_;
                 error_ = errorJson(e);
                 wanted_++;
                 work_.notify_all();
@@ -492,6 +495,7 @@ class Session {
     std::atomic<uint64_t> wanted_{0};
     std::map<std::string, std::string> previews_;
     uint64_t eventSeq_ = 0;
+    uint64_t fileVersion_ = 0;  ///< counts the graph file's readings: the page rebuilds its controls on a new one
     json lastEvent_ = json::object();
     std::filesystem::path temp_;
     std::atomic<uint64_t> diffs_{0};
@@ -608,7 +612,8 @@ int run(const Options& o, const std::function<void(const std::string&)>& listeni
             reply(res, 503, {{"error", "too many event streams open"}, {"where", ""}});
             return;
         }
-        auto seen = std::make_shared<uint64_t>(session.eventSeq());
+        // The latest bake first (a page that opens the stream shows the current state), then each new one.
+        auto seen = std::make_shared<uint64_t>(session.eventSeq() ? session.eventSeq() - 1 : 0);
         res.set_header("Cache-Control", "no-store");
         res.set_chunked_content_provider(
             "text/event-stream",

@@ -8,6 +8,10 @@
 #   no-run      not run (a command that needs what a test cannot have, e.g. a
 #               render farm or root); keep these few
 #   exit=N      the block must end with status N (e.g. a diff that warns)
+#   screenshot=PATH  the block takes a browser screenshot to PATH (from the
+#               source folder): its pixels depend on the machine's fonts, so
+#               PATH must be an image of the committed one's size, not the
+#               same bytes
 # Afterwards every image the page shows (![](path)) must exist in the source
 # tree and must have been written by one of the page's blocks, or be shown
 # by another page whose runnable blocks write it (that page's own run then
@@ -48,6 +52,7 @@ norun_text() {
 }
 shown() { grep -o '!\[[^]]*\]([^)]*)' "$1" | sed 's/.*](\([^)]*\))/\1/'; }
 
+screens=()
 for md in "$page"; do
   rel=${md#"$src"/}
   scratch=$(mktemp -d)
@@ -74,7 +79,8 @@ for md in "$page"; do
       case $m in
         no-run) norun=1 ;;
         exit=*) expect=${m#exit=} ;;
-        *) echo "FAIL $rel:$line: unknown marker \"$m\" (know: no-run, exit=N)"; failed=$((failed + 1)); continue 2 ;;
+        screenshot=*) screens+=("${m#screenshot=}") ;;
+        *) echo "FAIL $rel:$line: unknown marker \"$m\" (know: no-run, exit=N, screenshot=PATH)"; failed=$((failed + 1)); continue 2 ;;
       esac
     done
     if [ $norun = 1 ]; then
@@ -100,6 +106,14 @@ for md in "$page"; do
     p=$(realpath -m --relative-to="$src" "$mddir/$img")
     if [ ! -f "$src/$p" ]; then
       echo "FAIL $rel: shows $img, which does not exist"; failed=$((failed + 1))
+    elif [ "$scratch/$p" -nt "$stamp" ] && [[ " ${screens[*]:-} " == *" $p "* ]]; then
+      # A screenshot: the committed one's size (texbake diff exits 3 on another size, 4 if unreadable).
+      "$exe" diff -q "$src/$p" "$scratch/$p" >/dev/null 2>&1; code=$?
+      if [ $code -le 2 ]; then
+        echo "ok   $rel: $img is what its screenshot block makes (the same size; pixels depend on fonts)"
+      else
+        failed=$((failed + 1)); echo "FAIL $rel: $img: its screenshot block made an image of another size, or none (diff exit $code)"
+      fi
     elif [ "$scratch/$p" -nt "$stamp" ]; then
       # Made by this page's commands: the committed picture must be what they make.
       if cmp -s "$src/$p" "$scratch/$p"; then

@@ -18,7 +18,7 @@ GRAPH = {
     "resolution": [256, 192],
     "nodes": {
         "space": {"type": "mapping", "kind": "solid", "transform": [{"scale": 6}]},
-        "f": {"type": "fbm", "mapping": "space", "octaves": 6, "roughness": 0.5},
+        "f": {"type": "fbm", "mapping": "space", "octaves": 6, "roughness": 0.5, "period": [0, 0, 0]},
         "checks": {"type": "checkerboard", "aamode": "closedform", "tex1": [0.9, 0.8, 0.2], "tex2": 0.1,
                    "mapping": {"type": "mapping", "kind": "uv", "uscale": 8, "vscale": 6}},
         "shown": {"type": "mix", "tex1": "checks", "tex2": [0.1, 0.2, 0.6], "amount": "f"},

@@ -5,7 +5,7 @@
 
 const $ = (id) => document.getElementById(id);
 let state = null;        // the last /api/graph
-let ownGeneration = -1;  // the generation our last accepted edit started
+let fileVersion = -1;    // the graph file's reading the controls were built from
 let eventCount = 0;
 
 function srgbEncode(v) { v = Math.min(1, Math.max(0, v)); return v <= 0.0031308 ? 12.92 * v : 1.055 * Math.pow(v, 1 / 2.4) - 0.055; }
@@ -20,6 +20,7 @@ function fromHex(hex) {
 async function fetchGraph() {
   const r = await fetch("/api/graph");
   state = await r.json();
+  fileVersion = state.file_version;
   $("file").textContent = state.file;
   $("command").textContent = state.command;
   showGraph(state.error ? state.error.where : null);
@@ -246,7 +247,6 @@ async function flush() {
     const j = await r.json();
     if (!r.ok) { showError(j); $("status").textContent = "error"; }
     else {
-      ownGeneration = j.generation;
       showError(null);
       const g = await (await fetch("/api/graph")).json();
       state = g;
@@ -271,7 +271,7 @@ function listen() {
   es.onmessage = async (m) => {
     const ev = JSON.parse(m.data);
     eventCount = ev.event;
-    if (ev.generation !== ownGeneration) {  // not our own edit: the file changed, or the first bake
+    if (ev.file_version !== fileVersion) {  // the file changed (not our own edits): controls anew
       await fetchGraph();
       buildOutputs();
       buildControls();
