@@ -7,6 +7,8 @@
 // up among the graph's own, assets among the embedded ones.
 
 #include <httplib.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -527,9 +529,13 @@ int run(const Options& o, const std::function<void(const std::string&)>& listeni
     svr.set_payload_max_length(1 << 20);  // 413 beyond
     // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, with which a
     // second server would share a port in use instead of failing to bind.
+    // TCP_NODELAY (inherited by every accepted socket): httplib writes a
+    // response's headers and body apart, which Nagle's algorithm and the
+    // client's delayed ACK held back 40 ms per response (bench/serve_latency.py).
     svr.set_socket_options([](socket_t sock) {
         int yes = 1;
         setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+        setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof(yes));
     });
     svr.set_keep_alive_max_count(100);
     svr.set_read_timeout(5);

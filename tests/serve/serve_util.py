@@ -11,7 +11,7 @@ import time
 import urllib.parse
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
-EXE = os.environ.get("TEXBAKE_EXE", os.path.join(ROOT, "build", "texbake"))
+EXE = os.environ.get("TEXBAKE_EXE") or shutil.which("texbake") or os.path.join(ROOT, "build", "texbake")
 
 GRAPH = {
     "version": 1,
@@ -30,11 +30,14 @@ GRAPH = {
 class Server:
     """`texbake serve` on a free port over a copy of GRAPH in a scratch folder."""
 
-    def __init__(self, graph=None, extra=()):
+    def __init__(self, graph=None, extra=(), name="graph.json"):
         self.dir = tempfile.mkdtemp(prefix="texbake-serve-test-")
-        self.graph_path = os.path.join(self.dir, "graph.json")
-        with open(self.graph_path, "w") as f:
-            json.dump(graph or GRAPH, f, indent=2)
+        self.graph_path = os.path.join(self.dir, name)
+        if isinstance(graph, str):  # a graph file: copied
+            shutil.copy(graph, self.graph_path)
+        else:
+            with open(self.graph_path, "w") as f:
+                json.dump(graph or GRAPH, f, indent=2)
         self.proc = subprocess.Popen([EXE, "serve", self.graph_path, "--port", "0", *extra],
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         self.url = self.proc.stdout.readline().strip()

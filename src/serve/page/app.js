@@ -154,13 +154,13 @@ function probeAt(output, img, ev) {
 function buildControls() {
   const box = $("controls");
   box.textContent = "";
-  const types = {};
-  for (const t of state.types || []) types[t.name] = t;
+  const types = {};  // "mapping uv" and "uv" (the texture) apart
+  for (const t of state.types || []) types[(t.type === "mapping" ? "mapping " : "") + t.name] = t;
   const nodes = (state.graph && state.graph.nodes) || {};
   for (const [name, node] of Object.entries(nodes)) {
     if (!node || typeof node !== "object") continue;
     const typeName = node.type === "mapping" ? node.kind : node.type;
-    const type = types[typeName];
+    const type = types[(node.type === "mapping" ? "mapping " : "") + typeName];
     if (!type) continue;
     const fs = document.createElement("fieldset");
     const legend = document.createElement("legend");
@@ -201,8 +201,9 @@ function control(key, p, value) {
     input = document.createElement("input");
     input.type = "color";
     input.value = toHex(value);
-    shown.textContent = value.map((c) => c.toFixed(2)).join(" ");
-    input.addEventListener("input", () => { const v = fromHex(input.value); shown.textContent = v.map((c) => c.toFixed(2)).join(" "); edit(key, v); });
+    const rgb = (v) => v.map((c) => c.toFixed(2)).join(",");
+    shown.textContent = rgb(value);
+    input.addEventListener("input", () => { const v = fromHex(input.value); shown.textContent = rgb(v); edit(key, v); });
   } else if (p.kind === "enum") {
     input = document.createElement("select");
     for (const c of p.choices) { const o = document.createElement("option"); o.value = o.textContent = c; input.appendChild(o); }
@@ -221,7 +222,9 @@ function control(key, p, value) {
   } else {
     if (value === null || value === undefined) return null;
     input = document.createElement("code");
-    input.textContent = typeof value === "string" ? "→ " + value : JSON.stringify(value).slice(0, 40);
+    const t = typeof value === "string" ? "→ " + value : JSON.stringify(value);
+    input.textContent = t.length > 28 ? t.slice(0, 27) + "…" : t;
+    input.title = JSON.stringify(value);
   }
   input.dataset.key = key;
   label.appendChild(input);
