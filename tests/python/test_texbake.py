@@ -398,13 +398,14 @@ class Behaviour(unittest.TestCase):
     def test_ctrl_c_stops_a_bake_within_half_a_second(self):
         child = subprocess.Popen(
             [sys.executable, "-c", "import json, sys, time, texbake\n"
-             "g = json.loads(sys.argv[1]); g['resolution'] = [8192, 8192]\n"
+             "g = json.loads(sys.argv[1]); g['resolution'] = [2048, 2048]; g['nodes']['ss']['strata'] = 8\n"
              "print('baking', flush=True)\n"
              "try:\n    texbake.bake(g, threads=1)\n    print('finished')\n"
              "except KeyboardInterrupt:\n    print('interrupted', flush=True)\n",
              json.dumps(self.BIG)], stdout=subprocess.PIPE, text=True, env=os.environ)
         self.assertEqual(child.stdout.readline().strip(), "baking")
-        time.sleep(0.5)
+        # Well into the bake (~15 s of 64² tiles of 15 ms each), even on a loaded machine.
+        time.sleep(1.0)
         t0 = time.monotonic()
         child.send_signal(signal.SIGINT)
         line = child.stdout.readline().strip()
