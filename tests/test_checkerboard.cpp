@@ -833,8 +833,9 @@ TEST_CASE("wood's rings on a cylinder: the ring coordinate r + wobble·sin(waves
     // and the wobble with core/trig.h's polynomials in vectorised loops,
     // within a few ulp of libm: only a coordinate within 1e-9 of a whole
     // number could come out on the other side, and those pixels are skipped.
+    // Hard outline: every pixel the point sample at its centre, as probe's.
     const std::string graph = R"({"version": 1, "resolution": [96, 72],
-        "surface": {"shape": "cylinder", "radius": 0.6, "zmin": -1.2, "zmax": 1.2},
+        "surface": {"shape": "cylinder", "radius": 0.6, "zmin": -1.2, "zmax": 1.2, "outline": "hard"},
         "camera": {"type": "perspective", "eye": [3.2, -2.6, 1.1], "look_at": [0, 0, 0], "up": [0, 0, 1], "fov": 45},
         "nodes": {"w": {"type": "wood", "tex1": 0, "tex2": 1, "wobble": 0.3, "waves": 5, "grain": 0, "aamode": "none",
                         "mapping": {"type": "mapping", "kind": "solid",

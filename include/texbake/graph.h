@@ -89,6 +89,7 @@ struct OutputChannel {
     std::string pointer;  ///< where the graph names it, for messages
     size_t root = 0;      ///< the program root holding `node` (set by compile)
     DType dtype = DType::UInt8;  ///< a layer's own dtype (other kinds: the output's)
+    bool coverage = false;  ///< reads a coverage node: 0 off the surface, never blended with the background
 };
 
 struct OutputSpec {
@@ -106,6 +107,11 @@ struct OutputSpec {
     int compression = -1;  ///< PNG: zlib level 0–9; −1: the default (kDefaultPngLevel)
     /// Every channel of the file, in order (filled by compile for every kind).
     std::vector<OutputChannel> channelMap;
+    /// The channel holding a coverage node among others (−1: none): the
+    /// output is then on no background, its colour channels the surface's
+    /// own, unassociated (PNG) or multiplied by the coverage (EXR, TIFF).
+    int alpha = -1;
+    bool unassociatedAlpha = false;
     bool mipmap = false;   ///< tiled and MIP-mapped (.tx, or "mipmap": true)
     std::string wrap;      ///< mipmap: "periodic", "clamp", "black" or "mirror"
     bool wrapGiven = false;

@@ -25,6 +25,10 @@ struct SurfacePoint {
 struct Surface {
     Shape shape = Shape::Plane;
     double radius = 1, zmin = -1, zmax = 1;
+    /// "outline": "hard": every pixel on the surface or off it, by its centre
+    /// (ID maps, masks); by default a pixel the outline (or the plane's
+    /// horizon) crosses is the covered share of the surface's value.
+    bool hardOutline = false;
 
     /// p(u, v), n, dpdu, dpdv in closed form (docs/format.md's table).
     SurfacePoint at(double u, double v) const;

@@ -468,8 +468,10 @@ void prepareImages(const CompiledGraph& g, const Window& win, std::vector<BakedI
         for (int c = 0; c < l.count; ++c) {
             const OutputChannel& ch = spec.channelMap[size_t(c)];
             if (mixed) img.channelTypes.push_back(typeOf(ch));
-            l.bg[c] = g.background[ch.component];
-            l.srgb[c] = spec.srgb && ch.name != "A";  // alpha is stored linear (PNG, TIFF, EXR)
+            // No background for a coverage channel, nor for an output with
+            // alpha (a swatch on no background): 0 off the surface.
+            l.bg[c] = ch.coverage || spec.alpha >= 0 ? 0.0f : g.background[ch.component];
+            l.srgb[c] = spec.srgb && ch.name != "A" && !ch.coverage;  // alpha is stored linear (PNG, TIFF, EXR)
             l.half[c] = typeOf(ch) == DType::Half && spec.dtype == DType::Float;
         }
         img.bytes.resize(size_t(img.width) * img.height * img.channels * img.bytesPerValue());
@@ -595,8 +597,14 @@ class TileBaker {
         Gathered out = gather(w, o, n);
         const uint8_t* hit = w.batch.hit.data();
         const float* cov = w.coverage.data();
+        const OutputSpec& spec = g_.outputs[o];
         if (w.across)
             for (int c = 0; c < out.count; ++c) {
+                // A coverage channel holds the shares already; an output
+                // with alpha keeps its colour (unassociated) or takes it
+                // times the share (associated); the others blend with the
+                // background.
+                if (spec.channelMap[size_t(c)].coverage || (spec.alpha >= 0 && spec.unassociatedAlpha)) continue;
                 std::vector<float>& v = w.blended[c];
                 v.assign(out.c[c], out.c[c] + n);
                 const float bg = out.bg[c];
@@ -638,6 +646,14 @@ class TileBaker {
                 for (int c = 0; c < one.count; ++c) {
                     v[c] = float(w.sums[local * sumChannels_ + sumBase_[o] + size_t(c)] / spp_);
                     one.c[c] = &v[c];
+                }
+                // Unassociated alpha: the mean colour of the samples on the
+                // surface (the sums are of colour × hit, associated).
+                const OutputSpec& spec = g_.outputs[o];
+                if (spec.alpha >= 0 && spec.unassociatedAlpha) {
+                    const float a = v[spec.alpha];
+                    for (int c = 0; c < one.count; ++c)
+                        if (c != spec.alpha) v[c] = a > 0 ? v[c] / a : 0.0f;
                 }
                 const uint8_t hit = 1;
                 storeRun(w, o, one, 0, 1, x, y, &hit);

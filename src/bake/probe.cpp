@@ -30,8 +30,11 @@ ProbeSample evaluate(const CompiledGraph& cg, const SampleBatch& batch, float co
     s.hit = batch.hit[0];
     s.coverage = s.hit ? coverage : 0;
     s.channels = c.count;
-    for (int k = 0; k < c.count; ++k)  // as render's storeBatch blends them
-        s.value[k] = s.hit ? blend(cg.background[k], c.c[k][0], coverage) : cg.background[k];
+    // As render's storeBatch blends them; a coverage node's value is the share (0 off the surface).
+    const bool share = !cg.outputs.empty() && !cg.outputs[0].channelMap.empty() && cg.outputs[0].channelMap[0].coverage;
+    for (int k = 0; k < c.count; ++k)
+        s.value[k] = share ? (s.hit ? c.c[k][0] : 0.0f)
+                           : s.hit ? blend(cg.background[k], c.c[k][0], coverage) : cg.background[k];
     s.p = at(batch.p, 0);
     s.n = at(batch.nrm, 0);
     s.dpdu = at(batch.dpdu, 0);

@@ -144,7 +144,8 @@ nlohmann::ordered_json graphSchema(const Registry& r) {
          {{"shape", {{"enum", {"plane", "sphere", "cylinder"}}}},
           {"radius", {{"type", "number"}, {"exclusiveMinimum", 0}}},
           {"zmin", number},
-          {"zmax", number}}}};
+          {"zmax", number},
+          {"outline", {{"enum", {"smooth", "hard"}}}}}}};
     ordered_json camera = {
         {"type", "object"},
         {"required", {"type"}},

@@ -28,6 +28,9 @@ struct SampleBatch {
     Vec3Array<float> dpdx, dpdy;  ///< change of p one pixel over in x and y
     std::vector<double> u, v;
     std::vector<float> dudx, dudy, dvdx, dvdy;
+    /// The sample's pixel's share on the surface (the coverage node): below 1
+    /// where the outline or the horizon crosses the pixel, 1 elsewhere on it.
+    std::vector<float> coverage;
     /// Global pixel index (y * width + x of the full image) the sample belongs
     /// to: the seed of every per-pixel random choice, so that results never
     /// depend on tiles or threads.
@@ -49,7 +52,8 @@ enum SampleField : unsigned {
     kFieldDpdxy = 1u << 4,   ///< dpdx, dpdy
     kFieldUV = 1u << 5,      ///< u, v
     kFieldDuvdxy = 1u << 6,  ///< dudx, dudy, dvdx, dvdy
-    kAllFields = (1u << 7) - 1,
+    kFieldCoverage = 1u << 7,  ///< coverage
+    kAllFields = (1u << 8) - 1,
 };
 
 /// Fills every field of `b` outside `reads` with quiet NaN (pixel and hit,
@@ -97,6 +101,7 @@ void forEachArray(A& a, B& b, F&& f, unsigned fields = kAllFields) {
         f(a.dvdx, b.dvdx);
         f(a.dvdy, b.dvdy);
     }
+    if (fields & kFieldCoverage) f(a.coverage, b.coverage);
     f(a.pixel, b.pixel);
     f(a.hit, b.hit);
 }

@@ -84,6 +84,43 @@ struct ChunkPoints {
     uint8_t hit[kChunk];
 };
 
+/// The ray through image-plane point (sx, sy) against the sphere or the
+/// (open) cylinder: whether it meets it, and the distance t along the
+/// direction. The one formulation of the hit, for curvedHits' loop and for
+/// the outline's sub-rays (curvedCoverage), so both decide alike.
+template <bool kSphere>
+inline bool curvedRoot(const CameraFrame& c, double rad, double zlo, double zhi, double sx, double sy, double& dx,
+                       double& dy, double& dz, double& t) {
+    constexpr bool sphere = kSphere;
+    direction(c, sx, sy, dx, dy, dz);
+    double a, bq, cq;
+    if (sphere) {
+        a = dx * dx + dy * dy + dz * dz;
+        bq = 2 * (c.ex * dx + c.ey * dy + c.ez * dz);
+        cq = c.ex * c.ex + c.ey * c.ey + c.ez * c.ez - rad * rad;
+    } else {
+        a = dx * dx + dy * dy;
+        bq = 2 * (c.ex * dx + c.ey * dy);
+        cq = c.ex * c.ex + c.ey * c.ey - rad * rad;
+    }
+    const double disc = bq * bq - 4 * a * cq;
+    const double q = -0.5 * (bq + std::copysign(std::sqrt(disc), bq));
+    const double t0 = q / a, t1 = sphere || q != 0 ? cq / q : t0;
+    const double lo = t0 > t1 ? t1 : t0, hi = t0 > t1 ? t0 : t1;
+    bool ok;
+    if (sphere) {
+        t = lo > 0 ? lo : hi;
+        ok = t > 0 && finiteD(t);
+    } else {
+        const double zl = c.ez + dz * lo, zh = c.ez + dz * hi;
+        const bool okLo = lo > 0 && finiteD(lo) && !(zl < zlo) && !(zl > zhi);
+        const bool okHi = hi > 0 && finiteD(hi) && !(zh < zlo) && !(zh > zhi);
+        t = okLo ? lo : hi;
+        ok = okLo || okHi;
+    }
+    return disc >= 0 && a != 0 && ok;
+}
+
 /// The sphere or the cylinder: the roots of the quadratic, then the angles
 /// (atan2, acos) and Surface::at (sin, cos) by core/trig.h's polynomials,
 /// both vectorised (libm's calls, one lane at a time, were half the cost).
@@ -92,35 +129,8 @@ void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, s
     constexpr bool sphere = kSphere;
     const double rad = surf.radius, zlo = std::min(surf.zmin, surf.zmax), zhi = std::max(surf.zmin, surf.zmax);
     for (size_t i = 0; i < m; ++i) {
-        double dx, dy, dz;
-        direction(c, r.sx0[i], r.sy0[i], dx, dy, dz);
-        double a, bq, cq;
-        if (sphere) {
-            a = dx * dx + dy * dy + dz * dz;
-            bq = 2 * (c.ex * dx + c.ey * dy + c.ez * dz);
-            cq = c.ex * c.ex + c.ey * c.ey + c.ez * c.ez - rad * rad;
-        } else {
-            a = dx * dx + dy * dy;
-            bq = 2 * (c.ex * dx + c.ey * dy);
-            cq = c.ex * c.ex + c.ey * c.ey - rad * rad;
-        }
-        const double disc = bq * bq - 4 * a * cq;
-        const double q = -0.5 * (bq + std::copysign(std::sqrt(disc), bq));
-        const double t0 = q / a, t1 = sphere || q != 0 ? cq / q : t0;
-        const double lo = t0 > t1 ? t1 : t0, hi = t0 > t1 ? t0 : t1;
-        double t;
-        bool ok;
-        if (sphere) {
-            t = lo > 0 ? lo : hi;
-            ok = t > 0 && finiteD(t);
-        } else {
-            const double zl = c.ez + dz * lo, zh = c.ez + dz * hi;
-            const bool okLo = lo > 0 && finiteD(lo) && !(zl < zlo) && !(zl > zhi);
-            const bool okHi = hi > 0 && finiteD(hi) && !(zh < zlo) && !(zh > zhi);
-            t = okLo ? lo : hi;
-            ok = okLo || okHi;
-        }
-        s.hit[i] = disc >= 0 && a != 0 && ok;
+        double dx, dy, dz, t;
+        s.hit[i] = curvedRoot<kSphere>(c, rad, zlo, zhi, r.sx0[i], r.sy0[i], dx, dy, dz, t);
         s.px[i] = c.ex + dx * t;
         s.py[i] = c.ey + dy * t;
         s.pz[i] = c.ez + dz * t;
@@ -236,6 +246,108 @@ size_t planeCoverage(const CameraFrame& c, const double* rx, const double* ry, c
     return across;
 }
 
+/// Sub-rays per axis over an outline pixel's square (kOutlineGrid² in all).
+constexpr int kOutlineGrid = 16;
+
+/// The sphere's or the cylinder's outline across each sample's footprint
+/// square. Which squares it may cross is decided without extra rays for the
+/// outline of the sphere and the cylinder's sides: there a ray meets the
+/// (infinite) surface where the quadratic's discriminant D ≥ 0, and D is a
+/// quadratic function of the raster position, so its Taylor expansion about
+/// the centre bounds it exactly over the square — only where that bound
+/// admits both signs can the outline cross. The cylinder's ends (ellipses,
+/// and the far wall seen through an open end) are found by the hits at the
+/// square's four corners. A square found so is covered by kOutlineGrid²
+/// stratified sub-rays, each decided as curvedHits decides (curvedRoot): the
+/// share is their hit fraction (within 1/kOutlineGrid of the exact share for
+/// an edge across the square, ~1/(4·kOutlineGrid) on average). A sample
+/// whose centre misses but whose square does not moves to the hitting
+/// sub-ray nearest its centre (its texture there is what the covered part
+/// holds); the others keep their positions and so their bits. Returns how
+/// many squares the outline crosses; x, y are filled only when some do.
+template <bool kSphere>
+size_t curvedCoverage(const CameraFrame& c, const Surface& surf, const double* rx, const double* ry,
+                      const uint8_t* hit, size_t m, double footprint, double* x, double* y, float* coverage,
+                      bool& moved) {
+    const double rad = surf.radius, zlo = std::min(surf.zmin, surf.zmax), zhi = std::max(surf.zmin, surf.zmax);
+    // The direction d = f + r·sx + u·sy changes by dX per pixel right and dY per pixel down.
+    const double gx = 2 * c.kx / c.W, gy = -2 * c.ky / c.H;
+    const double dXx = c.rx * gx, dXy = c.ry * gx, dXz = kSphere ? c.rz * gx : 0.0;
+    const double dYx = c.ux * gy, dYy = c.uy * gy, dYz = kSphere ? c.uz * gy : 0.0;
+    const double ez = kSphere ? c.ez : 0.0;
+    const double cq = c.ex * c.ex + c.ey * c.ey + ez * ez - rad * rad;
+    const double h = 0.5 * footprint;
+    // D = b² − 4·a·cq with b = 2·e·d affine and a = d·d quadratic in the raster offset.
+    const double bX = 2 * (c.ex * dXx + c.ey * dXy + ez * dXz), bY = 2 * (c.ex * dYx + c.ey * dYy + ez * dYz);
+    const double aXX = 2 * (dXx * dXx + dXy * dXy + dXz * dXz), aYY = 2 * (dYx * dYx + dYy * dYy + dYz * dYz);
+    const double aXY = 2 * (dXx * dYx + dXy * dYy + dXz * dYz);
+    const double curve = 0.5 * (std::abs(2 * bX * bX - 4 * cq * aXX) * h * h +
+                                2 * std::abs(2 * bX * bY - 4 * cq * aXY) * h * h +
+                                std::abs(2 * bY * bY - 4 * cq * aYY) * h * h);
+    uint8_t near[kChunk];
+    size_t anyNear = 0;
+    for (size_t i = 0; i < m; ++i) {
+        const double sx = (2 * rx[i] / c.W - 1) * c.kx, sy = (1 - 2 * ry[i] / c.H) * c.ky;
+        double dx, dy, dz;
+        direction(c, sx, sy, dx, dy, dz);
+        if (!kSphere) dz = 0;
+        const double b0 = 2 * (c.ex * dx + c.ey * dy + ez * dz), a0 = dx * dx + dy * dy + dz * dz;
+        const double aX = 2 * (dx * dXx + dy * dXy + dz * dXz), aY = 2 * (dx * dYx + dy * dYy + dz * dYz);
+        const double d0 = b0 * b0 - 4 * a0 * cq;
+        const double slope = std::abs(2 * b0 * bX - 4 * cq * aX) * h + std::abs(2 * b0 * bY - 4 * cq * aY) * h;
+        // A relative margin for the rounding of D itself.
+        near[i] = std::abs(d0) <= (slope + curve) * (1 + 1e-9) + 1e-12 * (b0 * b0 + std::abs(4 * a0 * cq));
+        anyNear += near[i];
+    }
+    if (!kSphere) {  // the ends: a corner on the other side of the centre
+        for (size_t i = 0; i < m; ++i) {
+            if (near[i]) continue;
+            for (int k = 0; k < 4 && !near[i]; ++k) {
+                const double px = rx[i] + (k & 1 ? h : -h), py = ry[i] + (k & 2 ? h : -h);
+                double dx, dy, dz, t;
+                const bool cornerHit = curvedRoot<kSphere>(c, rad, zlo, zhi, (2 * px / c.W - 1) * c.kx,
+                                                           (1 - 2 * py / c.H) * c.ky, dx, dy, dz, t);
+                near[i] = cornerHit != bool(hit[i]);
+            }
+            anyNear += near[i];
+        }
+    }
+    moved = false;
+    for (size_t i = 0; i < m; ++i) coverage[i] = hit[i] ? 1.0f : 0.0f;
+    if (!anyNear) return 0;
+    size_t across = 0;
+    for (size_t i = 0; i < m; ++i) {
+        x[i] = rx[i];
+        y[i] = ry[i];
+        if (!near[i]) continue;
+        int count = 0;
+        double best = HUGE_VAL, bx = rx[i], by = ry[i];
+        for (int j = 0; j < kOutlineGrid; ++j)
+            for (int k = 0; k < kOutlineGrid; ++k) {
+                const double ox = ((k + 0.5) / kOutlineGrid - 0.5) * footprint;
+                const double oy = ((j + 0.5) / kOutlineGrid - 0.5) * footprint;
+                const double px = rx[i] + ox, py = ry[i] + oy;
+                double dx, dy, dz, t;
+                if (!curvedRoot<kSphere>(c, rad, zlo, zhi, (2 * px / c.W - 1) * c.kx, (1 - 2 * py / c.H) * c.ky, dx,
+                                         dy, dz, t))
+                    continue;
+                ++count;
+                const double r2 = ox * ox + oy * oy;
+                if (r2 < best) best = r2, bx = px, by = py;
+            }
+        const int all = kOutlineGrid * kOutlineGrid;
+        if (count == 0 || count == all) continue;  // wholly on one side: as point-sampled
+        ++across;
+        coverage[i] = float(double(count) / all);
+        if (!hit[i]) {
+            x[i] = bx;
+            y[i] = by;
+            moved = true;
+        }
+    }
+    return across;
+}
+
 /// One chunk of camera samples: the rays' image-plane coordinates, the hits,
 /// then the hit's derivatives and the least squares (into local arrays, which
 /// nothing else can alias, so the loop vectorises), then the stores, the
@@ -279,13 +391,29 @@ size_t cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, 
         planeHits();
         bool moved = false;
         double movedX[kChunk], movedY[kChunk];
-        if (coverage) across = planeCoverage(c, rx, ry, h, m, footprint, movedX, movedY, coverage, moved);
+        if (coverage && !surf.hardOutline)
+            across = planeCoverage(c, rx, ry, h, m, footprint, movedX, movedY, coverage, moved);
+        else if (coverage)
+            for (size_t i = 0; i < m; ++i) coverage[i] = s.hit[i] ? 1.0f : 0.0f;
         if (moved) {  // rare: the chunks the horizon crosses, again with the moved samples
             rays(movedX, movedY);
             planeHits();
         }
     } else {
-        surf.shape == Shape::Sphere ? curvedHits<true>(c, surf, r, m, s) : curvedHits<false>(c, surf, r, m, s);
+        const bool sphere = surf.shape == Shape::Sphere;
+        sphere ? curvedHits<true>(c, surf, r, m, s) : curvedHits<false>(c, surf, r, m, s);
+        if (coverage && !surf.hardOutline) {
+            bool moved = false;
+            double movedX[kChunk], movedY[kChunk];
+            across = sphere ? curvedCoverage<true>(c, surf, rx, ry, s.hit, m, footprint, movedX, movedY, coverage, moved)
+                            : curvedCoverage<false>(c, surf, rx, ry, s.hit, m, footprint, movedX, movedY, coverage, moved);
+            if (moved) {  // the chunks whose outline squares' centres missed, again with those moved
+                rays(movedX, movedY);
+                sphere ? curvedHits<true>(c, surf, r, m, s) : curvedHits<false>(c, surf, r, m, s);
+            }
+        } else if (coverage) {
+            for (size_t i = 0; i < m; ++i) coverage[i] = s.hit[i] ? 1.0f : 0.0f;
+        }
     }
     double ax[kChunk], ay[kChunk], az[kChunk], bx[kChunk], by[kChunk], bz[kChunk];
     double dudx[kChunk], dvdx[kChunk], dudy[kChunk], dvdy[kChunk];
@@ -354,8 +482,6 @@ size_t cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, 
     storeOr(b.dudy.data() + o, dudy, hit, m, 0.0f);
     storeOr(b.dvdx.data() + o, dvdx, hit, m, 0.0f);
     storeOr(b.dvdy.data() + o, dvdy, hit, m, 0.0f);
-    if (!kPlane && coverage)
-        for (size_t i = 0; i < m; ++i) coverage[i] = hit[i] ? 1.0f : 0.0f;
     return across;
 }
 

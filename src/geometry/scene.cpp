@@ -55,6 +55,7 @@ void poisonUnreadFields(SampleBatch& b, unsigned reads) {
     if (!(reads & kFieldDpdxy)) nan3(b.dpdx), nan3(b.dpdy);
     if (!(reads & kFieldUV)) nan(b.u), nan(b.v);
     if (!(reads & kFieldDuvdxy)) nan(b.dudx), nan(b.dudy), nan(b.dvdx), nan(b.dvdy);
+    if (!(reads & kFieldCoverage)) nan(b.coverage);
 }
 
 SurfacePoint Surface::at(double u, double v) const {
@@ -117,9 +118,15 @@ size_t Scene::generate(const double* rx, const double* ry, const uint32_t* pixel
         else
             bakeGridOnSurface(surface, rx, ry, pixel, n, footprint, W, H, b);
         if (coverage) std::fill_n(coverage, n, 1.0f);  // every sample on the surface
+        if (fields & kFieldCoverage) std::fill_n(b.coverage.data(), n, 1.0f);
         return 0;
     }
-    return cameraKernels().run(CameraFrame(*camera, W, H), surface, rx, ry, pixel, n, footprint, b, coverage);
+    const size_t across = cameraKernels().run(CameraFrame(*camera, W, H), surface, rx, ry, pixel, n, footprint, b, coverage);
+    // The coverage node's field: the shares, or (no coverage asked for: the
+    // reference's point samples) 1 on the surface.
+    if (fields & kFieldCoverage)
+        for (size_t i = 0; i < n; ++i) b.coverage[i] = coverage ? coverage[i] : (b.hit[i] ? 1.0f : 0.0f);
+    return across;
 }
 
 void Scene::generateAtUV(double u, double v, SampleBatch& b) const {

@@ -79,13 +79,13 @@ Surface parseSurface(const json& s) {
     static const std::vector<std::string> shapes = {"plane", "sphere", "cylinder"};
     if (shape == "plane") {
         surf.shape = Shape::Plane;
-        checkKeys(s, "/surface", {"shape"}, "a plane surface");
+        checkKeys(s, "/surface", {"shape", "outline"}, "a plane surface");
     } else if (shape == "sphere") {
         surf.shape = Shape::Sphere;
-        checkKeys(s, "/surface", {"shape", "radius"}, "a sphere surface");
+        checkKeys(s, "/surface", {"shape", "radius", "outline"}, "a sphere surface");
     } else if (shape == "cylinder") {
         surf.shape = Shape::Cylinder;
-        checkKeys(s, "/surface", {"shape", "radius", "zmin", "zmax"}, "a cylinder surface");
+        checkKeys(s, "/surface", {"shape", "radius", "zmin", "zmax", "outline"}, "a cylinder surface");
     } else {
         throw Error("/surface/shape", "unknown shape \"" + shape + "\"" + didYouMean(closestMatch(shape, shapes)) +
                                           " (choices: plane, sphere, cylinder)");
@@ -98,6 +98,15 @@ Surface parseSurface(const json& s) {
     if (s.contains("zmax")) surf.zmax = finiteNumber(s["zmax"], "/surface/zmax");
     if (surf.shape == Shape::Cylinder && surf.zmin == surf.zmax)
         throw Error("/surface", "the cylinder needs zmin != zmax");
+    if (s.contains("outline")) {
+        const json& o = s["outline"];
+        const std::string v = o.is_string() ? o.get<std::string>() : "";
+        if (v == "hard") surf.hardOutline = true;
+        else if (v != "smooth")
+            throw Error("/surface/outline", (o.is_string() ? "unknown value \"" + v + "\"" : "expected a string, got " + describeJson(o)) +
+                                                didYouMean(closestMatch(v, std::vector<std::string>{"smooth", "hard"})) +
+                                                " (choices: smooth, hard)");
+    }
     return surf;
 }
 
@@ -661,6 +670,20 @@ static void compileOutputs(const Graph& graph, const Registry& registry, const C
         o.channels = int(o.channelMap.size());
     }
     for (OutputSpec& o : outputs) {
+        // A channel of a coverage node: never blended with the background (0
+        // off the surface); beside colour channels, the file's alpha.
+        const auto typeOf = [&](const std::string& n) {
+            return nodes.contains(n) && nodes[n].is_object() ? nodes[n].value("type", json("")) : json("");
+        };
+        for (size_t c = 0; c < o.channelMap.size(); ++c)
+            if (typeOf(o.channelMap[c].node) == "coverage") {
+                o.channelMap[c].coverage = true;
+                if (o.channelMap.size() > 1 && o.alpha < 0) o.alpha = int(c);
+            }
+        if (o.alpha >= 0) {
+            const io::ImageFormat* f = io::formatForPath(o.file);
+            o.unassociatedAlpha = f && std::string(f->name) == "PNG";  // PNG's alpha is unassociated; EXR's, TIFF's associated
+        }
         if (o.mipmap && !o.wrapGiven) o.wrap = shared.tileable ? "periodic" : "clamp";
         // A JPEG is sRGB colour to every reader, and OpenImageIO's writer tags
         // every one sRGB (Exif ColorSpace 1): linear values (a normal map,

@@ -116,11 +116,13 @@ void cylindrical(const double* m, const double* __restrict px, const double* __r
         const bool ok = finiteD(qx) && finiteD(qy) && finiteD(qz) && diffsFinite;
         const double rho2 = qx * qx + qy * qy;
         s[i] = ok ? float((kPi + trig::atan2Fast(qy, qx)) * kInv2Pi) : 0.0f;
-        t[i] = ok ? float(qz) : 0.0f;
+        // Saturated where the double leaves float's range (a grazing pixel's
+        // differentials under a huge scale), as the other mappings' are.
+        t[i] = ok ? saturateToFloat(qz) : 0.0f;
         dsdx[i] = ok ? clampPeriod(dAngle(qx, qy, rho2, ax, ay)) : 0.0f;  // one period on the axis
         dsdy[i] = ok ? clampPeriod(dAngle(qx, qy, rho2, bx, by)) : 0.0f;
-        dtdx[i] = ok ? float(az) : 0.0f;
-        dtdy[i] = ok ? float(bz) : 0.0f;
+        dtdx[i] = ok ? saturateToFloat(az) : 0.0f;
+        dtdy[i] = ok ? saturateToFloat(bz) : 0.0f;
     }
 }
 

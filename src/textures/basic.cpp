@@ -216,6 +216,20 @@ class UVNode final : public TextureNode {
 
 }  // namespace
 
+namespace {
+
+/// The pixel's share on the surface (SampleBatch::coverage).
+class CoverageNode final : public TextureNode {
+  public:
+    CoverageNode() { setChannels(1); }
+    unsigned reads() const override { return kFieldCoverage; }
+    void eval(EvalContext&, const SampleBatch& b, Channels out) const override {
+        std::copy_n(b.coverage.data(), b.n, out.c[0]);
+    }
+};
+
+}  // namespace
+
 void registerBasicTextures(Registry& r) {
     using K = ParamKind;
     ParamSpec mapping2D{"mapping", K::Mapping, nullptr, "2D mapping (default: uv)"};
@@ -224,6 +238,11 @@ void registerBasicTextures(Registry& r) {
                       [](NodeBuilder& b) { return makeConstantNode(b.value("value")); }};
     constant.params[0].required = true;
     r.add(constant);
+    r.add({"coverage", false,
+           "the pixel's share on the surface: 1 wholly on it, the covered share where the outline or the horizon "
+           "crosses the pixel, 0 off it; as an output's last channel, the alpha of a swatch on no background",
+           "float", {}, [](NodeBuilder&) -> std::unique_ptr<TextureNode> { return std::make_unique<CoverageNode>(); }});
+    r.setRange("coverage", 0, 1);
     NodeType scale{"scale", false, "tex1 · tex2, per channel", "rgb if either input is rgb, else float",
                    {{"tex1", K::Texture, 1, "first factor"}, {"tex2", K::Texture, 1, "second factor"}},
                    [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
