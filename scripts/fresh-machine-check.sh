@@ -62,6 +62,10 @@ trap cleanup EXIT
 trap 'exit 130' INT TERM
 tar -C "$root" -xf "$tarball"
 cp /etc/resolv.conf "$root/etc/resolv.conf"
+# mmdebstrap's root has no /etc/hosts, which every installed Debian has (the
+# installer writes it): without it "localhost" does not resolve, and
+# Selenium reaches its chromedriver at localhost.
+[ -f "$root/etc/hosts" ] || printf '127.0.0.1\tlocalhost\n::1\tlocalhost ip6-localhost ip6-loopback\n' > "$root/etc/hosts"
 mount -t proc proc "$root/proc"
 mount --bind /dev "$root/dev"
 git clone -q "$repo" "$root/root/texbake"

@@ -24,6 +24,7 @@ add_executable(texbake_tests
   test_trig.cpp
   test_png.cpp
   test_exr.cpp
+  test_outline.cpp
   in_process.cpp
 )
 target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
