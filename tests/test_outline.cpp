@@ -110,10 +110,11 @@ Errors compare(const View& v, int W, int H, bool cylinder, double rad, double zm
             if (edge) want = bruteShare(c, x, y, cylinder, rad, zmin, zmax, 256);
             const double err = std::abs(got - want);
             INFO("pixel " << x << ", " << y << ": " << got << " against " << want << " (" << g << ")");
-            // The 16 × 16 sub-rays: within 1/16 of the exact share (an edge
-            // across a square moves at most one row or column of them), and
-            // a pixel the bound does not flag is wholly on one side.
-            CHECK(err <= 1.0 / 16 + 1e-3);
+            // The 8 × 8 sub-rays (or the half-plane where the outline is
+            // nearly straight): within 1/8 of the exact share (an edge across
+            // a square moves at most one row or column of them), and a pixel
+            // the bound does not flag is wholly on one side.
+            CHECK(err <= 1.0 / 8 + 1e-3);
             e.worst = std::max(e.worst, err);
             ++e.checked;
             if (edge) {
@@ -189,7 +190,7 @@ TEST_CASE("the sphere's shares add up to the area of its projected ellipse") {
         for (float x : cov) sum += x;
         INFO("view from " << v.ex << ", " << v.ey << ", " << v.ez << ": shares " << sum << ", ellipse " << areaPx);
         REQUIRE(areaPx > 200);
-        // Each outline pixel within 1/16 and the errors mostly cancelling:
+        // Each outline pixel within 1/8 and the errors mostly cancelling:
         // well within a quarter of a pixel per 10 outline pixels.
         CHECK(std::abs(sum - areaPx) < 0.002 * areaPx + 1);
     }

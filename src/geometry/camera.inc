@@ -121,11 +121,23 @@ inline bool curvedRoot(const CameraFrame& c, double rad, double zlo, double zhi,
     return disc >= 0 && a != 0 && ok;
 }
 
+/// Sample j of `from` into sample i of `to`.
+inline void copyPoint(const ChunkPoints& from, size_t j, ChunkPoints& to, size_t i) {
+    to.px[i] = from.px[j], to.py[i] = from.py[j], to.pz[i] = from.pz[j];
+    to.nx[i] = from.nx[j], to.ny[i] = from.ny[j], to.nz[i] = from.nz[j];
+    to.pux[i] = from.pux[j], to.puy[i] = from.puy[j], to.puz[i] = from.puz[j];
+    to.pvx[i] = from.pvx[j], to.pvy[i] = from.pvy[j], to.pvz[i] = from.pvz[j];
+    to.nux[i] = from.nux[j], to.nuy[i] = from.nuy[j], to.nuz[i] = from.nuz[j];
+    to.nvx[i] = from.nvx[j], to.nvy[i] = from.nvy[j], to.nvz[i] = from.nvz[j];
+    to.u[i] = from.u[j], to.v[i] = from.v[j];
+    to.hit[i] = from.hit[j];
+}
+
 /// The sphere or the cylinder: the roots of the quadratic, then the angles
 /// (atan2, acos) and Surface::at (sin, cos) by core/trig.h's polynomials,
 /// both vectorised (libm's calls, one lane at a time, were half the cost).
 template <bool kSphere>
-void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, size_t m, ChunkPoints& s) {
+__attribute__((always_inline)) inline void curvedHits(const CameraFrame& c, const Surface& surf, const ChunkRays& r, size_t m, ChunkPoints& s) {
     constexpr bool sphere = kSphere;
     const double rad = surf.radius, zlo = std::min(surf.zmin, surf.zmax), zhi = std::max(surf.zmin, surf.zmax);
     for (size_t i = 0; i < m; ++i) {
@@ -246,71 +258,110 @@ size_t planeCoverage(const CameraFrame& c, const double* rx, const double* ry, c
     return across;
 }
 
-/// Sub-rays per axis over an outline pixel's square (kOutlineGrid² in all).
-constexpr int kOutlineGrid = 16;
+/// Sub-rays per axis over an outline pixel's square (kOutlineGrid² in all):
+/// the share within 1/8 (docs/performance.md has the measured choice of 8).
+constexpr int kOutlineGrid = 8;
+
+/// A quadratic function of the raster offset (δx, δy) from a pixel's centre:
+/// its value, gradient and (constant) second derivatives there.
+struct Quadratic {
+    double q, qx, qy, qxx, qxy, qyy;
+    /// Its largest change over the square |δx|, |δy| ≤ h, exactly bounded
+    /// (the Taylor expansion of a quadratic ends at its second term): the
+    /// linear part and the curved part apart.
+    double slope(double h) const { return (std::abs(qx) + std::abs(qy)) * h; }
+    double curve(double h) const { return 0.5 * (std::abs(qxx) + 2 * std::abs(qxy) + std::abs(qyy)) * h * h; }
+    /// Whether its zero set may cross the square (a relative margin for the
+    /// rounding of q itself).
+    bool mayCross(double h, double scale) const { return std::abs(q) <= (slope(h) + curve(h)) * (1 + 1e-9) + 1e-12 * scale; }
+};
+
+/// |A + B·δx + C·δy|² − k·(a + b·δx + c·δy)² for 3-vectors A, B, C (the
+/// third components zero for 2D), as a Quadratic.
+inline Quadratic squaredMinus(const double* A, const double* B, const double* C, double k, double a, double b, double c) {
+    auto dot = [](const double* u, const double* v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; };
+    return {dot(A, A) - k * a * a,          2 * dot(A, B) - 2 * k * a * b, 2 * dot(A, C) - 2 * k * a * c,
+            2 * dot(B, B) - 2 * k * b * b,  2 * dot(B, C) - 2 * k * b * c, 2 * dot(C, C) - 2 * k * c * c};
+}
 
 /// The sphere's or the cylinder's outline across each sample's footprint
-/// square. Which squares it may cross is decided without extra rays for the
-/// outline of the sphere and the cylinder's sides: there a ray meets the
-/// (infinite) surface where the quadratic's discriminant D ≥ 0, and D is a
-/// quadratic function of the raster position, so its Taylor expansion about
-/// the centre bounds it exactly over the square — only where that bound
-/// admits both signs can the outline cross. The cylinder's ends (ellipses,
-/// and the far wall seen through an open end) are found by the hits at the
-/// square's four corners. A square found so is covered by kOutlineGrid²
-/// stratified sub-rays, each decided as curvedHits decides (curvedRoot): the
-/// share is their hit fraction (within 1/kOutlineGrid of the exact share for
-/// an edge across the square, ~1/(4·kOutlineGrid) on average). A sample
-/// whose centre misses but whose square does not moves to the hitting
-/// sub-ray nearest its centre (its texture there is what the covered part
-/// holds); the others keep their positions and so their bits. Returns how
+/// square. The outline lies on conics of the image, each the zero set of a
+/// quadratic function of the raster position: the sphere's silhouette and
+/// the cylinder's sides where the discriminant D of the ray's quadratic is 0
+/// (D = b² − 4·a·c, b and a built from the direction, affine in the raster
+/// position), the cylinder's end circles where |e_xy·d_z + d_xy·(z_end − e_z)|²
+/// = r²·d_z² (the ray meets the end's plane on the circle). A square that no
+/// conic may cross (Quadratic::mayCross, an exact bound) is as point-sampled:
+/// no extra ray, its bits as before. One the silhouette or a side alone
+/// crosses, nearly straight over it (the curved part of D under 2% of its
+/// linear part) and on the side its centre says, is a half-plane across the
+/// square: halfPlaneCoverage of D over D's changes along the square's sides
+/// (core/coverage.h), as the plane's horizon. The others (the ends, corners,
+/// high curvature, a sphere under a few pixels) are shot with kOutlineGrid²
+/// stratified sub-rays, each met with the surface as curvedHits meets it
+/// (curvedRoot): the share is their hit fraction, within 1/kOutlineGrid of
+/// the exact one. A sample whose centre misses but whose square does not
+/// moves onto the covered part: half-way (in D) to the square's farthest
+/// covered corner for a half-plane, else to the hitting sub-ray nearest its
+/// centre; its texture there is what the covered part holds. Returns how
 /// many squares the outline crosses; x, y are filled only when some do.
 template <bool kSphere>
 size_t curvedCoverage(const CameraFrame& c, const Surface& surf, const double* rx, const double* ry,
-                      const uint8_t* hit, size_t m, double footprint, double* x, double* y, float* coverage,
-                      bool& moved) {
+                      const ChunkRays& rays, const uint8_t* hit, size_t m, double footprint, double* x, double* y,
+                      float* coverage, bool& moved) {
     const double rad = surf.radius, zlo = std::min(surf.zmin, surf.zmax), zhi = std::max(surf.zmin, surf.zmax);
+    const double h = 0.5 * footprint;
     // The direction d = f + r·sx + u·sy changes by dX per pixel right and dY per pixel down.
     const double gx = 2 * c.kx / c.W, gy = -2 * c.ky / c.H;
-    const double dXx = c.rx * gx, dXy = c.ry * gx, dXz = kSphere ? c.rz * gx : 0.0;
-    const double dYx = c.ux * gy, dYy = c.uy * gy, dYz = kSphere ? c.uz * gy : 0.0;
-    const double ez = kSphere ? c.ez : 0.0;
-    const double cq = c.ex * c.ex + c.ey * c.ey + ez * ez - rad * rad;
-    const double h = 0.5 * footprint;
-    // D = b² − 4·a·cq with b = 2·e·d affine and a = d·d quadratic in the raster offset.
-    const double bX = 2 * (c.ex * dXx + c.ey * dXy + ez * dXz), bY = 2 * (c.ex * dYx + c.ey * dYy + ez * dYz);
-    const double aXX = 2 * (dXx * dXx + dXy * dXy + dXz * dXz), aYY = 2 * (dYx * dYx + dYy * dYy + dYz * dYz);
-    const double aXY = 2 * (dXx * dYx + dXy * dYy + dXz * dYz);
-    const double curve = 0.5 * (std::abs(2 * bX * bX - 4 * cq * aXX) * h * h +
-                                2 * std::abs(2 * bX * bY - 4 * cq * aXY) * h * h +
-                                std::abs(2 * bY * bY - 4 * cq * aYY) * h * h);
-    uint8_t near[kChunk];
+    const double dX[3] = {c.rx * gx, c.ry * gx, c.rz * gx}, dY[3] = {c.ux * gy, c.uy * gy, c.uz * gy};
+    // D/4 = (e·d)² − |d|²·cq, with the 2D vectors for the cylinder's side:
+    // its second derivatives are the frame's constants, its value and slope
+    // per sample (so the loop below is plain arithmetic that vectorises).
+    const double e3[3] = {c.ex, c.ey, kSphere ? c.ez : 0.0};
+    const double X3[3] = {dX[0], dX[1], kSphere ? dX[2] : 0.0}, Y3[3] = {dY[0], dY[1], kSphere ? dY[2] : 0.0};
+    const double cq = e3[0] * e3[0] + e3[1] * e3[1] + e3[2] * e3[2] - rad * rad;
+    const double eX = e3[0] * X3[0] + e3[1] * X3[1] + e3[2] * X3[2], eY = e3[0] * Y3[0] + e3[1] * Y3[1] + e3[2] * Y3[2];
+    const double XX = X3[0] * X3[0] + X3[1] * X3[1] + X3[2] * X3[2], YY = Y3[0] * Y3[0] + Y3[1] * Y3[1] + Y3[2] * Y3[2];
+    const double XY = X3[0] * Y3[0] + X3[1] * Y3[1] + X3[2] * Y3[2];
+    const double dCurve =
+        Quadratic{0, 0, 0, 2 * eX * eX - 2 * XX * cq, 2 * eX * eY - 2 * XY * cq, 2 * eY * eY - 2 * YY * cq}.curve(h);
+    // The end circles: P = e_xy·d_z + d_xy·k (k = z_end − e_z) and d_z are
+    // affine; E = |P|² − r²·d_z², whose second derivatives are constants.
+    double endK[2] = {zlo - c.ez, zhi - c.ez}, endCurve[2], endB[2][2], endC[2][2];
+    for (int e = 0; e < 2; ++e) {
+        const double k = endK[e];
+        const double B[3] = {c.ex * dX[2] + dX[0] * k, c.ey * dX[2] + dX[1] * k, 0};
+        const double C[3] = {c.ex * dY[2] + dY[0] * k, c.ey * dY[2] + dY[1] * k, 0};
+        const double A0[3] = {0, 0, 0};
+        endCurve[e] = squaredMinus(A0, B, C, rad * rad, 0, dX[2], dY[2]).curve(h);
+        endB[e][0] = B[0], endB[e][1] = B[1], endC[e][0] = C[0], endC[e][1] = C[1];
+    }
+    const double r2 = rad * rad;
+    uint8_t near[kChunk], straight[kChunk];
     size_t anyNear = 0;
     for (size_t i = 0; i < m; ++i) {
-        const double sx = (2 * rx[i] / c.W - 1) * c.kx, sy = (1 - 2 * ry[i] / c.H) * c.ky;
-        double dx, dy, dz;
-        direction(c, sx, sy, dx, dy, dz);
-        if (!kSphere) dz = 0;
-        const double b0 = 2 * (c.ex * dx + c.ey * dy + ez * dz), a0 = dx * dx + dy * dy + dz * dz;
-        const double aX = 2 * (dx * dXx + dy * dXy + dz * dXz), aY = 2 * (dx * dYx + dy * dYy + dz * dYz);
-        const double d0 = b0 * b0 - 4 * a0 * cq;
-        const double slope = std::abs(2 * b0 * bX - 4 * cq * aX) * h + std::abs(2 * b0 * bY - 4 * cq * aY) * h;
-        // A relative margin for the rounding of D itself.
-        near[i] = std::abs(d0) <= (slope + curve) * (1 + 1e-9) + 1e-12 * (b0 * b0 + std::abs(4 * a0 * cq));
-        anyNear += near[i];
-    }
-    if (!kSphere) {  // the ends: a corner on the other side of the centre
-        for (size_t i = 0; i < m; ++i) {
-            if (near[i]) continue;
-            for (int k = 0; k < 4 && !near[i]; ++k) {
-                const double px = rx[i] + (k & 1 ? h : -h), py = ry[i] + (k & 2 ? h : -h);
-                double dx, dy, dz, t;
-                const bool cornerHit = curvedRoot<kSphere>(c, rad, zlo, zhi, (2 * px / c.W - 1) * c.kx,
-                                                           (1 - 2 * py / c.H) * c.ky, dx, dy, dz, t);
-                near[i] = cornerHit != bool(hit[i]);
+        double d0, d1, d2;
+        direction(c, rays.sx0[i], rays.sy0[i], d0, d1, d2);
+        const double dz = kSphere ? d2 : 0.0;
+        const double ed = e3[0] * d0 + e3[1] * d1 + e3[2] * dz, dd = d0 * d0 + d1 * d1 + dz * dz;
+        const double dXd = d0 * X3[0] + d1 * X3[1] + dz * X3[2], dYd = d0 * Y3[0] + d1 * Y3[1] + dz * Y3[2];
+        const double q = ed * ed - dd * cq;
+        const double slope = (std::abs(2 * ed * eX - 2 * dXd * cq) + std::abs(2 * ed * eY - 2 * dYd * cq)) * h;
+        const bool side = std::abs(q) <= (slope + dCurve) * (1 + 1e-9) + 1e-12 * (ed * ed + std::abs(dd * cq));
+        bool ends = false;
+        if (!kSphere)
+            for (int e = 0; e < 2; ++e) {
+                const double k = endK[e];
+                const double A0 = c.ex * d2 + d0 * k, A1 = c.ey * d2 + d1 * k;
+                const double E = A0 * A0 + A1 * A1 - r2 * d2 * d2;
+                const double Ex = 2 * (A0 * endB[e][0] + A1 * endB[e][1]) - 2 * r2 * d2 * dX[2];
+                const double Ey = 2 * (A0 * endC[e][0] + A1 * endC[e][1]) - 2 * r2 * d2 * dY[2];
+                ends = ends || std::abs(E) <= ((std::abs(Ex) + std::abs(Ey)) * h + endCurve[e]) * (1 + 1e-9) +
+                                                  1e-12 * (A0 * A0 + A1 * A1 + r2 * d2 * d2);
             }
-            anyNear += near[i];
-        }
+        near[i] = side || ends;
+        straight[i] = side && !ends && dCurve <= 0.02 * slope && bool(hit[i]) == (q >= 0);
+        anyNear += near[i];
     }
     moved = false;
     for (size_t i = 0; i < m; ++i) coverage[i] = hit[i] ? 1.0f : 0.0f;
@@ -320,22 +371,55 @@ size_t curvedCoverage(const CameraFrame& c, const Surface& surf, const double* r
         x[i] = rx[i];
         y[i] = ry[i];
         if (!near[i]) continue;
+        if (straight[i]) {
+            double d0, d1, d2;
+            direction(c, rays.sx0[i], rays.sy0[i], d0, d1, d2);
+            const double dz = kSphere ? d2 : 0.0;
+            const double ed = e3[0] * d0 + e3[1] * d1 + e3[2] * dz, dd = d0 * d0 + d1 * d1 + dz * dz;
+            const double dXd = d0 * X3[0] + d1 * X3[1] + dz * X3[2], dYd = d0 * Y3[0] + d1 * Y3[1] + dz * Y3[2];
+            const Quadratic D{ed * ed - dd * cq, 2 * ed * eX - 2 * dXd * cq, 2 * ed * eY - 2 * dYd * cq, 0, 0, 0};
+            const double p = std::abs(D.qx) * footprint, q = std::abs(D.qy) * footprint, reach = 0.5 * (p + q);
+            const double share = halfPlaneCoverage(D.q, p, q);
+            const float cov = share < 1e-6 ? 0.0f : (share > 1 - 1e-6 ? 1.0f : float(share));
+            if (cov == 0 || cov == 1) continue;  // wholly on one side: as point-sampled
+            bool ok = true;
+            double mx = rx[i], my = ry[i];
+            if (!hit[i]) {  // onto the covered side, half-way in D to the farthest covered corner
+                const double g2 = D.qx * D.qx + D.qy * D.qy, lambda = (0.5 * (D.q + reach) - D.q) / g2;
+                mx = rx[i] + lambda * D.qx;
+                my = ry[i] + lambda * D.qy;
+                double dx, dy, dz, t;
+                ok = g2 > 0 && curvedRoot<kSphere>(c, rad, zlo, zhi, (2 * mx / c.W - 1) * c.kx,
+                                                   (1 - 2 * my / c.H) * c.ky, dx, dy, dz, t);
+            }
+            if (ok) {
+                ++across;
+                coverage[i] = cov;
+                if (!hit[i]) x[i] = mx, y[i] = my, moved = true;
+                continue;
+            }
+        }
+        // Every sub-ray's hit first, in a loop of plain arithmetic that
+        // vectorises; then the count and the nearest hit.
+        constexpr int all = kOutlineGrid * kOutlineGrid;
+        uint8_t subHit[all];
+        for (int s = 0; s < all; ++s) {
+            const double px = rx[i] + ((s % kOutlineGrid + 0.5) / kOutlineGrid - 0.5) * footprint;
+            const double py = ry[i] + ((s / kOutlineGrid + 0.5) / kOutlineGrid - 0.5) * footprint;
+            double dx, dy, dz, t;
+            subHit[s] = curvedRoot<kSphere>(c, rad, zlo, zhi, (2 * px / c.W - 1) * c.kx, (1 - 2 * py / c.H) * c.ky, dx,
+                                            dy, dz, t);
+        }
         int count = 0;
         double best = HUGE_VAL, bx = rx[i], by = ry[i];
-        for (int j = 0; j < kOutlineGrid; ++j)
-            for (int k = 0; k < kOutlineGrid; ++k) {
-                const double ox = ((k + 0.5) / kOutlineGrid - 0.5) * footprint;
-                const double oy = ((j + 0.5) / kOutlineGrid - 0.5) * footprint;
-                const double px = rx[i] + ox, py = ry[i] + oy;
-                double dx, dy, dz, t;
-                if (!curvedRoot<kSphere>(c, rad, zlo, zhi, (2 * px / c.W - 1) * c.kx, (1 - 2 * py / c.H) * c.ky, dx,
-                                         dy, dz, t))
-                    continue;
-                ++count;
-                const double r2 = ox * ox + oy * oy;
-                if (r2 < best) best = r2, bx = px, by = py;
-            }
-        const int all = kOutlineGrid * kOutlineGrid;
+        for (int s = 0; s < all; ++s) {
+            if (!subHit[s]) continue;
+            ++count;
+            const double ox = ((s % kOutlineGrid + 0.5) / kOutlineGrid - 0.5) * footprint;
+            const double oy = ((s / kOutlineGrid + 0.5) / kOutlineGrid - 0.5) * footprint;
+            const double d2 = ox * ox + oy * oy;
+            if (d2 < best) best = d2, bx = rx[i] + ox, by = ry[i] + oy;
+        }
         if (count == 0 || count == all) continue;  // wholly on one side: as point-sampled
         ++across;
         coverage[i] = float(double(count) / all);
@@ -405,11 +489,21 @@ size_t cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, 
         if (coverage && !surf.hardOutline) {
             bool moved = false;
             double movedX[kChunk], movedY[kChunk];
-            across = sphere ? curvedCoverage<true>(c, surf, rx, ry, s.hit, m, footprint, movedX, movedY, coverage, moved)
-                            : curvedCoverage<false>(c, surf, rx, ry, s.hit, m, footprint, movedX, movedY, coverage, moved);
-            if (moved) {  // the chunks whose outline squares' centres missed, again with those moved
-                rays(movedX, movedY);
-                sphere ? curvedHits<true>(c, surf, r, m, s) : curvedHits<false>(c, surf, r, m, s);
+            across = sphere ? curvedCoverage<true>(c, surf, rx, ry, r, s.hit, m, footprint, movedX, movedY, coverage, moved)
+                            : curvedCoverage<false>(c, surf, rx, ry, r, s.hit, m, footprint, movedX, movedY, coverage, moved);
+            if (moved) {  // the samples moved onto the covered part, hit again (the others keep their bits)
+                ChunkRays mr;
+                ChunkPoints ms;
+                size_t at[kChunk], k = 0;
+                for (size_t i = 0; i < m; ++i) {
+                    if (movedX[i] == rx[i] && movedY[i] == ry[i]) continue;
+                    r.sx0[i] = (2 * movedX[i] / c.W - 1) * c.kx;
+                    r.sy0[i] = (1 - 2 * movedY[i] / c.H) * c.ky;
+                    mr.sx0[k] = r.sx0[i], mr.sy0[k] = r.sy0[i];
+                    at[k++] = i;
+                }
+                sphere ? curvedHits<true>(c, surf, mr, k, ms) : curvedHits<false>(c, surf, mr, k, ms);
+                for (size_t j = 0; j < k; ++j) copyPoint(ms, j, s, at[j]);
             }
         } else if (coverage) {
             for (size_t i = 0; i < m; ++i) coverage[i] = s.hit[i] ? 1.0f : 0.0f;
