@@ -414,8 +414,6 @@ TEST_CASE("import-pbrt: errors name file:line (and the column for syntax), the d
         {"AttributeEnd", f + ":1: AttributeEnd without a matching begin"},
         {"CoordSysTransform \"camra\"", f + ":1: CoordSysTransform: no coordinate system named \"camra\""},
         {"Rotate 10 0 0 0", f + ":1: Rotate: the axis must not be the zero vector"},
-        {"Texture \"t\" \"float\" \"fbm\" \"integer octaves\" [4] \"integer octaves\" [5]",
-         f + ":1:49: parameter \"octaves\" is given twice"},
         {"Texture \"t\" \"float\" \"fbm\"\nMaterial \"diffuse\" \"rgb reflectance\" [1 1 1]",
          f + ": no selected material uses a texture: nothing to bake (--all bakes every texture)"},
         {"Shape \"sphere\"", f + ": the scene declares no material: nothing to bake"},
@@ -476,4 +474,25 @@ TEST_CASE("import-pbrt and render SCENE.pbrt from the command line: the same bit
     r = testing::runTexbake("render " + b + " --outdir " + (dir / "c").string());
     CHECK(r.status == 1);
     CHECK(!fs::exists(dir / "c"));
+}
+
+TEST_CASE("import-pbrt: a parameter given twice in one directive takes the first, as pbrt does, with a note naming it") {
+    // pbrt-v4's parameter lookup returns the first parameter of a name and
+    // says nothing of the rest (mmp's villa has such a material): the graph
+    // must be the one without the second, and its description says where.
+    const std::string twice = kV4 + "Texture \"t\" \"float\" \"fbm\" \"integer octaves\" [4] \"integer octaves\" [5]\n"
+                                    "Material \"diffuse\" \"texture reflectance\" \"t\" \"texture reflectance\" \"nope\"";
+    const std::string once = kV4 + "Texture \"t\" \"float\" \"fbm\" \"integer octaves\" [4]\n"
+                                   "Material \"diffuse\" \"texture reflectance\" \"t\"";
+    const texbake::PbrtImport a = importText(twice), b = importText(once);
+    std::string da = a.graph["description"].get<std::string>();
+    INFO(da);
+    // Columns counted by hand: the second declaration's opening quote.
+    CHECK(da.find("scene.pbrt:2:49: parameter \"octaves\" is given twice; the first is used, as pbrt does") != std::string::npos);
+    CHECK(da.find("scene.pbrt:3:46: parameter \"reflectance\" is given twice") != std::string::npos);
+    nlohmann::ordered_json ga = a.graph, gb = b.graph;
+    ga.erase("description");
+    gb.erase("description");
+    CHECK(ga == gb);
+    CHECK(bakeImported(twice) == bakeImported(once));
 }

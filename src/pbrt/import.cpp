@@ -439,8 +439,6 @@ std::vector<Param> SceneReader::params(Cursor& c, const Loc& d) {
         if (!kParamTypes.count(p.type))
             throw Error(decl.loc.str(), "unknown parameter type \"" + p.type + "\"" +
                                             didYouMean(closestMatch(p.type, kParamTypes)));
-        for (auto& q : out)
-            if (q.name == p.name) throw Error(decl.loc.str(), "parameter \"" + p.name + "\" is given twice");
         auto take = [&](const Token& v) {
             if (v.kind == Token::Number) p.nums.push_back(v.number);
             else if (v.kind == Token::String) p.strs.push_back(v.text);
@@ -466,6 +464,14 @@ std::vector<Param> SceneReader::params(Cursor& c, const Loc& d) {
                 p.bools.push_back(s == "true");
             }
         if (p.type == "bool") p.strs.clear();
+        // Given twice in one directive: pbrt uses the first and says nothing
+        // (mmp's villa has such a material); texbake does the same, and says so.
+        bool twice = false;
+        for (auto& q : out) twice = twice || q.name == p.name;
+        if (twice) {
+            note(decl.loc.str() + ": parameter \"" + p.name + "\" is given twice; the first is used, as pbrt does");
+            continue;
+        }
         out.push_back(std::move(p));
     }
     return out;
