@@ -496,3 +496,34 @@ TEST_CASE("import-pbrt: a parameter given twice in one directive takes the first
     CHECK(ga == gb);
     CHECK(bakeImported(twice) == bakeImported(once));
 }
+
+TEST_CASE("import-pbrt --list: what would be baked, per material and slot, with the notes, and nothing written") {
+    // Expected lines written out from the scene by hand: one per output file
+    // the graph would name (a displacement makes a height and a normal map),
+    // the unused texture with --all, the parameter-twice note.
+    const fs::path dir = testing::scratchDir("pbrt_list");
+    testing::writeFile(dir / "scene.pbrt", "WorldBegin\n"
+                                           "Texture \"c\" \"spectrum\" \"checkerboard\"\n"
+                                           "Texture \"h\" \"float\" \"fbm\" \"integer octaves\" [3] \"integer octaves\" [4]\n"
+                                           "Texture \"spare\" \"float\" \"wrinkled\"\n"
+                                           "MakeNamedMaterial \"m\" \"string type\" \"diffuse\" \"texture reflectance\" \"c\" "
+                                           "\"texture displacement\" \"h\"\n");
+    const std::string s = (dir / "scene.pbrt").string();
+    auto r = testing::runInProcess("import-pbrt " + s + " --list");
+    REQUIRE(r.status == 0);
+    CHECK(r.out == "material\tslot\ttexture\tfile\n"
+                   "m\treflectance\tc\tm.reflectance.png\n"
+                   "m\tdisplacement\th\tm.displacement.exr\n"
+                   "m\tdisplacement\th\tm.displacement.normal.png\n"
+                   "note: " + s + ":3:49: parameter \"octaves\" is given twice; the first is used, as pbrt does\n"
+                   "note: pbrt-v4 filters its 2D checkerboard with a tent over the footprint; the graph uses texbake's "
+                   "closed form (the exact box over the pixel's parallelogram footprint)\n"
+                   "note: 1 texture no material uses, not baked (--all bakes them): spare\n");
+    r = testing::runInProcess("import-pbrt " + s + " --dry-run --all");
+    REQUIRE(r.status == 0);
+    CHECK(r.out.find("-\ttexture.spare\tspare\ttexture.spare.png\n") != std::string::npos);
+    CHECK(r.out.find("not baked") == std::string::npos);
+    r = testing::runInProcess("import-pbrt " + s + " --list -o " + (dir / "g.json").string());
+    CHECK(r.status == 2);
+    CHECK(!fs::exists(dir / "g.json"));
+}

@@ -27,6 +27,14 @@ struct PbrtImportOptions {
 
 struct PbrtImport {
     nlohmann::ordered_json graph;
+    /// What each output bakes, in the graph's order: the material and its
+    /// slot ("texture.NAME" for an unused texture baked with `all`), the
+    /// pbrt texture, and the file.
+    struct Slot {
+        std::string material, slot, texture, file;
+    };
+    std::vector<Slot> slots;
+    std::vector<std::string> notes;  ///< what the graph's description notes, one each
     int version = 4;                      ///< the pbrt version whose semantics were used
     std::vector<std::string> unreferenced;  ///< textures declared but used by no (selected) material
 };

@@ -16,7 +16,7 @@ void addImportPbrt(CLI::App& app, int& status) {
     struct Args {
         std::string scene, output, res;
         std::vector<std::string> materials, limits;
-        bool all = false;
+        bool all = false, list = false;
         int version = 0;
     };
     auto a = std::make_shared<Args>();
@@ -29,6 +29,9 @@ void addImportPbrt(CLI::App& app, int& status) {
     c->add_option("--res", a->res, "the bake's resolution WxH (default 512x512)")->check(resolutionCheck());
     c->add_option("--pbrt-version", a->version, "3 or 4: whose semantics (default: 3 if the scene has WorldEnd, else 4)")
         ->check(CLI::IsMember({3, 4}));
+    c->add_flag("--list,--dry-run", a->list,
+                "print what would be baked, per material and slot, with the notes, instead of the graph (nothing written)")
+        ->excludes(c->get_option("-o"));
     addLimitOption(c, a->limits);
     c->callback([a, &status] {
         for (auto& l : a->limits) setLimit(l);
@@ -42,6 +45,22 @@ void addImportPbrt(CLI::App& app, int& status) {
         // (the current one for a bare name, or for standard output).
         o.graphDir = a->output.empty() || out.parent_path().empty() ? std::filesystem::path(".") : out.parent_path();
         PbrtImport imp = importPbrt(a->scene, o);
+        if (a->list) {
+            // One line per output: material, slot, the pbrt texture, the file.
+            std::printf("material\tslot\ttexture\tfile\n");
+            for (const auto& s : imp.slots)
+                std::printf("%s\t%s\t%s\t%s\n", s.material.empty() ? "-" : s.material.c_str(), s.slot.c_str(),
+                            s.texture.c_str(), s.file.c_str());
+            for (const auto& n : imp.notes) std::printf("note: %s\n", n.c_str());
+            if (!imp.unreferenced.empty() && !a->all) {
+                std::string names;
+                for (auto& n : imp.unreferenced) names += (names.empty() ? "" : ", ") + n;
+                std::printf("note: %zu texture%s no material uses, not baked (--all bakes them): %s\n",
+                            imp.unreferenced.size(), imp.unreferenced.size() == 1 ? "" : "s", names.c_str());
+            }
+            status = 0;
+            return;
+        }
         const std::string text = imp.graph.dump(2) + "\n";
         if (a->output.empty()) {
             std::cout << text;

@@ -1007,8 +1007,10 @@ PbrtImport SceneReader::finish(const fs::path& scene) {
         files.insert(f);
         return f;
     };
-    auto addOutputs = [&](const std::string& stem, size_t tex, bool height) {
+    auto addOutputs = [&](const std::string& stem, size_t tex, bool height, const std::string& material,
+                          const std::string& slot) {
         const std::string node = nodeFor(tex, nodes);
+        const size_t before = outputs.size();
         if (height) {
             outputs.push_back({{"node", node}, {"file", uniqueFile(stem, ".exr")}, {"dtype", "float"}});
             const std::string nm = uniqueNode(node + "-normal");
@@ -1020,11 +1022,14 @@ PbrtImport SceneReader::finish(const fs::path& scene) {
         } else {
             outputs.push_back({{"node", node}, {"file", uniqueFile(stem, ".png")}});
         }
+        for (size_t k = before; k < outputs.size(); ++k)
+            out.slots.push_back({material, slot, textures_[tex].name, outputs[k]["file"].get<std::string>()});
     };
     std::set<size_t> used;
     for (const MaterialDecl* m : chosen)
         for (auto& [slot, tex] : m->slots) {
-            addOutputs(sanitize(m->name, "_-.") + "." + slot, tex, slot == "displacement" || slot == "bumpmap");
+            addOutputs(sanitize(m->name, "_-.") + "." + slot, tex, slot == "displacement" || slot == "bumpmap", m->name,
+                       slot);
             used.insert(tex);
         }
     // Textures reached through others count as used too.
@@ -1033,7 +1038,7 @@ PbrtImport SceneReader::finish(const fs::path& scene) {
     for (size_t i = 0; i < textures_.size(); ++i) {
         if (used.count(i) || byName_[textures_[i].name] != i) continue;
         out.unreferenced.push_back(textures_[i].name);
-        if (opt_.all) addOutputs("texture." + sanitize(textures_[i].name, "_-."), i, false);
+        if (opt_.all) addOutputs("texture." + sanitize(textures_[i].name, "_-."), i, false, "", "texture." + textures_[i].name);
     }
     if (outputs.empty())
         throw Error(scene.string(), std::string(materials_.empty() ? "the scene declares no material"
@@ -1043,6 +1048,7 @@ PbrtImport SceneReader::finish(const fs::path& scene) {
                               std::to_string(version_) + " semantics): one output per material texture slot, baked "
                               "over the flat (u, v) square.";
     for (auto& n : notes_) description += " Note: " + n + ".";
+    out.notes = notes_;
     out.graph = {{"version", 1},
                  {"description", description},
                  {"resolution", {opt_.width, opt_.height}},
