@@ -527,3 +527,32 @@ TEST_CASE("import-pbrt --list: what would be baked, per material and slot, with 
     CHECK(r.status == 2);
     CHECK(!fs::exists(dir / "g.json"));
 }
+
+TEST_CASE("import-pbrt: a shape's alpha texture is a shape texture, not an unused one, baked with --all as SHAPE.alpha.png") {
+    // The expected outputs written out from the scene: the second shape (a
+    // sphere, the file's second Shape) cuts itself out with "leaf"; "spare"
+    // is used by nothing.
+    const std::string scene = kV4 +
+        "Texture \"kd\" \"spectrum\" \"checkerboard\"\n"
+        "Texture \"leaf\" \"float\" \"dots\"\n"
+        "Texture \"spare\" \"float\" \"fbm\"\n"
+        "Material \"diffuse\" \"texture reflectance\" \"kd\"\n"
+        "Shape \"trianglemesh\" \"point3 P\" [0 0 0 1 0 0 0 1 0] \"integer indices\" [0 1 2]\n"
+        "Shape \"sphere\" \"float radius\" 2 \"texture alpha\" \"leaf\"\n";
+    const texbake::PbrtImport plain = importText(scene);
+    CHECK(plain.unreferenced == std::vector<std::string>{"spare"});
+    CHECK(plain.shapeTextures == std::vector<std::string>{"sphere2.alpha (leaf)"});
+    texbake::PbrtImportOptions all;
+    all.all = true;
+    const texbake::PbrtImport a = importText(scene, all);
+    std::vector<std::string> files;
+    for (auto& o : a.graph["outputs"]) files.push_back(o["file"].get<std::string>());
+    CHECK(files == std::vector<std::string>{"material1.reflectance.png", "sphere2.alpha.png", "texture.spare.png"});
+    // The shape's alpha is the dots node, baked as a float map: the same bits as the texture alone.
+    const std::string alone = kV4 + "Texture \"leaf\" \"float\" \"dots\"\nMaterial \"diffuse\" \"texture roughness\" \"leaf\"\n";
+    nlohmann::ordered_json g = a.graph;
+    g["outputs"] = nlohmann::ordered_json::array({a.graph["outputs"][1]});
+    CHECK(testing::bakeFloat(g.dump()) == bakeImported(alone));
+    CHECK(importError(kV4 + "Texture \"leaf\" \"float\" \"dots\"\nShape \"sphere\" \"texture alpha\" \"lef\"")
+              .find(":3: Shape \"sphere\": texture \"lef\" is not declared before its use; did you mean \"leaf\"?") != std::string::npos);
+}

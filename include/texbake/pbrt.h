@@ -36,7 +36,11 @@ struct PbrtImport {
     std::vector<Slot> slots;
     std::vector<std::string> notes;  ///< what the graph's description notes, one each
     int version = 4;                      ///< the pbrt version whose semantics were used
-    std::vector<std::string> unreferenced;  ///< textures declared but used by no (selected) material
+    std::vector<std::string> unreferenced;  ///< textures declared but used by no (selected) material nor shape
+    /// Shapes' textures ("texture alpha"), as "SHAPE.alpha (TEXTURE)"
+    /// (SHAPE: the shape's type and its number in the file, "sphere3"):
+    /// baked with `all` as SHAPE.alpha.png.
+    std::vector<std::string> shapeTextures;
 };
 
 /// Reads `scene` and its Include/Import files. Syntax errors name

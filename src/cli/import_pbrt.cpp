@@ -12,6 +12,28 @@
 
 namespace texbake::cli {
 
+namespace {
+
+/// The notes of what --all would add: unused textures, shape textures.
+std::vector<std::string> allNotes(const PbrtImport& imp) {
+    std::vector<std::string> out;
+    auto list = [](const std::vector<std::string>& v) {
+        std::string s;
+        for (auto& n : v) s += (s.empty() ? "" : ", ") + n;
+        return s;
+    };
+    if (!imp.unreferenced.empty())
+        out.push_back(std::to_string(imp.unreferenced.size()) + " texture" + (imp.unreferenced.size() == 1 ? "" : "s") +
+                      " no material uses, not baked (--all bakes them): " + list(imp.unreferenced));
+    if (!imp.shapeTextures.empty())
+        out.push_back(std::to_string(imp.shapeTextures.size()) + " shape texture" +
+                      (imp.shapeTextures.size() == 1 ? "" : "s") +
+                      " (a shape's alpha), not baked (--all bakes them as SHAPE.alpha.png): " + list(imp.shapeTextures));
+    return out;
+}
+
+}  // namespace
+
 void addImportPbrt(CLI::App& app, int& status) {
     struct Args {
         std::string scene, output, res;
@@ -52,12 +74,8 @@ void addImportPbrt(CLI::App& app, int& status) {
                 std::printf("%s\t%s\t%s\t%s\n", s.material.empty() ? "-" : s.material.c_str(), s.slot.c_str(),
                             s.texture.c_str(), s.file.c_str());
             for (const auto& n : imp.notes) std::printf("note: %s\n", n.c_str());
-            if (!imp.unreferenced.empty() && !a->all) {
-                std::string names;
-                for (auto& n : imp.unreferenced) names += (names.empty() ? "" : ", ") + n;
-                std::printf("note: %zu texture%s no material uses, not baked (--all bakes them): %s\n",
-                            imp.unreferenced.size(), imp.unreferenced.size() == 1 ? "" : "s", names.c_str());
-            }
+            if (!a->all)
+                for (const auto& n : allNotes(imp)) std::printf("note: %s\n", n.c_str());
             status = 0;
             return;
         }
@@ -71,12 +89,8 @@ void addImportPbrt(CLI::App& app, int& status) {
                     throw Error(out.string(), "cannot write the graph");
             });
         }
-        if (!imp.unreferenced.empty() && !a->all) {
-            std::string names;
-            for (auto& n : imp.unreferenced) names += (names.empty() ? "" : ", ") + n;
-            std::fprintf(stderr, "texbake: note: %zu texture%s no material uses, not baked (--all bakes them): %s\n",
-                         imp.unreferenced.size(), imp.unreferenced.size() == 1 ? "" : "s", names.c_str());
-        }
+        if (!a->all)
+            for (const auto& n : allNotes(imp)) std::fprintf(stderr, "texbake: note: %s\n", n.c_str());
         status = 0;
     });
 }

@@ -379,6 +379,29 @@ class SceneReader {
     }
 
     void texture(Cursor& c, const Loc& d);
+    /// A Shape: only its "texture alpha" / "texture shadowalpha" are read
+    /// (the rest skipped as before, unchecked: meshes are pbrt's business).
+    void shape(Cursor& c, const Loc& d) {
+        const std::string type = !c.atEnd() && c.peek().kind == Token::String ? c.t[c.i++].text : "shape";
+        const std::string label = sanitize(type, "_-") + std::to_string(++shapes_);
+        while (!c.atEnd() && !(c.peek().kind == Token::Word && !isBool(c.peek()))) {
+            const Token& decl = c.t[c.i++];
+            if (decl.kind != Token::String) continue;
+            std::istringstream words(decl.text);
+            std::string ptype, pname, extra;
+            if (!(words >> ptype >> pname) || (words >> extra) || ptype != "texture" ||
+                (pname != "alpha" && pname != "shadowalpha"))
+                continue;
+            Param p;
+            p.type = ptype, p.name = pname, p.loc = decl.loc;
+            const bool bracket = !c.atEnd() && c.peek().kind == Token::Open;
+            if (bracket) ++c.i;
+            while (!c.atEnd() && c.peek().kind == Token::String && (bracket || p.strs.empty())) p.strs.push_back(c.t[c.i++].text);
+            if (bracket && !c.atEnd() && c.peek().kind == Token::Close) ++c.i;
+            shapeTextures_.push_back({label, pname, lookupTexture(p, "Shape \"" + type + "\"")});
+        }
+        (void)d;
+    }
     void material(const std::string& name, const std::string& type, const std::vector<Param>& ps, const Loc& d);
     void checkTextureParams(TextureDecl& t);
     size_t lookupTexture(const Param& p, const std::string& directive);
@@ -417,6 +440,12 @@ class SceneReader {
     std::vector<TextureDecl> textures_;
     std::map<std::string, size_t> byName_;
     std::vector<MaterialDecl> materials_;
+    struct ShapeTexture {
+        std::string shape, slot;  ///< "sphere3", "alpha"
+        size_t texture;
+    };
+    std::vector<ShapeTexture> shapeTextures_;
+    int shapes_ = 0;
     int anonymous_ = 0, nesting_ = 0;
     std::set<std::string> usedNodes_;
     std::vector<std::string> notes_;
@@ -595,8 +624,10 @@ void SceneReader::readText(const std::string& text, const fs::path& file, int de
             Mat4 inv;
             if (invert(ctm_, inv)) named_["camera"] = inv;
             skipDirective(c);
+        } else if (dname == "Shape") {
+            shape(c, d);
         } else if (std::find(kDirectives.begin(), kDirectives.end(), dname) != kDirectives.end()) {
-            skipDirective(c);  // shapes, lights, film, ...: nothing a texture bake needs
+            skipDirective(c);  // lights, film, ...: nothing a texture bake needs
         } else {
             throw Error(d.str(), "syntax error: unknown directive \"" + dname + "\"" +
                                      didYouMean(closestMatch(dname, kDirectives)));
@@ -1035,8 +1066,17 @@ PbrtImport SceneReader::finish(const fs::path& scene) {
     // Textures reached through others count as used too.
     for (size_t i = 0; i < textures_.size(); ++i)
         if (!textures_[i].node.empty()) used.insert(i);
+    // Shape textures (alpha cut-outs): not a material's, not unused either;
+    // baked with --all as SHAPE.alpha.png.
+    std::set<size_t> onShapes;
+    for (const ShapeTexture& st : shapeTextures_) {
+        onShapes.insert(st.texture);
+        if (used.count(st.texture)) continue;
+        out.shapeTextures.push_back(st.shape + "." + st.slot + " (" + textures_[st.texture].name + ")");
+        if (opt_.all) addOutputs(sanitize(st.shape, "_-.") + "." + st.slot, st.texture, false, st.shape, st.slot);
+    }
     for (size_t i = 0; i < textures_.size(); ++i) {
-        if (used.count(i) || byName_[textures_[i].name] != i) continue;
+        if (used.count(i) || onShapes.count(i) || byName_[textures_[i].name] != i) continue;
         out.unreferenced.push_back(textures_[i].name);
         if (opt_.all) addOutputs("texture." + sanitize(textures_[i].name, "_-."), i, false, "", "texture." + textures_[i].name);
     }
