@@ -337,33 +337,114 @@ size_t curvedCoverage(const CameraFrame& c, const Surface& surf, const double* r
         endB[e][0] = B[0], endB[e][1] = B[1], endC[e][0] = C[0], endC[e][1] = C[1];
     }
     const double r2 = rad * rad;
-    uint8_t near[kChunk], straight[kChunk];
-    size_t anyNear = 0;
-    for (size_t i = 0; i < m; ++i) {
+    // The conics' second derivatives (constants of the frame), for the
+    // groups' bounds below: D's, and each end circle's E.
+    const double dxx = 2 * eX * eX - 2 * XX * cq, dxy = 2 * eX * eY - 2 * XY * cq, dyy = 2 * eY * eY - 2 * YY * cq;
+    double exx[2], exy[2], eyy[2];
+    for (int e = 0; e < 2; ++e) {
+        const double* B = endB[e];
+        const double* C = endC[e];
+        exx[e] = 2 * (B[0] * B[0] + B[1] * B[1]) - 2 * r2 * dX[2] * dX[2];
+        exy[e] = 2 * (B[0] * C[0] + B[1] * C[1]) - 2 * r2 * dX[2] * dY[2];
+        eyy[e] = 2 * (C[0] * C[0] + C[1] * C[1]) - 2 * r2 * dY[2] * dY[2];
+    }
+    const double nX = std::sqrt(XX), nY = std::sqrt(YY);
+    const double nB[2] = {std::sqrt(endB[0][0] * endB[0][0] + endB[0][1] * endB[0][1]),
+                          std::sqrt(endB[1][0] * endB[1][0] + endB[1][1] * endB[1][1])};
+    const double nC[2] = {std::sqrt(endC[0][0] * endC[0][0] + endC[0][1] * endC[0][1]),
+                          std::sqrt(endC[1][0] * endC[1][0] + endC[1][1] * endC[1][1])};
+    // Whether each conic may cross the bounding box of the squares of
+    // samples i0 to i1: the same exact bound of a quadratic over a rectangle,
+    // from the box's centre with half-widths wx, wy. A conic it rules out is
+    // ruled out for each square inside (|q(p)| − bound_p ≥ |q(c)| − bound_box
+    // for every square about p within the box, as the Taylor expansion
+    // shows), so the per-sample test below would say the same of every such
+    // sample: the margins (the relative 1e-6, and 1e-9 of an upper bound of
+    // the terms' size over the box) keep that true in rounded arithmetic.
+    auto boxMayCross = [&](size_t i0, size_t i1, bool& side, bool& end0, bool& end1) {
+        double x0 = rx[i0], x1 = rx[i0], y0 = ry[i0], y1 = ry[i0];
+        for (size_t i = i0 + 1; i < i1; ++i) {
+            x0 = std::min(x0, rx[i]), x1 = std::max(x1, rx[i]);
+            y0 = std::min(y0, ry[i]), y1 = std::max(y1, ry[i]);
+        }
+        const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+        const double wx = 0.5 * (x1 - x0) + h, wy = 0.5 * (y1 - y0) + h;
+        auto curveOver = [wx, wy](double qxx, double qxy, double qyy) {
+            return 0.5 * (std::abs(qxx) * wx * wx + 2 * std::abs(qxy) * wx * wy + std::abs(qyy) * wy * wy);
+        };
         double d0, d1, d2;
-        direction(c, rays.sx0[i], rays.sy0[i], d0, d1, d2);
+        direction(c, (2 * cx / c.W - 1) * c.kx, (1 - 2 * cy / c.H) * c.ky, d0, d1, d2);
         const double dz = kSphere ? d2 : 0.0;
         const double ed = e3[0] * d0 + e3[1] * d1 + e3[2] * dz, dd = d0 * d0 + d1 * d1 + dz * dz;
         const double dXd = d0 * X3[0] + d1 * X3[1] + dz * X3[2], dYd = d0 * Y3[0] + d1 * Y3[1] + dz * Y3[2];
         const double q = ed * ed - dd * cq;
-        const double slope = (std::abs(2 * ed * eX - 2 * dXd * cq) + std::abs(2 * ed * eY - 2 * dYd * cq)) * h;
-        const bool side = std::abs(q) <= (slope + dCurve) * (1 + 1e-9) + 1e-12 * (ed * ed + std::abs(dd * cq));
-        bool ends = false;
-        if (!kSphere)
-            for (int e = 0; e < 2; ++e) {
+        const double bound = std::abs(2 * ed * eX - 2 * dXd * cq) * wx + std::abs(2 * ed * eY - 2 * dYd * cq) * wy +
+                             curveOver(dxx, dxy, dyy);
+        const double edMax = std::abs(ed) + std::abs(eX) * wx + std::abs(eY) * wy;
+        const double dMax = std::sqrt(dd) + nX * wx + nY * wy;
+        side = side && !(std::abs(q) > bound * (1 + 1e-6) + 1e-9 * (edMax * edMax + dMax * dMax * std::abs(cq)));
+        for (int e = 0; e < 2 && !kSphere; ++e) {
+            bool& end = e == 0 ? end0 : end1;
+            if (!end) continue;
+            const double k = endK[e];
+            const double A0 = c.ex * d2 + d0 * k, A1 = c.ey * d2 + d1 * k;
+            const double E = A0 * A0 + A1 * A1 - r2 * d2 * d2;
+            const double Ex = 2 * (A0 * endB[e][0] + A1 * endB[e][1]) - 2 * r2 * d2 * dX[2];
+            const double Ey = 2 * (A0 * endC[e][0] + A1 * endC[e][1]) - 2 * r2 * d2 * dY[2];
+            const double eb = std::abs(Ex) * wx + std::abs(Ey) * wy + curveOver(exx[e], exy[e], eyy[e]);
+            const double aMax = std::sqrt(A0 * A0 + A1 * A1) + nB[e] * wx + nC[e] * wy;
+            const double zMax = std::abs(d2) + std::abs(dX[2]) * wx + std::abs(dY[2]) * wy;
+            end = !(std::abs(E) > eb * (1 + 1e-6) + 1e-9 * (aMax * aMax + r2 * zMax * zMax));
+        }
+    };
+    // The whole chunk first, then each group of kGroup samples, for the
+    // conics the chunk did not rule out: most chunks and groups are far from
+    // the outline and skip the per-sample test; the coverage is the same,
+    // bit for bit.
+    bool chunkSide = true, chunkEnd0 = !kSphere, chunkEnd1 = !kSphere;
+    boxMayCross(0, m, chunkSide, chunkEnd0, chunkEnd1);
+    moved = false;
+    if (!chunkSide && !chunkEnd0 && !chunkEnd1) {
+        for (size_t i = 0; i < m; ++i) coverage[i] = hit[i] ? 1.0f : 0.0f;
+        return 0;
+    }
+    constexpr size_t kGroup = 8;
+    uint8_t near[kChunk], straight[kChunk];
+    size_t anyNear = 0;
+    for (size_t i0 = 0; i0 < m; i0 += kGroup) {
+        const size_t i1 = std::min(m, i0 + kGroup);
+        bool ts = chunkSide, t0 = chunkEnd0, t1 = chunkEnd1;
+        boxMayCross(i0, i1, ts, t0, t1);
+        if (!ts && !t0 && !t1) {
+            for (size_t i = i0; i < i1; ++i) near[i] = straight[i] = 0;
+            continue;
+        }
+        for (size_t i = i0; i < i1; ++i) {
+            double d0, d1, d2;
+            direction(c, rays.sx0[i], rays.sy0[i], d0, d1, d2);
+            const double dz = kSphere ? d2 : 0.0;
+            const double ed = e3[0] * d0 + e3[1] * d1 + e3[2] * dz, dd = d0 * d0 + d1 * d1 + dz * dz;
+            const double dXd = d0 * X3[0] + d1 * X3[1] + dz * X3[2], dYd = d0 * Y3[0] + d1 * Y3[1] + dz * Y3[2];
+            const double q = ed * ed - dd * cq;
+            const double slope = (std::abs(2 * ed * eX - 2 * dXd * cq) + std::abs(2 * ed * eY - 2 * dYd * cq)) * h;
+            const bool side =
+                ts && std::abs(q) <= (slope + dCurve) * (1 + 1e-9) + 1e-12 * (ed * ed + std::abs(dd * cq));
+            bool ends = false;
+            for (int e = 0; e < 2 && !kSphere; ++e) {
                 const double k = endK[e];
                 const double A0 = c.ex * d2 + d0 * k, A1 = c.ey * d2 + d1 * k;
                 const double E = A0 * A0 + A1 * A1 - r2 * d2 * d2;
                 const double Ex = 2 * (A0 * endB[e][0] + A1 * endB[e][1]) - 2 * r2 * d2 * dX[2];
                 const double Ey = 2 * (A0 * endC[e][0] + A1 * endC[e][1]) - 2 * r2 * d2 * dY[2];
-                ends = ends || std::abs(E) <= ((std::abs(Ex) + std::abs(Ey)) * h + endCurve[e]) * (1 + 1e-9) +
-                                                  1e-12 * (A0 * A0 + A1 * A1 + r2 * d2 * d2);
+                ends |= (e == 0 ? t0 : t1) &&
+                        std::abs(E) <= ((std::abs(Ex) + std::abs(Ey)) * h + endCurve[e]) * (1 + 1e-9) +
+                                           1e-12 * (A0 * A0 + A1 * A1 + r2 * d2 * d2);
             }
-        near[i] = side || ends;
-        straight[i] = side && !ends && dCurve <= 0.02 * slope && bool(hit[i]) == (q >= 0);
-        anyNear += near[i];
+            near[i] = side || ends;
+            straight[i] = side && !ends && dCurve <= 0.02 * slope && bool(hit[i]) == (q >= 0);
+            anyNear += near[i];
+        }
     }
-    moved = false;
     for (size_t i = 0; i < m; ++i) coverage[i] = hit[i] ? 1.0f : 0.0f;
     if (!anyNear) return 0;
     size_t across = 0;
