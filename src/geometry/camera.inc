@@ -169,6 +169,12 @@ __attribute__((always_inline)) inline void curvedHits(const CameraFrame& c, cons
         qx[i] = s.px[i], qy[i] = s.py[i], qz[i] = s.pz[i];
     }
     const double zmin = surf.zmin, zmax = surf.zmax;
+    // Vectorised at SSE2 too: inlined into cameraChunk, clang's cost model
+    // keeps this loop scalar at SSE2, 1.27x slower on a constant sphere
+    // (bench, side by side); its values are the same either way.
+#if defined(__clang__) && !defined(__AVX2__)
+#pragma clang loop vectorize(enable)
+#endif
     for (size_t i = 0; i < m; ++i) {
         const bool g = good[i];
         const double x = g ? qx[i] : 1.0, y = g ? qy[i] : 0.0, z = g ? qz[i] : 0.0;
@@ -409,6 +415,8 @@ size_t curvedCoverage(const CameraFrame& c, const Surface& surf, const double* r
         return 0;
     }
     constexpr size_t kGroup = 8;
+    // How an outline sample's share is found (straight[i]).
+    enum : uint8_t { kGrid, kHalfPlane, kMissed };
     uint8_t near[kChunk], straight[kChunk];
     size_t anyNear = 0;
     for (size_t i0 = 0; i0 < m; i0 += kGroup) {
@@ -416,7 +424,7 @@ size_t curvedCoverage(const CameraFrame& c, const Surface& surf, const double* r
         bool ts = chunkSide, t0 = chunkEnd0, t1 = chunkEnd1;
         boxMayCross(i0, i1, ts, t0, t1);
         if (!ts && !t0 && !t1) {
-            for (size_t i = i0; i < i1; ++i) near[i] = straight[i] = 0;
+            for (size_t i = i0; i < i1; ++i) near[i] = 0, straight[i] = kGrid;
             continue;
         }
         for (size_t i = i0; i < i1; ++i) {
@@ -441,7 +449,13 @@ size_t curvedCoverage(const CameraFrame& c, const Surface& surf, const double* r
                                            1e-12 * (A0 * A0 + A1 * A1 + r2 * d2 * d2);
             }
             near[i] = side || ends;
-            straight[i] = side && !ends && dCurve <= 0.02 * slope && bool(hit[i]) == (q >= 0);
+            // The silhouette or a side alone, nearly straight: a half-plane
+            // (kHalfPlane) where the centre's status is its side's; where the
+            // centre misses on the D ≥ 0 side (a ray past the cylinder's end,
+            // or one meeting the sphere behind the eye) both sides miss, as
+            // the status changes only across the conics (kMissed).
+            const bool single = side && !ends && dCurve <= 0.02 * slope;
+            straight[i] = !single ? kGrid : bool(hit[i]) == (q >= 0) ? kHalfPlane : !hit[i] ? kMissed : kGrid;
             anyNear += near[i];
         }
     }
@@ -451,8 +465,8 @@ size_t curvedCoverage(const CameraFrame& c, const Surface& surf, const double* r
     for (size_t i = 0; i < m; ++i) {
         x[i] = rx[i];
         y[i] = ry[i];
-        if (!near[i]) continue;
-        if (straight[i]) {
+        if (!near[i] || straight[i] == kMissed) continue;
+        if (straight[i] == kHalfPlane) {
             double d0, d1, d2;
             direction(c, rays.sx0[i], rays.sy0[i], d0, d1, d2);
             const double dz = kSphere ? d2 : 0.0;
