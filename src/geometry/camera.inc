@@ -493,6 +493,9 @@ size_t curvedCoverage(const CameraFrame& c, const Surface& surf, const double* r
                 if (!hit[i]) x[i] = mx, y[i] = my, moved = true;
                 continue;
             }
+            // The covered side's point misses too (past the cylinder's end):
+            // both sides miss, as point-sampled.
+            if (D.qx * D.qx + D.qy * D.qy > 0) continue;
         }
         // Every sub-ray's hit first, in a loop of plain arithmetic that
         // vectorises; then the count and the nearest hit.
