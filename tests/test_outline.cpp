@@ -209,3 +209,24 @@ TEST_CASE("outline shares and their blend are the same for any thread count and 
             CHECK(testing::bakeFloat(g, false, 64, threads, nullptr, tile) == one);
         }
 }
+
+TEST_CASE("the cylinder's end circles, large in the image, against 256x256 rays per pixel") {
+    // Close to an open end, whose rim is an ellipse tens of pixels across:
+    // nearly straight over each pixel it crosses, so its half-plane serves
+    // (the status on its two sides from the centre and one more ray), and
+    // away from the sides within the half-plane's error, not the sub-rays'
+    // 1/8. Expected values: the brute-force rays of compare().
+    Errors all;
+    for (const View v : {View{0.4, -2.6, 2.2, 0, 0, 1, 40}, View{-1.8, 1.2, -2.4, 0, 0, -1, 50},
+                         View{0.2, 0.3, 3.2, 0, 0, 0, 35}}) {
+        const Errors e = compare(v, 64, 48, true, 1, -1, 1);
+        MESSAGE(e.outline << " outline pixels: mean error " << e.sum / double(std::max<size_t>(1, e.outline))
+                          << ", worst " << e.worst);
+        all.worst = std::max(all.worst, e.worst);
+        all.sum += e.sum;
+        all.outline += e.outline;
+    }
+    CHECK(all.outline > 300);
+    CHECK(all.sum / double(all.outline) < 0.01);
+    CHECK(all.worst < 0.125);
+}

@@ -206,6 +206,14 @@ __attribute__((always_inline)) inline void curvedHits(const CameraFrame& c, cons
     }
 }
 
+/// curvedHits out of line, for the few samples the outline moves: a second
+/// inlined copy in cameraChunk would only crowd the instruction cache.
+template <bool kSphere>
+__attribute__((noinline)) void curvedHitsApart(const CameraFrame& c, const Surface& surf, const ChunkRays& r, size_t m,
+                                               ChunkPoints& s) {
+    curvedHits<kSphere>(c, surf, r, m, s);
+}
+
 /// dst[i] = hit[i] ? T(src[i]) : miss.
 template <typename T>
 void storeOr(T* dst, const double* src, const uint8_t* hit, size_t m, T miss) {
@@ -416,7 +424,7 @@ size_t curvedCoverage(const CameraFrame& c, const Surface& surf, const double* r
     }
     constexpr size_t kGroup = 8;
     // How an outline sample's share is found (straight[i]).
-    enum : uint8_t { kGrid, kHalfPlane, kMissed };
+    enum : uint8_t { kGrid, kHalfPlane, kMissed, kEnd0, kEnd1 };
     uint8_t near[kChunk], straight[kChunk];
     size_t anyNear = 0;
     for (size_t i0 = 0; i0 < m; i0 += kGroup) {
@@ -438,24 +446,36 @@ size_t curvedCoverage(const CameraFrame& c, const Surface& surf, const double* r
             const bool side =
                 ts && std::abs(q) <= (slope + dCurve) * (1 + 1e-9) + 1e-12 * (ed * ed + std::abs(dd * cq));
             bool ends = false;
+            int endNear[2] = {0, 0}, endFlat[2] = {0, 0};
             for (int e = 0; e < 2 && !kSphere; ++e) {
                 const double k = endK[e];
                 const double A0 = c.ex * d2 + d0 * k, A1 = c.ey * d2 + d1 * k;
                 const double E = A0 * A0 + A1 * A1 - r2 * d2 * d2;
                 const double Ex = 2 * (A0 * endB[e][0] + A1 * endB[e][1]) - 2 * r2 * d2 * dX[2];
                 const double Ey = 2 * (A0 * endC[e][0] + A1 * endC[e][1]) - 2 * r2 * d2 * dY[2];
-                ends |= (e == 0 ? t0 : t1) &&
-                        std::abs(E) <= ((std::abs(Ex) + std::abs(Ey)) * h + endCurve[e]) * (1 + 1e-9) +
-                                           1e-12 * (A0 * A0 + A1 * A1 + r2 * d2 * d2);
+                const double endSlope = (std::abs(Ex) + std::abs(Ey)) * h;
+                endNear[e] = (e == 0 ? t0 : t1) && std::abs(E) <= (endSlope + endCurve[e]) * (1 + 1e-9) +
+                                                                  1e-12 * (A0 * A0 + A1 * A1 + r2 * d2 * d2);
+                endFlat[e] = endCurve[e] <= 0.02 * endSlope;
+                ends |= bool(endNear[e]);
             }
             near[i] = side || ends;
+            // One end's circle alone, nearly straight: its half-plane
+            // (kEnd0, kEnd1), whichever side the centre is on.
+            const bool end0 = !side && endNear[0] && !endNear[1] && endFlat[0];
+            const bool end1 = !side && endNear[1] && !endNear[0] && endFlat[1];
             // The silhouette or a side alone, nearly straight: a half-plane
             // (kHalfPlane) where the centre's status is its side's; where the
             // centre misses on the D ≥ 0 side (a ray past the cylinder's end,
             // or one meeting the sphere behind the eye) both sides miss, as
             // the status changes only across the conics (kMissed).
             const bool single = side && !ends && dCurve <= 0.02 * slope;
-            straight[i] = !single ? kGrid : bool(hit[i]) == (q >= 0) ? kHalfPlane : !hit[i] ? kMissed : kGrid;
+            straight[i] = end0   ? kEnd0
+                          : end1   ? kEnd1
+                          : !single ? kGrid
+                          : bool(hit[i]) == (q >= 0) ? kHalfPlane
+                          : !hit[i]  ? kMissed
+                                     : kGrid;
             anyNear += near[i];
         }
     }
@@ -496,6 +516,40 @@ size_t curvedCoverage(const CameraFrame& c, const Surface& surf, const double* r
             // The covered side's point misses too (past the cylinder's end):
             // both sides miss, as point-sampled.
             if (D.qx * D.qx + D.qy * D.qy > 0) continue;
+        }
+        if (!kSphere && (straight[i] == kEnd0 || straight[i] == kEnd1)) {
+            // The hit status changes only across the conics, so on each side
+            // of the one crossing this square it is constant: the centre's
+            // on its side, and on the other side that of a point half-way
+            // (in E) to the farthest corner there. Where they differ the
+            // share is the hit side's; a centre that misses moves to that
+            // point, which hits.
+            const int e = straight[i] == kEnd0 ? 0 : 1;
+            double d0, d1, d2;
+            direction(c, rays.sx0[i], rays.sy0[i], d0, d1, d2);
+            const double k = endK[e];
+            const double A0 = c.ex * d2 + d0 * k, A1 = c.ey * d2 + d1 * k;
+            const double E = A0 * A0 + A1 * A1 - r2 * d2 * d2;
+            const double Ex = 2 * (A0 * endB[e][0] + A1 * endB[e][1]) - 2 * r2 * d2 * dX[2];
+            const double Ey = 2 * (A0 * endC[e][0] + A1 * endC[e][1]) - 2 * r2 * d2 * dY[2];
+            const double p = std::abs(Ex) * footprint, q = std::abs(Ey) * footprint, reach = 0.5 * (p + q);
+            const double g2 = Ex * Ex + Ey * Ey;
+            const double positive = halfPlaneCoverage(E, p, q);  // the share where E > 0
+            if (!(g2 > 0) || positive < 1e-6 || positive > 1 - 1e-6) continue;  // as point-sampled
+            const double farther = E > 0 ? E - reach : E + reach;  // the other side's farthest corner
+            const double lambda = (0.5 * farther - E) / g2;
+            const double mx = rx[i] + lambda * Ex, my = ry[i] + lambda * Ey;
+            double dx, dy, dz, t;
+            const bool other = curvedRoot<kSphere>(c, rad, zlo, zhi, (2 * mx / c.W - 1) * c.kx,
+                                                   (1 - 2 * my / c.H) * c.ky, dx, dy, dz, t);
+            if (other == bool(hit[i])) continue;  // the same on both sides: as point-sampled
+            const double share = bool(hit[i]) == (E > 0) ? positive : 1 - positive;
+            const float cov = share < 1e-6 ? 0.0f : (share > 1 - 1e-6 ? 1.0f : float(share));
+            if (cov == 0 || cov == 1) continue;
+            ++across;
+            coverage[i] = cov;
+            if (!hit[i]) x[i] = mx, y[i] = my, moved = true;
+            continue;
         }
         // Every sub-ray's hit first, in a loop of plain arithmetic that
         // vectorises; then the count and the nearest hit.
@@ -600,7 +654,7 @@ size_t cameraChunk(const CameraFrame& c, const Surface& surf, const double* rx, 
                     mr.sx0[k] = r.sx0[i], mr.sy0[k] = r.sy0[i];
                     at[k++] = i;
                 }
-                sphere ? curvedHits<true>(c, surf, mr, k, ms) : curvedHits<false>(c, surf, mr, k, ms);
+                sphere ? curvedHitsApart<true>(c, surf, mr, k, ms) : curvedHitsApart<false>(c, surf, mr, k, ms);
                 for (size_t j = 0; j < k; ++j) copyPoint(ms, j, s, at[j]);
             }
         } else if (coverage) {
