@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <random>
 
 #include "helpers.h"
@@ -413,4 +414,78 @@ TEST_CASE("a lat-long image through layout latlong equals its transposed, flippe
         // axes swap roles and sum in another order).
         if (std::string(filter) != "point") CHECK(maxDiff < 2e-4);
     }
+}
+
+TEST_CASE("an image's channel choice: one channel, alpha, pbrt-v4's mean and pbrt-v3's luminance of RGB files") {
+    // Expected values written out from the definitions, not from texbake:
+    // sRGB decoding by IEC 61966-2-1, pbrt-v4's float from RGB the mean of
+    // the decoded channels (MIPMap::Bilerp<Float>), pbrt-v3's the Y weights
+    // of RGBSpectrum::y() over the file's values, then decoded.
+    fs::path dir = testing::scratchDir("channel_choice");
+    const int W = 8, H = 4;
+    std::vector<float> rgba(size_t(W) * H * 4);
+    for (int i = 0; i < W * H; ++i) {
+        rgba[i * 4 + 0] = float((i * 37) % 256) / 255.0f;
+        rgba[i * 4 + 1] = float((i * 91 + 17) % 256) / 255.0f;
+        rgba[i * 4 + 2] = float((i * 53 + 101) % 256) / 255.0f;
+        rgba[i * 4 + 3] = float((i * 29 + 3) % 256) / 255.0f;
+    }
+    std::vector<float> rgb(size_t(W) * H * 3), ga(size_t(W) * H * 2);
+    for (int i = 0; i < W * H; ++i) {
+        for (int c = 0; c < 3; ++c) rgb[i * 3 + c] = rgba[i * 4 + c];
+        ga[i * 2] = rgba[i * 4], ga[i * 2 + 1] = rgba[i * 4 + 3];
+    }
+    writeImage(dir / "rgba.png", W, H, 4, rgba, OIIO::TypeDesc::UINT8);
+    writeImage(dir / "rgb.png", W, H, 3, rgb, OIIO::TypeDesc::UINT8);
+    writeImage(dir / "rgb.exr", W, H, 3, rgb, OIIO::TypeDesc::FLOAT);
+    writeImage(dir / "ga.png", W, H, 2, ga, OIIO::TypeDesc::UINT8);
+    std::vector<float> opaque = rgba;
+    for (int i = 0; i < W * H; ++i) opaque[i * 4 + 3] = 1;
+    writeImage(dir / "opaque.png", W, H, 4, opaque, OIIO::TypeDesc::UINT8);
+    auto srgb = [](double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); };
+    struct Case {
+        const char *file, *channel;
+        std::function<double(int)> expected;  // texel i's value
+    };
+    const Case cases[] = {
+        {"rgba.png", "r", [&](int i) { return srgb(rgba[i * 4 + 0]); }},
+        {"rgba.png", "g", [&](int i) { return srgb(rgba[i * 4 + 1]); }},
+        {"rgba.png", "b", [&](int i) { return srgb(rgba[i * 4 + 2]); }},
+        {"rgba.png", "a", [&](int i) { return double(rgba[i * 4 + 3]); }},  // alpha as stored
+        {"rgb.png", "mean", [&](int i) { return (srgb(rgb[i * 3]) + srgb(rgb[i * 3 + 1]) + srgb(rgb[i * 3 + 2])) / 3; }},
+        {"rgb.png", "luminance",
+         [&](int i) { return srgb(0.212671 * rgb[i * 3] + 0.715160 * rgb[i * 3 + 1] + 0.072169 * rgb[i * 3 + 2]); }},
+        {"rgb.exr", "luminance", [&](int i) { return 0.212671 * rgb[i * 3] + 0.715160 * rgb[i * 3 + 1] + 0.072169 * rgb[i * 3 + 2]; }},
+        {"rgb.exr", "mean", [&](int i) { return (rgb[i * 3] + rgb[i * 3 + 1] + rgb[i * 3 + 2]) / 3.0; }},
+        {"ga.png", "g", [&](int i) { return srgb(ga[i * 2]); }},  // a grey file's grey
+        {"ga.png", "a", [&](int i) { return double(ga[i * 2 + 1]); }},
+        // pbrt-v4's bilinear: an RGBA file's alpha, unless it is 1 everywhere.
+        {"rgba.png", "mean-or-alpha", [&](int i) { return double(rgba[i * 4 + 3]); }},
+        {"opaque.png", "mean-or-alpha",
+         [&](int i) { return (srgb(rgba[i * 4]) + srgb(rgba[i * 4 + 1]) + srgb(rgba[i * 4 + 2])) / 3; }},
+        {"rgb.png", "mean-or-alpha", [&](int i) { return (srgb(rgb[i * 3]) + srgb(rgb[i * 3 + 1]) + srgb(rgb[i * 3 + 2])) / 3; }},
+    };
+    for (const Case& k : cases) {
+        const std::string what = std::string(k.file) + " " + k.channel;
+        CAPTURE(what);
+        testing::writeFile(dir / "g.json", std::string(R"({"version": 1, "resolution": [8, 4], "nodes": {
+            "i": {"type": "image", "filename": ")") + k.file + R"(", "filter": "point", "channel": ")" + k.channel + R"("}},
+            "outputs": [{"node": "i", "file": "o.exr", "dtype": "float"}]})");
+        auto cg = texbake::compile(texbake::Graph::load(dir / "g.json"));
+        REQUIRE(cg->outputs[0].channels == 1);
+        auto images = texbake::bake(*cg, {});
+        // The bake grid's pixel (x, y) is the file's texel (x, y): both count
+        // rows from the top ((s, t) = (0, 0) is the lower left of each).
+        for (int y = 0; y < H; ++y)
+            for (int x = 0; x < W; ++x)
+                CHECK(images[0].valueAsFloat(size_t(y) * W + x) == doctest::Approx(k.expected(y * W + x)).epsilon(1e-5));
+    }
+    // An alpha an RGB file does not have: a one-line error at the parameter.
+    testing::writeFile(dir / "bad.json", R"({"version": 1, "resolution": [8, 4], "nodes": {
+        "i": {"type": "image", "filename": "rgb.png", "channel": "a"}}, "outputs": [{"node": "i", "file": "o.png"}]})");
+    auto r = testing::runTexbake("render " + (dir / "bad.json").string() + " --outdir " + (dir / "out").string());
+    CHECK(r.status == 1);
+    CHECK(r.err.find("/nodes/i/channel: image ") != std::string::npos);
+    CHECK(r.err.find("has no alpha channel (3 channels)") != std::string::npos);
+    CHECK(!fs::exists(dir / "out" / "o.png"));
 }

@@ -1,5 +1,6 @@
 #include "image/image_cache.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <map>
@@ -41,35 +42,94 @@ Decoding parseDecoding(const std::string& given, bool eightBit, bool taggedLinea
     return d;
 }
 
+namespace {
+
+/// A file value as a linear value.
+float decode(const Decoding& d, float v) {
+    switch (d.kind) {
+        case Decoding::SRGB: return srgbDecode(v);
+        case Decoding::Gamma: return v > 0 ? std::pow(v, d.gamma) : v;
+        case Decoding::Linear: break;
+    }
+    return v;
+}
+
+/// An image's size: refused if empty (or, for an array, its texels do not
+/// match its size: `malformed`) or over the image-texels limit, before
+/// anything is decoded.
+void checkSize(const ImageInfo& info, bool malformed, const std::string& where) {
+    if (info.width <= 0 || info.height <= 0 || info.fileChannels <= 0 || malformed)
+        throw Error(where, "image " + info.path + (malformed ? " is empty or malformed (" : " is empty (") +
+                               std::to_string(info.width) + "x" + std::to_string(info.height) + ", " +
+                               std::to_string(info.fileChannels) + " channels)");
+    if (double(info.width) * info.height > double(limits().imageTexels))
+        throw Error(where, "image " + info.path + " is " + std::to_string(info.width) + "x" +
+                               std::to_string(info.height) + ", larger than the limit of " +
+                               std::to_string(limits().imageTexels) + " texels (--limit image-texels=N)");
+}
+
+/// Whether `choice` can be read from a file of `fileChannels`; throws Error
+/// at `where` if not. Sets the texture's channel count.
+void applyChoice(ImageInfo& info, ChannelChoice choice, const std::string& where) {
+    info.channels = choice != ChannelChoice::Auto ? 1 : info.fileChannels >= 3 ? 3 : 1;
+    if (choice == ChannelChoice::A && info.fileChannels != 2 && info.fileChannels < 4)
+        throw Error(where, "image " + info.path + " has no alpha channel (" + std::to_string(info.fileChannels) +
+                               (info.fileChannels == 1 ? " channel)" : " channels)"));
+}
+
+}  // namespace
+
 const MipMap& CachedImage::mipmap(const std::string& where) const {
     std::call_once(once_, [this] {
         const std::string what = "cannot read image " + info_.path;
         try {
             const int nc = info_.fileChannels, w = info_.width, h = info_.height;
-            // 1 channel: float; 2: grey + alpha, the grey; 3: RGB; 4+: the
-            // first three. Only those are read (a file may have many more).
+            // Auto: 1 channel: float; 2: grey + alpha, the grey; 3: RGB; 4+:
+            // the first three. A choice reads the first four at most. Only
+            // those are read (a file may have many more).
             const int out = info_.channels;
-            std::vector<float> texels(size_t(w) * h * out);
+            const int in = choice_ == ChannelChoice::Auto ? out : std::min(nc, 4);
+            std::vector<float> raw(size_t(w) * h * in);
             if (array_) {
                 for (size_t i = 0; i < size_t(w) * h; ++i)
-                    for (int c = 0; c < out; ++c) texels[i * out + c] = array_->texels[i * nc + c];
+                    for (int c = 0; c < in; ++c) raw[i * in + c] = array_->texels[i * nc + c];
             } else {
-                io::ImageReader in(info_.path, "", what);
-                if (in.header().width != w || in.header().height != h || in.header().channels != nc)
+                io::ImageReader reader(info_.path, "", what);
+                if (reader.header().width != w || reader.header().height != h || reader.header().channels != nc)
                     throw Error("", "image " + info_.path + " changed while the graph was being baked");
-                in.read(out, DType::Float, texels.data());
+                reader.read(in, DType::Float, raw.data());
             }
-            for (size_t i = 0; i < size_t(w) * h; ++i)
-                for (int c = 0; c < out; ++c) {
-                    float v = texels[i * out + c];
-                    if (!std::isfinite(v)) v = 0;  // documented: non-finite texels read as 0
-                    switch (decoding_.kind) {
-                        case Decoding::SRGB: v = srgbDecode(v); break;
-                        case Decoding::Gamma: v = v > 0 ? std::pow(v, decoding_.gamma) : v; break;
-                        case Decoding::Linear: break;
-                    }
-                    texels[i * out + c] = v;
+            for (float& v : raw)
+                if (!std::isfinite(v)) v = 0;  // documented: non-finite texels read as 0
+            std::vector<float> texels(size_t(w) * h * out);
+            const bool grey = in < 3;
+            ChannelChoice choice = choice_;
+            if (choice == ChannelChoice::MeanOrAlpha) {
+                bool allOne = true;
+                for (size_t i = 0; in == 4 && allOne && i < size_t(w) * h; ++i) allOne = raw[i * 4 + 3] == 1;
+                choice = in == 4 && !allOne ? ChannelChoice::A : ChannelChoice::Mean;
+            }
+            for (size_t i = 0; i < size_t(w) * h; ++i) {
+                const float* t = &raw[i * in];
+                float* o = &texels[i * out];
+                switch (choice) {
+                    case ChannelChoice::MeanOrAlpha:  // resolved above
+                    case ChannelChoice::Auto:
+                        for (int c = 0; c < out; ++c) o[c] = decode(decoding_, t[c]);
+                        break;
+                    case ChannelChoice::R: o[0] = decode(decoding_, t[0]); break;
+                    case ChannelChoice::G: o[0] = decode(decoding_, t[grey ? 0 : 1]); break;
+                    case ChannelChoice::B: o[0] = decode(decoding_, t[grey ? 0 : 2]); break;
+                    case ChannelChoice::A: o[0] = t[in - 1]; break;  // 2 channels: the second; 4: the fourth
+                    case ChannelChoice::Mean:
+                        o[0] = grey ? decode(decoding_, t[0])
+                                    : (decode(decoding_, t[0]) + decode(decoding_, t[1]) + decode(decoding_, t[2])) / 3;
+                        break;
+                    case ChannelChoice::Luminance:
+                        o[0] = decode(decoding_, grey ? t[0] : 0.212671f * t[0] + 0.715160f * t[1] + 0.072169f * t[2]);
+                        break;
                 }
+            }
             mipmap_ = std::make_unique<MipMap>(w, h, out, std::move(texels));
         } catch (const Error& e) {
             error_ = e.message();
@@ -98,43 +158,34 @@ ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& 
     info.eightBit = spec.typeName == "uint8";
     const std::string space = lower(spec.attribute("oiio:ColorSpace"));
     info.taggedLinear = space == "linear" || space == "lin_srgb" || space == "scene_linear" || space == "lin_rec709";
-    if (info.width <= 0 || info.height <= 0 || info.fileChannels <= 0)
-        throw Error(where, "image " + p + " is empty (" + std::to_string(info.width) + "x" +
-                               std::to_string(info.height) + ", " + std::to_string(info.fileChannels) + " channels)");
-    // Refused before anything is decoded.
-    if (double(info.width) * info.height > double(limits().imageTexels))
-        throw Error(where, "image " + p + " is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
-                               ", larger than the limit of " + std::to_string(limits().imageTexels) +
-                               " texels (--limit image-texels=N)");
+    checkSize(info, false, where);
     info.channels = info.fileChannels >= 3 ? 3 : 1;
     return info;
 }
 
 std::shared_ptr<CachedImage> openArrayImage(std::shared_ptr<const ArrayImage> array, const std::string& name,
                                             const std::string& encoding, const std::string& where,
-                                            const std::string& encodingWhere) {
+                                            const std::string& encodingWhere, ChannelChoice choice,
+                                            const std::string& choiceWhere) {
     ImageInfo info;
     info.path = "array \"" + name + "\"";
     info.width = array->width;
     info.height = array->height;
     info.fileChannels = array->channels;
     info.eightBit = array->eightBit;
-    if (info.width <= 0 || info.height <= 0 || info.fileChannels <= 0 ||
-        array->texels.size() != size_t(info.width) * size_t(info.height) * size_t(info.fileChannels))
-        throw Error(where, "image " + info.path + " is empty or malformed (" + std::to_string(info.width) + "x" +
-                               std::to_string(info.height) + ", " + std::to_string(info.fileChannels) + " channels)");
-    if (double(info.width) * info.height > double(limits().imageTexels))
-        throw Error(where, "image " + info.path + " is " + std::to_string(info.width) + "x" + std::to_string(info.height) +
-                               ", larger than the limit of " + std::to_string(limits().imageTexels) +
-                               " texels (--limit image-texels=N)");
-    info.channels = info.fileChannels >= 3 ? 3 : 1;
+    checkSize(info, array->texels.size() != size_t(std::max(0, info.width)) * size_t(std::max(0, info.height)) *
+                                                size_t(std::max(0, info.fileChannels)),
+              where);
+    applyChoice(info, choice, choiceWhere);
     const Decoding d = parseDecoding(encoding, info.eightBit, false, encodingWhere);
-    return std::make_shared<CachedImage>(info, d, std::move(array));
+    return std::make_shared<CachedImage>(info, d, choice, std::move(array));
 }
 
 std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,
-                                       const std::string& where, const std::string& encodingWhere) {
-    const ImageInfo info = readImageHeader(path, where);
+                                       const std::string& where, const std::string& encodingWhere,
+                                       ChannelChoice choice, const std::string& choiceWhere) {
+    ImageInfo info = readImageHeader(path, where);
+    applyChoice(info, choice, choiceWhere);
     Decoding d = parseDecoding(encoding, info.eightBit, info.taggedLinear, encodingWhere);
     std::error_code ec;
 
@@ -148,13 +199,14 @@ std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const 
     };
     static std::mutex mutex;
     static std::map<std::string, Entry> cache;
-    const std::string key = std::filesystem::weakly_canonical(path, ec).string() + "|" + encoding;
+    const std::string key =
+        std::filesystem::weakly_canonical(path, ec).string() + "|" + encoding + "|" + std::to_string(int(choice));
     const auto time = std::filesystem::last_write_time(path, ec);
     const std::uintmax_t size = std::filesystem::file_size(path, ec);
     std::lock_guard<std::mutex> lock(mutex);
     Entry& e = cache[key];
     if (e.image && e.time == time && e.size == size) return e.image;
-    auto img = std::make_shared<CachedImage>(info, d);
+    auto img = std::make_shared<CachedImage>(info, d, choice);
     e = Entry{time, size, img};
     return img;
 }

@@ -29,12 +29,25 @@ struct Decoding {
     float gamma = 1;
 };
 
+/// Which value a texel is (the image node's "channel"). Auto: the grey of a
+/// 1- or 2-channel file, the RGB of the others. The rest make a float
+/// texture: one channel (a grey file's grey for R, G and B; A the last
+/// channel of a grey + alpha or RGBA file, read as stored); the mean of the
+/// decoded R, G and B (pbrt-v4's float from an RGB image, bilinear); the
+/// luminance 0.212671 R + 0.715160 G + 0.072169 B of the file's values,
+/// then decoded (pbrt-v3's RGBSpectrum::y(), then its inverse gamma);
+/// MeanOrAlpha: the alpha of a 4-channel file whose alpha is not 1
+/// everywhere, else the mean (pbrt-v4's bilinear float lookup, which keeps
+/// an RGBA file's alpha only then).
+enum class ChannelChoice { Auto, R, G, B, A, Mean, Luminance, MeanOrAlpha };
+
 class CachedImage {
   public:
-    CachedImage(ImageInfo info, Decoding decoding) : info_(std::move(info)), decoding_(decoding) {}
+    CachedImage(ImageInfo info, Decoding decoding, ChannelChoice choice)
+        : info_(std::move(info)), decoding_(decoding), choice_(choice) {}
     /// An in-memory image (Graph::array): its texels in place of a file's.
-    CachedImage(ImageInfo info, Decoding decoding, std::shared_ptr<const ArrayImage> array)
-        : info_(std::move(info)), decoding_(decoding), array_(std::move(array)) {}
+    CachedImage(ImageInfo info, Decoding decoding, ChannelChoice choice, std::shared_ptr<const ArrayImage> array)
+        : info_(std::move(info)), decoding_(decoding), choice_(choice), array_(std::move(array)) {}
     const ImageInfo& info() const { return info_; }
     /// The pyramid, read and built on the first call (any thread). If the
     /// pixels cannot be read, every call throws Error at `where` (the caller's
@@ -44,6 +57,7 @@ class CachedImage {
   private:
     ImageInfo info_;
     Decoding decoding_;
+    ChannelChoice choice_;
     std::shared_ptr<const ArrayImage> array_;  ///< null: read info_.path
     mutable std::once_flag once_;
     mutable std::unique_ptr<MipMap> mipmap_;
@@ -59,14 +73,16 @@ ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& 
 /// `encoding` ("" for the file's default, "sRGB", "linear", "gamma <g>").
 /// Throws Error at `where` if the file is missing, unreadable, empty or too large.
 std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,
-                                       const std::string& where, const std::string& encodingWhere);
+                                       const std::string& where, const std::string& encodingWhere,
+                                       ChannelChoice choice = ChannelChoice::Auto, const std::string& choiceWhere = "");
 
 /// The cache entry of an in-memory image (not shared between graphs: the
 /// array may change from one bake to the next). `name` labels messages.
 /// Throws Error at `where` if it is empty or over the image-texels limit.
 std::shared_ptr<CachedImage> openArrayImage(std::shared_ptr<const ArrayImage> array, const std::string& name,
                                             const std::string& encoding, const std::string& where,
-                                            const std::string& encodingWhere);
+                                            const std::string& encodingWhere,
+                                            ChannelChoice choice = ChannelChoice::Auto, const std::string& choiceWhere = "");
 
 /// Parses an encoding parameter; throws Error at `where` on anything else.
 Decoding parseDecoding(const std::string& encoding, bool eightBit, bool taggedLinear, const std::string& where);

@@ -120,7 +120,7 @@ void registerImageTextures(Registry& r) {
     aniso.hi = 64;
     r.add({"image", false,
            "an image through a MIP map: point, bilinear (finest level), trilinear or EWA filtering",
-           "float for 1- and 2-channel images, rgb for 3 and more (alpha is dropped)",
+           "float for 1- and 2-channel images, rgb for 3 and more (alpha is dropped); float with a channel choice",
            {{"mapping", K::Mapping, nullptr, "2D mapping (default uv); (0, 0) is the image's lower left"},
             filename,
             {"array", K::String, nullptr,
@@ -134,10 +134,20 @@ void registerImageTextures(Registry& r) {
             {"scale", K::Float, 1, "multiplies the texel values"},
             {"invert", K::Bool, false, "1 − value (after scale), as pbrt"},
             {"encoding", K::String, nullptr,
-             "sRGB, linear or \"gamma <g>\", in any case; without it, a file tagged linear is linear, other 8-bit files sRGB, the rest linear"}},
+             "sRGB, linear or \"gamma <g>\", in any case; without it, a file tagged linear is linear, other 8-bit files sRGB, the rest linear"},
+            enumParam<ChannelChoice>(
+                "channel", "auto",
+                "auto: grey or RGB as the file has; else a float texture: r, g, b (a grey file's grey), a (alpha, as "
+                "stored), mean (of decoded R, G, B: pbrt-v4), luminance (0.212671 R + 0.715160 G + 0.072169 B of the "
+                "file's values, then decoded: pbrt-v3), mean-or-alpha (an RGBA file's alpha unless it is 1 everywhere, else the "
+                "mean: pbrt-v4's bilinear float lookup)",
+                {{"auto", ChannelChoice::Auto}, {"r", ChannelChoice::R}, {"g", ChannelChoice::G},
+                 {"b", ChannelChoice::B}, {"a", ChannelChoice::A}, {"mean", ChannelChoice::Mean},
+                 {"luminance", ChannelChoice::Luminance}, {"mean-or-alpha", ChannelChoice::MeanOrAlpha}})},
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {
                auto m = b.mapping2D();
                const std::string encoding = b.has("encoding") ? b.string("encoding") : "";
+               const ChannelChoice choice = b.choiceAs<ChannelChoice>("channel");
                std::shared_ptr<CachedImage> img;
                std::string where = b.location("filename");
                if (b.has("array")) {
@@ -149,7 +159,8 @@ void registerImageTextures(Registry& r) {
                                            (names.empty() ? std::string(" (arrays come from the Python module: texbake.bake with a numpy array)")
                                                           : didYouMean(closestMatch(name, names))));
                    }
-                   img = openArrayImage(array, name, encoding, b.pointer("array"), b.pointer("encoding"));
+                   img = openArrayImage(array, name, encoding, b.pointer("array"), b.pointer("encoding"), choice,
+                                        b.pointer("channel"));
                    where = b.location("array");
                } else {
                    std::string file = b.string("filename");
@@ -157,7 +168,7 @@ void registerImageTextures(Registry& r) {
                    std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file)
                                                                                           : b.graphDir() / file;
                    b.addInputFile(path.string());
-                   img = openImage(path, encoding, b.pointer("filename"), b.pointer("encoding"));
+                   img = openImage(path, encoding, b.pointer("filename"), b.pointer("encoding"), choice, b.pointer("channel"));
                }
                Filter filter = b.choiceAs<Filter>("filter");
                // The reference reads the finest level with bilinear reconstruction.
