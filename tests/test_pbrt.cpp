@@ -9,6 +9,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <functional>
 
 #include <OpenImageIO/imageio.h>
 
@@ -238,8 +239,10 @@ TEST_CASE("import-pbrt: imagemap parameters (v4 and v3 spellings) reach the imag
                   "string wrap" "clamp" "float scale" [2] "bool invert" true "string encoding" "gamma 2.2"
                   "float udelta" [0.3]
                   Material "diffuse" "texture roughness" "t")",
+         // A float texture of an RGB file: pbrt-v4's trilinear reads the mean
+         // (the next test checks the values themselves).
          hand + R"("filter": "trilinear", "wrap": "clamp", "scale": 2, "invert": true, "encoding": "gamma 2.2",
-                   "mapping": {"type": "mapping", "kind": "uv", "udelta": 0.3}})"},
+                   "channel": "mean-or-alpha", "mapping": {"type": "mapping", "kind": "uv", "udelta": 0.3}})"},
         {"v3 defaults: EWA",
          R"(WorldBegin Texture "t" "color" "imagemap" "string filename" "textures/checker.png" "float vscale" [2]
             Material "matte" "texture Kd" "t" WorldEnd)",
@@ -555,4 +558,63 @@ TEST_CASE("import-pbrt: a shape's alpha texture is a shape texture, not an unuse
     CHECK(testing::bakeFloat(g.dump()) == bakeImported(alone));
     CHECK(importError(kV4 + "Texture \"leaf\" \"float\" \"dots\"\nShape \"sphere\" \"texture alpha\" \"lef\"")
               .find(":3: Shape \"sphere\": texture \"lef\" is not declared before its use; did you mean \"leaf\"?") != std::string::npos);
+}
+
+TEST_CASE("import-pbrt: a float imagemap of an RGB file is one value per texel, as pbrt-v4 and pbrt-v3 read it") {
+    // Real scenes' bump maps are 16-bit RGB PNGs (zero-day). Before, such a
+    // texture became an RGB node: a roughness written as a 3-channel file, a
+    // displacement refused ("the height must be a float texture"). Expected
+    // values written out from pbrt's rules, from the texels OpenImageIO reads:
+    // pbrt decodes a PNG as sRGB by its extension (16-bit too, IEC 61966-2-1);
+    // pbrt-v4's bilinear takes the mean of the decoded R, G, B
+    // (MIPMap::Bilerp<Float>), its point lookup channel 0 (Texel<Float>);
+    // pbrt-v3 the Y weights of RGBSpectrum::y() over the file's values, then
+    // its inverse gamma.
+    const fs::path img = sceneDir() / "textures" / "bump16.png";
+    fs::create_directories(img.parent_path());
+    std::vector<float> rgb(size_t(kRes) * kRes * 3);
+    for (size_t i = 0; i < rgb.size(); ++i) rgb[i] = float((i * 7919) % 65536) / 65535.0f;
+    {
+        auto out = OIIO::ImageOutput::create(img.string());
+        REQUIRE(out);
+        REQUIRE(out->open(img.string(), OIIO::ImageSpec(kRes, kRes, 3, OIIO::TypeDesc::UINT16)));
+        REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, rgb.data()));
+        out->close();
+    }
+    const std::vector<float> texels = pixels(img);  // as stored: the 16-bit codes / 65535
+    auto srgb = [](double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); };
+    struct Case {
+        const char* what;
+        std::string pbrt;
+        std::function<double(const float*)> expected;
+    };
+    const std::string tex = R"(Texture "h" "float" "imagemap" "string filename" "textures/bump16.png" )";
+    const std::vector<Case> cases = {
+        {"pbrt-v4, bilinear (its default): the mean", kV4 + tex + "\nMaterial \"conductor\" \"texture roughness\" \"h\"",
+         [&](const float* t) { return (srgb(t[0]) + srgb(t[1]) + srgb(t[2])) / 3; }},
+        {"pbrt-v4, point: channel 0", kV4 + tex + "\"string filter\" \"point\"\nMaterial \"conductor\" \"texture roughness\" \"h\"",
+         [&](const float* t) { return srgb(t[0]); }},
+        {"pbrt-v3: the luminance, then decoded",
+         "WorldBegin\n" + tex + "\"bool trilinear\" \"true\"\nMaterial \"metal\" \"texture roughness\" \"h\"\nWorldEnd",
+         [&](const float* t) { return srgb(0.212671 * t[0] + 0.715160 * t[1] + 0.072169 * t[2]); }},
+    };
+    for (const Case& c : cases) {
+        INFO(std::string(c.what));
+        const auto imported = importText(c.pbrt);
+        int channels = 0;
+        const auto v = testing::bakeFloat(imported.graph.dump(), false, 64, 0, &channels);
+        REQUIRE(channels == 1);
+        REQUIRE(v.size() == size_t(kRes) * kRes);
+        double worst = 0;
+        for (size_t i = 0; i < v.size(); ++i) worst = std::max(worst, std::fabs(v[i] - c.expected(&texels[i * 3])));
+        CHECK(worst < 2e-6);
+    }
+    // The same file as a displacement: a height and its normal map bake.
+    testing::writeFile(sceneDir() / "d.pbrt", kV4 + tex + "\nMaterial \"diffuse\" \"texture displacement\" \"h\"");
+    const auto d = testing::runInProcess("render " + (sceneDir() / "d.pbrt").string() + " --res 24x24 --outdir " +
+                                         (sceneDir() / "d").string());
+    INFO(d.err);
+    CHECK(d.status == 0);
+    CHECK(fs::exists(sceneDir() / "d" / "material1.displacement.exr"));
+    CHECK(fs::exists(sceneDir() / "d" / "material1.displacement.normal.png"));
 }

@@ -985,6 +985,12 @@ std::string SceneReader::nodeFor(size_t index, json& nodes) {
         else if (version_ >= 4) filter = "bilinear";  // pbrt-v4's default
         else filter = find(t, "trilinear") && find(t, "trilinear")->bools[0] ? "trilinear" : "ewa";
         n = {{"type", "image"}, {"mapping", mapping2D(t)}, {"filename", rel.generic_string()}, {"filter", filter}};
+        // A float texture takes one value from whatever the file holds, as
+        // each pbrt reads it: pbrt-v4's point and EWA lookups channel 0, its
+        // bilinear and trilinear the mean of R, G, B (an RGBA file's alpha
+        // unless it is 1 everywhere); pbrt-v3 the luminance at load.
+        if (t.isFloat)
+            n["channel"] = version_ < 4 ? "luminance" : filter == "point" || filter == "ewa" ? "r" : "mean-or-alpha";
         for (const char* k : {"maxanisotropy", "scale"})
             if (find(t, k)) n[k] = num(k, 0);
         if (find(t, "invert")) n["invert"] = value(t, "invert", PK::Bool, false, nodes);
