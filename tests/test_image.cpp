@@ -489,3 +489,90 @@ TEST_CASE("an image's channel choice: one channel, alpha, pbrt-v4's mean and pbr
     CHECK(r.err.find("has no alpha channel (3 channels)") != std::string::npos);
     CHECK(!fs::exists(dir / "out" / "o.png"));
 }
+
+TEST_CASE("the level rules pbrt-v4 and pbrt-v3: pbrt's MIP level for point, bilinear and trilinear, written out") {
+    // A 16x16 random grey image baked on the 16x16 grid through a uv mapping
+    // scaled by k, so ∂s/∂x = k/16 and |∂t/∂y| = k/16: pbrt's width = 2k/16
+    // and level = 4 + log2(k/8) = 1 + log2(k). Expected values from the
+    // test's own 2x2 box pyramid (a power-of-two image: pbrt's and texbake's
+    // pyramids agree) and pbrt's MIPMap::Filter written out below.
+    const int N = 16;
+    fs::path dir = testing::scratchDir("pbrt_levels");
+    const std::vector<float> img = randomTexels(N, N, 1, 4242);
+    writeImage(dir / "r.exr", N, N, 1, img, OIIO::TypeDesc::FLOAT);
+    std::vector<std::vector<double>> pyr{std::vector<double>(img.begin(), img.end())};
+    for (int w = N; w > 1; w /= 2) {
+        const auto& a = pyr.back();
+        std::vector<double> b(size_t(w / 2) * (w / 2));
+        for (int y = 0; y < w / 2; ++y)
+            for (int x = 0; x < w / 2; ++x)
+                b[y * (w / 2) + x] = (a[2 * y * w + 2 * x] + a[2 * y * w + 2 * x + 1] + a[(2 * y + 1) * w + 2 * x] +
+                                      a[(2 * y + 1) * w + 2 * x + 1]) / 4;
+        pyr.push_back(b);
+    }
+    auto at = [&](int l, int x, int y) {  // repeat wrap
+        const int w = N >> l;
+        x = ((x % w) + w) % w, y = ((y % w) + w) % w;
+        return pyr[l][y * w + x];
+    };
+    // (s, t) = (0, 0) is the image's lower left; rows are stored from the top.
+    auto bilerp = [&](int l, double s, double t) {
+        const int w = N >> l;
+        const double x = s * w - 0.5, y = (1 - t) * w - 0.5;
+        const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+        const double fx = x - x0, fy = y - y0;
+        return (1 - fx) * (1 - fy) * at(l, x0, y0) + fx * (1 - fy) * at(l, x0 + 1, y0) +
+               (1 - fx) * fy * at(l, x0, y0 + 1) + fx * fy * at(l, x0 + 1, y0 + 1);
+    };
+    auto point = [&](int l, double s, double t) {
+        const int w = N >> l;
+        return at(l, int(std::floor(s * w)), int(std::floor((1 - t) * w)));
+    };
+    // pbrt's Filter for point (0), bilinear (1) and trilinear (2): nLevels = 5.
+    auto pbrt = [&](int kind, bool v3, double s, double t, double k) {
+        const double width = 2 * k / N, level = 5 - 1 + std::log2(width);
+        if (level >= 4) return pyr[4][0];
+        const int i = std::max(0, int(std::floor(level)));
+        if (kind == 0) return point(i, s, t);
+        if (kind == 1) return bilerp(i, s, t);
+        if (v3 ? level < 0 : i == 0) return bilerp(0, s, t);
+        return (1 - (level - i)) * bilerp(i, s, t) + (level - i) * bilerp(i + 1, s, t);
+    };
+    const char* filters[] = {"point", "bilinear", "trilinear"};
+    for (const double k : {0.3, 0.7, 1.0, 1.5, 3.0, 5.0, 40.0})
+        for (int kind = 0; kind < 3; ++kind)
+            for (const bool v3 : {false, true}) {
+                if (v3 && kind < 2) continue;  // pbrt-v3 has trilinear and EWA only
+                const std::string what = std::string(filters[kind]) + (v3 ? " pbrt-v3" : " pbrt-v4") + " k " + std::to_string(k);
+                CAPTURE(what);
+                const std::string g = R"({"version": 1, "resolution": [16, 16], "nodes": {"i": {"type": "image",
+                    "filename": ")" + (dir / "r.exr").string() + R"(", "filter": ")" + filters[kind] + R"(",
+                    "level": ")" + (v3 ? "pbrt-v3" : "pbrt-v4") + R"(", "mapping": {"type": "mapping", "kind": "uv",
+                    "uscale": )" + std::to_string(k) + R"(, "vscale": )" + std::to_string(k) + R"(}}},
+                    "outputs": [{"node": "i", "file": "o.exr"}]})";
+                const auto v = testing::bakeFloat(g);
+                REQUIRE(v.size() == size_t(N) * N);
+                double worst = 0;
+                for (int y = 0; y < N; ++y)
+                    for (int x = 0; x < N; ++x) {
+                        const double s = k * (x + 0.5) / N, t = k * (1 - (y + 0.5) / N);
+                        worst = std::max(worst, std::abs(v[size_t(y) * N + x] - pbrt(kind, v3, s, t, k)));
+                    }
+                CHECK(worst < 2e-5);
+            }
+    // A minified stripe image (16 texels over 6 pixels): pbrt-v4's bilinear
+    // (its default) reads level 2, where the stripes average to 0.5; the
+    // finest level aliases.
+    std::vector<float> stripes(size_t(N) * N);
+    for (int i = 0; i < N * N; ++i) stripes[i] = float(i % 2);
+    writeImage(dir / "stripes.exr", N, N, 1, stripes, OIIO::TypeDesc::FLOAT);
+    for (const char* level : {"texbake", "pbrt-v4"}) {
+        const auto v = testing::bakeFloat(R"({"version": 1, "resolution": [6, 6], "nodes": {"i": {"type": "image",
+            "filename": ")" + (dir / "stripes.exr").string() + R"(", "filter": "bilinear", "level": ")" + level + R"("}},
+            "outputs": [{"node": "i", "file": "o.exr"}]})");
+        double lo = 1, hi = 0;
+        for (float x : v) lo = std::min(lo, double(x)), hi = std::max(hi, double(x));
+        if (std::string(level) == "pbrt-v4") CHECK((lo == doctest::Approx(0.5) && hi == doctest::Approx(0.5)));
+        else CHECK(hi - lo > 0.6);  // texel positions 2.67 apart: 0.17 … 0.83
+    }
+}

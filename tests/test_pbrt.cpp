@@ -233,7 +233,7 @@ TEST_CASE("import-pbrt: imagemap parameters (v4 and v3 spellings) reach the imag
         {"v4 defaults: bilinear, the file's own encoding",
          kV4 + R"(Texture "t" "spectrum" "imagemap" "string filename" "textures/checker.png" "float uscale" [3]
                   Material "diffuse" "texture reflectance" "t")",
-         hand + R"("filter": "bilinear", "mapping": {"type": "mapping", "kind": "uv", "uscale": 3}})"},
+         hand + R"("filter": "bilinear", "level": "pbrt-v4", "mapping": {"type": "mapping", "kind": "uv", "uscale": 3}})"},
         {"v4 filter, wrap, scale, invert, encoding",
          kV4 + R"(Texture "t" "float" "imagemap" "string filename" "textures/checker.png" "string filter" "trilinear"
                   "string wrap" "clamp" "float scale" [2] "bool invert" true "string encoding" "gamma 2.2"
@@ -242,7 +242,7 @@ TEST_CASE("import-pbrt: imagemap parameters (v4 and v3 spellings) reach the imag
          // A float texture of an RGB file: pbrt-v4's trilinear reads the mean
          // (the next test checks the values themselves).
          hand + R"("filter": "trilinear", "wrap": "clamp", "scale": 2, "invert": true, "encoding": "gamma 2.2",
-                   "channel": "mean-or-alpha", "mapping": {"type": "mapping", "kind": "uv", "udelta": 0.3}})"},
+                   "channel": "mean-or-alpha", "level": "pbrt-v4", "mapping": {"type": "mapping", "kind": "uv", "udelta": 0.3}})"},
         {"v3 defaults: EWA",
          R"(WorldBegin Texture "t" "color" "imagemap" "string filename" "textures/checker.png" "float vscale" [2]
             Material "matte" "texture Kd" "t" WorldEnd)",
@@ -251,7 +251,7 @@ TEST_CASE("import-pbrt: imagemap parameters (v4 and v3 spellings) reach the imag
          R"(WorldBegin Texture "t" "color" "imagemap" "string filename" "textures/checker.png"
             "bool trilinear" "true" "bool gamma" "false" "float maxanisotropy" [4] "string wrap" "black"
             Material "matte" "texture Kd" "t" WorldEnd)",
-         hand + R"("filter": "trilinear", "encoding": "linear", "maxanisotropy": 4, "wrap": "black"})"},
+         hand + R"("filter": "trilinear", "level": "pbrt-v3", "encoding": "linear", "maxanisotropy": 4, "wrap": "black"})"},
     };
     for (const Case& c : cases) {
         INFO(std::string(c.what));
@@ -598,15 +598,26 @@ TEST_CASE("import-pbrt: a float imagemap of an RGB file is one value per texel, 
          "WorldBegin\n" + tex + "\"bool trilinear\" \"true\"\nMaterial \"metal\" \"texture roughness\" \"h\"\nWorldEnd",
          [&](const float* t) { return srgb(0.212671 * t[0] + 0.715160 * t[1] + 0.072169 * t[2]); }},
     };
+    // Baked at 3x the image's size (pbrt's level rule then reads the finest
+    // level), every third pixel at a texel's centre: there the bilinear
+    // lookup is the texel itself.
+    const int R = 3 * kRes;
     for (const Case& c : cases) {
         INFO(std::string(c.what));
-        const auto imported = importText(c.pbrt);
+        testing::writeFile(sceneDir() / "scene.pbrt", c.pbrt);
+        texbake::PbrtImportOptions o;
+        o.width = o.height = R;
+        o.graphDir = fs::temp_directory_path();
+        const auto imported = texbake::importPbrt(sceneDir() / "scene.pbrt", o);
         int channels = 0;
         const auto v = testing::bakeFloat(imported.graph.dump(), false, 64, 0, &channels);
         REQUIRE(channels == 1);
-        REQUIRE(v.size() == size_t(kRes) * kRes);
+        REQUIRE(v.size() == size_t(R) * R);
         double worst = 0;
-        for (size_t i = 0; i < v.size(); ++i) worst = std::max(worst, std::fabs(v[i] - c.expected(&texels[i * 3])));
+        for (int y = 0; y < kRes; ++y)
+            for (int x = 0; x < kRes; ++x)
+                worst = std::max(worst, std::fabs(v[size_t(3 * y + 1) * R + 3 * x + 1] -
+                                                  c.expected(&texels[(size_t(y) * kRes + x) * 3])));
         CHECK(worst < 2e-6);
     }
     // The same file as a displacement: a height and its normal map bake.

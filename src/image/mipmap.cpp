@@ -161,6 +161,30 @@ void MipMap::trilinear(float s, float t, float width, Wrap wrap, float* out) con
     for (int k = 0; k < channels_; ++k) out[k] = lerp(f, a[k], b[k]);
 }
 
+void MipMap::pointAt(int level, float s, float t, Wrap wrap, float* out) const {
+    double x, y;
+    toTexel(levels_[level], s, t, x, y);
+    texel(level, floorToInt(x, levels_[level].width), floorToInt(y, levels_[level].height), wrap, out);
+}
+
+void MipMap::pbrtLevel(int kind, bool v3, float s, float t, float maxDeriv, Wrap wrap, float* out) const {
+    const int top = levels() - 1;
+    const int maxDim = std::max(levels_[0].width, levels_[0].height);
+    int pbrtTop = 0;  // ⌈log2(maxDim)⌉: pbrt's levels − 1
+    while ((1LL << pbrtTop) < maxDim) ++pbrtTop;
+    const double width = 2.0 * double(maxDeriv);
+    double level = width > 0 ? pbrtTop + std::log2(std::max(width, 1e-8)) : -1.0;  // 0 and NaN: the finest
+    if (level >= top) return texel(top, 0, 0, wrap, out);
+    const int i = level > 0 ? int(std::floor(level)) : 0;
+    if (kind == 0) return pointAt(i, s, t, wrap, out);
+    if (kind == 1 || (kind == 2 && !v3 && i == 0) || (kind == 2 && v3 && level < 0)) return bilinear(i, s, t, wrap, out);
+    const float f = float(level - i);
+    float a[4], b[4];
+    bilinear(i, s, t, wrap, a);
+    bilinear(i + 1, s, t, wrap, b);
+    for (int k = 0; k < channels_; ++k) out[k] = lerp(f, a[k], b[k]);
+}
+
 namespace {
 
 /// pbrt's implicit ellipse A x² + B x y + C y² = F from one level's two axes

@@ -60,6 +60,18 @@ class MipMap {
     /// pbrt's trilinear: the level whose texels are as wide as the largest
     /// derivative component, blended with the next.
     void trilinear(float s, float t, float width, Wrap wrap, float* out) const;
+    /// The texel containing (s, t) at a level.
+    void pointAt(int level, float s, float t, Wrap wrap, float* out) const;
+    /// pbrt's own level choice for its point, bilinear and trilinear filters
+    /// (`kind` 0, 1, 2), from the largest derivative component `maxDeriv`:
+    /// width = 2·maxDeriv, level = L − 1 + log2(width) with L the levels of
+    /// pbrt's pyramid (its image resized up to a power of two: L − 1 =
+    /// ⌈log2 of the larger side⌉); at or past the coarsest level its texel
+    /// (the mean); else point and bilinear at ⌊level⌋ (at least 0), and
+    /// trilinear blending ⌊level⌋ and the next by the fraction — pbrt-v4
+    /// only from level 1 on (below, the finest level's bilinear), pbrt-v3
+    /// (`v3`) from level 0 on. Zero or NaN widths: the finest level.
+    void pbrtLevel(int kind, bool v3, float s, float t, float maxDeriv, Wrap wrap, float* out) const;
     /// EWA over the footprint spanned by (dsdx, dtdx) and (dsdy, dtdy).
     void ewa(float s, float t, float dsdx, float dtdx, float dsdy, float dtdy, float maxAnisotropy, Wrap wrap,
              float* out) const;

@@ -991,6 +991,10 @@ std::string SceneReader::nodeFor(size_t index, json& nodes) {
         // unless it is 1 everywhere); pbrt-v3 the luminance at load.
         if (t.isFloat)
             n["channel"] = version_ < 4 ? "luminance" : filter == "point" || filter == "ewa" ? "r" : "mean-or-alpha";
+        // pbrt's own MIP level for point, bilinear and trilinear (2·the
+        // largest derivative; texbake's default reads the finest level for
+        // point and bilinear, and drops the 2 for trilinear).
+        if (filter != "ewa") n["level"] = version_ < 4 ? "pbrt-v3" : "pbrt-v4";
         for (const char* k : {"maxanisotropy", "scale"})
             if (find(t, k)) n[k] = num(k, 0);
         if (find(t, "invert")) n["invert"] = value(t, "invert", PK::Bool, false, nodes);

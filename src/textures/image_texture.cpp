@@ -18,13 +18,16 @@ namespace texbake {
 namespace {
 
 enum class Filter { Point, Bilinear, Trilinear, EWA };
+/// Which MIP level point, bilinear and trilinear read.
+enum class Level { Texbake, PbrtV4, PbrtV3 };
 
 class ImageNode final : public TextureNode {
   public:
     ImageNode(std::shared_ptr<const Mapping> m, std::shared_ptr<CachedImage> img, std::string where, Filter f,
-              float maxAniso, Wrap wrap, float scale, bool invert)
-        : mapping_(std::move(m)), image_(std::move(img)), where_(std::move(where)), filter_(f), maxAniso_(maxAniso),
-          wrap_(wrap), scale_(scale), invert_(invert) {
+              Level level, float maxAniso, Wrap wrap, float scale, bool invert)
+        : mapping_(std::move(m)), image_(std::move(img)), where_(std::move(where)), filter_(f),
+          level_(f == Filter::EWA ? Level::Texbake : level), maxAniso_(maxAniso), wrap_(wrap), scale_(scale),
+          invert_(invert) {
         setChannels(image_->info().channels);
     }
     unsigned reads() const override { return mapping_->reads(); }
@@ -35,7 +38,8 @@ class ImageNode final : public TextureNode {
         mapping_->map2D(b, *tc);
         // EWA's and trilinear's footprints at least the coordinates' spacing
         // (core/spacing.h): far out they reach the coarsest level, the mean.
-        if (filter_ == Filter::EWA || filter_ == Filter::Trilinear) footprintsAtLeastSpacing(*tc, b.n);
+        if (filter_ == Filter::EWA || filter_ == Filter::Trilinear || level_ != Level::Texbake)
+            footprintsAtLeastSpacing(*tc, b.n);
         const int nc = out.count;
         float v[4];
         Pool<std::vector<float>>::Lease ewaLease(ctx.floats());
@@ -48,7 +52,12 @@ class ImageNode final : public TextureNode {
         }
         for (size_t i = 0; i < b.n; ++i) {
             float s = tc->s[i], t = tc->t[i];
-            switch (filter_) {
+            if (level_ != Level::Texbake) {
+                const float d = std::max(std::max(std::abs(tc->dsdx[i]), std::abs(tc->dtdx[i])),
+                                         std::max(std::abs(tc->dsdy[i]), std::abs(tc->dtdy[i])));
+                mip.pbrtLevel(filter_ == Filter::Point ? 0 : filter_ == Filter::Bilinear ? 1 : 2,
+                              level_ == Level::PbrtV3, s, t, d, wrap_, v);
+            } else switch (filter_) {
                 case Filter::Point: mip.point(s, t, wrap_, v); break;
                 case Filter::Bilinear: mip.bilinear(0, s, t, wrap_, v); break;
                 case Filter::Trilinear: {
@@ -72,7 +81,8 @@ class ImageNode final : public TextureNode {
 
     /// Exact for a grey image read bilinearly: the bilinear surface's slope.
     bool hasSurfaceGradient(const Program&) const override {
-        return filter_ == Filter::Bilinear && channels() == 1 && mapping_->differentialsLinear();
+        return filter_ == Filter::Bilinear && level_ == Level::Texbake && channels() == 1 &&
+               mapping_->differentialsLinear();
     }
     void evalSurfaceGradient(EvalContext& ctx, const Program&, const SampleBatch& b, float* value, float* ddu,
                              float* ddv) const override {
@@ -102,6 +112,7 @@ class ImageNode final : public TextureNode {
     std::shared_ptr<CachedImage> image_;
     std::string where_;  ///< graph file and JSON Pointer of "filename", for read errors during the bake
     Filter filter_;
+    Level level_;
     float maxAniso_;
     Wrap wrap_;
     float scale_;
@@ -129,6 +140,12 @@ void registerImageTextures(Registry& r) {
                               {{"point", Filter::Point}, {"bilinear", Filter::Bilinear},
                                {"trilinear", Filter::Trilinear}, {"ewa", Filter::EWA}}),
             aniso,
+            enumParam<Level>("level", "texbake",
+                             "which MIP level point, bilinear and trilinear read: texbake (point and bilinear the "
+                             "finest, trilinear where a texel is as wide as the footprint), pbrt-v4 (level L − 1 + "
+                             "log2(2·max derivative), trilinear blending from level 1 on), pbrt-v3 (the same, "
+                             "trilinear blending from level 0 on); EWA always chooses its own",
+                             {{"texbake", Level::Texbake}, {"pbrt-v4", Level::PbrtV4}, {"pbrt-v3", Level::PbrtV3}}),
             enumParam<Wrap>("wrap", "repeat", "outside [0, 1]²",
                             {{"repeat", Wrap::Repeat}, {"black", Wrap::Black}, {"clamp", Wrap::Clamp}}),
             {"scale", K::Float, 1, "multiplies the texel values"},
@@ -174,7 +191,9 @@ void registerImageTextures(Registry& r) {
                // The reference reads the finest level with bilinear reconstruction.
                if (b.reference()) filter = Filter::Bilinear;
                const Wrap wrap = b.choiceAs<Wrap>("wrap");
-               return std::make_unique<ImageNode>(m, img, where, filter, b.floatNumber("maxanisotropy"), wrap,
+               // The reference's finest level is the ground truth, whatever the level rule.
+               const Level level = b.reference() ? Level::Texbake : b.choiceAs<Level>("level");
+               return std::make_unique<ImageNode>(m, img, where, filter, level, b.floatNumber("maxanisotropy"), wrap,
                                                   b.floatNumber("scale"), b.boolean("invert"));
            }});
 }
