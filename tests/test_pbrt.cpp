@@ -629,3 +629,47 @@ TEST_CASE("import-pbrt: a float imagemap of an RGB file is one value per texel, 
     CHECK(fs::exists(sceneDir() / "d" / "material1.displacement.exr"));
     CHECK(fs::exists(sceneDir() / "d" / "material1.displacement.normal.png"));
 }
+
+TEST_CASE("import-pbrt: pbrt-v4's \"string normalmap\" is baked as MATERIAL.normalmap.png, linear; a missing file is an error") {
+    // Real scenes give materials a normal map by file name (not a texture):
+    // before, it was dropped, and a material with nothing else made nothing.
+    // pbrt-v4 reads it linear, bilinear at its finest level, repeating; baked
+    // at the image's own size every pixel is a texel, so the 8-bit codes
+    // come back unchanged (linear in, linear out): the expected values are
+    // the file's own bytes.
+    const fs::path dir = testing::scratchDir("pbrt_normalmap");
+    fs::create_directories(dir / "tex");
+    const int W = 8, H = 4;
+    std::vector<uint8_t> codes(size_t(W) * H * 3);
+    for (size_t i = 0; i < codes.size(); ++i) codes[i] = uint8_t((i * 53 + 7) % 256);
+    {
+        auto out = OIIO::ImageOutput::create((dir / "tex" / "n.png").string());
+        REQUIRE(out);
+        REQUIRE(out->open((dir / "tex" / "n.png").string(), OIIO::ImageSpec(W, H, 3, OIIO::TypeDesc::UINT8)));
+        REQUIRE(out->write_image(OIIO::TypeDesc::UINT8, codes.data()));
+        out->close();
+    }
+    testing::writeFile(dir / "s.pbrt", "WorldBegin\nMakeNamedMaterial \"brick wall\" \"string type\" \"coateddiffuse\"\n"
+                                       "    \"string normalmap\" \"tex/n.png\" \"float roughness\" [0.3]\n");
+    auto r = testing::runInProcess("render " + (dir / "s.pbrt").string() + " --res 8x4 --outdir " + (dir / "o").string());
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    const fs::path baked = dir / "o" / "brick_wall.normalmap.png";
+    REQUIRE(fs::exists(baked));
+    auto in = OIIO::ImageInput::open(baked.string());
+    REQUIRE(in);
+    REQUIRE(in->spec().nchannels == 3);
+    std::vector<uint8_t> got(codes.size());
+    REQUIRE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, got.data()));
+    CHECK(got == codes);
+    // --list names it.
+    r = testing::runInProcess("import-pbrt " + (dir / "s.pbrt").string() + " --list");
+    CHECK(r.out.find("brick wall\tnormalmap\ttex/n.png\tbrick_wall.normalmap.png") != std::string::npos);
+    // A missing file: file:line of the parameter, nothing written.
+    testing::writeFile(dir / "bad.pbrt", "WorldBegin\nMaterial \"diffuse\"\n  \"string normalmap\" \"tex/missing.png\"\n");
+    r = testing::runInProcess("render " + (dir / "bad.pbrt").string() + " --outdir " + (dir / "bad").string());
+    CHECK(r.status == 1);
+    CHECK(r.err.find((dir / "bad.pbrt").string() + ":3:") != std::string::npos);
+    CHECK(r.err.find("normal map \"tex/missing.png\" not found") != std::string::npos);
+    CHECK(!fs::exists(dir / "bad"));
+}

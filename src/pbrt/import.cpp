@@ -318,6 +318,10 @@ struct MaterialDecl {
     std::string name, type;
     Loc loc;
     std::vector<std::pair<std::string, size_t>> slots;  ///< slot name, texture declaration
+    /// pbrt-v4's "string normalmap": the file as written, as resolved, and where.
+    std::string normalMap;
+    fs::path normalMapPath;
+    Loc normalMapLoc;
 };
 
 std::string sanitize(const std::string& s, const char* keep) {
@@ -422,6 +426,16 @@ class SceneReader {
         usedNodes_.insert(n);
         return n;
     }
+    /// An image's path as the graph names it: relative to the folder the
+    /// graph is read from (the scene's, unless told another), else absolute.
+    fs::path forGraph(const fs::path& img) const {
+        const fs::path base = opt_.graphDir.empty() ? sceneDir_ : opt_.graphDir;
+        std::error_code ec;
+        fs::path rel = fs::relative(fs::absolute(img, ec), fs::absolute(base.empty() ? "." : base, ec), ec);
+        if (ec || rel.empty()) rel = fs::absolute(img, ec);
+        return rel;
+    }
+
     fs::path resolve(const std::string& name, const fs::path& first, const fs::path& second) const {
         fs::path p(name);
         if (p.is_absolute()) return p;
@@ -800,6 +814,12 @@ void SceneReader::material(const std::string& name, const std::string& type, con
     m.loc = d;
     const std::string where = "material \"" + name + "\"";
     for (const Param& p : ps) {
+        if (p.type == "string" && p.name == "normalmap" && !p.strs.empty()) {
+            m.normalMap = p.strs[0];
+            m.normalMapPath = resolve(p.strs[0], sceneDir_, fs::path(p.loc.file).parent_path());
+            m.normalMapLoc = p.loc;
+            continue;
+        }
         if (p.type != "texture") continue;  // constants are not textures: nothing to bake
         const size_t ref = lookupTexture(p, where);
         const bool height = p.name == "displacement" || p.name == "bumpmap";
@@ -976,10 +996,7 @@ std::string SceneReader::nodeFor(size_t index, json& nodes) {
     } else if (c == "imagemap") {
         const Param* fp = find(t, "filename");
         fs::path img = resolve(fp->strs[0], sceneDir_, fs::path(t.loc.file).parent_path());
-        const fs::path base = opt_.graphDir.empty() ? sceneDir_ : opt_.graphDir;
-        std::error_code ec;
-        fs::path rel = fs::relative(fs::absolute(img, ec), fs::absolute(base.empty() ? "." : base, ec), ec);
-        if (ec || rel.empty()) rel = fs::absolute(img, ec);
+        const fs::path rel = forGraph(img);
         std::string filter;
         if (const Param* p = find(t, "filter")) filter = p->strs[0] == "EWA" ? "ewa" : p->strs[0];
         else if (version_ >= 4) filter = "bilinear";  // pbrt-v4's default
@@ -1067,12 +1084,28 @@ PbrtImport SceneReader::finish(const fs::path& scene) {
             out.slots.push_back({material, slot, textures_[tex].name, outputs[k]["file"].get<std::string>()});
     };
     std::set<size_t> used;
-    for (const MaterialDecl* m : chosen)
+    for (const MaterialDecl* m : chosen) {
         for (auto& [slot, tex] : m->slots) {
             addOutputs(sanitize(m->name, "_-.") + "." + slot, tex, slot == "displacement" || slot == "bumpmap", m->name,
                        slot);
             used.insert(tex);
         }
+        // pbrt-v4's normal map (a material parameter, not a texture): the
+        // image as pbrt reads it — linear, bilinear at its finest level,
+        // repeating — resampled to the bake and written linear.
+        if (!m->normalMap.empty() && version_ >= 4) {
+            std::error_code ec;
+            if (!fs::is_regular_file(m->normalMapPath, ec))
+                throw Error(m->normalMapLoc.at(), "material \"" + m->name + "\": normal map \"" + m->normalMap +
+                                                      "\" not found (looked for " + m->normalMapPath.string() + ")");
+            const std::string nm = uniqueNode(sanitize(m->name, "_-") + "-normalmap");
+            nodes[nm] = {{"type", "image"}, {"filename", forGraph(m->normalMapPath).generic_string()},
+                         {"filter", "bilinear"}, {"encoding", "linear"}};
+            const std::string file = uniqueFile(sanitize(m->name, "_-.") + ".normalmap", ".png");
+            outputs.push_back({{"node", nm}, {"file", file}, {"encoding", "linear"}});
+            out.slots.push_back({m->name, "normalmap", m->normalMap, file});
+        }
+    }
     // Textures reached through others count as used too.
     for (size_t i = 0; i < textures_.size(); ++i)
         if (!textures_[i].node.empty()) used.insert(i);
