@@ -116,7 +116,7 @@ TEST_CASE("import-pbrt: each procedural class bakes exactly as the hand-written 
         {"bilerp with a uv mapping",
          kV4 + R"(Texture "t" "float" "bilerp" "float v00" 0.1 "float v01" 0.9 "float v10" 0.3 "float v11" 0.5
                   "float uscale" [2] "float udelta" [-0.5] "float vdelta" [0.25]
-                  Material "diffuse" "texture roughness" "t")",
+                  Material "conductor" "texture roughness" "t")",
          R"("t": {"type": "bilerp", "v00": 0.1, "v01": 0.9, "v10": 0.3, "v11": 0.5,
                   "mapping": {"type": "mapping", "kind": "uv", "uscale": 2, "udelta": -0.5, "vdelta": 0.25}})",
          "t"},
@@ -130,7 +130,7 @@ TEST_CASE("import-pbrt: each procedural class bakes exactly as the hand-written 
          R"(WorldBegin AttributeBegin Scale 0.125 0.125 1
             Texture "t" "float" "checkerboard" "integer dimension" [3] "float tex1" [0.25] "float tex2" [0.75]
             AttributeEnd
-            Material "diffuse" "texture roughness" "t")",
+            Material "conductor" "texture roughness" "t")",
          R"("t": {"type": "checkerboard", "dimension": 3, "tex1": 0.25, "tex2": 0.75, "aamode": "none",
                   "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": [8, 8, 1]}]}})",
          "t"},
@@ -151,23 +151,23 @@ TEST_CASE("import-pbrt: each procedural class bakes exactly as the hand-written 
          "t"},
         {"fbm under Translate (v4)",
          R"(WorldBegin Translate 3 -2 0.5 Texture "t" "float" "fbm" "integer octaves" [6] "float roughness" [0.6]
-            Material "diffuse" "texture roughness" "t")",
+            Material "conductor" "texture roughness" "t")",
          R"("t": {"type": "fbm", "variant": "pbrt", "octaves": 6, "roughness": 0.6,
                   "mapping": {"type": "mapping", "kind": "solid", "transform": [{"translate": [-3, 2, -0.5]}]}})",
          "t"},
         {"fbm under Rotate (v4: the inverse rotation)",
          R"(WorldBegin Rotate 30 0 0 1 Scale 0.25 0.25 0.25 Texture "t" "float" "fbm"
-            Material "diffuse" "texture roughness" "t")",
+            Material "conductor" "texture roughness" "t")",
          R"("t": {"type": "fbm", "variant": "pbrt",
                   "mapping": {"type": "mapping", "kind": "solid",
                               "transform": [{"rotate": {"angle": -30, "axis": [0, 0, 1]}}, {"scale": 4}]}})",
          "t", 2e-5},
         {"wrinkled",
          kV4 + R"(Texture "t" "float" "wrinkled" "integer octaves" [4] "float roughness" [0.7]
-                  Material "diffuse" "texture roughness" "t")",
+                  Material "conductor" "texture roughness" "t")",
          R"("t": {"type": "wrinkled", "variant": "pbrt", "octaves": 4, "roughness": 0.7})", "t"},
         {"windy under Scale (v4)",
-         R"(WorldBegin Scale 0.1 0.1 0.1 Texture "t" "float" "windy" Material "diffuse" "texture roughness" "t")",
+         R"(WorldBegin Scale 0.1 0.1 0.1 Texture "t" "float" "windy" Material "conductor" "texture roughness" "t")",
          R"("t": {"type": "windy", "variant": "pbrt",
                   "mapping": {"type": "mapping", "kind": "solid", "transform": [{"scale": 10}]}})",
          "t", 1e-6},
@@ -183,7 +183,7 @@ TEST_CASE("import-pbrt: each procedural class bakes exactly as the hand-written 
         {"planar mapping under Translate (v4 maps the texture-space point: s = v1 · (p − (1, 0, 0)))",
          R"(WorldBegin Translate 1 0 0
             Texture "t" "float" "checkerboard" "string mapping" "planar" "vector3 v1" [4 0 0] "vector3 v2" [0 4 0]
-            Material "diffuse" "texture roughness" "t")",
+            Material "conductor" "texture roughness" "t")",
          R"("t": {"type": "checkerboard", "tex1": 1, "tex2": 0,
                   "mapping": {"type": "mapping", "kind": "planar", "v1": [4, 0, 0], "v2": [0, 4, 0], "udelta": -4}})",
          "t"},
@@ -203,12 +203,12 @@ TEST_CASE("import-pbrt: each procedural class bakes exactly as the hand-written 
          "t"},
         {"a uv mapping ignores the transform, even a singular one",
          R"(WorldBegin Scale 0 1 1 Texture "t" "float" "checkerboard" "float uscale" [5]
-            Material "diffuse" "texture roughness" "t")",
+            Material "conductor" "texture roughness" "t")",
          R"("t": {"type": "checkerboard", "tex1": 1, "tex2": 0,
                   "mapping": {"type": "mapping", "kind": "uv", "uscale": 5}})",
          "t"},
         {"cylindrical mapping",
-         kV4 + R"(Texture "t" "float" "bilerp" "string mapping" "cylindrical" Material "diffuse" "texture roughness" "t")",
+         kV4 + R"(Texture "t" "float" "bilerp" "string mapping" "cylindrical" Material "conductor" "texture roughness" "t")",
          R"("t": {"type": "bilerp", "v00": 0, "v01": 1, "v10": 0, "v11": 1,
                   "mapping": {"type": "mapping", "kind": "cylindrical"}})",
          "t"},
@@ -238,7 +238,7 @@ TEST_CASE("import-pbrt: imagemap parameters (v4 and v3 spellings) reach the imag
          kV4 + R"(Texture "t" "float" "imagemap" "string filename" "textures/checker.png" "string filter" "trilinear"
                   "string wrap" "clamp" "float scale" [2] "bool invert" true "string encoding" "gamma 2.2"
                   "float udelta" [0.3]
-                  Material "diffuse" "texture roughness" "t")",
+                  Material "conductor" "texture roughness" "t")",
          // A float texture of an RGB file: pbrt-v4's trilinear reads the mean
          // (the next test checks the values themselves).
          hand + R"("filter": "trilinear", "wrap": "clamp", "scale": 2, "invert": true, "encoding": "gamma 2.2",
@@ -271,7 +271,7 @@ TEST_CASE("import-pbrt: imagemap parameters (v4 and v3 spellings) reach the imag
         INFO(label);
         const std::string rel = fs::relative(file, sceneDir()).string();
         const std::string pbrt = kV4 + R"(Texture "t" "float" "imagemap" "string filename" ")" + rel +
-                                 R"(" Material "diffuse" "texture roughness" "t")";
+                                 R"(" Material "conductor" "texture roughness" "t")";
         const std::string hand = R"("t": {"type": "image", "filter": "bilinear", "filename": ")" + file.string() +
                                  R"(", "encoding": ")" + encoding + R"("})";
         CHECK(maxDiff(bakeImported(pbrt), bakeHand(hand, "t")) == 0);
@@ -281,7 +281,7 @@ TEST_CASE("import-pbrt: imagemap parameters (v4 and v3 spellings) reach the imag
 TEST_CASE("import-pbrt: directionmix weighs tex1 by |n · dir| (the flat bake and the sphere)") {
     // Flat bake: n = (0, 0, 1) everywhere; dir = (0, 1, 1)/√2 gives w = 1/√2.
     const std::string mix = R"(Texture "t" "float" "directionmix" "float tex1" [1] "float tex2" [0.25]
-                               "vector3 dir" [0 1 1] Material "diffuse" "texture roughness" "t")";
+                               "vector3 dir" [0 1 1] Material "conductor" "texture roughness" "t")";
     std::vector<float> flat = bakeImported(kV4 + mix);
     const double w = 1 / std::sqrt(2.0);
     for (float v : flat) CHECK(std::fabs(v - (w * 1 + (1 - w) * 0.25)) < 1e-6);
@@ -290,13 +290,13 @@ TEST_CASE("import-pbrt: directionmix weighs tex1 by |n · dir| (the flat bake an
     // texture space), so on the flat bake w = 1 everywhere.
     std::vector<float> rotated =
         bakeImported(kV4 + R"(Rotate 90 1 0 0 Texture "t" "float" "directionmix" "float tex1" [1] "float tex2" [0]
-                              Material "diffuse" "texture roughness" "t")");
+                              Material "conductor" "texture roughness" "t")");
     for (float v : rotated) CHECK(std::fabs(v - 1) < 1e-6);
 
     // On the sphere bake grid n(u, v) = (sin θ cos φ, sin θ sin φ, cos θ), φ = 2πu, θ = π(1 − v), u and v the
     // pixel centres; tex1 = 1 and tex2 = 0 make the value w = |n · dir| itself.
     auto imp = importText(kV4 + R"(Texture "t" "float" "directionmix" "float tex1" [1] "float tex2" [0]
-                                    "vector3 dir" [1 2 2] Material "diffuse" "texture roughness" "t")");
+                                    "vector3 dir" [1 2 2] Material "conductor" "texture roughness" "t")");
     imp.graph["surface"] = {{"shape", "sphere"}};
     std::vector<float> sphere = testing::bakeFloat(imp.graph.dump());
     double worst = 0;
@@ -349,7 +349,7 @@ TEST_CASE("import-pbrt: slots become files (colour sRGB 8-bit, float 16-bit line
             "texture roughness" "rough" "texture displacement" "bump"
         Material "diffuse" "texture reflectance" "albedo" "float roughness" 0.5
         Material "conductor" "rgb reflectance" [0.9 0.9 0.9]
-        MakeNamedMaterial "old" "string type" "matte" "texture bumpmap" "rough")";
+        MakeNamedMaterial "old" "string type" "diffuse" "texture displacement" "rough")";
     auto imp = importText(scene);
     const auto& outs = imp.graph["outputs"];
     REQUIRE(outs.size() == 7);
@@ -361,8 +361,14 @@ TEST_CASE("import-pbrt: slots become files (colour sRGB 8-bit, float 16-bit line
     CHECK(imp.graph["nodes"][outs[3]["node"].get<std::string>()] ==
           nlohmann::ordered_json({{"type", "normalmap"}, {"height", "bump"}}));
     CHECK(outs[4]["file"] == "material1.reflectance.png");  // anonymous materials are numbered in file order
-    CHECK(outs[5]["file"] == "old.bumpmap.exr");
-    CHECK(outs[6]["file"] == "old.bumpmap.normal.png");
+    CHECK(outs[5]["file"] == "old.displacement.exr");
+    CHECK(outs[6]["file"] == "old.displacement.normal.png");
+    // pbrt-v3's height slot is "bumpmap": the same pair of files.
+    const auto v3 = importText(R"(WorldBegin Texture "rough" "float" "fbm"
+        MakeNamedMaterial "old" "string type" "matte" "texture bumpmap" "rough" WorldEnd)");
+    REQUIRE(v3.graph["outputs"].size() == 2);
+    CHECK(v3.graph["outputs"][0] == nlohmann::ordered_json({{"node", "rough"}, {"file", "old.bumpmap.exr"}, {"dtype", "float"}}));
+    CHECK(v3.graph["outputs"][1]["file"] == "old.bumpmap.normal.png");
     // --material picks; an unknown name says the closest.
     texbake::PbrtImportOptions pick;
     pick.materials = {"old"};
@@ -421,7 +427,7 @@ TEST_CASE("import-pbrt: errors name file:line (and the column for syntax), the d
          f + ": no selected material uses a texture: nothing to bake (--all bakes every texture)"},
         {"Shape \"sphere\"", f + ": the scene declares no material: nothing to bake"},
         {"MakeNamedMaterial \"caf\xe9\"", f + ":1:19: syntax error: the string is not valid UTF-8"},  // Latin-1 é
-        {"WorldBegin Scale 0 1 1 Texture \"t\" \"float\" \"fbm\" Material \"diffuse\" \"texture roughness\" \"t\"",
+        {"WorldBegin Scale 0 1 1 Texture \"t\" \"float\" \"fbm\" Material \"conductor\" \"texture roughness\" \"t\"",
          f + ":1: Texture \"t\": its transform is singular"},
     };
     for (const Case& c : cases) {
@@ -552,7 +558,7 @@ TEST_CASE("import-pbrt: a shape's alpha texture is a shape texture, not an unuse
     for (auto& o : a.graph["outputs"]) files.push_back(o["file"].get<std::string>());
     CHECK(files == std::vector<std::string>{"material1.reflectance.png", "sphere2.alpha.png", "texture.spare.png"});
     // The shape's alpha is the dots node, baked as a float map: the same bits as the texture alone.
-    const std::string alone = kV4 + "Texture \"leaf\" \"float\" \"dots\"\nMaterial \"diffuse\" \"texture roughness\" \"leaf\"\n";
+    const std::string alone = kV4 + "Texture \"leaf\" \"float\" \"dots\"\nMaterial \"conductor\" \"texture roughness\" \"leaf\"\n";
     nlohmann::ordered_json g = a.graph;
     g["outputs"] = nlohmann::ordered_json::array({a.graph["outputs"][1]});
     CHECK(testing::bakeFloat(g.dump()) == bakeImported(alone));
@@ -672,4 +678,55 @@ TEST_CASE("import-pbrt: pbrt-v4's \"string normalmap\" is baked as MATERIAL.norm
     CHECK(r.err.find((dir / "bad.pbrt").string() + ":3:") != std::string::npos);
     CHECK(r.err.find("normal map \"tex/missing.png\" not found") != std::string::npos);
     CHECK(!fs::exists(dir / "bad"));
+}
+
+TEST_CASE("import-pbrt: material types and texture parameters are checked against pbrt-v4's and pbrt-v3's lists") {
+    // Before, "texture reflectanc" wrote material1.reflectanc.png and
+    // Material "difuse" was accepted; pbrt-v4 exits on both. The lists are
+    // the texture names pbrt's material Create functions read (pbrt-v4's
+    // materials.cpp, pbrt-v3's materials/*.cpp).
+    const std::string f = (sceneDir() / "scene.pbrt").string();
+    struct Case {
+        std::string pbrt, expect;
+    };
+    const std::vector<Case> bad = {
+        {kV4 + "Texture \"c\" \"spectrum\" \"constant\"\nMaterial \"diffuse\" \"texture reflectanc\" \"c\"",
+         f + ":3: material \"material1\": pbrt-v4's \"diffuse\" material has no texture parameter \"reflectanc\"; did "
+             "you mean \"reflectance\"?"},
+        {kV4 + "Texture \"c\" \"spectrum\" \"constant\"\nMaterial \"difuse\" \"texture reflectance\" \"c\"",
+         f + ":3: material \"material1\": unknown pbrt-v4 material type \"difuse\"; did you mean \"diffuse\"?"},
+        {kV4 + "Texture \"c\" \"spectrum\" \"constant\"\nMakeNamedMaterial \"m\"\n  \"string type\" \"matte\" \"texture Kd\" \"c\"",
+         f + ":4: material \"m\": unknown pbrt-v4 material type \"matte\" (a pbrt-v3 material; texbake reads a file as "
+             "pbrt-v3 when it has WorldEnd)"},
+        {"WorldBegin\nTexture \"c\" \"color\" \"constant\"\nMaterial \"plastic\" \"texture reflectance\" \"c\"\nWorldEnd",
+         f + ":3: material \"material1\": pbrt-v3's \"plastic\" material has no texture parameter \"reflectance\" (its "
+             "texture parameters: Kd Ks bumpmap roughness)"},
+        {kV4 + "Texture \"c\" \"float\" \"constant\"\nMaterial \"interface\" \"texture displacement\" \"c\"",
+         f + ":3: material \"material1\": pbrt-v4's \"interface\" material has no texture parameter \"displacement\" (it "
+             "takes none)"},
+    };
+    for (const Case& c : bad) {
+        INFO(c.pbrt);
+        CHECK(importError(c.pbrt) == c.expect);
+    }
+    // Real scenes' combinations import: every v4 type with a texture slot it reads.
+    const std::string good = kV4 + R"(Texture "f" "float" "fbm"
+        Texture "s" "spectrum" "checkerboard"
+        MakeNamedMaterial "cc" "string type" "coatedconductor" "texture interface.roughness" "f"
+            "texture conductor.eta" "s" "texture conductor.k" "s" "texture displacement" "f"
+        MakeNamedMaterial "cd" "string type" "coateddiffuse" "texture reflectance" "s" "texture albedo" "s" "texture g" "f"
+        MakeNamedMaterial "co" "string type" "conductor" "texture reflectance" "s" "texture uroughness" "f"
+        MakeNamedMaterial "de" "string type" "dielectric" "texture tint" "s" "texture vroughness" "f"
+        MakeNamedMaterial "dt" "string type" "diffusetransmission" "texture transmittance" "s" "texture sigma" "f"
+        MakeNamedMaterial "ha" "string type" "hair" "texture color" "s" "texture beta_m" "f"
+        MakeNamedMaterial "ss" "string type" "subsurface" "texture mfp" "s" "texture reflectance" "s"
+        MakeNamedMaterial "mx" "string type" "mix" "string materials" ["cc" "cd"] "texture amount" "f"
+        MakeNamedMaterial "td" "string type" "thindielectric" "texture displacement" "f")";
+    CHECK(importText(good).slots.size() == 21);  // 19 slots, two of them displacements (+ a normal map each)
+    const std::string goodV3 = R"(WorldBegin Texture "f" "float" "fbm" Texture "s" "color" "checkerboard"
+        MakeNamedMaterial "u" "string type" "uber" "texture Kd" "s" "texture opacity" "s" "texture index" "f"
+        MakeNamedMaterial "d" "string type" "disney" "texture color" "s" "texture clearcoatgloss" "f"
+        MakeNamedMaterial "t" "string type" "translucent" "texture reflect" "s" "texture transmit" "s"
+        MakeNamedMaterial "k" "string type" "kdsubsurface" "texture mfp" "s" "texture bumpmap" "f" WorldEnd)";
+    CHECK(importText(goodV3).slots.size() == 10);  // 9 slots, the bump map a height and a normal map
 }

@@ -318,6 +318,8 @@ struct MaterialDecl {
     std::string name, type;
     Loc loc;
     std::vector<std::pair<std::string, size_t>> slots;  ///< slot name, texture declaration
+    std::vector<Loc> slotLocs;                          ///< where each slot's parameter is
+    Loc typeLoc;                                        ///< where the type is written
     /// pbrt-v4's "string normalmap": the file as written, as resolved, and where.
     std::string normalMap;
     fs::path normalMapPath;
@@ -407,6 +409,8 @@ class SceneReader {
         (void)d;
     }
     void material(const std::string& name, const std::string& type, const std::vector<Param>& ps, const Loc& d);
+    /// Every material's type and texture parameters against pbrt's lists.
+    void checkMaterials() const;
     void checkTextureParams(TextureDecl& t);
     size_t lookupTexture(const Param& p, const std::string& directive);
 
@@ -812,6 +816,9 @@ void SceneReader::material(const std::string& name, const std::string& type, con
     m.name = name;
     m.type = type;
     m.loc = d;
+    m.typeLoc = d;
+    for (const Param& p : ps)
+        if (p.name == "type" && p.type == "string") m.typeLoc = p.loc;
     const std::string where = "material \"" + name + "\"";
     for (const Param& p : ps) {
         if (p.type == "string" && p.name == "normalmap" && !p.strs.empty()) {
@@ -827,6 +834,7 @@ void SceneReader::material(const std::string& name, const std::string& type, con
             throw Error(p.loc.at(), where + ": \"" + p.name + "\" needs a float texture, and \"" + textures_[ref].name +
                                         "\" is a spectrum texture");
         m.slots.push_back({p.name, ref});
+        m.slotLocs.push_back(p.loc);
     }
     for (auto& other : materials_)
         if (other.name == name) {
@@ -837,6 +845,100 @@ void SceneReader::material(const std::string& name, const std::string& type, con
 }
 
 // ---------------------------------------------------------------- conversion
+
+namespace {
+
+/// Each material type's texture parameters, as pbrt reads them (pbrt-v4's
+/// src/pbrt/materials.cpp, pbrt-v3's src/materials/*.cpp: the names their
+/// Create functions look up as textures). pbrt-v4 exits on an unknown type
+/// and on any parameter its material does not read; pbrt-v3 warns and uses
+/// matte — texbake refuses both, as a baked file named after a slot pbrt
+/// never reads helps nobody.
+const std::map<std::string, std::set<std::string>>& materialSlots(int version) {
+    static const std::map<std::string, std::set<std::string>> v4 = [] {
+        std::map<std::string, std::set<std::string>> m = {
+            {"diffuse", {"reflectance", "sigma"}},
+            {"coateddiffuse", {"reflectance", "uroughness", "vroughness", "roughness", "thickness", "g", "albedo"}},
+            {"coatedconductor",
+             {"interface.uroughness", "interface.vroughness", "interface.roughness", "thickness", "conductor.uroughness",
+              "conductor.vroughness", "conductor.roughness", "conductor.eta", "conductor.k", "reflectance", "g",
+              "albedo"}},
+            {"conductor", {"eta", "k", "reflectance", "uroughness", "vroughness", "roughness"}},
+            {"dielectric", {"uroughness", "vroughness", "roughness", "tint"}},
+            {"thindielectric", {}},
+            {"diffusetransmission", {"reflectance", "transmittance", "sigma"}},
+            {"measured", {}},
+            {"subsurface", {"sigma_a", "sigma_s", "reflectance", "mfp", "uroughness", "vroughness", "roughness"}},
+        };
+        for (auto& [type, slots] : m) slots.insert("displacement");
+        m["hair"] = {"sigma_a", "color", "eumelanin", "pheomelanin", "eta", "beta_m", "beta_n", "alpha"};
+        m["mix"] = {"amount"};
+        m["interface"] = {};
+        m["none"] = {};
+        m[""] = {};
+        return m;
+    }();
+    static const std::map<std::string, std::set<std::string>> v3 = [] {
+        std::map<std::string, std::set<std::string>> m = {
+            {"matte", {"Kd", "sigma"}},
+            {"plastic", {"Kd", "Ks", "roughness"}},
+            {"metal", {"eta", "k", "roughness", "uroughness", "vroughness"}},
+            {"mirror", {"Kr"}},
+            {"glass", {"Kr", "Kt", "index", "eta", "uroughness", "vroughness"}},
+            {"translucent", {"Kd", "Ks", "reflect", "transmit", "roughness"}},
+            {"uber", {"Kd", "Ks", "Kr", "Kt", "roughness", "uroughness", "vroughness", "index", "eta", "opacity"}},
+            {"substrate", {"Kd", "Ks", "uroughness", "vroughness"}},
+            {"subsurface", {"sigma_a", "sigma_s", "Kr", "Kt", "uroughness", "vroughness"}},
+            {"kdsubsurface", {"Kd", "mfp", "Kr", "Kt", "uroughness", "vroughness"}},
+            {"disney",
+             {"color", "metallic", "eta", "roughness", "speculartint", "anisotropic", "sheen", "sheentint", "clearcoat",
+              "clearcoatgloss", "spectrans", "scatterdistance", "flatness", "difftrans"}},
+            {"fourier", {}},
+        };
+        for (auto& [type, slots] : m) slots.insert("bumpmap");
+        m["hair"] = {"sigma_a", "color", "eumelanin", "pheomelanin", "eta", "beta_m", "beta_n", "alpha"};
+        m["mix"] = {"amount"};
+        m["none"] = {};
+        m[""] = {};
+        return m;
+    }();
+    return version >= 4 ? v4 : v3;
+}
+
+}  // namespace
+
+void SceneReader::checkMaterials() const {
+    const auto& known = materialSlots(version_);
+    const std::string v = "pbrt-v" + std::to_string(version_);
+    for (const MaterialDecl& m : materials_) {
+        const std::string where = "material \"" + m.name + "\"";
+        auto it = known.find(m.type);
+        if (it == known.end()) {
+            std::vector<std::string> types;
+            for (auto& [t, slots] : known)
+                if (!t.empty()) types.push_back(t);
+            const auto& other = materialSlots(version_ >= 4 ? 3 : 4);
+            std::string hint = didYouMean(closestMatch(m.type, types));
+            if (hint.empty() && other.count(m.type))
+                hint = version_ >= 4 ? " (a pbrt-v3 material; texbake reads a file as pbrt-v3 when it has WorldEnd)"
+                                     : " (a pbrt-v4 material; a pbrt-v3 file has WorldEnd)";
+            throw Error(m.typeLoc.at(), where + ": unknown " + v + " material type \"" + m.type + "\"" + hint);
+        }
+        for (size_t k = 0; k < m.slots.size(); ++k) {
+            const std::string& slot = m.slots[k].first;
+            if (it->second.count(slot)) continue;
+            std::vector<std::string> names(it->second.begin(), it->second.end());
+            std::string hint = names.empty() ? std::string(" (it takes none)") : didYouMean(closestMatch(slot, names));
+            if (hint.empty()) {
+                hint = " (its texture parameters:";
+                for (const std::string& n : names) hint += " " + n;
+                hint += ")";
+            }
+            throw Error(m.slotLocs[k].at(), where + ": " + v + "'s \"" + m.type +
+                                                "\" material has no texture parameter \"" + slot + "\"" + hint);
+        }
+    }
+}
 
 json SceneReader::value(const TextureDecl& t, const std::string& name, PK kind, const json& def, json& nodes) {
     const Param* p = find(t, name);
@@ -1042,6 +1144,7 @@ PbrtImport SceneReader::finish(const fs::path& scene) {
     PbrtImport out;
     version_ = opt_.version ? opt_.version : (sawWorldEnd_ ? 3 : 4);
     out.version = version_;
+    checkMaterials();
     // Which materials.
     std::vector<const MaterialDecl*> chosen;
     if (opt_.materials.empty()) {
