@@ -279,3 +279,51 @@ TEST_CASE("normalmap of a bilinear image lookup: exact slope of the bilinear sur
         CHECK(worst <= 1e-4);
     }
 }
+
+TEST_CASE("normalmap of a minified image height: pbrt's difference over half the footprint, not the texel's slope") {
+    // A 64×64 random height baked over 16×16 (4 texels a pixel): the bilinear
+    // slope at a sample point sees one texel and none of the edges the
+    // footprint covers (a minified checker's is 0). Where minified the exact
+    // path takes pbrt's BumpMap difference instead, written out here: δu =
+    // ½(|∂u/∂x| + |∂u/∂y|) = 1/32, ∂h/∂u = (h(u + δu, v) − h(u, v))/δu with h
+    // the image read bilinearly at its finest level, likewise v (∂v/∂y =
+    // −1/16 on the bake grid, so δv = 1/32 too); on the flat bake the normal
+    // is (−k·∂h/∂u, −k·∂h/∂v, 1) normalised.
+    auto dir = testing::scratchDir("minified_height");
+    const int N = 64, R = 16;
+    std::vector<float> texels(size_t(N) * N);
+    uint32_t seed = 12345;
+    for (float& t : texels) {
+        seed = seed * 1664525u + 1013904223u;
+        t = float(seed >> 8) / float(1 << 24);
+    }
+    auto out = OIIO::ImageOutput::create((dir / "h.exr").string());
+    REQUIRE(out);
+    REQUIRE(out->open((dir / "h.exr").string(), OIIO::ImageSpec(N, N, 1, OIIO::TypeDesc::FLOAT)));
+    REQUIRE(out->write_image(OIIO::TypeDesc::FLOAT, texels.data()));
+    out->close();
+    // (s, t) = (0, 0) is the image's lower left, rows stored from the top; repeat wrap.
+    auto at = [&](int x, int y) { return double(texels[size_t(((y % N) + N) % N) * N + ((x % N) + N) % N]); };
+    auto bilerp = [&](double s, double t) {
+        const double x = s * N - 0.5, y = (1 - t) * N - 0.5;
+        const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+        const double fx = x - x0, fy = y - y0;
+        return (1 - fx) * (1 - fy) * at(x0, y0) + fx * (1 - fy) * at(x0 + 1, y0) + (1 - fx) * fy * at(x0, y0 + 1) +
+               fx * fy * at(x0 + 1, y0 + 1);
+    };
+    const double k = 0.05, du = 0.5 / R, dv = 0.5 / R;
+    const auto got = normals(R"({"h": {"type": "image", "filename": ")" + (dir / "h.exr").string() +
+                                 R"(", "filter": "bilinear"}, "n": {"type": "normalmap", "height": "h", "strength": 0.05}})",
+                             R, R);
+    double worst = 0, flat = 0;
+    for (int y = 0; y < R; ++y)
+        for (int x = 0; x < R; ++x) {
+            const double u = (x + 0.5) / R, v = 1 - (y + 0.5) / R, h = bilerp(u, v);
+            const double hu = (bilerp(u + du, v) - h) / du, hv = (bilerp(u, v + dv) - h) / dv;
+            const Normal& n = got[size_t(y) * R + x];
+            worst = std::max(worst, distance(n, unit(-k * hu, -k * hv, 1)));
+            flat = std::max(flat, 1 - n.z);
+        }
+    CHECK(flat > 0.01);      // not the flat map the texel slopes gave
+    CHECK(worst <= 2e-5);
+}

@@ -79,7 +79,13 @@ class ImageNode final : public TextureNode {
         }
     }
 
-    /// Exact for a grey image read bilinearly: the bilinear surface's slope.
+    /// A grey image read bilinearly: where the lookup is magnified (the
+    /// pixel's footprint at most a texel), the bilinear surface's exact
+    /// slope; where it is minified, pbrt's bump-mapping difference of the
+    /// looked-up height over half the footprint, (h(u + δu) − h(u))/δu with
+    /// δu = ½(|∂u/∂x| + |∂u/∂y|) (0.0005 where that is 0), likewise v —
+    /// the exact slope at a sample that never straddles a texel edge would
+    /// miss every edge the footprint covers (a minified checker: slope 0).
     bool hasSurfaceGradient(const Program&) const override {
         return filter_ == Filter::Bilinear && level_ == Level::Texbake && channels() == 1 &&
                mapping_->differentialsLinear();
@@ -92,7 +98,31 @@ class ImageNode final : public TextureNode {
         Pool<SampleBatch>::Lease unit(ctx.batches());
         alongSurface(b, *unit);
         mapping_->map2D(*unit, *along);  // dsdx = ∂s/∂u, dsdy = ∂s/∂v, likewise t
+        const ImageLevel& finest = mip.level(0);
+        const double texels = std::max(finest.width, finest.height);
+        auto finish = [&](float v) {  // as eval: scale, invert, clamp at zero
+            float x = saturateToFloat(double(scale_) * v);
+            if (invert_) x = 1 - x;
+            return std::max(0.0f, x);
+        };
         for (size_t i = 0; i < b.n; ++i) {
+            const double reach = std::max(std::max(std::abs(tc->dsdx[i]), std::abs(tc->dtdx[i])),
+                                          std::max(std::abs(tc->dsdy[i]), std::abs(tc->dtdy[i]))) * texels;
+            if (reach > 1) {  // minified: pbrt's difference over half the footprint
+                float du = 0.5f * (std::abs(b.dudx[i]) + std::abs(b.dudy[i]));
+                float dv = 0.5f * (std::abs(b.dvdx[i]) + std::abs(b.dvdy[i]));
+                if (!(du > 0) || !std::isfinite(du)) du = 0.0005f;
+                if (!(dv > 0) || !std::isfinite(dv)) dv = 0.0005f;
+                float h0, hu, hv;
+                mip.bilinear(0, tc->s[i], tc->t[i], wrap_, &h0);
+                mip.bilinear(0, tc->s[i] + along->dsdx[i] * du, tc->t[i] + along->dtdx[i] * du, wrap_, &hu);
+                mip.bilinear(0, tc->s[i] + along->dsdy[i] * dv, tc->t[i] + along->dtdy[i] * dv, wrap_, &hv);
+                const float f0 = finish(h0);
+                value[i] = f0;
+                ddu[i] = saturateToFloat((double(finish(hu)) - f0) / du);
+                ddv[i] = saturateToFloat((double(finish(hv)) - f0) / dv);
+                continue;
+            }
             float v, ds, dt;
             mip.bilinearGradient(0, tc->s[i], tc->t[i], wrap_, &v, &ds, &dt);
             float x = saturateToFloat(double(scale_) * v), k = scale_;

@@ -7,7 +7,11 @@
 // encoded 0.5·n + 0.5. The height's derivatives are analytic where the
 // height node gives them (TextureNode::evalSurfaceGradient: constant,
 // bilerp, noise, fbm and wrinkled under a mapping whose differentials are
-// linear, and scale, mix and remap of those); otherwise
+// linear, and scale, mix and remap of those; a bilinear image lookup where
+// it is magnified — minified, the image node differences its lookups over
+// half the footprint as pbrt's bump mapping does, and the noise family's
+// octave clamp has already removed what the footprint cannot hold, so their
+// exact gradient is the filtered height's); otherwise
 // central differences with pbrt's step, ½(|∂u/∂x| + |∂u/∂y|) (0.0005 where
 // that is 0), which also filter over about a pixel, the height evaluated at
 // the five points of every sample in one batch.
