@@ -509,7 +509,8 @@ TEST_CASE("import-pbrt: a parameter given twice in one directive takes the first
 TEST_CASE("import-pbrt --list: what would be baked, per material and slot, with the notes, and nothing written") {
     // Expected lines written out from the scene by hand: one per output file
     // the graph would name (a displacement makes a height and a normal map),
-    // the unused texture with --all, the parameter-twice note.
+    // the unused texture with --all, the parameter-twice note, the 3D
+    // texture's note (its map depends on the object's points).
     const fs::path dir = testing::scratchDir("pbrt_list");
     testing::writeFile(dir / "scene.pbrt", "WorldBegin\n"
                                            "Texture \"c\" \"spectrum\" \"checkerboard\"\n"
@@ -527,6 +528,10 @@ TEST_CASE("import-pbrt --list: what would be baked, per material and slot, with 
                    "note: " + s + ":3:49: parameter \"octaves\" is given twice; the first is used, as pbrt does\n"
                    "note: pbrt-v4 filters its 2D checkerboard with a tent over the footprint; the graph uses texbake's "
                    "closed form (the exact box over the pixel's parallelogram footprint)\n"
+                   // fbm is a 3D texture: its map needs the object's points.
+                   "note: 1 texture maps the object's points, not its (u, v): h (3D); baked over the flat square's "
+                   "points (u, v, 0), one slice of each, where pbrt shades them over the object's geometry, which "
+                   "texbake does not read\n"
                    "note: 1 texture no material uses, not baked (--all bakes them): spare\n");
     r = testing::runInProcess("import-pbrt " + s + " --dry-run --all");
     REQUIRE(r.status == 0);
@@ -729,4 +734,23 @@ TEST_CASE("import-pbrt: material types and texture parameters are checked agains
         MakeNamedMaterial "t" "string type" "translucent" "texture reflect" "s" "texture transmit" "s"
         MakeNamedMaterial "k" "string type" "kdsubsurface" "texture mfp" "s" "texture bumpmap" "f" WorldEnd)";
     CHECK(importText(goodV3).slots.size() == 10);  // 9 slots, the bump map a height and a normal map
+}
+
+TEST_CASE("import-pbrt: textures whose map projects the object's points are named in a note, uv-mapped ones are not") {
+    // Before, a planar, cylindrical or spherical map or a 3D texture was baked
+    // over (u, v, 0) with no word (kroken's cups near-constant, book covers as
+    // stripes). The note names each and says what the bake is.
+    const auto imp = importText(kV4 + R"(Texture "flat" "spectrum" "checkerboard" "string mapping" "planar"
+        Texture "ball" "spectrum" "checkerboard" "string mapping" "spherical"
+        Texture "grain" "float" "wrinkled"
+        Texture "plain" "spectrum" "checkerboard" "float uscale" [4]
+        Material "diffuse" "texture reflectance" "flat"
+        Material "diffuse" "texture reflectance" "ball"
+        Material "conductor" "texture roughness" "grain" "texture reflectance" "plain")");
+    std::string projected;
+    for (const std::string& n : imp.notes)
+        if (n.find("map the object's points") != std::string::npos) projected = n;
+    CHECK(projected.rfind("3 textures map the object's points, not its (u, v): flat (planar), ball (spherical), grain (3D); "
+                          "baked over the flat square's points (u, v, 0)", 0) == 0);
+    CHECK(projected.find("plain") == std::string::npos);
 }

@@ -468,6 +468,7 @@ class SceneReader {
     std::set<std::string> usedNodes_;
     std::vector<std::string> notes_;
     std::set<std::string> noteSeen_;
+    std::vector<std::string> projected_;  ///< textures whose map depends on the object's points, as "NAME (KIND)"
     void note(const std::string& n) {
         if (noteSeen_.insert(n).second) notes_.push_back(n);
     }
@@ -982,6 +983,7 @@ json SceneReader::mapping2D(const TextureDecl& t) {
             if (find(t, k)) m[k] = num(k, 0);
         return m;  // (u, v): the transform plays no part
     }
+    projected_.push_back(t.name + " (" + kind + ")");
     // Spherical, cylindrical and pbrt-v4's planar map the texture-space point.
     Mat4 texFromWorld = identity();
     if ((kind != "planar" || version_ >= 4) && !invert(t.ctm, texFromWorld))
@@ -1012,6 +1014,7 @@ json SceneReader::mapping2D(const TextureDecl& t) {
 }
 
 json SceneReader::mapping3D(const TextureDecl& t) {
+    projected_.push_back(t.name + " (3D)");
     Mat4 m = t.ctm;
     if (version_ >= 4 && !invert(t.ctm, m))
         throw Error(t.loc.at(), "Texture \"" + t.name + "\": its transform is singular (a Scale by 0?)");
@@ -1230,6 +1233,14 @@ PbrtImport SceneReader::finish(const fs::path& scene) {
         throw Error(scene.string(), std::string(materials_.empty() ? "the scene declares no material"
                                                                    : "no selected material uses a texture") +
                                         ": nothing to bake" + (textures_.empty() ? "" : " (--all bakes every texture)"));
+    if (!projected_.empty()) {
+        std::string names;
+        for (const std::string& n : projected_) names += (names.empty() ? "" : ", ") + n;
+        note(std::to_string(projected_.size()) + (projected_.size() == 1 ? " texture maps" : " textures map") +
+             " the object's points, not its (u, v): " + names +
+             "; baked over the flat square's points (u, v, 0), one slice of each, where pbrt shades them over the "
+             "object's geometry, which texbake does not read");
+    }
     std::string description = "Imported from " + scene.filename().string() + " by texbake import-pbrt (pbrt-v" +
                               std::to_string(version_) + " semantics): one output per material texture slot, baked "
                               "over the flat (u, v) square.";
