@@ -531,7 +531,7 @@ TEST_CASE("import-pbrt --list: what would be baked, per material and slot, with 
                    // fbm is a 3D texture: its map needs the object's points.
                    "note: 1 texture maps the object's points, not its (u, v): h (3D); baked over the flat square's "
                    "points (u, v, 0), one slice of each, where pbrt shades them over the object's geometry, which "
-                   "texbake does not read\n"
+                   "texbake does not read (it does for one full sphere or cylinder)\n"
                    "note: 1 texture no material uses, not baked (--all bakes them): spare\n");
     r = testing::runInProcess("import-pbrt " + s + " --dry-run --all");
     REQUIRE(r.status == 0);
@@ -753,4 +753,61 @@ TEST_CASE("import-pbrt: textures whose map projects the object's points are name
     CHECK(projected.rfind("3 textures map the object's points, not its (u, v): flat (planar), ball (spherical), grain (3D); "
                           "baked over the flat square's points (u, v, 0)", 0) == 0);
     CHECK(projected.find("plain") == std::string::npos);
+}
+
+TEST_CASE("import-pbrt: a material worn by one full sphere or cylinder bakes over that shape's (u, v), its points in world space") {
+    // pbrt shades a 3D texture at the world-space point of the shape, which
+    // is where the bake's (u, v) must take it. Expected values written out:
+    // pbrt's sphere at (u, v) is p = r(sin θ cos φ, sin θ sin φ, cos θ), φ =
+    // 2πu, θ = π(1 − v), its cylinder p = (r cos φ, r sin φ, zmin + v(zmax −
+    // zmin)); the world point is the shape's transform of it (here Translate
+    // then Rotate 90 about z then Scale 2: (x, y, z) → (t + R·2p)); the texture
+    // reads the world point through its own space (identity here); the 3D
+    // checkerboard is tex1 where ⌊x⌋ + ⌊y⌋ + ⌊z⌋ is even.
+    const int N = kRes;
+    auto checker = [](double x, double y, double z) {
+        return (int(std::floor(x)) + int(std::floor(y)) + int(std::floor(z))) % 2 == 0 ? 1.0 : 0.0;
+    };
+    auto world = [](double x, double y, double z, double w[3]) {  // Translate 0.3 0.1 -0.2, Rotate 90 0 0 1, Scale 2 2 2
+        w[0] = 0.3 - 2 * y, w[1] = 0.1 + 2 * x, w[2] = -0.2 + 2 * z;
+    };
+    for (const bool cylinder : {false, true}) {
+        INFO((cylinder ? "cylinder" : "sphere"));
+        const std::string shape = cylinder ? R"(Shape "cylinder" "float radius" [0.9] "float zmin" [-0.4] "float zmax" [1.1])"
+                                           : R"(Shape "sphere" "float radius" [1.3])";
+        const auto imp = importText(kV4 + R"(Texture "c" "float" "checkerboard" "integer dimension" [3]
+            MakeNamedMaterial "m" "string type" "conductor" "texture roughness" "c"
+            AttributeBegin
+              Translate 0.3 0.1 -0.2 Rotate 90 0 0 1 Scale 2 2 2
+              NamedMaterial "m"
+              )" + shape + R"(
+            AttributeEnd)");
+        REQUIRE(imp.graph.contains("surface"));
+        CHECK(imp.graph["surface"]["shape"] == (cylinder ? "cylinder" : "sphere"));
+        const auto v = testing::bakeFloat(imp.graph.dump());
+        REQUIRE(v.size() == size_t(N) * N);
+        int wrong = 0;
+        for (int y = 0; y < N; ++y)
+            for (int x = 0; x < N; ++x) {
+                const double u = (x + 0.5) / N, vv = 1 - (y + 0.5) / N, phi = 2 * M_PI * u;
+                double p[3];
+                if (cylinder) p[0] = 0.9 * std::cos(phi), p[1] = 0.9 * std::sin(phi), p[2] = -0.4 + vv * 1.5;
+                else {
+                    const double th = M_PI * (1 - vv);
+                    p[0] = 1.3 * std::sin(th) * std::cos(phi), p[1] = 1.3 * std::sin(th) * std::sin(phi), p[2] = 1.3 * std::cos(th);
+                }
+                double w[3];
+                world(p[0], p[1], p[2], w);
+                wrong += std::abs(v[size_t(y) * N + x] - checker(w[0], w[1], w[2])) > 1e-6;
+            }
+        CHECK(wrong == 0);
+    }
+    // Two shapes wear it, or a mesh does: the flat square, and the note says so.
+    const auto two = importText(kV4 + R"(Texture "c" "float" "checkerboard" "integer dimension" [3]
+        MakeNamedMaterial "m" "string type" "conductor" "texture roughness" "c"
+        NamedMaterial "m" Shape "sphere" Translate 3 0 0 Shape "sphere")");
+    CHECK(!two.graph.contains("surface"));
+    bool noted = false;
+    for (const std::string& n : two.notes) noted |= n.find("c (3D); baked over the flat square") != std::string::npos;
+    CHECK(noted);
 }

@@ -390,14 +390,28 @@ class SceneReader {
     void shape(Cursor& c, const Loc& d) {
         const std::string type = !c.atEnd() && c.peek().kind == Token::String ? c.t[c.i++].text : "shape";
         const std::string label = sanitize(type, "_-") + std::to_string(++shapes_);
+        ShapeUse use;
+        use.type = type, use.material = currentMaterial_, use.ctm = ctm_, use.loc = d, use.inObject = objectDepth_ > 0;
         while (!c.atEnd() && !(c.peek().kind == Token::Word && !isBool(c.peek()))) {
             const Token& decl = c.t[c.i++];
             if (decl.kind != Token::String) continue;
             std::istringstream words(decl.text);
             std::string ptype, pname, extra;
-            if (!(words >> ptype >> pname) || (words >> extra) || ptype != "texture" ||
-                (pname != "alpha" && pname != "shadowalpha"))
+            if (!(words >> ptype >> pname) || (words >> extra)) continue;
+            if (ptype == "float" && (pname == "radius" || pname == "zmin" || pname == "zmax" || pname == "phimax")) {
+                const bool bracket = !c.atEnd() && c.peek().kind == Token::Open;
+                if (bracket) ++c.i;
+                if (!c.atEnd() && c.peek().kind == Token::Number) {
+                    const double v = c.t[c.i++].number;
+                    if (pname == "radius") use.radius = v;
+                    else if (pname == "zmin") use.zmin = v, use.zminGiven = true;
+                    else if (pname == "zmax") use.zmax = v, use.zmaxGiven = true;
+                    else use.phimax = v;
+                }
+                if (bracket && !c.atEnd() && c.peek().kind == Token::Close) ++c.i;
                 continue;
+            }
+            if (ptype != "texture" || (pname != "alpha" && pname != "shadowalpha")) continue;
             Param p;
             p.type = ptype, p.name = pname, p.loc = decl.loc;
             const bool bracket = !c.atEnd() && c.peek().kind == Token::Open;
@@ -406,7 +420,7 @@ class SceneReader {
             if (bracket && !c.atEnd() && c.peek().kind == Token::Close) ++c.i;
             shapeTextures_.push_back({label, pname, lookupTexture(p, "Shape \"" + type + "\"")});
         }
-        (void)d;
+        shapeUses_.push_back(std::move(use));
     }
     void material(const std::string& name, const std::string& type, const std::vector<Param>& ps, const Loc& d);
     /// Every material's type and texture parameters against pbrt's lists.
@@ -465,6 +479,21 @@ class SceneReader {
     std::vector<ShapeTexture> shapeTextures_;
     int shapes_ = 0;
     int anonymous_ = 0, nesting_ = 0;
+    /// The graphics state's material (NamedMaterial, or a Material
+    /// directive's own), saved and restored with the transform.
+    std::string currentMaterial_;
+    std::vector<std::string> materialStack_;
+    int objectDepth_ = 0;  ///< inside ObjectBegin: shapes placed by instances, their transform unknown here
+    /// A Shape as far as the surface choice needs it.
+    struct ShapeUse {
+        std::string type, material;
+        double radius = 1, zmin = -1, zmax = 1, phimax = 360;
+        bool zminGiven = false, zmaxGiven = false, inObject = false;
+        Mat4 ctm;
+        Loc loc;
+    };
+    std::vector<ShapeUse> shapeUses_;
+    Mat4 objectToWorld_ = identity();  ///< the analytic shape's, when the graph bakes over it
     std::set<std::string> usedNodes_;
     std::vector<std::string> notes_;
     std::set<std::string> noteSeen_;
@@ -550,7 +579,10 @@ void SceneReader::readText(const std::string& text, const fs::path& file, int de
             texture(c, d);
         } else if (dname == "Material") {
             const std::string type = str(c, "the material's type", d);
-            material("material" + std::to_string(++anonymous_), type, params(c, d), d);
+            currentMaterial_ = "material" + std::to_string(++anonymous_);
+            material(currentMaterial_, type, params(c, d), d);
+        } else if (dname == "NamedMaterial") {
+            currentMaterial_ = str(c, "the material's name", d);
         } else if (dname == "MakeNamedMaterial") {
             const std::string name = str(c, "the material's name", d);
             std::vector<Param> ps = params(c, d);
@@ -629,11 +661,16 @@ void SceneReader::readText(const std::string& text, const fs::path& file, int de
             endTimeOnly_ = w == "EndTime";  // texbake bakes at the start time
         } else if (dname == "AttributeBegin" || dname == "TransformBegin" || dname == "ObjectBegin") {
             stack_.push_back(ctm_);
+            materialStack_.push_back(currentMaterial_);
+            objectDepth_ += dname == "ObjectBegin";
             skipDirective(c);
         } else if (dname == "AttributeEnd" || dname == "TransformEnd" || dname == "ObjectEnd") {
             if (stack_.empty()) throw Error(d.at(), dname + " without a matching begin");
             ctm_ = stack_.back();
             stack_.pop_back();
+            currentMaterial_ = materialStack_.back();
+            materialStack_.pop_back();
+            objectDepth_ -= dname == "ObjectEnd" && objectDepth_ > 0;
         } else if (dname == "WorldBegin") {
             ctm_ = identity();
             named_["world"] = ctm_;
@@ -988,13 +1025,16 @@ json SceneReader::mapping2D(const TextureDecl& t) {
     Mat4 texFromWorld = identity();
     if ((kind != "planar" || version_ >= 4) && !invert(t.ctm, texFromWorld))
         throw Error(t.loc.at(), "Texture \"" + t.name + "\": its transform is singular (a Scale by 0?)");
+    texFromWorld = mul(texFromWorld, objectToWorld_);  // baked over an analytic shape: its points in world space
     if (kind == "spherical" || kind == "cylindrical") {
         if (!isIdentity(texFromWorld)) m["transform"] = json::array({{{"matrix", matrixJson(texFromWorld)}}});
     } else {  // planar
         std::array<double, 3> v1 = vec("v1", {1, 0, 0}), v2 = vec("v2", {0, 1, 0});
         double du = num("udelta", 0), dv = num("vdelta", 0);
-        if (version_ >= 4) {
-            // pbrt-v4 maps the texture-space point: v·(A p + b) = (Aᵀv)·p + v·b.
+        // pbrt-v4 maps the texture-space point: v·(A p + b) = (Aᵀv)·p + v·b;
+        // pbrt-v3 the world-space point (texFromWorld is then the analytic
+        // shape's object-to-world alone, identity on the flat square).
+        {
             auto apply = [&](std::array<double, 3>& v, double& delta) {
                 std::array<double, 3> w{};
                 for (int j = 0; j < 3; ++j)
@@ -1020,6 +1060,7 @@ json SceneReader::mapping3D(const TextureDecl& t) {
         throw Error(t.loc.at(), "Texture \"" + t.name + "\": its transform is singular (a Scale by 0?)");
     if (m[3][0] != 0 || m[3][1] != 0 || m[3][2] != 0 || m[3][3] != 1)
         throw Error(t.loc.at(), "Texture \"" + t.name + "\": its transform is projective; texbake's texture spaces are affine");
+    m = mul(m, objectToWorld_);  // baked over an analytic shape: its points in world space
     json j = {{"type", "mapping"}, {"kind", "solid"}};
     if (!isIdentity(m)) j["transform"] = json::array({{{"matrix", matrixJson(m)}}});
     return j;
@@ -1063,6 +1104,12 @@ std::string SceneReader::nodeFor(size_t index, json& nodes) {
             for (int k = 0; k < 3; ++k) w[size_t(j)] += t.ctm[size_t(j)][size_t(k)] * d[size_t(k)];
         if (!(w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > 0))
             throw Error(t.loc.at(), "Texture \"" + t.name + "\": dir becomes the zero vector in world space");
+        if (!isIdentity(objectToWorld_)) {  // into the shape's space: Lᵀw, L a similarity (s·R), so the direction R⁻¹w
+            std::array<double, 3> o{};
+            for (int j = 0; j < 3; ++j)
+                for (int k = 0; k < 3; ++k) o[size_t(j)] += objectToWorld_[size_t(k)][size_t(j)] * w[size_t(k)];
+            w = o;
+        }
         n = {{"type", "directionmix"}, {"tex1", T("tex1", zero)}, {"tex2", T("tex2", one)}, {"dir", w}};
     } else if (c == "bilerp") {
         n = {{"type", "bilerp"}, {"mapping", mapping2D(t)}, {"v00", T("v00", zero)}, {"v01", T("v01", one)},
@@ -1163,6 +1210,53 @@ PbrtImport SceneReader::finish(const fs::path& scene) {
             chosen.push_back(&*it);
         }
     }
+    // The surface: where every shape that wears a chosen material is one
+    // and the same full sphere or cylinder (its transform a similarity, not
+    // placed by an object instance), the graph bakes over that shape's
+    // (u, v) — what pbrt shades — and the textures' maps see its points in
+    // world space; anywhere else, the flat square.
+    json surface;
+    std::string surfaceNote;
+    {
+        std::set<std::string> wanted;
+        for (const MaterialDecl* m : chosen) wanted.insert(m->name);
+        std::vector<const ShapeUse*> uses;
+        for (const ShapeUse& u : shapeUses_)
+            if (wanted.count(u.material)) uses.push_back(&u);
+        auto analytic = [](const ShapeUse& u) {
+            if (u.inObject || std::abs(u.phimax - 360) > 1e-9 || !(u.radius > 0) || !std::isfinite(u.radius)) return false;
+            if (u.type == "sphere") return (!u.zminGiven || u.zmin <= -u.radius) && (!u.zmaxGiven || u.zmax >= u.radius);
+            return u.type == "cylinder" && std::isfinite(u.zmin) && std::isfinite(u.zmax) && u.zmin != u.zmax;
+        };
+        auto similarity = [](const Mat4& m) {  // LᵀL = s²·I
+            double g[3][3], s2 = 0;
+            for (int i = 0; i < 3; ++i)
+                for (int j = 0; j < 3; ++j) {
+                    g[i][j] = 0;
+                    for (int k = 0; k < 3; ++k) g[i][j] += m[size_t(k)][size_t(i)] * m[size_t(k)][size_t(j)];
+                }
+            s2 = (g[0][0] + g[1][1] + g[2][2]) / 3;
+            for (int i = 0; i < 3; ++i)
+                for (int j = 0; j < 3; ++j)
+                    if (std::abs(g[i][j] - (i == j ? s2 : 0.0)) > 1e-9 * s2) return false;
+            return s2 > 0 && m[3][0] == 0 && m[3][1] == 0 && m[3][2] == 0 && m[3][3] == 1;
+        };
+        bool one = !uses.empty();
+        for (const ShapeUse* u : uses) {
+            const ShapeUse& f = *uses[0];
+            one = one && analytic(*u) && similarity(u->ctm) && u->type == f.type && u->radius == f.radius &&
+                  (u->type == "sphere" || (u->zmin == f.zmin && u->zmax == f.zmax)) && u->ctm == f.ctm;
+        }
+        if (one) {
+            const ShapeUse& u = *uses[0];
+            surface = u.type == "sphere" ? json{{"shape", "sphere"}, {"radius", u.radius}}
+                                         : json{{"shape", "cylinder"}, {"radius", u.radius}, {"zmin", u.zmin}, {"zmax", u.zmax}};
+            objectToWorld_ = u.ctm;
+            surfaceNote = "baked over the " + u.type + " of " + u.loc.str() + " that wears " +
+                          (chosen.size() == 1 ? "the material" : "every chosen material") +
+                          ": its (u, v), its points in world space, as pbrt shades it";
+        }
+    }
     json nodes = json::object(), outputs = json::array();
     std::set<std::string> files;
     auto uniqueFile = [&](const std::string& stem, const std::string& ext) {
@@ -1233,24 +1327,24 @@ PbrtImport SceneReader::finish(const fs::path& scene) {
         throw Error(scene.string(), std::string(materials_.empty() ? "the scene declares no material"
                                                                    : "no selected material uses a texture") +
                                         ": nothing to bake" + (textures_.empty() ? "" : " (--all bakes every texture)"));
-    if (!projected_.empty()) {
+    if (!surfaceNote.empty()) note(surfaceNote);
+    if (!projected_.empty() && surface.is_null()) {
         std::string names;
         for (const std::string& n : projected_) names += (names.empty() ? "" : ", ") + n;
         note(std::to_string(projected_.size()) + (projected_.size() == 1 ? " texture maps" : " textures map") +
              " the object's points, not its (u, v): " + names +
              "; baked over the flat square's points (u, v, 0), one slice of each, where pbrt shades them over the "
-             "object's geometry, which texbake does not read");
+             "object's geometry, which texbake does not read (it does for one full sphere or cylinder)");
     }
     std::string description = "Imported from " + scene.filename().string() + " by texbake import-pbrt (pbrt-v" +
                               std::to_string(version_) + " semantics): one output per material texture slot, baked "
-                              "over the flat (u, v) square.";
+                              "over the flat (u, v) square, or the analytic shape a note names.";
     for (auto& n : notes_) description += " Note: " + n + ".";
     out.notes = notes_;
-    out.graph = {{"version", 1},
-                 {"description", description},
-                 {"resolution", {opt_.width, opt_.height}},
-                 {"nodes", nodes},
-                 {"outputs", outputs}};
+    out.graph = {{"version", 1}, {"description", description}, {"resolution", {opt_.width, opt_.height}}};
+    if (!surface.is_null()) out.graph["surface"] = surface;
+    out.graph["nodes"] = nodes;
+    out.graph["outputs"] = outputs;
     return out;
 }
 
