@@ -44,7 +44,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         const texbake::ImageInfo info = texbake::readImageHeader(path, "fuzz");
         texbake::Decoding d = texbake::parseDecoding("", info.eightBit, info.taggedLinear, "fuzz");
         if (data[0] & 8) d = texbake::parseDecoding("gamma 2.2", info.eightBit, false, "fuzz");
-        texbake::CachedImage image(info, d);  // not the shared cache: every input is read afresh
+        // Not the shared cache: every input is read afresh. The file's own
+        // channels (the node's "channel" choices run on the same texels).
+        texbake::CachedImage image(info, d, texbake::ChannelChoice::Auto);
         const texbake::MipMap& mip = image.mipmap("fuzz");
         float v[4];
         texbake::EwaScratch scratch;
@@ -60,6 +62,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                 mip.bilinear(0, s[i], t[i], w, v);
                 mip.bilinear(mip.levels() - 1, s[i], t[i], w, v);
                 mip.trilinear(s[i], t[i], std::abs(dx[i]), w, v);
+                for (int kind = 0; kind < 3; ++kind) mip.pbrtLevel(kind, kind == 2 && (data[0] & 16), s[i], t[i], dx[i], w, v);
             }
             mip.ewaBatch(s, t, dx, dy, dy, dx, n, 8.0f, w, out, scratch);
         }
