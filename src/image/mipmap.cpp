@@ -56,6 +56,7 @@ MipMap::MipMap(int width, int height, int channels, std::vector<float> level0) :
     levels_.push_back(std::move(l0));
     while (levels_.back().width > 1 || levels_.back().height > 1)
         levels_.push_back(downsample(levels_.back(), channels));
+    while ((1LL << pbrtTop_) < std::max(width, height)) ++pbrtTop_;
 }
 
 void MipMap::texel(int level, int x, int y, Wrap wrap, float* out) const {
@@ -169,11 +170,8 @@ void MipMap::pointAt(int level, float s, float t, Wrap wrap, float* out) const {
 
 void MipMap::pbrtLevel(int kind, bool v3, float s, float t, float maxDeriv, Wrap wrap, float* out) const {
     const int top = levels() - 1;
-    const int maxDim = std::max(levels_[0].width, levels_[0].height);
-    int pbrtTop = 0;  // ⌈log2(maxDim)⌉: pbrt's levels − 1
-    while ((1LL << pbrtTop) < maxDim) ++pbrtTop;
     const double width = 2.0 * double(maxDeriv);
-    double level = width > 0 ? pbrtTop + std::log2(std::max(width, 1e-8)) : -1.0;  // 0 and NaN: the finest
+    double level = width > 0 ? pbrtTop_ + std::log2(std::max(width, 1e-8)) : -1.0;  // 0 and NaN: the finest
     if (level >= top) return texel(top, 0, 0, wrap, out);
     const int i = level > 0 ? int(std::floor(level)) : 0;
     if (kind == 0) return pointAt(i, s, t, wrap, out);

@@ -114,6 +114,7 @@ class MipMap {
                    float* out) const;
 
     int channels_;
+    int pbrtTop_ = 0;  ///< pbrt's levels − 1: ⌈log2 of the larger side⌉ (its pyramid starts at a power of two)
     std::vector<ImageLevel> levels_;
 };
 

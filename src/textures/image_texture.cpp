@@ -109,10 +109,8 @@ class ImageNode final : public TextureNode {
             const double reach = std::max(std::max(std::abs(tc->dsdx[i]), std::abs(tc->dtdx[i])),
                                           std::max(std::abs(tc->dsdy[i]), std::abs(tc->dtdy[i]))) * texels;
             if (reach > 1) {  // minified: pbrt's difference over half the footprint
-                float du = 0.5f * (std::abs(b.dudx[i]) + std::abs(b.dudy[i]));
-                float dv = 0.5f * (std::abs(b.dvdx[i]) + std::abs(b.dvdy[i]));
-                if (!(du > 0) || !std::isfinite(du)) du = 0.0005f;
-                if (!(dv > 0) || !std::isfinite(dv)) dv = 0.0005f;
+                float du, dv;
+                bumpSteps(b, i, du, dv);
                 float h0, hu, hv;
                 mip.bilinear(0, tc->s[i], tc->t[i], wrap_, &h0);
                 mip.bilinear(0, tc->s[i] + along->dsdx[i] * du, tc->t[i] + along->dtdx[i] * du, wrap_, &hu);

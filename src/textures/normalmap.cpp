@@ -63,10 +63,8 @@ class NormalMapNode final : public TextureNode {
         steps->resize(2 * n);
         shifted->resize(n * kPoints);
         for (size_t i = 0; i < n; ++i) {
-            float du = 0.5f * (std::abs(batch.dudx[i]) + std::abs(batch.dudy[i]));
-            float dv = 0.5f * (std::abs(batch.dvdx[i]) + std::abs(batch.dvdy[i]));
-            if (!(du > 0) || !std::isfinite(du)) du = 0.0005f;
-            if (!(dv > 0) || !std::isfinite(dv)) dv = 0.0005f;
+            float du, dv;
+            bumpSteps(batch, i, du, dv);
             (*steps)[2 * i] = du;
             (*steps)[2 * i + 1] = dv;
             const double off[kPoints][2] = {{0, 0}, {du, 0}, {-du, 0}, {0, dv}, {0, -dv}};

@@ -68,6 +68,15 @@ void sliceBatch(const SampleBatch& in, size_t start, size_t n, SampleBatch& out)
 /// Copies every field of sample i of `in` into slot o of `out` (sized).
 void copySample(const SampleBatch& in, size_t i, SampleBatch& out, size_t o);
 
+/// pbrt's bump-mapping step along u and v for sample i: ½(|∂u/∂x| + |∂u/∂y|)
+/// (likewise v), 0.0005 where that is 0 or not finite.
+inline void bumpSteps(const SampleBatch& b, size_t i, float& du, float& dv) {
+    du = 0.5f * (std::abs(b.dudx[i]) + std::abs(b.dudy[i]));
+    dv = 0.5f * (std::abs(b.dvdx[i]) + std::abs(b.dvdy[i]));
+    if (!(du > 0) || !std::isfinite(du)) du = 0.0005f;
+    if (!(dv > 0) || !std::isfinite(dv)) dv = 0.0005f;
+}
+
 /// `b` with its pixel differentials replaced by the surface's own (∂p/∂u
 /// for ∂p/∂x with ∂u/∂x = 1, ∂v/∂x = 0; ∂p/∂v likewise for y): a mapping
 /// whose differentials are linear in them (Mapping::differentialsLinear)
