@@ -39,7 +39,30 @@ add_library(texbake_warnings INTERFACE)
 # their defaults on purpose; -Wmissing-field-initializers would flag each.
 target_compile_options(texbake_warnings INTERFACE -Wall -Wextra -Wno-missing-field-initializers)
 
+include(cmake/texbakeIsa.cmake)
+# The per-ISA loop families: each .inc built once per instruction set and
+# chosen at run time (src/core/isa.h), so one binary runs on any x86-64 and
+# uses AVX2/AVX-512 where present. The loops that take square roots build
+# without errno, so sqrt is the vector instruction (the same correctly
+# rounded result). A new family is one call here (cmake/texbakeIsa.cmake).
+texbake_isa_family(NAME camera INC geometry/camera.inc HEADER geometry/camera.h
+                   TABLE CameraKernels kCameraKernels LOOKUP cameraKernels NO_MATH_ERRNO)
+texbake_isa_family(NAME noise INC noise/kernels.inc HEADER noise/kernels.h
+                   TABLE NoiseKernels kNoiseKernels LOOKUP noiseKernels BUILDS base avx2 avx512vbmi)
+texbake_isa_family(NAME subsample INC textures/subsample.inc HEADER textures/subsample.h
+                   TABLE SubsampleKernels kSubsampleKernels LOOKUP subsampleKernels)
+texbake_isa_family(NAME cells INC textures/cells.inc HEADER textures/cells.h
+                   TABLE CellKernels kCellKernels LOOKUP cellKernels NO_MATH_ERRNO)
+texbake_isa_family(NAME encode INC bake/encode.inc HEADER bake/encode.h
+                   TABLE EncodeKernels kEncodeKernels LOOKUP encodeKernels)
+texbake_isa_family(NAME affine INC mappings/affine.inc HEADER mappings/affine.h
+                   TABLE AffineKernels kAffineKernels LOOKUP affineKernels NO_MATH_ERRNO)
+texbake_isa_family(NAME ewa INC image/ewa_avx512.inc HEADER image/ewa.h
+                   TABLE EwaKernels kEwaKernels LOOKUP ewaKernels BUILDS avx512)
+
 add_library(texbake_core_objects OBJECT
+  ${TEXBAKE_ISA_SOURCES}
+  src/core/isa.cpp
   src/core/version.cpp
   src/core/error.cpp
   src/core/program.cpp
@@ -51,30 +74,10 @@ add_library(texbake_core_objects OBJECT
   src/graph/graph.cpp
   src/geometry/scene.cpp
   src/geometry/camera.cpp
-  src/geometry/camera_sse2.cpp
-  src/geometry/camera_avx2.cpp
-  src/geometry/camera_avx512.cpp
-  src/textures/subsample_sse2.cpp
-  src/textures/subsample_avx2.cpp
-  src/textures/subsample_avx512.cpp
-  src/textures/cells_sse2.cpp
-  src/textures/cells_avx2.cpp
-  src/textures/cells_avx512.cpp
-  src/bake/encode_sse2.cpp
-  src/bake/encode_avx2.cpp
-  src/bake/encode_avx512.cpp
-  src/mappings/affine_sse2.cpp
-  src/mappings/affine_avx2.cpp
-  src/mappings/affine_avx512.cpp
   src/mappings/mappings.cpp
   src/noise/perlin.cpp
   src/noise/fbm.cpp
-  src/noise/dispatch.cpp
-  src/noise/kernels_sse2.cpp
-  src/noise/kernels_avx2.cpp
-  src/noise/kernels_avx512.cpp
   src/image/ewa.cpp
-  src/image/ewa_avx512.cpp
   src/textures/basic.cpp
   src/textures/pattern.cpp
   src/textures/checkerboard.cpp
@@ -102,40 +105,15 @@ add_library(texbake_core_objects OBJECT
   src/evaluation/speed_error.cpp
   src/pbrt/import.cpp
 )
-# The hot loops are built once per instruction set and chosen at run time, so
-# one binary runs on any x86-64 and uses AVX2/AVX-512 where present. No FMA
-# contraction anywhere: every variant then computes the same bits.
-set_source_files_properties(src/noise/kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma;-mbmi2")
-set_source_files_properties(src/noise/kernels_avx512.cpp src/image/ewa_avx512.cpp PROPERTIES
-  COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx512vbmi;-mavx2;-mfma;-mbmi2")
+# No FMA contraction anywhere: every build then computes the same bits.
 target_compile_options(texbake_core_objects PRIVATE -ffp-contract=off)
 # Position-independent, so that the Python module (a shared object) can link
 # the library; the program's code is the same bits (tested byte for byte).
 set_target_properties(texbake_core_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# The camera loops call sqrt: without errno it is the vector instruction (the
-# same correctly rounded result), so they vectorise; Surface::at (scene.cpp)
-# shares their sin, cos and atan2 (src/core/trig.h), so the same flag there.
-set_source_files_properties(src/geometry/camera_sse2.cpp src/geometry/scene.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
-# EWA's axes for a batch (mipmap.cpp) likewise: a loop of square roots.
-set_source_files_properties(src/image/mipmap.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
-set_source_files_properties(src/geometry/camera_avx2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-mavx2;-mfma;-mbmi2")
-set_source_files_properties(src/geometry/camera_avx512.cpp PROPERTIES COMPILE_OPTIONS
-  "-fno-math-errno;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
-set_source_files_properties(src/textures/subsample_avx2.cpp src/bake/encode_avx2.cpp PROPERTIES COMPILE_OPTIONS
-  "-mavx2;-mfma;-mbmi2")
-set_source_files_properties(src/textures/subsample_avx512.cpp
-  src/bake/encode_avx512.cpp PROPERTIES COMPILE_OPTIONS
-  "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
-# The spherical mapping's loop (affine.inc) takes square roots, likewise.
-set_source_files_properties(src/mappings/affine_sse2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
-set_source_files_properties(src/mappings/affine_avx2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-mavx2;-mfma;-mbmi2")
-set_source_files_properties(src/mappings/affine_avx512.cpp PROPERTIES COMPILE_OPTIONS
-  "-fno-math-errno;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
-# The dots' shares (cells.inc) take square roots, likewise.
-set_source_files_properties(src/textures/cells_sse2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
-set_source_files_properties(src/textures/cells_avx2.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-mavx2;-mfma;-mbmi2")
-set_source_files_properties(src/textures/cells_avx512.cpp PROPERTIES COMPILE_OPTIONS
-  "-fno-math-errno;-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mavx2;-mfma;-mbmi2")
+# Surface::at (scene.cpp) shares the camera loops' sin, cos and atan2
+# (src/core/trig.h), so it builds without errno like them; EWA's axes for a
+# batch (mipmap.cpp) likewise (a loop of square roots).
+set_source_files_properties(src/geometry/scene.cpp src/image/mipmap.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
 set_source_files_properties(src/core/version.cpp PROPERTIES COMPILE_DEFINITIONS TEXBAKE_VERSION="${PROJECT_VERSION}")
 target_include_directories(texbake_core_objects PRIVATE include src)
 target_link_libraries(texbake_core_objects PRIVATE nlohmann_json::nlohmann_json PNG::PNG OpenEXR::OpenEXR Imath::Imath texbake_warnings)

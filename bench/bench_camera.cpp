@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "core/isa.h"
 #include "core/sample_batch.h"
 #include "geometry/camera.h"
 #include "reference/camera_scalar.h"
@@ -69,7 +70,7 @@ int main(int argc, char** argv) {
         const double before = sweep(
             [&] { reference::generateScalar(scene, rx.data(), ry.data(), pix.data(), 256, 1.0, batch); });
         std::printf(" %10.2f", before * 1e9 / (double(size) * size));
-        for (const char* isa : {"sse2", "avx2", "avx512"}) {
+        for (const char* isa : texbake::isa::kBuildNames) {
             const texbake::CameraKernels* k = texbake::cameraKernelsFor(isa);
             if (!k) {
                 std::printf(" %9s", "-");

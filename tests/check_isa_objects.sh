@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The per-instruction-set loops (camera, noise, sub-sampling, cells, encode, affine, EWA: the
-# objects built from *_avx2.cpp and *_avx512.cpp) must not define a weak
+# objects generated as *_avx2.cpp, *_avx512.cpp, *_avx512vbmi.cpp) must not define a weak
 # function: the linker keeps one copy of a weak (inline, not inlined)
 # function for the whole program, and if it keeps the AVX-512 one, baseline
 # code calls AVX-512 instructions on a CPU without them. Helpers the loops
@@ -13,7 +13,7 @@ checked=0 bad=0
 for arg in "$@"; do
   IFS=';' read -r -a objs <<< "$arg"
   for o in "${objs[@]}"; do
-    case "$o" in *_avx2.cpp.o|*_avx512.cpp.o) ;; *) continue ;; esac
+    case "$o" in *_avx2.cpp.o|*_avx512.cpp.o|*_avx512vbmi.cpp.o) ;; *) continue ;; esac
     checked=$((checked + 1))
     weak=$(nm -C "$o" | awk '$2 == "W" || $1 == "W"' || true)
     if [ -n "$weak" ]; then

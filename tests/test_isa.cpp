@@ -12,6 +12,7 @@
 #include <string>
 #include <type_traits>
 
+#include "core/isa.h"
 #include "bake/encode.h"
 #include "core/random.h"
 #include "core/finite.h"
@@ -45,15 +46,15 @@ TEST_CASE("batch noise is bit-identical across SSE2, AVX2, AVX-512 and the scala
             const NoiseLattice& l = noiseLattice(9, variant);
             std::vector<float> scalar(n);
             for (size_t i = 0; i < n; ++i) scalar[i] = noise(l, x[i], y[i], z[i], per);
-            for (const char* isa : {"sse2", "avx2", "avx512"}) {
+            for (const char* isa : texbake::isa::kBuildNames) {
                 const NoiseKernels* k = noiseKernelsFor(isa);
                 if (!k) {
-                    MESSAGE(isa << " is not available on this CPU: not compared");
+                    MESSAGE(std::string(isa) << ": the noise kernels have no such build, or this CPU cannot run it: not compared");
                     continue;
                 }
                 std::vector<float> out(n);
                 k->noise(l, x.data(), y.data(), z.data(), out.data(), n, per);
-                INFO(isa << ", period (" << per.x << ", " << per.y << ", " << per.z << ")");
+                INFO(std::string(isa) << ", period (" << per.x << ", " << per.y << ", " << per.z << ")");
                 CHECK(std::memcmp(out.data(), scalar.data(), n * sizeof(float)) == 0);
             }
         }
@@ -104,13 +105,13 @@ TEST_CASE("the batch noise gradient is bit-identical to noiseGradient on every i
                 sy[i] = g.dy;
                 sz[i] = g.dz;
             }
-            for (const char* isa : {"sse2", "avx2", "avx512"}) {
+            for (const char* isa : texbake::isa::kBuildNames) {
                 const NoiseKernels* k = noiseKernelsFor(isa);
                 if (!k) continue;
                 for (size_t len : {n, size_t(1), size_t(9), size_t(64), size_t(100)}) {
                     std::vector<double> gx(len + 8, 12345.0), gy(len + 8, 12345.0), gz(len + 8, 12345.0);
                     k->gradient(l, x.data(), y.data(), z.data(), len, per, gx.data(), gy.data(), gz.data());
-                    INFO(isa << ", point set " << set << ", " << len << " samples, period (" << per.x << ", "
+                    INFO(std::string(isa) << ", point set " << set << ", " << len << " samples, period (" << per.x << ", "
                              << per.y << ", " << per.z << ")");
                     CHECK(std::memcmp(gx.data(), sx.data(), len * sizeof(double)) == 0);
                     CHECK(std::memcmp(gy.data(), sy.data(), len * sizeof(double)) == 0);
@@ -158,13 +159,13 @@ TEST_CASE("the AVX-512 byte-permute noise path gives the scalar path's bits, wit
             const NoiseLattice& l = noiseLattice(seed, variant);
             std::vector<float> scalar(n);
             for (size_t i = 0; i < n; ++i) scalar[i] = noise(l, x[i], y[i], z[i], per);
-            for (const char* isa : {"sse2", "avx2", "avx512"}) {
+            for (const char* isa : texbake::isa::kBuildNames) {
                 const NoiseKernels* k = noiseKernelsFor(isa);
                 if (!k) continue;
                 for (size_t len : {n, size_t(1), size_t(17), size_t(64), size_t(100)}) {
                     std::vector<float> out(len + 16, 12345.0f);
                     k->noise(l, x.data(), y.data(), z.data(), out.data(), len, per);
-                    INFO(isa << ", seed " << seed << ", " << len << " samples, period (" << per.x << ", " << per.y
+                    INFO(std::string(isa) << ", seed " << seed << ", " << len << " samples, period (" << per.x << ", " << per.y
                               << ", " << per.z << ")");
                     CHECK(std::memcmp(out.data(), scalar.data(), len * sizeof(float)) == 0);
                     // Nothing written past the end (the vector tail is masked).
@@ -213,13 +214,13 @@ TEST_CASE("the octave kernels equal pbrt's FBm summed from scalar noise, on ever
             expected[i] = sum;
         }
         std::vector<float> first;
-        for (const char* isa : {"sse2", "avx2", "avx512"}) {
+        for (const char* isa : texbake::isa::kBuildNames) {
             const NoiseKernels* k = noiseKernelsFor(isa);
             if (!k) continue;
             std::vector<float> out(n);
             k->octaves(job, scale, job.lacunarity(), x.data(), y.data(), z.data(), nullptr, count.data(),
                        out.data(), n);
-            INFO(isa << (turbulence ? " turbulence" : " fbm"));
+            INFO(std::string(isa) << (turbulence ? " turbulence" : " fbm"));
             double worst = 0;
             for (size_t i = 0; i < n; ++i) worst = std::max(worst, std::abs(out[i] - expected[i]));
             CHECK(worst < 1e-5);  // float accumulation of 8 terms ≤ 2 in size
@@ -326,10 +327,10 @@ TEST_CASE("the octave kernels' shortcuts (uniform axes, the range bound, whole o
             std::vector<float> all8(n, 8.0f), lowered = all8;
             for (size_t c = 0; c * kChunk < n; ++c) lowered[c * kChunk] = 6.5f;  // one sample per chunk
             std::vector<float> sse2;
-            for (const char* isa : {"sse2", "avx2", "avx512"}) {
+            for (const char* isa : texbake::isa::kBuildNames) {
                 const NoiseKernels* k = noiseKernelsFor(isa);
                 if (!k) continue;
-                INFO(isa << (turbulence ? " turbulence" : " fbm") << (per.any() ? ", periodic" : "")
+                INFO(std::string(isa) << (turbulence ? " turbulence" : " fbm") << (per.any() ? ", periodic" : "")
                          << (variant == NoiseVariant::Pbrt ? ", pbrt's gradients" : ""));
                 std::vector<float> out(n), outLowered(n);
                 k->octaves(job, scale, job.lacunarity(), x.data(), y.data(), z.data(), nullptr, all8.data(),
@@ -408,7 +409,7 @@ TEST_CASE("the sub-sampling loops give the same bits on every instruction set, a
     for (int form = 0; form < 3; ++form) {  // uniform 3×3 with weights; per sample, jittered; per sample, centres
         texbake::SampleBatch base;
         std::vector<float> baseWeight;
-        for (const char* isa : {"sse2", "avx2", "avx512"}) {
+        for (const char* isa : texbake::isa::kBuildNames) {
             if (!texbake::subsampleKernelsFor(isa)) continue;
             const texbake::SubsampleKernels& k = *texbake::subsampleKernelsFor(isa);
             texbake::SampleBatch out;
@@ -490,10 +491,10 @@ TEST_CASE("the checkerboards' inside-one-cell loops agree with floor on every in
         if (!general) w = float(std::fmod(std::abs(sum), 2.0));
     };
     int compared = 0;
-    for (const char* isa : {"sse2", "avx2", "avx512"}) {
+    for (const char* isa : texbake::isa::kBuildNames) {
         const CellKernels* k = cellKernelsFor(isa);
         if (!k) continue;
-        INFO(isa);
+        INFO(std::string(isa));
         std::vector<float> w2(n), w3(n);
         std::vector<unsigned char> g2(n), g3(n);
         k->inside2D(s2[0].data(), s2[1].data(), d[0].data(), d[1].data(), d[2].data(), d[3].data(), n, w2.data(),
@@ -555,7 +556,7 @@ TEST_CASE("the dots' cell loops agree with floor and the period's table on every
             const int64_t i = ((r % ps) + ps) % ps, j = ((c % pt) + pt) % pt, k = j * ps + i;
             return (bits[size_t(k) / 32] >> (k % 32)) & 1;
         };
-        for (const char* isa : {"sse2", "avx2", "avx512"}) {
+        for (const char* isa : texbake::isa::kBuildNames) {
             const CellKernels* k = cellKernelsFor(isa);
             if (!k) continue;
             INFO(std::string(isa) << ", period " << ps << " x " << pt);
@@ -661,7 +662,7 @@ TEST_CASE("the dots' share loops give dotShare's bits on every ISA; halfPlaneCov
         ct[i] = pt[piece[i]] + r * std::sin(a);
     }
     int compared = 0;
-    for (const char* isa : {"sse2", "avx2", "avx512"}) {
+    for (const char* isa : texbake::isa::kBuildNames) {
         const CellKernels* k = cellKernelsFor(isa);
         if (!k) continue;
         INFO(std::string(isa));
@@ -721,10 +722,10 @@ TEST_CASE("the 8-bit sRGB encode loops give srgbEncode8Exact's codes on every in
     for (size_t i = 0; i < x.size(); ++i) hit[i] = i % 13 != 0;
     const float bg = 0.25f;
     int compared = 0;
-    for (const char* isa : {"sse2", "avx2", "avx512"}) {
+    for (const char* isa : texbake::isa::kBuildNames) {
         const EncodeKernels* k = encodeKernelsFor(isa);
         if (!k) continue;
-        INFO(isa);
+        INFO(std::string(isa));
         std::vector<uint8_t> codes(x.size());
         k->srgb8(x.data(), bg, hit.data(), x.size(), srgb8Buckets(), codes.data());
         size_t wrong = 0;
@@ -781,10 +782,10 @@ TEST_CASE("the half encode loops give Imath's half bits on every instruction set
     for (size_t i = 0; i < x.size(); ++i) hit[i] = i % 17 != 0;
     const float bg = 0.3f;
     int compared = 0;
-    for (const char* isa : {"sse2", "avx2", "avx512"}) {
+    for (const char* isa : texbake::isa::kBuildNames) {
         const EncodeKernels* k = encodeKernelsFor(isa);
         if (!k) continue;
-        INFO(isa);
+        INFO(std::string(isa));
         std::vector<uint16_t> got(x.size());
         k->half(x.data(), bg, hit.data(), x.size(), got.data());
         size_t wrong = 0;
@@ -816,10 +817,10 @@ TEST_CASE("the value-range loops give the one-value-at-a-time range on every ins
     auto less = [](float a, float b) { return a < b || (a == b && std::signbit(a) && !std::signbit(b)); };
     int compared = 0;
     for (float bg : {0.25f, -0.0f, NAN, 7.0f})
-        for (const char* isa : {"sse2", "avx2", "avx512"}) {
+        for (const char* isa : texbake::isa::kBuildNames) {
             const EncodeKernels* k = encodeKernelsFor(isa);
             if (!k) continue;
-            INFO(isa << ", background " << bg);
+            INFO(std::string(isa) << ", background " << bg);
             for (size_t piece : {x.size(), size_t(64), size_t(7)}) {
                 RangeKeys r;
                 for (size_t i0 = 0; i0 < x.size(); i0 += piece)
@@ -880,10 +881,10 @@ TEST_CASE("the solid mapping's transform loops give Transform's bits on every in
     }
     x[3] = NAN, y[4] = -0.0, z[5] = INFINITY, dx[6] = NAN, dy[7] = -0.0f;
     int compared = 0;
-    for (const char* isa : {"sse2", "avx2", "avx512"}) {
+    for (const char* isa : texbake::isa::kBuildNames) {
         const AffineKernels* k = affineKernelsFor(isa);
         if (!k) continue;
-        INFO(isa);
+        INFO(std::string(isa));
         std::vector<double> qx(n), qy(n), qz(n);
         std::vector<float> ox(n), oy(n), oz(n);
         k->points(m.m.data(), x.data(), y.data(), z.data(), n, qx.data(), qy.data(), qz.data());
@@ -932,10 +933,10 @@ TEST_CASE("the spherical and cylindrical mapping loops: the same bits on every i
     constexpr long double kPiL = 3.141592653589793238462643383279502884L;
     std::vector<std::vector<float>> first;
     int compared = 0;
-    for (const char* isa : {"sse2", "avx2", "avx512"}) {
+    for (const char* isa : texbake::isa::kBuildNames) {
         const AffineKernels* k = affineKernelsFor(isa);
         if (!k) continue;
-        INFO(isa);
+        INFO(std::string(isa));
         for (int kind = 0; kind < 3; ++kind) {  // pbrt spherical, latlong spherical, cylindrical
             INFO("kind " << kind);
             std::vector<float> s(n), t(n), dsdx(n), dsdy(n), dtdx(n), dtdy(n);

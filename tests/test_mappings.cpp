@@ -9,6 +9,7 @@
 #include <cstring>
 #include <iterator>
 
+#include "core/isa.h"
 #include "helpers.h"
 #include "mappings/mapping.h"
 #include "texbake/probe.h"
@@ -309,7 +310,9 @@ TEST_CASE("the camera loops give the bits of the per-sample formulation, on ever
                                           footprint, want);
                 // Scene::generate as the bake calls it, then the camera loops
                 // of every instruction set this CPU has.
-                for (const char* isa : {"default", "sse2", "avx2", "avx512"}) {
+                std::vector<const char*> choices = {"default"};
+                choices.insert(choices.end(), texbake::isa::kBuildNames.begin(), texbake::isa::kBuildNames.end());
+                for (const char* isa : choices) {
                     texbake::SampleBatch got;
                     const texbake::CameraKernels* kern = texbake::cameraKernelsFor(isa);
                     if (std::string(isa) == "default") {
@@ -346,7 +349,7 @@ TEST_CASE("the camera loops give the bits of the per-sample formulation, on ever
                      << kernelRuns << " batches through a chosen instruction set)");
     CHECK(hits > samples / 3);
     CHECK(hits < samples);  // misses were compared too
-    CHECK(kernelRuns > 0);  // at least SSE2, which every x86-64 has
+    CHECK(kernelRuns > 0);  // at least the base build, which every CPU runs
 }
 
 TEST_CASE("the camera's differentials are the derivatives of the hit point and of (u, v) at the pixel") {

@@ -15,8 +15,8 @@
 #include "core/coverage.h"
 #include "core/random.h"
 #include "bake/encode.h"
+#include "core/isa.h"
 #include "io/formats.h"
-#include "noise/kernels.h"
 
 namespace texbake {
 
@@ -343,12 +343,6 @@ uint8_t srgbEncode8Exact(float v) {
 uint8_t srgbEncode8(float v) { return srgb8Table().encode(v); }
 
 const Srgb8Buckets& srgb8Buckets() { return srgb8Table().buckets; }
-
-const EncodeKernels* encodeKernelsFor(const char* isa) {
-    return kernelsFor(isa, sse2::kEncodeKernels, avx2::kEncodeKernels, avx512::kEncodeKernels);
-}
-
-const EncodeKernels& encodeKernels() { return chosenKernels(encodeKernelsFor); }
 
 float srgbDecode(float x) {
     if (x <= 0.04045f) return x / 12.92f;
@@ -704,6 +698,7 @@ void runTiles(const std::vector<Tile>& tiles, std::vector<Worker>& workers, cons
 }  // namespace
 
 std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, BakeStats* stats) {
+    isa::chosen();  // a bad TEXBAKE_ISA is an Error here, not in a worker thread
     const Window win = windowOf(g.scene, opt);
     std::vector<BakedImage> images;
     std::vector<Gathered> layout;

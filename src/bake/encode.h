@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "core/isa_tables.h"
+#include "core/isa_family.h"
 
 namespace texbake {
 
@@ -58,7 +58,7 @@ struct EncodeKernels {
     void (*half)(const float* x, float bg, const uint8_t* hit, size_t n, uint16_t* bits);
 };
 
-/// The kernels of the instruction set the noise kernels use.
+/// The kernels of the best build the chosen level runs (core/isa.h).
 const EncodeKernels& encodeKernels();
 /// Kernels of one instruction set; null when this build or CPU lacks it.
 const EncodeKernels* encodeKernelsFor(const char* isa);

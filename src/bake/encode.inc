@@ -1,6 +1,6 @@
-// The encode loops (bake/encode.h), included by encode_<isa>.cpp
-// with TEXBAKE_KERNEL_NS and TEXBAKE_KERNEL_ISA defined (flags in
-// CMakeLists.txt). One plain loop the compiler vectorises for the build's
+// The encode loops (bake/encode.h), built once per instruction set
+// (texbake_isa_family in CMakeLists.txt: TEXBAKE_KERNEL_NS and
+// TEXBAKE_KERNEL_ISA defined, the build's flags from cmake/texbakeIsa.cmake). One plain loop the compiler vectorises for the build's
 // instruction set (gathers on AVX2 and AVX-512); no library calls and
 // nothing that is not inlined, so no function of another build's flags can
 // stand in for it.

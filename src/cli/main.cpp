@@ -12,6 +12,7 @@
 #include "texbake/bake.h"
 #include "texbake/error.h"
 #include "core/limits.h"
+#include "core/isa.h"
 #include "texbake/version.h"
 
 namespace texbake::cli {
@@ -65,8 +66,9 @@ int main(int argc, char** argv) {
         "  2  a malformed command line (unknown option or command, missing or malformed value)\n"
         "Every error is one line on stderr: texbake: error: <where>: <what>");
     app.set_version_flag("--version", [] {
-        return std::string("texbake ") + texbake::version() + " (" + texbake::isaName() +
-               "; TEXBAKE_ISA=sse2|avx2|avx512 forces one)";
+        std::string report = texbake::isa::report();
+        report.pop_back();  // CLI11 ends the text with a newline itself
+        return std::string("texbake ") + texbake::version() + " (" + texbake::isaName() + ")\n" + report;
     });
     texbake::installInterruptCleanup();
     int status = 0;
@@ -99,8 +101,16 @@ int main(int argc, char** argv) {
                      near.empty() ? " (see texbake --help)" : texbake::didYouMean(near).c_str());
         return 2;
     }
+    // TEXBAKE_ISA is checked before any work (a bake's threads must not be
+    // the first to ask which loops to run).
+    try {
+        texbake::isa::chosen();
+    } catch (const texbake::Error& e) {
+        std::fprintf(stderr, "texbake: error: %s\n", e.what());
+        return 1;
+    }
     if (argc == 2 && std::string(argv[1]) == "version") {
-        std::cout << "texbake " << texbake::version() << " (" << texbake::isaName() << ")\n";
+        std::cout << "texbake " << texbake::version() << " (" << texbake::isaName() << ")\n" << texbake::isa::report();
         return 0;
     }
     // A misspelt command: name it and the nearest one (CLI11 would only say

@@ -14,6 +14,7 @@
 #include "bake/write.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
+#include "core/isa.h"
 #include "core/limits.h"
 #include "texbake/version.h"
 #include "io/formats.h"
@@ -22,6 +23,13 @@
 namespace texbake::cli {
 
 namespace {
+
+/// Each per-ISA family's build, for --stats --json.
+nlohmann::ordered_json isaFamiliesJson() {
+    nlohmann::ordered_json j = nlohmann::ordered_json::object();
+    for (const auto& [family, build] : isa::familyBuilds()) j[family] = build;
+    return j;
+}
 
 struct RenderArgs {
     std::vector<std::string> graphs;  ///< as given; `graph` is the one being baked
@@ -174,6 +182,7 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
     if (a.json) {
         nlohmann::ordered_json j = {{"graph", g.name()},
                                     {"isa", isaName()},
+                                    {"isa_families", isaFamiliesJson()},
                                     {"load_s", secondsBetween(t0, t1)},
                                     {"evaluate_s", stats.evalSeconds},
                                     {"encode_thread_s", stats.encodeSeconds},

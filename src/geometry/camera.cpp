@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "noise/kernels.h"
 
 namespace texbake {
 
@@ -21,11 +20,5 @@ CameraFrame::CameraFrame(const Camera& c, double width, double height) : W(width
     kx = tanHalf * std::max(W / H, 1.0);
     ky = tanHalf * std::max(H / W, 1.0);
 }
-
-const CameraKernels* cameraKernelsFor(const char* isa) {
-    return kernelsFor(isa, sse2::kCameraKernels, avx2::kCameraKernels, avx512::kCameraKernels);
-}
-
-const CameraKernels& cameraKernels() { return chosenKernels(cameraKernelsFor); }
 
 }  // namespace texbake

@@ -1,9 +1,8 @@
 #pragma once
 // The perspective camera's hot loop — ray generation, the hit on the plane,
 // sphere or cylinder, the hit's derivatives on the tangent plane and the
-// least squares for du/dv — compiled once per instruction set (SSE2, AVX2,
-// AVX-512) like the noise kernels and picked with them (TEXBAKE_ISA
-// applies). Every variant performs the same IEEE operations in the same
+// least squares for du/dv — compiled once per instruction set (a per-ISA
+// family: core/isa_family.h). Every variant performs the same IEEE operations in the same
 // order (no FMA contraction; sqrt, division and the float conversions are
 // correctly rounded), so all give the bits of the per-sample formulation
 // (tests/reference/camera_scalar.h; tests/test_mappings.cpp compares every
@@ -12,7 +11,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "core/isa_tables.h"
+#include "core/isa_family.h"
 #include "texbake/scene.h"
 #include "core/sample_batch.h"
 
@@ -44,8 +43,7 @@ struct CameraKernels {
                  double H, SampleBatch& b, unsigned fields);
 };
 
-/// The kernels of the instruction set the noise kernels use (TEXBAKE_ISA or
-/// the best this CPU has).
+/// The kernels of the best build the chosen level runs (core/isa.h).
 const CameraKernels& cameraKernels();
 /// Kernels of one instruction set; null when this build or CPU lacks it.
 const CameraKernels* cameraKernelsFor(const char* isa);

@@ -1,6 +1,6 @@
-// The camera loops of src/geometry/camera.h, included by camera_<isa>.cpp
-// with TEXBAKE_KERNEL_NS and TEXBAKE_KERNEL_ISA defined (flags in
-// CMakeLists.txt).
+// The camera loops of src/geometry/camera.h, built once per instruction
+// set (texbake_isa_family in CMakeLists.txt: TEXBAKE_KERNEL_NS and
+// TEXBAKE_KERNEL_ISA defined, the build's flags from cmake/texbakeIsa.cmake).
 
 #include <algorithm>
 #include <cmath>

@@ -5,7 +5,6 @@
 #include <cstring>
 #include <vector>
 
-#include "noise/kernels.h"
 
 namespace texbake {
 
@@ -62,10 +61,15 @@ void ewaRunScalar(const EwaJob& j, EwaResult& r) {
     }
 }
 
-void ewaRun(const EwaJob* jobs, size_t n, EwaResult* results) {
-    static const bool vector = std::strcmp(noiseKernels().isa, "avx512") == 0;
-    if (vector) return avx512::ewaRun(jobs, n, results);
+void ewaRun(const EwaJob* jobs, size_t n, EwaResult* results) { ewaKernels().run(jobs, n, results); }
+
+namespace base {
+namespace {
+void run(const EwaJob* jobs, size_t n, EwaResult* results) {
     for (size_t i = 0; i < n; ++i) ewaRunScalar(jobs[i], results[i]);
 }
+}  // namespace
+extern const EwaKernels kEwaKernels = {isa::buildName(isa::Build::Base), run};
+}  // namespace base
 
 }  // namespace texbake

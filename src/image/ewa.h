@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "core/isa_family.h"
 #include "image/mipmap.h"
 
 namespace texbake {
@@ -76,11 +77,19 @@ struct EwaScratch {
 /// The scalar loop: the definition of a job's result.
 void ewaRunScalar(const EwaJob& job, EwaResult& result);
 
-/// Runs n jobs with the best kernel this CPU has (TEXBAKE_ISA respected).
+/// Runs n jobs with the best build the chosen level runs (core/isa.h).
 void ewaRun(const EwaJob* jobs, size_t n, EwaResult* results);
 
-namespace avx512 {
-void ewaRun(const EwaJob* jobs, size_t n, EwaResult* results);
-}
+/// The EWA family (core/isa_family.h): the scalar job loop (base, in
+/// ewa.cpp) and, from x86-64-v4 on, eight jobs at a time (ewa_avx512.inc).
+struct EwaKernels {
+    const char* isa;
+    void (*run)(const EwaJob* jobs, size_t n, EwaResult* results);
+};
+
+const EwaKernels& ewaKernels();
+const EwaKernels* ewaKernelsFor(const char* build);
+
+TEXBAKE_PER_ISA_TABLES(EwaKernels, kEwaKernels)
 
 }  // namespace texbake

@@ -8,7 +8,7 @@
 
 #include <cstddef>
 
-#include "core/isa_tables.h"
+#include "core/isa_family.h"
 
 namespace texbake {
 
@@ -37,7 +37,7 @@ struct AffineKernels {
                         size_t n, float* s, float* t, float* dsdx, float* dsdy, float* dtdx, float* dtdy);
 };
 
-/// The kernels of the instruction set the noise kernels use.
+/// The kernels of the best build the chosen level runs (core/isa.h).
 const AffineKernels& affineKernels();
 /// Kernels of one instruction set; null when this build or CPU lacks it.
 const AffineKernels* affineKernelsFor(const char* isa);

@@ -1,7 +1,7 @@
 // The mappings' loops (mappings/affine.h): the solid mapping's transform,
-// and the spherical and cylindrical mappings whole. Included by
-// affine_<isa>.cpp with TEXBAKE_KERNEL_NS and TEXBAKE_KERNEL_ISA defined
-// (flags in CMakeLists.txt). Plain loops the compiler vectorises for the
+// and the spherical and cylindrical mappings whole. Built once per
+// instruction set (texbake_isa_family in CMakeLists.txt; flags from
+// cmake/texbakeIsa.cmake). Plain loops the compiler vectorises for the
 // build's instruction set; the arithmetic is written out here rather than
 // calling Transform's inline members, so no out-of-line copy built with
 // this file's flags can stand in for the baseline's (finiteOr0 and trig.h

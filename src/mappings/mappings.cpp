@@ -11,7 +11,6 @@
 #include "mappings/affine.h"
 #include "mappings/angles.h"
 #include "mappings/mapping.h"
-#include "noise/kernels.h"
 
 namespace texbake {
 
@@ -192,12 +191,6 @@ ParamSpec transformParam() {
 }
 
 }  // namespace
-
-const AffineKernels* affineKernelsFor(const char* isa) {
-    return kernelsFor(isa, sse2::kAffineKernels, avx2::kAffineKernels, avx512::kAffineKernels);
-}
-
-const AffineKernels& affineKernels() { return chosenKernels(affineKernelsFor); }
 
 void registerMappings(Registry& r) {
     using K = ParamKind;

@@ -1,15 +1,14 @@
 #pragma once
-// The vectorised hot loops, compiled once per instruction set (SSE2, AVX2,
-// AVX-512) and picked at run time. Every variant performs the same IEEE
-// operations in the same order (no FMA contraction, no fast-math; the one
-// fused multiply-add in the AVX-512 gradient multiplies by 0 or ±1, which is
-// exact), so all give the same bits; TEXBAKE_ISA=sse2|avx2|avx512 forces a
-// lower one.
+// The noise kernels, a per-ISA family (core/isa_family.h): the generic loops
+// of kernels.inc built for each instruction set, plus AVX-512 VBMI byte
+// lookups (kernels_vbmi.inc). Every build performs the same IEEE operations
+// in the same order (no FMA contraction, no fast-math; the one fused
+// multiply-add in the AVX-512 gradient multiplies by 0 or ±1, which is
+// exact), so all give the same bits.
 
 #include <cstddef>
-#include <cstring>
 
-#include "core/isa_tables.h"
+#include "core/isa_family.h"
 #include "noise/fbm.h"
 #include "noise/noise.h"
 
@@ -35,31 +34,13 @@ struct NoiseKernels {
                      const NoisePeriod& period, double* gx, double* gy, double* gz);
 };
 
-/// The kernels for the best instruction set this CPU has (or TEXBAKE_ISA).
+/// The kernels of the best build the chosen level runs (core/isa.h): at
+/// avx512vbmi the AVX-512 kernels with VBMI byte lookups, below it AVX2's.
 const NoiseKernels& noiseKernels();
 
-/// Kernels of one instruction set; null when this build or CPU lacks it.
-const NoiseKernels* noiseKernelsFor(const char* isa);
-
-/// The table of a family of per-instruction-set loops (the camera's, the
-/// sub-sampling's) for `isa`, chosen like the noise kernels: null where this
-/// build or CPU lacks it.
-template <typename Kernels>
-const Kernels* kernelsFor(const char* isa, const Kernels& sse2, const Kernels& avx2, const Kernels& avx512) {
-    if (!noiseKernelsFor(isa)) return nullptr;  // not on this CPU
-    if (!std::strcmp(isa, "sse2")) return &sse2;
-    if (!std::strcmp(isa, "avx2")) return &avx2;
-    if (!std::strcmp(isa, "avx512")) return &avx512;
-    return nullptr;
-}
-
-/// A family's table for the instruction set the noise kernels use, looked
-/// up once (forIsa: the family's kernelsFor wrapper).
-template <typename Kernels>
-const Kernels& chosenKernels(const Kernels* (*forIsa)(const char*)) {
-    static const Kernels* k = forIsa(noiseKernels().isa);
-    return *k;
-}
+/// The kernels of one build (isa::kBuildNames); null where this program or
+/// CPU lacks it.
+const NoiseKernels* noiseKernelsFor(const char* build);
 
 TEXBAKE_PER_ISA_TABLES(NoiseKernels, kNoiseKernels)
 

@@ -1,5 +1,5 @@
-// The batch noise kernels. Included by kernels_<isa>.cpp, each compiled with
-// its own -m flags, inside namespace TEXBAKE_KERNEL_NS. Loops are written so
+// The batch noise kernels. Built once per instruction set
+// (texbake_isa_family in CMakeLists.txt), inside namespace TEXBAKE_KERNEL_NS. Loops are written so
 // the compiler vectorises them: the lattice split in double, then the hash
 // chain (table gathers) and the gradient blend in int32/float, branch-free.
 

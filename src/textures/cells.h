@@ -9,7 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "core/isa_tables.h"
+#include "core/isa_family.h"
 
 namespace texbake {
 
@@ -47,7 +47,7 @@ struct CellKernels {
                       double* share);
 };
 
-/// The kernels of the instruction set the noise kernels use.
+/// The kernels of the best build the chosen level runs (core/isa.h).
 const CellKernels& cellKernels();
 /// Kernels of one instruction set; null when this build or CPU lacks it.
 const CellKernels* cellKernelsFor(const char* isa);

@@ -1,6 +1,6 @@
 // The checkerboards' inside-one-cell loops and the dots' cell and share loops
-// (textures/cells.h), included by cells_<isa>.cpp with TEXBAKE_KERNEL_NS and
-// TEXBAKE_KERNEL_ISA defined (flags in CMakeLists.txt). Plain loops the
+// (textures/cells.h), built once per instruction set (texbake_isa_family in
+// CMakeLists.txt; flags from cmake/texbakeIsa.cmake). Plain loops the
 // compiler vectorises for the build's instruction set; no library calls and
 // nothing that is not inlined, so no function of another build's flags can
 // stand in for them.

@@ -7,7 +7,6 @@
 #include "core/coverage.h"
 #include "core/spacing.h"
 #include "mappings/mapping.h"
-#include "noise/kernels.h"
 #include "noise/noise.h"
 #include "textures/cell_span.h"
 #include "textures/cells.h"
@@ -479,12 +478,6 @@ class Dots final : public PatternNode {
 };
 
 }  // namespace
-
-const CellKernels* cellKernelsFor(const char* isa) {
-    return kernelsFor(isa, sse2::kCellKernels, avx2::kCellKernels, avx512::kCellKernels);
-}
-
-const CellKernels& cellKernels() { return chosenKernels(cellKernelsFor); }
 
 void registerPatternTextures(Registry& r) {
     using K = ParamKind;

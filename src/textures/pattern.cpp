@@ -7,7 +7,6 @@
 
 #include "core/coverage.h"
 #include "core/random.h"
-#include "noise/kernels.h"
 #include "textures/subsample.h"
 
 namespace texbake {
@@ -115,12 +114,6 @@ void subsampleBatch(const SampleBatch& in, const uint8_t* strata, uint32_t salt,
                                               nullptr);
     subsampleKernels().perSample(in, strata, jitter ? key.data() : nullptr, out);
 }
-
-const SubsampleKernels* subsampleKernelsFor(const char* isa) {
-    return kernelsFor(isa, sse2::kSubsampleKernels, avx2::kSubsampleKernels, avx512::kSubsampleKernels);
-}
-
-const SubsampleKernels& subsampleKernels() { return chosenKernels(subsampleKernelsFor); }
 
 uint32_t jitterSalt(const std::string& pointer) {
     uint32_t h = 0x811c9dc5u;  // FNV-1a of the node's pointer

@@ -8,7 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "core/isa_tables.h"
+#include "core/isa_family.h"
 
 namespace texbake {
 
@@ -26,7 +26,7 @@ struct SubsampleKernels {
     void (*perSample)(const SampleBatch& in, const uint8_t* strata, const uint32_t* key, SampleBatch& out);
 };
 
-/// The kernels of the instruction set the noise kernels use.
+/// The kernels of the best build the chosen level runs (core/isa.h).
 const SubsampleKernels& subsampleKernels();
 /// Kernels of one instruction set; null when this build or CPU lacks it.
 const SubsampleKernels* subsampleKernelsFor(const char* isa);

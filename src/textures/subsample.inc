@@ -1,6 +1,6 @@
-// The sub-sampling loops (textures/subsample.h), included by
-// subsample_<isa>.cpp with TEXBAKE_KERNEL_NS and TEXBAKE_KERNEL_ISA defined
-// (flags in CMakeLists.txt). Plain loops over the batch's arrays, which the
+// The sub-sampling loops (textures/subsample.h), built once per
+// instruction set (texbake_isa_family in CMakeLists.txt; flags from
+// cmake/texbakeIsa.cmake). Plain loops over the batch's arrays, which the
 // compiler vectorises for the build's instruction set; no library calls
 // and nothing that is not inlined, so no function of another build's flags
 // can stand in for one of these.

@@ -3,8 +3,7 @@
 // ewaRunScalar does, with the same operations in the same order: a lane
 // whose row is used up fetches its next non-empty row while the others
 // wait, then every lane takes one texel step (gathers for the weight and
-// the channels). Built with the avx512 flags; called only when the noise
-// dispatch picked avx512 (so TEXBAKE_ISA applies here too).
+// the channels). Built for x86-64-v4 and chosen with it (core/isa.h).
 
 #include <immintrin.h>
 
@@ -15,7 +14,7 @@
 #include "image/ewa.h"
 
 namespace texbake {
-namespace avx512 {
+namespace TEXBAKE_KERNEL_NS {
 
 namespace {
 
@@ -251,9 +250,7 @@ void runGroups(const EwaJob* jobs, size_t n, EwaResult* results) {
     }
 }
 
-}  // namespace
-
-void ewaRun(const EwaJob* jobs, size_t n, EwaResult* results) {
+void run(const EwaJob* jobs, size_t n, EwaResult* results) {
     if (n == 0) return;
     const int nc = jobs[0].nc;  // one image per batch: every job has its channel count
     if (nc == 3) return runGroups<3>(jobs, n, results);
@@ -261,5 +258,9 @@ void ewaRun(const EwaJob* jobs, size_t n, EwaResult* results) {
     for (size_t i = 0; i < n; ++i) ewaRunScalar(jobs[i], results[i]);
 }
 
-}  // namespace avx512
+}  // namespace
+
+extern const EwaKernels kEwaKernels = {TEXBAKE_KERNEL_ISA, run};
+
+}  // namespace TEXBAKE_KERNEL_NS
 }  // namespace texbake

@@ -1,4 +1,0 @@
-// The camera loops built for avx2 (flags in CMakeLists.txt).
-#define TEXBAKE_KERNEL_NS avx2
-#define TEXBAKE_KERNEL_ISA "avx2"
-#include "geometry/camera.inc"

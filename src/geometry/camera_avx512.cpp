@@ -1,4 +1,0 @@
-// The camera loops built for avx512 (flags in CMakeLists.txt).
-#define TEXBAKE_KERNEL_NS avx512
-#define TEXBAKE_KERNEL_ISA "avx512"
-#include "geometry/camera.inc"

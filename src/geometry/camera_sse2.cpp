@@ -1,4 +1,0 @@
-// The camera loops built for sse2 (flags in CMakeLists.txt).
-#define TEXBAKE_KERNEL_NS sse2
-#define TEXBAKE_KERNEL_ISA "sse2"
-#include "geometry/camera.inc"

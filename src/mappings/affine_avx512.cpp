@@ -1,4 +1,0 @@
-// The solid mapping's transform loops built for avx512 (flags in CMakeLists.txt).
-#define TEXBAKE_KERNEL_NS avx512
-#define TEXBAKE_KERNEL_ISA "avx512"
-#include "mappings/affine.inc"

@@ -1,4 +1,0 @@
-// The batch noise kernels built for sse2 (flags in CMakeLists.txt).
-#define TEXBAKE_KERNEL_NS sse2
-#define TEXBAKE_KERNEL_ISA "sse2"
-#include "noise/kernels.inc"
