@@ -8,6 +8,11 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 
+# No FMA contraction anywhere (clang's default is on, GCC's fast: FMA is in
+# aarch64's baseline and in the AVX2 and AVX-512 builds): a*b+c rounds twice
+# on every architecture and instruction set, so all compute the same bits.
+add_compile_options(-ffp-contract=off)
+
 option(TEXBAKE_BUILD_TESTS "Build the test suite" ON)
 option(TEXBAKE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TEXBAKE_FUZZ "Build the libFuzzer target (clang only; implies the sanitizers)" OFF)
@@ -105,8 +110,6 @@ add_library(texbake_core_objects OBJECT
   src/evaluation/speed_error.cpp
   src/pbrt/import.cpp
 )
-# No FMA contraction anywhere: every build then computes the same bits.
-target_compile_options(texbake_core_objects PRIVATE -ffp-contract=off)
 # Position-independent, so that the Python module (a shared object) can link
 # the library; the program's code is the same bits (tested byte for byte).
 set_target_properties(texbake_core_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -18,6 +18,11 @@ packages=(cmake ninja-build g++ clang pkg-config
           python3-openimageio  # its tests' independent EXR reader only
           libcpp-httplib-dev   # texbake serve's HTTP server
           chromium chromium-driver python3-selenium)  # the serve page's browser tests only
+# scripts/arm64-check.sh (CI's aarch64 build and test under emulation) also
+# needs the cross compiler's binutils and libraries, qemu and mmdebstrap.
+if [ "${1:-}" = "--arm64" ]; then
+  packages=(mmdebstrap arch-test qemu-user qemu-user-static binfmt-support g++-aarch64-linux-gnu file)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
@@ -55,6 +56,8 @@ void writeTexture(const std::filesystem::path& file, const BakedImage& img, OIIO
     for (size_t k = 0; k < level.size(); ++k) level[k] = img.valueAsFloat(k);
     int w = img.width, h = img.height;
     std::vector<float> tile(size_t(kTile) * kTile * nc);
+    std::vector<uint8_t> codes8(tile.size());
+    std::vector<uint16_t> codes16(tile.size());
     for (int lvl = 0;; ++lvl) {
         OIIO::ImageSpec ls = spec;
         ls.width = ls.full_width = w;
@@ -68,7 +71,28 @@ void writeTexture(const std::filesystem::path& file, const BakedImage& img, OIIO
                 for (int y = ty; y < std::min(h, ty + kTile); ++y)
                     std::memcpy(&tile[(size_t(y - ty) * kTile) * nc], &level[(size_t(y) * w + tx) * nc],
                                 sizeof(float) * nc * size_t(std::min(kTile, w - tx)));
-                if (!out->write_tile(tx, ty, 0, OIIO::TypeDesc::FLOAT, tile.data())) {
+                // Integers converted here, as OpenImageIO converts them on
+                // x86-64 (v·max + 0.5, clamped, truncated: two roundings),
+                // since Debian's aarch64 OpenImageIO fuses that into one
+                // (GCC's -ffp-contract=fast) and rounds some ties the other way.
+                const void* data = tile.data();
+                OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT;
+                if (spec.format == OIIO::TypeDesc::UINT8 || spec.format == OIIO::TypeDesc::UINT16) {
+                    const bool u8 = spec.format == OIIO::TypeDesc::UINT8;
+                    const float top = u8 ? 255.0f : 65535.0f;
+                    for (size_t k = 0; k < tile.size(); ++k) {
+                        float s = tile[k] * top;
+                        s += 0.5f;
+                        s = s < 0 ? 0 : s > top ? top : s;
+                        if (u8)
+                            codes8[k] = uint8_t(s);
+                        else
+                            codes16[k] = uint16_t(s);
+                    }
+                    data = u8 ? static_cast<const void*>(codes8.data()) : codes16.data();
+                    type = spec.format;
+                }
+                if (!out->write_tile(tx, ty, 0, type, data)) {
                     std::string e = oneLine(out->geterror());
                     out->close();
                     throw Error(label, "write failed: " + e);
