@@ -30,12 +30,18 @@ arch-test arm64 >/dev/null || { echo "arm64-check: this machine cannot run arm64
 # The root: the arm64 packages texbake builds and tests against.
 packages="libopenimageio-dev,openimageio-tools,libcli11-dev,nlohmann-json3-dev,doctest-dev,libpng-dev,libopenexr-dev"
 packages+=",libcpp-httplib-dev,libstdc++-12-dev,libgcc-12-dev,libc6-dev,fonts-dejavu-core"
-packages+=",python3,python3-dev,pybind11-dev,python3-numpy,python3-openimageio"
+packages+=",python3,python3-dev,pybind11-dev,python3-numpy,python3-openimageio,python3-selenium"
 if [ "$(cat "$dir/packages" 2>/dev/null)" != "$packages" ]; then
-  echo "arm64-check: making the arm64 root in $root"
-  rm -rf "$root"
-  mkdir -p "$dir"
-  mmdebstrap --quiet --arch=arm64 --variant=apt --include="$packages" bookworm "$root"
+  if [ -x "$root/usr/bin/apt-get" ]; then
+    echo "arm64-check: installing the new packages into the arm64 root in $root"
+    chroot "$root" apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive chroot "$root" apt-get install -y -qq --no-install-recommends ${packages//,/ } >/dev/null
+  else
+    echo "arm64-check: making the arm64 root in $root"
+    rm -rf "$root"
+    mkdir -p "$dir"
+    mmdebstrap --quiet --arch=arm64 --variant=apt --include="$packages" bookworm "$root"
+  fi
   # Absolute links (libm.so -> /lib/aarch64-linux-gnu/libm.so.6, Debian's
   # alternatives through /etc/alternatives) would send the cross linker to
   # the host's files: make each relative, resolved inside the root.
@@ -48,6 +54,7 @@ echo "arm64-check: root ready ($(du -sh "$root" | cut -f1)), $(($(date +%s) - st
 # emulated program, and those it starts, finds the root's libraries and
 # files first).
 export QEMU_LD_PREFIX=$root
+export TEXBAKE_EMULATED=qemu-aarch64  # the one test that cannot hold under emulation skips (an RSS bound)
 python=$dir/python3
 printf '#!/bin/sh\nPYTHONHOME=/usr exec /usr/bin/qemu-aarch64-static -L %s %s/usr/bin/python3.11 "$@"\n' "$root" "$root" > "$python"
 chmod +x "$python"

@@ -99,7 +99,9 @@ add_test(NAME "every doctest case is in a CTest entry"
 # at -O0, and with the sanitizers' instrumentation, even std::vector's
 # accessors stay out of line there (such builds are for this machine's own
 # checks, not for other CPUs).
-if(NOT TEXBAKE_SANITIZE AND NOT TEXBAKE_FUZZ AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
+# x86-64 only: aarch64 has one build of each family.
+if(TEXBAKE_ARCH STREQUAL "x86_64" AND NOT TEXBAKE_SANITIZE AND NOT TEXBAKE_FUZZ AND
+   CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
   add_test(NAME "library: the per-ISA loops define no weak functions"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_isa_objects.sh "$<TARGET_OBJECTS:texbake_core_objects>")
 endif()
@@ -146,9 +148,10 @@ if(TEXBAKE_FUZZ)
 endif()
 # texbake as a library: an outside CMake project finds the installed package
 # (in a temporary prefix) and bakes a graph through the public API.
+# A cross build's consumer is built with the same toolchain (and arm64 root).
 add_test(NAME "library: a consumer project builds against the installed package and bakes"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-                 ${CMAKE_CXX_COMPILER} "${TEXBAKE_CONSUMER_FLAGS}")
+                 ${CMAKE_CXX_COMPILER} "${TEXBAKE_CONSUMER_FLAGS}" "${CMAKE_TOOLCHAIN_FILE}" "${TEXBAKE_ARM64_ROOT}")
 # The third longest (~8 s: a CMake configure and build): declared last, it
 # would otherwise start last and finish alone (suite 30.4 s; started third,
 # 27 s).

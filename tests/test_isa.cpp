@@ -1077,8 +1077,11 @@ LevelRun runAtLevel(const std::string& level, const std::string& args) {
 
 }  // namespace
 
-#if defined(__x86_64__)
 TEST_CASE("the CPU's level is the highest x86-64 psABI level whose CPUID bits (and the OS's saved state) it has") {
+#if !defined(__x86_64__)
+    CHECK(isa::cpu() == isa::Level::Baseline);  // aarch64: one level, neon
+    CHECK(std::string(isa::name(isa::cpu())) == "neon");
+#else
     // Each level's features as CPUID bits (Intel SDM vol. 2A, CPUID; AMD
     // APM vol. 3 for leaf 0x80000001's LZCNT), the AVX and AVX-512 levels
     // also needing the OS to save their registers (XCR0 bits 1-2, then 5-7):
@@ -1103,8 +1106,8 @@ TEST_CASE("the CPU's level is the highest x86-64 psABI level whose CPUID bits (a
     const bool vbmi = v4 && bit(c7, 1);
     const int expected = vbmi ? 4 : v4 ? 3 : v3 ? 2 : v2 ? 1 : 0;
     CHECK(int(isa::cpu()) == expected);
-}
 #endif
+}
 
 TEST_CASE("TEXBAKE_ISA: each level picks each family's best build it runs; unknown or too high is a one-line error") {
     // What each family has (CMakeLists.txt's texbake_isa_family lines, as the

@@ -3,6 +3,9 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 
+#include <cstdint>
+#include <vector>
+
 #include "texbake/error.h"
 #include "io/read.h"
 
@@ -10,7 +13,10 @@ namespace texbake::io {
 
 void oiioContactSheet(const std::filesystem::path& file, const std::string& label, int width, int height, int cellW,
                       int cellH, const std::vector<SheetCell>& cells) {
-    OIIO::ImageBuf sheet(OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8));
+    // Composed in float, converted to 8 bits once, here (as in writeTexture:
+    // Debian's aarch64 OpenImageIO rounds some ties of its own conversion
+    // the other way from x86-64's, so the sheet would differ by architecture).
+    OIIO::ImageBuf sheet(OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::FLOAT));
     const float grey[3] = {0.12f, 0.12f, 0.13f}, white[3] = {0.92f, 0.92f, 0.92f};
     OIIO::ImageBufAlgo::fill(sheet, grey);
     for (const SheetCell& cell : cells) {
@@ -25,7 +31,17 @@ void oiioContactSheet(const std::filesystem::path& file, const std::string& labe
         if (!cell.caption.empty())
             OIIO::ImageBufAlgo::render_text(sheet, cell.x, cell.y + cellH + 14, cell.caption, 12, "DejaVuSans", white);
     }
-    if (!sheet.write(file.string())) throw Error(label, "cannot write: " + oneLine(sheet.geterror()));
+    std::vector<float> values(size_t(width) * height * 3);
+    sheet.get_pixels(OIIO::ROI(0, width, 0, height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, values.data());
+    std::vector<uint8_t> codes(values.size());
+    for (size_t k = 0; k < values.size(); ++k) {
+        float s = values[k] * 255.0f;  // x86-64 OpenImageIO's rule: v·255 + 0.5, clamped, truncated
+        s += 0.5f;
+        codes[k] = uint8_t(s < 0 ? 0 : s > 255 ? 255 : s);
+    }
+    OIIO::ImageBuf out(OIIO::ImageSpec(width, height, 3, OIIO::TypeDesc::UINT8));
+    out.set_pixels(OIIO::ROI(0, width, 0, height, 0, 1, 0, 3), OIIO::TypeDesc::UINT8, codes.data());
+    if (!out.write(file.string())) throw Error(label, "cannot write: " + oneLine(out.geterror()));
 }
 
 }  // namespace texbake::io

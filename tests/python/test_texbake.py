@@ -415,6 +415,9 @@ class Behaviour(unittest.TestCase):
         self.assertEqual(line, "interrupted")
         self.assertLess(elapsed, 0.5)
 
+    @unittest.skipIf(os.environ.get("TEXBAKE_EMULATED"),
+                     "under qemu-user the process's RSS grows with the emulator's own per-thread memory "
+                     "(scripts/arm64-check.sh): the x86-64 run holds the module to this")
     def test_no_leak_over_a_thousand_bakes(self):
         g = json.loads(json.dumps(SMALL))
         g["resolution"] = [64, 64]
