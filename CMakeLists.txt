@@ -68,6 +68,7 @@ texbake_isa_family(NAME ewa INC image/ewa_avx512.inc HEADER image/ewa.h
 add_library(texbake_core_objects OBJECT
   ${TEXBAKE_ISA_SOURCES}
   src/core/isa.cpp
+  src/core/platform.cpp
   src/core/version.cpp
   src/core/error.cpp
   src/core/program.cpp

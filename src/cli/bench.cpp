@@ -11,6 +11,7 @@
 
 #include "evaluation/speed_error.h"
 #include "cli/cli.h"
+#include "core/platform.h"
 #include "bake/write.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
@@ -147,9 +148,9 @@ int run(BenchArgs& a) {
         std::filesystem::path dir = env && *env ? env : TEXBAKE_BENCH_DIR;
         std::error_code ec;
         if (!(env && *env)) {
-            auto installed = std::filesystem::read_symlink("/proc/self/exe", ec).parent_path().parent_path() /
-                             "share/texbake/bench";
-            if (!ec && std::filesystem::is_directory(installed, ec)) dir = installed;
+            const std::filesystem::path program = platform::programFolder();
+            auto installed = program.parent_path() / "share/texbake/bench";
+            if (!program.empty() && std::filesystem::is_directory(installed, ec)) dir = installed;
         }
         for (auto& e : std::filesystem::directory_iterator(dir, ec))
             if (e.path().extension() == ".json") a.graphs.push_back(e.path().string());

@@ -3,7 +3,7 @@
 // texbake-serve.so): libraries with a heavy load cost (OpenImageIO's ~260
 // shared libraries, cpp-httplib's OpenSSL) that only some commands need, so
 // that the others never pay for them. The one place that knows where a
-// module lives and how it is opened (Linux: /proc/self/exe, dlopen).
+// module lives (the operating system's part: core/platform.h).
 
 #include <string>
 
