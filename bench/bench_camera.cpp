@@ -43,8 +43,10 @@ int main(int argc, char** argv) {
         {"cylinder", texbake::Shape::Cylinder, {{0, -3, 0.3}, {0, 0, 0}, {0, 0, 1}, 45}},
     };
     std::printf("camera path at %dx%d, one thread, median of %d runs (ns per sample)\n\n", size, size, runs);
-    std::printf("%-10s %10s %9s %9s %9s   %s\n", "surface", "per-sample", "sse2", "avx2", "avx512",
-                "whole bake of a constant (render's path)");
+    std::printf("%-10s %10s", "surface", "per-sample");
+    for (const char* isa : texbake::isa::kBuildNames)  // the camera family's builds; "-" where it has none
+        std::printf(" %9s", isa);
+    std::printf("   %s\n", "whole bake of a constant (render's path)");
     for (const View& v : views) {
         texbake::Scene scene;
         scene.width = scene.height = size;
