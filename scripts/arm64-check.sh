@@ -15,7 +15,7 @@ x86=${1:-build/texbake}
 start=$(date +%s)
 dir=${TEXBAKE_ARM64_DIR:-/var/tmp/texbake-arm64}
 root=$dir/root
-build=$dir/build
+build=$PWD/build-arm64  # in the checkout: a build tree belongs to one source folder
 
 bash scripts/install-deps.sh --arm64
 
