@@ -413,7 +413,10 @@ class Behaviour(unittest.TestCase):
         child.wait(10)
         child.stdout.close()
         self.assertEqual(line, "interrupted")
-        self.assertLess(elapsed, 0.5)
+        # Under qemu-user (scripts/arm64-check.sh) everything runs several
+        # times slower, the tile and the signal's way back alike: 0.51 s was
+        # seen there once; the bound is 0.5 s natively, 2 s emulated.
+        self.assertLess(elapsed, 2.0 if os.environ.get("TEXBAKE_EMULATED") else 0.5)
 
     @unittest.skipIf(os.environ.get("TEXBAKE_EMULATED"),
                      "under qemu-user the process's RSS grows with the emulator's own per-thread memory "
