@@ -372,6 +372,87 @@ TEST_CASE("the octave kernels' shortcuts (uniform axes, the range bound, whole o
         }
 }
 
+// The row tables (noise/kernels_row.inc: every build but VBMI's tables a
+// row's gradients as gx·x + ty) against Perlin's hash chain, bit for bit:
+// each octave of the sum recomputed here from the batch noise kernel, which
+// takes the chain (no row tables), and summed in the kernel's order (o +=
+// amp·v, or amp·|v|, amp *= ω, λ *= lacunarity). The rows: x a ramp, as a
+// plane's row (8 samples within 8 cells: the permuted window), a steep ramp
+// (wider groups: the gather), a ramp across the table's wrap (cell 255 to
+// 0), random x, a row broken by a NaN x, and one chunk with the same cells
+// and other fractions than the row before it (its tables kept, ty made
+// again).
+TEST_CASE("the row tables give the hash chain's bits, octave by octave") {
+    const size_t kChunk = 64;
+    struct Row {
+        double x0, dx, y, z;
+        size_t chunks;
+    };
+    const Row rows[] = {{0.001, 4.0 / 1024, 0.37, 0.37, 5},   {-3.0, 0.9, 2.6, -1.2, 3},
+                        {255.2 / 128, 0.011, 7.9, 0.1, 4},  {0, 0, -5.5, 3.25, 3},
+                        {1.0, 0.004, 1.25, 0.37, 3},        {1.0, 0.004, 1.75, 0.37, 2}};
+    size_t n = 5;  // and a short tail
+    for (const Row& r : rows) n += r.chunks * kChunk;
+    std::vector<double> x(n), y(n), z(n);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> pos(-40, 40);
+    size_t at = 0;
+    for (size_t ri = 0; ri < std::size(rows); ++ri) {
+        const Row& r = rows[ri];
+        for (size_t i = 0; i < r.chunks * kChunk; ++i, ++at) {
+            x[at] = r.dx == 0 ? pos(rng) : r.x0 + r.dx * double(i);
+            y[at] = r.y;
+            z[at] = r.z;
+        }
+        if (ri == 1) x[at - 70] = NAN;
+    }
+    for (; at < n; ++at) {
+        x[at] = 0.5 + 0.01 * double(at);
+        y[at] = 1.75;
+        z[at] = 0.37;
+    }
+    for (bool turbulence : {false, true})
+        for (const NoisePeriod& per : {NoisePeriod{}, NoisePeriod{8, 16, 4}, NoisePeriod{300, 0, 0}})
+            for (NoiseVariant variant : {NoiseVariant::Perlin, NoiseVariant::Pbrt}) {
+                const NoiseLattice& l = noiseLattice(7, variant);
+                OctaveSettings job;
+                job.lattice = &l;
+                job.turbulence = turbulence;
+                job.period = per;
+                const double scale = 1.5;
+                std::vector<float> all8(n, 8.0f);
+                for (const char* isa : texbake::isa::kBuildNames) {
+                    const NoiseKernels* k = noiseKernelsFor(isa);
+                    if (!k) continue;
+                    INFO(std::string(isa) << (turbulence ? " turbulence" : " fbm") << ", period " << per.x << ' '
+                                          << per.y << ' ' << per.z
+                                          << (variant == NoiseVariant::Pbrt ? ", pbrt's gradients" : ""));
+                    std::vector<float> out(n), expect(n, 0.0f), v(n);
+                    k->octaves(job, scale, job.lacunarity(), x.data(), y.data(), z.data(), nullptr, all8.data(),
+                               out.data(), n);
+                    std::vector<double> sx(n), sy(n), sz(n);
+                    double lambda = scale;
+                    float amp = 1;
+                    NoisePeriod p = per;
+                    for (int oct = 0; oct < 8; ++oct) {
+                        for (size_t i = 0; i < n; ++i) {
+                            sx[i] = x[i] * lambda;
+                            sy[i] = y[i] * lambda;
+                            sz[i] = z[i] * lambda;
+                        }
+                        k->noise(l, sx.data(), sy.data(), sz.data(), v.data(), n, p);
+                        for (size_t i = 0; i < n; ++i) expect[i] += amp * (turbulence ? std::abs(v[i]) : v[i]);
+                        lambda *= job.lacunarity();
+                        amp *= job.omega;
+                        if (p.any()) p = {2 * p.x, 2 * p.y, 2 * p.z};
+                    }
+                    size_t wrong = 0;
+                    for (size_t i = 0; i < n; ++i) wrong += std::memcmp(&out[i], &expect[i], sizeof(float)) != 0;
+                    CHECK(wrong == 0);
+                }
+            }
+}
+
 // The sub-sampling loops (textures/subsample.inc, one build per ISA) against
 // each other, every output array byte for byte, for uniform strata with
 // jitter and weights and for per-sample strata with and without jitter; and

@@ -7,6 +7,16 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <memory>
+
+// The row path's intrinsics (kernels_row.inc).
+#if !TEXBAKE_KERNEL_VBMI && defined(__AVX2__)
+#include <immintrin.h>
+#define TEXBAKE_ROW_AVX2 1
+#elif !TEXBAKE_KERNEL_VBMI && defined(__SSE2__)
+#include <emmintrin.h>
+#define TEXBAKE_ROW_SSE2 1
+#endif
 
 #include "core/finite.h"
 #include "noise/kernels.h"
@@ -42,6 +52,18 @@ struct RowTables {
     }
 };
 
+/// ⌊v⌋ for |v| < 2³¹, -0 included. The x86-64 base build has no floor
+/// instruction (SSE4.1's), and std::floor is then a call a sample; there it
+/// is the int32 truncation, one lower for a negative non-integer.
+inline double floorSmall(double v) {
+#if defined(__x86_64__) && !defined(__SSE4_1__)
+    const double t = double(int32_t(v));
+    return t > v ? t - 1 : (t < v ? t : v);
+#else
+    return std::floor(v);
+#endif
+}
+
 /// Splits m coordinates into cell and next cell (mod `period`, then mod
 /// 256 for the table) and fraction; clears ok[i] for non-finite input.
 void splitAxis(const double* in, size_t m, int64_t period, int32_t* cell, int32_t* next, float* frac, int32_t* ok) {
@@ -54,7 +76,7 @@ void splitAxis(const double* in, size_t m, int64_t period, int32_t* cell, int32_
         for (size_t i = 0; i < m; ++i) small &= std::abs(in[i]) < 2147483648.0;  // false for NaN
         if (small) {
             for (size_t i = 0; i < m; ++i) {
-                const double fl = std::floor(in[i]);
+                const double fl = floorSmall(in[i]);
                 const uint32_t c = uint32_t(int32_t(fl));
                 cell[i] = int32_t(c & 255u);
                 next[i] = int32_t((c + 1u) & 255u);
@@ -152,72 +174,7 @@ void octaveGeneric(const NoiseLattice& l, const double* x, const double* y, cons
 }
 
 #if !TEXBAKE_KERNEL_VBMI
-/// The corners' hashes of a row — y and z the same chunk after chunk —
-/// tabled over all 256 x cells for one octave: P[P[P[x] + y'] + z'] for
-/// y' = Y or Y1 and z' = Z or Z1 (as the AVX-512 path's vbmi::RowHashes).
-struct RowHashes {
-    alignas(64) int32_t s[4][256];  ///< by corner (y', z'): (Y, Z), (Y1, Z), (Y, Z1), (Y1, Z1)
-    RowTables state;
-};
-struct RowCache {
-    static constexpr int kSlots = 8;
-    RowHashes slot[kSlots];
-};
-
-template <bool kPbrt>
-void blendRow(const RowHashes& row, const int32_t* X, const int32_t* X1, const float* fx, float y, float z,
-              const int32_t* ok, float* out, size_t m) {
-    const int32_t *S0 = row.s[0], *S1 = row.s[1], *S2 = row.s[2], *S3 = row.s[3];
-    const float v = fade(y), w = fade(z), y1 = y - 1, z1 = z - 1;
-    for (size_t i = 0; i < m; ++i) {
-        const float x = fx[i], x1 = x - 1, u = fade(x);
-        const int32_t a = X[i], b = X1[i];
-        const float g000 = gradSel<kPbrt>(S0[a], x, y, z), g100 = gradSel<kPbrt>(S0[b], x1, y, z);
-        const float g010 = gradSel<kPbrt>(S1[a], x, y1, z), g110 = gradSel<kPbrt>(S1[b], x1, y1, z);
-        const float g001 = gradSel<kPbrt>(S2[a], x, y, z1), g101 = gradSel<kPbrt>(S2[b], x1, y, z1);
-        const float g011 = gradSel<kPbrt>(S3[a], x, y1, z1), g111 = gradSel<kPbrt>(S3[b], x1, y1, z1);
-        const float r = lerp(w, lerp(v, lerp(u, g000, g100), lerp(u, g010, g110)),
-                             lerp(v, lerp(u, g001, g101), lerp(u, g011, g111)));
-        out[i] = ok[i] ? r + 0.0f : 0.0f;
-    }
-}
-
-/// octaveGeneric for a chunk whose y and z are each one value, its hashes
-/// from the row's tables: the same values. False (nothing written) where
-/// the tables are not (yet) for these cells, or y or z is not finite.
-bool octaveRow(const NoiseLattice& l, const double* x, const double* y, const double* z, double lambda, size_t m,
-               const NoisePeriod& per, float* v, RowHashes& row) {
-    const double vy = y[0] * lambda, vz = z[0] * lambda;
-    int32_t Yc, Y1c, Zc, Z1c, good = 1;
-    float fy, fz;
-    splitAxis(&vy, 1, per.y, &Yc, &Y1c, &fy, &good);
-    splitAxis(&vz, 1, per.z, &Zc, &Z1c, &fz, &good);
-    if (!good) return false;
-    const uint32_t key = uint32_t(Yc) | uint32_t(Y1c) << 8 | uint32_t(Zc) << 16 | uint32_t(Z1c) << 24;
-    const bool ready = row.state.ready(key, [&] {
-        const int32_t* P = l.perm32;
-        const int32_t dz = Z1c - Zc;
-        for (int c = 0; c < 256; ++c) {
-            const int32_t A = P[P[c] + Yc] + Zc, B = P[P[c] + Y1c] + Zc;
-            row.s[0][c] = P[A];
-            row.s[1][c] = P[B];
-            row.s[2][c] = P[A + dz];
-            row.s[3][c] = P[B + dz];
-        }
-    });
-    if (!ready) return false;
-    alignas(64) int32_t X[kChunk], X1[kChunk], ok[kChunk];
-    alignas(64) float fx[kChunk];
-    alignas(64) double s[kChunk];
-    for (size_t i = 0; i < m; ++i) ok[i] = 1;
-    for (size_t i = 0; i < m; ++i) s[i] = x[i] * lambda;
-    splitAxis(s, m, per.x, X, X1, fx, ok);
-    if (l.variant == NoiseVariant::Perlin)
-        blendRow<false>(row, X, X1, fx, fy, fz, ok, v, m);
-    else
-        blendRow<true>(row, X, X1, fx, fy, fz, ok, v, m);
-    return true;
-}
+#include "noise/kernels_row.inc"
 #endif
 
 /// noiseGradient (perlin.cpp's gradientAt) for m ≤ kChunk split samples:
@@ -398,7 +355,11 @@ void octaveSums(const OctaveSettings& j, double scale, double lacunarity, const 
                 const double* z, const double* affine, const float* count, float* out, size_t n) {
     alignas(64) float v[kChunk];
     alignas(64) double qx[kChunk], qy[kChunk], qz[kChunk];
+#if TEXBAKE_KERNEL_VBMI
     RowCache rows;  // kept from chunk to chunk: a row's y and z repeat
+#else
+    RowCache& rows = threadRowCache();  // and from call to call
+#endif
     for (size_t base = 0; base < n; base += kChunk) {
         const size_t m = std::min(kChunk, n - base);
         const double *px = x + base, *py = y + base, *pz = z + base;
