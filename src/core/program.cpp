@@ -1,6 +1,7 @@
 #include "core/program.h"
 
 #include <chrono>
+#include <cstring>
 
 namespace texbake {
 
@@ -90,10 +91,25 @@ namespace texbake {
 void EvalContext::tallyOctaves(const TextureNode* node, int asked, const float* n, size_t count) {
     if (!scratch_.timed || count == 0) return;
     OctaveTally t{node, asked, n[0], n[0], 0, count};
+    // Where every count is the same (aamode none, a plane's constant
+    // footprint), the sum is count·n[0], exactly what the loop's sum of
+    // count copies gives (k·n[0] needs at most 24 + 30 bits); the loop's
+    // chain of double additions cost a tenth of an fbm node's time.
+    uint32_t first, diff = 0;
+    std::memcpy(&first, n, sizeof first);
     for (size_t i = 0; i < count; ++i) {
-        t.min = std::min(t.min, double(n[i]));
-        t.max = std::max(t.max, double(n[i]));
-        t.sum += n[i];
+        uint32_t b;
+        std::memcpy(&b, &n[i], sizeof b);
+        diff |= b ^ first;
+    }
+    if (diff == 0 && count < (size_t(1) << 30)) {
+        t.sum = double(count) * double(n[0]);
+    } else {
+        for (size_t i = 0; i < count; ++i) {
+            t.min = std::min(t.min, double(n[i]));
+            t.max = std::max(t.max, double(n[i]));
+            t.sum += n[i];
+        }
     }
     for (OctaveTally& o : scratch_.octaves)
         if (o.node == node) {
