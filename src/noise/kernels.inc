@@ -131,8 +131,24 @@ inline float gradSel(int32_t h, float x, float y, float z) {
     return ((h & 1) ? -u : u) + ((h & 2) ? -v : v);
 }
 
+/// gradSel as the lattice's gradient vectors, gx·x + (gy·y + gz·z): the same
+/// value up to the sign of a zero (two entries are ±1, one 0, so the inner
+/// sum is exact or the rule's one rounding, and gx·x exact or ±0). Without
+/// the rule's selects, which the base build's scalar loop took as branches
+/// on a random hash (a misprediction a corner).
+inline float gradCoef(const float (&G)[3][16], int32_t h, float x, float y, float z) {
+    h &= 15;
+    return G[0][h] * x + (G[1][h] * y + G[2][h] * z);
+}
+
+#if TEXBAKE_ROW_SSE2
+#define TEXBAKE_GRAD(h, x, y, z) gradCoef(G, h, x, y, z)
+#else
+#define TEXBAKE_GRAD(h, x, y, z) gradSel<kPbrt>(h, x, y, z)
+#endif
+
 template <bool kPbrt>
-void blendCorners(const int32_t* P, const int32_t* X, const int32_t* Y, const int32_t* Z, const int32_t* X1,
+void blendCorners(const float (&G)[3][16], const int32_t* P, const int32_t* X, const int32_t* Y, const int32_t* Z, const int32_t* X1,
                   const int32_t* Y1, const int32_t* Z1, const float* fx, const float* fy, const float* fz,
                   const int32_t* ok, float* out, size_t m) {
     for (size_t i = 0; i < m; ++i) {
@@ -143,16 +159,18 @@ void blendCorners(const int32_t* P, const int32_t* X, const int32_t* Y, const in
         int32_t AA = P[PX + Y[i]] + Z[i], AB = P[PX + Y1[i]] + Z[i];
         int32_t BA = P[PX1 + Y[i]] + Z[i], BB = P[PX1 + Y1[i]] + Z[i];
         int32_t dz = Z1[i] - Z[i];
-        float g000 = gradSel<kPbrt>(P[AA], x, y, z), g100 = gradSel<kPbrt>(P[BA], x - 1, y, z);
-        float g010 = gradSel<kPbrt>(P[AB], x, y - 1, z), g110 = gradSel<kPbrt>(P[BB], x - 1, y - 1, z);
-        float g001 = gradSel<kPbrt>(P[AA + dz], x, y, z - 1), g101 = gradSel<kPbrt>(P[BA + dz], x - 1, y, z - 1);
-        float g011 = gradSel<kPbrt>(P[AB + dz], x, y - 1, z - 1);
-        float g111 = gradSel<kPbrt>(P[BB + dz], x - 1, y - 1, z - 1);
+        float g000 = TEXBAKE_GRAD(P[AA], x, y, z), g100 = TEXBAKE_GRAD(P[BA], x - 1, y, z);
+        float g010 = TEXBAKE_GRAD(P[AB], x, y - 1, z), g110 = TEXBAKE_GRAD(P[BB], x - 1, y - 1, z);
+        float g001 = TEXBAKE_GRAD(P[AA + dz], x, y, z - 1), g101 = TEXBAKE_GRAD(P[BA + dz], x - 1, y, z - 1);
+        float g011 = TEXBAKE_GRAD(P[AB + dz], x, y - 1, z - 1);
+        float g111 = TEXBAKE_GRAD(P[BB + dz], x - 1, y - 1, z - 1);
         float r = lerp(w, lerp(v, lerp(u, g000, g100), lerp(u, g010, g110)),
                        lerp(v, lerp(u, g001, g101), lerp(u, g011, g111)));
         out[i] = ok[i] ? r + 0.0f : 0.0f;  // −0 → +0, as the scalar path
     }
+    (void)G;
 }
+#undef TEXBAKE_GRAD
 
 /// One octave: v[i] = noise(λ·p[i]) for m ≤ kChunk samples, any input.
 void octaveGeneric(const NoiseLattice& l, const double* x, const double* y, const double* z, double lambda,
@@ -168,9 +186,9 @@ void octaveGeneric(const NoiseLattice& l, const double* x, const double* y, cons
     for (size_t i = 0; i < m; ++i) s[i] = z[i] * lambda;
     splitAxis(s, m, per.z, Z, Z1, fz, ok);
     if (l.variant == NoiseVariant::Perlin)
-        blendCorners<false>(l.perm32, X, Y, Z, X1, Y1, Z1, fx, fy, fz, ok, v, m);
+        blendCorners<false>(l.gradient, l.perm32, X, Y, Z, X1, Y1, Z1, fx, fy, fz, ok, v, m);
     else
-        blendCorners<true>(l.perm32, X, Y, Z, X1, Y1, Z1, fx, fy, fz, ok, v, m);
+        blendCorners<true>(l.gradient, l.perm32, X, Y, Z, X1, Y1, Z1, fx, fy, fz, ok, v, m);
 }
 
 #if !TEXBAKE_KERNEL_VBMI
