@@ -258,6 +258,15 @@ TEST_CASE("the octave kernels equal pbrt's FBm summed from scalar noise, on ever
     }
 }
 
+/// An octave sum's settings: the lattice, fbm or turbulence, the period.
+OctaveSettings octaveJob(const NoiseLattice& l, bool turbulence, const NoisePeriod& per) {
+    OctaveSettings job;
+    job.lattice = &l;
+    job.turbulence = turbulence;
+    job.period = per;
+    return job;
+}
+
 // The octave kernels' shortcuts, each against the path it stands for: a
 // chunk whose y and z (or any axis) are one value (a tile row of the bake
 // grid, z on the plane) is split once per octave on AVX-512 — against SSE2,
@@ -331,10 +340,7 @@ TEST_CASE("the octave kernels' shortcuts (uniform axes, the range bound, whole o
         for (const NoisePeriod& per : {NoisePeriod{}, NoisePeriod{8, 16, 4}})
         for (NoiseVariant variant : {NoiseVariant::Perlin, NoiseVariant::Pbrt}) {
             const NoiseLattice& l = noiseLattice(3, variant);
-            OctaveSettings job;
-            job.lattice = &l;
-            job.turbulence = turbulence;
-            job.period = per;
+            const OctaveSettings job = octaveJob(l, turbulence, per);
             const double scale = 1.0;
             std::vector<float> all8(n, 8.0f), lowered = all8;
             for (size_t c = 0; c * kChunk < n; ++c) lowered[c * kChunk] = 6.5f;  // one sample per chunk
@@ -415,10 +421,7 @@ TEST_CASE("the row tables give the hash chain's bits, octave by octave") {
         for (const NoisePeriod& per : {NoisePeriod{}, NoisePeriod{8, 16, 4}, NoisePeriod{300, 0, 0}})
             for (NoiseVariant variant : {NoiseVariant::Perlin, NoiseVariant::Pbrt}) {
                 const NoiseLattice& l = noiseLattice(7, variant);
-                OctaveSettings job;
-                job.lattice = &l;
-                job.turbulence = turbulence;
-                job.period = per;
+                const OctaveSettings job = octaveJob(l, turbulence, per);
                 const double scale = 1.5;
                 std::vector<float> all8(n, 8.0f);
                 for (const char* isa : texbake::isa::kBuildNames) {

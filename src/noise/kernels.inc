@@ -148,9 +148,9 @@ inline float gradCoef(const float (&G)[3][16], int32_t h, float x, float y, floa
 #endif
 
 template <bool kPbrt>
-void blendCorners(const float (&G)[3][16], const int32_t* P, const int32_t* X, const int32_t* Y, const int32_t* Z, const int32_t* X1,
-                  const int32_t* Y1, const int32_t* Z1, const float* fx, const float* fy, const float* fz,
-                  const int32_t* ok, float* out, size_t m) {
+void blendCorners(const float (&G)[3][16], const int32_t* P, const int32_t* X, const int32_t* Y, const int32_t* Z,
+                  const int32_t* X1, const int32_t* Y1, const int32_t* Z1, const float* fx, const float* fy,
+                  const float* fz, const int32_t* ok, float* out, size_t m) {
     for (size_t i = 0; i < m; ++i) {
         float x = fx[i], y = fy[i], z = fz[i];
         float u = fade(x), v = fade(y), w = fade(z);

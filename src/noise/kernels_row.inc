@@ -187,7 +187,8 @@ inline void blendRow(const RowHashes& r, const int32_t* X, const int32_t* X1, co
     for (; i + 4 <= m; i += 4) {
         const __m128 x = _mm_load_ps(fx + i), x1 = _mm_sub_ps(x, one), u = fade4(x);
         __m128 l0 = sampleLerps<0>(r, X[i], X1[i], x, x1, u), l1 = sampleLerps<1>(r, X[i + 1], X1[i + 1], x, x1, u);
-        __m128 l2 = sampleLerps<2>(r, X[i + 2], X1[i + 2], x, x1, u), l3 = sampleLerps<3>(r, X[i + 3], X1[i + 3], x, x1, u);
+        __m128 l2 = sampleLerps<2>(r, X[i + 2], X1[i + 2], x, x1, u);
+        __m128 l3 = sampleLerps<3>(r, X[i + 3], X1[i + 3], x, x1, u);
         _MM_TRANSPOSE4_PS(l0, l1, l2, l3);  // now a corner a vector, a sample a lane
         const __m128 res = lerp4(vw, lerp4(vv, l0, l1), lerp4(vv, l2, l3));
         const __m128 good = _mm_castsi128_ps(
