@@ -74,6 +74,7 @@ add_library(texbake_core_objects OBJECT
   src/core/program.cpp
   src/core/vecmath.cpp
   src/core/limits.cpp
+  src/core/text_formats.cpp
   src/graph/registry.cpp
   src/graph/params.cpp
   src/graph/compiler.cpp

@@ -21,6 +21,7 @@ add_executable(texbake_tests
   test_pbrt.cpp
   test_golden.cpp
   test_antialias.cpp
+  test_text_formats.cpp
   test_trig.cpp
   test_png.cpp
   test_exr.cpp

@@ -445,7 +445,12 @@ TEST_CASE("import-pbrt and render SCENE.pbrt from the command line: the same bit
         Texture "h" "float" "fbm"
         MakeNamedMaterial "m" "string type" "diffuse" "texture reflectance" "c" "texture displacement" "h")");
     const std::string s = (dir / "scene.pbrt").string();
-    auto r = testing::runInProcess("import-pbrt " + s + " -o " + (dir / "g" / "graph.json").string() + " --res 32x16");
+    auto r = testing::runInProcess("import-pbrt " + s + " -o " + (dir / "g" / "graph.json").string() + " --res 32X16");
+    REQUIRE(r.status == 0);
+    // An upper-case X is WxH as everywhere else: 32 wide, 16 high (it once
+    // passed the check and was read as 32 by the default 512).
+    CHECK(nlohmann::json::parse(testing::slurp(dir / "g" / "graph.json"))["resolution"] == nlohmann::json({32, 16}));
+    r = testing::runInProcess("import-pbrt " + s + " -o " + (dir / "g" / "graph.json").string() + " --res 32x16");
     REQUIRE(r.status == 0);
     r = testing::runInProcess("render " + (dir / "g" / "graph.json").string() + " --outdir " + (dir / "a").string());
     REQUIRE(r.status == 0);

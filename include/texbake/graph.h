@@ -167,7 +167,5 @@ struct CompiledGraph {
 /// Throws Error naming the JSON Pointer of the first problem.
 std::unique_ptr<CompiledGraph> compile(const Graph& graph, const CompileOptions& options = {});
 
-/// Parses "WxH" (e.g. "512x256"); throws on anything else.
-void parseResolution(const std::string& text, int& width, int& height);
 
 }  // namespace texbake

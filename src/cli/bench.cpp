@@ -157,7 +157,7 @@ int run(BenchArgs& a) {
         if (a.graphs.empty()) throw Error(dir.string(), "no bench scenes here (set TEXBAKE_BENCH_DIR)");
         std::sort(a.graphs.begin(), a.graphs.end());
     }
-    if (!a.res.empty()) parseResolution(a.res, a.opt.width, a.opt.height);
+    if (!a.res.empty()) std::tie(a.opt.width, a.opt.height) = sizeOf(a.res).pair();
     a.opt.keepImages = !a.images.empty();
     std::vector<BenchScene> scenes;
     std::printf("texbake %s bench, %s, %s, %s; errors in linear values against render --reference\n\n", version(),

@@ -11,6 +11,7 @@
 
 #include "texbake/bake.h"
 #include "texbake/compare.h"
+#include "core/text_formats.h"
 #include "texbake/graph.h"
 
 namespace texbake::cli {
@@ -55,6 +56,8 @@ void addServe(CLI::App& app, int& status);
 /// WxH with positive integers: a malformed --res or --cell is a bad command
 /// line (exit 2), found before anything is read.
 CLI::Validator resolutionCheck();
+/// A WxH the command line's resolutionCheck passed, as a size.
+PixelSize sizeOf(const std::string& text);
 /// X0,Y0,X1,Y1 integers with X0 < X1, Y0 < Y1 (whether it fits the image is
 /// checked against the graph, exit 1).
 CLI::Validator regionCheck();

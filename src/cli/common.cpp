@@ -9,6 +9,7 @@
 #include "texbake/error.h"
 #include "texbake/pbrt.h"
 #include "core/limits.h"
+#include "core/text_formats.h"
 #include "texbake/version.h"
 
 namespace texbake {
@@ -18,26 +19,26 @@ namespace cli {
 CLI::Validator resolutionCheck() {
     return CLI::Validator(
         [](std::string& text) -> std::string {
-            int w = 0, h = 0;
-            try {
-                parseResolution(text, w, h);
-            } catch (const Error& e) {
-                return e.message();  // the number as given: "each side must be at most 1048576 pixels (...)"
-            }
-            return "";
+            PixelSize s;
+            std::string why;
+            return parseSize(text, s, why) ? "" : why;
         },
         "WxH");
+}
+
+PixelSize sizeOf(const std::string& text) {
+    PixelSize s;
+    std::string why;
+    if (!parseSize(text, s, why)) throw Error(text, why);
+    return s;
 }
 
 CLI::Validator regionCheck() {
     return CLI::Validator(
         [](std::string& text) -> std::string {
-            int x0, y0, x1, y1;
-            char extra;
-            if (std::sscanf(text.c_str(), "%d,%d,%d,%d%c", &x0, &y0, &x1, &y1, &extra) != 4 || x0 < 0 || y0 < 0 ||
-                x1 <= x0 || y1 <= y0)
-                return text + " is not X0,Y0,X1,Y1 with 0 <= X0 < X1 and 0 <= Y0 < Y1 (pixels, X1 and Y1 exclusive)";
-            return "";
+            PixelRect r;
+            std::string why;
+            return parseRect(text, r, why) ? "" : why;
         },
         "X0,Y0,X1,Y1");
 }
@@ -45,11 +46,9 @@ CLI::Validator regionCheck() {
 CLI::Validator tileCheck() {
     return CLI::Validator(
         [](std::string& text) -> std::string {
-            int k = -1, n = 0;
-            char extra;
-            if (std::sscanf(text.c_str(), "%d/%d%c", &k, &n, &extra) != 2 || n < 1 || k < 0 || k >= n)
-                return text + " is not K/N with 0 <= K < N";
-            return "";
+            Part p;
+            std::string why;
+            return parsePart(text, p, why) ? "" : why;
         },
         "K/N");
 }

@@ -61,7 +61,7 @@ void addImportPbrt(CLI::App& app, int& status) {
         o.materials = a->materials;
         o.all = a->all;
         o.version = a->version;
-        if (!a->res.empty()) std::sscanf(a->res.c_str(), "%dx%d", &o.width, &o.height);
+        if (!a->res.empty()) std::tie(o.width, o.height) = sizeOf(a->res).pair();
         const std::filesystem::path out(a->output);
         // Image names relative to where the graph is read from: -o's folder
         // (the current one for a bare name, or for standard output).

@@ -60,7 +60,7 @@ nlohmann::ordered_json probeJson(const Graph& g, const std::string& node, const 
                                      "; name the node to evaluate with --node NAME");
     }
     auto cg = compile(g, co);
-    if (!res.empty()) parseResolution(res, cg->scene.width, cg->scene.height);
+    if (!res.empty()) std::tie(cg->scene.width, cg->scene.height) = sizeOf(res).pair();
     const Scene& scene = cg->scene;
     nlohmann::ordered_json out;
     out["node"] = co.onlyNode;

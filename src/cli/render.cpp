@@ -42,9 +42,13 @@ struct RenderArgs {
 };
 
 void parseRegion(const std::string& text, BakeOptions& o) {
-    char extra;
-    if (std::sscanf(text.c_str(), "%d,%d,%d,%d%c", &o.x0, &o.y0, &o.x1, &o.y1, &extra) != 4)
-        throw Error("--region " + text, "expected X0,Y0,X1,Y1 (pixels, X1 and Y1 exclusive)");
+    PixelRect r;
+    std::string why;
+    if (!parseRect(text, r, why)) throw Error("--region " + text, why);
+    o.x0 = r.x0;
+    o.y0 = r.y0;
+    o.x1 = r.x1;
+    o.y1 = r.y1;
 }
 
 /// What every written file carries, so a CI failure can be traced to its
@@ -56,11 +60,10 @@ Metadata provenance(const Graph& g, const CompiledGraph& cg, const BakeOptions& 
                    {"texbake:graph", g.name()},
                    {"texbake:graph_sha1", io::sha1Hex(g.text().data(), g.text().size())},
                    {"texbake:overrides", nlohmann::json(g.overrides()).dump()},
-                   {"texbake:full_size", std::to_string(cg.scene.width) + "x" + std::to_string(cg.scene.height)}};
+                   {"texbake:full_size", formatSize({cg.scene.width, cg.scene.height})}};
     if (bo.reference) md.push_back({"texbake:reference_spp", std::to_string(bo.spp)});
     if (bo.x1 > 0) {
-        md.push_back({"texbake:region", std::to_string(bo.x0) + "," + std::to_string(bo.y0) + "," +
-                                            std::to_string(bo.x1) + "," + std::to_string(bo.y1)});
+        md.push_back({"texbake:region", formatRect({bo.x0, bo.y0, bo.x1, bo.y1})});
     }
     return md;
 }
@@ -84,14 +87,14 @@ std::string defaultFileFor(const Graph& g, const std::string& node) {
 
 /// --tile K/N: band K (0-based) of N horizontal bands of the full image.
 void parseTile(const std::string& text, int height, int width, BakeOptions& o) {
-    int k = -1, n = 0;
-    char extra;
-    if (std::sscanf(text.c_str(), "%d/%d%c", &k, &n, &extra) != 2 || n < 1 || k < 0 || k >= n || n > height)
+    Part p;
+    std::string why;
+    if (!parsePart(text, p, why) || p.n > height)
         throw Error("--tile " + text, "expected K/N with 0 <= K < N <= the image height");
     o.x0 = 0;
     o.x1 = width;
-    o.y0 = int(int64_t(height) * k / n);
-    o.y1 = int(int64_t(height) * (k + 1) / n);
+    o.y0 = int(int64_t(height) * p.k / p.n);
+    o.y1 = int(int64_t(height) * (p.k + 1) / p.n);
 }
 
 using Clock = std::chrono::steady_clock;
@@ -393,7 +396,7 @@ PlannedVariant planVariant(const RenderArgs& a, const Graph& base, const Compile
         g.set(it.key() + "=" + it.value().dump());
     }
     pv.cg = compile(g, co);
-    if (!a.res.empty()) parseResolution(a.res, pv.cg->scene.width, pv.cg->scene.height);
+    if (!a.res.empty()) std::tie(pv.cg->scene.width, pv.cg->scene.height) = sizeOf(a.res).pair();
     const bool one = pv.cg->outputs.size() == 1;
     std::string tmpl = !a.name.empty() ? a.name
                        : v.contains("name") ? (one ? "{name}.{ext}" : "{name}_{output}.{ext}")
@@ -418,9 +421,10 @@ std::string fileKey(const std::filesystem::path& p) {
 /// --shard K/N as (K, N); (0, 1) without it.
 std::pair<size_t, size_t> shardOf(const RenderArgs& a) {
     if (a.shard.empty()) return {0, 1};
-    size_t k = 0, n = 1;
-    std::sscanf(a.shard.c_str(), "%zu/%zu", &k, &n);  // checked by tileCheck when the command line was read
-    return {k, n};
+    Part p;
+    std::string why;
+    if (!parsePart(a.shard, p, why)) throw Error("--shard " + a.shard, why);  // tileCheck passed it already
+    return {size_t(p.k), size_t(p.n)};
 }
 
 int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co, std::vector<BakedVariant>* produced) {
@@ -540,7 +544,7 @@ std::unique_ptr<PlannedGraph> planGraph(const RenderArgs& a, Graph graph, Clock:
     const Graph& g = p->g;
     p->cg = compile(g, compileOptions(a, g));
     CompiledGraph& cg = *p->cg;
-    if (!a.res.empty()) parseResolution(a.res, cg.scene.width, cg.scene.height);
+    if (!a.res.empty()) std::tie(cg.scene.width, cg.scene.height) = sizeOf(a.res).pair();
     p->bo = bakeOptions(a, cg);
     const bool fileFromCommandLine = !a.output.empty();
     if (!fileFromCommandLine && !a.name.empty()) {
@@ -682,7 +686,7 @@ std::vector<FloatOutput> bakeFloat(const Graph& g, const RenderRequest& r, BakeS
     auto cg = compile(g, co);
     if (a.node.empty())
         for (auto& o : g.doc()["outputs"]) keys.push_back(o["file"].get<std::string>());  // compile checked them
-    if (!a.res.empty()) parseResolution(a.res, cg->scene.width, cg->scene.height);
+    if (!a.res.empty()) std::tie(cg->scene.width, cg->scene.height) = sizeOf(a.res).pair();
     checkSize(a, *cg);
     BakeOptions bo = bakeOptions(a, *cg);
     bo.onTile = a.onTile;

@@ -90,7 +90,7 @@ int run(const SheetArgs& a) {
     for (auto& f : a.files) items.push_back({f, captionFor(f)});
     if (items.empty()) throw Error("sheet", "nothing to lay out: give image files or --graph with --variants");
     int cw = 0, ch = 0;
-    parseResolution(a.cell, cw, ch);
+    std::tie(cw, ch) = sizeOf(a.cell).pair();
     const int n = int(items.size());
     const int cols = a.columns > 0 ? a.columns : int(std::ceil(std::sqrt(double(n))));
     const int rows = (n + cols - 1) / cols;

@@ -7,6 +7,7 @@
 #include "cli/cli.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
+#include "core/text_formats.h"
 #include "io/read.h"
 
 namespace texbake::cli {
@@ -56,10 +57,12 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
         }
         std::string region = spec.attribute("texbake:region");
         std::string size = spec.attribute("texbake:full_size");
-        int x0, y0, x1, y1, W, H;
-        if (region.empty() || std::sscanf(region.c_str(), "%d,%d,%d,%d", &x0, &y0, &x1, &y1) != 4 ||
-            std::sscanf(size.c_str(), "%dx%d", &W, &H) != 2)
+        PixelRect window;
+        PixelSize whole;
+        std::string why;
+        if (region.empty() || !parseRect(region, window, why) || !parseSize(size, whole, why))
             throw Error(f, "has no texbake:region metadata (was it baked with --region or --tile?)");
+        const int x0 = window.x0, y0 = window.y0, x1 = window.x1, y1 = window.y1, W = whole.width, H = whole.height;
         if (x1 - x0 != spec.width || y1 - y0 != spec.height || x0 < 0 || y0 < 0 || x1 > W || y1 > H)
             throw Error(f, "its region " + region + " does not match its size or the full image " + size);
         if (full.bytes.empty()) {

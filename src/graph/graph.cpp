@@ -15,6 +15,7 @@
 #include "io/formats.h"
 #include "texbake/error.h"
 #include "core/limits.h"
+#include "core/text_formats.h"
 
 namespace texbake {
 
@@ -471,28 +472,6 @@ void Graph::set(const std::string& assignment) {
     overrides_.push_back(assignment);
 }
 
-void parseResolution(const std::string& text, int& width, int& height) {
-    // Digits, x, digits; each side read whole (no wrap-around: 99999999999
-    // is too large, not 1215752191) and held to /resolution's bound.
-    const size_t x = text.find_first_of("xX");
-    auto side = [&](const std::string& digits, int& out) {
-        if (digits.empty() || digits.size() > 18 || digits.find_first_not_of("0123456789") != std::string::npos)
-            return false;
-        const long long v = std::stoll(digits);
-        if (v <= 0) return false;
-        if (v > 1 << 20)
-            throw Error("--res " + text, "each side must be at most 1048576 pixels, as in /resolution (" + digits +
-                                             " is larger)");
-        out = int(v);
-        return true;
-    };
-    int w = 0, h = 0;
-    if (x == std::string::npos || !side(text.substr(0, x), w) || !side(text.substr(x + 1), h))
-        throw Error("--res " + text, text + " is not WxH with positive integers, e.g. 512x512");
-    width = w;
-    height = h;
-}
-
 CompiledGraph::CompiledGraph() : program(std::make_unique<Program>()) {}
 CompiledGraph::~CompiledGraph() = default;
 
@@ -515,8 +494,8 @@ static void parseScene(const json& doc, CompiledGraph& out) {
         if (!r.is_array() || r.size() != 2 || !r[0].is_number_integer() || !r[1].is_number_integer() ||
             r[0].get<int64_t>() <= 0 || r[1].get<int64_t>() <= 0)
             throw Error("/resolution", "expected [width, height], two positive integers, got " + r.dump());
-        if (r[0].get<int64_t>() > 1 << 20 || r[1].get<int64_t>() > 1 << 20)
-            throw Error("/resolution", "each side must be at most 1048576 pixels");
+        if (r[0].get<int64_t>() > kMaxSide || r[1].get<int64_t>() > kMaxSide)
+            throw Error("/resolution", "each side must be at most " + std::to_string(kMaxSide) + " pixels");
         out.scene.width = int(r[0].get<int64_t>());
         out.scene.height = int(r[1].get<int64_t>());
     }

@@ -299,7 +299,7 @@ class Session {
     }
     void checkPixels(const CompiledGraph& cg) const {
         int w = cg.scene.width, h = cg.scene.height;
-        if (!opt_.res.empty()) parseResolution(opt_.res, w, h);
+        if (!opt_.res.empty()) std::tie(w, h) = cli::sizeOf(opt_.res).pair();
         if (double(w) * h > double(1LL << 28))
             throw Error("/resolution", std::to_string(w) + "x" + std::to_string(h) + " is over the limit of 268435456 pixels");
     }
@@ -415,7 +415,7 @@ class Session {
                 Graph pg = previewGraph(g, files);
                 auto cg = compile(g);
                 int w = cg->scene.width, h = cg->scene.height;
-                if (!opt_.res.empty()) parseResolution(opt_.res, w, h);
+                if (!opt_.res.empty()) std::tie(w, h) = cli::sizeOf(opt_.res).pair();
                 const bool quick = double(w) * h > 160.0 * 160.0;
                 for (int pass = quick ? 0 : 1; pass < 2; ++pass) {
                     const auto t0 = Clock::now();
