@@ -110,7 +110,13 @@ add_library(texbake_core_objects OBJECT
   src/io/sha1.cpp
   src/io/contact_sheet.cpp
   src/evaluation/speed_error.cpp
+  src/pbrt/classes.cpp
+  src/pbrt/convert.cpp
   src/pbrt/import.cpp
+  src/pbrt/lexer.cpp
+  src/pbrt/matrix.cpp
+  src/pbrt/reader.cpp
+  src/pbrt/scene.cpp
 )
 # Position-independent, so that the Python module (a shared object) can link
 # the library; the program's code is the same bits (tested byte for byte).
