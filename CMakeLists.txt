@@ -79,6 +79,7 @@ add_library(texbake_core_objects OBJECT
   src/graph/params.cpp
   src/graph/compiler.cpp
   src/graph/graph.cpp
+  src/graph/outputs.cpp
   src/geometry/scene.cpp
   src/geometry/camera.cpp
   src/mappings/mappings.cpp

@@ -117,6 +117,11 @@ void checkLiteral(const ParamSpec& spec, const nlohmann::json& value, const std:
 /// Escapes a key for use in a JSON Pointer (RFC 6901: ~ → ~0, / → ~1).
 std::string pointerEscape(const std::string& key);
 
+/// Throws at pointer/KEY for a key of `obj` not in `allowed` ("unknown key
+/// ... in WHAT", with the closest allowed key).
+void checkKeys(const nlohmann::json& obj, const std::string& pointer, const std::vector<std::string>& allowed,
+               const std::string& what);
+
 /// Short human description of a JSON value's type ("a string", "an array of 2").
 std::string describeJson(const nlohmann::json& v);
 

@@ -22,6 +22,17 @@ std::string pointerEscape(const std::string& key) {
     return out;
 }
 
+void checkKeys(const json& obj, const std::string& pointer, const std::vector<std::string>& allowed,
+               const std::string& what) {
+    for (auto it = obj.begin(); it != obj.end(); ++it) {
+        bool ok = false;
+        for (auto& a : allowed) ok = ok || a == it.key();
+        if (!ok)
+            throw Error(pointer + "/" + pointerEscape(it.key()),
+                        "unknown key \"" + it.key() + "\" in " + what + didYouMean(closestMatch(it.key(), allowed)));
+    }
+}
+
 std::string describeJson(const json& v) {
     switch (v.type()) {
         case json::value_t::null: return "null";
