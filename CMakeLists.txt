@@ -100,6 +100,7 @@ add_library(texbake_core_objects OBJECT
   src/image/image_cache.cpp
   src/textures/builtin.cpp
   src/bake/bake.cpp
+  src/bake/store.cpp
   src/bake/output.cpp
   src/bake/probe.cpp
   src/bake/compare.cpp
