@@ -164,6 +164,8 @@ add_library(texbake_cli STATIC
   src/cli/main.cpp
   src/cli/common.cpp
   src/cli/render.cpp
+  src/cli/render_report.cpp
+  src/cli/variants.cpp
   src/cli/probe.cpp
   src/cli/validate.cpp
   src/cli/nodes.cpp

@@ -1,6 +1,5 @@
 // texbake render: bakes a graph's outputs (or one node) to image files.
 
-#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -8,9 +7,10 @@
 #include <cstring>
 #include <fstream>
 #include <map>
-#include <mutex>
 
 #include "cli/cli.h"
+#include "cli/render.h"
+#include "cli/render_report.h"
 #include "bake/write.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
@@ -24,22 +24,6 @@ namespace texbake::cli {
 
 namespace {
 
-/// Each per-ISA family's build, for --stats --json.
-nlohmann::ordered_json isaFamiliesJson() {
-    nlohmann::ordered_json j = nlohmann::ordered_json::object();
-    for (const auto& [family, build] : isa::familyBuilds()) j[family] = build;
-    return j;
-}
-
-struct RenderArgs {
-    std::vector<std::string> graphs;  ///< as given; `graph` is the one being baked
-    std::string graph, output, node, res, outdir, region, tile, shard, variants, name, format, dtype, encoding;
-    std::vector<std::string> sets, limits;
-    int threads = 0, spp = 64, compression = -1;
-    bool reference = false, stats = false, json = false, quiet = false, progress = false, allowAnyPath = false;
-    long long maxPixels = 1LL << 28;
-    std::function<void(size_t, size_t)> onTile;  ///< a caller's, after the progress bar's
-};
 
 void parseRegion(const std::string& text, BakeOptions& o) {
     PixelRect r;
@@ -97,45 +81,7 @@ void parseTile(const std::string& text, int height, int width, BakeOptions& o) {
     o.y1 = int(int64_t(height) * (p.k + 1) / p.n);
 }
 
-using Clock = std::chrono::steady_clock;
-double secondsBetween(Clock::time_point x, Clock::time_point y) { return std::chrono::duration<double>(y - x).count(); }
-
-double peakMemoryMB() {
-    rusage u{};
-    getrusage(RUSAGE_SELF, &u);
-    return u.ru_maxrss / 1024.0;  // Linux reports kilobytes
-}
-
-/// Draws "[=====     ]  45%  2.3 s left" on stderr, at most every 0.1 s, once
-/// the bake has run for a second; any thread may call it.
-class ProgressBar {
-  public:
-    explicit ProgressBar(bool enabled) : enabled_(enabled), start_(Clock::now()) {}
-    ~ProgressBar() {
-        if (drawn_) std::fprintf(stderr, "\r%60s\r", "");
-    }
-    void update(size_t done, size_t total) {
-        if (!enabled_ || !mutex_.try_lock()) return;
-        auto now = Clock::now();
-        double elapsed = secondsBetween(start_, now);
-        if (elapsed > 1.0 && secondsBetween(last_, now) > 0.1 && total > 0) {
-            double f = double(done) / double(total);
-            int bars = int(f * 30);
-            double left = f > 0 ? elapsed * (1 - f) / f : 0;
-            std::fprintf(stderr, "\r[%.*s%*s] %3d%%  %.1f s left ", bars, "==============================", 30 - bars,
-                         "", int(f * 100), left);
-            std::fflush(stderr);
-            last_ = now;
-            drawn_ = true;
-        }
-        mutex_.unlock();
-    }
-
-  private:
-    bool enabled_, drawn_ = false;
-    Clock::time_point start_, last_;
-    std::mutex mutex_;
-};
+}  // namespace
 
 /// Bakes one compiled graph and writes its outputs to `paths`.
 void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, const BakeOptions& base,
@@ -155,79 +101,15 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
     auto t2 = Clock::now();
     writeImagesAtomic(paths, images, provenance(g, cg, bo), perOutput(cg));
     auto t3 = Clock::now();
-    // Integer files hold [0, 1]: say what was clipped instead of losing it silently.
-    auto clipped = [&](size_t i) {
-        const ValueRange& r = stats.ranges[i];
-        return r.below + r.above + r.nonFinite;
-    };
-    for (size_t i = 0; i < images.size() && !a.quiet; ++i) {
-        if (!io::isInteger(images[i].dtype) || clipped(i) == 0) continue;
-        const ValueRange& r = stats.ranges[i];
-        std::fprintf(stderr,
-                     "texbake: warning: %s: %.3g%% of the values were clipped to [0, 1] (they range from %.4g to %.4g%s); "
-                     "map it into [0, 1] with a remap node (\"in\": [lo, hi]) or write a float format (.exr)\n",
-                     paths[i].string().c_str(), 100.0 * double(clipped(i)) / double(std::max<uint64_t>(1, r.values)),
-                     r.lo, r.hi, r.nonFinite ? ", and some are not finite" : "");
-    }
+    if (!a.quiet) warnClipped(stats, images, paths);
     if (!a.stats) return;
-    for (size_t i = 0; i < images.size(); ++i)  // outside the timed bake
-        if (!io::isInteger(images[i].dtype)) stats.ranges[i] = rangeOf(images[i]);
-    nlohmann::ordered_json ranges = nlohmann::ordered_json::array();
-    for (size_t i = 0; i < images.size(); ++i) {
-        const ValueRange& r = stats.ranges[i];
-        ranges.push_back({{"file", paths[i].string()}, {"min", r.lo}, {"max", r.hi},
-                          {"clipped_fraction", io::isInteger(images[i].dtype)
-                                                   ? double(clipped(i)) / double(std::max<uint64_t>(1, r.values))
-                                                   : 0.0}});
-    }
-    nlohmann::ordered_json nodesJson = nlohmann::ordered_json::object();
-    for (const auto& [node, secs] : stats.nodeSeconds) nodesJson[node] = secs;
-    if (a.json) {
-        nlohmann::ordered_json j = {{"graph", g.name()},
-                                    {"isa", isaName()},
-                                    {"isa_families", isaFamiliesJson()},
-                                    {"load_s", secondsBetween(t0, t1)},
-                                    {"evaluate_s", stats.evalSeconds},
-                                    {"encode_thread_s", stats.encodeSeconds},
-                                    {"geometry_thread_s", stats.geometrySeconds},
-                                    {"nodes_thread_s", nodesJson},
-                                    {"write_s", secondsBetween(t2, t3)},
-                                    {"threads", stats.threads},
-                                    {"samples", stats.samples},
-                                    {"samples_per_s", stats.samples / std::max(stats.evalSeconds, 1e-9)},
-                                    {"peak_memory_mb", peakMemoryMB()}};
-        if (!a.variants.empty()) j["variant"] = variant;
-        std::vector<std::string> files;
-        for (auto& p : paths) files.push_back(p.string());
-        j["outputs"] = files;
-        j["ranges"] = ranges;  // per output: the values before storing (linear), and what an integer file clipped
-        nlohmann::ordered_json oct = nlohmann::ordered_json::object();
-        for (const auto& o : stats.octaves)
-            oct[o.node] = {{"asked", o.asked}, {"min", o.min}, {"mean", o.mean}, {"max", o.max}};
-        j["octaves"] = oct;  // per noise node: octaves asked and evaluated after the footprint clamp
-        std::printf("%s\n", j.dump().c_str());
-        return;
-    }
-    std::printf("isa       %s\n", isaName());
-    std::printf("load      %9.3f s\n", secondsBetween(t0, t1));
-    std::printf("evaluate  %9.3f s  (%d threads, %llu samples, %.3g samples/s, %.2f ns/sample/thread)\n",
-                stats.evalSeconds, stats.threads, (unsigned long long)stats.samples,
-                stats.samples / std::max(stats.evalSeconds, 1e-9),
-                stats.evalSeconds * stats.threads * 1e9 / std::max<double>(1, stats.samples));
-    std::printf("  geometry %8.3f s  (thread-seconds: sample positions, rays, hits, differentials)\n",
-                stats.geometrySeconds);
-    for (const auto& [node, secs] : stats.nodeSeconds)
-        std::printf("  node    %9.3f s  %s\n", secs, node.c_str());
-    std::printf("  encode  %9.3f s  (thread-seconds converting to the output dtype, inside evaluate)\n",
-                stats.encodeSeconds);
-    for (const auto& o : stats.octaves)
-        std::printf("  octaves %s: %d asked, %.3g evaluated on average (%.3g to %.3g; the footprint clamp)\n",
-                    o.node.c_str(), o.asked, o.mean, o.min, o.max);
-    std::printf("write     %9.3f s\n", secondsBetween(t2, t3));
-    std::printf("memory    %9.1f MB peak\n", peakMemoryMB());
-    for (size_t i = 0; i < paths.size(); ++i)
-        std::printf("wrote     %s  (values %.4g … %.4g)\n", paths[i].string().c_str(), stats.ranges[i].lo,
-                    stats.ranges[i].hi);
+    StatsReport report;
+    report.graph = g.name();
+    report.json = a.json;
+    if (!a.variants.empty()) report.variant = int(variant);
+    report.loadSeconds = secondsBetween(t0, t1);
+    report.writeSeconds = secondsBetween(t2, t3);
+    printStats(report, stats, images, paths);
 }
 
 /// A graph's outputs stay under its folder (or --outdir): graphs from pull
@@ -295,227 +177,7 @@ BakeOptions bakeOptions(const RenderArgs& a, const CompiledGraph& cg) {
     return bo;
 }
 
-std::string expandName(const std::string& tmpl, const Graph& g, const OutputSpec& o, size_t index, size_t line,
-                       const nlohmann::json& variant, const std::string& where);
-
-
-/// The files the outputs are written to when --name, --format or a variant
-/// names them: TEMPLATE expanded per output (its folder part kept: {output}
-/// of "maps/a.png" under "{output}_x.{ext}" is maps/a_x.png), or the
-/// output's own file where `keep[i]`; --format replaces the extension. A new
-/// extension picks the format, as for any output (its dtype and encoding
-/// re-chosen); packed and layered outputs keep theirs.
-std::vector<std::filesystem::path> nameOutputs(const RenderArgs& a, const Graph& g, const CompileOptions& co,
-                                               CompiledGraph& cg, const std::string& tmpl, size_t index, size_t line,
-                                               const nlohmann::json& v, const std::string& where,
-                                               const std::vector<bool>& keep) {
-    std::vector<std::filesystem::path> paths;
-    for (size_t i = 0; i < cg.outputs.size(); ++i) {
-        OutputSpec& o = cg.outputs[i];
-        std::filesystem::path file = keep[i] ? std::filesystem::path(o.file) : std::filesystem::path(expandName(tmpl, g, o, index, line, v, where));
-        if (!keep[i] && file.parent_path().empty()) file = std::filesystem::path(o.file).parent_path() / file;
-        if (!io::formatForPath(file))
-            throw Error(where, "names " + file.string() + ", whose format texbake does not write (use " +
-                                   io::extensionList() + ")");
-        if (io::lowerExtension(file) != io::lowerExtension(o.file)) {
-            if (o.kind != OutputSpec::Kind::Node)
-                throw Error(where, file.string() + " has another extension than " + o.file +
-                                       "; a packed or layered output keeps its format");
-            CompileOptions one = co;
-            one.onlyNode = o.node;
-            one.onlyFile = file.string();
-            auto re = compile(g, one);
-            o.dtype = re->outputs[0].dtype;
-            o.srgb = re->outputs[0].srgb;
-            o.file = file.string();
-        }
-        paths.push_back(outputPath(g, file.string(), a.outdir, false));
-    }
-    return paths;
-}
-
-/// "{graph}_{index}.png" with {graph} the graph's file stem, {index} the
-/// variant's index (from 0), {line} its line, {output} the output's file stem,
-/// {ext} its extension, {name} and any other key the variant has.
-std::string expandName(const std::string& tmpl, const Graph& g, const OutputSpec& o, size_t index, size_t line,
-                       const nlohmann::json& variant, const std::string& where) {
-    std::string out;
-    for (size_t i = 0; i < tmpl.size(); ++i) {
-        if (tmpl[i] != '{') {
-            out += tmpl[i];
-            continue;
-        }
-        size_t close = tmpl.find('}', i);
-        if (close == std::string::npos) throw Error(where, "unclosed { in --name " + tmpl);
-        std::string key = tmpl.substr(i + 1, close - i - 1);
-        std::filesystem::path file(o.file);
-        if (key == "graph") out += std::filesystem::path(g.name()).stem().string();
-        else if (key == "index") out += std::to_string(index);
-        else if (key == "line") out += std::to_string(line);
-        else if (key == "output") out += file.stem().string();
-        else if (key == "node") out += o.kind == OutputSpec::Kind::Node ? o.node : file.stem().string();
-        else if (key == "ext") out += file.extension().string().substr(file.extension().string().empty() ? 0 : 1);
-        else if (variant.contains(key)) out += variant[key].is_string() ? variant[key].get<std::string>() : variant[key].dump();
-        else {
-            std::vector<std::string> known = {"graph", "index", "line", "output", "node", "ext", "name"};
-            for (auto it = variant.begin(); it != variant.end(); ++it) known.push_back(it.key());
-            const std::string near = closestMatch(key, known);
-            throw Error(where, "--name uses {" + key + "}, which this variant does not have" +
-                                   (near.empty() ? "" : "; did you mean {" + near + "}?"));
-        }
-        i = close;
-    }
-    return out;
-}
-
 namespace {
-
-/// One variant line, compiled, with the files it will write.
-struct PlannedVariant {
-    nlohmann::json v;
-    Graph g;
-    std::unique_ptr<CompiledGraph> cg;
-    std::vector<std::filesystem::path> paths;
-};
-
-PlannedVariant planVariant(const RenderArgs& a, const Graph& base, const CompileOptions& co, const std::string& text,
-                           size_t line, size_t index, const std::string& where) {
-    PlannedVariant pv{nlohmann::json(), base, nullptr, {}};
-    try {
-        pv.v = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::exception& e) {
-        std::string m = e.what();
-        auto colon = m.find("] ");
-        throw Error("", "JSON error: " + (colon == std::string::npos ? m : m.substr(colon + 2)));
-    }
-    const nlohmann::json& v = pv.v;
-    if (!v.is_object()) throw Error("", "a variant is an object of NODE.PARAM overrides, got " + v.dump());
-    Graph& g = pv.g;
-    for (auto it = v.begin(); it != v.end(); ++it) {
-        if (it.key().find('.') == std::string::npos) continue;  // name and other fields
-        g.set(it.key() + "=" + it.value().dump());
-    }
-    pv.cg = compile(g, co);
-    if (!a.res.empty()) std::tie(pv.cg->scene.width, pv.cg->scene.height) = sizeOf(a.res).pair();
-    const bool one = pv.cg->outputs.size() == 1;
-    std::string tmpl = !a.name.empty() ? a.name
-                       : v.contains("name") ? (one ? "{name}.{ext}" : "{name}_{output}.{ext}")
-                                            : (one ? "{graph}_{index}.{ext}" : "{graph}_{index}_{output}.{ext}");
-    // An output whose file the variant sets (\"outputs.0.file\": \"ok.exr\") is
-    // named so, unless --name names them all.
-    std::vector<bool> named(pv.cg->outputs.size(), false);
-    if (a.name.empty())
-        for (size_t i = 0; i < named.size(); ++i) named[i] = v.contains("outputs." + std::to_string(i) + ".file");
-    pv.paths = nameOutputs(a, g, co, *pv.cg, tmpl, index, line, v, where, named);
-    return pv;
-}
-
-/// A path's identity for "the same file": absolute and normalised.
-std::string fileKey(const std::filesystem::path& p) {
-    std::error_code ec;
-    return std::filesystem::weakly_canonical(std::filesystem::absolute(p, ec), ec).lexically_normal().string();
-}
-
-}  // namespace
-
-/// --shard K/N as (K, N); (0, 1) without it.
-std::pair<size_t, size_t> shardOf(const RenderArgs& a) {
-    if (a.shard.empty()) return {0, 1};
-    Part p;
-    std::string why;
-    if (!parsePart(a.shard, p, why)) throw Error("--shard " + a.shard, why);  // tileCheck passed it already
-    return {size_t(p.k), size_t(p.n)};
-}
-
-int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co, std::vector<BakedVariant>* produced) {
-    std::ifstream in(a.variants);
-    if (!in) throw Error(a.variants, "cannot open: " + std::string(std::strerror(errno)));
-    struct Line {
-        std::string text, where;
-        size_t line, index;
-    };
-    std::vector<Line> lines;
-    {
-        std::string text;
-        size_t line = 0, index = 0;
-        while (std::getline(in, text)) {
-            ++line;
-            if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
-            lines.push_back({text, a.variants + ":" + std::to_string(line), line, index++});
-        }
-    }
-    // First every line's files: two lines (or two outputs) naming the same
-    // file would overwrite each other, so that stops the batch before
-    // anything is written. Lines that fail here fail again, reported, below.
-    {
-        std::map<std::string, std::string> claimed;  // file -> the line that writes it
-        size_t clashes = 0, unwritable = 0;
-        for (const Line& l : lines) {
-            std::vector<std::filesystem::path> paths;
-            try {
-                paths = planVariant(a, base, co, l.text, l.line, l.index, l.where).paths;
-            } catch (const Error&) {
-                continue;
-            }
-            try {
-                checkWritable(paths);
-            } catch (const Error& e) {
-                std::fprintf(stderr, "texbake: error: %s: %s\n", l.where.c_str(), e.what());
-                ++unwritable;
-            }
-            for (auto& p : paths) {
-                auto [it, fresh] = claimed.emplace(fileKey(p), l.where);
-                if (!fresh) {
-                    std::fprintf(stderr, "texbake: error: %s: writes %s, as %s does (make --name or the names differ)\n",
-                                 l.where.c_str(), p.string().c_str(), it->second.c_str());
-                    ++clashes;
-                }
-            }
-        }
-        if (clashes || unwritable) {
-            if (!a.quiet)
-                std::fprintf(stderr, "0 variants baked: %s\n",
-                             clashes ? (counted(clashes, "file") + " named twice").c_str()
-                                     : (counted(unwritable, "line") + " with a file that cannot be written").c_str());
-            return 1;
-        }
-    }
-    size_t failed = 0, done = 0;
-    const auto [shardK, shardN] = shardOf(a);
-    for (const Line& l : lines) {
-        if (l.index % shardN != shardK) continue;  // another shard's line (--shard K/N)
-        const std::string& where = l.where;
-        try {
-            auto t0 = Clock::now();
-            PlannedVariant pv = planVariant(a, base, co, l.text, l.line, l.index, where);
-            const nlohmann::json& v = pv.v;
-            checkOutputs(a, pv.g, *pv.cg, pv.paths, false);
-            checkSize(a, *pv.cg);
-            checkFormatSizes(pv.g, *pv.cg, bakeOptions(a, *pv.cg), pv.paths, false);
-            bakeAndWrite(a, pv.g, *pv.cg, bakeOptions(a, *pv.cg), pv.paths, t0, l.index);
-            if (produced)
-                for (auto& p : pv.paths) {
-                    std::string caption = v.contains("name") && v["name"].is_string() ? v["name"].get<std::string>() : "";
-                    if (caption.empty())  // short key=value pairs, not raw JSON
-                        for (auto it = v.begin(); it != v.end(); ++it) {
-                            if (it.key() == "name") continue;
-                            caption += (caption.empty() ? "" : " ") + it.key() + "=" +
-                                       (it.value().is_string() ? it.value().get<std::string>() : it.value().dump());
-                        }
-                    produced->push_back({p, caption});
-                }
-            ++done;
-        } catch (const Error& e) {
-            // The line's place once: an error that already names it (a --name
-            // template's) is not prefixed again.
-            if (e.where().rfind(where, 0) == 0) std::fprintf(stderr, "texbake: error: %s\n", e.what());
-            else std::fprintf(stderr, "texbake: error: %s: %s\n", where.c_str(), e.what());
-            ++failed;
-        }
-    }
-    if (!a.quiet) std::fprintf(stderr, "%s baked, %zu failed\n", counted(done, "variant").c_str(), failed);
-    return failed ? 1 : 0;
-}
 
 CompileOptions compileOptions(const RenderArgs& a, const Graph& g) {
     CompileOptions co;
