@@ -38,4 +38,10 @@ std::string closestMatch(const std::string& word, const Container& c) {
 /// "; did you mean \"x\"?" or "" — ready to append to a message.
 std::string didYouMean(const std::string& suggestion);
 
+/// didYouMean of the candidate closest to `word` (closestMatch).
+template <typename Container>
+std::string didYouMean(const std::string& word, const Container& candidates) {
+    return didYouMean(closestMatch(word, candidates));
+}
+
 }  // namespace texbake

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "texbake/error.h"
+#include "core/clock.h"
 #include "core/coverage.h"
 #include "core/random.h"
 #include "bake/encode.h"
@@ -29,8 +30,6 @@ namespace {
 /// costs); the 4×4-supersampled checkerboard ~1% slower.
 constexpr size_t kBatch = 1024;
 
-using Clock = std::chrono::steady_clock;
-double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
 using io::dtypeBytes;
 
@@ -241,7 +240,7 @@ class TileBaker {
             w.across = g_.scene.generate(w.rx.data(), w.ry.data(), w.pixel.data(), n, footprint, w.batch,
                                          opt_.reference ? nullptr : w.coverage.data(), poison_ ? kAllFields : reads);
             if (poison_) poisonUnreadFields(w.batch, reads);
-            w.geometrySeconds += seconds(g0, Clock::now());
+            w.geometrySeconds += secondsBetween(g0, Clock::now());
             w.compacted = compactHits(w.batch, w.hits, w.hitIndex, poison_ ? kAllFields : reads);
             if (!w.compacted) g_.program->eval(w.batch, w.scratch);
             else if (w.hits.n > 0) g_.program->eval(w.hits, w.scratch);
@@ -250,7 +249,7 @@ class TileBaker {
                 if (opt_.reference) accumulate(w, o, start, n);
                 else storeBatch(w, o, t, start, n);
             }
-            w.encodeSeconds += seconds(e0, Clock::now());
+            w.encodeSeconds += secondsBetween(e0, Clock::now());
         }
         if (opt_.reference) storeMeans(w, t);
     }
@@ -367,7 +366,7 @@ class TileBaker {
                 storeRun(w, o, one, 0, 1, x, y, &hit);
             }
         }
-        w.encodeSeconds += seconds(e0, Clock::now());
+        w.encodeSeconds += secondsBetween(e0, Clock::now());
     }
 
     const CompiledGraph& g_;
@@ -432,7 +431,7 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
     const auto t0 = Clock::now();
     runTiles(tiles, workers, baker, opt.onTile);
     if (stats) {
-        stats->evalSeconds = seconds(t0, Clock::now());
+        stats->evalSeconds = secondsBetween(t0, Clock::now());
         stats->encodeSeconds = 0;
         stats->geometrySeconds = 0;
         for (auto& w : workers) {

@@ -30,8 +30,6 @@ uint64_t clippedOf(const ValueRange& r) { return r.below + r.above + r.nonFinite
 
 }  // namespace
 
-double secondsBetween(Clock::time_point x, Clock::time_point y) { return std::chrono::duration<double>(y - x).count(); }
-
 double peakMemoryMB() {
     rusage u{};
     getrusage(RUSAGE_SELF, &u);

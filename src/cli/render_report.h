@@ -9,12 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "core/clock.h"
 #include "texbake/bake.h"
 
 namespace texbake::cli {
-
-using Clock = std::chrono::steady_clock;
-double secondsBetween(Clock::time_point x, Clock::time_point y);
 
 /// The process's peak resident memory so far.
 double peakMemoryMB();

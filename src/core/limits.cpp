@@ -29,7 +29,7 @@ void setLimit(const std::string& a) {
     else if (name == "depth") l.depth = std::min<long long>(v, 100000);  // recursion: the stack bounds it
     else if (name == "graph-bytes") l.graphBytes = v;
     else
-        throw Error(where, "unknown limit \"" + name + "\"" + didYouMean(closestMatch(name, names)) +
+        throw Error(where, "unknown limit \"" + name + "\"" + didYouMean(name, names) +
                                " (choices: image-texels, samples-per-pixel, nodes, depth, graph-bytes)");
 }
 

@@ -89,6 +89,8 @@ class NodeBuilder {
   private:
     const nlohmann::json* get(const std::string& key) const;
     const ParamSpec& spec(const std::string& key) const;
+    /// The parameter's value as given, else its spec's default.
+    const nlohmann::json& valueOrDefault(const std::string& key) const;
 
     Compiler& compiler_;
     const NodeType& type_;

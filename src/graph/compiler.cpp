@@ -35,7 +35,7 @@ std::vector<std::string> nodeNames(const Graph& g) {
 }
 
 [[noreturn]] void unknownNode(const Graph& g, const std::string& name, const std::string& pointer) {
-    throw Error(pointer, "no node named \"" + name + "\"" + didYouMean(closestMatch(name, nodeNames(g))));
+    throw Error(pointer, "no node named \"" + name + "\"" + didYouMean(name, nodeNames(g)));
 }
 
 const NodeType& lookupType(const Registry& r, const json& node, const std::string& pointer) {
@@ -52,7 +52,7 @@ const NodeType& lookupType(const Registry& r, const json& node, const std::strin
             std::string list;
             for (auto& n : r.mappingNames()) list += (list.empty() ? "" : ", ") + n;
             throw Error(pointer + "/kind", "unknown mapping kind \"" + k->get<std::string>() + "\"" +
-                                               didYouMean(closestMatch(k->get<std::string>(), r.mappingNames())) +
+                                               didYouMean(k->get<std::string>(), r.mappingNames()) +
                                                " (choices: " + list + ")");
         }
         return *m;
@@ -61,7 +61,7 @@ const NodeType& lookupType(const Registry& r, const json& node, const std::strin
     if (!nt) {
         auto names = r.textureNames();
         names.push_back("mapping");
-        throw Error(pointer + "/type", "unknown node type \"" + type + "\"" + didYouMean(closestMatch(type, names)) +
+        throw Error(pointer + "/type", "unknown node type \"" + type + "\"" + didYouMean(type, names) +
                                            " (see `texbake nodes`)");
     }
     return *nt;
@@ -122,7 +122,7 @@ void checkNode(const Graph& g, const Registry& r, const json& node, const std::s
                                             type.name + " (pbrt writes it on the texture): give " + type.name +
                                             " \"mapping\": {\"type\": \"mapping\", \"kind\": \"" + m.name +
                                             "\", \"" + key + "\": " + it.value().dump() + "} instead");
-            throw Error(kp, "unknown parameter \"" + key + "\" for " + what + didYouMean(closestMatch(key, names)));
+            throw Error(kp, "unknown parameter \"" + key + "\" for " + what + didYouMean(key, names));
         }
         switch (spec->kind) {
             case ParamKind::Texture:
@@ -306,10 +306,8 @@ std::shared_ptr<const Program> Compiler::subprogram(const json& v, const std::st
 
 // NodeBuilder's graph-valued accessors live here, next to the compiler.
 
-static const json& defaultOrValue(const json* v, const ParamSpec& s) { return v ? *v : s.def; }
-
 Input NodeBuilder::texture(const std::string& key) {
-    const json& v = defaultOrValue(get(key), spec(key));
+    const json& v = valueOrDefault(key);
     Input in = compiler_.texture(v, pointer(key));
     if (!compiler_.isConstant(in)) onlyConstants_ = false;
     inputs_.push_back(in);
@@ -328,7 +326,7 @@ Input NodeBuilder::floatTexture(const std::string& key) {
 
 std::shared_ptr<const Program> NodeBuilder::subprogram(const std::string& key, int factor, bool pointSampled) {
     onlyConstants_ = false;
-    return compiler_.subprogram(defaultOrValue(get(key), spec(key)), pointer(key), factor, pointSampled);
+    return compiler_.subprogram(valueOrDefault(key), pointer(key), factor, pointSampled);
 }
 
 void NodeBuilder::addInputFile(const std::string& path) {

@@ -72,7 +72,7 @@ Surface parseSurface(const json& s) {
         surf.shape = Shape::Cylinder;
         checkKeys(s, "/surface", {"shape", "radius", "zmin", "zmax", "outline"}, "a cylinder surface");
     } else {
-        throw Error("/surface/shape", "unknown shape \"" + shape + "\"" + didYouMean(closestMatch(shape, shapes)) +
+        throw Error("/surface/shape", "unknown shape \"" + shape + "\"" + didYouMean(shape, shapes) +
                                           " (choices: plane, sphere, cylinder)");
     }
     if (s.contains("radius")) {
@@ -89,7 +89,7 @@ Surface parseSurface(const json& s) {
         if (v == "hard") surf.hardOutline = true;
         else if (v != "smooth")
             throw Error("/surface/outline", (o.is_string() ? "unknown value \"" + v + "\"" : "expected a string, got " + describeJson(o)) +
-                                                didYouMean(closestMatch(v, std::vector<std::string>{"smooth", "hard"})) +
+                                                didYouMean(v, std::vector<std::string>{"smooth", "hard"}) +
                                                 " (choices: smooth, hard)");
     }
     return surf;
@@ -217,7 +217,7 @@ void Graph::set(const std::string& assignment) {
         std::vector<std::string> names;
         if (nodes.is_object())
             for (auto it = nodes.begin(); it != nodes.end(); ++it) names.push_back(it.key());
-        throw Error(where, "no node named \"" + parts[0] + "\"" + didYouMean(closestMatch(parts[0], names)));
+        throw Error(where, "no node named \"" + parts[0] + "\"" + didYouMean(parts[0], names));
     }
     json* target = &nodes[parts[0]];
     for (size_t i = 1; i + 1 < parts.size(); ++i) {
@@ -344,7 +344,7 @@ static void compileOutputs(const Graph& graph, const Registry& registry, const C
     auto noSuchNode = [&](const std::string& name, const std::string& pointer) {
         std::vector<std::string> names;
         for (auto it = nodes.begin(); it != nodes.end(); ++it) names.push_back(it.key());
-        throw Error(pointer, "no node named \"" + name + "\"" + didYouMean(closestMatch(name, names)));
+        throw Error(pointer, "no node named \"" + name + "\"" + didYouMean(name, names));
     };
     for (OutputSpec& o : outputs) {
         if (o.kind == OutputSpec::Kind::Node) {

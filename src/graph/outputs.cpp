@@ -28,7 +28,7 @@ DType parseDTypeAt(const json& v, const std::string& pointer, const io::ImageFor
     const std::string d = v.get<std::string>();
     DType out;
     if (!io::parseDType(d, out))
-        throw Error(pointer, "unknown dtype \"" + d + "\"" + didYouMean(closestMatch(d, io::dtypeNames())) +
+        throw Error(pointer, "unknown dtype \"" + d + "\"" + didYouMean(d, io::dtypeNames()) +
                                  " (choices: " + io::dtypeChoices() + ")");
     if (!io::holds(f, out))
         throw Error(pointer, io::lowerExtension(file) + " files cannot hold " + d + " (choices: " + io::dtypeList(f) + ")");
@@ -96,7 +96,7 @@ void formatOptions(const json& o, const std::string& pointer, const io::ImageFor
         if (!w.is_string() || std::find(wraps.begin(), wraps.end(), w.get<std::string>()) == wraps.end())
             throw Error(pointer + "/wrap", "expected \"periodic\", \"clamp\", \"black\" or \"mirror\", got " +
                                                describeJson(w) +
-                                               (w.is_string() ? didYouMean(closestMatch(w.get<std::string>(), wraps)) : ""));
+                                               (w.is_string() ? didYouMean(w.get<std::string>(), wraps) : ""));
         out.wrap = w.get<std::string>();
         out.wrapGiven = true;
     }
@@ -212,7 +212,7 @@ json withOverrides(json o, const CompileOptions& options) {
         DType d;
         if (!io::parseDType(options.dtype, d))
             throw Error("--dtype " + options.dtype, "unknown dtype" +
-                                                        didYouMean(closestMatch(options.dtype, io::dtypeNames())) +
+                                                        didYouMean(options.dtype, io::dtypeNames()) +
                                                         " (choices: " + io::dtypeChoices() + ")");
         const std::string file = o.value("file", json("")).is_string() ? o.value("file", std::string()) : "";
         const io::ImageFormat* f = io::formatForPath(file);

@@ -29,7 +29,7 @@ void checkKeys(const json& obj, const std::string& pointer, const std::vector<st
         for (auto& a : allowed) ok = ok || a == it.key();
         if (!ok)
             throw Error(pointer + "/" + pointerEscape(it.key()),
-                        "unknown key \"" + it.key() + "\" in " + what + didYouMean(closestMatch(it.key(), allowed)));
+                        "unknown key \"" + it.key() + "\" in " + what + didYouMean(it.key(), allowed));
     }
 }
 
@@ -121,7 +121,7 @@ static void checkTransform(const json& v, const std::string& ptr) {
                 if (it.key() != "angle" && it.key() != "axis")
                     throw Error(ap + "/" + pointerEscape(it.key()),
                                 "unknown key \"" + it.key() + "\" in rotate (expected angle and axis)" +
-                                    didYouMean(closestMatch(it.key(), std::vector<std::string>{"angle", "axis"})));
+                                    didYouMean(it.key(), std::vector<std::string>{"angle", "axis"}));
             if (!a.contains("angle")) throw Error(ap, "rotate needs \"angle\" (degrees)");
             if (!a.contains("axis")) throw Error(ap, "rotate needs \"axis\" ([x, y, z])");
             ParamSpec any{"angle", ParamKind::Float, 0, ""};
@@ -136,7 +136,7 @@ static void checkTransform(const json& v, const std::string& ptr) {
                 a[15].get<double>() != 1)
                 throw Error(ap, "only affine matrices are supported: the last row must be 0, 0, 0, 1");
         } else {
-            throw Error(ap, "unknown transform step \"" + key + "\"" + didYouMean(closestMatch(key, steps)) +
+            throw Error(ap, "unknown transform step \"" + key + "\"" + didYouMean(key, steps) +
                                 " (choices: translate, scale, rotate, matrix)");
         }
     }
@@ -165,7 +165,7 @@ void checkLiteral(const ParamSpec& spec, const json& v, const std::string& ptr) 
             bool ok = false;
             for (auto& c : spec.choices) ok = ok || c == s;
             if (!ok)
-                throw Error(ptr, "unknown value \"" + s + "\"" + didYouMean(closestMatch(s, spec.choices)) +
+                throw Error(ptr, "unknown value \"" + s + "\"" + didYouMean(s, spec.choices) +
                                      " (choices: " + list + ")");
             break;
         }
@@ -209,21 +209,24 @@ void NodeBuilder::fail(const std::string& key, const std::string& message) const
     throw Error(pointer(key), message);
 }
 
-static const json& valueOrDefault(const json* v, const ParamSpec& s) { return v ? *v : s.def; }
-
-double NodeBuilder::number(const std::string& key) const { return valueOrDefault(get(key), spec(key)).get<double>(); }
-int NodeBuilder::integer(const std::string& key) const {
-    return static_cast<int>(valueOrDefault(get(key), spec(key)).get<double>());
+const json& NodeBuilder::valueOrDefault(const std::string& key) const {
+    const json* v = get(key);
+    return v ? *v : spec(key).def;
 }
-bool NodeBuilder::boolean(const std::string& key) const { return valueOrDefault(get(key), spec(key)).get<bool>(); }
+
+double NodeBuilder::number(const std::string& key) const { return valueOrDefault(key).get<double>(); }
+int NodeBuilder::integer(const std::string& key) const {
+    return static_cast<int>(valueOrDefault(key).get<double>());
+}
+bool NodeBuilder::boolean(const std::string& key) const { return valueOrDefault(key).get<bool>(); }
 std::string NodeBuilder::choice(const std::string& key) const {
-    return valueOrDefault(get(key), spec(key)).get<std::string>();
+    return valueOrDefault(key).get<std::string>();
 }
 std::pair<double, double> NodeBuilder::range(const std::string& key) const {
-    const json& v = valueOrDefault(get(key), spec(key));
+    const json& v = valueOrDefault(key);
     return {v[0].get<double>(), v[1].get<double>()};
 }
-const json& NodeBuilder::literal(const std::string& key) const { return valueOrDefault(get(key), spec(key)); }
+const json& NodeBuilder::literal(const std::string& key) const { return valueOrDefault(key); }
 int NodeBuilder::choiceValue(const std::string& key) const {
     const ParamSpec& s = spec(key);
     const std::string c = choice(key);
@@ -232,17 +235,17 @@ int NodeBuilder::choiceValue(const std::string& key) const {
     return s.choiceValues.empty() ? int(i) : s.choiceValues[i];
 }
 std::string NodeBuilder::string(const std::string& key) const {
-    const json& v = valueOrDefault(get(key), spec(key));
+    const json& v = valueOrDefault(key);
     return v.is_string() ? v.get<std::string>() : std::string();
 }
 Vec3 NodeBuilder::vec3(const std::string& key) const {
-    const json& v = valueOrDefault(get(key), spec(key));
+    const json& v = valueOrDefault(key);
     return {v[0].get<double>(), v[1].get<double>(), v.size() > 2 ? v[2].get<double>() : 0.0};  // [x, y]: z = 0
 }
 float NodeBuilder::floatNumber(const std::string& key) const { return saturateToFloat(number(key)); }
 
 std::vector<float> NodeBuilder::value(const std::string& key) const {
-    const json& v = valueOrDefault(get(key), spec(key));
+    const json& v = valueOrDefault(key);
     auto f = [](const json& x) { return saturateToFloat(x.get<double>()); };  // beyond float's range: saturated
     if (v.is_number()) return {f(v)};
     return {f(v[0]), f(v[1]), f(v[2])};

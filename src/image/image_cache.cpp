@@ -36,7 +36,7 @@ Decoding parseDecoding(const std::string& given, bool eightBit, bool taggedLinea
         d.kind = Decoding::Gamma;
     } else {
         throw Error(where, "unknown encoding \"" + e + "\"" +
-                               didYouMean(closestMatch(e, std::vector<std::string>{"sRGB", "linear"})) +
+                               didYouMean(e, std::vector<std::string>{"sRGB", "linear"}) +
                                " (choices: sRGB, linear, gamma <g>)");
     }
     return d;

@@ -51,7 +51,7 @@ void Converter::checkMaterials() const {
             for (auto& [t, slots] : known)
                 if (!t.empty()) types.push_back(t);
             const auto& other = materialSlots(version_ >= 4 ? 3 : 4);
-            std::string hint = didYouMean(closestMatch(m.type, types));
+            std::string hint = didYouMean(m.type, types);
             if (hint.empty() && other.count(m.type))
                 hint = version_ >= 4 ? " (a pbrt-v3 material; texbake reads a file as pbrt-v3 when it has WorldEnd)"
                                      : " (a pbrt-v4 material; a pbrt-v3 file has WorldEnd)";
@@ -61,7 +61,7 @@ void Converter::checkMaterials() const {
             const std::string& slot = m.slots[k].first;
             if (it->second.count(slot)) continue;
             std::vector<std::string> names(it->second.begin(), it->second.end());
-            std::string hint = names.empty() ? std::string(" (it takes none)") : didYouMean(closestMatch(slot, names));
+            std::string hint = names.empty() ? std::string(" (it takes none)") : didYouMean(slot, names);
             if (hint.empty()) {
                 hint = " (its texture parameters:";
                 for (const std::string& n : names) hint += " " + n;
@@ -361,7 +361,7 @@ std::vector<const MaterialDecl*> Converter::chooseMaterials() const {
             auto it = std::find_if(scene_.materials.begin(), scene_.materials.end(), [&](auto& m) { return m.name == want; });
             if (it == scene_.materials.end())
                 throw Error("--material " + want, "the scene has no material of that name" +
-                                                      didYouMean(closestMatch(want, names)));
+                                                      didYouMean(want, names));
             chosen.push_back(&*it);
         }
     }

@@ -104,7 +104,7 @@ std::vector<Param> SceneReader::params(Cursor& c, const Loc& d) {
             throw Error(decl.loc.str(), "syntax error: a parameter is declared as \"TYPE NAME\", got \"" + decl.text + "\"");
         if (!paramTypes().count(p.type))
             throw Error(decl.loc.str(), "unknown parameter type \"" + p.type + "\"" +
-                                            didYouMean(closestMatch(p.type, paramTypes())));
+                                            didYouMean(p.type, paramTypes()));
         auto take = [&](const Token& v) {
             if (v.kind == Token::Number) p.nums.push_back(v.number);
             else if (v.kind == Token::String) p.strs.push_back(v.text);
@@ -169,7 +169,7 @@ void SceneReader::readText(const std::string& text, const fs::path& file, int de
         auto it = directives().find(t.text);
         if (it == directives().end())
             throw Error(t.loc.str(), "syntax error: unknown directive \"" + t.text + "\"" +
-                                         didYouMean(closestMatch(t.text, kDirectives)));
+                                         didYouMean(t.text, kDirectives));
         (this->*(it->second))(c, t.loc, t.text);
     }
     file_ = outerFile;
@@ -274,7 +274,7 @@ void SceneReader::coordSysTransform(Cursor& c, const Loc& d, const std::string&)
         std::vector<std::string> names;
         for (auto& kv : named_) names.push_back(kv.first);
         throw Error(d.at(), "CoordSysTransform: no coordinate system named \"" + name + "\"" +
-                                didYouMean(closestMatch(name, names)));
+                                didYouMean(name, names));
     }
     setTransform(it->second);
 }
@@ -363,7 +363,7 @@ size_t SceneReader::lookupTexture(const Param& p, const std::string& directive) 
         std::vector<std::string> names;
         for (auto& kv : scene_.byName) names.push_back(kv.first);
         throw Error(p.loc.at(), directive + ": texture \"" + p.strs[0] + "\" is not declared before its use" +
-                                    didYouMean(closestMatch(p.strs[0], names)));
+                                    didYouMean(p.strs[0], names));
     }
     return it->second;
 }
@@ -392,7 +392,7 @@ void SceneReader::checkTextureParams(TextureDecl& t) {
         std::vector<std::string> names;
         for (auto& kv : classes()) names.push_back(kv.first);
         throw Error(t.loc.at(), where + ": unknown texture class \"" + t.cls + "\"" +
-                                    didYouMean(closestMatch(t.cls, names)));
+                                    didYouMean(t.cls, names));
     }
     if (t.cls == "ptex")
         throw Error(t.loc.at(), where + ": ptex is not supported: its texels live on the mesh's faces, and texbake "
@@ -418,7 +418,7 @@ void SceneReader::checkParam(const TextureDecl& t, const std::vector<std::pair<s
         std::vector<std::string> names;
         for (auto& kv : all) names.push_back(kv.first);
         throw Error(p.loc.at(), where + ": " + t.cls + " has no parameter \"" + p.name + "\"" +
-                                    didYouMean(closestMatch(p.name, names)));
+                                    didYouMean(p.name, names));
     }
     auto wrong = [&](const std::string& expected) {
         throw Error(p.loc.at(), where + ": " + full + " has the wrong type or count: expected " + expected);
@@ -479,7 +479,7 @@ void SceneReader::checkValues(const TextureDecl& t) const {
         static const std::vector<std::string> kinds = {"uv", "spherical", "cylindrical", "planar"};
         if (std::find(kinds.begin(), kinds.end(), p->strs[0]) == kinds.end())
             throw Error(p->loc.at(), where + ": unknown mapping \"" + p->strs[0] + "\"" +
-                                         didYouMean(closestMatch(p->strs[0], kinds)));
+                                         didYouMean(p->strs[0], kinds));
     }
     if (const Param* p = find(t, "octaves"); p && (p->nums[0] < 1 || p->nums[0] > 30))
         throw Error(p->loc.at(), where + ": octaves must be in [1, 30]");
@@ -500,7 +500,7 @@ void SceneReader::checkImagemap(const TextureDecl& t) const {
         static const std::vector<std::string> names = {"point", "bilinear", "trilinear", "ewa", "EWA"};
         if (std::find(names.begin(), names.end(), p->strs[0]) == names.end())
             throw Error(p->loc.at(), where + ": unknown filter \"" + p->strs[0] + "\"" +
-                                         didYouMean(closestMatch(p->strs[0], names)));
+                                         didYouMean(p->strs[0], names));
     }
     if (const Param* p = find(t, "wrap")) {
         static const std::vector<std::string> names = {"repeat", "black", "clamp"};
@@ -509,7 +509,7 @@ void SceneReader::checkImagemap(const TextureDecl& t) const {
                                              "node wraps repeat, black or clamp)");
         if (std::find(names.begin(), names.end(), p->strs[0]) == names.end())
             throw Error(p->loc.at(), where + ": unknown wrap \"" + p->strs[0] + "\"" +
-                                         didYouMean(closestMatch(p->strs[0], names)));
+                                         didYouMean(p->strs[0], names));
     }
     if (const Param* p = find(t, "encoding")) {
         const std::string& e = p->strs[0];

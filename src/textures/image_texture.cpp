@@ -202,7 +202,7 @@ void registerImageTextures(Registry& r) {
                        const auto names = b.graph().arrayNames();
                        b.fail("array", "no image \"" + name + "\" is held in memory" +
                                            (names.empty() ? std::string(" (arrays come from the Python module: texbake.bake with a numpy array)")
-                                                          : didYouMean(closestMatch(name, names))));
+                                                          : didYouMean(name, names)));
                    }
                    img = openArrayImage(array, name, encoding, b.pointer("array"), b.pointer("encoding"), choice,
                                         b.pointer("channel"));
