@@ -18,6 +18,7 @@
 #include "bake/encode.h"
 #include "bake/store.h"
 #include "core/isa.h"
+#include "core/text_formats.h"
 #include "io/formats.h"
 
 namespace texbake {
@@ -33,9 +34,8 @@ constexpr size_t kBatch = 1024;
 
 using io::dtypeBytes;
 
-struct Tile {
-    int x0, y0, x1, y1;
-};
+/// A tile of the bake's window (pixels, x1 and y1 exclusive).
+using Tile = PixelRect;
 
 /// The samples of `in` whose camera ray hit the surface, in order, into
 /// `out`; false (and `out` untouched) when every one hit. A missed pixel
@@ -87,7 +87,7 @@ struct alignas(64) Worker {  // its own cache lines: no false sharing between th
 /// jittered samples per pixel, one per stratum of an nx × ny grid. The
 /// jitter hashes the pixel and the sample: no tile or thread shows.
 void samplePositions(const Tile& t, size_t start, size_t n, int spp, int nx, int ny, int width, Worker& w) {
-    const int tw = t.x1 - t.x0;
+    const int tw = t.width();
     w.rx.resize(n);
     w.ry.resize(n);
     w.pixel.resize(n);
@@ -134,11 +134,7 @@ namespace {
 
 /// The window [x0, x1) × [y0, y1) a bake covers: the options' region or the
 /// whole image.
-struct Window {
-    int x0, y0, x1, y1;
-    int width() const { return x1 - x0; }
-    int height() const { return y1 - y0; }
-};
+using Window = PixelRect;
 
 Window windowOf(const Scene& scene, const BakeOptions& opt) {
     Window w{opt.x0, opt.y0, opt.x1, opt.y1};
@@ -223,7 +219,7 @@ class TileBaker {
     int spp() const { return spp_; }
 
     void run(Worker& w, const Tile& t) const {
-        const size_t tilePixels = size_t(t.x1 - t.x0) * (t.y1 - t.y0);
+        const size_t tilePixels = size_t(t.width()) * t.height();
         const size_t total = tilePixels * spp_;
         if (opt_.reference) w.sums.assign(tilePixels * sumChannels_, 0.0);
         const double footprint = opt_.reference ? 1.0 / std::sqrt(double(spp_)) : 1.0;
@@ -319,7 +315,7 @@ class TileBaker {
                     if (hit[i]) v[i] = blend(bg, v[i], cov[i]);
                 out.c[c] = v.data();
             }
-        const int tw = t.x1 - t.x0;
+        const int tw = t.width();
         int x = t.x0 + int(start % tw), y = t.y0 + int(start / tw);
         for (size_t i = 0; i < n;) {
             const size_t run = std::min(n - i, size_t(t.x1 - x));
@@ -343,8 +339,8 @@ class TileBaker {
     /// The reference: every pixel's mean of a finished tile, encoded.
     void storeMeans(Worker& w, const Tile& t) const {
         const auto e0 = Clock::now();
-        const size_t tilePixels = size_t(t.x1 - t.x0) * (t.y1 - t.y0);
-        const int tw = t.x1 - t.x0;
+        const size_t tilePixels = size_t(t.width()) * t.height();
+        const int tw = t.width();
         float v[io::kMaxFileChannels];
         for (size_t local = 0; local < tilePixels; ++local) {
             const int x = t.x0 + int(local % tw), y = t.y0 + int(local / tw);

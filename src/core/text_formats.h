@@ -26,6 +26,8 @@ std::string formatSize(const PixelSize& s);
 /// A pixel window, X1 and Y1 exclusive.
 struct PixelRect {
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    int width() const { return x1 - x0; }
+    int height() const { return y1 - y0; }
 };
 
 /// "X0,Y0,X1,Y1", decimal, with 0 <= X0 < X1 and 0 <= Y0 < Y1.
