@@ -73,6 +73,7 @@ add_library(texbake_core_objects OBJECT
   src/core/error.cpp
   src/core/program.cpp
   src/core/vecmath.cpp
+  src/core/atomic_files.cpp
   src/core/limits.cpp
   src/core/text_formats.cpp
   src/graph/registry.cpp
@@ -101,9 +102,8 @@ add_library(texbake_core_objects OBJECT
   src/textures/builtin.cpp
   src/bake/bake.cpp
   src/bake/store.cpp
-  src/bake/output.cpp
   src/bake/probe.cpp
-  src/bake/compare.cpp
+  src/evaluation/compare.cpp
   src/io/formats.cpp
   src/io/read.cpp
   src/io/write.cpp

@@ -12,7 +12,7 @@
 #include "evaluation/speed_error.h"
 #include "cli/cli.h"
 #include "core/platform.h"
-#include "bake/write.h"
+#include "core/atomic_files.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
 #include "texbake/version.h"

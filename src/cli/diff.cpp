@@ -9,7 +9,7 @@
 #include <iostream>
 
 #include "cli/cli.h"
-#include "bake/write.h"
+#include "core/atomic_files.h"
 #include "io/formats.h"
 #include "texbake/bake.h"
 #include "texbake/compare.h"

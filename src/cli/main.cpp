@@ -8,7 +8,7 @@
 #include <iostream>
 
 #include "cli/cli.h"
-#include "bake/write.h"
+#include "core/atomic_files.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
 #include "core/limits.h"

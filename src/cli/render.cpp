@@ -11,7 +11,7 @@
 #include "cli/cli.h"
 #include "cli/render.h"
 #include "cli/render_report.h"
-#include "bake/write.h"
+#include "core/atomic_files.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
 #include "core/isa.h"

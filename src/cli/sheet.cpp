@@ -7,7 +7,7 @@
 
 #include "cli/cli.h"
 #include "io/formats.h"
-#include "bake/write.h"
+#include "core/atomic_files.h"
 #include "texbake/bake.h"
 #include "texbake/error.h"
 #include "io/contact_sheet.h"

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <map>
 
-#include "bake/write.h"
+#include "core/atomic_files.h"
 #include "cli/render.h"
 #include "core/text_formats.h"
 #include "io/formats.h"

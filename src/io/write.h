@@ -1,6 +1,6 @@
 #pragma once
 // Writing one image file (io/write.cpp). Callers go through
-// writeFilesAtomic (bake/write.h), which hands this a temporary path.
+// writeFilesAtomic (core/atomic_files.h), which hands this a temporary path.
 
 #include <ctime>
 #include <filesystem>

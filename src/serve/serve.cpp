@@ -24,7 +24,7 @@
 #include <sstream>
 #include <thread>
 
-#include "bake/write.h"
+#include "core/atomic_files.h"
 #include "cli/cli.h"
 #include "core/limits.h"
 #include "serve/assets.h"

@@ -1,7 +1,8 @@
 #pragma once
-// How texbake writes files (internal: the command line's other writers use
-// it too; the public API writes images with writeImageAtomic /
-// writeImagesAtomic of texbake/bake.h, which are built on it).
+// How texbake writes files, every file of a set or none, and what an
+// interrupt leaves (nothing but finished files): for the command line's
+// writers (graphs, bench reports, diff images) and texbake/bake.h's
+// writeImageAtomic / writeImagesAtomic (io/write.cpp), which are built on it.
 
 #include <filesystem>
 #include <functional>

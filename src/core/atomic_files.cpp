@@ -15,10 +15,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "bake/write.h"
-#include "texbake/bake.h"
+#include "core/atomic_files.h"
 #include "texbake/error.h"
-#include "io/write.h"
 
 namespace texbake {
 
@@ -150,20 +148,6 @@ void checkWritable(const std::vector<std::filesystem::path>& paths) {
         ::unlink(probe.c_str());
         probed.push_back(at);
     }
-}
-
-void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const std::vector<BakedImage>& images,
-                       const Metadata& metadata, const std::vector<Metadata>& perImage) {
-    writeFilesAtomic(paths, [&](size_t i, const std::filesystem::path& temp) {
-        Metadata md = metadata;
-        if (i < perImage.size()) md.insert(md.end(), perImage[i].begin(), perImage[i].end());
-        io::writeImage(temp, images[i], md, paths[i].string());
-    });
-}
-
-void writeImageAtomic(const std::filesystem::path& path, const BakedImage& image,
-                      const std::vector<std::pair<std::string, std::string>>& metadata) {
-    writeImagesAtomic({path}, {image}, metadata);
 }
 
 }  // namespace texbake
