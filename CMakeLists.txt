@@ -90,10 +90,11 @@ add_library(texbake_core_objects OBJECT
   src/textures/basic.cpp
   src/textures/pattern.cpp
   src/textures/checkerboard.cpp
+  src/textures/dots.cpp
   src/textures/noise_textures.cpp
-  src/textures/procedural.cpp
+  src/textures/stripes_rings_wood.cpp
   src/textures/shared_params.cpp
-  src/textures/engine.cpp
+  src/textures/remap_ramp.cpp
   src/textures/normalmap.cpp
   src/textures/antialias.cpp
   src/textures/image_texture.cpp

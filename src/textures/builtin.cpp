@@ -4,22 +4,24 @@ namespace texbake {
 
 void registerMappings(Registry& r);
 void registerBasicTextures(Registry& r);
-void registerPatternTextures(Registry& r);
+void registerCheckerboard(Registry& r);
+void registerDots(Registry& r);
 void registerNoiseTextures(Registry& r);
-void registerProceduralTextures(Registry& r);
+void registerStripesRingsWood(Registry& r);
 void registerImageTextures(Registry& r);
-void registerEngineTextures(Registry& r);
+void registerRemapRamp(Registry& r);
 void registerNormalMap(Registry& r);
 void registerAntialias(Registry& r);
 
 void registerBuiltinNodes(Registry& r) {
     registerMappings(r);
     registerBasicTextures(r);
-    registerPatternTextures(r);
+    registerCheckerboard(r);
+    registerDots(r);
     registerNoiseTextures(r);
-    registerProceduralTextures(r);
+    registerStripesRingsWood(r);
     registerImageTextures(r);
-    registerEngineTextures(r);
+    registerRemapRamp(r);
     registerNormalMap(r);
     registerAntialias(r);
 }

@@ -2,7 +2,7 @@
 // Whether a footprint's box lies inside one cell of the unit grid, per axis:
 // shared by the checkerboards' per-ISA first pass (cells.inc) and the
 // stripes' inline test (pattern.h); and a cell's place in a period, shared
-// by the dots' per-ISA cell loop and their scalar code (checkerboard.cpp).
+// by the dots' per-ISA cell loop and their scalar code (dots.cpp).
 // Internal linkage, so a per-ISA object's copy is never linked in place of
 // the baseline's (tests/check_isa_objects.sh).
 

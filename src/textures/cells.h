@@ -1,5 +1,5 @@
 #pragma once
-// The cell loops of the checkerboards and the dots (textures/checkerboard.cpp):
+// The cell loops of the checkerboards and the dots (textures/checkerboard.cpp, dots.cpp):
 // which footprints lie inside one cell, which cells of a footprint hold a
 // dot and each dot's share, built once per instruction set like the
 // sub-sampling loops (src/textures/cells.inc) and chosen with them. Integer
@@ -25,7 +25,7 @@ struct CellKernels {
     /// The same over a solid grid: (x, y, z) and the two differentials' components.
     void (*inside3D)(const double* const p[3], const float* const dpdx[3], const float* const dpdy[3], size_t n,
                      float* w, unsigned char* general);
-    /// The dots' cells (Dots in checkerboard.cpp; a dot's cell is centred on
+    /// The dots' cells (Dots in dots.cpp; a dot's cell is centred on
     /// the integers, so the box shifted by ½ is floored): for the
     /// parallelogram of centre (s, t) and axes (sx, tx), (sy, ty), the
     /// lowest cell (r0, c0) its box touches, and

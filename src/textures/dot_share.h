@@ -1,6 +1,6 @@
 #pragma once
 // One polka dot's share of a footprint piece (the dots' closed form, Dots in
-// checkerboard.cpp): shared by its per-piece search and the per-ISA loop
+// dots.cpp): shared by its per-piece search and the per-ISA loop
 // over a batch's dotted cells (cells.inc). Internal linkage, so a per-ISA
 // object's copy is never linked in place of the baseline's
 // (tests/check_isa_objects.sh).

@@ -187,7 +187,7 @@ class Rings final : public PatternNode {
 
 }  // namespace
 
-void registerProceduralTextures(Registry& r) {
+void registerStripesRingsWood(Registry& r) {
     using K = ParamKind;
     const ParamSpec strata = strataParam();
     const ParamSpec aamode = patternAAModeParam();

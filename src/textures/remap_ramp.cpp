@@ -124,7 +124,7 @@ class RampNode final : public TextureNode {
 
 }  // namespace
 
-void registerEngineTextures(Registry& r) {
+void registerRemapRamp(Registry& r) {
     using K = ParamKind;
     NodeType remap{"remap", false,
                    "maps in = [lo, hi] linearly onto out = [lo, hi] per channel, clamped to out by default: levels "
