@@ -1,27 +1,61 @@
 #include "io/formats.h"
 
 #include <cctype>
+#include <utility>
 
 namespace texbake::io {
+
+namespace {
+
+/// A format that takes these extensions and dtypes (the first the
+/// default), and no option beyond ImageFormat's defaults.
+ImageFormat format(const char* name, const char* oiioName, std::vector<const char*> extensions,
+                   std::vector<DType> dtypes) {
+    ImageFormat f;
+    f.name = name;
+    f.oiioName = oiioName;
+    f.extensions = std::move(extensions);
+    f.dtypes = std::move(dtypes);
+    return f;
+}
+
+}  // namespace
 
 const std::vector<ImageFormat>& imageFormats() {
     using D = DType;
     static const std::vector<ImageFormat> formats = [] {
-      std::vector<ImageFormat> f = {
-        {"PNG", "png", {".png"}, {D::UInt8, D::UInt16}, true},
-        {"JPEG", "jpeg", {".jpg", ".jpeg"}, {D::UInt8}, false, "", false, false, 0, 3, false},
+        ImageFormat png = format("PNG", "png", {".png"}, {D::UInt8, D::UInt16});
+        png.compressionLevel = true;
+        png.maxSide = 1000000;  // libpng's default user limit (PNG_USER_WIDTH_MAX, PNG_USER_HEIGHT_MAX)
+
+        ImageFormat jpeg = format("JPEG", "jpeg", {".jpg", ".jpeg"}, {D::UInt8});
+        jpeg.maxChannels = 3;
+        jpeg.alpha = false;
+        jpeg.maxSide = 65500;  // libjpeg's JPEG_MAX_DIMENSION (the format's 16-bit fields would allow 65535)
+
         // Debian 12's OpenImageIO writes a TIFF asked for half as 32-bit
         // float: half is refused rather than silently doubled.
-        {"TIFF", "tiff", {".tif", ".tiff"}, {D::UInt8, D::UInt16, D::Float}, false, "", false, true},
-        {"OpenEXR", "openexr", {".exr"}, {D::Half, D::Float}, false, "zip", true, true, 0, kMaxFileChannels},
+        ImageFormat tiff = format("TIFF", "tiff", {".tif", ".tiff"}, {D::UInt8, D::UInt16, D::Float});
+        tiff.mipmaps = true;
+
+        ImageFormat exr = format("OpenEXR", "openexr", {".exr"}, {D::Half, D::Float});
+        exr.fileCompression = "zip";
+        exr.layers = true;
+        exr.mipmaps = true;
+        exr.maxChannels = kMaxFileChannels;
+
         // Radiance RGBE holds three channels only: a float node is written as grey RGB.
-        {"HDR", "hdr", {".hdr"}, {D::Float}, false, "", false, false, 3, 3, false},
+        ImageFormat hdr = format("HDR", "hdr", {".hdr"}, {D::Float});
+        hdr.rgbOnly = true;
+        hdr.maxChannels = 3;
+        hdr.alpha = false;
+
         // A tiled, MIP-mapped TIFF as maketx writes it, for renderers' texture systems.
-        {"TX", "tiff", {".tx"}, {D::UInt8, D::UInt16, D::Float}, false, "", false, true, 0, 4, true, true},
-      };
-      f[0].maxSide = 1000000;  // libpng's default user limit (PNG_USER_WIDTH_MAX, PNG_USER_HEIGHT_MAX)
-      f[1].maxSide = 65500;    // libjpeg's JPEG_MAX_DIMENSION (the format's 16-bit fields would allow 65535)
-      return f;
+        ImageFormat tx = format("TX", "tiff", {".tx"}, {D::UInt8, D::UInt16, D::Float});
+        tx.mipmaps = true;
+        tx.alwaysMipmap = true;
+
+        return std::vector<ImageFormat>{png, jpeg, tiff, exr, hdr, tx};
     }();
     return formats;
 }

@@ -16,15 +16,15 @@ namespace texbake::io {
 constexpr int kMaxFileChannels = 32;
 
 struct ImageFormat {
-    const char* name;                     ///< for messages and docs: "PNG"
-    const char* oiioName;                 ///< OpenImageIO's format name: "png"
+    const char* name = "";                ///< for messages and docs: "PNG"
+    const char* oiioName = "";            ///< OpenImageIO's format name: "png"
     std::vector<const char*> extensions;  ///< lower case, with the dot; matched case-insensitively
     std::vector<DType> dtypes;            ///< what it can hold; the first is the default
     bool compressionLevel = false;        ///< takes "compression" (a zlib level 0-9)
     const char* fileCompression = "";     ///< the codec texbake asks for, if any ("zip" for EXR)
     bool layers = false;                  ///< can hold named channels and layers ("layers", channel names)
     bool mipmaps = false;                 ///< can hold MIP levels / tiles ("mipmap": true)
-    int rgbOnly = 0;                      ///< 3: the format holds exactly three channels
+    bool rgbOnly = false;                 ///< holds exactly three channels (RGB)
     int maxChannels = 4;                  ///< the most channels a file holds
     bool alpha = true;                    ///< holds a fourth (alpha) channel
     bool alwaysMipmap = false;            ///< always written tiled and MIP-mapped (.tx)

@@ -137,7 +137,7 @@ void oiioWrite(const std::filesystem::path& file, const BakedImage& img, const M
     if (!fmt) throw Error(label, "unknown image format (use " + extensionList() + ")");
     auto out = OIIO::ImageOutput::create(fmt->oiioName);
     if (!out) throw Error(label, "cannot write this format: " + oneLine(OIIO::geterror()));
-    if (fmt->rgbOnly == 3 && img.channels == 1) {
+    if (fmt->rgbOnly && img.channels == 1) {
         // Grey → RGB for a three-channel-only format (HDR).
         BakedImage rgb = img;
         rgb.channels = 3;
