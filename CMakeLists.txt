@@ -103,6 +103,7 @@ add_library(texbake_core_objects OBJECT
   src/textures/builtin.cpp
   src/bake/bake.cpp
   src/bake/store.cpp
+  src/bake/write_images.cpp
   src/bake/probe.cpp
   src/evaluation/compare.cpp
   src/io/formats.cpp
@@ -199,7 +200,7 @@ target_compile_definitions(texbake_cli PRIVATE TEXBAKE_BENCH_DIR="${PROJECT_SOUR
 
 file(RELATIVE_PATH TEXBAKE_MODULE_RELDIR ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/texbake)
 # Where the program finds its modules (for the program and the tests).
-add_library(texbake_module_loader OBJECT src/cli/module_loader.cpp)
+add_library(texbake_module_loader OBJECT src/core/module_loader.cpp)
 target_include_directories(texbake_module_loader PRIVATE src include)
 target_compile_definitions(texbake_module_loader PRIVATE TEXBAKE_MODULE_RELDIR="${TEXBAKE_MODULE_RELDIR}")
 target_link_libraries(texbake_module_loader PRIVATE texbake_warnings)

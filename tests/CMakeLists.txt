@@ -133,9 +133,11 @@ add_test(NAME "docs: format.md's node tables are the registry's"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_node_tables.sh $<TARGET_FILE:texbake_app>
                  ${PROJECT_SOURCE_DIR}/docs/format.md)
 # The image library is behind src/io (read.h, write.h, contact_sheet.h):
-# nothing else in the library or the command line includes it.
-add_test(NAME "library: only src/io includes OpenImageIO"
-         COMMAND bash -c "! grep -rlnE '#include <OpenImageIO/' src include | grep -v '^src/io/'"
+# nothing else in the library or the command line includes it. And the
+# layers run one way: src/core includes only core and the image vocabulary
+# (texbake/image.h, error.h, version.h, vecmath.h), src/io only io and those.
+add_test(NAME "library: only src/io includes OpenImageIO; core and io include no layer above them"
+         COMMAND bash -c "! grep -rlnE '#include <OpenImageIO/' src include | grep -v '^src/io/' && ! grep -rnE '#include \"' src/core | grep -vE '#include \"(core/|texbake/(image|error|version|vecmath)[.]h)' && ! grep -rnE '#include \"' src/io | grep -vE '#include \"(core/|io/|texbake/(image|error|version|vecmath)[.]h)'"
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 add_test(NAME "docs: no file refers outside the repository"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/self_contained.sh ${PROJECT_SOURCE_DIR})

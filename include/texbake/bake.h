@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "texbake/graph.h"
+#include "texbake/image.h"
 
 namespace texbake {
 
@@ -25,27 +26,6 @@ struct BakeOptions {
     std::function<void(size_t, size_t)> onTile;
 };
 
-/// One output, baked, in its file's dtype (row-major, channels interleaved).
-struct BakedImage {
-    int width = 0, height = 0, channels = 1;
-    DType dtype = DType::UInt8;
-    std::vector<uint8_t> bytes;
-    int compression = -1;  ///< for the writer: PNG zlib level 0–9, −1 = kDefaultPngLevel
-    /// For the writer: "sRGB" or "Linear", recorded where readers look
-    /// (oiio:ColorSpace; PNG's sRGB or gAMA chunk); empty: not recorded.
-    std::string colorSpace;
-    /// The file's channel names ("R", "normal.G"); empty: Y or R, G, B.
-    std::vector<std::string> channelNames;
-    /// Per channel, when they differ (a layered EXR of half and float
-    /// layers): `bytes` then holds float values, each already rounded to
-    /// its channel's type; empty: every channel is `dtype`.
-    std::vector<DType> channelTypes;
-    /// For the writer: tiled and MIP-mapped, with this wrap mode recorded.
-    bool mipmap = false;
-    std::string wrap;
-    size_t bytesPerValue() const;
-    float valueAsFloat(size_t index) const;  ///< decoded back to float (no sRGB decode)
-};
 
 /// The values an output received before they were stored (linear, as
 /// evaluated): what an integer file clips to [0, 1].
@@ -58,7 +38,6 @@ struct ValueRange {
     void merge(const ValueRange& o);
 };
 
-struct BakedImage;
 /// The range of a baked image's stored values (for float and half files,
 /// what was evaluated, to the file's precision).
 ValueRange rangeOf(const BakedImage& image);
@@ -107,12 +86,6 @@ uint8_t srgbEncode8(float linear);
 /// `metadata` are string attributes added to the file's header.
 void writeImageAtomic(const std::filesystem::path& path, const BakedImage& image,
                       const std::vector<std::pair<std::string, std::string>>& metadata);
-
-using Metadata = std::vector<std::pair<std::string, std::string>>;
-
-/// The zlib level PNGs are written with unless the output or --compression
-/// says otherwise (docs/performance.md has the measured trade-off).
-constexpr int kDefaultPngLevel = 3;
 
 /// Writes all images, or (on any failure) none: every temporary is written
 /// first, then all are renamed. `perImage`, if given, adds attributes to

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "texbake/image.h"
 #include "texbake/scene.h"
 
 namespace texbake {
@@ -77,8 +78,6 @@ class Graph {
     std::string name_;
     std::filesystem::path dir_;
 };
-
-enum class DType { UInt8, UInt16, Half, Float };
 
 /// One channel of an output file and where its values come from.
 struct OutputChannel {

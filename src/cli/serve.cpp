@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "cli/cli.h"
-#include "cli/module_loader.h"
+#include "core/module_loader.h"
 #include "core/limits.h"
 #include "serve/serve.h"
 #include "texbake/error.h"

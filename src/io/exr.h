@@ -12,7 +12,7 @@
 #include <memory>
 #include <string>
 
-#include "texbake/bake.h"  // BakedImage, Metadata
+#include "texbake/image.h"  // BakedImage, Metadata
 #include "io/read.h"       // ImageHeader
 
 namespace texbake::io {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "texbake/graph.h"  // DType
+#include "texbake/image.h"  // DType
 
 namespace texbake::io {
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "texbake/bake.h"  // BakedImage, Metadata
+#include "texbake/image.h"  // BakedImage, Metadata
 #include "io/contact_sheet.h"
 #include "io/read.h"
 

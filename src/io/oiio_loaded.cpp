@@ -1,10 +1,10 @@
 // The texbake program's image library: the module texbake-openimageio.so,
-// loaded the first time a file needs it (cli/module_loader.h).
+// loaded the first time a file needs it (core/module_loader.h).
 
 #include <mutex>
 #include <string>
 
-#include "cli/module_loader.h"
+#include "core/module_loader.h"
 #include "io/image_library.h"
 #include "texbake/error.h"
 

@@ -4,7 +4,7 @@
 
 #include <OpenImageIO/typedesc.h>
 
-#include "texbake/graph.h"
+#include "texbake/image.h"
 
 namespace texbake::io {
 
@@ -33,7 +33,7 @@ inline DType dtypeOf(OIIO::TypeDesc t) {
 #include <string>
 #include <vector>
 
-#include "texbake/bake.h"
+#include "texbake/image.h"
 #include "io/contact_sheet.h"
 
 namespace texbake::io {

@@ -14,7 +14,7 @@
 #include <utility>
 #include <vector>
 
-#include "texbake/graph.h"  // DType
+#include "texbake/image.h"  // DType
 
 namespace texbake::io {
 

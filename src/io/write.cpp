@@ -2,7 +2,6 @@
 
 #include <cstdlib>
 
-#include "core/atomic_files.h"
 #include "io/formats.h"
 #include "io/image_library.h"
 #include "io/exr.h"
@@ -38,23 +37,3 @@ void writeImage(const std::filesystem::path& file, const BakedImage& img, const 
 }
 
 }  // namespace texbake::io
-
-namespace texbake {
-
-// texbake/bake.h's image writers: every file or none (core/atomic_files.h).
-
-void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const std::vector<BakedImage>& images,
-                       const Metadata& metadata, const std::vector<Metadata>& perImage) {
-    writeFilesAtomic(paths, [&](size_t i, const std::filesystem::path& temp) {
-        Metadata md = metadata;
-        if (i < perImage.size()) md.insert(md.end(), perImage[i].begin(), perImage[i].end());
-        io::writeImage(temp, images[i], md, paths[i].string());
-    });
-}
-
-void writeImageAtomic(const std::filesystem::path& path, const BakedImage& image,
-                      const std::vector<std::pair<std::string, std::string>>& metadata) {
-    writeImagesAtomic({path}, {image}, metadata);
-}
-
-}  // namespace texbake

@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <string>
 
-#include "texbake/bake.h"  // BakedImage, Metadata
+#include "texbake/image.h"  // BakedImage, Metadata
 
 namespace texbake::io {
 

@@ -1,6 +1,6 @@
 // The module texbake-serve.so: texbake serve with cpp-httplib (and the
 // OpenSSL it is built with), loaded by the program only for that command
-// (cli/module_loader.h), so that no other command pays their load time.
+// (core/module_loader.h), so that no other command pays their load time.
 // texbake's own functions are the program's.
 
 #include "serve/serve.h"

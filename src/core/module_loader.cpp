@@ -1,6 +1,6 @@
 // Finding and opening the program's modules (module_loader.h).
 
-#include "cli/module_loader.h"
+#include "core/module_loader.h"
 
 #include <filesystem>
 
