@@ -219,13 +219,11 @@ std::unique_ptr<PlannedGraph> planGraph(const RenderArgs& a, Graph graph, Clock:
     }
     checkOutputs(a, g, cg, p->paths, fileFromCommandLine);
     // Two outputs to one file: the second would silently replace the first.
-    std::map<std::string, size_t> claimed;
-    for (size_t i = 0; i < p->paths.size(); ++i) {
-        auto [it, fresh] = claimed.emplace(fileKey(p->paths[i]), i);
-        if (!fresh)
+    FileClaims claims;
+    for (size_t i = 0; i < p->paths.size(); ++i)
+        if (const std::string* first = claims.claim(p->paths[i], cg.outputs[i].pointer))
             throw Error(g.name() + ": " + cg.outputs[i].pointer + "/file",
-                        "\"" + cg.outputs[i].file + "\" is also written by " + cg.outputs[it->second].pointer);
-    }
+                        "\"" + cg.outputs[i].file + "\" is also written by " + *first);
     checkSize(a, cg);
     checkFormatSizes(g, cg, p->bo, p->paths, fileFromCommandLine);
     checkWritable(p->paths);  // an unwritable folder fails now, not after the bake
@@ -268,18 +266,16 @@ int runMany(RenderArgs a) {
             ++failed;
         }
     }
-    std::map<std::string, std::string> claimed;  // file -> the graph that writes it
+    FileClaims claims;
     size_t clashes = 0;
     for (auto& p : plans)
-        for (size_t i = 0; i < p->paths.size(); ++i) {
-            auto [it, fresh] = claimed.emplace(fileKey(p->paths[i]), p->g.name());
-            if (!fresh) {
+        for (size_t i = 0; i < p->paths.size(); ++i)
+            if (const std::string* first = claims.claim(p->paths[i], p->g.name())) {
                 std::fprintf(stderr, "texbake: error: %s: %s/file: writes %s, as %s does (use --outdir per graph)\n",
                              p->g.name().c_str(), p->cg->outputs[i].pointer.c_str(), p->paths[i].string().c_str(),
-                             it->second.c_str());
+                             first->c_str());
                 ++clashes;
             }
-        }
     if (clashes) {
         if (!a.quiet) std::fprintf(stderr, "0 graphs baked: %s named twice\n", counted(clashes, "file").c_str());
         return 1;

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -50,6 +51,20 @@ std::vector<std::filesystem::path> nameOutputs(const RenderArgs& a, const Graph&
                                                const std::vector<bool>& keep);
 /// A path's identity for "the same file": absolute and normalised.
 std::string fileKey(const std::filesystem::path& p);
+
+/// The files a run will write and who writes each (an output, a graph, a
+/// variants line): two writers of one file would overwrite each other.
+class FileClaims {
+  public:
+    /// Claims `path` for `writer`: null, or the writer that claimed it first.
+    const std::string* claim(const std::filesystem::path& path, const std::string& writer) {
+        auto [it, fresh] = owners_.emplace(fileKey(path), writer);
+        return fresh ? nullptr : &it->second;
+    }
+
+  private:
+    std::map<std::string, std::string> owners_;  ///< fileKey → writer
+};
 /// --shard K/N as (K, N); (0, 1) without it.
 std::pair<size_t, size_t> shardOf(const RenderArgs& a);
 

@@ -156,7 +156,7 @@ std::pair<size_t, size_t> shardOf(const RenderArgs& a) {
 /// anything is written. Lines that fail here fail again, reported, below.
 /// False (each clash or unwritable file reported) when one is.
 static bool claimFiles(const RenderArgs& a, const Graph& base, const CompileOptions& co, const std::vector<VariantLine>& lines) {
-    std::map<std::string, std::string> claimed;  // file -> the line that writes it
+    FileClaims claims;
     size_t clashes = 0, unwritable = 0;
     for (const VariantLine& l : lines) {
         std::vector<std::filesystem::path> paths;
@@ -171,14 +171,12 @@ static bool claimFiles(const RenderArgs& a, const Graph& base, const CompileOpti
             std::fprintf(stderr, "texbake: error: %s: %s\n", l.where.c_str(), e.what());
             ++unwritable;
         }
-        for (auto& p : paths) {
-            auto [it, fresh] = claimed.emplace(fileKey(p), l.where);
-            if (!fresh) {
+        for (auto& p : paths)
+            if (const std::string* first = claims.claim(p, l.where)) {
                 std::fprintf(stderr, "texbake: error: %s: writes %s, as %s does (make --name or the names differ)\n",
-                             l.where.c_str(), p.string().c_str(), it->second.c_str());
+                             l.where.c_str(), p.string().c_str(), first->c_str());
                 ++clashes;
             }
-        }
     }
     if (clashes || unwritable) {
         if (!a.quiet)
