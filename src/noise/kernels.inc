@@ -141,11 +141,18 @@ inline float gradCoef(const float (&G)[3][16], int32_t h, float x, float y, floa
     return G[0][h] * x + (G[1][h] * y + G[2][h] * z);
 }
 
+/// A corner's gradient term: the lattice's vectors in the x86-64 base build,
+/// the rule's selects elsewhere (the same values; which is faster depends on
+/// the build, measured in docs/performance.md).
+template <bool kPbrt>
+inline float cornerGrad(const float (&G)[3][16], int32_t h, float x, float y, float z) {
 #if TEXBAKE_ROW_SSE2
-#define TEXBAKE_GRAD(h, x, y, z) gradCoef(G, h, x, y, z)
+    return gradCoef(G, h, x, y, z);
 #else
-#define TEXBAKE_GRAD(h, x, y, z) gradSel<kPbrt>(h, x, y, z)
+    (void)G;
+    return gradSel<kPbrt>(h, x, y, z);
 #endif
+}
 
 template <bool kPbrt>
 void blendCorners(const float (&G)[3][16], const int32_t* P, const int32_t* X, const int32_t* Y, const int32_t* Z,
@@ -159,18 +166,17 @@ void blendCorners(const float (&G)[3][16], const int32_t* P, const int32_t* X, c
         int32_t AA = P[PX + Y[i]] + Z[i], AB = P[PX + Y1[i]] + Z[i];
         int32_t BA = P[PX1 + Y[i]] + Z[i], BB = P[PX1 + Y1[i]] + Z[i];
         int32_t dz = Z1[i] - Z[i];
-        float g000 = TEXBAKE_GRAD(P[AA], x, y, z), g100 = TEXBAKE_GRAD(P[BA], x - 1, y, z);
-        float g010 = TEXBAKE_GRAD(P[AB], x, y - 1, z), g110 = TEXBAKE_GRAD(P[BB], x - 1, y - 1, z);
-        float g001 = TEXBAKE_GRAD(P[AA + dz], x, y, z - 1), g101 = TEXBAKE_GRAD(P[BA + dz], x - 1, y, z - 1);
-        float g011 = TEXBAKE_GRAD(P[AB + dz], x, y - 1, z - 1);
-        float g111 = TEXBAKE_GRAD(P[BB + dz], x - 1, y - 1, z - 1);
+        float g000 = cornerGrad<kPbrt>(G, P[AA], x, y, z), g100 = cornerGrad<kPbrt>(G, P[BA], x - 1, y, z);
+        float g010 = cornerGrad<kPbrt>(G, P[AB], x, y - 1, z), g110 = cornerGrad<kPbrt>(G, P[BB], x - 1, y - 1, z);
+        float g001 = cornerGrad<kPbrt>(G, P[AA + dz], x, y, z - 1);
+        float g101 = cornerGrad<kPbrt>(G, P[BA + dz], x - 1, y, z - 1);
+        float g011 = cornerGrad<kPbrt>(G, P[AB + dz], x, y - 1, z - 1);
+        float g111 = cornerGrad<kPbrt>(G, P[BB + dz], x - 1, y - 1, z - 1);
         float r = lerp(w, lerp(v, lerp(u, g000, g100), lerp(u, g010, g110)),
                        lerp(v, lerp(u, g001, g101), lerp(u, g011, g111)));
         out[i] = ok[i] ? r + 0.0f : 0.0f;  // −0 → +0, as the scalar path
     }
-    (void)G;
 }
-#undef TEXBAKE_GRAD
 
 /// One octave: v[i] = noise(λ·p[i]) for m ≤ kChunk samples, any input.
 void octaveGeneric(const NoiseLattice& l, const double* x, const double* y, const double* z, double lambda,
