@@ -217,7 +217,7 @@ add_dependencies(texbake_app texbake-openimageio texbake-serve)
 # texbake serve as the module texbake-serve.so, loaded for that command only:
 # cpp-httplib brings OpenSSL, zlib and brotli, ~4 ms more on every start-up
 # (measured: texbake --version 6.7 → 10.7 ms) if the program linked them.
-add_library(texbake-serve MODULE src/serve/serve_module.cpp src/serve/serve.cpp ${PROJECT_BINARY_DIR}/serve_assets.cpp)
+add_library(texbake-serve MODULE src/serve/serve_module.cpp src/serve/serve.cpp src/serve/session.cpp ${PROJECT_BINARY_DIR}/serve_assets.cpp)
 set_target_properties(texbake-serve PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_include_directories(texbake-serve PRIVATE src include)
 target_link_libraries(texbake-serve PRIVATE PkgConfig::HTTPLIB CLI11::CLI11 nlohmann_json::nlohmann_json texbake_warnings)

@@ -1,508 +1,31 @@
 // texbake serve: a local HTTP server with a live preview of a graph's
 // outputs, its parameters as controls built from the registry, and an HTTP
-// API (docs/serve.md). One bake thread re-bakes on every change (a quick
-// low-resolution pass, then the full one; a newer change stops a stale bake
-// at its next tile); a watch thread polls the graph file and the images it
-// reads. Nothing a request names reaches the file system: outputs are looked
-// up among the graph's own, assets among the embedded ones.
+// API (docs/serve.md), in front of a Session (session.h: the bake and watch
+// threads). Nothing a request names reaches the file system: outputs are
+// looked up among the graph's own, assets among the embedded ones.
 
 #include <httplib.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <signal.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <atomic>
-#include <chrono>
-#include <condition_variable>
 #include <cstdio>
-#include <fstream>
-#include <map>
-#include <mutex>
+#include <memory>
 #include <set>
-#include <sstream>
 #include <thread>
 
-#include "core/atomic_files.h"
-#include "cli/cli.h"
-#include "core/limits.h"
 #include "serve/assets.h"
 #include "serve/serve.h"
+#include "serve/session.h"
 #include "texbake/error.h"
-#include "texbake/version.h"
 
 namespace texbake::serve {
 
 namespace {
 
-using json = nlohmann::ordered_json;
-using Clock = std::chrono::steady_clock;
-
-/// Thrown from a bake's tile callback when a newer change has arrived.
-struct Stale : std::exception {};
-
-/// A file's modification time and size, to notice edits.
-struct Stamp {
-    long long mtime = -1, size = -1;
-    bool operator!=(const Stamp& o) const { return mtime != o.mtime || size != o.size; }
-};
-Stamp stampOf(const std::string& path) {
-    struct stat st {};
-    if (::stat(path.c_str(), &st) != 0) return {};
-    return {(long long)st.st_mtim.tv_sec * 1000000000LL + st.st_mtim.tv_nsec, (long long)st.st_size};
-}
-
-std::string readFile(const std::filesystem::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-json errorJson(const Error& e) {
-    // The pointer alone (the graph's file name is the served one).
-    std::string where = e.where();
-    const size_t at = where.find(": /");
-    if (at != std::string::npos) where = where.substr(at + 2);
-    return {{"error", e.what()}, {"where", where}, {"message", e.message()}};
-}
-
-/// A shell word, quoted where it needs it (for the command line the page shows).
-std::string shellQuote(const std::string& s) {
-    if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-./=:,") ==
-                          std::string::npos)
-        return s;
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-/// The graph file's text with `overrides` applied, its keys in the file's
-/// order (what save writes and the page shows). The overrides were checked
-/// by Graph::set, whose paths this follows: outputs.N.KEY, or NODE.PARAM with
-/// PARAM a dotted path into inline nodes.
-json orderedWithOverrides(const std::string& text, const json& overrides) {
-    json doc = json::parse(text);
-    for (auto it = overrides.begin(); it != overrides.end(); ++it) {
-        std::vector<std::string> parts;
-        std::string key = it.key();
-        for (size_t at; (at = key.find('.')) != std::string::npos; key = key.substr(at + 1)) parts.push_back(key.substr(0, at));
-        parts.push_back(key);
-        json* target;
-        size_t first;
-        if (parts[0] == "outputs" && parts.size() == 3 && parts[1].find_first_not_of("0123456789") == std::string::npos) {
-            target = &doc["outputs"][std::stoul(parts[1])];
-            first = 2;
-        } else {
-            target = &doc["nodes"][parts[0]];
-            first = 1;
-        }
-        for (size_t i = first; i + 1 < parts.size(); ++i) target = &(*target)[parts[i]];
-        (*target)[parts.back()] = it.value();
-    }
-    return doc;
-}
-
-class Session {
-  public:
-    explicit Session(const Options& o) : opt_(o) {
-        if (o.graph == "-") throw Error("serve -", "serve needs a graph file (it watches and saves it), not standard input");
-        reload();  // a graph that does not load is an error before the server starts
-        temp_ = std::filesystem::temp_directory_path() /
-                ("texbake-serve-" + std::to_string(::getpid()) + "-" + std::to_string(Clock::now().time_since_epoch().count()));
-        std::filesystem::create_directories(temp_);
-    }
-    ~Session() {
-        stop();
-        std::error_code ec;
-        std::filesystem::remove_all(temp_, ec);
-    }
-
-    void start() {
-        baker_ = std::thread([this] { bakeLoop(); });
-        watcher_ = std::thread([this] { watchLoop(); });
-    }
-    void stop() {
-        {
-            std::lock_guard<std::mutex> lock(m_);
-            if (stopping_) return;
-            stopping_ = true;
-        }
-        wanted_++;
-        work_.notify_all();
-        events_.notify_all();
-        if (baker_.joinable()) baker_.join();
-        if (watcher_.joinable()) watcher_.join();
-    }
-
-    /// GET /api/graph.
-    json graphJson() {
-        std::lock_guard<std::mutex> lock(m_);
-        json outs = json::array();
-        for (auto& o : outputs_) outs.push_back(o);
-        std::string command = "texbake render " + shellQuote(opt_.graph);
-        if (!opt_.res.empty()) command += " --res " + opt_.res;
-        for (auto it = overrides_.begin(); it != overrides_.end(); ++it)
-            command += " --set " + shellQuote(it.key() + "=" + it.value().dump());
-        json j = {{"file", opt_.graph}, {"graph", doc_}, {"overrides", overrides_}, {"outputs", outs},
-                  {"command", command}, {"generation", wanted_.load()}, {"file_version", fileVersion_},
-                  {"golden", !opt_.golden.empty()},
-                  {"version", version()}};
-        if (!error_.is_null()) j["error"] = error_;
-        if (eventSeq_ > 0) j["last_event"] = lastEvent_;  // the latest bake, as /api/events sent it
-        j["types"] = types_;
-        return j;
-    }
-
-    /// POST /api/set: each "NODE.PARAM": value (null removes the override),
-    /// checked by compiling the graph with them before any is kept.
-    json set(const std::string& body, int& status) {
-        json edits;
-        try {
-            edits = json::parse(body);
-        } catch (const json::exception&) {
-            status = 400;
-            return {{"error", "the body is not JSON"}, {"where", ""}};
-        }
-        if (!edits.is_object() || edits.empty()) {
-            status = 400;
-            return {{"error", "expected a JSON object of \"NODE.PARAM\": value"}, {"where", ""}};
-        }
-        std::lock_guard<std::mutex> lock(m_);
-        json next = overrides_;
-        for (auto it = edits.begin(); it != edits.end(); ++it) {
-            if (it.value().is_null()) next.erase(it.key());
-            else next[it.key()] = it.value();
-        }
-        try {
-            Graph g = withOverrides(next);
-            auto cg = compile(g);  // the graph's limits apply to every override
-            checkPixels(*cg);
-        } catch (const Error& e) {
-            status = 400;
-            return errorJson(e);
-        }
-        overrides_ = next;
-        refreshLocked();
-        status = 200;
-        return {{"ok", true}, {"generation", wanted_.load()}};
-    }
-
-    /// POST /api/save: the graph with its overrides written to its file.
-    json save(int& status) {
-        std::lock_guard<std::mutex> lock(m_);
-        const std::string text = doc_.dump(2) + "\n";
-        try {
-            writeFilesAtomic({opt_.graph}, [&](size_t, const std::filesystem::path& temp) {
-                std::FILE* f = std::fopen(temp.c_str(), "wb");
-                if (!f || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fclose(f) != 0)
-                    throw Error(opt_.graph, "cannot write the graph");
-            });
-        } catch (const Error& e) {
-            status = 500;
-            return errorJson(e);
-        }
-        text_ = text;
-        overrides_ = json::object();
-        graphStamp_ = stampOf(opt_.graph);  // our own write is not an edit to re-read
-        status = 200;
-        return {{"ok", true}, {"file", opt_.graph}};
-    }
-
-    /// GET /api/probe.
-    json probe(const std::string& node, const std::string& x, const std::string& y, int& status) {
-        Graph g = current();
-        try {
-            status = 200;
-            return cli::probeJson(g, node, x + "," + y, "", opt_.res);
-        } catch (const Error& e) {
-            status = 400;
-            return errorJson(e);
-        }
-    }
-
-    /// The PNG preview of output FILE (as the graph names it), if baked.
-    bool preview(const std::string& file, std::string& png) {
-        std::lock_guard<std::mutex> lock(m_);
-        auto it = previews_.find(file);
-        if (it == previews_.end()) return false;
-        png = it->second;
-        return true;
-    }
-
-    /// The golden image of output FILE (--golden DIR/FILE, .png for other formats).
-    bool golden(const std::string& file, std::string& png) {
-        std::filesystem::path p;
-        if (!goldenPath(file, p)) return false;
-        png = readFile(p);
-        return true;
-    }
-
-    /// GET /api/diff/FILE: the preview against the golden, as texbake diff --json.
-    json diff(const std::string& file, int& status) {
-        std::filesystem::path g;
-        std::string png;
-        if (!goldenPath(file, g) || !preview(file, png)) {
-            status = 404;
-            return {{"error", "no golden image or preview for " + file}, {"where", ""}};
-        }
-        const std::filesystem::path tmp = temp_ / ("diff-" + std::to_string(diffs_++) + ".png");
-        {
-            std::ofstream out(tmp, std::ios::binary);
-            out << png;
-        }
-        try {
-            json j = cli::diffJson(g.string(), tmp.string(), CompareThresholds{});
-            std::filesystem::remove(tmp);
-            status = 200;
-            return j;
-        } catch (const Error& e) {
-            std::filesystem::remove(tmp);
-            status = 400;
-            return errorJson(e);
-        }
-    }
-
-    /// Blocks until a bake newer than `seen` has been published (or `wait`
-    /// passes, or the server stops); returns the latest event and its number.
-    bool nextEvent(uint64_t& seen, std::string& data, std::chrono::milliseconds wait) {
-        std::unique_lock<std::mutex> lock(m_);
-        events_.wait_for(lock, wait, [&] { return stopping_ || eventSeq_ > seen; });
-        if (stopping_) return false;
-        if (eventSeq_ <= seen) {
-            data.clear();  // a keep-alive
-            return true;
-        }
-        seen = eventSeq_;
-        data = lastEvent_.dump();
-        return true;
-    }
-    uint64_t eventSeq() {
-        std::lock_guard<std::mutex> lock(m_);
-        return eventSeq_;
-    }
-    bool stopping() {
-        std::lock_guard<std::mutex> lock(m_);
-        return stopping_;
-    }
-
-  private:
-    Graph withOverrides(const json& overrides) const {
-        Graph g = Graph::parse(text_, opt_.graph, std::filesystem::path(opt_.graph).parent_path());
-        for (auto it = overrides.begin(); it != overrides.end(); ++it) g.set(it.key() + "=" + it.value().dump());
-        return g;
-    }
-    Graph current() {
-        std::lock_guard<std::mutex> lock(m_);
-        return graph_;
-    }
-    void checkPixels(const CompiledGraph& cg) const {
-        int w = cg.scene.width, h = cg.scene.height;
-        if (!opt_.res.empty()) std::tie(w, h) = cli::sizeOf(opt_.res).pair();
-        if (double(w) * h > double(1LL << 28))
-            throw Error("/resolution", std::to_string(w) + "x" + std::to_string(h) + " is over the limit of 268435456 pixels");
-    }
-
-    /// Reads the graph file again (the watch, or the start): its text, the
-    /// overrides applied again.
-    void reload() {
-        const std::string text = readLimitedFile();
-        std::lock_guard<std::mutex> lock(m_);
-        text_ = text;
-        graphStamp_ = stampOf(opt_.graph);
-        ++fileVersion_;
-        refreshLocked();
-    }
-    std::string readLimitedFile() {
-        std::ifstream in(opt_.graph, std::ios::binary);
-        if (!in) throw Error(opt_.graph, "cannot open the graph file");
-        return readLimited(in, opt_.graph, "graph");
-    }
-
-    /// After any change (m_ held): the graph, its outputs, the files to
-    /// watch, and a bake asked for. Errors are kept for the page.
-    void refreshLocked() {
-        error_ = nullptr;
-        try {
-            graph_ = withOverrides(overrides_);
-            doc_ = orderedWithOverrides(text_, overrides_);
-            auto cg = compile(graph_);
-            outputs_.clear();
-            for (size_t i = 0; i < cg->outputs.size(); ++i) {
-                const OutputSpec& o = cg->outputs[i];
-                json j = {{"file", o.file}, {"pointer", o.pointer}, {"preview", o.kind != OutputSpec::Kind::Layers},
-                          {"kind", o.kind == OutputSpec::Kind::Node ? "node" : o.kind == OutputSpec::Kind::Channels ? "channels" : "layers"}};
-                if (o.kind == OutputSpec::Kind::Node) j["node"] = o.node;
-                std::filesystem::path g;
-                j["golden"] = goldenPath(o.file, g);
-                outputs_.push_back(j);
-            }
-            inputs_.clear();
-            for (auto& f : cg->inputFiles) inputs_[f] = stampOf(f);
-            json used = json::array();
-            std::set<std::string> names;  // every node's type, inline ones included
-            std::function<void(const json&)> collect = [&](const json& n) {
-                if (!n.is_object()) return;
-                if (n.contains("type") && n["type"].is_string()) {
-                    std::string t = n["type"].get<std::string>();
-                    if (t == "mapping" && n.contains("kind") && n["kind"].is_string()) t = n["kind"].get<std::string>();
-                    names.insert(t);
-                }
-                for (auto& v : n) collect(v);
-            };
-            if (doc_.contains("nodes")) collect(doc_["nodes"]);
-            for (auto& t : cli::nodesJson())
-                if (names.count(t["name"].get<std::string>())) used.push_back(json::parse(t.dump()));
-            types_ = used;
-        } catch (const Error& e) {
-            error_ = errorJson(e);
-            try {
-                doc_ = json::parse(text_);
-            } catch (...) {
-            }
-        }
-        wanted_++;
-        work_.notify_all();
-    }
-
-    bool goldenPath(const std::string& file, std::filesystem::path& out) const {
-        if (opt_.golden.empty()) return false;
-        std::filesystem::path f(file);
-        if (f.extension() != ".png") f.replace_extension(".png");
-        out = std::filesystem::path(opt_.golden) / f;
-        std::error_code ec;
-        return std::filesystem::is_regular_file(out, ec);
-    }
-
-    /// The graph with only its previewable outputs, each file renamed o<i>
-    /// (unique once --format png replaces the extensions).
-    Graph previewGraph(Graph g, std::vector<std::string>& files) const {
-        nlohmann::json& outs = g.doc()["outputs"];
-        nlohmann::json kept = nlohmann::json::array();
-        for (size_t i = 0; i < outs.size(); ++i) {
-            if (outs[i].contains("layers")) continue;
-            const std::string file = outs[i]["file"].get<std::string>();
-            files.push_back(file);
-            nlohmann::json o = outs[i];
-            o["file"] = "o" + std::to_string(i) + std::filesystem::path(file).extension().string();
-            o.erase("mipmap");
-            kept.push_back(o);
-        }
-        outs = kept;
-        return g;
-    }
-
-    void bakeLoop() {
-        uint64_t done = 0;
-        for (;;) {
-            Graph g;
-            uint64_t gen;
-            {
-                std::unique_lock<std::mutex> lock(m_);
-                work_.wait(lock, [&] { return stopping_ || wanted_ > done; });
-                if (stopping_) return;
-                gen = wanted_;
-                if (!error_.is_null()) {  // nothing to bake: the page shows the error
-                    done = gen;
-                    publishLocked(gen, false, {}, 0, error_);
-                    continue;
-                }
-                g = graph_;
-            }
-            try {
-                std::vector<std::string> files;
-                Graph pg = previewGraph(g, files);
-                auto cg = compile(g);
-                int w = cg->scene.width, h = cg->scene.height;
-                if (!opt_.res.empty()) std::tie(w, h) = cli::sizeOf(opt_.res).pair();
-                const bool quick = double(w) * h > 160.0 * 160.0;
-                for (int pass = quick ? 0 : 1; pass < 2; ++pass) {
-                    const auto t0 = Clock::now();
-                    cli::RenderRequest r;
-                    r.format = "png";
-                    r.outdir = (temp_ / ("bake-" + std::to_string(gen) + "-" + std::to_string(pass))).string();
-                    if (pass == 0) r.res = std::to_string(std::max(1, w / 4)) + "x" + std::to_string(std::max(1, h / 4));
-                    else if (!opt_.res.empty()) r.res = opt_.res;
-                    r.onTile = [this, gen](size_t, size_t) {
-                        if (wanted_ != gen) throw Stale();
-                    };
-                    std::map<std::string, std::string> pngs;
-                    if (!files.empty()) {
-                        auto paths = cli::renderFiles(pg, r);
-                        for (size_t i = 0; i < paths.size(); ++i) pngs[files[i]] = readFile(paths[i]);
-                    }
-                    std::filesystem::remove_all(r.outdir);
-                    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-                    std::lock_guard<std::mutex> lock(m_);
-                    if (wanted_ != gen) throw Stale();
-                    publishLocked(gen, pass == 0, std::move(pngs), ms, nullptr);
-                }
-                done = gen;
-            } catch (const Stale&) {
-                // a newer change: bake that instead
-            } catch (const Error& e) {
-                std::lock_guard<std::mutex> lock(m_);
-                done = gen;
-                publishLocked(gen, false, {}, 0, errorJson(e));
-            }
-            std::error_code ec;
-            for (auto& d : std::filesystem::directory_iterator(temp_, ec))
-                if (d.path().filename().string().rfind("bake-", 0) == 0) std::filesystem::remove_all(d.path(), ec);
-        }
-    }
-
-    void publishLocked(uint64_t gen, bool quick, std::map<std::string, std::string> pngs, double ms, const json& error) {
-        if (error.is_null())
-            for (auto& [file, png] : pngs) previews_[file] = std::move(png);
-        ++eventSeq_;
-        lastEvent_ = {{"event", eventSeq_}, {"generation", gen}, {"file_version", fileVersion_}, {"quick", quick}, {"ms", ms}};
-        if (!error.is_null()) lastEvent_["error"] = error;
-        events_.notify_all();
-    }
-
-    void watchLoop() {
-        for (;;) {
-            {
-                std::unique_lock<std::mutex> lock(m_);
-                if (work_.wait_for(lock, std::chrono::milliseconds(200), [&] { return stopping_; })) return;
-                bool changed = stampOf(opt_.graph) != graphStamp_;
-                for (auto& [f, s] : inputs_) changed = changed || stampOf(f) != s;
-                if (!changed) continue;
-            }
-            try {
-                reload();
-            } catch (const Error& e) {
-                std::lock_guard<std::mutex> lock(m_);
-                graphStamp_ = stampOf(opt_.graph);
-                ++fileVersion_;
-                error_ = errorJson(e);
-                wanted_++;
-                work_.notify_all();
-            }
-        }
-    }
-
-    Options opt_;
-    std::mutex m_;
-    std::condition_variable work_, events_;
-    bool stopping_ = false;
-    std::string text_;
-    json overrides_ = json::object();
-    Graph graph_;
-    json doc_, error_, types_ = json::array();
-    std::vector<json> outputs_;
-    std::map<std::string, Stamp> inputs_;
-    Stamp graphStamp_;
-    std::atomic<uint64_t> wanted_{0};
-    std::map<std::string, std::string> previews_;
-    uint64_t eventSeq_ = 0;
-    uint64_t fileVersion_ = 0;  ///< counts the graph file's readings: the page rebuilds its controls on a new one
-    json lastEvent_ = json::object();
-    std::filesystem::path temp_;
-    std::atomic<uint64_t> diffs_{0};
-    std::thread baker_, watcher_;
-};
+constexpr int kThreads = 16;      ///< requests served at once
+constexpr int kEventClients = 6;  ///< /api/events streams open at once (each holds a thread)
 
 bool isLoopback(const std::string& host) { return host == "127.0.0.1" || host == "localhost" || host == "::1"; }
 
@@ -511,20 +34,8 @@ void reply(httplib::Response& res, int status, const json& j) {
     res.set_content(j.dump(), "application/json");
 }
 
-}  // namespace
-
-int run(const Options& o, const std::function<void(const std::string&)>& listening) {
-    // SIGINT and SIGTERM end the server from a thread of their own (every
-    // thread started below inherits the mask).
-    sigset_t stopSignals;
-    sigemptyset(&stopSignals);
-    sigaddset(&stopSignals, SIGINT);
-    sigaddset(&stopSignals, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &stopSignals, nullptr);
-
-    Session session(o);
-    httplib::Server svr;
-    constexpr int kThreads = 16, kEventClients = 6;
+/// The server's options, bound to the host and port asked for; the port bound.
+int bindServer(httplib::Server& svr, const Options& o) {
     svr.new_task_queue = [] { return new httplib::ThreadPool(kThreads); };
     svr.set_payload_max_length(1 << 20);  // 413 beyond
     // SO_REUSEADDR only: httplib's default adds SO_REUSEPORT, with which a
@@ -541,8 +52,8 @@ int run(const Options& o, const std::function<void(const std::string&)>& listeni
     svr.set_read_timeout(5);
     svr.set_write_timeout(5);
 
+    const std::string& bindHost = o.host;
     int port = o.port;
-    const std::string bindHost = o.host;
     if (port == 0) {
         port = svr.bind_to_any_port(bindHost);
         if (port < 0) throw Error("--host " + bindHost, "cannot listen there");
@@ -550,8 +61,12 @@ int run(const Options& o, const std::function<void(const std::string&)>& listeni
         throw Error("--port " + std::to_string(port), "cannot listen on " + bindHost + ":" + std::to_string(port) +
                                                          " (in use? --port 0 picks a free port)");
     }
-    // DNS rebinding: a page from elsewhere that resolves its name to this
-    // address must not reach the API, so only our own names are served.
+    return port;
+}
+
+/// DNS rebinding: a page from elsewhere that resolves its name to this
+/// address must not reach the API, so only our own names are served.
+void acceptOwnNamesOnly(httplib::Server& svr, const std::string& bindHost, int port) {
     std::set<std::string> hosts = {"127.0.0.1:" + std::to_string(port), "localhost:" + std::to_string(port),
                                    "[::1]:" + std::to_string(port)};
     if (!isLoopback(bindHost)) hosts.insert((bindHost.find(':') != std::string::npos ? "[" + bindHost + "]" : bindHost) +
@@ -564,6 +79,10 @@ int run(const Options& o, const std::function<void(const std::string&)>& listeni
         return httplib::Server::HandlerResponse::Unhandled;
     });
 
+}
+
+/// The page's assets and the API, each route a call on the session.
+void addRoutes(httplib::Server& svr, Session& session) {
     for (const Asset& a : assets())
         svr.Get(a.path == std::string("index.html") ? "/" : "/" + std::string(a.path), [a](const httplib::Request&, httplib::Response& res) {
             res.set_content(std::string(reinterpret_cast<const char*>(a.data), a.size), a.type);
@@ -634,6 +153,26 @@ int run(const Options& o, const std::function<void(const std::string&)>& listeni
             },
             [eventClients](bool) { eventClients->fetch_sub(1); });
     });
+
+}
+
+}  // namespace
+
+int run(const Options& o, const std::function<void(const std::string&)>& listening) {
+    // SIGINT and SIGTERM end the server from a thread of their own (every
+    // thread started below inherits the mask).
+    sigset_t stopSignals;
+    sigemptyset(&stopSignals);
+    sigaddset(&stopSignals, SIGINT);
+    sigaddset(&stopSignals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stopSignals, nullptr);
+
+    Session session(o);
+    httplib::Server svr;
+    const int port = bindServer(svr, o);
+    const std::string& bindHost = o.host;
+    acceptOwnNamesOnly(svr, bindHost, port);
+    addRoutes(svr, session);
 
     std::thread signals([&] {
         int sig = 0;
