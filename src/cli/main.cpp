@@ -53,11 +53,10 @@ std::string nearestOption(const CLI::App& sub, const std::string& name) {
     return near.empty() ? "" : didYouMean(near);
 }
 
-}  // namespace
+constexpr int kGoOn = -1;  ///< a step below that did not end the run
 
-int main(int argc, char** argv) {
-    limits() = Limits{};  // each run starts from the defaults (--limit changes them)
-    CLI::App app{"texbake: bake JSON texture graphs to images"};
+/// The app: every subcommand, the exit-status footer, --version.
+void addCommands(CLI::App& app, int& status) {
     app.require_subcommand(1);
     app.footer(
         "Exit status (every command but diff; texbake diff --help has diff's, as idiff's):\n"
@@ -70,65 +69,89 @@ int main(int argc, char** argv) {
         report.pop_back();  // CLI11 ends the text with a newline itself
         return std::string("texbake ") + texbake::version() + " (" + texbake::isaName() + ")\n" + report;
     });
-    texbake::installInterruptCleanup();
-    int status = 0;
-    texbake::cli::addRender(app, status);
-    texbake::cli::addProbe(app, status);
-    texbake::cli::addValidate(app, status);
-    texbake::cli::addNodes(app, status);
-    texbake::cli::addDiff(app, status);
-    texbake::cli::addInfo(app, status);
-    texbake::cli::addStitch(app, status);
-    texbake::cli::addSchema(app, status);
-    texbake::cli::addSheet(app, status);
-    texbake::cli::addBench(app, status);
-    texbake::cli::addImportPbrt(app, status);
-    texbake::cli::addServe(app, status);
-    std::vector<std::string> names;
-    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
-    // `texbake help [COMMAND]` and `texbake version`, as git and cargo take them.
-    if (argc > 1 && std::string(argv[1]) == "help") {
-        if (argc == 2) {
-            std::cout << app.help();
-            return 0;
-        }
-        if (CLI::App* sub = std::find(names.begin(), names.end(), argv[2]) != names.end() ? app.get_subcommand(argv[2]) : nullptr) {
-            std::cout << sub->help();
-            return 0;
-        }
-        const std::string near = texbake::closestMatch(argv[2], names);
-        std::fprintf(stderr, "texbake: error: help %s: unknown command%s\n", argv[2],
-                     near.empty() ? " (see texbake --help)" : texbake::didYouMean(near).c_str());
-        return 2;
+    addRender(app, status);
+    addProbe(app, status);
+    addValidate(app, status);
+    addNodes(app, status);
+    addDiff(app, status);
+    addInfo(app, status);
+    addStitch(app, status);
+    addSchema(app, status);
+    addSheet(app, status);
+    addBench(app, status);
+    addImportPbrt(app, status);
+    addServe(app, status);
+}
+
+/// `texbake help [COMMAND]`, as git and cargo take it.
+int helpCommand(const CLI::App& app, const std::vector<std::string>& names, const std::vector<std::string>& args) {
+    if (args.size() == 2) {
+        std::cout << app.help();
+        return 0;
     }
+    if (std::find(names.begin(), names.end(), args[2]) != names.end()) {
+        std::cout << app.get_subcommand(args[2])->help();
+        return 0;
+    }
+    const std::string near = closestMatch(args[2], names);
+    std::fprintf(stderr, "texbake: error: help %s: unknown command%s\n", args[2].c_str(),
+                 near.empty() ? " (see texbake --help)" : didYouMean(near).c_str());
+    return 2;
+}
+
+/// A misspelt command: name it and the nearest one (CLI11 would only say
+/// that a subcommand is required); words other tools use name ours.
+int unknownCommand(const std::vector<std::string>& names, const std::string& word) {
+    static const std::pair<const char*, const char*> synonyms[] = {
+        {"bake", "render"}, {"compare", "diff"}, {"idiff", "diff"}, {"check", "validate"},
+        {"list", "nodes"}, {"import", "import-pbrt"}, {"contact-sheet", "sheet"}};
+    std::string near = closestMatch(word, names);
+    for (auto [other, command] : synonyms)
+        if (word == other) near = command;
+    std::fprintf(stderr, "texbake: error: unknown command \"%s\"%s\n", word.c_str(),
+                 near.empty() ? " (see texbake --help)" : didYouMean(near).c_str());
+    return 2;
+}
+
+/// A command line CLI11 refused: point to the command's own help; an option
+/// it does not know gets the nearest one it does, as commands, nodes and
+/// parameters do.
+int parseFailure(const CLI::App& app, const std::vector<std::string>& names, const std::vector<std::string>& args,
+                 const CLI::ParseError& e) {
+    const CLI::App* sub = args.size() > 1 && std::find(names.begin(), names.end(), args[1]) != names.end()
+                              ? app.get_subcommand(args[1])
+                              : nullptr;
+    const std::string help = sub ? "texbake " + sub->get_name() + " --help" : "texbake --help";
+    if (sub)
+        for (size_t i = 2; i < args.size(); ++i) {
+            const std::string unknown = unknownOption(*sub, args[i]);
+            if (unknown.empty()) continue;
+            std::fprintf(stderr, "texbake: error: %s: unknown option %s%s (see %s)\n", sub->get_name().c_str(),
+                         unknown.c_str(), nearestOption(*sub, unknown).c_str(), help.c_str());
+            return 2;
+        }
+    std::fprintf(stderr, "texbake: error: %s (see %s)\n", e.what(), help.c_str());
+    return 2;
+}
+
+/// What comes before CLI11 parses: help, the TEXBAKE_ISA check, version,
+/// an unknown command, idiff's spellings (rewritten in ARGS); kGoOn if none ends the run.
+int beforeParsing(const CLI::App& app, const std::vector<std::string>& names, std::vector<std::string>& args) {
+    if (args.size() > 1 && args[1] == "help") return helpCommand(app, names, args);
     // TEXBAKE_ISA is checked before any work (a bake's threads must not be
     // the first to ask which loops to run).
     try {
-        texbake::isa::chosen();
-    } catch (const texbake::Error& e) {
+        isa::chosen();
+    } catch (const Error& e) {
         std::fprintf(stderr, "texbake: error: %s\n", e.what());
         return 1;
     }
-    if (argc == 2 && std::string(argv[1]) == "version") {
-        std::cout << "texbake " << texbake::version() << " (" << texbake::isaName() << ")\n" << texbake::isa::report();
+    if (args.size() == 2 && args[1] == "version") {
+        std::cout << "texbake " << version() << " (" << isaName() << ")\n" << isa::report();
         return 0;
     }
-    // A misspelt command: name it and the nearest one (CLI11 would only say
-    // that a subcommand is required); words other tools use name ours.
-    if (argc > 1 && argv[1][0] != '-') {
-        if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
-            static const std::pair<const char*, const char*> synonyms[] = {
-                {"bake", "render"}, {"compare", "diff"}, {"idiff", "diff"}, {"check", "validate"},
-                {"list", "nodes"}, {"import", "import-pbrt"}, {"contact-sheet", "sheet"}};
-            std::string near = texbake::closestMatch(argv[1], names);
-            for (auto [word, command] : synonyms)
-                if (std::string(argv[1]) == word) near = command;
-            std::fprintf(stderr, "texbake: error: unknown command \"%s\"%s\n", argv[1],
-                         near.empty() ? " (see texbake --help)" : texbake::didYouMean(near).c_str());
-            return 2;
-        }
-    }
-    std::vector<std::string> args(argv, argv + argc);
+    if (args.size() > 1 && args[1][0] != '-' && std::find(names.begin(), names.end(), args[1]) == names.end())
+        return unknownCommand(names, args[1]);
     if (args.size() > 1 && args[1] == "diff") {
         const std::string refused = idiffSpellings(args);
         if (!refused.empty()) {
@@ -136,32 +159,29 @@ int main(int argc, char** argv) {
             return 2;
         }
     }
+    return kGoOn;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    limits() = Limits{};  // each run starts from the defaults (--limit changes them)
+    CLI::App app{"texbake: bake JSON texture graphs to images"};
+    int status = 0;
+    addCommands(app, status);
+    installInterruptCleanup();
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    std::vector<std::string> args(argv, argv + argc);
+    if (const int ended = beforeParsing(app, names, args); ended != kGoOn) return ended;
     std::vector<char*> argp;
     for (std::string& s : args) argp.push_back(s.data());
     try {
         app.parse(int(argp.size()), argp.data());
     } catch (const CLI::ParseError& e) {
         if (e.get_exit_code() == 0) return app.exit(e);
-        // Point to the command's own help; an option it does not know gets
-        // the nearest one it does, as commands, nodes and parameters do.
-        const CLI::App* sub = argc > 1 && std::find(names.begin(), names.end(), argv[1]) != names.end()
-                                  ? app.get_subcommand(argv[1])
-                                  : nullptr;
-        const std::string help = sub ? "texbake " + sub->get_name() + " --help" : "texbake --help";
-        if (sub)
-            for (int i = 2; i < argc; ++i) {
-                const std::string unknown = unknownOption(*sub, argv[i]);
-                if (unknown.empty()) continue;
-                std::fprintf(stderr, "texbake: error: %s: unknown option %s%s (see %s)\n", sub->get_name().c_str(),
-                             unknown.c_str(), nearestOption(*sub, unknown).c_str(), help.c_str());
-                return 2;
-            }
-        std::fprintf(stderr, "texbake: error: %s (see %s)\n", e.what(), help.c_str());
-        return 2;
-    } catch (const texbake::Error& e) {
-        std::fprintf(stderr, "texbake: error: %s\n", e.what());
-        return 1;
-    } catch (const std::exception& e) {
+        return parseFailure(app, names, std::vector<std::string>(argv, argv + argc), e);
+    } catch (const std::exception& e) {  // texbake::Error among them
         std::fprintf(stderr, "texbake: error: %s\n", e.what());
         return 1;
     }
