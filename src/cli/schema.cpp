@@ -2,8 +2,11 @@
 // from the node registry, for editors to validate graphs as they are typed.
 
 #include <iostream>
+#include <map>
+#include <stdexcept>
 
 #include "cli/cli.h"
+#include "graph/format.h"
 #include "io/formats.h"
 #include "texbake/registry.h"
 
@@ -71,107 +74,122 @@ ordered_json typeSchema(const NodeType& t) {
     return s;
 }
 
-}  // namespace
+/// {"type": "object", "properties": ...} over KEYS, the format's list of an
+/// object's keys (graph/format.h), each key's schema from SCHEMAS: a key of
+/// the list without one is a bug here, found by texbake schema's first run.
+ordered_json objectOf(const format::Words& keys, const std::map<std::string, ordered_json>& schemas,
+                      const format::Words& required = {}, const ordered_json& oneOf = nullptr) {
+    ordered_json props = ordered_json::object();
+    for (const std::string& k : keys) {
+        auto it = schemas.find(k);
+        if (it == schemas.end()) throw std::logic_error("texbake schema: no schema for the key \"" + k + "\"");
+        props[k] = it->second;
+    }
+    ordered_json s = {{"type", "object"}};
+    if (!required.empty()) s["required"] = required;
+    if (!oneOf.is_null()) s["oneOf"] = oneOf;
+    s["additionalProperties"] = false;
+    s["properties"] = props;
+    return s;
+}
 
-nlohmann::ordered_json graphSchema(const Registry& r) {
-    ordered_json number = {{"type", "number"}};
-    ordered_json vec3 = {{"type", "array"}, {"items", number}, {"minItems", 3}, {"maxItems", 3}};
+const ordered_json kNumber = {{"type", "number"}};
+const ordered_json kVec3 = {{"type", "array"}, {"items", kNumber}, {"minItems", 3}, {"maxItems", 3}};
+
+ordered_json definitions(const Registry& r) {
     ordered_json nodes = ordered_json::array(), mappings = ordered_json::array();
     for (auto& t : r.textures()) nodes.push_back(typeSchema(t));
     for (auto& t : r.mappings()) mappings.push_back(typeSchema(t));
     nodes.push_back(ref("mapping"));
-    ordered_json defs = {
-        {"vec3", vec3},
-        {"value", {{"oneOf", {number, vec3}}}},
-        {"texture", {{"anyOf", {number, vec3, {{"type", "string"}, {"description", "a node name"}}, ref("node")}}}},
+    return {
+        {"vec3", kVec3},
+        {"value", {{"oneOf", {kNumber, kVec3}}}},
+        {"texture", {{"anyOf", {kNumber, kVec3, {{"type", "string"}, {"description", "a node name"}}, ref("node")}}}},
         {"mappingref", {{"anyOf", {{{"type", "string"}, {"description", "a mapping node's name"}}, ref("mapping")}}}},
         {"transform",
          {{"type", "array"},
           {"items",
            {{"type", "object"}, {"minProperties", 1}, {"maxProperties", 1}, {"additionalProperties", false},
             {"properties",
-             {{"translate", vec3},
-              {"scale", {{"oneOf", {number, vec3}}}},
+             {{"translate", kVec3},
+              {"scale", {{"oneOf", {kNumber, kVec3}}}},
               {"rotate",
                {{"type", "object"}, {"required", {"angle", "axis"}}, {"additionalProperties", false},
-                {"properties", {{"angle", number}, {"axis", vec3}}}}},
-              {"matrix", {{"type", "array"}, {"items", number}, {"minItems", 16}, {"maxItems", 16}}}}}}}}},
+                {"properties", {{"angle", kNumber}, {"axis", kVec3}}}}},
+              {"matrix", {{"type", "array"}, {"items", kNumber}, {"minItems", 16}, {"maxItems", 16}}}}}}}}},
         {"node", {{"oneOf", nodes}}},
         {"mapping", {{"oneOf", mappings}}},
     };
-    ordered_json source = {{"type", "string"}, {"description", "a node name, or NODE.r / NODE.g / NODE.b"}};
-    ordered_json output = {
-        {"type", "object"},
-        {"required", {"file"}},
-        {"oneOf", {{{"required", {"node"}}}, {{"required", {"channels"}}}, {{"required", {"layers"}}}}},
-        {"additionalProperties", false},
-        {"properties",
-         {{"node", {{"type", "string"}}},
-          {"channels",
-           {{"type", "array"},
-            {"minItems", 1},
-            {"maxItems", 4},
-            {"description", "packed channels, R, G, B, A by position (EXR: any names)"},
-            {"items",
-             {{"oneOf",
-               {source,
-                {{"type", "object"},
-                 {"required", {"node"}},
-                 {"additionalProperties", false},
-                 {"properties", {{"node", source}, {"name", {{"type", "string"}}}}}}}}}}}},
-          {"layers",
-           {{"type", "object"},
-            {"minProperties", 1},
-            {"description", "OpenEXR layers: LAYER.Y or LAYER.R/G/B"},
-            {"additionalProperties",
-             {{"oneOf",
-               {source,
-                {{"type", "object"},
-                 {"required", {"node"}},
-                 {"additionalProperties", false},
-                 {"properties", {{"node", source}, {"dtype", {{"enum", {"half", "float"}}}}}}}}}}}}},
-          {"file", {{"type", "string"}, {"description", io::extensionList()}}},
-          {"encoding", {{"enum", {"sRGB", "linear"}}}},
-          {"dtype", {{"enum", io::dtypeNames()}}},
-          {"compression",
-           {{"type", "integer"}, {"minimum", 0}, {"maximum", 9}, {"description", "PNG only: zlib level (default 3)"}}},
-          {"mipmap", {{"type", "boolean"}, {"description", ".exr and .tif: tiled, MIP-mapped (.tx always is)"}}},
-          {"wrap", {{"enum", {"periodic", "clamp", "black", "mirror"}}}}}}};
-    ordered_json surface = {
-        {"type", "object"},
-        {"additionalProperties", false},
-        {"properties",
-         {{"shape", {{"enum", {"plane", "sphere", "cylinder"}}}},
-          {"radius", {{"type", "number"}, {"exclusiveMinimum", 0}}},
-          {"zmin", number},
-          {"zmax", number},
-          {"outline", {{"enum", {"smooth", "hard"}}}}}}};
-    ordered_json camera = {
-        {"type", "object"},
-        {"required", {"type"}},
-        {"additionalProperties", false},
-        {"properties",
-         {{"type", {{"const", "perspective"}}},
-          {"eye", vec3},
-          {"look_at", vec3},
-          {"up", vec3},
-          {"fov", {{"type", "number"}, {"exclusiveMinimum", 0}, {"exclusiveMaximum", 180}}}}}};
-    return {{"$schema", "http://json-schema.org/draft-07/schema#"},
-            {"title", "texbake graph, version 1"},
-            {"type", "object"},
-            {"required", {"version"}},
-            {"additionalProperties", false},
-            {"properties",
-             {{"version", {{"const", 1}}},
-              {"description", {{"type", "string"}}},
-              {"resolution",
-               {{"type", "array"}, {"items", {{"type", "integer"}, {"minimum", 1}}}, {"minItems", 2}, {"maxItems", 2}}},
-              {"surface", surface},
-              {"camera", {{"oneOf", {{{"type", "null"}}, camera}}}},
-              {"background", ref("value")},
-              {"nodes", {{"type", "object"}, {"additionalProperties", ref("node")}}},
-              {"outputs", {{"type", "array"}, {"items", output}}}}},
-            {"definitions", defs}};
+}
+
+ordered_json outputSchema() {
+    const ordered_json source = {{"type", "string"}, {"description", "a node name, or NODE.r / NODE.g / NODE.b"}};
+    const ordered_json channel = objectOf(format::kChannelKeys, {{"node", source}, {"name", {{"type", "string"}}}}, {"node"});
+    ordered_json layerDTypes = ordered_json::array();
+    for (DType d : io::formatForPath("a.exr")->dtypes) layerDTypes.push_back(io::dtypeName(d));
+    const ordered_json layer = objectOf(format::kLayerKeys, {{"node", source}, {"dtype", {{"enum", layerDTypes}}}}, {"node"});
+    return objectOf(
+        format::kOutputKeys,
+        {{"node", {{"type", "string"}}},
+         {"channels",
+          {{"type", "array"},
+           {"minItems", 1},
+           {"maxItems", 4},
+           {"description", "packed channels, R, G, B, A by position (EXR: any names)"},
+           {"items", {{"oneOf", {source, channel}}}}}},
+         {"layers",
+          {{"type", "object"},
+           {"minProperties", 1},
+           {"description", "OpenEXR layers: LAYER.Y or LAYER.R/G/B"},
+           {"additionalProperties", {{"oneOf", {source, layer}}}}}},
+         {"file", {{"type", "string"}, {"description", io::extensionList()}}},
+         {"encoding", {{"enum", format::kEncodings}}},
+         {"dtype", {{"enum", io::dtypeNames()}}},
+         {"compression",
+          {{"type", "integer"}, {"minimum", 0}, {"maximum", 9}, {"description", "PNG only: zlib level (default 3)"}}},
+         {"mipmap", {{"type", "boolean"}, {"description", ".exr and .tif: tiled, MIP-mapped (.tx always is)"}}},
+         {"wrap", {{"enum", format::kWraps}}}},
+        {"file"}, {{{"required", {"node"}}}, {{"required", {"channels"}}}, {{"required", {"layers"}}}});
+}
+
+ordered_json surfaceSchema() {
+    return objectOf(format::surfaceKeys(), {{"shape", {{"enum", format::shapeNames()}}},
+                                            {"radius", {{"type", "number"}, {"exclusiveMinimum", 0}}},
+                                            {"zmin", kNumber},
+                                            {"zmax", kNumber},
+                                            {"outline", {{"enum", format::kOutlines}}}});
+}
+
+ordered_json cameraSchema() {
+    // One camera type: its schema a "const", as before there were choices.
+    const ordered_json type = format::kCameraTypes.size() == 1 ? ordered_json{{"const", format::kCameraTypes[0]}}
+                                                                : ordered_json{{"enum", format::kCameraTypes}};
+    return objectOf(format::kCameraKeys, {{"type", type},
+                                       {"eye", kVec3},
+                                       {"look_at", kVec3},
+                                       {"up", kVec3},
+                                       {"fov", {{"type", "number"}, {"exclusiveMinimum", 0}, {"exclusiveMaximum", 180}}}},
+                    {"type"});
+}
+
+}  // namespace
+
+nlohmann::ordered_json graphSchema(const Registry& r) {
+    const ordered_json top = objectOf(
+        format::kTopLevelKeys,
+        {{"version", {{"const", 1}}},
+         {"description", {{"type", "string"}}},
+         {"resolution", {{"type", "array"}, {"items", {{"type", "integer"}, {"minimum", 1}}}, {"minItems", 2}, {"maxItems", 2}}},
+         {"surface", surfaceSchema()},
+         {"camera", {{"oneOf", {{{"type", "null"}}, cameraSchema()}}}},
+         {"background", ref("value")},
+         {"nodes", {{"type", "object"}, {"additionalProperties", ref("node")}}},
+         {"outputs", {{"type", "array"}, {"items", outputSchema()}}}},
+        {"version"});
+    ordered_json schema = {{"$schema", "http://json-schema.org/draft-07/schema#"}, {"title", "texbake graph, version 1"}};
+    schema.update(top);
+    schema["definitions"] = definitions(r);
+    return schema;
 }
 
 namespace cli {

@@ -12,6 +12,7 @@
 
 #include "core/finite.h"
 #include "graph/builder.h"
+#include "graph/format.h"
 #include "graph/compiler.h"
 #include "graph/outputs.h"
 #include "io/formats.h"
@@ -61,20 +62,14 @@ Surface parseSurface(const json& s) {
         if (!s["shape"].is_string()) throw Error("/surface/shape", "expected a string, got " + describeJson(s["shape"]));
         shape = s["shape"].get<std::string>();
     }
-    static const std::vector<std::string> shapes = {"plane", "sphere", "cylinder"};
-    if (shape == "plane") {
-        surf.shape = Shape::Plane;
-        checkKeys(s, "/surface", {"shape", "outline"}, "a plane surface");
-    } else if (shape == "sphere") {
-        surf.shape = Shape::Sphere;
-        checkKeys(s, "/surface", {"shape", "radius", "outline"}, "a sphere surface");
-    } else if (shape == "cylinder") {
-        surf.shape = Shape::Cylinder;
-        checkKeys(s, "/surface", {"shape", "radius", "zmin", "zmax", "outline"}, "a cylinder surface");
-    } else {
-        throw Error("/surface/shape", "unknown shape \"" + shape + "\"" + didYouMean(shape, shapes) +
-                                          " (choices: plane, sphere, cylinder)");
-    }
+    const format::ShapeKeys* row = nullptr;
+    for (const format::ShapeKeys& k : format::kShapes)
+        if (k.shape == shape) row = &k;
+    if (!row)
+        throw Error("/surface/shape", "unknown shape \"" + shape + "\"" + didYouMean(shape, format::shapeNames()) +
+                                          " (choices: " + format::joinWords(format::shapeNames()) + ")");
+    surf.shape = shape == "sphere" ? Shape::Sphere : shape == "cylinder" ? Shape::Cylinder : Shape::Plane;
+    checkKeys(s, "/surface", row->keys, "a " + shape + " surface");
     if (s.contains("radius")) {
         surf.radius = finiteNumber(s["radius"], "/surface/radius");
         if (!(surf.radius > 0)) throw Error("/surface/radius", "the radius must be positive");
@@ -89,8 +84,8 @@ Surface parseSurface(const json& s) {
         if (v == "hard") surf.hardOutline = true;
         else if (v != "smooth")
             throw Error("/surface/outline", (o.is_string() ? "unknown value \"" + v + "\"" : "expected a string, got " + describeJson(o)) +
-                                                didYouMean(v, std::vector<std::string>{"smooth", "hard"}) +
-                                                " (choices: smooth, hard)");
+                                                didYouMean(v, format::kOutlines) + " (choices: " +
+                                                format::joinWords(format::kOutlines) + ")");
     }
     return surf;
 }
@@ -98,8 +93,8 @@ Surface parseSurface(const json& s) {
 std::optional<Camera> parseCamera(const json& c) {
     if (c.is_null()) return std::nullopt;
     if (!c.is_object()) throw Error("/camera", "expected null or a camera object, got " + describeJson(c));
-    checkKeys(c, "/camera", {"type", "eye", "look_at", "up", "fov"}, "the camera");
-    if (!c.contains("type") || c["type"] != "perspective")
+    checkKeys(c, "/camera", format::kCameraKeys, "the camera");
+    if (!c.contains("type") || c["type"] != format::kCameraTypes[0])
         throw Error("/camera/type", "the only camera type is \"perspective\"");
     Camera cam;
     if (c.contains("eye")) cam.eye = vec3(c["eye"], "/camera/eye");
@@ -438,8 +433,7 @@ static void compileOutputs(const Graph& graph, const Registry& registry, const C
 
 static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const CompileOptions& options) {
     const json& doc = graph.doc();
-    checkKeys(doc, "", {"version", "resolution", "surface", "camera", "background", "nodes", "outputs", "description"},
-              "the graph");
+    checkKeys(doc, "", format::kTopLevelKeys, "the graph");
     if (!doc.contains("version")) throw Error("/version", "the graph needs \"version\": 1");
     if (doc["version"] != 1) throw Error("/version", "unsupported version " + doc["version"].dump() + " (this texbake reads version 1)");
 

@@ -9,6 +9,7 @@
 #include <cctype>
 
 #include "graph/builder.h"
+#include "graph/format.h"
 #include "io/formats.h"
 #include "texbake/error.h"
 
@@ -90,7 +91,7 @@ void formatOptions(const json& o, const std::string& pointer, const io::ImageFor
     }
     if (o.contains("wrap")) {
         const json& w = o["wrap"];
-        static const std::vector<std::string> wraps = {"periodic", "clamp", "black", "mirror"};
+        const format::Words& wraps = format::kWraps;
         if (!out.mipmap)
             throw Error(pointer + "/wrap", "wrap is recorded in MIP-mapped textures only (a .tx file, or \"mipmap\": true)");
         if (!w.is_string() || std::find(wraps.begin(), wraps.end(), w.get<std::string>()) == wraps.end())
@@ -122,7 +123,7 @@ void channels(const json& cs, const std::string& cp, const io::ImageFormat& fmt,
         OutputChannel ch;
         ch.name = names[i];
         if (cs[i].is_object()) {
-            checkKeys(cs[i], ip, {"node", "name"}, "a channel");
+            checkKeys(cs[i], ip, format::kChannelKeys, "a channel");
             if (!cs[i].contains("node")) throw Error(ip, "a channel needs \"node\"");
             parseSource(cs[i]["node"], ip + "/node", ch);
             if (cs[i].contains("name")) {
@@ -168,7 +169,7 @@ void layers(const json& ls, const std::string& lp, const io::ImageFormat& fmt, O
         ch.name = it.key();  // compile appends .Y or .R/.G/.B
         ch.dtype = out.dtype;
         if (it.value().is_object()) {
-            checkKeys(it.value(), ip, {"node", "dtype"}, "a layer");
+            checkKeys(it.value(), ip, format::kLayerKeys, "a layer");
             if (!it.value().contains("node")) throw Error(ip, "a layer needs \"node\"");
             parseSource(it.value()["node"], ip + "/node", ch);
             if (it.value().contains("dtype")) ch.dtype = parseDTypeAt(it.value()["dtype"], ip + "/dtype", *f, out.file);
@@ -235,8 +236,7 @@ json withOverrides(json o, const CompileOptions& options) {
 
 OutputSpec parseOutput(const json& o, const std::string& pointer, bool fileRequired) {
     if (!o.is_object()) throw Error(pointer, "expected {\"node\": ..., \"file\": ...}, got " + describeJson(o));
-    checkKeys(o, pointer, {"node", "channels", "layers", "file", "encoding", "dtype", "compression", "mipmap", "wrap"},
-              "an output");
+    checkKeys(o, pointer, format::kOutputKeys, "an output");
     OutputSpec out;
     out.pointer = pointer;
     const int kinds = int(o.contains("node")) + int(o.contains("channels")) + int(o.contains("layers"));
