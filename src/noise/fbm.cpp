@@ -111,118 +111,136 @@ void octaveSumAffine(const OctaveSettings& s, const Transform& m, const SampleBa
 }
 
 
-void octaveSumFiltered(const OctaveSettings& s, const TexCoord3D& tc, double scale, float* out, size_t n) {
-    const float h = kFilterSpacing, cap = kFilterMaxPoints;
-    const double lacunarity = s.lacunarity();
-    const float mean = s.turbulence ? s.absMean : 0.0f;
-    const NoiseKernels& kernels = noiseKernels();
-    constexpr size_t kRun = 64;
-    constexpr float kMaxAxis = 64;
-    // Per sample of a chunk: its edges' lengths in spacings; per octave its
-    // grid (na × nb points, the first at (x0, y0, z0), steps (ax, ay, az)
-    // along dpdx and (bx, by, bz) along dpdy, all in the octave's cells), the
-    // grid point it is at (ia, ib) and the sum so far.
+namespace {
+
+/// One chunk of octaveSumFiltered's samples (at most kRun) and its state.
+/// Per sample: its edges' lengths in spacings; per octave its grid (na × nb
+/// points, the first at (x0, y0, z0), steps (ax, ay, az) along dpdx and
+/// (bx, by, bz) along dpdy, all in the octave's cells), the grid point it is
+/// at (ia, ib) and the sum so far.
+struct FilteredRun {
+    static constexpr size_t kRun = 64;
+    static constexpr float kMaxAxis = 64;
+    size_t m = 0;
+    const double *px, *py, *pz;
+    const float *dxx, *dxy, *dxz, *dyx, *dyy, *dyz;
     alignas(64) double x[kRun], y[kRun], z[kRun], x0[kRun], y0[kRun], z0[kRun];
     alignas(64) double ax[kRun], ay[kRun], az[kRun], bx[kRun], by[kRun], bz[kRun], ia[kRun], ib[kRun], na[kRun];
     alignas(64) double nb[kRun];
     alignas(64) float v[kRun], acc[kRun], la[kRun], lb[kRun], fade[kRun], coarse[kRun], extra[kRun];
     alignas(64) int32_t count[kRun];
-    for (size_t base = 0; base < n; base += kRun) {
-        const size_t m = std::min(kRun, n - base);
-        const double *px = tc.p.x.data() + base, *py = tc.p.y.data() + base, *pz = tc.p.z.data() + base;
-        const float *dxx = tc.dpdx.x.data() + base, *dxy = tc.dpdx.y.data() + base, *dxz = tc.dpdx.z.data() + base;
-        const float *dyx = tc.dpdy.x.data() + base, *dyy = tc.dpdy.y.data() + base, *dyz = tc.dpdy.z.data() + base;
-        const float inv = 1.0f / h;
+
+    /// Samples [base, base + m): their edges' lengths and the coarse octaves
+    /// (one point each: both edges under a spacing).
+    void start(const OctaveSettings& s, const TexCoord3D& tc, double scale, size_t base, size_t count_) {
+        m = count_;
+        px = tc.p.x.data() + base, py = tc.p.y.data() + base, pz = tc.p.z.data() + base;
+        dxx = tc.dpdx.x.data() + base, dxy = tc.dpdx.y.data() + base, dxz = tc.dpdx.z.data() + base;
+        dyx = tc.dpdy.x.data() + base, dyy = tc.dpdy.y.data() + base, dyz = tc.dpdy.z.data() + base;
+        const float inv = 1.0f / kFilterSpacing;
         for (size_t i = 0; i < m; ++i) {
             la[i] = std::sqrt(dxx[i] * dxx[i] + dxy[i] * dxy[i] + dxz[i] * dxz[i]) * inv;
             lb[i] = std::sqrt(dyx[i] * dyx[i] + dyy[i] * dyy[i] + dyz[i] * dyz[i]) * inv;
             coarse[i] = 0;
             extra[i] = 0;
         }
-        // The coarse octaves, one point each (both edges under a spacing),
-        // summed by the octave kernel; it adds the mean for the rest.
-        {
-            double lambda = scale;
-            for (int k = 0; k < s.maxOctaves; ++k, lambda *= lacunarity) {
-                const float l = float(lambda);
-                for (size_t i = 0; i < m; ++i)
-                    coarse[i] += (l * la[i] <= 1.0f && l * lb[i] <= 1.0f && coarse[i] == float(k)) ? 1.0f : 0.0f;
+        double lambda = scale;
+        for (int k = 0; k < s.maxOctaves; ++k, lambda *= s.lacunarity()) {
+            const float l = float(lambda);
+            for (size_t i = 0; i < m; ++i)
+                coarse[i] += (l * la[i] <= 1.0f && l * lb[i] <= 1.0f && coarse[i] == float(k)) ? 1.0f : 0.0f;
+        }
+    }
+
+    /// Octave k (frequency lambda): each sample's grid size and fade; the
+    /// chunk's largest point count.
+    int grids(int k, double lambda) {
+        const float cap = kFilterMaxPoints;
+        int most = 0;
+        const float l = float(lambda);
+        for (size_t i = 0; i < m; ++i) {
+            // Points along each edge: its length in this octave's cells over the spacing.
+            const float ea = l * la[i], eb = l * lb[i];  // NaN for a NaN footprint
+            const float ra = std::max(1.0f, ea), rb = std::max(1.0f, eb);
+            const float points = ra * rb;
+            // The two coarsest octaves, the largest, may take 4× and 2× as many points.
+            const float capk = k == 0 ? 4 * cap : k == 1 ? 2 * cap : cap;
+            const bool take = points <= capk && ea <= kMaxAxis && eb <= kMaxAxis && float(k) >= coarse[i];
+            fade[i] = 1.0f - smoothStep01(std::clamp(2.0f * points / capk - 1.0f, 0.0f, 1.0f));
+            const float ra1 = take ? ra : 1.0f, rb1 = take ? rb : 1.0f;
+            const int32_t ca = int32_t(ra1) + (float(int32_t(ra1)) < ra1);  // ⌈r⌉
+            const int32_t cb = int32_t(rb1) + (float(int32_t(rb1)) < rb1);
+            count[i] = take ? ca * cb : 0;
+            na[i] = ca;
+            nb[i] = cb;
+            most = std::max(most, count[i]);
+        }
+        return most;
+    }
+
+    /// Octave k's grid means, their difference from the octave's mean (which
+    /// the kernel added) times its amplitude and fade added to extra.
+    void average(const OctaveSettings& s, const NoiseKernels& kernels, double lambda, float amp, NoisePeriod per,
+                 int most) {
+        const float mean = s.turbulence ? s.absMean : 0.0f;
+        for (size_t i = 0; i < m; ++i) {
+            const double fa = lambda / na[i], fb = lambda / nb[i];
+            ax[i] = fa * dxx[i];
+            ay[i] = fa * dxy[i];
+            az[i] = fa * dxz[i];
+            bx[i] = fb * dyx[i];
+            by[i] = fb * dyy[i];
+            bz[i] = fb * dyz[i];
+            // The first point: half a step in from the corner p − dpdx/2 − dpdy/2.
+            const double ca = 0.5 * (1 - na[i]), cb = 0.5 * (1 - nb[i]);
+            x0[i] = lambda * px[i] + ca * ax[i] + cb * bx[i];
+            y0[i] = lambda * py[i] + ca * ay[i] + cb * by[i];
+            z0[i] = lambda * pz[i] + ca * az[i] + cb * bz[i];
+            ia[i] = ib[i] = 0;
+            acc[i] = 0;
+        }
+        // Point q of sample i is grid point (q mod na, q div na) of its grid.
+        for (int q = 0; q < most; ++q) {
+            for (size_t i = 0; i < m; ++i) {
+                x[i] = x0[i] + ia[i] * ax[i] + ib[i] * bx[i];
+                y[i] = y0[i] + ia[i] * ay[i] + ib[i] * by[i];
+                z[i] = z0[i] + ia[i] * az[i] + ib[i] * bz[i];
+            }
+            kernels.noise(*s.lattice, x, y, z, v, m, per);
+            for (size_t i = 0; i < m; ++i) {
+                const float value = s.turbulence ? std::abs(v[i]) : v[i];
+                acc[i] += q < count[i] ? value : 0.0f;
+                const bool wrap = ia[i] + 1 == na[i];
+                ia[i] = wrap ? 0.0 : ia[i] + 1;
+                ib[i] = wrap ? ib[i] + 1 : ib[i];
             }
         }
-        kernels.octaves(s, scale, lacunarity, px, py, pz, nullptr, coarse, out + base, m);
+        for (size_t i = 0; i < m; ++i)
+            extra[i] += count[i] ? amp * fade[i] * (acc[i] / float(count[i]) - mean) : 0.0f;
+    }
+};
+
+}  // namespace
+
+void octaveSumFiltered(const OctaveSettings& s, const TexCoord3D& tc, double scale, float* out, size_t n) {
+    const double lacunarity = s.lacunarity();
+    const NoiseKernels& kernels = noiseKernels();
+    FilteredRun r;  // about 10 KB: on the stack, as the arrays were
+    for (size_t base = 0; base < n; base += FilteredRun::kRun) {
+        r.start(s, tc, scale, base, std::min(FilteredRun::kRun, n - base));
+        // The coarse octaves summed by the octave kernel; it adds the mean for the rest.
+        kernels.octaves(s, scale, lacunarity, r.px, r.py, r.pz, nullptr, r.coarse, out + base, r.m);
         double lambda = scale;
         float amp = 1;
         NoisePeriod per = s.period;
-        const float first = *std::min_element(coarse, coarse + m), last = *std::max_element(coarse, coarse + m);
-        for (int k = 0; k < s.maxOctaves; ++k) {
-            if (float(k) < first) {  // coarse for every sample
-                lambda *= lacunarity;
-                amp *= s.omega;
-                per = doubled(per);
-                continue;
-            }
-            int most = 0;  // the chunk's largest point count
-            const float l = float(lambda);
-            for (size_t i = 0; i < m; ++i) {
-                // Points along each edge: its length in this octave's cells over the spacing.
-                const float ea = l * la[i], eb = l * lb[i];  // NaN for a NaN footprint
-                const float ra = std::max(1.0f, ea), rb = std::max(1.0f, eb);
-                const float points = ra * rb;
-                // The two coarsest octaves, the largest, may take 4× and 2× as many points.
-                const float capk = k == 0 ? 4 * cap : k == 1 ? 2 * cap : cap;
-                const bool take = points <= capk && ea <= kMaxAxis && eb <= kMaxAxis && float(k) >= coarse[i];
-                fade[i] = 1.0f - smoothStep01(std::clamp(2.0f * points / capk - 1.0f, 0.0f, 1.0f));
-                const float ra1 = take ? ra : 1.0f, rb1 = take ? rb : 1.0f;
-                const int32_t ca = int32_t(ra1) + (float(int32_t(ra1)) < ra1);  // ⌈r⌉
-                const int32_t cb = int32_t(rb1) + (float(int32_t(rb1)) < rb1);
-                count[i] = take ? ca * cb : 0;
-                na[i] = ca;
-                nb[i] = cb;
-                most = std::max(most, count[i]);
-            }
+        const float first = *std::min_element(r.coarse, r.coarse + r.m), last = *std::max_element(r.coarse, r.coarse + r.m);
+        for (int k = 0; k < s.maxOctaves; ++k, lambda *= lacunarity, amp *= s.omega, per = doubled(per)) {
+            if (float(k) < first) continue;  // coarse for every sample
+            const int most = r.grids(k, lambda);
             if (most == 0 && float(k) >= last) break;  // only means from here on
-            if (most > 0) {
-                for (size_t i = 0; i < m; ++i) {
-                    const double fa = lambda / na[i], fb = lambda / nb[i];
-                    ax[i] = fa * dxx[i];
-                    ay[i] = fa * dxy[i];
-                    az[i] = fa * dxz[i];
-                    bx[i] = fb * dyx[i];
-                    by[i] = fb * dyy[i];
-                    bz[i] = fb * dyz[i];
-                    // The first point: half a step in from the corner p − dpdx/2 − dpdy/2.
-                    const double ca = 0.5 * (1 - na[i]), cb = 0.5 * (1 - nb[i]);
-                    x0[i] = lambda * px[i] + ca * ax[i] + cb * bx[i];
-                    y0[i] = lambda * py[i] + ca * ay[i] + cb * by[i];
-                    z0[i] = lambda * pz[i] + ca * az[i] + cb * bz[i];
-                    ia[i] = ib[i] = 0;
-                    acc[i] = 0;
-                }
-                // Point q of sample i is grid point (q mod na, q div na) of its grid.
-                for (int q = 0; q < most; ++q) {
-                    for (size_t i = 0; i < m; ++i) {
-                        x[i] = x0[i] + ia[i] * ax[i] + ib[i] * bx[i];
-                        y[i] = y0[i] + ia[i] * ay[i] + ib[i] * by[i];
-                        z[i] = z0[i] + ia[i] * az[i] + ib[i] * bz[i];
-                    }
-                    kernels.noise(*s.lattice, x, y, z, v, m, per);
-                    for (size_t i = 0; i < m; ++i) {
-                        const float value = s.turbulence ? std::abs(v[i]) : v[i];
-                        acc[i] += q < count[i] ? value : 0.0f;
-                        const bool wrap = ia[i] + 1 == na[i];
-                        ia[i] = wrap ? 0.0 : ia[i] + 1;
-                        ib[i] = wrap ? ib[i] + 1 : ib[i];
-                    }
-                }
-                // The kernel gave this octave its mean; add the grid's difference from it.
-                for (size_t i = 0; i < m; ++i)
-                    extra[i] += count[i] ? amp * fade[i] * (acc[i] / float(count[i]) - mean) : 0.0f;
-            }
-            lambda *= lacunarity;
-            amp *= s.omega;
-            per = doubled(per);
+            if (most > 0) r.average(s, kernels, lambda, amp, per, most);
         }
-        for (size_t i = 0; i < m; ++i) out[base + i] += extra[i];
+        for (size_t i = 0; i < r.m; ++i) out[base + i] += r.extra[i];
     }
 }
 
