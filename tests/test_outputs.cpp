@@ -279,6 +279,17 @@ TEST_CASE(".tx and mipmap: tiled, every MIP level to 1x1, the wrap recorded, the
                      "outputs": [{"node": "c", "file": "c.tx"}]})");
     mipLevels(dir2 / "c.tx", tiled, wrap);
     CHECK(wrap == "clamp,clamp");
+    // A period given as zeros is no period; a checkerboard's own period tiles
+    // (each node that reads a period says whether it repeats).
+    render(dir2, R"({"version": 1, "resolution": [16, 16], "nodes": {"c": {"type": "checkerboard", "period": [0, 0]},
+                     "p": {"type": "checkerboard", "period": [4, 4]}},
+                     "outputs": [{"node": "c", "file": "c.tx"}]})");
+    mipLevels(dir2 / "c.tx", tiled, wrap);
+    CHECK(wrap == "clamp,clamp");
+    render(dir2, R"({"version": 1, "resolution": [16, 16], "nodes": {"c": {"type": "checkerboard", "period": [4, 4]}},
+                     "outputs": [{"node": "c", "file": "p.tx"}]})");
+    mipLevels(dir2 / "p.tx", tiled, wrap);
+    CHECK(wrap == "periodic,periodic");
 }
 
 TEST_CASE(".tx: OpenImageIO's TextureSystem reads it as it reads maketx's copy of the plain bake (within 1e-3)") {

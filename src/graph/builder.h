@@ -80,6 +80,9 @@ class NodeBuilder {
     /// (while baking) is reported.
     std::string location(const std::string& key = "") const;
     [[noreturn]] void fail(const std::string& key, const std::string& message) const;
+    /// The node repeats (a texture with a non-zero period): the graph's
+    /// MIP-mapped outputs then wrap "periodic" unless they say otherwise.
+    void repeats() const;
 
     /// For constant folding: every texture input seen so far was constant,
     /// and no mapping or sub-program was requested.

@@ -215,9 +215,6 @@ Input Compiler::node(const json& n, const std::string& pointer) {
     const NodeType& type = lookupType(*shared_.registry, n, pointer);
     if (type.isMapping)
         throw Error(pointer, "\"" + nodeLabel(pointer) + "\" is a mapping, not a texture");
-    if (n.is_object() && n.contains("period") && n["period"].is_array())
-        for (const json& p : n["period"])
-            if (p.is_number() && p.get<double>() != 0) shared_.tileable = true;
     stack.push_back(pointer);
     NodeBuilder b(*this, type, n, pointer);
     std::unique_ptr<TextureNode> built = type.buildTexture(b);

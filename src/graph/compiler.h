@@ -22,7 +22,7 @@ struct CompileShared {
     /// supersampling multiplies), checked against limits().samplesPerPixel.
     long long samplesPerPixel = 1;
     std::vector<std::string>* inputFiles = nullptr;  ///< images the graph reads
-    bool tileable = false;  ///< a compiled node has a non-zero `period`
+    bool tileable = false;  ///< a compiled node said it repeats (NodeBuilder::repeats)
 };
 
 

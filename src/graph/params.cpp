@@ -6,6 +6,7 @@
 
 #include "core/finite.h"
 #include "graph/builder.h"
+#include "graph/compiler.h"
 #include "texbake/error.h"
 
 namespace texbake {
@@ -208,6 +209,8 @@ std::string NodeBuilder::pointer(const std::string& key) const {
 void NodeBuilder::fail(const std::string& key, const std::string& message) const {
     throw Error(pointer(key), message);
 }
+
+void NodeBuilder::repeats() const { compiler_.sharedState().tileable = true; }
 
 const json& NodeBuilder::valueOrDefault(const std::string& key) const {
     const json* v = get(key);

@@ -47,6 +47,7 @@ NoisePeriod periodOf(const NodeBuilder& b) {
                                  nlohmann::json(v).dump());
         *dst[k] = int64_t(v);
     }
+    if (period.any()) b.repeats();
     return period;
 }
 
