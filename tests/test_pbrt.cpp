@@ -13,6 +13,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "texbake/registry.h"
 #include "helpers.h"
 #include "texbake/error.h"
 #include "texbake/pbrt.h"
@@ -256,6 +257,23 @@ TEST_CASE("import-pbrt: imagemap parameters (v4 and v3 spellings) reach the imag
     for (const Case& c : cases) {
         INFO(std::string(c.what));
         CHECK(maxDiff(bakeImported(c.pbrt), bakeHand(c.nodes, "t")) == 0);
+    }
+    // The importer takes the image node's own filters and wraps (its lists
+    // are the registry's): each, by pbrt-v4's spelling, bakes as the hand
+    // graph naming it. A choice added to the node reaches the importer here.
+    for (const texbake::ParamSpec& spec : texbake::builtinRegistry().texture("image")->params) {
+        if (spec.name != "filter" && spec.name != "wrap") continue;
+        for (const std::string& choice : spec.choices) {
+            INFO(spec.name << " " << choice);
+            const std::string pbrt = kV4 + R"(Texture "t" "spectrum" "imagemap" "string filename" "textures/checker.png"
+                "float uscale" [3] "string )" + spec.name + R"(" ")" + choice + R"(" Material "diffuse" "texture reflectance" "t")";
+            const std::string filter = spec.name == "filter" ? choice : "bilinear";
+            std::string nodes = hand + R"("filter": ")" + filter + R"(", )" +
+                                (filter == "ewa" ? "" : R"("level": "pbrt-v4", )") +
+                                (spec.name == "wrap" ? R"("wrap": ")" + choice + R"(", )" : "") +
+                                R"("mapping": {"type": "mapping", "kind": "uv", "uscale": 3}})";
+            CHECK(maxDiff(bakeImported(pbrt), bakeHand(nodes, "t")) == 0);
+        }
     }
     // pbrt decodes every PNG as sRGB unless told otherwise, 16-bit ones too
     // (texbake's own default for 16 bits is linear); other formats linear.

@@ -9,10 +9,27 @@
 
 #include "core/limits.h"
 #include "texbake/error.h"
+#include "texbake/registry.h"
 
 namespace texbake::pbrt {
 
 namespace {
+
+/// The choices of texbake node TYPE's parameter PARAM: pbrt's names where
+/// they are texbake's (the image node's filter and wrap, the 2D mappings), so
+/// the importer accepts what the conversion can bake and no list is kept twice.
+const std::vector<std::string>& registryChoices(const char* type, const char* param) {
+    for (const ParamSpec& p : builtinRegistry().texture(type)->params)
+        if (p.name == param) return p.choices;
+    throw std::logic_error(std::string("pbrt reader: the registry has no ") + type + "." + param);
+}
+
+std::vector<std::string> planarMappingKinds() {
+    std::vector<std::string> kinds;
+    for (const NodeType& m : builtinRegistry().mappings())
+        if (m.output == "2D") kinds.push_back(m.name);
+    return kinds;
+}
 
 const std::vector<std::string> kDirectives = {
     "Accelerator",     "ActiveTransform",   "AreaLightSource", "Attribute",        "AttributeBegin",
@@ -476,7 +493,7 @@ void SceneReader::checkValues(const TextureDecl& t) const {
     if (const Param* p = find(t, "aamode"); p && p->strs[0] != "closedform" && p->strs[0] != "none")
         throw Error(p->loc.at(), where + ": aamode must be \"closedform\" or \"none\", got \"" + p->strs[0] + "\"");
     if (const Param* p = find(t, "mapping")) {
-        static const std::vector<std::string> kinds = {"uv", "spherical", "cylindrical", "planar"};
+        static const std::vector<std::string> kinds = planarMappingKinds();
         if (std::find(kinds.begin(), kinds.end(), p->strs[0]) == kinds.end())
             throw Error(p->loc.at(), where + ": unknown mapping \"" + p->strs[0] + "\"" +
                                          didYouMean(p->strs[0], kinds));
@@ -497,13 +514,13 @@ void SceneReader::checkImagemap(const TextureDecl& t) const {
     if (!fs::is_regular_file(img, ec))
         throw Error(f->loc.at(), where + ": image \"" + f->strs[0] + "\" not found (looked for " + img.string() + ")");
     if (const Param* p = find(t, "filter")) {
-        static const std::vector<std::string> names = {"point", "bilinear", "trilinear", "ewa", "EWA"};
-        if (std::find(names.begin(), names.end(), p->strs[0]) == names.end())
+        const std::vector<std::string>& names = registryChoices("image", "filter");  // and pbrt's "EWA"
+        if (p->strs[0] != "EWA" && std::find(names.begin(), names.end(), p->strs[0]) == names.end())
             throw Error(p->loc.at(), where + ": unknown filter \"" + p->strs[0] + "\"" +
                                          didYouMean(p->strs[0], names));
     }
     if (const Param* p = find(t, "wrap")) {
-        static const std::vector<std::string> names = {"repeat", "black", "clamp"};
+        const std::vector<std::string>& names = registryChoices("image", "wrap");
         if (p->strs[0] == "octahedralsphere")
             throw Error(p->loc.at(), where + ": wrap \"octahedralsphere\" is not supported (texbake's image "
                                              "node wraps repeat, black or clamp)");
