@@ -60,8 +60,8 @@ texbake_isa_family(NAME cells INC textures/cells.inc HEADER textures/cells.h
                    TABLE CellKernels kCellKernels LOOKUP cellKernels NO_MATH_ERRNO)
 texbake_isa_family(NAME encode INC bake/encode.inc HEADER bake/encode.h
                    TABLE EncodeKernels kEncodeKernels LOOKUP encodeKernels)
-texbake_isa_family(NAME affine INC mappings/affine.inc HEADER mappings/affine.h
-                   TABLE AffineKernels kAffineKernels LOOKUP affineKernels NO_MATH_ERRNO)
+texbake_isa_family(NAME mapping INC mappings/mapping_kernels.inc HEADER mappings/mapping_kernels.h
+                   TABLE MappingKernels kMappingKernels LOOKUP mappingKernels NO_MATH_ERRNO)
 texbake_isa_family(NAME ewa INC image/ewa_avx512.inc HEADER image/ewa.h
                    TABLE EwaKernels kEwaKernels LOOKUP ewaKernels BUILDS avx512)
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The per-instruction-set loops (camera, noise, sub-sampling, cells, encode, affine, EWA: the
+# The per-instruction-set loops (camera, noise, sub-sampling, cells, encode, mapping, EWA: the
 # objects generated as *_avx2.cpp, *_avx512.cpp, *_avx512vbmi.cpp) must not define a weak
 # function: the linker keeps one copy of a weak (inline, not inlined)
 # function for the whole program, and if it keeps the AVX-512 one, baseline

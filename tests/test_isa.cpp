@@ -29,7 +29,7 @@
 #include "core/random.h"
 #include "core/finite.h"
 #include "core/sample_batch.h"
-#include "mappings/affine.h"
+#include "mappings/mapping_kernels.h"
 #include "noise/kernels.h"
 #include "texbake/bake.h"
 #include "textures/cells.h"
@@ -978,7 +978,7 @@ TEST_CASE("the solid mapping's transform loops give Transform's bits on every in
     x[3] = NAN, y[4] = -0.0, z[5] = INFINITY, dx[6] = NAN, dy[7] = -0.0f;
     int compared = 0;
     for (const char* isa : texbake::isa::kBuildNames) {
-        const AffineKernels* k = affineKernelsFor(isa);
+        const MappingKernels* k = mappingKernelsFor(isa);
         if (!k) continue;
         INFO(std::string(isa));
         std::vector<double> qx(n), qy(n), qz(n);
@@ -1030,7 +1030,7 @@ TEST_CASE("the spherical and cylindrical mapping loops: the same bits on every i
     std::vector<std::vector<float>> first;
     int compared = 0;
     for (const char* isa : texbake::isa::kBuildNames) {
-        const AffineKernels* k = affineKernelsFor(isa);
+        const MappingKernels* k = mappingKernelsFor(isa);
         if (!k) continue;
         INFO(std::string(isa));
         for (int kind = 0; kind < 3; ++kind) {  // pbrt spherical, latlong spherical, cylindrical
@@ -1208,7 +1208,7 @@ TEST_CASE("TEXBAKE_ISA: each level picks each family's best build it runs; unkno
     const std::vector<std::string> names = {"neon"};
     auto expected = [](const std::string&, int) -> std::string { return "neon"; };
 #endif
-    const std::vector<std::string> families = {"affine", "camera", "cells", "encode", "ewa", "noise", "subsample"};
+    const std::vector<std::string> families = {"camera", "cells", "encode", "ewa", "mapping", "noise", "subsample"};
     for (int level = 0; level < int(names.size()); ++level) {
         INFO("TEXBAKE_ISA=" << names[size_t(level)]);
         const LevelRun r = runAtLevel(names[size_t(level)], "--version");

@@ -1,6 +1,6 @@
 #pragma once
 // The encode loops over a run of values, built once per instruction set
-// (src/bake/encode.inc) and chosen with the noise kernels: the 8-bit sRGB
+// (src/bake/encode.inc) and chosen by what it needs (core/isa.h): the 8-bit sRGB
 // codes (bake.cpp's table, see Srgb8Table there; on AVX2 and AVX-512 its
 // lookups are gathers), the value range, and the half bits. The same
 // operations on every build, so the same results.

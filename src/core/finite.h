@@ -5,7 +5,7 @@
 #include <cmath>
 
 namespace texbake {
-// Internal linkage, so that a per-ISA object's copy (mappings/affine.inc,
+// Internal linkage, so that a per-ISA object's copy (mappings/mapping_kernels.inc,
 // geometry/camera.inc, noise/kernels.inc) is never linked in place of the
 // baseline's.
 namespace {

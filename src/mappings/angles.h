@@ -1,7 +1,7 @@
 #pragma once
 // The angle mappings' shared pieces (spherical and cylindrical): the
 // constants, an angle's derivative and its clamp to one period. Used by
-// their per-ISA loops (affine.inc) and by the one-sample path of
+// their per-ISA loops (mapping_kernels.inc) and by the one-sample path of
 // mappings.cpp, so both compute the same. Internal linkage, so a per-ISA
 // object's copy is never linked in place of the baseline's.
 

@@ -8,7 +8,7 @@
 #include "core/finite.h"
 #include "core/trig.h"
 #include "graph/builder.h"
-#include "mappings/affine.h"
+#include "mappings/mapping_kernels.h"
 #include "mappings/angles.h"
 #include "mappings/mapping.h"
 
@@ -63,10 +63,10 @@ class SphericalMapping final : public Mapping {
     unsigned reads() const override { return kFieldP | kFieldDpdxy; }
     void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
         tc.resize(b.n);
-        // Every sample in one loop built per instruction set (affine.inc);
+        // Every sample in one loop built per instruction set (mapping_kernels.inc);
         // the few it leaves (not finite, or on the axis: s is NaN) one at a time here,
         // from the same formulas.
-        affineKernels().spherical(textureFromSurface_.m.data(), b.p.x.data(), b.p.y.data(), b.p.z.data(),
+        mappingKernels().spherical(textureFromSurface_.m.data(), b.p.x.data(), b.p.y.data(), b.p.z.data(),
                                   b.dpdx.x.data(), b.dpdx.y.data(), b.dpdx.z.data(), b.dpdy.x.data(),
                                   b.dpdy.y.data(), b.dpdy.z.data(), b.n, latlong_ ? 1 : 0, tc.s.data(), tc.t.data(),
                                   tc.dsdx.data(), tc.dsdy.data(), tc.dtdx.data(), tc.dtdy.data());
@@ -124,9 +124,9 @@ class CylindricalMapping final : public Mapping {
     void map2D(const SampleBatch& b, TexCoord2D& tc) const override {
         tc.resize(b.n);
         // s = (π + atan2(y, x))/2π, t = z, in one loop built per instruction
-        // set (affine.inc): zeros where not finite, the angle's derivative
+        // set (mapping_kernels.inc): zeros where not finite, the angle's derivative
         // clamped to one period (and one period on the axis).
-        affineKernels().cylindrical(textureFromSurface_.m.data(), b.p.x.data(), b.p.y.data(), b.p.z.data(),
+        mappingKernels().cylindrical(textureFromSurface_.m.data(), b.p.x.data(), b.p.y.data(), b.p.z.data(),
                                     b.dpdx.x.data(), b.dpdx.y.data(), b.dpdx.z.data(), b.dpdy.x.data(),
                                     b.dpdy.y.data(), b.dpdy.z.data(), b.n, tc.s.data(), tc.t.data(), tc.dsdx.data(),
                                     tc.dsdy.data(), tc.dtdx.data(), tc.dtdy.data());
@@ -170,9 +170,9 @@ class SolidMapping final : public Mapping {
     void map3D(const SampleBatch& b, TexCoord3D& tc) const override {
         tc.resize(b.n);
         // applyTransform, one array at a time, in loops built per instruction
-        // set (mappings/affine.h). Points stay double: far from the origin the
+        // set (mappings/mapping_kernels.h). Points stay double: far from the origin the
         // lattice split needs it.
-        const AffineKernels& k = affineKernels();
+        const MappingKernels& k = mappingKernels();
         const double* m = textureFromSurface_.m.data();
         k.points(m, b.p.x.data(), b.p.y.data(), b.p.z.data(), b.n, tc.p.x.data(), tc.p.y.data(), tc.p.z.data());
         k.vectors(m, b.dpdx.x.data(), b.dpdx.y.data(), b.dpdx.z.data(), b.n, tc.dpdx.x.data(), tc.dpdx.y.data(),

@@ -1,4 +1,4 @@
-// The mappings' loops (mappings/affine.h): the solid mapping's transform,
+// The mappings' loops (mappings/mapping_kernels.h): the solid mapping's transform,
 // and the spherical and cylindrical mappings whole. Built once per
 // instruction set (texbake_isa_family in CMakeLists.txt; flags from
 // cmake/texbakeIsa.cmake). Plain loops the compiler vectorises for the
@@ -11,7 +11,7 @@
 
 #include "core/finite.h"
 #include "core/trig.h"
-#include "mappings/affine.h"
+#include "mappings/mapping_kernels.h"
 #include "mappings/angles.h"
 
 namespace texbake {
@@ -128,7 +128,7 @@ void cylindrical(const double* m, const double* __restrict px, const double* __r
 
 }  // namespace
 
-extern const AffineKernels kAffineKernels = {TEXBAKE_KERNEL_ISA, points, vectors, spherical, cylindrical};
+extern const MappingKernels kMappingKernels = {TEXBAKE_KERNEL_ISA, points, vectors, spherical, cylindrical};
 
 }  // namespace TEXBAKE_KERNEL_NS
 }  // namespace texbake

@@ -1,8 +1,8 @@
 #pragma once
 // The mappings' loops (mappings.cpp): the solid mapping's affine transform of
 // a batch's points and differentials, and the spherical and cylindrical
-// mappings whole, built once per instruction set (src/mappings/affine.inc)
-// and chosen with the noise kernels. The same products and sums in the same
+// mappings whole: the "mapping" family, built once per instruction set
+// (mapping_kernels.inc) and chosen by what it needs. The same products and sums in the same
 // order as Transform::applyPoint/applyVector, the angles by core/trig.h's
 // atan2, so the same bits on every build.
 
@@ -12,7 +12,7 @@
 
 namespace texbake {
 
-struct AffineKernels {
+struct MappingKernels {
     const char* isa;
     /// q = m·(x, y, z, 1) for n points (m: the first 12 entries of a
     /// row-major 4×4 matrix).
@@ -38,10 +38,10 @@ struct AffineKernels {
 };
 
 /// The kernels of the best build the chosen level runs (core/isa.h).
-const AffineKernels& affineKernels();
+const MappingKernels& mappingKernels();
 /// Kernels of one instruction set; null when this build or CPU lacks it.
-const AffineKernels* affineKernelsFor(const char* isa);
+const MappingKernels* mappingKernelsFor(const char* isa);
 
-TEXBAKE_PER_ISA_TABLES(AffineKernels, kAffineKernels)
+TEXBAKE_PER_ISA_TABLES(MappingKernels, kMappingKernels)
 
 }  // namespace texbake
