@@ -139,6 +139,12 @@ add_test(NAME "docs: format.md's node tables are the registry's"
 add_test(NAME "library: only src/io includes OpenImageIO; core and io include no layer above them"
          COMMAND bash -c "! grep -rlnE '#include <OpenImageIO/' src include | grep -v '^src/io/' && ! grep -rnE '#include \"' src/core | grep -vE '#include \"(core/|texbake/(image|error|version|vecmath)[.]h)' && ! grep -rnE '#include \"' src/io | grep -vE '#include \"(core/|io/|texbake/(image|error|version|vecmath)[.]h)'"
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+# The library names run options with option() (texbake/error.h) and the CLI
+# spells them as flags: no string below src/cli and src/serve names one of
+# texbake's flags (19 did before; checked to fail with one put back).
+add_test(NAME "library: no message below the CLI names a command-line flag"
+         COMMAND bash -c "! grep -rnE '\"[^\"]*(--(region|dtype|encoding|node|limit|material|all|set|res|outdir|format|tile|threads|spp)\\b|[ \"]-o[ \"])' src --include=*.cpp --include=*.h --include=*.inc | grep -vE '^src/(cli|serve)/' | grep -vE '^[^:]*:[0-9]+:\\s*//'"
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 add_test(NAME "docs: no file refers outside the repository"
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs/self_contained.sh ${PROJECT_SOURCE_DIR})
 

@@ -81,8 +81,8 @@ TEST_CASE("--set overrides parameters, including inside inline nodes") {
     ProgramScratch s;
     cg->program->eval(b, s);
     CHECK(cg->program->output(s, 0).c[1][0] == doctest::Approx(0.25));
-    CHECK_THROWS_WITH_AS(g.set("q.amount=1"), "--set q.amount=1: no node named \"q\"", Error);
-    CHECK_THROWS_WITH_AS(g.set("mamount=1"), "--set mamount=1: expected NODE.PARAM=JSON (a node name, a dot, a parameter)", Error);
+    CHECK_THROWS_WITH_AS(g.set("q.amount=1"), "set q.amount=1: no node named \"q\"", Error);
+    CHECK_THROWS_WITH_AS(g.set("mamount=1"), "set mamount=1: expected NODE.PARAM=JSON (a node name, a dot, a parameter)", Error);
 }
 
 // Values from Perlin's reference implementation (Perlin 2002, ImprovedNoise.java),

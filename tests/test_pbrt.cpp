@@ -392,7 +392,13 @@ TEST_CASE("import-pbrt: slots become files (colour sRGB 8-bit, float 16-bit line
     pick.materials = {"old"};
     CHECK(importText(scene, pick).graph["outputs"].size() == 2);
     pick.materials = {"ston"};
-    CHECK(importError(scene, pick) == "--material ston: the scene has no material of that name; did you mean \"stone\"?");
+    // The library names the run option by its own word; the command line by its flag.
+    CHECK(importError(scene, pick) == "material ston: the scene has no material of that name; did you mean \"stone\"?");
+    const auto r = testing::runInProcess("import-pbrt " + (sceneDir() / "scene.pbrt").string() + " --material ston -o " +
+                                         (sceneDir() / "never.json").string());
+    CHECK(r.status == 1);
+    CHECK(r.err == "texbake: error: --material ston: the scene has no material of that name; did you mean \"stone\"?\n");
+    CHECK_FALSE(fs::exists(sceneDir() / "never.json"));
 }
 
 TEST_CASE("import-pbrt: errors name file:line (and the column for syntax), the directive, and the closest name") {
@@ -442,7 +448,7 @@ TEST_CASE("import-pbrt: errors name file:line (and the column for syntax), the d
         {"CoordSysTransform \"camra\"", f + ":1: CoordSysTransform: no coordinate system named \"camra\""},
         {"Rotate 10 0 0 0", f + ":1: Rotate: the axis must not be the zero vector"},
         {"Texture \"t\" \"float\" \"fbm\"\nMaterial \"diffuse\" \"rgb reflectance\" [1 1 1]",
-         f + ": no selected material uses a texture: nothing to bake (--all bakes every texture)"},
+         f + ": no selected material uses a texture: nothing to bake (all bakes every texture)"},
         {"Shape \"sphere\"", f + ": the scene declares no material: nothing to bake"},
         {"MakeNamedMaterial \"caf\xe9\"", f + ":1:19: syntax error: the string is not valid UTF-8"},  // Latin-1 é
         {"WorldBegin Scale 0 1 1 Texture \"t\" \"float\" \"fbm\" Material \"conductor\" \"texture roughness\" \"t\"",

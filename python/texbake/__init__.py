@@ -29,9 +29,10 @@ GraphLike = Union[Mapping[str, Any], str, "_os.PathLike[str]"]
 class Error(Exception):
     """A texbake error: the graph, a file it names, or an option's value.
 
-    ``str(e)`` is the command line's message without ``texbake: error:``;
+    ``str(e)`` is the command line's message without ``texbake: error:`` (an option named
+    by its keyword, where the command line writes its flag);
     ``where`` is the JSON Pointer into the graph (``"/nodes/checks/aamode"``),
-    ``"LINE:COLUMN"`` for a JSON syntax error, or the option (``"--region 0,0,9,9"``);
+    ``"LINE:COLUMN"`` for a JSON syntax error, or the keyword (``"region"``);
     ``file`` is the graph file or image the error is in (None for a graph
     given as a dict or JSON text); ``message`` is what went wrong.
     """

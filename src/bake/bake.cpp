@@ -140,7 +140,7 @@ Window windowOf(const Scene& scene, const BakeOptions& opt) {
     Window w{opt.x0, opt.y0, opt.x1, opt.y1};
     if (w.x0 == 0 && w.y0 == 0 && w.x1 == 0 && w.y1 == 0) w = {0, 0, scene.width, scene.height};
     if (w.x0 < 0 || w.y0 < 0 || w.x1 > scene.width || w.y1 > scene.height || w.x0 >= w.x1 || w.y0 >= w.y1)
-        throw Error("--region", "the region must lie inside the " + std::to_string(scene.width) + "x" +
+        throw Error(option("region"), "the region must lie inside the " + std::to_string(scene.width) + "x" +
                                     std::to_string(scene.height) + " image and be non-empty");
     return w;
 }

@@ -11,6 +11,7 @@
 
 #include "texbake/bake.h"
 #include "texbake/compare.h"
+#include "texbake/error.h"
 #include "core/text_formats.h"
 #include "texbake/graph.h"
 
@@ -114,6 +115,12 @@ CLI::Option* addLimitOption(CLI::App* c, std::vector<std::string>& limits);
 
 /// "1 file", "2 files": a count and its noun, in the plural where it is not 1.
 std::string counted(size_t n, const std::string& noun);
+/// An error's "<where>: <what>" with the run options it names written as
+/// this command line's flags (region → --region, file → -o): what every
+/// command prints after "texbake: error: ".
+std::string flagged(const texbake::Error& e);
+/// The spelling flagged uses: region → --region, file → -o.
+const OptionSpelling& flagSpelling();
 
 /// Loads GRAPH ("-": standard input) and applies every --set, in order.
 Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets);

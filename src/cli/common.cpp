@@ -91,6 +91,16 @@ CLI::Option* addLimitOption(CLI::App* c, std::vector<std::string>& lims) {
             "NAME=N"));
 }
 
+const OptionSpelling& flagSpelling() {
+    static const OptionSpelling spell = [](const std::string& name, const std::string& value) {
+        const std::string flag = name == "file" ? "-o" : "--" + name;
+        return value.empty() ? flag : flag + " " + value;
+    };
+    return spell;
+}
+
+std::string flagged(const texbake::Error& e) { return e.spelled(flagSpelling()); }
+
 std::string counted(size_t n, const std::string& noun) {
     return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
 }

@@ -84,7 +84,7 @@ int run(const DiffArgs& a) {
         try {
             checkWritable({a.output});
         } catch (const Error& e) {
-            std::fprintf(stderr, "texbake: error: diff -o %s\n", e.what());
+            std::fprintf(stderr, "texbake: error: diff -o %s\n", flagged(e).c_str());
             return 2;
         }
     }
@@ -93,7 +93,7 @@ int run(const DiffArgs& a) {
         ia = readFloatImage(a.a);
         ib = readFloatImage(a.b);
     } catch (const Error& e) {
-        std::fprintf(stderr, "texbake: error: %s\n", e.what());
+        std::fprintf(stderr, "texbake: error: %s\n", flagged(e).c_str());
         return 4;
     }
     if (ia.width != ib.width || ia.height != ib.height || ia.channels != ib.channels) {
@@ -144,7 +144,7 @@ int run(const DiffArgs& a) {
         try {
             writeDiffImage(a.output, d);
         } catch (const Error& e) {
-            std::fprintf(stderr, "texbake: error: %s\n", e.what());
+            std::fprintf(stderr, "texbake: error: %s\n", flagged(e).c_str());
             return r.verdict == CompareResult::Fail ? 2 : 4;
         }
     }

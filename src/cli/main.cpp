@@ -181,7 +181,10 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         if (e.get_exit_code() == 0) return app.exit(e);
         return parseFailure(app, names, std::vector<std::string>(argv, argv + argc), e);
-    } catch (const std::exception& e) {  // texbake::Error among them
+    } catch (const Error& e) {
+        std::fprintf(stderr, "texbake: error: %s\n", flagged(e).c_str());
+        return 1;
+    } catch (const std::exception& e) {
         std::fprintf(stderr, "texbake: error: %s\n", e.what());
         return 1;
     }

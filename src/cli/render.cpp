@@ -262,7 +262,7 @@ int runMany(RenderArgs a) {
             auto t0 = Clock::now();
             plans.push_back(planGraph(a, loadWithOverrides(file, a.sets), t0));
         } catch (const Error& e) {
-            std::fprintf(stderr, "texbake: error: %s\n", e.what());
+            std::fprintf(stderr, "texbake: error: %s\n", flagged(e).c_str());
             ++failed;
         }
     }
@@ -271,9 +271,11 @@ int runMany(RenderArgs a) {
     for (auto& p : plans)
         for (size_t i = 0; i < p->paths.size(); ++i)
             if (const std::string* first = claims.claim(p->paths[i], p->g.name())) {
-                std::fprintf(stderr, "texbake: error: %s: %s/file: writes %s, as %s does (use --outdir per graph)\n",
-                             p->g.name().c_str(), p->cg->outputs[i].pointer.c_str(), p->paths[i].string().c_str(),
-                             first->c_str());
+                std::fprintf(stderr, "texbake: error: %s\n",
+                             flagged(Error(p->g.name() + ": " + p->cg->outputs[i].pointer + "/file",
+                                           "writes " + p->paths[i].string() + ", as " + *first +
+                                               " does (use --outdir per graph)"))
+                                 .c_str());
                 ++clashes;
             }
     if (clashes) {
@@ -286,7 +288,7 @@ int runMany(RenderArgs a) {
             bakeAndWrite(a, p->g, *p->cg, p->bo, p->paths, p->t0, 0);
             ++done;
         } catch (const Error& e) {
-            std::fprintf(stderr, "texbake: error: %s\n", e.what());
+            std::fprintf(stderr, "texbake: error: %s\n", flagged(e).c_str());
             ++failed;
         }
         p.reset();  // the compiled graph is not needed any more

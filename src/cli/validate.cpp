@@ -35,7 +35,7 @@ void addValidate(CLI::App& app, int& status) {
                               << counted(cg->program->stepCount(), "node") << " to evaluate, " << cg->scene.width
                               << "x" << cg->scene.height << ")" << std::endl;
             } catch (const Error& e) {
-                std::fprintf(stderr, "texbake: error: %s\n", e.what());
+                std::fprintf(stderr, "texbake: error: %s\n", flagged(e).c_str());
                 ++failed;
             }
         }

@@ -168,7 +168,7 @@ static bool claimFiles(const RenderArgs& a, const Graph& base, const CompileOpti
         try {
             checkWritable(paths);
         } catch (const Error& e) {
-            std::fprintf(stderr, "texbake: error: %s: %s\n", l.where.c_str(), e.what());
+            std::fprintf(stderr, "texbake: error: %s: %s\n", l.where.c_str(), flagged(e).c_str());
             ++unwritable;
         }
         for (auto& p : paths)
@@ -230,8 +230,8 @@ int runVariants(const RenderArgs& a, const Graph& base, const CompileOptions& co
         } catch (const Error& e) {
             // The line's place once: an error that already names it (a --name
             // template's) is not prefixed again.
-            if (e.where().rfind(where, 0) == 0) std::fprintf(stderr, "texbake: error: %s\n", e.what());
-            else std::fprintf(stderr, "texbake: error: %s: %s\n", where.c_str(), e.what());
+            if (e.where().rfind(where, 0) == 0) std::fprintf(stderr, "texbake: error: %s\n", flagged(e).c_str());
+            else std::fprintf(stderr, "texbake: error: %s: %s\n", where.c_str(), flagged(e).c_str());
             ++failed;
         }
     }

@@ -39,6 +39,45 @@ std::string closestMatch(const std::string& word, const std::string* candidates,
     return bestDist <= allowed && bestDist < word.size() ? best : std::string();
 }
 
+// An option in a where or message: kOpen NAME kSep VALUE kClose.
+namespace {
+constexpr char kOpen = '\x1e', kSep = '\x1f', kClose = '\x1d';
+}  // namespace
+
+std::string spellOptions(const std::string& text, const OptionSpelling& spell) {
+    std::string out;
+    size_t i = 0;
+    for (size_t open; (open = text.find(kOpen, i)) != std::string::npos;) {
+        const size_t sep = text.find(kSep, open), close = text.find(kClose, open);
+        if (sep == std::string::npos || close == std::string::npos || sep > close) break;
+        out += text.substr(i, open - i);
+        out += spell(text.substr(open + 1, sep - open - 1), text.substr(sep + 1, close - sep - 1));
+        i = close + 1;
+    }
+    return out + text.substr(i);
+}
+
+namespace {
+std::string plainSpelling(const std::string& name, const std::string& value) {
+    return value.empty() ? name : name + " " + value;
+}
+
+std::string joined(const std::string& where, const std::string& what) { return where.empty() ? what : where + ": " + what; }
+}  // namespace
+
+std::string option(const std::string& name, const std::string& value) {
+    return kOpen + name + kSep + value + kClose;
+}
+
+Error::Error(std::string where, const std::string& what)
+    : std::runtime_error(joined(spellOptions(where, plainSpelling), spellOptions(what, plainSpelling))),
+      rawWhere_(std::move(where)), rawMessage_(what),
+      where_(spellOptions(rawWhere_, plainSpelling)), message_(spellOptions(rawMessage_, plainSpelling)) {}
+
+std::string Error::spelled(const OptionSpelling& spell) const {
+    return joined(spellOptions(rawWhere_, spell), spellOptions(rawMessage_, spell));
+}
+
 std::string didYouMean(const std::string& suggestion) {
     return suggestion.empty() ? std::string() : "; did you mean \"" + suggestion + "\"?";
 }

@@ -14,7 +14,7 @@ Limits& limits() {
 }
 
 void setLimit(const std::string& a) {
-    const std::string where = "--limit " + a;
+    const std::string where = option("limit", a);
     auto eq = a.find('=');
     if (eq == std::string::npos) throw Error(where, "expected NAME=N");
     std::string name = a.substr(0, eq), value = a.substr(eq + 1);
@@ -40,7 +40,7 @@ std::string readLimited(std::istream& in, const std::string& name, const std::st
         text.append(buf, size_t(in.gcount()));
         if (double(text.size()) > double(limits().graphBytes))
             throw Error(name, "is larger than " + std::to_string(limits().graphBytes) +
-                                  " bytes (--limit graph-bytes=N); not a " + what + "?");
+                                  " bytes (" + option("limit", "graph-bytes=N") + "); not a " + what + "?");
     }
     return text;
 }

@@ -174,7 +174,7 @@ void checkAllNodes(const Graph& g, const Registry& r) {
     if (!it->is_object()) throw Error("/nodes", "expected an object of named nodes, got " + describeJson(*it));
     if ((long long)it->size() > limits().nodes)
         throw Error("/nodes", "the graph has " + std::to_string(it->size()) + " nodes, over the limit of " +
-                                  std::to_string(limits().nodes) + " (--limit nodes=N)");
+                                  std::to_string(limits().nodes) + " (" + option("limit", "nodes=N") + ")");
     for (auto n = it->begin(); n != it->end(); ++n) checkNode(g, r, n.value(), "/nodes/" + pointerEscape(n.key()), 0);
 }
 

@@ -147,7 +147,7 @@ Graph Graph::load(const std::filesystem::path& file) {
 }
 
 json Graph::parseAssignment(const std::string& assignment, std::vector<std::string>& parts) {
-    const std::string where = "--set " + assignment;
+    const std::string where = option("set", assignment);
     auto eq = assignment.find('=');
     if (eq == std::string::npos || eq == 0) throw Error(where, "expected NODE.PARAM=JSON");
     std::string path = assignment.substr(0, eq), valueText = assignment.substr(eq + 1);
@@ -187,7 +187,7 @@ json Graph::parseAssignment(const std::string& assignment, std::vector<std::stri
 }
 
 void Graph::set(const std::string& assignment) {
-    const std::string where = "--set " + assignment;
+    const std::string where = option("set", assignment);
     std::vector<std::string> parts;
     const json value = parseAssignment(assignment, parts);
     // outputs.N.KEY: a key of the N-th output (from 0), e.g. outputs.0.dtype.
@@ -236,7 +236,7 @@ std::unique_ptr<CompiledGraph> compile(const Graph& graph, const CompileOptions&
     } catch (const Error& e) {
         // Name the file in front of the JSON Pointer: "graph.json: /nodes/a: ...".
         if (e.where().rfind(graph.name(), 0) == 0) throw;
-        throw Error(e.where().empty() ? graph.name() : graph.name() + ": " + e.where(), e.message());
+        throw Error(e.rawWhere().empty() ? graph.name() : graph.name() + ": " + e.rawWhere(), e.rawMessage());
     }
 }
 
@@ -268,8 +268,9 @@ static void parseScene(const json& doc, CompiledGraph& out) {
     }
 }
 
-/// The outputs a run writes: the graph's, or only --node's (to -o), each
-/// with the run's --dtype / --encoding applied.
+/// The outputs a run writes: the graph's, or only the node option's (to the
+/// file option's file), each with the run's dtype / encoding applied. Errors
+/// name those options by option() (the command line spells them as flags).
 static std::vector<OutputSpec> selectOutputs(const json& doc, const CompileOptions& options) {
     std::vector<OutputSpec> outputs;
     if (!options.onlyNode.empty()) {
@@ -284,17 +285,17 @@ static std::vector<OutputSpec> selectOutputs(const json& doc, const CompileOptio
                 }
         if (!options.onlyFile.empty()) o = retarget(o, options.onlyFile);
         else o.erase("file");
-        outputs.push_back(parseOutput(withOverrides(o, options), "--node", false));
+        outputs.push_back(parseOutput(withOverrides(o, options), option("node"), false));
     } else {
-        if (!doc.contains("outputs")) throw Error("/outputs", "the graph has no outputs (or use --node NAME)");
+        if (!doc.contains("outputs")) throw Error("/outputs", "the graph has no outputs (or use " + option("node", "NAME") + ")");
         const json& outs = doc["outputs"];
         if (!outs.is_array()) throw Error("/outputs", "expected an array of outputs, got " + describeJson(outs));
-        if (outs.empty()) throw Error("/outputs", "the graph has no outputs (or use --node NAME)");
+        if (outs.empty()) throw Error("/outputs", "the graph has no outputs (or use " + option("node", "NAME") + ")");
         for (size_t i = 0; i < outs.size(); ++i) {
             const std::string pointer = "/outputs/" + std::to_string(i);
             OutputSpec o = parseOutput(outs[i], pointer, true);  // the graph's own output is valid as written
             if (!options.onlyFile.empty() && outs.size() == 1) {
-                o = parseOutput(withOverrides(retarget(outs[i], options.onlyFile), options), "-o", true);
+                o = parseOutput(withOverrides(retarget(outs[i], options.onlyFile), options), option("file"), true);
                 o.pointer = "/outputs/0";
             } else if (!options.format.empty() && outs[i].is_object() && outs[i].value("file", json()).is_string()) {
                 // render --format: the file in that format, its dtype and
@@ -308,7 +309,8 @@ static std::vector<OutputSpec> selectOutputs(const json& doc, const CompileOptio
             outputs.push_back(o);
         }
         if (!options.onlyFile.empty() && outs.size() > 1)
-            throw Error("-o", "the graph has " + std::to_string(outs.size()) + " outputs; use --node NAME with -o, or --outdir");
+            throw Error(option("file"), "the graph has " + std::to_string(outs.size()) + " outputs; use " + option("node", "NAME") +
+                                            " with " + option("file") + ", or " + option("outdir"));
     }
 
     return outputs;
@@ -343,7 +345,7 @@ static void compileOutputs(const Graph& graph, const Registry& registry, const C
     };
     for (OutputSpec& o : outputs) {
         if (o.kind == OutputSpec::Kind::Node) {
-            if (!isNode(o.node)) noSuchNode(o.node, o.pointer + (o.pointer == "--node" ? "" : "/node"));
+            if (!isNode(o.node)) noSuchNode(o.node, o.pointer + (o.pointer == option("node") ? "" : "/node"));
             auto [root, in] = rootOf(o.node, o.pointer + "/node");
             o.channels = in.channels;
             const json& node = nodes[o.node];

@@ -65,7 +65,7 @@ void formatOptions(const json& o, const std::string& pointer, const io::ImageFor
     if (o.contains("encoding")) {
         out.encodingGiven = true;
         const std::string e = o["encoding"].is_string() ? lowerCase(o["encoding"].get<std::string>()) : "";
-        if (e == "srgb") out.srgb = true;  // names in any case, as --encoding
+        if (e == "srgb") out.srgb = true;  // names in any case, as the encoding option
         else if (e == "linear") out.srgb = false;
         else throw Error(pointer + "/encoding", "expected \"sRGB\" or \"linear\", got " + describeJson(o["encoding"]));
     }
@@ -206,22 +206,22 @@ json retarget(json o, const std::string& file) {
     return o;
 }
 
-/// render --dtype / --encoding on an output's JSON, before it is parsed:
+/// The run's dtype / encoding options on an output's JSON, before it is parsed:
 /// the dtype checked against the output's format, the error naming both.
 json withOverrides(json o, const CompileOptions& options) {
     if (!options.dtype.empty()) {
         DType d;
         if (!io::parseDType(options.dtype, d))
-            throw Error("--dtype " + options.dtype, "unknown dtype" +
+            throw Error(option("dtype", options.dtype), "unknown dtype" +
                                                         didYouMean(options.dtype, io::dtypeNames()) +
                                                         " (choices: " + io::dtypeChoices() + ")");
         const std::string file = o.value("file", json("")).is_string() ? o.value("file", std::string()) : "";
         const io::ImageFormat* f = io::formatForPath(file);
         if (f && !io::holds(*f, d))
-            throw Error("--dtype " + options.dtype, file + ": " + io::lowerExtension(file) + " files cannot hold " +
+            throw Error(option("dtype", options.dtype), file + ": " + io::lowerExtension(file) + " files cannot hold " +
                                                         options.dtype + " (choices: " + io::dtypeList(*f) + ")");
         o["dtype"] = options.dtype;
-        if (o.contains("layers") && o["layers"].is_object())  // --dtype is for every channel of the run
+        if (o.contains("layers") && o["layers"].is_object())  // the dtype option is for every channel of the run
             for (auto& l : o["layers"])
                 if (l.is_object()) l.erase("dtype");
     }
@@ -229,7 +229,7 @@ json withOverrides(json o, const CompileOptions& options) {
         const std::string e = lowerCase(options.encoding);  // any case
         if (e == "srgb") o["encoding"] = "sRGB";
         else if (e == "linear") o["encoding"] = "linear";
-        else throw Error("--encoding " + options.encoding, "expected srgb or linear");
+        else throw Error(option("encoding", options.encoding), "expected srgb or linear");
     }
     return o;
 }

@@ -65,7 +65,7 @@ void checkSize(const ImageInfo& info, bool malformed, const std::string& where) 
     if (double(info.width) * info.height > double(limits().imageTexels))
         throw Error(where, "image " + info.path + " is " + std::to_string(info.width) + "x" +
                                std::to_string(info.height) + ", larger than the limit of " +
-                               std::to_string(limits().imageTexels) + " texels (--limit image-texels=N)");
+                               std::to_string(limits().imageTexels) + " texels (" + option("limit", "image-texels=N") + ")");
 }
 
 /// Whether `choice` can be read from a file of `fileChannels`; throws Error

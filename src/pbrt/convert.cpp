@@ -360,7 +360,7 @@ std::vector<const MaterialDecl*> Converter::chooseMaterials() const {
         for (const std::string& want : opt_.materials) {
             auto it = std::find_if(scene_.materials.begin(), scene_.materials.end(), [&](auto& m) { return m.name == want; });
             if (it == scene_.materials.end())
-                throw Error("--material " + want, "the scene has no material of that name" +
+                throw Error(option("material", want), "the scene has no material of that name" +
                                                       didYouMean(want, names));
             chosen.push_back(&*it);
         }
@@ -417,7 +417,7 @@ json Converter::chooseSurface(const std::vector<const MaterialDecl*>& chosen, st
 }
 
 /// Each chosen material's slots (a height slot also as its normal map),
-/// pbrt-v4's normal maps, and with --all the shapes' and unused textures.
+/// pbrt-v4's normal maps, and with the all option the shapes' and unused textures.
 void Converter::outputs(const std::vector<const MaterialDecl*>& chosen, PbrtImport& out, json& nodes, json& outs) {
     std::set<std::string> files;
     auto uniqueFile = [&](const std::string& stem, const std::string& ext) {
@@ -471,7 +471,7 @@ void Converter::outputs(const std::vector<const MaterialDecl*>& chosen, PbrtImpo
     for (size_t i = 0; i < scene_.textures.size(); ++i)
         if (!nodeOf_[i].empty()) used.insert(i);
     // Shape textures (alpha cut-outs): not a material's, not unused either;
-    // baked with --all as SHAPE.alpha.png.
+    // baked with the all option as SHAPE.alpha.png.
     std::set<size_t> onShapes;
     for (const ShapeTexture& st : scene_.shapeTextures) {
         onShapes.insert(st.texture);
@@ -499,7 +499,7 @@ PbrtImport Converter::convert(const fs::path& scene) {
     if (outs.empty())
         throw Error(scene.string(), std::string(scene_.materials.empty() ? "the scene declares no material"
                                                                    : "no selected material uses a texture") +
-                                        ": nothing to bake" + (scene_.textures.empty() ? "" : " (--all bakes every texture)"));
+                                        ": nothing to bake" + (scene_.textures.empty() ? "" : " (" + option("all") + " bakes every texture)"));
     if (!surfaceNote.empty()) note(surfaceNote);
     if (!projected_.empty() && surface.is_null()) {
         std::string names;

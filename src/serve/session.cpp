@@ -42,12 +42,14 @@ std::string readFile(const std::filesystem::path& p) {
     return s.str();
 }
 
+/// An error for the page, its run options as render's flags (the page
+/// shows the command line: --set, not the library's "set").
 json errorJson(const Error& e) {
     // The pointer alone (the graph's file name is the served one).
-    std::string where = e.where();
+    std::string where = spellOptions(e.rawWhere(), cli::flagSpelling());
     const size_t at = where.find(": /");
     if (at != std::string::npos) where = where.substr(at + 2);
-    return {{"error", e.what()}, {"where", where}, {"message", e.message()}};
+    return {{"error", cli::flagged(e)}, {"where", where}, {"message", spellOptions(e.rawMessage(), cli::flagSpelling())}};
 }
 
 /// A shell word, quoted where it needs it (for the command line the page shows).

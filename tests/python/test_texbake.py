@@ -290,6 +290,9 @@ class Errors(unittest.TestCase):
             texbake.bake("/nonexistent/graph.json")
         with self.assertRaises(texbake.Error) as e:
             texbake.bake(SMALL, region=(0, 0, 500, 10))
+        # The library names the keyword, not render's flag (--region).
+        self.assertEqual(e.exception.where, "region")
+        self.assertTrue(str(e.exception).startswith("region: the region must lie inside"), str(e.exception))
         self.assertTrue(issubclass(texbake.Error, Exception))
 
     def test_bad_arguments_raise_type_and_value_errors(self):
