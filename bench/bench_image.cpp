@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
         "outputs": [{"node": "c", "file": "checker.exr", "dtype": "float"}]})";
     {
         auto cg = texbake::compile(texbake::Graph::parse(make, "make", dir));
-        texbake::writeImageAtomic(dir / "checker.exr", texbake::bake(*cg, {})[0], {});
+        texbake::writeImageAtomic(dir / "checker.exr", texbake::bake(*cg, {})[0], cg->outputs[0].write, {});
         OIIO::ImageSpec config;
         config.attribute("maketx:filtername", "box");
         if (!OIIO::ImageBufAlgo::make_texture(OIIO::ImageBufAlgo::MakeTxTexture, (dir / "checker.exr").string(),

@@ -127,7 +127,7 @@ TEST_CASE("OpenEXR writer: the same bytes as OpenImageIO's for half, float and m
             CAPTURE(w);
             compared += testing::sameBytesWithAndWithoutDate(
                 dir, ".exr", [&](const fs::path& f) { io::writeExr(f, img, md, "native"); },
-                [&](const fs::path& f) { io::openImageIO().write(f, img, md, "oiio"); });
+                [&](const fs::path& f) { io::openImageIO().write(f, img, WriteOptions{}, md, "oiio"); });
         }
     MESSAGE(compared << " OpenEXR files compared byte for byte");
 }
@@ -137,10 +137,10 @@ TEST_CASE("OpenEXR reader: OpenImageIO's header, channel order and values, bit f
     using D = DType;
     std::vector<fs::path> files;
     int n = 0;
-    auto add = [&](const BakedImage& img, bool native) {
+    auto add = [&](const BakedImage& img, bool native, const WriteOptions& opt = {}) {
         const fs::path f = dir / ("e" + std::to_string(n++) + ".exr");
         if (native) io::writeExr(f, img, {{"texbake:node", "x"}, {"Software", "s"}}, "test");
-        else io::openImageIO().write(f, img, {{"texbake:node", "x"}}, "test");
+        else io::openImageIO().write(f, img, opt, {{"texbake:node", "x"}}, "test");
         files.push_back(f);
     };
     add(randomExr(21, 13, {"Y"}, D::Half, {}, 1), true);
@@ -152,9 +152,10 @@ TEST_CASE("OpenEXR reader: OpenImageIO's header, channel order and values, bit f
         true);
     // Tiled and MIP-mapped (OpenImageIO's writer, as for "mipmap": true).
     BakedImage mip = randomExr(40, 24, {"R", "G", "B"}, D::Half, {}, 5);
-    mip.mipmap = true;
-    mip.wrap = "periodic";
-    add(mip, false);
+    WriteOptions tiled;
+    tiled.mipmap = true;
+    tiled.wrap = "periodic";
+    add(mip, false, tiled);
     // A data window that does not start at 0, written with OpenEXR itself.
     {
         const fs::path f = dir / "window.exr";

@@ -35,7 +35,7 @@ fs::path bakeWith(const fs::path& dir, const std::string& file, const std::strin
     bo.threads = 1;
     auto images = bake(*cg, bo);
     fs::path out = dir / file;
-    writeImagesAtomic({out}, images, {});
+    writeImagesAtomic({out}, images, {cg->outputs[0].write}, {});
     return out;
 }
 

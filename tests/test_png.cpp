@@ -113,8 +113,9 @@ TEST_CASE("PNG writer: the same bytes as OpenImageIO's for every dtype, channel 
                 for (int level : {-1, 0, 9})
                     for (bool withMd : {false, true}) {
                         BakedImage img = randomImage(37 + c, 23, c, d, uint32_t(c * 100 + level));
-                        img.colorSpace = cs;
-                        img.compression = level;
+                        WriteOptions opt;
+                        opt.colorSpace = cs;
+                        opt.compression = level;
                         if (c == 4) img.channelNames = {"R", "G", "B", "A"};
                         if (c == 2) img.channelNames = {"Y", "A"};
                         const Metadata& m = withMd ? md : Metadata{};
@@ -122,8 +123,8 @@ TEST_CASE("PNG writer: the same bytes as OpenImageIO's for every dtype, channel 
                         CAPTURE(level);
                         CAPTURE(cs);
                         compared += testing::sameBytesWithAndWithoutDate(
-                            dir, ".png", [&](const fs::path& f) { io::writePng(f, img, m, "native"); },
-                            [&](const fs::path& f) { io::openImageIO().write(f, img, m, "oiio"); });
+                            dir, ".png", [&](const fs::path& f) { io::writePng(f, img, opt, m, "native"); },
+                            [&](const fs::path& f) { io::openImageIO().write(f, img, opt, m, "oiio"); });
                     }
     MESSAGE(compared << " PNGs compared byte for byte");
 }
@@ -135,9 +136,10 @@ TEST_CASE("PNG reader: OpenImageIO's header and values, bit for bit, for written
     for (DType d : {DType::UInt8, DType::UInt16})
         for (int c = 1; c <= 4; ++c) {
             BakedImage img = randomImage(19, 11, c, d, uint32_t(c));
-            img.colorSpace = c % 2 ? "sRGB" : "Linear";
+            WriteOptions opt;
+            opt.colorSpace = c % 2 ? "sRGB" : "Linear";
             const fs::path f = dir / ("w" + std::to_string(n++) + ".png");
-            io::writePng(f, img, {{"texbake:node", "n" + std::to_string(c)}}, "test");
+            io::writePng(f, img, opt, {{"texbake:node", "n" + std::to_string(c)}}, "test");
             files.push_back(f);
         }
     for (const char* shipped : {"data/images/checker.png", "data/images/globe.png"})
@@ -185,7 +187,7 @@ TEST_CASE("PNG reader: a damaged PNG is one error line naming the file, nothing 
     const fs::path dir = testing::scratchDir("png_damaged");
     BakedImage img = randomImage(40, 30, 3, DType::UInt8, 7);
     const fs::path good = dir / "good.png";
-    io::writePng(good, img, {}, "test");
+    io::writePng(good, img, WriteOptions{}, {}, "test");
     const std::string bytes = testing::slurp(good);
     // A flipped byte in the pixel data (the IDAT CRC, then zlib, catch it),
     // and the file cut in its pixel data.
@@ -224,7 +226,7 @@ TEST_CASE("PNG reader: a header over the texel limit is refused before anything 
     const fs::path dir = testing::scratchDir("png_limit");
     BakedImage img = randomImage(64, 64, 3, DType::UInt8, 3);
     const fs::path small = dir / "small.png";
-    io::writePng(small, img, {}, "test");
+    io::writePng(small, img, WriteOptions{}, {}, "test");
     std::string bytes = testing::slurp(small);
     REQUIRE(bytes.substr(12, 4) == "IHDR");
     auto put32 = [&](size_t at, uint32_t v) {

@@ -83,14 +83,17 @@ uint8_t srgbEncode8(float linear);
 
 /// Writes `image` to `path` through a temporary in the same folder and a
 /// rename, so a failure never leaves a partial file or clobbers a good one.
-/// `metadata` are string attributes added to the file's header.
-void writeImageAtomic(const std::filesystem::path& path, const BakedImage& image,
+/// `options` are the writer's settings, `metadata` string attributes added
+/// to the file's header.
+void writeImageAtomic(const std::filesystem::path& path, const BakedImage& image, const WriteOptions& options,
                       const std::vector<std::pair<std::string, std::string>>& metadata);
 
 /// Writes all images, or (on any failure) none: every temporary is written
-/// first, then all are renamed. `perImage`, if given, adds attributes to
-/// each image in turn.
+/// first, then all are renamed. `options` has one entry per image (a
+/// compiled graph's outputs' `write`); `perImage`, if given, adds
+/// attributes to each image in turn.
 void writeImagesAtomic(const std::vector<std::filesystem::path>& paths, const std::vector<BakedImage>& images,
-                       const Metadata& metadata, const std::vector<Metadata>& perImage = {});
+                       const std::vector<WriteOptions>& options, const Metadata& metadata,
+                       const std::vector<Metadata>& perImage = {});
 
 }  // namespace texbake

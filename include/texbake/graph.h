@@ -103,7 +103,6 @@ struct OutputSpec {
     bool srgb = true;      ///< encode with the sRGB curve (integer files by default); never an "A" channel
     bool encodingGiven = false;  ///< the output (or --encoding) named its encoding
     int channels = 1;      ///< channels in the file
-    int compression = -1;  ///< PNG: zlib level 0–9; −1: the default (kDefaultPngLevel)
     /// Every channel of the file, in order (filled by compile for every kind).
     std::vector<OutputChannel> channelMap;
     /// The channel holding a coverage node among others (−1: none): the
@@ -111,8 +110,10 @@ struct OutputSpec {
     /// own, unassociated (PNG) or multiplied by the coverage (EXR, TIFF).
     int alpha = -1;
     bool unassociatedAlpha = false;
-    bool mipmap = false;   ///< tiled and MIP-mapped (.tx, or "mipmap": true)
-    std::string wrap;      ///< mipmap: "periodic", "clamp", "black" or "mirror"
+    /// The writer's settings: "compression" (PNG), the colour space the
+    /// encoding implies, "mipmap" (.tx always) and its "wrap" ("periodic",
+    /// "clamp", "black" or "mirror"; compile's default from the nodes).
+    WriteOptions write;
     bool wrapGiven = false;
     /// "node", or for packed and layered outputs a description of the
     /// channels (e.g. R=ao,G=rough,B=metal) for provenance and names.

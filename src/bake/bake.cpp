@@ -158,10 +158,6 @@ void prepareImages(const CompiledGraph& g, const Window& win, std::vector<BakedI
         img.height = win.height();
         img.channels = int(spec.channelMap.size());
         img.dtype = spec.dtype;
-        img.compression = spec.compression;  // the writer's; render --compression overrides
-        img.colorSpace = spec.srgb ? "sRGB" : "Linear";
-        img.mipmap = spec.mipmap;
-        img.wrap = spec.wrap;
         // Only a layer has a dtype of its own; the others are the output's.
         auto typeOf = [&](const OutputChannel& ch) {
             return spec.kind == OutputSpec::Kind::Layers ? ch.dtype : spec.dtype;

@@ -122,11 +122,12 @@ void writeImages(const std::string& dir, const BenchScene& sc) {
         img.height = sc.height;
         img.channels = sc.channels;
         img.dtype = DType::UInt8;
-        img.colorSpace = "sRGB";
         img.bytes.resize(v.size());
         for (size_t i = 0; i < v.size(); ++i)
             img.bytes[i] = uint8_t(std::clamp(srgbEncode(v[i]), 0.0f, 1.0f) * 255 + 0.5f);
-        writeImageAtomic(std::filesystem::path(dir) / (name + ".png"), img, {{"Software", "texbake bench"}});
+        WriteOptions srgb;
+        srgb.colorSpace = "sRGB";
+        writeImageAtomic(std::filesystem::path(dir) / (name + ".png"), img, srgb, {{"Software", "texbake bench"}});
     };
     save(sc.name + "_reference", sc.reference);
     for (auto& r : sc.rows) {

@@ -35,7 +35,7 @@ std::string channelName(const FloatImage& img, int c) {
 void writeDiffImage(const std::string& path, const BakedImage& d) {
     const io::ImageFormat* f = io::formatForPath(path);
     if (f && io::holds(*f, DType::Float)) {
-        writeImageAtomic(path, d, {{"Software", "texbake diff"}});
+        writeImageAtomic(path, d, WriteOptions{}, {{"Software", "texbake diff"}});
         return;
     }
     BakedImage q = d;
@@ -45,7 +45,7 @@ void writeDiffImage(const std::string& path, const BakedImage& d) {
         float v = d.valueAsFloat(i);
         q.bytes[i] = uint8_t(std::clamp(v == v ? v : 0.0f, 0.0f, 1.0f) * 255.0f + 0.5f);
     }
-    writeImageAtomic(path, q, {{"Software", "texbake diff"}});
+    writeImageAtomic(path, q, WriteOptions{}, {{"Software", "texbake diff"}});
 }
 
 const char* verdictName(const CompareResult& r) {

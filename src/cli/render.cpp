@@ -96,10 +96,13 @@ void bakeAndWrite(const RenderArgs& a, const Graph& g, const CompiledGraph& cg, 
         if (a.onTile) a.onTile(done, total);
     };
     std::vector<BakedImage> images = bake(cg, bo, &stats);
-    for (size_t i = 0; i < images.size(); ++i)
-        if (a.compression >= 0) images[i].compression = a.compression;  // bake() gave each output its own
+    std::vector<WriteOptions> writes;
+    for (const OutputSpec& o : cg.outputs) {
+        writes.push_back(o.write);
+        if (a.compression >= 0) writes.back().compression = a.compression;  // render --compression over the output's
+    }
     auto t2 = Clock::now();
-    writeImagesAtomic(paths, images, provenance(g, cg, bo), perOutput(cg));
+    writeImagesAtomic(paths, images, writes, provenance(g, cg, bo), perOutput(cg));
     auto t3 = Clock::now();
     if (!a.quiet) warnClipped(stats, images, paths);
     if (!a.stats) return;

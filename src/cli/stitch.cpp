@@ -31,6 +31,7 @@ std::string valueOf(const Metadata& md, const std::string& key) {
 
 int run(const std::string& output, const std::vector<std::string>& parts) {
     BakedImage full;
+    WriteOptions write;  // the parts' colour space; the default compression, no MIP levels
     std::vector<bool> covered;
     std::string fullSize;
     Metadata provenance;  // the first part's; every other part must agree
@@ -75,7 +76,7 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
             full.dtype = spec.channelTypes.empty() ? spec.dtype : DType::Float;
             full.channelTypes = spec.channelTypes;
             full.channelNames = spec.channelNames;  // R, G, B, A; normal.R, …
-            full.colorSpace = spec.attribute("oiio:ColorSpace");  // as the parts were baked
+            write.colorSpace = spec.attribute("oiio:ColorSpace");  // as the parts were baked
             full.bytes.assign(size_t(W) * H * full.channels * full.bytesPerValue(), 0);
             covered.assign(size_t(W) * H, false);
         } else if (size != fullSize || spec.channels != full.channels || spec.channelNames != full.channelNames ||
@@ -100,7 +101,7 @@ int run(const std::string& output, const std::vector<std::string>& parts) {
     if (missing) throw Error(output, std::to_string(missing) + " pixels of the " + fullSize + " image are in no part");
     Metadata md = {{"Software", "texbake stitch"}};
     md.insert(md.end(), provenance.begin(), provenance.end());
-    writeImageAtomic(output, full, md);
+    writeImageAtomic(output, full, write, md);
     return 0;
 }
 

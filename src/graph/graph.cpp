@@ -418,7 +418,8 @@ static void compileOutputs(const Graph& graph, const Registry& registry, const C
             const io::ImageFormat* f = io::formatForPath(o.file);
             o.unassociatedAlpha = f && std::string(f->name) == "PNG";  // PNG's alpha is unassociated; EXR's, TIFF's associated
         }
-        if (o.mipmap && !o.wrapGiven) o.wrap = shared.tileable ? "periodic" : "clamp";
+        if (o.write.mipmap && !o.wrapGiven) o.write.wrap = shared.tileable ? "periodic" : "clamp";
+        o.write.colorSpace = o.srgb ? "sRGB" : "Linear";
         // A JPEG is sRGB colour to every reader, and OpenImageIO's writer tags
         // every one sRGB (Exif ColorSpace 1): linear values (a normal map,
         // packed data, "encoding": "linear") would be mislabelled, so they

@@ -77,9 +77,9 @@ void formatOptions(const json& o, const std::string& pointer, const io::ImageFor
         if (!c.is_number_integer() || c.get<int64_t>() < 0 || c.get<int64_t>() > 9)
             throw Error(pointer + "/compression", "expected a zlib level from 0 (none, fastest) to 9 (smallest), got " +
                                                       describeJson(c));
-        out.compression = c.get<int>();
+        out.write.compression = c.get<int>();
     }
-    out.mipmap = f->alwaysMipmap;
+    out.write.mipmap = f->alwaysMipmap;
     if (o.contains("mipmap")) {
         const json& m = o["mipmap"];
         if (!m.is_boolean()) throw Error(pointer + "/mipmap", "expected true or false, got " + describeJson(m));
@@ -87,18 +87,18 @@ void formatOptions(const json& o, const std::string& pointer, const io::ImageFor
             throw Error(pointer + "/mipmap", ext + " files cannot hold MIP levels (use .tx, .exr or .tif)");
         if (!m.get<bool>() && f->alwaysMipmap)
             throw Error(pointer + "/mipmap", ext + " files are always MIP-mapped (use .tif for a plain TIFF)");
-        out.mipmap = m.get<bool>();
+        out.write.mipmap = m.get<bool>();
     }
     if (o.contains("wrap")) {
         const json& w = o["wrap"];
         const format::Words& wraps = format::kWraps;
-        if (!out.mipmap)
+        if (!out.write.mipmap)
             throw Error(pointer + "/wrap", "wrap is recorded in MIP-mapped textures only (a .tx file, or \"mipmap\": true)");
         if (!w.is_string() || std::find(wraps.begin(), wraps.end(), w.get<std::string>()) == wraps.end())
             throw Error(pointer + "/wrap", "expected \"periodic\", \"clamp\", \"black\" or \"mirror\", got " +
                                                describeJson(w) +
                                                (w.is_string() ? didYouMean(w.get<std::string>(), wraps) : ""));
-        out.wrap = w.get<std::string>();
+        out.write.wrap = w.get<std::string>();
         out.wrapGiven = true;
     }
 }

@@ -53,8 +53,8 @@ bool isExr(const unsigned char* head, size_t size) {
     return size >= 4 && head[0] == 0x76 && head[1] == 0x2f && head[2] == 0x31 && head[3] == 0x01;
 }
 
-bool exrWritesNatively(const BakedImage& img) {
-    return !img.mipmap && (img.dtype == DType::Half || img.dtype == DType::Float) && img.width > 0 && img.height > 0;
+bool exrWritesNatively(const BakedImage& img, const WriteOptions& options) {
+    return !options.mipmap && (img.dtype == DType::Half || img.dtype == DType::Float) && img.width > 0 && img.height > 0;
 }
 
 void writeExr(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,

@@ -21,7 +21,7 @@ namespace texbake::io {
 bool isExr(const unsigned char* head, size_t size);
 
 /// Whether writeExr takes this image (not MIP-mapped, half or float).
-bool exrWritesNatively(const BakedImage& img);
+bool exrWritesNatively(const BakedImage& img, const WriteOptions& options);
 
 /// Writes IMG as a one-level scanline OpenEXR with ZIP compression, METADATA
 /// as string attributes. Failures throw Error(label, …).

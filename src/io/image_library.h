@@ -33,8 +33,8 @@ class ImageLibrary {
     virtual std::unique_ptr<LibraryFile> open(const std::string& path, const std::string& where,
                                               const std::string& what, ImageHeader& header) = 0;
     /// As writeImage (io/write.h).
-    virtual void write(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,
-                       const std::string& label) = 0;
+    virtual void write(const std::filesystem::path& file, const BakedImage& img, const WriteOptions& options,
+                       const Metadata& metadata, const std::string& label) = 0;
     /// As writeContactSheet (io/contact_sheet.h).
     virtual void contactSheet(const std::filesystem::path& file, const std::string& label, int width, int height,
                               int cellW, int cellH, const std::vector<SheetCell>& cells) = 0;

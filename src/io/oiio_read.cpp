@@ -166,9 +166,9 @@ class OpenImageIO final : public ImageLibrary {
                                       ImageHeader& header) override {
         return std::make_unique<OiioFile>(path, where, what, header);
     }
-    void write(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,
-               const std::string& label) override {
-        oiioWrite(file, img, metadata, label);
+    void write(const std::filesystem::path& file, const BakedImage& img, const WriteOptions& options,
+               const Metadata& metadata, const std::string& label) override {
+        oiioWrite(file, img, options, metadata, label);
     }
     void contactSheet(const std::filesystem::path& file, const std::string& label, int width, int height, int cellW,
                       int cellH, const std::vector<SheetCell>& cells) override {

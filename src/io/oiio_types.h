@@ -40,8 +40,8 @@ namespace texbake::io {
 
 /// OpenImageIO's writer and contact sheet (oiio_write.cpp, oiio_sheet.cpp),
 /// behind openImageIO().
-void oiioWrite(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,
-               const std::string& label);
+void oiioWrite(const std::filesystem::path& file, const BakedImage& img, const WriteOptions& options,
+               const Metadata& metadata, const std::string& label);
 void oiioContactSheet(const std::filesystem::path& file, const std::string& label, int width, int height, int cellW,
                       int cellH, const std::vector<SheetCell>& cells);
 

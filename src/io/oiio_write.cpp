@@ -34,8 +34,8 @@ namespace {
 /// with whatever was in memory (maketx's own files differ from run to run):
 /// here every tile is written whole, its unused part zero, so the same graph
 /// gives the same bytes.
-void writeTexture(const std::filesystem::path& file, const BakedImage& img, OIIO::ImageSpec spec,
-                  const ImageFormat& fmt, const std::string& label) {
+void writeTexture(const std::filesystem::path& file, const BakedImage& img, const std::string& wrap,
+                  OIIO::ImageSpec spec, const ImageFormat& fmt, const std::string& label) {
     auto out = OIIO::ImageOutput::create(fmt.oiioName);
     // OpenEXR holds MIP levels; TIFF holds them as subimages, as maketx writes them.
     if (!out || !out->supports("tiles") || !(out->supports("mipmap") || out->supports("multiimage")))
@@ -45,7 +45,7 @@ void writeTexture(const std::filesystem::path& file, const BakedImage& img, OIIO
     spec.tile_width = spec.tile_height = kTile;
     spec.tile_depth = 1;
     spec.attribute("textureformat", "Plain Texture");
-    spec.attribute("wrapmodes", img.wrap + "," + img.wrap);
+    spec.attribute("wrapmodes", wrap + "," + wrap);
     spec.attribute("fovcot", float(img.width) / float(img.height));
     if (*fmt.fileCompression == 0) spec.attribute("compression", "zip");  // maketx's default
     spec.attribute("planarconfig", "contig");
@@ -129,8 +129,8 @@ void writeTexture(const std::filesystem::path& file, const BakedImage& img, OIIO
 
 }  // namespace
 
-void oiioWrite(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,
-               const std::string& label) {
+void oiioWrite(const std::filesystem::path& file, const BakedImage& img, const WriteOptions& options,
+               const Metadata& metadata, const std::string& label) {
     // The format comes from the table (extensions case-insensitive), not
     // from OpenImageIO's reading of the name, so every option below applies.
     const ImageFormat* fmt = formatForPath(file);
@@ -145,7 +145,7 @@ void oiioWrite(const std::filesystem::path& file, const BakedImage& img, const M
         rgb.bytes.resize(n * 3 * bpv);
         for (size_t i = 0; i < n; ++i)
             for (int c = 0; c < 3; ++c) std::memcpy(&rgb.bytes[(i * 3 + c) * bpv], &img.bytes[i * bpv], bpv);
-        oiioWrite(file, rgb, metadata, label);
+        oiioWrite(file, rgb, options, metadata, label);
         return;
     }
     OIIO::ImageSpec spec(img.width, img.height, img.channels, oiioType(img.dtype));
@@ -179,13 +179,13 @@ void oiioWrite(const std::filesystem::path& file, const BakedImage& img, const M
             spec.attribute("ImageDescription", std::string(kProvenanceMark) + j + "}");
     }
     // OpenImageIO writes PNG's sRGB chunk for "sRGB" and gAMA 1.0 for "Linear".
-    if (!img.colorSpace.empty()) spec.attribute("oiio:ColorSpace", img.colorSpace);
+    if (!options.colorSpace.empty()) spec.attribute("oiio:ColorSpace", options.colorSpace);
     spec.attribute("DateTime", sourceDateText());  // OpenImageIO omits an empty DateTime
     if (fmt->compressionLevel)
-        spec.attribute("png:compressionLevel", img.compression >= 0 ? img.compression : kDefaultPngLevel);
+        spec.attribute("png:compressionLevel", options.compression >= 0 ? options.compression : kDefaultPngLevel);
     if (*fmt->fileCompression) spec.attribute("compression", fmt->fileCompression);
-    if (img.mipmap) {
-        writeTexture(file, img, spec, *fmt, label);
+    if (options.mipmap) {
+        writeTexture(file, img, options.wrap, spec, *fmt, label);
         return;
     }
     if (!out->open(file.string(), spec)) throw Error(label, "cannot open for writing: " + oneLine(out->geterror()));

@@ -56,6 +56,7 @@ struct WriteJob {
     bool hasTime;
     png_time time;
     int level;
+    std::string colorSpace;
 };
 
 /// The libpng calls, in a function of their own so that the longjmp of an
@@ -77,8 +78,8 @@ bool writeRaw(const WriteJob& job, PngErrors& errors) {
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_set_compression_level(png, job.level);
     png_set_compression_strategy(png, Z_DEFAULT_STRATEGY);  // as OpenImageIO asked (libpng would pick Z_FILTERED)
-    if (img.colorSpace == "sRGB") png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_ABSOLUTE);
-    else if (img.colorSpace == "Linear") png_set_gAMA(png, info, 1.0);
+    if (job.colorSpace == "sRGB") png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_ABSOLUTE);
+    else if (job.colorSpace == "Linear") png_set_gAMA(png, info, 1.0);
     png_set_oFFs(png, info, 0, 0, PNG_OFFSET_PIXEL);
     if (job.hasTime) png_set_tIME(png, info, &job.time);
     if (job.textCount) png_set_text(png, info, job.texts, job.textCount);
@@ -192,14 +193,14 @@ bool readRaw(const ReadJob& job, PngErrors& errors, DecodeBuffers& buffers) {
 
 bool isPng(const unsigned char* head, size_t size) { return size >= 8 && png_sig_cmp(head, 0, 8) == 0; }
 
-void writePng(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,
-              const std::string& label) {
+void writePng(const std::filesystem::path& file, const BakedImage& img, const WriteOptions& options,
+              const Metadata& metadata, const std::string& label) {
     if (img.channels < 1 || img.channels > 4 || (img.dtype != DType::UInt8 && img.dtype != DType::UInt16))
         throw Error(label, "PNG holds 1 to 4 channels of uint8 or uint16");
     // The texts as OpenImageIO wrote them: each metadata entry, then the
     // colour space; keys are PNG's Latin-1 keywords (1–79 bytes).
     Metadata all = metadata;
-    if (!img.colorSpace.empty()) all.push_back({"oiio:ColorSpace", img.colorSpace});
+    if (!options.colorSpace.empty()) all.push_back({"oiio:ColorSpace", options.colorSpace});
     std::vector<png_text> texts;
     for (auto& [k, v] : all) {
         if (k.empty() || k.size() > 79) throw Error(label, "PNG metadata key \"" + k + "\" is not 1 to 79 bytes");
@@ -215,7 +216,8 @@ void writePng(const std::filesystem::path& file, const BakedImage& img, const Me
     job.texts = texts.data();
     job.textCount = int(texts.size());
     job.hasTime = reproducibleTime(job.time);
-    job.level = img.compression >= 0 ? std::min(img.compression, 9) : kDefaultPngLevel;
+    job.level = options.compression >= 0 ? std::min(options.compression, 9) : kDefaultPngLevel;
+    job.colorSpace = options.colorSpace;
     job.file = std::fopen(file.string().c_str(), "wb");
     if (!job.file) throw Error(label, "cannot open for writing: " + std::string(std::strerror(errno)));
     PngErrors errors;

@@ -23,9 +23,9 @@ bool isPng(const unsigned char* head, size_t size);
 /// Writes IMG (uint8 or uint16, 1–4 channels, not MIP-mapped) as a PNG:
 /// IHDR, the colour space (sRGB + gAMA + cHRM for "sRGB", gAMA 1.0 for
 /// "Linear"), oFFs, one tEXt per metadata entry and oiio:ColorSpace, the
-/// pixels at the image's zlib level. Failures throw Error(label, …).
-void writePng(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,
-              const std::string& label);
+/// pixels at OPTIONS' zlib level, its colour space. Failures throw Error(label, …).
+void writePng(const std::filesystem::path& file, const BakedImage& img, const WriteOptions& options,
+              const Metadata& metadata, const std::string& label);
 
 /// A PNG (8 or 16 bits per sample, 1–4 channels): its header read on open,
 /// its pixels decoded by the first read, so that a caller can refuse an

@@ -28,12 +28,13 @@ std::string sourceDateText() {
     return buf;
 }
 
-void writeImage(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,
-                const std::string& label) {
+void writeImage(const std::filesystem::path& file, const BakedImage& img, const WriteOptions& options,
+                const Metadata& metadata, const std::string& label) {
     const ImageFormat* fmt = formatForPath(file);
-    if (fmt && std::string(fmt->name) == "PNG" && !img.mipmap) return writePng(file, img, metadata, label);
-    if (fmt && std::string(fmt->name) == "OpenEXR" && exrWritesNatively(img)) return writeExr(file, img, metadata, label);
-    imageLibrary().write(file, img, metadata, label);
+    if (fmt && std::string(fmt->name) == "PNG" && !options.mipmap) return writePng(file, img, options, metadata, label);
+    if (fmt && std::string(fmt->name) == "OpenEXR" && exrWritesNatively(img, options))
+        return writeExr(file, img, metadata, label);
+    imageLibrary().write(file, img, options, metadata, label);
 }
 
 }  // namespace texbake::io

@@ -11,11 +11,11 @@
 namespace texbake::io {
 
 /// Writes IMG to FILE in the format its extension names (io/formats.h, any
-/// case), with METADATA as the file's attributes and the image's own
-/// settings (compression level, colour space, channel names and types,
-/// MIP levels). Failures throw Error(label, …).
-void writeImage(const std::filesystem::path& file, const BakedImage& img, const Metadata& metadata,
-                const std::string& label);
+/// case), with METADATA as the file's attributes, the image's channel names
+/// and types, and OPTIONS (compression level, colour space, MIP levels).
+/// Failures throw Error(label, …).
+void writeImage(const std::filesystem::path& file, const BakedImage& img, const WriteOptions& options,
+                const Metadata& metadata, const std::string& label);
 
 /// Files carry no wall-clock time, so the same graph gives the same bytes;
 /// SOURCE_DATE_EPOCH (the reproducible-builds convention: seconds since
