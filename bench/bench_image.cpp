@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
     for (size_t i : hits)
         for (int c = 0; c < 3; ++c) ref.push_back(refImg.valueAsFloat(i * 3 + c));
 
-    auto img = texbake::openImage(dir / "checker.exr", "", "bench", "bench");
+    auto img = texbake::openImage(dir / "checker.exr", texbake::Limits{}.imageTexels, "", "bench", "bench");
     const texbake::MipMap& mip = img->mipmap("bench");
     std::vector<float> out(n * 3);
     struct Row {

@@ -49,8 +49,15 @@ struct GraphSource {
     std::map<std::string, std::shared_ptr<const texbake::ArrayImage>> arrays;
 };
 
+/// The package's limits (texbake.limits(), set_limit): the module's own
+/// value, copied into each call while the GIL is held.
+texbake::Limits& packageLimits() {
+    static texbake::Limits l;
+    return l;
+}
+
 texbake::Graph loadGraph(const GraphSource& s) {
-    texbake::Graph g = s.text.empty() ? texbake::cli::loadWithOverrides(s.path, {})
+    texbake::Graph g = s.text.empty() ? texbake::cli::loadWithOverrides(s.path, {}, packageLimits())
                                       : texbake::Graph::parse(s.text, s.name, s.dir);
     for (const auto& [name, a] : s.arrays) g.attachArray(name, a);
     for (const std::string& set : s.sets) g.set(set);
@@ -149,6 +156,7 @@ GraphSource source(const std::string& text, const std::string& path, const std::
 /// tile once `cancel` is set.
 texbake::cli::RenderRequest request(const py::dict& o, std::atomic<bool>& cancel) {
     texbake::cli::RenderRequest r;
+    r.limits = packageLimits();
     r.onTile = [&cancel](size_t, size_t) {
         if (cancel) throw Interrupted();
     };
@@ -220,8 +228,11 @@ PYBIND11_MODULE(_texbake, m) {
                       const std::string& dir, const std::vector<std::string>& sets, const py::dict& arrays,
                       const std::string& node, const std::string& pixel, const std::string& uv, const std::string& res) {
         const GraphSource s = source(text, path, name, dir, sets, arrays);
+        const texbake::Limits limits = packageLimits();
         std::atomic<bool> cancel{false};
-        return runInterruptible(cancel, [&] { return texbake::cli::probeJson(loadGraph(s), node, pixel, uv, res).dump(); });
+        return runInterruptible(cancel, [&] {
+            return texbake::cli::probeJson(loadGraph(s), node, pixel, uv, res, limits).dump();
+        });
     });
 
     m.def("import_pbrt", [](const std::string& scene, const std::vector<std::string>& materials, bool all, int width,
@@ -233,6 +244,7 @@ PYBIND11_MODULE(_texbake, m) {
         o.height = height;
         o.version = version;
         o.graphDir = ".";  // image names relative to the current folder, where bake() reads a dict's from
+        o.maxFileBytes = packageLimits().graphBytes;
         std::atomic<bool> cancel{false};
         return runInterruptible(cancel, [&] { return texbake::importPbrt(scene, o).graph.dump(); });
     });
@@ -253,9 +265,9 @@ PYBIND11_MODULE(_texbake, m) {
         return runInterruptible(cancel, [&] { return texbake::cli::diffJson(a, b, t).dump(); });
     });
 
-    m.def("set_limit", [](const std::string& assignment) { texbake::setLimit(assignment); });
+    m.def("set_limit", [](const std::string& assignment) { texbake::setLimit(packageLimits(), assignment); });
     m.def("limits", [] {
-        const texbake::Limits& l = texbake::limits();
+        const texbake::Limits& l = packageLimits();
         py::dict d;
         d["image-texels"] = l.imageTexels;
         d["samples-per-pixel"] = l.samplesPerPixel;

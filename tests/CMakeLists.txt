@@ -135,9 +135,9 @@ add_test(NAME "docs: format.md's node tables are the registry's"
 # The image library is behind src/io (read.h, write.h, contact_sheet.h):
 # nothing else in the library or the command line includes it. And the
 # layers run one way: src/core includes only core and the image vocabulary
-# (texbake/image.h, error.h, version.h, vecmath.h), src/io only io and those.
+# (texbake/image.h, error.h, version.h, vecmath.h, limits.h), src/io only io and those.
 add_test(NAME "library: only src/io includes OpenImageIO; core and io include no layer above them"
-         COMMAND bash -c "! grep -rlnE '#include <OpenImageIO/' src include | grep -v '^src/io/' && ! grep -rnE '#include \"' src/core | grep -vE '#include \"(core/|texbake/(image|error|version|vecmath)[.]h)' && ! grep -rnE '#include \"' src/io | grep -vE '#include \"(core/|io/|texbake/(image|error|version|vecmath)[.]h)'"
+         COMMAND bash -c "! grep -rlnE '#include <OpenImageIO/' src include | grep -v '^src/io/' && ! grep -rnE '#include \"' src/core | grep -vE '#include \"(core/|texbake/(image|error|version|vecmath|limits)[.]h)' && ! grep -rnE '#include \"' src/io | grep -vE '#include \"(core/|io/|texbake/(image|error|version|vecmath|limits)[.]h)'"
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 # The library names run options with option() (texbake/error.h) and the CLI
 # spells them as flags: no string below src/cli and src/serve names one of

@@ -59,6 +59,26 @@ TEST_CASE("float textures broadcast to RGB and typing follows the inputs") {
     CHECK(cg->outputs[1].channels == 3);
 }
 
+TEST_CASE("limits are a compile's own: one compile's lowered limit leaves the next at the defaults") {
+    // Two named nodes against a limit of 1, then of 2, then the defaults: each
+    // compile is held to the options it is given, not to a process setting.
+    const Graph g = Graph::parse(R"({"version": 1, "resolution": [4, 4],
+        "nodes": {"a": {"type": "constant", "value": 0.5}, "b": {"type": "scale", "tex1": "a", "tex2": 2}},
+        "outputs": [{"node": "b", "file": "b.png"}]})", "limits.json", "");
+    CompileOptions tight;
+    tight.limits.nodes = 1;
+    CHECK_THROWS_WITH_AS(compile(g, tight), "limits.json: /nodes: the graph has 2 nodes, over the limit of 1 (limit nodes=N)", Error);
+    CompileOptions two;
+    two.limits.nodes = 2;
+    CHECK(compile(g, two)->outputs.size() == 1);
+    CHECK(compile(g)->outputs.size() == 1);
+    // Nesting depth, likewise.
+    CompileOptions shallow;
+    shallow.limits.depth = 0;
+    CHECK_THROWS_AS(compile(g, shallow), Error);
+    CHECK(compile(g)->outputs.size() == 1);
+}
+
 TEST_CASE("errors name the JSON pointer and suggest the closest name") {
     auto bad = [](const std::string& text) { return compile(testing::graphFromText(text)); };
     CHECK_THROWS_WITH_AS(bad(R"({"version": 1, "nodes": {"m": {"type": "mix", "tex1": {"type": "constant", "valeu": 1}}}, "outputs": [{"node": "m", "file": "m.png"}]})"),

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "texbake/image.h"
+#include "texbake/limits.h"
 #include "texbake/scene.h"
 
 namespace texbake {
@@ -33,7 +34,8 @@ struct ArrayImage {
 class Graph {
   public:
     /// Reads and parses `file`; syntax errors name file:line:column.
-    static Graph load(const std::filesystem::path& file);
+    /// `maxBytes`: Limits::graphBytes.
+    static Graph load(const std::filesystem::path& file, long long maxBytes = Limits{}.graphBytes);
     /// Parses `text`; `name` labels error messages, `dir` resolves relative paths.
     static Graph parse(const std::string& text, const std::string& name,
                        const std::filesystem::path& dir);
@@ -136,6 +138,10 @@ struct CompileOptions {
     /// file's extension replaced; its dtype and compression give way where
     /// the format lacks them, as for -o); empty = as the graph says.
     std::string format;
+    /// The bounds the graph is held to (core/limits.h: nodes, depth,
+    /// samples per pixel, image texels); the defaults unless a front end
+    /// says otherwise (--limit, Python's set_limit).
+    Limits limits;
 };
 
 /// A named or inline mapping reachable from the outputs, kept for `probe`.

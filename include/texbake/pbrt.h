@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "texbake/limits.h"
+
 namespace texbake {
 
 struct PbrtImportOptions {
@@ -23,6 +25,8 @@ struct PbrtImportOptions {
     /// 3 or 4; 0 detects it (pbrt-v3 if any file has WorldEnd, else v4).
     int version = 0;
     int width = 512, height = 512;
+    /// The largest scene file read (Limits::graphBytes, each included file too).
+    long long maxFileBytes = Limits{}.graphBytes;
 };
 
 struct PbrtImport {

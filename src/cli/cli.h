@@ -68,7 +68,7 @@ CLI::Validator tileCheck();
 /// Everything `render GRAPH` checks before it bakes (compile, output paths,
 /// files written twice, sizes, formats' limits, writable folders), for
 /// `validate`: the same function, so the two cannot disagree.
-std::unique_ptr<CompiledGraph> checkRender(const Graph& g);
+std::unique_ptr<CompiledGraph> checkRender(const Graph& g, const Limits& limits);
 
 /// `render`'s options for a program that calls it (the Python module): each
 /// as the command line's option of the same name, empty or 0 = not given.
@@ -77,6 +77,7 @@ struct RenderRequest {
     int threads = 0, spp = 64;
     bool reference = false;
     long long maxPixels = 1LL << 28;
+    Limits limits;  ///< as render's --limit
     /// After each tile, from any thread (throw to stop the bake).
     std::function<void(size_t, size_t)> onTile;
 };
@@ -98,7 +99,7 @@ std::vector<FloatOutput> bakeFloat(const Graph& g, const RenderRequest& r, BakeS
 /// What `texbake probe` prints, for NODE (empty: the node of a graph's one
 /// output) at PIXEL "X,Y" or surface point UV "U,V". Throws Error.
 nlohmann::ordered_json probeJson(const Graph& g, const std::string& node, const std::string& pixel,
-                                 const std::string& uv, const std::string& res);
+                                 const std::string& uv, const std::string& res, const Limits& limits = {});
 
 /// What `texbake diff --json A B` prints (its "exit" the exit status; 3 for
 /// images of different sizes). Throws Error for a file that cannot be read.
@@ -112,6 +113,8 @@ nlohmann::json nodesJson();
 /// second assignment), each checked as the command line is read (exit 2).
 CLI::Option* addSetOption(CLI::App* c, std::vector<std::string>& sets);
 CLI::Option* addLimitOption(CLI::App* c, std::vector<std::string>& limits);
+/// The defaults with each --limit NAME=N applied in turn.
+Limits limitsFrom(const std::vector<std::string>& assignments);
 
 /// "1 file", "2 files": a count and its noun, in the plural where it is not 1.
 std::string counted(size_t n, const std::string& noun);
@@ -122,8 +125,9 @@ std::string flagged(const texbake::Error& e);
 /// The spelling flagged uses: region → --region, file → -o.
 const OptionSpelling& flagSpelling();
 
-/// Loads GRAPH ("-": standard input) and applies every --set, in order.
-Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets);
+/// Loads GRAPH ("-": standard input; a .pbrt scene, imported) within
+/// `limits`' graph bytes and applies every --set, in order.
+Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets, const Limits& limits);
 /// Standard input holds one graph: "-" at most once among GRAPHS.
 void checkStdinOnce(const std::vector<std::string>& graphs);
 

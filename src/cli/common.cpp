@@ -78,17 +78,22 @@ CLI::Option* addLimitOption(CLI::App* c, std::vector<std::string>& lims) {
         ->allow_extra_args(false)
         ->check(CLI::Validator(
             [](std::string& text) -> std::string {
-                const Limits saved = limits();  // checked on the defaults, applied when the command runs
+                Limits scratch;  // checked here, applied when the command runs (limitsFrom)
                 std::string problem;
                 try {
-                    setLimit(text);
+                    setLimit(scratch, text);
                 } catch (const Error& e) {
                     problem = text + ": " + e.message();
                 }
-                limits() = saved;
                 return problem;
             },
             "NAME=N"));
+}
+
+Limits limitsFrom(const std::vector<std::string>& assignments) {
+    Limits l;
+    for (const std::string& a : assignments) setLimit(l, a);
+    return l;
 }
 
 const OptionSpelling& flagSpelling() {
@@ -110,20 +115,21 @@ void checkStdinOnce(const std::vector<std::string>& graphs) {
         throw Error("-", "standard input can be read once; give - only once");
 }
 
-Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets) {
+Graph loadWithOverrides(const std::string& file, const std::vector<std::string>& sets, const Limits& limits) {
     Graph g;
     if (file == "-") {
         // A graph on standard input: named <stdin> in messages; its relative
         // paths (images, outputs) start from the current folder.
-        g = Graph::parse(readLimited(std::cin, "<stdin>", "graph"), "<stdin>", "");
+        g = Graph::parse(readLimited(std::cin, "<stdin>", "graph", limits.graphBytes), "<stdin>", "");
     } else if (io::lowerExtension(file) == ".pbrt") {
         // A pbrt scene: its materials' textures, imported (texbake import-pbrt), read from the scene's folder.
         const std::filesystem::path scene(file);
         PbrtImportOptions o;
         o.graphDir = scene.parent_path();
+        o.maxFileBytes = limits.graphBytes;
         g = Graph::parse(importPbrt(scene, o).graph.dump(2), file, scene.parent_path());
     } else {
-        g = Graph::load(file);
+        g = Graph::load(file, limits.graphBytes);
     }
     for (const std::string& s : sets) g.set(s);
     return g;

@@ -56,8 +56,8 @@ void addImportPbrt(CLI::App& app, int& status) {
         ->excludes(c->get_option("-o"));
     addLimitOption(c, a->limits);
     c->callback([a, &status] {
-        for (auto& l : a->limits) setLimit(l);
         PbrtImportOptions o;
+        o.maxFileBytes = limitsFrom(a->limits).graphBytes;
         o.materials = a->materials;
         o.all = a->all;
         o.version = a->version;

@@ -165,7 +165,6 @@ int beforeParsing(const CLI::App& app, const std::vector<std::string>& names, st
 }  // namespace
 
 int main(int argc, char** argv) {
-    limits() = Limits{};  // each run starts from the defaults (--limit changes them)
     CLI::App app{"texbake: bake JSON texture graphs to images"};
     int status = 0;
     addCommands(app, status);

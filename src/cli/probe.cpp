@@ -45,13 +45,16 @@ void parsePixel(const std::string& text, int& x, int& y) {
 }  // namespace
 
 nlohmann::ordered_json probeJson(const Graph& g, const std::string& node, const std::string& pixel,
-                                 const std::string& uvText, const std::string& res) {
+                                 const std::string& uvText, const std::string& res, const Limits& limits) {
     if (pixel.empty() && uvText.empty()) throw Error("probe", "give --uv U,V or --pixel X,Y");
     CompileOptions co;
     co.onlyNode = node;
+    co.limits = limits;
     if (co.onlyNode.empty()) {
         // One output of one node: that node, as the user means it.
-        auto all = compile(g);
+        CompileOptions every;
+        every.limits = limits;
+        auto all = compile(g, every);
         if (all->outputs.size() == 1 && all->outputs[0].kind == OutputSpec::Kind::Node)
             co.onlyNode = all->outputs[0].node;
         else
@@ -117,7 +120,7 @@ nlohmann::ordered_json probeJson(const Graph& g, const std::string& node, const 
 namespace {
 
 int run(const ProbeArgs& a) {
-    const Graph g = loadWithOverrides(a.graph, a.sets);
+    const Graph g = loadWithOverrides(a.graph, a.sets, Limits{});
     std::cout << probeJson(g, a.node, a.pixel, a.uv, a.res).dump(2) << "\n";
     return 0;
 }

@@ -190,6 +190,7 @@ CompileOptions compileOptions(const RenderArgs& a, const Graph& g) {
     co.dtype = a.dtype;
     co.encoding = a.encoding;
     co.format = a.format;
+    co.limits = a.limits;
     if (!a.node.empty() && a.output.empty()) co.onlyFile = defaultFileFor(g, a.node);
     return co;
 }
@@ -236,7 +237,7 @@ std::unique_ptr<PlannedGraph> planGraph(const RenderArgs& a, Graph graph, Clock:
 /// One graph: its outputs, or its --variants.
 int run(const RenderArgs& a) {
     auto t0 = Clock::now();
-    Graph g = loadWithOverrides(a.graph, a.sets);
+    Graph g = loadWithOverrides(a.graph, a.sets, a.limits);
     if (!a.variants.empty()) {
         if (!a.output.empty()) throw Error("--variants", "name the variants' files with --name, not -o");
         return runVariants(a, g, compileOptions(a, g), nullptr);
@@ -263,7 +264,7 @@ int runMany(RenderArgs a) {
         a.graph = file;
         try {
             auto t0 = Clock::now();
-            plans.push_back(planGraph(a, loadWithOverrides(file, a.sets), t0));
+            plans.push_back(planGraph(a, loadWithOverrides(file, a.sets, a.limits), t0));
         } catch (const Error& e) {
             std::fprintf(stderr, "texbake: error: %s\n", flagged(e).c_str());
             ++failed;
@@ -320,6 +321,7 @@ RenderArgs argsOf(const Graph& g, const RenderRequest& r) {
     a.spp = r.spp;
     a.reference = r.reference;
     a.maxPixels = r.maxPixels;
+    a.limits = r.limits;
     a.onTile = r.onTile;
     a.quiet = true;
     return a;
@@ -359,8 +361,9 @@ std::vector<FloatOutput> bakeFloat(const Graph& g, const RenderRequest& r, BakeS
     return out;
 }
 
-std::unique_ptr<CompiledGraph> checkRender(const Graph& g) {
+std::unique_ptr<CompiledGraph> checkRender(const Graph& g, const Limits& limits) {
     RenderArgs a;
+    a.limits = limits;
     a.graph = g.name();
     a.graphs = {a.graph};
     return std::move(planGraph(a, g, Clock::now())->cg);
@@ -375,7 +378,7 @@ int bakeVariants(const std::string& graph, const std::string& variants, const st
     a.outdir = outdir;
     a.res = res;
     a.quiet = true;
-    Graph g = loadWithOverrides(graph, {});
+    Graph g = loadWithOverrides(graph, {}, Limits{});
     return runVariants(a, g, CompileOptions{}, &produced);
 }
 
@@ -418,14 +421,14 @@ void addRender(CLI::App& app, int& status) {
     name->excludes(out);
     format->excludes(out);
     (void)variants;
-    addLimitOption(c, a->limits);
+    addLimitOption(c, a->limitArgs);
     c->add_flag("--allow-any-path", a->allowAnyPath, "let the graph's outputs leave its folder (absolute paths, ..)");
     c->add_option("--max-pixels", a->maxPixels, "refuse larger images (default 268435456 = 16384²; at most 2³²−1)")
         ->check(CLI::Range(1LL, 4294967295LL));
     auto q = c->add_flag("-q,--quiet", a->quiet, "print only errors: no progress bar, no clipping warnings, no batch summary");
     c->add_flag("--progress", a->progress, "a progress bar even when stderr is not a terminal")->excludes(q);
     c->callback([a, &status] {
-        for (auto& l : a->limits) setLimit(l);
+        a->limits = limitsFrom(a->limitArgs);
         checkStdinOnce(a->graphs);
         if (a->graphs.size() == 1 && (a->shard.empty() || !a->variants.empty())) {  // --shard of graphs: runMany
             a->graph = a->graphs[0];

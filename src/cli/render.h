@@ -20,7 +20,8 @@ namespace texbake::cli {
 struct RenderArgs {
     std::vector<std::string> graphs;  ///< as given; `graph` is the one being baked
     std::string graph, output, node, res, outdir, region, tile, shard, variants, name, format, dtype, encoding;
-    std::vector<std::string> sets, limits;
+    std::vector<std::string> sets, limitArgs;  ///< --set, --limit as given
+    Limits limits;                              ///< --limit applied to the defaults
     int threads = 0, spp = 64, compression = -1;
     bool reference = false, stats = false, json = false, quiet = false, progress = false, allowAnyPath = false;
     long long maxPixels = 1LL << 28;

@@ -22,7 +22,7 @@ void addServe(CLI::App& app, int& status) {
                                          "to show beside the previews with idiff's verdict");
     addLimitOption(c, *limits);
     c->callback([a, limits, &status] {
-        for (auto& l : *limits) setLimit(l);
+        a->limits = limitsFrom(*limits);
         if (!a->golden.empty() && !std::filesystem::is_directory(a->golden))
             throw Error("--golden " + a->golden, "is not a folder");
         using Entry = int (*)(const serve::Options*, void (*)(const char*));

@@ -22,14 +22,14 @@ void addValidate(CLI::App& app, int& status) {
     addLimitOption(c, *lims);
     c->add_flag("-q,--quiet", *quiet, "print only errors");
     c->callback([graphs, sets, lims, quiet, &status] {
-        for (auto& l : *lims) setLimit(l);
+        const Limits limits = limitsFrom(*lims);
         checkStdinOnce(*graphs);
         // One graph's error does not stop the others; exit 1 if any failed.
         size_t failed = 0;
         for (const std::string& file : *graphs) {
             try {
-                Graph g = loadWithOverrides(file, *sets);
-                auto cg = checkRender(g);  // everything render checks before baking
+                Graph g = loadWithOverrides(file, *sets, limits);
+                auto cg = checkRender(g, limits);  // everything render checks before baking
                 if (!*quiet)
                     std::cout << g.name() << ": ok (" << counted(cg->outputs.size(), "output") << ", "
                               << counted(cg->program->stepCount(), "node") << " to evaluate, " << cg->scene.width

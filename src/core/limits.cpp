@@ -8,12 +8,7 @@
 
 namespace texbake {
 
-Limits& limits() {
-    static Limits l;
-    return l;
-}
-
-void setLimit(const std::string& a) {
+void setLimit(Limits& l, const std::string& a) {
     const std::string where = option("limit", a);
     auto eq = a.find('=');
     if (eq == std::string::npos) throw Error(where, "expected NAME=N");
@@ -21,7 +16,6 @@ void setLimit(const std::string& a) {
     char* end = nullptr;
     long long v = std::strtoll(value.c_str(), &end, 10);
     if (value.empty() || *end || v < 1) throw Error(where, "expected a positive integer after =");
-    Limits& l = limits();
     const std::vector<std::string> names = {"image-texels", "samples-per-pixel", "nodes", "depth", "graph-bytes"};
     if (name == "image-texels") l.imageTexels = v;
     else if (name == "samples-per-pixel") l.samplesPerPixel = v;
@@ -33,13 +27,13 @@ void setLimit(const std::string& a) {
                                " (choices: image-texels, samples-per-pixel, nodes, depth, graph-bytes)");
 }
 
-std::string readLimited(std::istream& in, const std::string& name, const std::string& what) {
+std::string readLimited(std::istream& in, const std::string& name, const std::string& what, long long maxBytes) {
     std::string text;
     char buf[65536];
     while (in.read(buf, sizeof buf) || in.gcount() > 0) {
         text.append(buf, size_t(in.gcount()));
-        if (double(text.size()) > double(limits().graphBytes))
-            throw Error(name, "is larger than " + std::to_string(limits().graphBytes) +
+        if (double(text.size()) > double(maxBytes))
+            throw Error(name, "is larger than " + std::to_string(maxBytes) +
                                   " bytes (" + option("limit", "graph-bytes=N") + "); not a " + what + "?");
     }
     return text;

@@ -83,6 +83,8 @@ class NodeBuilder {
     /// The node repeats (a texture with a non-zero period): the graph's
     /// MIP-mapped outputs then wrap "periodic" unless they say otherwise.
     void repeats() const;
+    /// The bounds the graph is compiled under (CompileOptions::limits).
+    const Limits& limits() const;
 
     /// For constant folding: every texture input seen so far was constant,
     /// and no mapping or sub-program was requested.

@@ -67,10 +67,11 @@ const NodeType& lookupType(const Registry& r, const json& node, const std::strin
     return *nt;
 }
 
-void checkNode(const Graph& g, const Registry& r, const json& node, const std::string& pointer, size_t depth);
+void checkNode(const Graph& g, const Registry& r, const json& node, const std::string& pointer, size_t depth,
+               const Limits& limits);
 
 void checkReference(const Graph& g, const Registry& r, const ParamSpec& spec, const json& v,
-                    const std::string& pointer, size_t depth) {
+                    const std::string& pointer, size_t depth, const Limits& limits) {
     bool isMapping = spec.kind == ParamKind::Mapping;
     if (v.is_string()) {
         const std::string name = v.get<std::string>();
@@ -79,7 +80,7 @@ void checkReference(const Graph& g, const Registry& r, const ParamSpec& spec, co
         return;
     }
     if (v.is_object()) {
-        checkNode(g, r, v, pointer, depth + 1);
+        checkNode(g, r, v, pointer, depth + 1, limits);
         return;
     }
     if (!isMapping && v.is_number()) {
@@ -97,9 +98,10 @@ void checkReference(const Graph& g, const Registry& r, const ParamSpec& spec, co
                              describeJson(v));
 }
 
-void checkNode(const Graph& g, const Registry& r, const json& node, const std::string& pointer, size_t depth) {
-    if (depth > size_t(limits().depth))
-        throw Error(pointer, "inline nodes nest deeper than " + std::to_string(size_t(limits().depth)) + " levels");
+void checkNode(const Graph& g, const Registry& r, const json& node, const std::string& pointer, size_t depth,
+               const Limits& limits) {
+    if (depth > size_t(limits.depth))
+        throw Error(pointer, "inline nodes nest deeper than " + std::to_string(size_t(limits.depth)) + " levels");
     if (!node.is_object()) throw Error(pointer, "expected a node object, got " + describeJson(node));
     const NodeType& type = lookupType(r, node, pointer);
     for (auto it = node.begin(); it != node.end(); ++it) {
@@ -127,7 +129,7 @@ void checkNode(const Graph& g, const Registry& r, const json& node, const std::s
         switch (spec->kind) {
             case ParamKind::Texture:
             case ParamKind::FloatTexture:
-            case ParamKind::Mapping: checkReference(g, r, *spec, it.value(), kp, depth); break;
+            case ParamKind::Mapping: checkReference(g, r, *spec, it.value(), kp, depth, limits); break;
             default: checkLiteral(*spec, it.value(), kp);
         }
     }
@@ -168,14 +170,15 @@ std::unique_ptr<TextureNode> makeConstantNode(std::vector<float> value) {
     return std::make_unique<ConstantNode>(std::move(value));
 }
 
-void checkAllNodes(const Graph& g, const Registry& r) {
+void checkAllNodes(const Graph& g, const Registry& r, const Limits& limits) {
     auto it = g.doc().find("nodes");
     if (it == g.doc().end()) return;
     if (!it->is_object()) throw Error("/nodes", "expected an object of named nodes, got " + describeJson(*it));
-    if ((long long)it->size() > limits().nodes)
+    if ((long long)it->size() > limits.nodes)
         throw Error("/nodes", "the graph has " + std::to_string(it->size()) + " nodes, over the limit of " +
-                                  std::to_string(limits().nodes) + " (" + option("limit", "nodes=N") + ")");
-    for (auto n = it->begin(); n != it->end(); ++n) checkNode(g, r, n.value(), "/nodes/" + pointerEscape(n.key()), 0);
+                                  std::to_string(limits.nodes) + " (" + option("limit", "nodes=N") + ")");
+    for (auto n = it->begin(); n != it->end(); ++n)
+        checkNode(g, r, n.value(), "/nodes/" + pointerEscape(n.key()), 0, limits);
 }
 
 Input Compiler::constant(std::vector<float> value, const std::string& pointer) {
@@ -210,8 +213,8 @@ Input Compiler::node(const json& n, const std::string& pointer) {
         for (size_t j = i; j < stack.size(); ++j) cycle += nodeLabel(stack[j]) + " -> ";
         throw Error(pointer, "cycle: " + cycle + nodeLabel(pointer));
     }
-    if (stack.size() > size_t(limits().depth))
-        throw Error(pointer, "the graph nests deeper than " + std::to_string(size_t(limits().depth)) + " nodes");
+    if (stack.size() > size_t(shared_.options.limits.depth))
+        throw Error(pointer, "the graph nests deeper than " + std::to_string(size_t(shared_.options.limits.depth)) + " nodes");
     const NodeType& type = lookupType(*shared_.registry, n, pointer);
     if (type.isMapping)
         throw Error(pointer, "\"" + nodeLabel(pointer) + "\" is a mapping, not a texture");
@@ -290,9 +293,9 @@ std::shared_ptr<const Program> Compiler::subprogram(const json& v, const std::st
                                                    bool pointSampled) {
     const long long before = shared_.samplesPerPixel;
     shared_.samplesPerPixel = before * factor;
-    if (shared_.samplesPerPixel > limits().samplesPerPixel)
+    if (shared_.samplesPerPixel > shared_.options.limits.samplesPerPixel)
         throw Error(pointer, "nested supersampling would take " + std::to_string(shared_.samplesPerPixel) +
-                                 " samples per pixel, over the limit of " + std::to_string(limits().samplesPerPixel));
+                                 " samples per pixel, over the limit of " + std::to_string(shared_.options.limits.samplesPerPixel));
     auto prog = std::make_shared<Program>();
     Compiler sub(shared_, *prog);
     sub.pointSampled_ = pointSampled_ || pointSampled;

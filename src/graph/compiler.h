@@ -19,7 +19,7 @@ struct CompileShared {
     std::vector<NamedMapping>* mappingList = nullptr;
     std::vector<std::string> stack;  ///< pointers being compiled, for cycle detection
     /// Samples per pixel the node being compiled is evaluated at (nested
-    /// supersampling multiplies), checked against limits().samplesPerPixel.
+    /// supersampling multiplies), checked against options.limits.samplesPerPixel.
     long long samplesPerPixel = 1;
     std::vector<std::string>* inputFiles = nullptr;  ///< images the graph reads
     bool tileable = false;  ///< a compiled node said it repeats (NodeBuilder::repeats)
@@ -63,6 +63,6 @@ std::unique_ptr<TextureNode> makeConstantNode(std::vector<float> value);
 
 /// Validates every node of /nodes (reachable or not): types, keys, literal
 /// kinds, that named references exist.
-void checkAllNodes(const Graph& graph, const Registry& registry);
+void checkAllNodes(const Graph& graph, const Registry& registry, const Limits& limits);
 
 }  // namespace texbake

@@ -137,13 +137,13 @@ Graph Graph::parse(const std::string& text, const std::string& name, const std::
     return g;
 }
 
-Graph Graph::load(const std::filesystem::path& file) {
+Graph Graph::load(const std::filesystem::path& file, long long maxBytes) {
     std::error_code ec;
     if (std::filesystem::is_directory(file, ec)) throw Error(file.string(), "is a directory, not a graph file");
     std::ifstream in(file, std::ios::binary);
     if (!in) throw Error(file.string(), "cannot open: " + std::string(std::strerror(errno)));
     // An empty folder means the current one: paths then read "x.png", not "./x.png".
-    return parse(readLimited(in, file.string(), "graph file"), file.string(), file.parent_path());
+    return parse(readLimited(in, file.string(), "graph file", maxBytes), file.string(), file.parent_path());
 }
 
 json Graph::parseAssignment(const std::string& assignment, std::vector<std::string>& parts) {
@@ -445,7 +445,7 @@ static std::unique_ptr<CompiledGraph> compileDocument(const Graph& graph, const 
     if (doc.contains("nodes") && !doc["nodes"].is_object())
         throw Error("/nodes", "expected an object of named nodes, got " + describeJson(doc["nodes"]));
     const Registry& registry = builtinRegistry();
-    checkAllNodes(graph, registry);
+    checkAllNodes(graph, registry, options.limits);
 
     std::vector<OutputSpec> outputs = selectOutputs(doc, options);
     compileOutputs(graph, registry, options, outputs, *cg);

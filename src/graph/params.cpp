@@ -212,6 +212,8 @@ void NodeBuilder::fail(const std::string& key, const std::string& message) const
 
 void NodeBuilder::repeats() const { compiler_.sharedState().tileable = true; }
 
+const Limits& NodeBuilder::limits() const { return compiler_.shared().options.limits; }
+
 const json& NodeBuilder::valueOrDefault(const std::string& key) const {
     const json* v = get(key);
     return v ? *v : spec(key).def;

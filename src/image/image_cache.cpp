@@ -57,15 +57,15 @@ float decode(const Decoding& d, float v) {
 /// An image's size: refused if empty (or, for an array, its texels do not
 /// match its size: `malformed`) or over the image-texels limit, before
 /// anything is decoded.
-void checkSize(const ImageInfo& info, bool malformed, const std::string& where) {
+void checkSize(const ImageInfo& info, long long maxTexels, bool malformed, const std::string& where) {
     if (info.width <= 0 || info.height <= 0 || info.fileChannels <= 0 || malformed)
         throw Error(where, "image " + info.path + (malformed ? " is empty or malformed (" : " is empty (") +
                                std::to_string(info.width) + "x" + std::to_string(info.height) + ", " +
                                std::to_string(info.fileChannels) + " channels)");
-    if (double(info.width) * info.height > double(limits().imageTexels))
+    if (double(info.width) * info.height > double(maxTexels))
         throw Error(where, "image " + info.path + " is " + std::to_string(info.width) + "x" +
                                std::to_string(info.height) + ", larger than the limit of " +
-                               std::to_string(limits().imageTexels) + " texels (" + option("limit", "image-texels=N") + ")");
+                               std::to_string(maxTexels) + " texels (" + option("limit", "image-texels=N") + ")");
 }
 
 /// Whether `choice` can be read from a file of `fileChannels`; throws Error
@@ -141,7 +141,7 @@ const MipMap& CachedImage::mipmap(const std::string& where) const {
     return *mipmap_;
 }
 
-ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& where) {
+ImageInfo readImageHeader(const std::filesystem::path& path, long long maxTexels, const std::string& where) {
     std::error_code ec;
     const std::string p = path.string();
     if (std::filesystem::is_directory(path, ec)) throw Error(where, p + " is a directory, not an image");
@@ -158,13 +158,13 @@ ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& 
     info.eightBit = spec.typeName == "uint8";
     const std::string space = lower(spec.attribute("oiio:ColorSpace"));
     info.taggedLinear = space == "linear" || space == "lin_srgb" || space == "scene_linear" || space == "lin_rec709";
-    checkSize(info, false, where);
+    checkSize(info, maxTexels, false, where);
     info.channels = info.fileChannels >= 3 ? 3 : 1;
     return info;
 }
 
-std::shared_ptr<CachedImage> openArrayImage(std::shared_ptr<const ArrayImage> array, const std::string& name,
-                                            const std::string& encoding, const std::string& where,
+std::shared_ptr<CachedImage> openArrayImage(std::shared_ptr<const ArrayImage> array, long long maxTexels,
+                                            const std::string& name, const std::string& encoding, const std::string& where,
                                             const std::string& encodingWhere, ChannelChoice choice,
                                             const std::string& choiceWhere) {
     ImageInfo info;
@@ -173,7 +173,7 @@ std::shared_ptr<CachedImage> openArrayImage(std::shared_ptr<const ArrayImage> ar
     info.height = array->height;
     info.fileChannels = array->channels;
     info.eightBit = array->eightBit;
-    checkSize(info, array->texels.size() != size_t(std::max(0, info.width)) * size_t(std::max(0, info.height)) *
+    checkSize(info, maxTexels, array->texels.size() != size_t(std::max(0, info.width)) * size_t(std::max(0, info.height)) *
                                                 size_t(std::max(0, info.fileChannels)),
               where);
     applyChoice(info, choice, choiceWhere);
@@ -181,10 +181,10 @@ std::shared_ptr<CachedImage> openArrayImage(std::shared_ptr<const ArrayImage> ar
     return std::make_shared<CachedImage>(info, d, choice, std::move(array));
 }
 
-std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,
+std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, long long maxTexels, const std::string& encoding,
                                        const std::string& where, const std::string& encodingWhere,
                                        ChannelChoice choice, const std::string& choiceWhere) {
-    ImageInfo info = readImageHeader(path, where);
+    ImageInfo info = readImageHeader(path, maxTexels, where);
     applyChoice(info, choice, choiceWhere);
     Decoding d = parseDecoding(encoding, info.eightBit, info.taggedLinear, encodingWhere);
     std::error_code ec;

@@ -66,20 +66,21 @@ class CachedImage {
 
 
 /// Reads and checks the header of `path` (no cache). Throws Error at `where`
-/// if the file is missing, unreadable, empty or too large.
-ImageInfo readImageHeader(const std::filesystem::path& path, const std::string& where);
+/// if the file is missing, unreadable, empty or over `maxTexels` (Limits::imageTexels).
+ImageInfo readImageHeader(const std::filesystem::path& path, long long maxTexels, const std::string& where);
 
 /// Reads the header of `path` and returns the shared cache entry for it and
 /// `encoding` ("" for the file's default, "sRGB", "linear", "gamma <g>").
-/// Throws Error at `where` if the file is missing, unreadable, empty or too large.
-std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, const std::string& encoding,
+/// Throws Error at `where` if the file is missing, unreadable, empty or over `maxTexels`.
+std::shared_ptr<CachedImage> openImage(const std::filesystem::path& path, long long maxTexels, const std::string& encoding,
                                        const std::string& where, const std::string& encodingWhere,
                                        ChannelChoice choice = ChannelChoice::Auto, const std::string& choiceWhere = "");
 
 /// The cache entry of an in-memory image (not shared between graphs: the
 /// array may change from one bake to the next). `name` labels messages.
-/// Throws Error at `where` if it is empty or over the image-texels limit.
-std::shared_ptr<CachedImage> openArrayImage(std::shared_ptr<const ArrayImage> array, const std::string& name,
+/// Throws Error at `where` if it is empty or over `maxTexels`.
+std::shared_ptr<CachedImage> openArrayImage(std::shared_ptr<const ArrayImage> array, long long maxTexels,
+                                            const std::string& name,
                                             const std::string& encoding, const std::string& where,
                                             const std::string& encodingWhere,
                                             ChannelChoice choice = ChannelChoice::Auto, const std::string& choiceWhere = "");

@@ -13,14 +13,14 @@
 namespace texbake {
 
 PbrtImport importPbrt(const std::filesystem::path& scene, const PbrtImportOptions& options) {
-    pbrt::SceneReader reader(scene.parent_path());
+    pbrt::SceneReader reader(scene.parent_path(), options.maxFileBytes);
     reader.readFile(scene, 0, nullptr);
     return pbrt::Converter(reader.take(), options, scene.parent_path()).convert(scene);
 }
 
 PbrtImport importPbrtText(const std::string& text, const std::filesystem::path& name,
                           const PbrtImportOptions& options) {
-    pbrt::SceneReader reader(name.parent_path());
+    pbrt::SceneReader reader(name.parent_path(), options.maxFileBytes);
     reader.readText(text, name, 0);
     return pbrt::Converter(reader.take(), options, name.parent_path()).convert(name);
 }

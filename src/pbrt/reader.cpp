@@ -169,7 +169,7 @@ void SceneReader::readFile(const fs::path& file, int depth, const Loc* from) {
     if (!in)
         throw Error(from ? from->at() : file.string(),
                     (from ? "cannot open included file " + file.string() + ": " : "cannot open: ") + std::strerror(errno));
-    readText(readLimited(in, file.string(), "pbrt scene"), file, depth);
+    readText(readLimited(in, file.string(), "pbrt scene", maxFileBytes_), file, depth);
 }
 
 void SceneReader::readText(const std::string& text, const fs::path& file, int depth) {

@@ -20,8 +20,9 @@ namespace texbake::pbrt {
 class SceneReader {
   public:
     /// `sceneDir`: the main file's folder, where Include files and images are
-    /// looked for first.
-    explicit SceneReader(fs::path sceneDir) : sceneDir_(std::move(sceneDir)) {}
+    /// looked for first; `maxFileBytes`: the largest file read.
+    SceneReader(fs::path sceneDir, long long maxFileBytes)
+        : sceneDir_(std::move(sceneDir)), maxFileBytes_(maxFileBytes) {}
 
     /// Reads `file`; `from` is the Include that names it (for messages).
     void readFile(const fs::path& file, int depth, const Loc* from);
@@ -93,6 +94,7 @@ class SceneReader {
     size_t lookupTexture(const Param& p, const std::string& directive);
 
     fs::path sceneDir_;
+    long long maxFileBytes_;
     SceneFile scene_;
     GraphicsState state_;
     std::vector<GraphicsState> stack_;

@@ -4,6 +4,8 @@
 #include <functional>
 #include <string>
 
+#include "texbake/limits.h"
+
 namespace texbake::serve {
 
 struct Options {
@@ -12,6 +14,7 @@ struct Options {
     int port = 8000;                ///< 0: a free port
     std::string res;                ///< WxH for the full bake; empty: the graph's
     std::string golden;             ///< a folder of golden images (FILE, .png for other formats); empty: none
+    Limits limits;                  ///< --limit: every read, compile and bake of the session is held to them
 };
 
 /// Serves until SIGINT or SIGTERM; calls `listening` with the URL once the

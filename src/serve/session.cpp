@@ -160,7 +160,7 @@ json Session::set(const std::string& body, int& status) {
     }
     try {
         Graph g = withOverrides(next);
-        auto cg = compile(g);  // the graph's limits apply to every override
+        auto cg = compile(g, compileOptions());  // the limits apply to every override
         checkPixels(*cg);
     } catch (const Error& e) {
         status = 400;
@@ -196,7 +196,7 @@ json Session::probe(const std::string& node, const std::string& x, const std::st
     Graph g = current();
     try {
         status = 200;
-        return cli::probeJson(g, node, x + "," + y, "", opt_.res);
+        return cli::probeJson(g, node, x + "," + y, "", opt_.res, opt_.limits);
     } catch (const Error& e) {
         status = 400;
         return errorJson(e);
@@ -295,7 +295,7 @@ void Session::reload() {
 std::string Session::readLimitedFile() {
     std::ifstream in(opt_.graph, std::ios::binary);
     if (!in) throw Error(opt_.graph, "cannot open the graph file");
-    return readLimited(in, opt_.graph, "graph");
+    return readLimited(in, opt_.graph, "graph", opt_.limits.graphBytes);
 }
 
 void Session::refreshLocked() {
@@ -303,7 +303,7 @@ void Session::refreshLocked() {
     try {
         graph_ = withOverrides(overrides_);
         doc_ = orderedWithOverrides(text_, overrides_);
-        auto cg = compile(graph_);
+        auto cg = compile(graph_, compileOptions());
         outputs_.clear();
         for (size_t i = 0; i < cg->outputs.size(); ++i) {
             const OutputSpec& o = cg->outputs[i];
@@ -387,13 +387,14 @@ void Session::bakeLoop() {
         try {
             std::vector<std::string> files;
             Graph pg = previewGraph(g, files);
-            auto cg = compile(g);
+            auto cg = compile(g, compileOptions());
             int w = cg->scene.width, h = cg->scene.height;
             if (!opt_.res.empty()) std::tie(w, h) = cli::sizeOf(opt_.res).pair();
             const bool quick = double(w) * h > 160.0 * 160.0;
             for (int pass = quick ? 0 : 1; pass < 2; ++pass) {
                 const auto t0 = Clock::now();
                 cli::RenderRequest r;
+                r.limits = opt_.limits;
                 r.format = "png";
                 r.outdir = (temp_ / ("bake-" + std::to_string(gen) + "-" + std::to_string(pass))).string();
                 if (pass == 0) r.res = std::to_string(std::max(1, w / 4)) + "x" + std::to_string(std::max(1, h / 4));

@@ -67,6 +67,12 @@ class Session {
 
   private:
     Graph withOverrides(const json& overrides) const;
+    /// The session's compile options: its limits.
+    CompileOptions compileOptions() const {
+        CompileOptions co;
+        co.limits = opt_.limits;
+        return co;
+    }
     Graph current();
     void checkPixels(const CompiledGraph& cg) const;
 

@@ -204,7 +204,7 @@ void registerImageTextures(Registry& r) {
                                            (names.empty() ? std::string(" (arrays come from the Python module: texbake.bake with a numpy array)")
                                                           : didYouMean(name, names)));
                    }
-                   img = openArrayImage(array, name, encoding, b.pointer("array"), b.pointer("encoding"), choice,
+                   img = openArrayImage(array, b.limits().imageTexels, name, encoding, b.pointer("array"), b.pointer("encoding"), choice,
                                         b.pointer("channel"));
                    where = b.location("array");
                } else {
@@ -213,7 +213,7 @@ void registerImageTextures(Registry& r) {
                    std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file)
                                                                                           : b.graphDir() / file;
                    b.addInputFile(path.string());
-                   img = openImage(path, encoding, b.pointer("filename"), b.pointer("encoding"), choice, b.pointer("channel"));
+                   img = openImage(path, b.limits().imageTexels, encoding, b.pointer("filename"), b.pointer("encoding"), choice, b.pointer("channel"));
                }
                Filter filter = b.choiceAs<Filter>("filter");
                // The reference reads the finest level with bilinear reconstruction.

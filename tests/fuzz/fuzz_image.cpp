@@ -29,7 +29,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     // Up to 256² texels: a mutated header claiming a huge image is refused by
     // the limit before anything is decoded (as --limit does for users), and
     // the fuzzer stays fast where it matters (the decoders' error paths).
-    texbake::limits().imageTexels = 1 << 16;
     // Only the reader the extension names: texbake (like OIIO) otherwise
     // tries every reader on a file its own cannot open, and LibRaw's
     // start-up alone would take most of the time of an input.
@@ -41,7 +40,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         f.write(reinterpret_cast<const char*>(data + 1), std::streamsize(size - 1));
     }
     try {
-        const texbake::ImageInfo info = texbake::readImageHeader(path, "fuzz");
+        const texbake::ImageInfo info = texbake::readImageHeader(path, 1 << 16, "fuzz");
         texbake::Decoding d = texbake::parseDecoding("", info.eightBit, info.taggedLinear, "fuzz");
         if (data[0] & 8) d = texbake::parseDecoding("gamma 2.2", info.eightBit, false, "fuzz");
         // Not the shared cache: every input is read afresh. The file's own
