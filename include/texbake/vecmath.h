@@ -55,6 +55,14 @@ struct Transform {
                 m[8] * v.x + m[9] * v.y + m[10] * v.z};
     }
     bool isIdentity() const;
+    /// The inverse, by Gauss-Jordan elimination with partial pivoting (the
+    /// row of the largest |entry| in each column); false, and `inv`
+    /// unspecified, for a singular matrix (a pivot under 1e-300) or a
+    /// non-finite result.
+    bool inverse(Transform& inv) const;
+    /// Entry (row, column) of the row-major matrix.
+    double& at(int row, int col) { return m[size_t(row * 4 + col)]; }
+    double at(int row, int col) const { return m[size_t(row * 4 + col)]; }
 };
 
 }  // namespace texbake

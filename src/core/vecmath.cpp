@@ -1,5 +1,8 @@
 #include "texbake/vecmath.h"
 
+#include <cmath>
+#include <utility>
+
 namespace texbake {
 
 Transform Transform::translate(const Vec3& d) {
@@ -43,5 +46,36 @@ Transform Transform::operator*(const Transform& o) const {
 }
 
 bool Transform::isIdentity() const { return m == Transform{}.m; }
+
+bool Transform::inverse(Transform& inv) const {
+    Transform a = *this;
+    inv = Transform{};
+    for (int c = 0; c < 4; ++c) {
+        int piv = c;
+        for (int r = c + 1; r < 4; ++r)
+            if (std::fabs(a.at(r, c)) > std::fabs(a.at(piv, c))) piv = r;
+        if (!(std::fabs(a.at(piv, c)) > 1e-300)) return false;
+        for (int j = 0; j < 4; ++j) {
+            std::swap(a.at(c, j), a.at(piv, j));
+            std::swap(inv.at(c, j), inv.at(piv, j));
+        }
+        const double d = a.at(c, c);
+        for (int j = 0; j < 4; ++j) {
+            a.at(c, j) /= d;
+            inv.at(c, j) /= d;
+        }
+        for (int r = 0; r < 4; ++r) {
+            if (r == c) continue;
+            const double f = a.at(r, c);
+            for (int j = 0; j < 4; ++j) {
+                a.at(r, j) -= f * a.at(c, j);
+                inv.at(r, j) -= f * inv.at(c, j);
+            }
+        }
+    }
+    for (double x : inv.m)
+        if (!std::isfinite(x)) return false;
+    return true;
+}
 
 }  // namespace texbake

@@ -93,10 +93,9 @@ json Converter::value(const TextureDecl& t, const std::string& name, PK kind, co
 
 namespace {
 
-json matrixJson(const Mat4& m) {
+json matrixJson(const Transform& m) {
     json a = json::array();
-    for (auto& row : m)
-        for (double x : row) a.push_back(x);
+    for (double x : m.m) a.push_back(x);
     return a;
 }
 
@@ -121,12 +120,12 @@ json Converter::mapping2D(const TextureDecl& t) {
     }
     projected_.push_back(t.name + " (" + kind + ")");
     // Spherical, cylindrical and pbrt-v4's planar map the texture-space point.
-    Mat4 texFromWorld = identity();
-    if ((kind != "planar" || version_ >= 4) && !invert(t.ctm, texFromWorld))
+    Transform texFromWorld = Transform{};
+    if ((kind != "planar" || version_ >= 4) && !t.ctm.inverse(texFromWorld))
         throw Error(t.loc.at(), "Texture \"" + t.name + "\": its transform is singular (a Scale by 0?)");
-    texFromWorld = mul(texFromWorld, objectToWorld_);  // baked over an analytic shape: its points in world space
+    texFromWorld = texFromWorld * objectToWorld_;  // baked over an analytic shape: its points in world space
     if (kind == "spherical" || kind == "cylindrical") {
-        if (!isIdentity(texFromWorld)) m["transform"] = json::array({{{"matrix", matrixJson(texFromWorld)}}});
+        if (!texFromWorld.isIdentity()) m["transform"] = json::array({{{"matrix", matrixJson(texFromWorld)}}});
     } else {  // planar
         std::array<double, 3> v1 = vec("v1", {1, 0, 0}), v2 = vec("v2", {0, 1, 0});
         double du = num("udelta", 0), dv = num("vdelta", 0);
@@ -137,8 +136,8 @@ json Converter::mapping2D(const TextureDecl& t) {
             auto apply = [&](std::array<double, 3>& v, double& delta) {
                 std::array<double, 3> w{};
                 for (int j = 0; j < 3; ++j)
-                    for (int k = 0; k < 3; ++k) w[size_t(j)] += texFromWorld[size_t(k)][size_t(j)] * v[size_t(k)];
-                for (int k = 0; k < 3; ++k) delta += v[size_t(k)] * texFromWorld[size_t(k)][3];
+                    for (int k = 0; k < 3; ++k) w[size_t(j)] += texFromWorld.at(k, j) * v[size_t(k)];
+                for (int k = 0; k < 3; ++k) delta += v[size_t(k)] * texFromWorld.at(k, 3);
                 v = w;
             };
             apply(v1, du);
@@ -154,14 +153,14 @@ json Converter::mapping2D(const TextureDecl& t) {
 
 json Converter::mapping3D(const TextureDecl& t) {
     projected_.push_back(t.name + " (3D)");
-    Mat4 m = t.ctm;
-    if (version_ >= 4 && !invert(t.ctm, m))
+    Transform m = t.ctm;
+    if (version_ >= 4 && !t.ctm.inverse(m))
         throw Error(t.loc.at(), "Texture \"" + t.name + "\": its transform is singular (a Scale by 0?)");
-    if (m[3][0] != 0 || m[3][1] != 0 || m[3][2] != 0 || m[3][3] != 1)
+    if (m.at(3, 0) != 0 || m.at(3, 1) != 0 || m.at(3, 2) != 0 || m.at(3, 3) != 1)
         throw Error(t.loc.at(), "Texture \"" + t.name + "\": its transform is projective; texbake's texture spaces are affine");
-    m = mul(m, objectToWorld_);  // baked over an analytic shape: its points in world space
+    m = m * objectToWorld_;  // baked over an analytic shape: its points in world space
     json j = {{"type", "mapping"}, {"kind", "solid"}};
-    if (!isIdentity(m)) j["transform"] = json::array({{{"matrix", matrixJson(m)}}});
+    if (!m.isIdentity()) j["transform"] = json::array({{{"matrix", matrixJson(m)}}});
     return j;
 }
 
@@ -232,13 +231,13 @@ json Converter::directionmixNode(const TextureDecl& t, json& nodes) {
     if (const Param* p = find(t, "dir")) d = {p->nums[0], p->nums[1], p->nums[2]};
     std::array<double, 3> w{};
     for (int j = 0; j < 3; ++j)
-        for (int k = 0; k < 3; ++k) w[size_t(j)] += t.ctm[size_t(j)][size_t(k)] * d[size_t(k)];
+        for (int k = 0; k < 3; ++k) w[size_t(j)] += t.ctm.at(j, k) * d[size_t(k)];
     if (!(w[0] * w[0] + w[1] * w[1] + w[2] * w[2] > 0))
         throw Error(t.loc.at(), "Texture \"" + t.name + "\": dir becomes the zero vector in world space");
-    if (!isIdentity(objectToWorld_)) {  // into the shape's space: Lᵀw, L a similarity (s·R), so the direction R⁻¹w
+    if (!objectToWorld_.isIdentity()) {  // into the shape's space: Lᵀw, L a similarity (s·R), so the direction R⁻¹w
         std::array<double, 3> o{};
         for (int j = 0; j < 3; ++j)
-            for (int k = 0; k < 3; ++k) o[size_t(j)] += objectToWorld_[size_t(k)][size_t(j)] * w[size_t(k)];
+            for (int k = 0; k < 3; ++k) o[size_t(j)] += objectToWorld_.at(k, j) * w[size_t(k)];
         w = o;
     }
     n = {{"type", "directionmix"}, {"tex1", tex(t, "tex1", zeroOf(t), nodes)}, {"tex2", tex(t, "tex2", oneOf(t), nodes)}, {"dir", w}};
@@ -385,24 +384,24 @@ json Converter::chooseSurface(const std::vector<const MaterialDecl*>& chosen, st
         if (u.type == "sphere") return (!u.zminGiven || u.zmin <= -u.radius) && (!u.zmaxGiven || u.zmax >= u.radius);
         return u.type == "cylinder" && std::isfinite(u.zmin) && std::isfinite(u.zmax) && u.zmin != u.zmax;
     };
-    auto similarity = [](const Mat4& m) {  // LᵀL = s²·I
+    auto similarity = [](const Transform& m) {  // LᵀL = s²·I
         double g[3][3], s2 = 0;
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j) {
                 g[i][j] = 0;
-                for (int k = 0; k < 3; ++k) g[i][j] += m[size_t(k)][size_t(i)] * m[size_t(k)][size_t(j)];
+                for (int k = 0; k < 3; ++k) g[i][j] += m.at(k, i) * m.at(k, j);
             }
         s2 = (g[0][0] + g[1][1] + g[2][2]) / 3;
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j)
                 if (std::abs(g[i][j] - (i == j ? s2 : 0.0)) > 1e-9 * s2) return false;
-        return s2 > 0 && m[3][0] == 0 && m[3][1] == 0 && m[3][2] == 0 && m[3][3] == 1;
+        return s2 > 0 && m.at(3, 0) == 0 && m.at(3, 1) == 0 && m.at(3, 2) == 0 && m.at(3, 3) == 1;
     };
     bool one = !uses.empty();
     for (const ShapeUse* u : uses) {
         const ShapeUse& f = *uses[0];
         one = one && analytic(*u) && similarity(u->ctm) && u->type == f.type && u->radius == f.radius &&
-              (u->type == "sphere" || (u->zmin == f.zmin && u->zmax == f.zmax)) && u->ctm == f.ctm;
+              (u->type == "sphere" || (u->zmin == f.zmin && u->zmax == f.zmax)) && u->ctm.m == f.ctm.m;
     }
     if (one) {
         const ShapeUse& u = *uses[0];

@@ -83,7 +83,7 @@ class Converter {
     int version_ = 4;
     std::vector<std::string> nodeOf_;  ///< each texture's node once converted
     int nesting_ = 0;
-    Mat4 objectToWorld_ = identity();  ///< the analytic shape's, when the graph bakes over it
+    Transform objectToWorld_ = Transform{};  ///< the analytic shape's, when the graph bakes over it
     std::set<std::string> usedNodes_;
     std::set<std::string> noteSeen_;
     std::vector<std::string> projected_;  ///< textures whose map depends on the object's points, as "NAME (KIND)"

@@ -223,16 +223,16 @@ void SceneReader::include(Cursor& c, const Loc& d, const std::string&) {
     readFile(resolve(name, file_.parent_path(), sceneDir_), depth_ + 1, &d);
 }
 
-void SceneReader::identityDirective(Cursor&, const Loc&, const std::string&) { setTransform(identity()); }
+void SceneReader::identityDirective(Cursor&, const Loc&, const std::string&) { setTransform(Transform{}); }
 
 void SceneReader::translateDirective(Cursor& c, const Loc& d, const std::string&) {
     auto v = numbers(c, 3, "Translate's x y z", d);
-    transformBy(translate(v[0], v[1], v[2]));
+    transformBy(Transform::translate({v[0], v[1], v[2]}));
 }
 
 void SceneReader::scaleDirective(Cursor& c, const Loc& d, const std::string&) {
     auto v = numbers(c, 3, "Scale's x y z", d);
-    transformBy(scale(v[0], v[1], v[2]));
+    transformBy(Transform::scale({v[0], v[1], v[2]}));
 }
 
 void SceneReader::rotateDirective(Cursor& c, const Loc& d, const std::string&) {
@@ -259,23 +259,23 @@ void SceneReader::lookAt(Cursor& c, const Loc& d, const std::string&) {
     ok = ok && norm(r);
     if (!ok) throw Error(d.at(), "LookAt: eye and look coincide, or up is parallel to the view direction");
     const double nu[3] = {f[1] * r[2] - f[2] * r[1], f[2] * r[0] - f[0] * r[2], f[0] * r[1] - f[1] * r[0]};
-    Mat4 worldFromCamera = identity();
+    Transform worldFromCamera = Transform{};
     for (int k = 0; k < 3; ++k) {
-        worldFromCamera[k][0] = r[k];
-        worldFromCamera[k][1] = nu[k];
-        worldFromCamera[k][2] = f[k];
-        worldFromCamera[k][3] = e[k];
+        worldFromCamera.at(k, 0) = r[k];
+        worldFromCamera.at(k, 1) = nu[k];
+        worldFromCamera.at(k, 2) = f[k];
+        worldFromCamera.at(k, 3) = e[k];
     }
-    Mat4 cameraFromWorld;
-    invert(worldFromCamera, cameraFromWorld);  // orthonormal with a translation: never singular
+    Transform cameraFromWorld;
+    worldFromCamera.inverse(cameraFromWorld);  // orthonormal with a translation: never singular
     transformBy(cameraFromWorld);
 }
 
 void SceneReader::matrix(Cursor& c, const Loc& d, const std::string& name) {
     auto v = numbers(c, 16, name + "'s 16 matrix entries", d);
-    Mat4 m;
+    Transform m;
     for (int r = 0; r < 4; ++r)
-        for (int k = 0; k < 4; ++k) m[r][k] = v[size_t(k * 4 + r)];  // pbrt lists the matrix by columns
+        for (int k = 0; k < 4; ++k) m.at(r, k) = v[size_t(k * 4 + r)];  // pbrt lists the matrix by columns
     if (name == "Transform") setTransform(m);
     else transformBy(m);
 }
@@ -318,15 +318,15 @@ void SceneReader::end(Cursor&, const Loc& d, const std::string& name) {
 }
 
 void SceneReader::worldBegin(Cursor&, const Loc&, const std::string&) {
-    state_.ctm = identity();
+    state_.ctm = Transform{};
     named_["world"] = state_.ctm;
 }
 
 void SceneReader::worldEnd(Cursor&, const Loc&, const std::string&) { scene_.sawWorldEnd = true; }
 
 void SceneReader::camera(Cursor& c, const Loc& d, const std::string& name) {
-    Mat4 inv;
-    if (invert(state_.ctm, inv)) named_["camera"] = inv;
+    Transform inv;
+    if (state_.ctm.inverse(inv)) named_["camera"] = inv;
     skip(c, d, name);
 }
 

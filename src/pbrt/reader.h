@@ -44,7 +44,7 @@ class SceneReader {
   private:
     /// What the directives change and Attribute/Transform/ObjectBegin save.
     struct GraphicsState {
-        Mat4 ctm = identity();
+        Transform ctm = Transform{};
         std::string material;  ///< NamedMaterial's, or a Material directive's own
     };
 
@@ -80,10 +80,10 @@ class SceneReader {
     void camera(Cursor& c, const Loc& d, const std::string& name);
     void shape(Cursor& c, const Loc& d, const std::string& name);
 
-    void transformBy(const Mat4& m) {
-        if (!endTimeOnly_) state_.ctm = mul(state_.ctm, m);
+    void transformBy(const Transform& m) {
+        if (!endTimeOnly_) state_.ctm = state_.ctm * m;
     }
-    void setTransform(const Mat4& m) {
+    void setTransform(const Transform& m) {
         if (!endTimeOnly_) state_.ctm = m;
     }
     void material(const std::string& name, const std::string& type, const std::vector<Param>& ps, const Loc& d);
@@ -98,7 +98,7 @@ class SceneReader {
     SceneFile scene_;
     GraphicsState state_;
     std::vector<GraphicsState> stack_;
-    std::map<std::string, Mat4> named_;
+    std::map<std::string, Transform> named_;
     bool endTimeOnly_ = false;
     int objectDepth_ = 0;  ///< inside ObjectBegin: shapes placed by instances, their transform unknown here
     int shapes_ = 0, anonymous_ = 0;

@@ -33,7 +33,7 @@ struct TextureDecl {
     std::string name, cls;
     bool isFloat = false;
     std::vector<Param> params;
-    Mat4 ctm;
+    Transform ctm;
     Loc loc;
 };
 
@@ -55,7 +55,7 @@ struct ShapeUse {
     std::string type, material;
     double radius = 1, zmin = -1, zmax = 1, phimax = 360;
     bool zminGiven = false, zmaxGiven = false, inObject = false;
-    Mat4 ctm;
+    Transform ctm;
     Loc loc;
 };
 
