@@ -1,34 +1,15 @@
+# The tests mirror src: tests/MODULE/test_*.cpp for src/MODULE (core,
+# graph, textures, noise, mappings, geometry, image, io, bake, evaluation,
+# cli, pbrt), a file per family of what they check.
+file(GLOB TEXBAKE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
+list(SORT TEXBAKE_TEST_SOURCES)
 add_executable(texbake_tests
   $<TARGET_OBJECTS:texbake_module_loader>
   main.cpp
-  test_graph.cpp
-  test_mappings.cpp
-  test_checkerboard.cpp
-  test_cli.cpp
-  test_noise.cpp
-  test_isa.cpp
-  test_image.cpp
-  test_workflows.cpp
-  test_bench.cpp
-  test_stability.cpp
-  test_sweep.cpp
-  test_cli_edges.cpp
-  test_formats.cpp
-  test_engine.cpp
-  test_normalmap.cpp
-  test_outputs.cpp
-  test_tiling.cpp
-  test_pbrt.cpp
-  test_golden.cpp
-  test_antialias.cpp
-  test_text_formats.cpp
-  test_trig.cpp
-  test_png.cpp
-  test_exr.cpp
-  test_outline.cpp
+  ${TEXBAKE_TEST_SOURCES}
   in_process.cpp
 )
-target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_include_directories(texbake_tests PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(texbake_tests PRIVATE texbake_cli texbake doctest::doctest OpenImageIO::OpenImageIO PNG::PNG texbake_warnings)
 target_compile_definitions(texbake_tests PRIVATE
   TEXBAKE_EXE="$<TARGET_FILE:texbake_app>"
@@ -41,28 +22,31 @@ add_dependencies(texbake_tests texbake_app)
 # start of the test program costs ~0.4 s with Debian's OpenImageIO (the
 # loader binds ~260 shared libraries): one entry per case would be 60 s of
 # the suite, one per file 8 s, these groups 3 s. A single case:
-# texbake_tests -tc="NAME"; a file: texbake_tests -sf="*test_x.cpp".
+# texbake_tests -tc="NAME"; a file: texbake_tests -sf="*test_x.cpp". A
+# group holds one module's files (entries are named by module).
 set(TEXBAKE_TEST_SHARD 30)
-file(GLOB TEXBAKE_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-list(SORT TEXBAKE_TEST_SOURCES)
+set(group_module "")
 set(group_files "")
 set(group_filter "")
 set(group_count 0)
 function(texbake_add_group)
   if(group_count GREATER 0)
     string(REPLACE ";" ", " names "${group_files}")
-    add_test(NAME "doctest: ${names} (${group_count} cases)"
+    add_test(NAME "doctest ${group_module}: ${names} (${group_count} cases)"
              COMMAND texbake_tests --source-file=${group_filter} --no-version)
   endif()
 endfunction()
 foreach(src ${TEXBAKE_TEST_SOURCES})
   get_filename_component(file ${src} NAME)
+  get_filename_component(dir ${src} DIRECTORY)
+  get_filename_component(module ${dir} NAME)
   file(STRINGS ${src} cases REGEX "^TEST_CASE\\(")
   list(LENGTH cases count)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${src})
   math(EXPR total "${group_count} + ${count}")
-  if(total GREATER TEXBAKE_TEST_SHARD)
+  if(total GREATER TEXBAKE_TEST_SHARD OR NOT module STREQUAL group_module)
     texbake_add_group()
+    set(group_module ${module})
     set(group_files "")
     set(group_filter "")
     set(group_count 0)
@@ -74,7 +58,7 @@ foreach(src ${TEXBAKE_TEST_SOURCES})
       if(last GREATER count)
         set(last ${count})
       endif()
-      add_test(NAME "doctest: ${file} (cases ${first}-${last} of ${count})"
+      add_test(NAME "doctest ${module}: ${file} (cases ${first}-${last} of ${count})"
                COMMAND texbake_tests --source-file=*/${file} --first=${first} --last=${last} --no-version)
       math(EXPR first "${last} + 1")
     endwhile()

@@ -82,7 +82,7 @@ struct NodeType {
     /// Where every value lies with the node's parameters at their defaults,
     /// under any mapping, choice (enum, small integer), surface and magnitude:
     /// printed by `texbake nodes`, checked by the magnitude sweep
-    /// (tests/test_sweep.cpp). Unbounded where the node states none; set
+    /// (tests/textures/test_sweep.cpp). Unbounded where the node states none; set
     /// with Registry::setRange beside the node's registration.
     NodeRange range;
 

@@ -42,7 +42,7 @@ const float* ewaWeightTable();
 /// than the pixel does: over the unit disk, w = exp(−2r²) − exp(−2) has a
 /// second moment per axis of ½·∫r³w dr / ∫r w dr = 0.136080, the pixel's box
 /// 1/12; scaling the axes by √((1/12)/0.136080) gives the filter the box's
-/// spread (tests/test_image.cpp integrates the moment independently).
+/// spread (tests/image/test_image.cpp integrates the moment independently).
 constexpr double kEwaFootprintScale = 0.7825494033487855;
 
 struct EwaJob {

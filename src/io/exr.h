@@ -3,7 +3,7 @@
 // writes most (one-level scanline images of half and float channels) and
 // reads most, without the start-up of the whole image library. Written as
 // OpenImageIO 2.4 wrote them (the same header attributes, ZIP, the same
-// bytes: tests/test_exr.cpp); read as it read them (its channel order —
+// bytes: tests/io/test_exr.cpp); read as it read them (its channel order —
 // layer, then R G B Y … A … Z, then name — its type names, Linear).
 // Anything else (MIP-mapped writes, multi-part, deep, uint or subsampled
 // channels, ripmaps) goes to the image library.

@@ -3,7 +3,7 @@
 // nodes read, without the start-up of the whole image library (Debian's
 // OpenImageIO loads ~260 shared libraries, ~0.4 s a process). Files are
 // written as OpenImageIO 2.4 wrote them (the same chunks in the same order,
-// the same zlib stream: tests/test_formats.cpp compares the bytes), and read
+// the same zlib stream: tests/io/test_formats.cpp compares the bytes), and read
 // as it read them (palettes and low bit depths expanded, 16 bits as uint16,
 // values to float as v · (1/255) or v · (1/65535)).
 

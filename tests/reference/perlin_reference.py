@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Perlin's improved noise, ported line for line from his published reference
 (Ken Perlin, "Improving Noise", SIGGRAPH 2002; ImprovedNoise.java), in double
-precision. It prints the expected values used by tests/test_noise.cpp, so
+precision. It prints the expected values used by tests/noise/test_noise.cpp, so
 they come from the published algorithm, not from texbake's code.
 
     python3 tests/reference/perlin_reference.py
