@@ -5,7 +5,7 @@
 // family: core/isa_family.h). Every variant performs the same IEEE operations in the same
 // order (no FMA contraction; sqrt, division and the float conversions are
 // correctly rounded), so all give the bits of the per-sample formulation
-// (tests/reference/camera_scalar.h; tests/mappings/test_mappings.cpp compares every
+// (tests/reference/camera_scalar.h; tests/geometry/test_camera.cpp compares every
 // instruction set with it).
 
 #include <cstddef>

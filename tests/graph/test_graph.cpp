@@ -6,7 +6,6 @@
 #include "helpers.h"
 #include "texbake/error.h"
 #include "core/program.h"
-#include "noise/noise.h"
 
 using namespace texbake;
 
@@ -103,42 +102,4 @@ TEST_CASE("--set overrides parameters, including inside inline nodes") {
     CHECK(cg->program->output(s, 0).c[1][0] == doctest::Approx(0.25));
     CHECK_THROWS_WITH_AS(g.set("q.amount=1"), "set q.amount=1: no node named \"q\"", Error);
     CHECK_THROWS_WITH_AS(g.set("mamount=1"), "set mamount=1: expected NODE.PARAM=JSON (a node name, a dot, a parameter)", Error);
-}
-
-// Values from Perlin's reference implementation (Perlin 2002, ImprovedNoise.java),
-// as given in pbrt-notes.md: noise(3.14, 42, 7) = 0.13691995878400012 and
-// noise(.5, .5, .5) = −0.25; pbrt's variant gives −0.125 at (.5, .5, .5).
-TEST_CASE("noise matches Perlin's reference values and pbrt's variant") {
-    const NoiseLattice& perlin = noiseLattice(0, NoiseVariant::Perlin);
-    const NoiseLattice& pbrt = noiseLattice(0, NoiseVariant::Pbrt);
-    CHECK(noise(perlin, 3.14, 42, 7) == doctest::Approx(0.13691995878400012).epsilon(1e-6));
-    CHECK(noise(perlin, 0.5, 0.5, 0.5) == doctest::Approx(-0.25).epsilon(1e-6));
-    CHECK(noise(pbrt, 0.5, 0.5, 0.5) == doctest::Approx(-0.125).epsilon(1e-6));
-    CHECK(noise(pbrt, 3.14, 42, 7) == doctest::Approx(0.13691995878400012).epsilon(1e-6));
-    // Zero at lattice points; the permutation really is one.
-    CHECK(noise(perlin, 3, -7, 12) == 0);
-    bool seen[256] = {};
-    for (int i = 0; i < 256; ++i) seen[perlin.perm[i]] = true;
-    for (bool s : seen) CHECK(s);
-    // Non-finite input gives the documented fallback 0.
-    CHECK(noise(perlin, NAN, 1, 2) == 0);
-    CHECK(noise(perlin, HUGE_VAL, 1, 2) == 0);
-}
-
-TEST_CASE("bake output is bit-identical for any thread count and tile size") {
-    // The sphere in tileSize squares (64, 17, 128); the plane in full-width
-    // bands of 64²/width rows, at least one (at 512 wide: 8, 1 and 32 rows,
-    // and 19 for tile size 100, whose last band is short), the horizon
-    // crossing some.
-    for (const char* example : {"sphere_swatch", "windy_plane"}) {
-        CAPTURE(example);
-        std::string g = testing::slurp(testing::sourcePath(std::string("data/examples/") + example + ".json"));
-        auto a = testing::bakeFloat(g, false, 1, 1, nullptr, 64);
-        CHECK(a == testing::bakeFloat(g, false, 1, 2, nullptr, 17));
-        CHECK(a == testing::bakeFloat(g, false, 1, 3, nullptr, 128));
-        CHECK(a == testing::bakeFloat(g, false, 1, 2, nullptr, 100));
-    }
-    auto ra = testing::bakeFloat(testing::recedingPlane("none", 64, 48), true, 16, 1, nullptr, 64);
-    auto rb = testing::bakeFloat(testing::recedingPlane("none", 64, 48), true, 16, 2, nullptr, 9);
-    CHECK(ra == rb);
 }

@@ -697,3 +697,23 @@ TEST_CASE("noise and fbm gradients are analytic: they equal fine central differe
         CHECK(scale > 1);  // the slopes compared are not trivially small
     }
 }
+
+// Values from Perlin's reference implementation (Perlin 2002, ImprovedNoise.java),
+// as given in pbrt-notes.md: noise(3.14, 42, 7) = 0.13691995878400012 and
+// noise(.5, .5, .5) = −0.25; pbrt's variant gives −0.125 at (.5, .5, .5).
+TEST_CASE("noise matches Perlin's reference values and pbrt's variant") {
+    const NoiseLattice& perlin = noiseLattice(0, NoiseVariant::Perlin);
+    const NoiseLattice& pbrt = noiseLattice(0, NoiseVariant::Pbrt);
+    CHECK(noise(perlin, 3.14, 42, 7) == doctest::Approx(0.13691995878400012).epsilon(1e-6));
+    CHECK(noise(perlin, 0.5, 0.5, 0.5) == doctest::Approx(-0.25).epsilon(1e-6));
+    CHECK(noise(pbrt, 0.5, 0.5, 0.5) == doctest::Approx(-0.125).epsilon(1e-6));
+    CHECK(noise(pbrt, 3.14, 42, 7) == doctest::Approx(0.13691995878400012).epsilon(1e-6));
+    // Zero at lattice points; the permutation really is one.
+    CHECK(noise(perlin, 3, -7, 12) == 0);
+    bool seen[256] = {};
+    for (int i = 0; i < 256; ++i) seen[perlin.perm[i]] = true;
+    for (bool s : seen) CHECK(s);
+    // Non-finite input gives the documented fallback 0.
+    CHECK(noise(perlin, NAN, 1, 2) == 0);
+    CHECK(noise(perlin, HUGE_VAL, 1, 2) == 0);
+}

@@ -5,7 +5,7 @@
 // now: one sample at a time, Surface::at, the ray hit (intersect here) and
 // leastSquaresUV called per sample, branches where the maths has them
 // (pbrt-v4's ray differentials against the tangent plane, then least
-// squares for du/dv). tests/mappings/test_mappings.cpp holds Scene::generate to it bit
+// squares for du/dv). tests/geometry/test_camera.cpp holds Scene::generate to it bit
 // for bit on every shape, hits and misses, poles and grazing rays.
 
 #include <algorithm>
