@@ -40,9 +40,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_library(texbake_warnings INTERFACE)
-# Registry tables use brace initialisation that leaves trailing members at
-# their defaults on purpose; -Wmissing-field-initializers would flag each.
-target_compile_options(texbake_warnings INTERFACE -Wall -Wextra -Wno-missing-field-initializers)
+# -Wextra includes -Wmissing-field-initializers: a parameter or node type
+# is built by its constructor and chainable setters (texbake/registry.h),
+# not by a brace list that leaves members out.
+target_compile_options(texbake_warnings INTERFACE -Wall -Wextra)
 
 include(cmake/texbakeIsa.cmake)
 # The per-ISA loop families: each .inc built once per instruction set and

@@ -36,8 +36,36 @@ enum class ParamKind {
 const char* paramKindName(ParamKind kind);
 
 struct ParamSpec {
+    ParamSpec() = default;
+    /// A parameter in one statement: its name, kind, default and doc; the
+    /// rest by the chainable setters below (`.within(0, 64)`, `.needed()`).
+    ParamSpec(std::string name_, ParamKind kind_, nlohmann::json def_, std::string doc_)
+        : name(std::move(name_)), kind(kind_), def(std::move(def_)), doc(std::move(doc_)) {}
+    ParamSpec& within(double lo_, double hi_) {
+        lo = lo_;
+        hi = hi_;
+        return *this;
+    }
+    ParamSpec& atLeast(double lo_) {
+        lo = lo_;
+        return *this;
+    }
+    ParamSpec& needed() {
+        required = true;
+        return *this;
+    }
+    ParamSpec& orInstead(std::string other) {
+        required = true;
+        alternative = std::move(other);
+        return *this;
+    }
+    ParamSpec& takesPair() {
+        pairAllowed = true;
+        return *this;
+    }
+
     std::string name;
-    ParamKind kind;
+    ParamKind kind = ParamKind::Float;
     nlohmann::json def;  ///< default; null means required (or "none", see doc)
     std::string doc;
     std::vector<std::string> choices;  ///< for Enum
@@ -62,6 +90,26 @@ struct NodeRange {
 };
 
 struct NodeType {
+    NodeType() = default;
+    /// A node type in one statement: a texture (buildTexture) or a mapping
+    /// (isMapping, buildMapping); the flags below by the chainable setters.
+    NodeType(std::string name_, bool isMapping_, std::string doc_, std::string output_, std::vector<ParamSpec> params_,
+             TextureFactory texture, MappingFactory mapping = nullptr)
+        : name(std::move(name_)), isMapping(isMapping_), doc(std::move(doc_)), output(std::move(output_)),
+          params(std::move(params_)), buildTexture(std::move(texture)), buildMapping(std::move(mapping)) {}
+    NodeType& isPure() {
+        pure = true;
+        return *this;
+    }
+    NodeType& yieldsData() {
+        linearData = true;
+        return *this;
+    }
+    NodeType& refuses(std::string param, std::string why) {
+        refusedParams.emplace_back(std::move(param), std::move(why));
+        return *this;
+    }
+
     /// The "type" string; for mappings the "kind" string (type is "mapping").
     std::string name;
     bool isMapping = false;

@@ -187,25 +187,21 @@ class PassNode final : public TextureNode {
 
 void registerAntialias(Registry& r) {
     using K = ParamKind;
-    ParamSpec strata{"strata", K::Int, 4,
-                     "the most sub-samples per axis a pixel takes (strata² in all; 1: the input unchanged)"};
-    strata.lo = 1;
-    strata.hi = 16;
-    ParamSpec feature{"feature", K::Float, 0,
+    ParamSpec strata = ParamSpec{"strata", K::Int, 4,
+                     "the most sub-samples per axis a pixel takes (strata² in all; 1: the input unchanged)"}.within(1, 16);
+    ParamSpec feature = ParamSpec{"feature", K::Float, 0,
                       "the size of the input's finest detail in the mapping's coordinates: a pixel whose footprint's "
                       "longest edge is e takes ⌈e / feature⌉ (at most strata) sub-samples per axis; 0: every pixel "
-                      "takes strata"};
-    feature.lo = 0;
-    ParamSpec threshold{"threshold", K::Float, 0,
+                      "takes strata"}.atLeast(0);
+    ParamSpec threshold = ParamSpec{"threshold", K::Float, 0,
                         "> 0: each pixel first takes 2 × 2 sub-samples, and all its strata only where those differ by "
-                        "more than this (in any channel); 0: no first look"};
-    threshold.lo = 0;
+                        "more than this (in any channel); 0: no first look"}.atLeast(0);
     NodeType t{"antialias", false,
                "the mean of a whole subgraph over each pixel: tex at m × m stratified, jittered sub-samples, each "
                "with a footprint 1/m as wide (closed forms inside filter over it), m from the footprint against "
                "feature; for products, sums and nonlinear nodes that no closed form inside can average",
                "as tex",
-               {{"tex", K::Texture, nullptr, "the subgraph to average (a node, inline node or literal)"},
+               {ParamSpec{"tex", K::Texture, nullptr, "the subgraph to average (a node, inline node or literal)"}.needed(),
                 strata,
                 feature,
                 threshold,
@@ -228,7 +224,6 @@ void registerAntialias(Registry& r) {
                                                           std::move(mapping), strata, b.number("feature"),
                                                           b.number("threshold"), point, jitterSalt(b.pointer()));
                }};
-    t.params[0].required = true;
     r.add(t);
 }
 

@@ -234,9 +234,8 @@ void registerBasicTextures(Registry& r) {
     using K = ParamKind;
     ParamSpec mapping2D{"mapping", K::Mapping, nullptr, "2D mapping (default: uv)"};
     NodeType constant{"constant", false, "a constant value", "float or rgb (as the value)",
-                      {{"value", K::Value, nullptr, "the value: a number or [r, g, b]"}},
+                      {ParamSpec{"value", K::Value, nullptr, "the value: a number or [r, g, b]"}.needed()},
                       [](NodeBuilder& b) { return makeConstantNode(b.value("value")); }};
-    constant.params[0].required = true;
     r.add(constant);
     r.add({"coverage", false,
            "the pixel's share on the surface: 1 wholly on it, the covered share where the outline or the horizon "
@@ -249,7 +248,7 @@ void registerBasicTextures(Registry& r) {
                        Input a = b.texture("tex1"), c = b.texture("tex2");
                        return std::make_unique<ScaleNode>(a, c);
                    }};
-    scale.pure = true;
+    scale.isPure();
     r.add(scale);
     NodeType mix{"mix", false, "(1 − amount)·tex1 + amount·tex2 (amounts outside [0, 1] extrapolate)",
                  "rgb if either input is rgb, else float",
@@ -260,7 +259,7 @@ void registerBasicTextures(Registry& r) {
                      Input a = b.texture("tex1"), c = b.texture("tex2"), t = b.floatTexture("amount");
                      return std::make_unique<MixNode>(a, c, t);
                  }};
-    mix.pure = true;
+    mix.isPure();
     r.add(mix);
     r.add({"bilerp", false, "bilinear interpolation of four values over (s, t) (not wrapped, as pbrt)",
            "rgb if any corner is rgb, else float",

@@ -168,9 +168,7 @@ class Checkerboard3D final : public PatternNode {
 void registerCheckerboard(Registry& r) {
     using K = ParamKind;
     const ParamSpec strata = strataParam();
-    ParamSpec dimension{"dimension", K::Int, 2, "2: over (s, t) of a 2D mapping; 3: over a solid mapping's point"};
-    dimension.lo = 2;
-    dimension.hi = 3;
+    ParamSpec dimension = ParamSpec{"dimension", K::Int, 2, "2: over (s, t) of a 2D mapping; 3: over a solid mapping's point"}.within(2, 3);
     r.add({"checkerboard", false,
            "tex1 where ⌊s⌋ + ⌊t⌋ (+ ⌊z⌋ in 3D) is even, tex2 where odd; closedform: 2D, the exact mean over "
            "the pixel's parallelogram footprint (up to 4 cells across); 3D, exact rows over it (up to 8 rows, "

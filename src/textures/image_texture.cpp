@@ -151,12 +151,9 @@ class ImageNode final : public TextureNode {
 
 void registerImageTextures(Registry& r) {
     using K = ParamKind;
-    ParamSpec filename{"filename", K::String, nullptr, "image file, relative to the graph's folder"};
-    filename.required = true;
-    filename.alternative = "array";
-    ParamSpec aniso{"maxanisotropy", K::Float, 8, "EWA: longest ratio of the ellipse's axes"};
-    aniso.lo = 1;
-    aniso.hi = 64;
+    const ParamSpec filename =
+        ParamSpec{"filename", K::String, nullptr, "image file, relative to the graph's folder"}.orInstead("array");
+    ParamSpec aniso = ParamSpec{"maxanisotropy", K::Float, 8, "EWA: longest ratio of the ellipse's axes"}.within(1, 64);
     r.add({"image", false,
            "an image through a MIP map: point, bilinear (finest level), trilinear or EWA filtering",
            "float for 1- and 2-channel images, rgb for 3 and more (alpha is dropped); float with a channel choice",

@@ -284,12 +284,8 @@ void registerNoiseTextures(Registry& r) {
         p.insert(p.end(), extra.begin(), extra.end());
         return p;
     };
-    ParamSpec octaves{"octaves", K::Int, 8, "most octaves summed"};
-    octaves.lo = 0;
-    octaves.hi = 64;
-    ParamSpec roughness{"roughness", K::Float, 0.5, "amplitude ratio between octaves (omega)"};
-    roughness.lo = -4;
-    roughness.hi = 4;
+    ParamSpec octaves = ParamSpec{"octaves", K::Int, 8, "most octaves summed"}.within(0, 64);
+    ParamSpec roughness = ParamSpec{"roughness", K::Float, 0.5, "amplitude ratio between octaves (omega)"}.within(-4, 4);
     r.add({"noise", false, "Perlin's improved noise, a float in about ±1.036; faded to its mean 0 under minification",
            "float", with({}),
            [](NodeBuilder& b) -> std::unique_ptr<TextureNode> {

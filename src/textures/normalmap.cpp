@@ -138,7 +138,7 @@ void registerNormalMap(Registry& r) {
                "noise, fbm, wrinkled, and scale, mix and remap of those, else central differences over about a "
                "pixel; a periodic height gives a seamless map",
                "rgb",
-               {{"height", K::FloatTexture, nullptr, "the height (a float node)"},
+               {ParamSpec{"height", K::FloatTexture, nullptr, "the height (a float node)"}.needed(),
                 {"strength", K::Float, 1, "the displacement per unit of height, in surface units"},
                 enumParam<Convention>("convention", "opengl", "opengl: green up (+B); directx: green down",
                                       {{"opengl", Convention::OpenGL}, {"directx", Convention::DirectX}}),
@@ -158,8 +158,7 @@ void registerNormalMap(Registry& r) {
                                                           b.choiceAs<NormalSpace>("space"),
                                                           b.choiceAs<Derivatives>("derivatives"));
                }};
-    t.params[0].required = true;
-    t.linearData = true;  // vectors: stored linear, as engines read normal maps
+    t.yieldsData();  // vectors: stored linear, as engines read normal maps
     r.add(t);
 }
 

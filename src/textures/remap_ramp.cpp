@@ -130,7 +130,7 @@ void registerRemapRamp(Registry& r) {
                    "maps in = [lo, hi] linearly onto out = [lo, hi] per channel, clamped to out by default: levels "
                    "(in [0.2, 0.8]), inversion (out [1, 0]), a height into [0, 1] for a 16-bit file",
                    "as tex (float or rgb)",
-                   {{"tex", K::Texture, nullptr, "the value to remap"},
+                   {ParamSpec{"tex", K::Texture, nullptr, "the value to remap"}.needed(),
                     {"in", K::Range, {0, 1}, "the input range: in[0] maps to out[0], in[1] to out[1]"},
                     {"out", K::Range, {0, 1}, "the output range (may be reversed: [1, 0] inverts)"},
                     {"clamp", K::Bool, true, "clamp the result to the output range"}},
@@ -141,14 +141,13 @@ void registerRemapRamp(Registry& r) {
                        Input x = b.texture("tex");
                        return std::make_unique<RemapNode>(x, inLo, inHi, outLo, outHi, b.boolean("clamp"));
                    }};
-    remap.params[0].required = true;
-    remap.pure = true;
+    remap.isPure();
     r.add(remap);
     NodeType ramp{"ramp", false,
                   "a colour ramp: the stop values blended over the position tex; before the first stop its "
                   "value, after the last the last's; equal positions make a hard edge",
                   "rgb if the stops' values are [r, g, b], else float",
-                  {{"tex", K::FloatTexture, nullptr, "the position on the ramp"},
+                  {ParamSpec{"tex", K::FloatTexture, nullptr, "the position on the ramp"}.needed(),
                    {"stops", K::Stops, {{0, 0}, {1, 1}}, "[[position, value], ...], positions in order"},
                    enumParam<RampInterpolation>("interpolation", "linear",
                                                 "linear; smooth (smoothstep between stops); constant (each stop's "
@@ -170,8 +169,7 @@ void registerRemapRamp(Registry& r) {
                       return std::make_unique<RampNode>(x, std::move(positions), std::move(values), channels,
                                                         b.choiceAs<RampInterpolation>("interpolation"));
                   }};
-    ramp.params[0].required = true;
-    ramp.pure = true;
+    ramp.isPure();
     r.add(ramp);
 }
 

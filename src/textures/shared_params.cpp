@@ -15,10 +15,7 @@ ParamSpec supersampleOnlyAAModeParam(const std::string& doc) {
 }
 
 ParamSpec strataParam() {
-    ParamSpec strata{"strata", ParamKind::Int, 4, "supersample: sub-samples per axis (strata² per pixel)"};
-    strata.lo = 1;
-    strata.hi = 64;
-    return strata;
+    return ParamSpec{"strata", ParamKind::Int, 4, "supersample: sub-samples per axis (strata² per pixel)"}.within(1, 64);
 }
 
 ParamSpec noiseVariantParam(const std::string& doc) {
@@ -31,9 +28,8 @@ ParamSpec seedParam() {
 }
 
 ParamSpec periodParam(const std::string& doc) {
-    ParamSpec p{"period", ParamKind::Vec3, {0, 0, 0}, doc + "; [x, y] means [x, y, 0]"};
-    p.pairAllowed = true;  // a 2D pattern's period is two numbers
-    return p;
+    // A 2D pattern's period is two numbers.
+    return ParamSpec{"period", ParamKind::Vec3, {0, 0, 0}, doc + "; [x, y] means [x, y, 0]"}.takesPair();
 }
 
 NoisePeriod periodOf(const NodeBuilder& b) {

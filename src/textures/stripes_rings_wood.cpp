@@ -222,11 +222,9 @@ void registerStripesRingsWood(Registry& r) {
                auto m = b.mapping3D();
                return std::make_unique<Rings>(patternSetup(b, "tex1", "tex2"), m, Rings::Wood{});
            }};
-    rings.refusedParams = {{"period", centred}};
+    rings.refuses("period", centred);
     r.add(std::move(rings));
-    ParamSpec waves{"waves", K::Int, 6, "wobbles per turn"};
-    waves.lo = 0;
-    waves.hi = 1000;
+    ParamSpec waves = ParamSpec{"waves", K::Int, 6, "wobbles per turn"}.within(0, 1000);
     NodeType wood{"wood", false,
            "rings whose radius wobbles, r + wobble·sin(waves·θ + z), with noise grain: "
            "tex1 light wood, tex2 the dark rings; centred, so it cannot tile (no period)",
@@ -248,7 +246,7 @@ void registerStripesRingsWood(Registry& r) {
                              b.number("grainscale"), &latticeOf(b)};
                return std::make_unique<Rings>(patternSetup(b, "tex1", "tex2"), m, w);
            }};
-    wood.refusedParams = {{"period", centred}};
+    wood.refuses("period", centred);
     r.add(std::move(wood));
     // The blends of tex1 and tex2 stay between them: [0, 1] for the defaults,
     // wood's two colours' channels for wood.

@@ -166,7 +166,7 @@ inline void generateScalar(const Scene& scene, const double* rx, const double* r
                 dpdy = clampVec(dpdy);
             } else {
                 u = v = 0;
-                sp = SurfacePoint{{0, 0, 0}, {0, 0, 1}, {0, 0, 0}, {0, 0, 0}};
+                sp = SurfacePoint{{0, 0, 0}, {0, 0, 1}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
                 dudx = dudy = dvdx = dvdy = 0;
                 dpdx = dpdy = {};
             }
