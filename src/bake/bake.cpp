@@ -25,10 +25,8 @@ namespace texbake {
 
 namespace {
 
-/// Samples per batch (a quarter of a 64×64 tile). 1024 measured ~1% faster
-/// than 256 over the whole example suite at 2048², 1 thread (4943 → 4878 ms,
-/// 5018 → 4978 in a second pair; ~3% on a noise bake: fewer batches' fixed
-/// costs); the 4×4-supersampled checkerboard ~1% slower.
+/// Samples per batch (a quarter of a 64×64 tile); docs/performance.md,
+/// "Choices measured in the code", has the measurement against 256.
 constexpr size_t kBatch = 1024;
 
 
@@ -408,9 +406,8 @@ std::vector<BakedImage> bake(const CompiledGraph& g, const BakeOptions& opt, Bak
     std::vector<BakedImage> images;
     std::vector<Gathered> layout;
     prepareImages(g, win, images, layout);
-    // The plane in bands: 64-pixel row runs of squares measured slower to
-    // store (2048² bilerp, PNG + EXR: 2 threads 0.037 → 0.032 s, the stores'
-    // thread-seconds 0.047 → 0.035, one thread 0.061 → 0.057). The sphere and
+    // The plane in bands (squares stored slower: docs/performance.md,
+    // "Choices measured in the code"). The sphere and
     // cylinder in squares: most lie wholly on or off the surface, where a
     // band crosses the silhouette in every row and compactHits copies nearly
     // every batch (their bakes 10–20% slower in bands).

@@ -21,8 +21,8 @@ namespace {
 
 /// The gap from x to the next float (double) away from 0: 2^(e − 23)
 /// (2^(e − 52)) for x's exponent e, from the bits, so that the loops over a
-/// batch vectorise (std::nextafter is a call per value: 18% of a closed-form
-/// checkerboard's bake). 0 for zero and denormals (their footprints are not
+/// batch vectorise (std::nextafter is a call per value; its cost is in
+/// docs/performance.md, "Choices measured in the code"). 0 for zero and denormals (their footprints are not
 /// stretched); at float's largest 2¹⁰⁴, past footprintAtLeast's cap.
 inline double spacingOf(float x) {
     uint32_t u;

@@ -111,8 +111,8 @@ inline bool split(const double* in, double lambda, size_t m, int64_t period, __m
 /// split for an axis whose m values are all `v` (a tile row's y; z on the
 /// plane): the same operations on the one value, broadcast — the lanes
 /// split would give, each equal. The period's reduction is splitAxis's,
-/// written out: calling splitAxis here (one value) measured the kernel
-/// 10.6 → 13.9 ns, the octave's vector state spilled around the call.
+/// written out: a call here spills the octave's vector state around it
+/// (docs/performance.md, "Choices measured in the code").
 inline bool splitUniform(double v, double lambda, int64_t period, __m512 frac[4], __m512i& cells,
                          __m512i& next) {
     const double d = v * lambda, fl = std::floor(d);
@@ -227,7 +227,7 @@ inline void blendGroups(const Tables& t, const __m512i h[8], const __m512 fx[4],
 /// bits of non-negative doubles as integers orders them, and a NaN's exceed
 /// infinity's), and whether all m are the same, bit for bit. One pass of
 /// masked loads (a plain loop here compiled to scalar code for the
-/// comparison, 5% of the kernel's time).
+/// comparison; docs/performance.md, "Choices measured in the code").
 inline void axisBounds(const double* x, size_t m, uint64_t& big, bool& same) {
     const __m512i absMask = _mm512_set1_epi64(0x7fffffffffffffffll);
     const __m512i first = _mm512_set1_epi64(_mm_cvtsi128_si64(_mm_castpd_si128(_mm_load_sd(x))));

@@ -99,9 +99,9 @@ void dotShares(const double* __restrict s, const double* __restrict t, const dou
                const double* __restrict sy, const double* __restrict tx, const double* __restrict ty,
                const uint32_t* __restrict piece, const double* __restrict cs, const double* __restrict ct, size_t n,
                double* __restrict share) {
-    // At most 4 lanes: with AVX-512's 8 (its divisions and square roots on
-    // 512-bit registers) whole dots_horizon bakes ran 42 or 51-54 ns/sample
-    // from one run to the next, with 4 42-45.
+    // At most 4 lanes: 8 (AVX-512's divisions and square roots on 512-bit
+    // registers) made whole bakes slower and unsteady (docs/performance.md,
+    // "Choices measured in the code").
 #pragma clang loop vectorize_width(4)
     for (size_t i = 0; i < n; ++i) {
         const uint32_t p = piece[i];
