@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "texbake/scene.h"
+
 namespace texbake::format {
 
 using Words = std::vector<std::string>;
@@ -17,15 +19,17 @@ using Words = std::vector<std::string>;
 inline const Words kTopLevelKeys = {"version", "description", "resolution", "surface",
                                     "camera",  "background",  "nodes",      "outputs"};
 
-/// "surface": a shape and the keys a surface of that shape takes.
+/// "surface": a shape's name, the Shape it is, and the keys a surface of
+/// that shape takes.
 struct ShapeKeys {
     std::string shape;
+    Shape kind;
     Words keys;
 };
 inline const std::vector<ShapeKeys> kShapes = {
-    {"plane", {"shape", "outline"}},
-    {"sphere", {"shape", "radius", "outline"}},
-    {"cylinder", {"shape", "radius", "zmin", "zmax", "outline"}},
+    {"plane", Shape::Plane, {"shape", "outline"}},
+    {"sphere", Shape::Sphere, {"shape", "radius", "outline"}},
+    {"cylinder", Shape::Cylinder, {"shape", "radius", "zmin", "zmax", "outline"}},
 };
 /// Every key of a surface (the shapes' lists merged, the widest first).
 inline Words surfaceKeys() {

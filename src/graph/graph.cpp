@@ -68,7 +68,7 @@ Surface parseSurface(const json& s) {
     if (!row)
         throw Error("/surface/shape", "unknown shape \"" + shape + "\"" + didYouMean(shape, format::shapeNames()) +
                                           " (choices: " + format::joinWords(format::shapeNames()) + ")");
-    surf.shape = shape == "sphere" ? Shape::Sphere : shape == "cylinder" ? Shape::Cylinder : Shape::Plane;
+    surf.shape = row->kind;
     checkKeys(s, "/surface", row->keys, "a " + shape + " surface");
     if (s.contains("radius")) {
         surf.radius = finiteNumber(s["radius"], "/surface/radius");
